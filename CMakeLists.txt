@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(convoy VERSION 0.1.0 LANGUAGES CXX)
+
+# Leader-follower formations of omnidirectional robots on DDS (Ramirez-Neria et al. 2023).
+# One library target per folder; dependencies point one way: control <- plant, agents,
+# supervisor; idl <- the processes. See ../shared/design.md.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(CONVOY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+include(CTest)  # defines BUILD_TESTING (ON by default)
+
+# Warnings are errors in our code; generated code (protoc, fastddsgen) gets no -Werror.
+function(convoy_strict_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+endfunction()
+
+if(CONVOY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Protobuf REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+
+add_subdirectory(control)
+add_subdirectory(idl)
+add_subdirectory(plant)
+add_subdirectory(agents)
+add_subdirectory(supervisor)
+add_subdirectory(deploy)
+
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,15 @@
+#pragma once
+#include <cmath>
+
+#include "convoy/control/types.hpp"
+
+namespace convoy::control {
+
+// Wraps an angle to (-pi, pi]. Angle errors (e_theta, e_alpha) are always wrapped.
+inline double WrapAngle(double angle_rad) {
+  double wrapped = std::remainder(angle_rad, 2.0 * kPi);  // in [-pi, pi]
+  if (wrapped <= -kPi) wrapped += 2.0 * kPi;
+  return wrapped;
+}
+
+}  // namespace convoy::control

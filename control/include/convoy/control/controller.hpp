@@ -1,0 +1,68 @@
+#pragma once
+// Leader and follower controllers: GPIO + ADRC (Eq. 14, Eq. 21) or the super-twisting
+// sliding-mode baseline (Section 5.1), with torque saturation.
+// A step is (params, state, measurement, dt_s) -> (state, output): no allocation, no throw.
+#include "convoy/control/gpio.hpp"
+#include "convoy/control/omni_model.hpp"
+#include "convoy/control/types.hpp"
+
+namespace convoy::control {
+
+enum class ControllerKind { kAdrc, kSlidingMode };
+const char* ToString(ControllerKind kind);
+
+struct AdrcGains {
+  Vec3 kp = Vec3::Zero();  // K_p (diagonal)
+  Vec3 kd = Vec3::Zero();  // K_d (diagonal)
+};
+
+struct SlidingModeGains {
+  Vec3 k = Vec3::Constant(30.0);       // K
+  Vec3 k_bar = Vec3::Constant(0.01);   // K-bar
+  Vec3 beta = Vec3::Constant(6.0);     // beta (surface slope)
+};
+
+// Constant parameters of one robot's controller at one step size.
+struct ControllerParams {
+  OmniParams robot;
+  ControllerKind kind = ControllerKind::kAdrc;
+  AdrcGains adrc;
+  SlidingModeGains sliding_mode;
+  DiscreteGpio observer;         // Discretise(...) for this role's axes and dt
+  double min_distance_m = 1e-3;  // follower only: below this A_F is treated as singular
+};
+
+// The paper's Section 5.1 gains, discretised at dt_s.
+ControllerParams PaperLeaderParams(const OmniParams& robot, ControllerKind kind, double dt_s);
+ControllerParams PaperFollowerParams(const OmniParams& robot, ControllerKind kind, double dt_s);
+// Builds the observer for a role: leader axes (x, y, theta) wrap theta; follower axes
+// (d, alpha, theta) wrap alpha and theta.
+DiscreteGpio LeaderObserver(const GpioPoles& poles, double dt_s,
+                            Discretisation method = Discretisation::kExactZeroOrderHold);
+DiscreteGpio FollowerObserver(const GpioPoles& poles, double dt_s,
+                              Discretisation method = Discretisation::kExactZeroOrderHold);
+
+struct ControllerState {
+  GpioState observer;
+  Vec3 sm_nu = Vec3::Zero();  // super-twisting integral term nu
+};
+
+struct ControlOutput {
+  StepStatus status = StepStatus::kOk;
+  Vec3 tau_nm = Vec3::Zero();   // saturated wheel torques to apply
+  Vec3 error = Vec3::Zero();    // e (leader: q - q*) or e_eta (follower: eta - eta*), angles wrapped
+  Vec3 e_hat2 = Vec3::Zero();   // observer estimate of the error rate
+  Vec3 z_hat = Vec3::Zero();    // observer estimate of the total disturbance
+  bool saturated = false;       // a wheel hit the torque limit this step
+};
+
+// Leader, Eq. 9-14: tracks q*(t). q_measured and q_reference are (x_m, y_m, theta_rad).
+ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
+                         const Vec3& q_measured, const Vec3& q_reference, double dt_s);
+
+// Follower, Eq. 16-21: keeps eta*(t) to its leader. Both poses are measured.
+ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,
+                           const Vec3& q_leader_measured, const Vec3& q_measured,
+                           const Vec3& eta_reference, double dt_s);
+
+}  // namespace convoy::control

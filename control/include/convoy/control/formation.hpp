@@ -1,0 +1,21 @@
+#pragma once
+// Leader-follower geometry, Eq. 3-8. eta = (d, alpha, theta_F):
+//   d = |p_L - p_F|, beta = atan2(y_L - y_F, x_L - x_F), alpha = theta_F - beta.
+#include "convoy/control/omni_model.hpp"
+#include "convoy/control/types.hpp"
+
+namespace convoy::control {
+
+// eta from the two poses (Eq. 3-5); alpha wrapped to (-pi, pi].
+Vec3 FormationCoordinates(const Vec3& q_leader, const Vec3& q_follower);
+
+// Coupling matrices of Eq. 7: eta'' = A_L q_L'' + A_F q_F'' + d(eta, eta').
+// They depend on eta only through d and beta = theta_F - alpha.
+Mat3 LeaderCoupling(const Vec3& eta);    // A_L
+Mat3 FollowerCoupling(const Vec3& eta);  // A_F, det = -1/d
+Vec3 FormationDrift(const Vec3& eta, const Vec3& eta_dot);  // d(eta, eta')
+
+// A_F M^-1 B(theta_F) (Eq. 8): the follower's input matrix in formation coordinates.
+Mat3 FollowerInputMatrix(const OmniParams& follower, const Vec3& eta);
+
+}  // namespace convoy::control

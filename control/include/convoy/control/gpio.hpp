@@ -1,0 +1,57 @@
+#pragma once
+// Generalised proportional-integral observer (GPIO), Eq. 10-12 (leader) and Eq. 17-19
+// (follower), one independent third-order observer per axis:
+//   e_hat1' = e_hat2 + Lambda2 (e - e_hat1)
+//   e_hat2' = u + z_hat + Lambda1 (e - e_hat1)        (u = M^-1 B tau, or A_F M^-1 B tau)
+//   z_hat'  = Lambda0 (e - e_hat1)
+// Discretised once (DiscreteGpio) for a fixed dt, holding e and u constant over a step.
+// Exact zero-order hold is the default: forward Euler is unstable at 100 Hz for the paper's
+// follower gains (pole near -350 rad/s gives |1 + p dt| > 1) and is kept only as a contrast.
+#include <Eigen/Core>
+#include <array>
+
+#include "convoy/control/types.hpp"
+
+namespace convoy::control {
+
+// Per-axis pole placement s^3 + L2 s^2 + L1 s + L0 = (s + P)(s^2 + 2 Z W s + W^2).
+struct GpioPoles {
+  Vec3 p = Vec3::Constant(120.0);  // P, rad/s
+  Vec3 z = Vec3::Constant(2.0);    // Z (damping)
+  Vec3 w = Vec3::Constant(30.0);   // W, rad/s
+  void Validate() const;
+};
+
+struct GpioGains {
+  Vec3 lambda0, lambda1, lambda2;  // Lambda_0, Lambda_1, Lambda_2 (diagonals)
+};
+GpioGains GainsFromPoles(const GpioPoles& poles);
+
+enum class Discretisation { kExactZeroOrderHold, kForwardEuler };
+
+// Constant, derived parameters of the observer at one step size. Build once, share.
+struct DiscreteGpio {
+  double dt_s = 0.0;
+  std::array<bool, 3> angular_axis{};  // innovation e - e_hat1 is wrapped on these axes
+  // Per axis: x_{k+1} = phi x_k + gamma_e e_k + gamma_u u_k, x = (e_hat1, e_hat2, z_hat).
+  std::array<Eigen::Matrix3d, 3> phi;
+  std::array<Eigen::Vector3d, 3> gamma_e;
+  std::array<Eigen::Vector3d, 3> gamma_u;
+};
+DiscreteGpio Discretise(const GpioGains& gains, double dt_s, std::array<bool, 3> angular_axis,
+                        Discretisation method = Discretisation::kExactZeroOrderHold);
+
+struct GpioState {
+  Vec3 e_hat1 = Vec3::Zero();
+  Vec3 e_hat2 = Vec3::Zero();  // estimate of e'
+  Vec3 z_hat = Vec3::Zero();   // estimate of the total disturbance Psi
+  bool initialised = false;
+};
+
+// Starts the observer on the first measurement: e_hat1 = e, e_hat2 = z_hat = 0.
+void ResetGpio(GpioState& state, const Vec3& e);
+
+// One step from k to k+1 with the error e_k and the known input u_k held over the step.
+void StepGpio(const DiscreteGpio& gpio, GpioState& state, const Vec3& e, const Vec3& u);
+
+}  // namespace convoy::control

@@ -1,0 +1,40 @@
+#pragma once
+// Three-wheeled omnidirectional robot, Eq. 1-2 of Ramirez-Neria et al. 2023.
+// q = (x, y, theta) in the world frame; M q'' = B(theta) tau + psi.
+#include "convoy/control/types.hpp"
+
+namespace convoy::control {
+
+struct OmniParams {
+  double mass_kg = 1.82;                    // m
+  double wheel_radius_m = 0.03;             // r
+  double wheel_offset_rad = kPi / 6.0;      // delta: wheels at body angles delta, pi - delta, 3pi/2
+  double center_to_wheel_m = 0.11;          // D
+  double wheel_inertia_kgm2 = 3.06e-5;      // I_w
+  double body_inertia_kgm2 = 0.0071;        // I_0
+  double torque_limit_nm = 1.4;             // per-wheel saturation
+
+  // Throws std::invalid_argument ("expected X, got Y") on a non-physical parameter.
+  void Validate() const;
+};
+
+// Diagonal of the constant inertia matrix M (Eq. 1), from the kinetic energy
+// 1/2 m (x'^2 + y'^2) + 1/2 I_0 theta'^2 + 1/2 I_w sum(omega_i^2):
+// M = diag(m + 3 I_w / (2 r^2), m + 3 I_w / (2 r^2), I_0 + 3 I_w D^2 / r^2).
+Vec3 MassDiagonal(const OmniParams& p);
+Mat3 MassMatrix(const OmniParams& p);
+
+// Wheel Jacobian: omega = J(theta) q' (wheel angular speeds), row i = [-sin(theta+phi_i),
+// cos(theta+phi_i), D] / r.
+Mat3 WheelJacobian(const OmniParams& p, double theta_rad);
+
+// Input matrix B(theta) = J(theta)^T (Eq. 2): generalised force of the wheel torques.
+Mat3 InputMatrix(const OmniParams& p, double theta_rad);
+
+// Eq. 2: q'' = M^-1 B(theta) tau + psi (psi: disturbance as an acceleration).
+Vec3 Acceleration(const OmniParams& p, double theta_rad, const Vec3& tau_nm, const Vec3& psi);
+
+// Clamps each wheel torque to +-limit. Returns true when any wheel was clamped.
+bool SaturateTorques(Vec3& tau_nm, double limit_nm);
+
+}  // namespace convoy::control

@@ -1,0 +1,89 @@
+#include "convoy/control/omni_model.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace convoy::control {
+namespace {
+
+void RequirePositive(const char* name, double value) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    std::ostringstream message;
+    message << "robot parameter " << name << ": expected a finite value > 0, got " << value;
+    throw std::invalid_argument(message.str());
+  }
+}
+
+}  // namespace
+
+const char* ToString(StepStatus status) {
+  switch (status) {
+    case StepStatus::kOk: return "ok";
+    case StepStatus::kInvalidMeasurement: return "invalid_measurement";
+    case StepStatus::kDegenerateGeometry: return "degenerate_geometry";
+    case StepStatus::kStepMismatch: return "step_mismatch";
+  }
+  return "unknown";
+}
+
+void OmniParams::Validate() const {
+  RequirePositive("mass_kg", mass_kg);
+  RequirePositive("wheel_radius_m", wheel_radius_m);
+  RequirePositive("center_to_wheel_m", center_to_wheel_m);
+  RequirePositive("wheel_inertia_kgm2", wheel_inertia_kgm2);
+  RequirePositive("body_inertia_kgm2", body_inertia_kgm2);
+  RequirePositive("torque_limit_nm", torque_limit_nm);
+  // Wheels at delta, pi - delta, 3pi/2 must be distinct and span the plane: 0 < delta < pi/2.
+  if (!(std::isfinite(wheel_offset_rad) && wheel_offset_rad > 0.0 && wheel_offset_rad < kPi / 2)) {
+    std::ostringstream message;
+    message << "robot parameter wheel_offset_rad: expected a value in (0, pi/2), got "
+            << wheel_offset_rad;
+    throw std::invalid_argument(message.str());
+  }
+}
+
+Vec3 MassDiagonal(const OmniParams& p) {
+  const double r2 = p.wheel_radius_m * p.wheel_radius_m;
+  const double translational = p.mass_kg + 3.0 * p.wheel_inertia_kgm2 / (2.0 * r2);
+  const double rotational =
+      p.body_inertia_kgm2 + 3.0 * p.wheel_inertia_kgm2 * p.center_to_wheel_m * p.center_to_wheel_m / r2;
+  return Vec3(translational, translational, rotational);
+}
+
+Mat3 MassMatrix(const OmniParams& p) { return MassDiagonal(p).asDiagonal(); }
+
+Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {
+  const double phi[3] = {p.wheel_offset_rad, kPi - p.wheel_offset_rad, 1.5 * kPi};
+  Mat3 jacobian;
+  for (int i = 0; i < 3; ++i) {
+    const double angle = theta_rad + phi[i];
+    jacobian.row(i) << -std::sin(angle), std::cos(angle), p.center_to_wheel_m;
+  }
+  return jacobian / p.wheel_radius_m;
+}
+
+Mat3 InputMatrix(const OmniParams& p, double theta_rad) {
+  return WheelJacobian(p, theta_rad).transpose();
+}
+
+Vec3 Acceleration(const OmniParams& p, double theta_rad, const Vec3& tau_nm, const Vec3& psi) {
+  return (InputMatrix(p, theta_rad) * tau_nm).cwiseQuotient(MassDiagonal(p)) + psi;
+}
+
+bool SaturateTorques(Vec3& tau_nm, double limit_nm) {
+  bool clamped = false;
+  for (int i = 0; i < 3; ++i) {
+    if (tau_nm[i] > limit_nm) {
+      tau_nm[i] = limit_nm;
+      clamped = true;
+    } else if (tau_nm[i] < -limit_nm) {
+      tau_nm[i] = -limit_nm;
+      clamped = true;
+    }
+  }
+  return clamped;
+}
+
+}  // namespace convoy::control
