@@ -1,1 +1,10 @@
-# agents: see subdirectories
+# convoy::agents: the agent's pure core (role, observer, controller) and the agent process.
+add_library(convoy_agents
+  src/agent_core.cpp
+)
+add_library(convoy::agents ALIAS convoy_agents)
+target_include_directories(convoy_agents PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(convoy_agents PUBLIC convoy::control)
+convoy_strict_warnings(convoy_agents)

@@ -1,1 +1,21 @@
-# deploy: see subdirectories
+# convoy::deploy: the `convoy` command line (sim, and later launch/ctl/report), run summaries,
+# metrics; plus the launcher scripts, DDS profiles (dds/) and scenarios (scenarios/).
+# TEMPORARY guard while scenario/ and plant/ land.
+if(NOT (TARGET convoy::scenario AND TARGET convoy::plant))
+  return()
+endif()
+add_library(convoy_deploy
+  src/metrics.cpp
+  src/run_summary.cpp
+  src/simulation.cpp
+)
+add_library(convoy::deploy ALIAS convoy_deploy)
+target_include_directories(convoy_deploy PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(convoy_deploy PUBLIC convoy::agents convoy::scenario convoy::plant)
+convoy_strict_warnings(convoy_deploy)
+
+add_executable(convoy src/convoy_main.cpp)
+target_link_libraries(convoy PRIVATE convoy::deploy CLI11::CLI11)
+convoy_strict_warnings(convoy)
+install(TARGETS convoy RUNTIME DESTINATION bin)

@@ -1,0 +1,59 @@
+#pragma once
+// The pure core of one robot's agent: its role, its observer and its controller. The DDS agent
+// process and the in-process simulation (`convoy sim`) run this same code, so a lockstep launch
+// and a simulation of one scenario compute the same torques.
+#include <cstdint>
+
+#include "convoy/control/controller.hpp"
+#include "convoy/control/trajectory.hpp"
+
+namespace convoy::agents {
+
+enum class Role { kLeader, kFollower, kOut };
+const char* ToString(Role role);
+
+// What the supervisor assigns a robot (Remark 1: every follower may lead the next robot).
+struct Assignment {
+  Role role = Role::kOut;
+  int leader_id = 0;                       // followers only
+  control::Trajectory trajectory;          // leaders only: q*(t)
+  control::FormationReference formation;   // followers only: eta*(t)
+  std::uint32_t epoch = 0;                 // bumps on every re-chaining
+};
+
+// Constant parameters: one controller per role, both built once so a role change at run time
+// needs no allocation and no re-discretisation.
+struct AgentParams {
+  int robot_id = 0;
+  control::ControllerParams leader;
+  control::ControllerParams follower;
+};
+
+struct AgentStep {
+  Role role = Role::kOut;
+  control::ControlOutput control;  // torques, errors, observer estimates, status
+  control::Vec3 reference = control::Vec3::Zero();  // q*(t) (leader) or eta*(t) (follower)
+};
+
+class AgentCore {
+ public:
+  explicit AgentCore(AgentParams params);
+
+  // A new assignment resets the controller state when the role or the leader changes (the old
+  // observer estimates describe another error signal); a same-role update keeps it.
+  void Assign(const Assignment& assignment);
+  const Assignment& assignment() const { return assignment_; }
+  const AgentParams& params() const { return params_; }
+
+  // One control step at time t_s. `leader_pose` is ignored for a leader; a follower needs it.
+  // A robot that is out of the convoy gets zero torque. No allocation, no throw.
+  AgentStep Step(double t_s, const control::Vec3& own_pose, const control::Vec3& leader_pose,
+                 double dt_s);
+
+ private:
+  AgentParams params_;
+  Assignment assignment_;
+  control::ControllerState state_;
+};
+
+}  // namespace convoy::agents

@@ -1,0 +1,137 @@
+#include "convoy/deploy/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "convoy/agents/agent_core.hpp"
+#include "convoy/plant/plant.hpp"
+
+namespace convoy::deploy {
+namespace {
+
+using control::Vec3;
+
+std::unique_ptr<plant::Plant> MakePlant(const scenario::Scenario& scenario, PlantKind kind) {
+  std::vector<control::OmniParams> models;
+  std::vector<plant::RobotState> initial;
+  for (const scenario::RobotConfig& robot : scenario.robots) {
+    models.push_back(robot.model);
+    plant::RobotState state;
+    state.q = robot.initial_pose;
+    initial.push_back(state);
+  }
+  if (kind == PlantKind::kModel) {
+    return std::make_unique<plant::ModelPlant>(std::move(models), std::move(initial),
+                                               scenario.plant_substeps);
+  }
+  return std::make_unique<plant::BulletPlant>(std::move(models), std::move(initial),
+                                              scenario::MakeBulletConfig(scenario));
+}
+
+agents::Assignment InitialAssignment(const scenario::Scenario& scenario,
+                                     const scenario::RobotConfig& robot) {
+  agents::Assignment assignment;
+  if (robot.leader_id) {
+    assignment.role = agents::Role::kFollower;
+    assignment.leader_id = *robot.leader_id;
+    assignment.formation = robot.formation;
+  } else {
+    assignment.role = agents::Role::kLeader;
+    assignment.trajectory = scenario.leader_trajectory;
+  }
+  return assignment;
+}
+
+}  // namespace
+
+const char* ToString(PlantKind kind) { return kind == PlantKind::kModel ? "model" : "bullet"; }
+
+RunSummary RunSimulation(const scenario::Scenario& scenario, const SimulationOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::size_t n = scenario.robots.size();
+  const double dt_s = scenario.step_s;
+  const auto ticks = static_cast<std::int64_t>(std::llround(scenario.duration_s / dt_s));
+  const double window_start_s = std::max(0.0, scenario.duration_s - 10.0);
+
+  std::unordered_map<int, std::size_t> index_of;
+  for (std::size_t i = 0; i < n; ++i) index_of[scenario.robots[i].id] = i;
+
+  std::vector<agents::AgentCore> agents;
+  std::vector<RobotMetrics> metrics;
+  std::vector<std::size_t> leader_index(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const scenario::RobotConfig& robot = scenario.robots[i];
+    agents::AgentParams params{robot.id, scenario::LeaderParams(scenario, robot),
+                               scenario::FollowerParams(scenario, robot)};
+    agents.emplace_back(std::move(params));
+    agents.back().Assign(InitialAssignment(scenario, robot));
+    metrics.emplace_back(robot.id, window_start_s);
+    if (robot.leader_id) leader_index[i] = index_of.at(*robot.leader_id);
+  }
+
+  std::unique_ptr<plant::Plant> world = MakePlant(scenario, options.plant);
+  plant::PoseSensor sensor(scenario::MakeSensorConfig(scenario), n, dt_s);
+  std::vector<Vec3> measured(n), tau(n), psi(n);
+
+  auto last_progress = wall_start;
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    const double t_s = static_cast<double>(k) * dt_s;
+    for (std::size_t i = 0; i < n; ++i) measured[i] = sensor.Measure(i, world->state(i));
+    for (std::size_t i = 0; i < n; ++i) {
+      const scenario::RobotConfig& robot = scenario.robots[i];
+      const agents::AgentStep step =
+          agents[i].Step(t_s, measured[i], measured[leader_index[i]], dt_s);
+      tau[i] = step.control.tau_nm;
+      psi[i] = robot.disturbance.Evaluate(t_s);
+      // Figures come from the true poses, not the measured ones.
+      const Vec3& q = world->state(i).q;
+      const Vec3 error = step.role == agents::Role::kFollower
+                             ? FollowerError(world->state(leader_index[i]).q, q, step.reference)
+                             : LeaderError(q, step.reference);
+      metrics[i].Add(t_s, dt_s, step.role, robot.leader_id, error, tau[i], step.control.z_hat,
+                     step.control.saturated);
+      if (options.on_sample) {
+        TickSample sample;
+        sample.t_s = t_s;
+        sample.robot_id = robot.id;
+        sample.role = step.role;
+        sample.leader_id = robot.leader_id.value_or(0);
+        sample.q = q;
+        sample.reference = step.reference;
+        sample.error = error;
+        sample.tau_nm = tau[i];
+        sample.z_hat = step.control.z_hat;
+        sample.e_hat2 = step.control.e_hat2;
+        sample.saturated = step.control.saturated;
+        sample.status = step.control.status;
+        options.on_sample(sample);
+      }
+    }
+    world->Step(tau, psi, dt_s);
+    if (options.on_progress) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_progress >= std::chrono::seconds(1)) {
+        last_progress = now;
+        options.on_progress(t_s + dt_s, std::chrono::duration<double>(now - wall_start).count());
+      }
+    }
+  }
+
+  RunSummary summary;
+  summary.scenario = scenario.name;
+  summary.mode = "sim";
+  summary.plant = ToString(options.plant);
+  summary.controller = control::ToString(scenario.controller.kind);
+  summary.robots = static_cast<int>(n);
+  summary.duration_s = scenario.duration_s;
+  summary.ticks = ticks;
+  for (const RobotMetrics& m : metrics) summary.per_robot.push_back(m.Summary());
+  summary.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return summary;
+}
+
+}  // namespace convoy::deploy

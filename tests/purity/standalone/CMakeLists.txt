@@ -1,0 +1,10 @@
+# Builds control/ on its own, with Eigen as the only dependency found.
+cmake_minimum_required(VERSION 3.25)
+project(convoy_control_standalone LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+function(convoy_strict_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+endfunction()
+add_subdirectory(${CONVOY_SOURCE_DIR}/control control)
