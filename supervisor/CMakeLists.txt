@@ -1,1 +1,9 @@
-# supervisor: see subdirectories
+# convoy::supervisor: formation assignment and re-chaining (pure), and the supervisor process.
+add_library(convoy_supervisor
+  src/formation_plan.cpp
+)
+add_library(convoy::supervisor ALIAS convoy_supervisor)
+target_include_directories(convoy_supervisor PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(convoy_supervisor PUBLIC convoy::agents)
+convoy_strict_warnings(convoy_supervisor)

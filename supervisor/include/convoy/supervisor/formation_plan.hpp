@@ -1,0 +1,67 @@
+#pragma once
+// Who leads whom, as robots come and go. The scenario configures a tree (normally a chain:
+// robot k+1 follows robot k, Remark 1 of the paper); robots can be lost (process died,
+// liveliness lost), removed by an operator, and come back. The effective formation re-chains
+// around the missing: a present robot follows its nearest present ancestor in the configured
+// tree. If the root is missing, the first present orphan (in configured order) takes over the
+// leader's trajectory and the other orphans follow it.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "convoy/agents/agent_core.hpp"
+#include "convoy/control/trajectory.hpp"
+
+namespace convoy::supervisor {
+
+struct ConfiguredRobot {
+  int id = 0;
+  std::optional<int> leader_id;            // empty for the root
+  control::FormationReference formation;   // eta* to its leader
+};
+
+struct AssignmentChange {
+  int robot_id = 0;
+  agents::Role old_role = agents::Role::kOut, new_role = agents::Role::kOut;
+  int old_leader_id = 0, new_leader_id = 0;  // 0: none
+  std::string Describe() const;              // e.g. "follower of 5 -> follower of 4"
+};
+
+class FormationPlan {
+ public:
+  // `robots` in configured order (leaders before their followers); validated by the scenario
+  // loader (one root, no cycles, known leaders). All robots start present.
+  FormationPlan(std::vector<ConfiguredRobot> robots, control::Trajectory leader_trajectory);
+
+  // Each call returns what changed in the effective formation (empty if nothing did) and
+  // bumps the epoch when something did. Unknown ids are ignored (and return no change).
+  std::vector<AssignmentChange> MarkLost(int robot_id);
+  std::vector<AssignmentChange> MarkPresent(int robot_id);
+  std::vector<AssignmentChange> SetFormation(int robot_id, const control::FormationReference& ref);
+
+  bool Knows(int robot_id) const { return Find(robot_id) != nullptr; }
+  bool IsPresent(int robot_id) const;
+  std::uint32_t epoch() const { return epoch_; }
+  const std::vector<int>& robot_ids() const { return ids_; }
+
+  // The effective assignment of one robot (role kOut when it is missing), with the epoch.
+  agents::Assignment AssignmentOf(int robot_id) const;
+
+ private:
+  struct Slot {
+    ConfiguredRobot config;
+    bool present = true;
+    agents::Role role = agents::Role::kOut;
+    int leader_id = 0;
+  };
+  const Slot* Find(int robot_id) const;
+  Slot* Find(int robot_id);
+  std::vector<AssignmentChange> Recompute();
+
+  std::vector<Slot> slots_;
+  std::vector<int> ids_;
+  control::Trajectory leader_trajectory_;
+  std::uint32_t epoch_ = 1;
+};
+
+}  // namespace convoy::supervisor

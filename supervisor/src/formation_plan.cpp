@@ -1,0 +1,112 @@
+#include "convoy/supervisor/formation_plan.hpp"
+
+#include <utility>
+
+namespace convoy::supervisor {
+namespace {
+
+std::string RoleText(agents::Role role, int leader_id) {
+  if (role == agents::Role::kFollower) return "follower of " + std::to_string(leader_id);
+  return agents::ToString(role);
+}
+
+}  // namespace
+
+std::string AssignmentChange::Describe() const {
+  return RoleText(old_role, old_leader_id) + " -> " + RoleText(new_role, new_leader_id);
+}
+
+FormationPlan::FormationPlan(std::vector<ConfiguredRobot> robots,
+                             control::Trajectory leader_trajectory)
+    : leader_trajectory_(std::move(leader_trajectory)) {
+  for (ConfiguredRobot& robot : robots) {
+    ids_.push_back(robot.id);
+    slots_.push_back(Slot{std::move(robot)});
+  }
+  Recompute();
+  epoch_ = 1;
+}
+
+const FormationPlan::Slot* FormationPlan::Find(int robot_id) const {
+  for (const Slot& slot : slots_) {
+    if (slot.config.id == robot_id) return &slot;
+  }
+  return nullptr;
+}
+
+FormationPlan::Slot* FormationPlan::Find(int robot_id) {
+  return const_cast<Slot*>(std::as_const(*this).Find(robot_id));
+}
+
+bool FormationPlan::IsPresent(int robot_id) const {
+  const Slot* slot = Find(robot_id);
+  return slot != nullptr && slot->present;
+}
+
+std::vector<AssignmentChange> FormationPlan::MarkLost(int robot_id) {
+  Slot* slot = Find(robot_id);
+  if (slot == nullptr || !slot->present) return {};
+  slot->present = false;
+  return Recompute();
+}
+
+std::vector<AssignmentChange> FormationPlan::MarkPresent(int robot_id) {
+  Slot* slot = Find(robot_id);
+  if (slot == nullptr || slot->present) return {};
+  slot->present = true;
+  return Recompute();
+}
+
+std::vector<AssignmentChange> FormationPlan::SetFormation(int robot_id,
+                                                          const control::FormationReference& ref) {
+  Slot* slot = Find(robot_id);
+  if (slot == nullptr) return {};
+  slot->config.formation = ref;
+  ++epoch_;  // the reference is part of the assignment: agents must see a new epoch
+  return {AssignmentChange{robot_id, slot->role, slot->role, slot->leader_id, slot->leader_id}};
+}
+
+std::vector<AssignmentChange> FormationPlan::Recompute() {
+  // Configured order has leaders before followers, so one pass sees every ancestor first.
+  int acting_root = 0;
+  std::vector<AssignmentChange> changes;
+  for (Slot& slot : slots_) {
+    agents::Role role = agents::Role::kOut;
+    int leader = 0;
+    if (slot.present) {
+      std::optional<int> ancestor = slot.config.leader_id;
+      while (ancestor && !Find(*ancestor)->present) ancestor = Find(*ancestor)->config.leader_id;
+      if (ancestor) {
+        role = agents::Role::kFollower;
+        leader = *ancestor;
+      } else if (acting_root == 0) {
+        role = agents::Role::kLeader;
+        acting_root = slot.config.id;
+      } else {
+        role = agents::Role::kFollower;  // another orphan: follow the acting root
+        leader = acting_root;
+      }
+    }
+    if (role != slot.role || leader != slot.leader_id) {
+      changes.push_back(AssignmentChange{slot.config.id, slot.role, role, slot.leader_id, leader});
+      slot.role = role;
+      slot.leader_id = leader;
+    }
+  }
+  if (!changes.empty()) ++epoch_;
+  return changes;
+}
+
+agents::Assignment FormationPlan::AssignmentOf(int robot_id) const {
+  agents::Assignment assignment;
+  assignment.epoch = epoch_;
+  const Slot* slot = Find(robot_id);
+  if (slot == nullptr) return assignment;
+  assignment.role = slot->role;
+  assignment.leader_id = slot->leader_id;
+  if (slot->role == agents::Role::kLeader) assignment.trajectory = leader_trajectory_;
+  assignment.formation = slot->config.formation;
+  return assignment;
+}
+
+}  // namespace convoy::supervisor
