@@ -1,5 +1,6 @@
 #include "convoy/control/controller.hpp"
 
+#include <Eigen/LU>  // Matrix3d::inverse() (declared in Core, defined here)
 #include <cmath>
 
 #include "convoy/control/angles.hpp"
@@ -43,17 +44,28 @@ ControlOutput Rejected(StepStatus status) {
 
 // Applies tau = input_matrix^-1 v, saturates, and advances the observer with the torque that
 // was actually applied, u = input_matrix tau_sat (so saturation does not wind the observer up).
-ControlOutput Actuate(const ControllerParams& params, ControllerState& state, const Vec3& e,
-                      const Mat3& input_matrix, double dt_s) {
+// Works on a copy of the state and commits it only when the step succeeds: a rejected step
+// (e.g. an error that overflows to inf) leaves the observer and nu exactly as they were.
+ControlOutput Actuate(const ControllerParams& params, ControllerState& committed_state,
+                      const Vec3& e, const Mat3& input_matrix, double dt_s) {
+  ControllerState state = committed_state;
+  if (!state.observer.initialised) ResetGpio(state.observer, e);
   ControlOutput output;
   output.error = e;
   output.e_hat2 = state.observer.e_hat2;
   output.z_hat = state.observer.z_hat;
   const Vec3 v = DesiredErrorAcceleration(params, state, e, dt_s);
   output.tau_nm = input_matrix.inverse() * v;
-  if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kDegenerateGeometry);
+  // B and A_F (d >= min_distance_m) are well conditioned: a non-finite torque means the error
+  // was absurd enough for K e or |s|^1/2 to overflow.
+  if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);
   output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
   StepGpio(params.observer, state.observer, e, input_matrix * output.tau_nm);
+  const GpioState& next = state.observer;
+  if (!(next.e_hat1.allFinite() && next.e_hat2.allFinite() && next.z_hat.allFinite())) {
+    return Rejected(StepStatus::kInvalidMeasurement);  // an absurd (if finite) error
+  }
+  committed_state = state;
   return output;
 }
 
@@ -107,7 +119,7 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
   }
   Vec3 e = q_measured - q_reference;  // Eq. 9
   e[2] = WrapAngle(e[2]);
-  if (!state.observer.initialised) ResetGpio(state.observer, e);
+  if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e'' = M^-1 B tau + Psi_L: the input map of Eq. 14 is M^-1 B(theta_L).
   const Mat3 input_matrix = MassDiagonal(params.robot).cwiseInverse().asDiagonal() *
                             InputMatrix(params.robot, q_measured[2]);
@@ -126,7 +138,7 @@ ControlOutput FollowerStep(const ControllerParams& params, ControllerState& stat
   Vec3 e = eta - eta_reference;  // Eq. 16
   e[1] = WrapAngle(e[1]);
   e[2] = WrapAngle(e[2]);
-  if (!state.observer.initialised) ResetGpio(state.observer, e);
+  if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e_eta'' = A_F M^-1 B tau_F + Psi_LF (Eq. 8, 16): the input map of Eq. 21.
   return Actuate(params, state, e, FollowerInputMatrix(params.robot, eta), dt_s);
 }

@@ -14,7 +14,7 @@ inline constexpr double kPi = std::numbers::pi;
 // torques: on anything but kOk the torques are zero and the observer state is unchanged.
 enum class StepStatus {
   kOk = 0,
-  kInvalidMeasurement,  // a pose or reference held NaN or inf
+  kInvalidMeasurement,  // a pose or reference held NaN or inf, or the error overflowed
   kDegenerateGeometry,  // follower and leader closer than min_distance_m (A_F singular, Eq. 7)
   kStepMismatch,        // dt_s differs from the dt the observer was discretised for
 };
