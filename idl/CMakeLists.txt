@@ -1,1 +1,5 @@
-# idl: see subdirectories
+# idl: the wire contract. Scenario schema + loader here; DDS types in dds/ (owned separately).
+add_subdirectory(scenario)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
+  add_subdirectory(dds)
+endif()

@@ -1,0 +1,179 @@
+#pragma once
+// A convoy scenario as plain structs, loaded from a protobuf text file
+// (idl/scenario/scenario.proto, deploy/scenarios/*.pbtxt) and validated once, at load.
+// Nothing here exposes protobuf: the rest of the code sees only these structs.
+//
+// Bad input throws ScenarioError, whose what() reads
+//   "<file>:<line>:<column>: <field.path>: expected X, got Y"
+// (1-based line and column of the offending field, e.g. "robot[2].model.mass_kg", robot index
+// 0-based in file order).
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "convoy/control/controller.hpp"
+#include "convoy/control/gpio.hpp"
+#include "convoy/control/omni_model.hpp"
+#include "convoy/control/trajectory.hpp"
+#include "convoy/control/types.hpp"
+
+namespace convoy::scenario {
+
+// amplitude * sin(omega_rad_s * t + phase_rad).
+struct SinusoidTerm {
+  double amplitude = 0.0;
+  double omega_rad_s = 0.0;
+  double phase_rad = 0.0;
+};
+
+// constant + sum of the terms.
+struct DisturbanceAxis {
+  double constant = 0.0;
+  std::vector<SinusoidTerm> terms;
+};
+
+// The paper's psi(t) (Eq. 1-2), an acceleration: axis 0, 1 in m/s^2 (x, y), axis 2 in rad/s^2.
+struct Disturbance {
+  std::array<DisturbanceAxis, 3> axis;
+  double start_s = 0.0;  // active for start_s <= t < end_s
+  double end_s = std::numeric_limits<double>::infinity();
+
+  // psi(t_s); zero outside the active window. No allocation, no throw.
+  control::Vec3 Evaluate(double t_s) const;
+};
+
+struct RobotConfig {
+  int id = 0;
+  std::optional<int> leader_id;  // none: the convoy's root (the leader tracking the trajectory)
+  control::OmniParams model;
+  control::Vec3 initial_pose = control::Vec3::Zero();  // (x_m, y_m, theta_rad)
+  control::FormationReference formation;               // eta* to its leader (followers only)
+  Disturbance disturbance;
+
+  bool IsRoot() const { return !leader_id.has_value(); }
+};
+
+// Defaults are the paper's Section 5.1 gains.
+struct ControllerConfig {
+  control::ControllerKind kind = control::ControllerKind::kAdrc;
+  control::AdrcGains leader_adrc{control::Vec3(225, 225, 100), control::Vec3(90, 90, 60)};
+  control::AdrcGains follower_adrc{control::Vec3(144, 100, 100), control::Vec3(72, 60, 60)};
+  control::SlidingModeGains leader_sliding_mode;    // K = 30, K_bar = 0.01, beta = 6
+  control::SlidingModeGains follower_sliding_mode;  // same
+  control::GpioPoles leader_observer{control::Vec3::Constant(120.0), control::Vec3::Constant(2.0),
+                                     control::Vec3::Constant(30.0)};
+  control::GpioPoles follower_observer{control::Vec3::Constant(120.0), control::Vec3::Constant(3.0),
+                                       control::Vec3::Constant(60.0)};
+  control::Discretisation discretisation = control::Discretisation::kExactZeroOrderHold;
+};
+
+struct PlantConfig {
+  enum class Mode { kLockstep, kRealTime };
+  Mode mode = Mode::kLockstep;
+  double lockstep_deadline_ms = 100.0;
+  double viscous_friction_n_s_per_m = 0.0;
+  double coulomb_friction_n = 0.0;
+  double angular_viscous_friction_nm_s_per_rad = 0.0;
+  double angular_coulomb_friction_nm = 0.0;
+  double gravity_mps2 = 9.81;  // magnitude, along -z
+};
+
+// Rectangle [x_min, x_max] x [y_min, y_max], ground rising along +axis when tilt_rad > 0.
+struct InclinedPlatform {
+  enum class Axis { kX, kY };
+  double x_min_m = 0.0, x_max_m = 0.0, y_min_m = 0.0, y_max_m = 0.0;
+  double tilt_rad = 0.0;  // |tilt_rad| < pi/4
+  Axis axis = Axis::kX;
+};
+
+struct Obstacle {
+  double x_m = 0.0, y_m = 0.0, radius_m = 0.0;
+};
+
+struct SensorConfig {
+  double position_noise_stddev_m = 0.0;
+  double angle_noise_stddev_rad = 0.0;
+  double latency_s = 0.0;
+  double rate_hz = 100.0;  // resolved at load: 1 / step_s unless the file sets it
+  std::uint64_t seed = 1;
+};
+
+struct DdsConfig {
+  enum class Discovery { kAuto, kSimple, kServer };
+  int domain_id = 0;
+  std::string profile;  // empty: the default profile
+  Discovery discovery = Discovery::kAuto;
+  std::string discovery_server = "127.0.0.1:11811";
+};
+
+struct Fault {
+  enum class Kind { kKill, kStop, kRestart };
+  Kind kind = Kind::kKill;
+  double at_s = 0.0;
+  int robot_id = 0;
+  double duration_s = 0.0;  // kStop only
+};
+
+struct Scenario {
+  std::string name, description, source_path;
+  double step_s = 0.01;
+  double duration_s = 0.0;
+  int plant_substeps = 10;
+  control::Trajectory leader_trajectory;
+  std::vector<RobotConfig> robots;  // in file order
+  ControllerConfig controller;
+  PlantConfig plant;
+  std::vector<InclinedPlatform> platforms;
+  std::vector<Obstacle> obstacles;
+  SensorConfig sensor;
+  DdsConfig dds;
+  std::vector<Fault> faults;  // in file order
+
+  // The number of control steps, duration_s / step_s rounded.
+  long StepCount() const;
+  int RootId() const;
+  // Throws std::out_of_range for an id that is not in the scenario.
+  const RobotConfig& Robot(int id) const;
+  // Ids of the robots whose leader is `id`, in file order.
+  std::vector<int> FollowersOf(int id) const;
+  // All ids, leaders before their followers (breadth first from the root, file order within a
+  // level).
+  std::vector<int> TopologicalOrder() const;
+};
+
+class ScenarioError : public std::runtime_error {
+ public:
+  // line and column are 1-based; 0 means "no position" (e.g. a file that cannot be read).
+  ScenarioError(std::string source, int line, int column, std::string field_path,
+                std::string problem);
+
+  const std::string& source() const { return source_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+  const std::string& field_path() const { return field_path_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string source_;
+  int line_;
+  int column_;
+  std::string field_path_;
+  std::string problem_;
+};
+
+// Reads, parses and validates a scenario file. source_path is set to `path`.
+Scenario LoadScenario(const std::filesystem::path& path);
+// Parses and validates scenario text; source_name names it in errors (and is source_path).
+Scenario ParseScenario(std::string_view text, std::string_view source_name);
+
+// Controller parameters of one robot in a role, discretised at the scenario's step_s.
+control::ControllerParams LeaderParams(const Scenario& scenario, const RobotConfig& robot);
+control::ControllerParams FollowerParams(const Scenario& scenario, const RobotConfig& robot);
+
+}  // namespace convoy::scenario

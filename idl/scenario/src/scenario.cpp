@@ -1,0 +1,111 @@
+// The scenario structs' own behaviour: disturbance evaluation, topology queries, errors and
+// controller parameters. The protobuf side (parsing, validation) is in loader.cpp.
+#include "convoy/scenario/scenario.hpp"
+
+#include <cmath>
+#include <deque>
+#include <sstream>
+#include <string>
+#include <utility>
+
+namespace convoy::scenario {
+namespace {
+
+std::string FormatError(const std::string& source, int line, int column,
+                        const std::string& field_path, const std::string& problem) {
+  std::ostringstream text;
+  text << source;
+  if (line > 0) text << ':' << line << ':' << column;
+  text << ": ";
+  if (!field_path.empty()) text << field_path << ": ";
+  text << problem;
+  return text.str();
+}
+
+}  // namespace
+
+ScenarioError::ScenarioError(std::string source, int line, int column, std::string field_path,
+                             std::string problem)
+    : std::runtime_error(FormatError(source, line, column, field_path, problem)),
+      source_(std::move(source)),
+      line_(line),
+      column_(column),
+      field_path_(std::move(field_path)),
+      problem_(std::move(problem)) {}
+
+control::Vec3 Disturbance::Evaluate(double t_s) const {
+  control::Vec3 psi = control::Vec3::Zero();
+  if (!(t_s >= start_s && t_s < end_s)) return psi;
+  for (int i = 0; i < 3; ++i) {
+    double value = axis[i].constant;
+    for (const SinusoidTerm& term : axis[i].terms) {
+      value += term.amplitude * std::sin(term.omega_rad_s * t_s + term.phase_rad);
+    }
+    psi[i] = value;
+  }
+  return psi;
+}
+
+long Scenario::StepCount() const { return std::lround(duration_s / step_s); }
+
+int Scenario::RootId() const {
+  for (const RobotConfig& robot : robots) {
+    if (robot.IsRoot()) return robot.id;
+  }
+  throw std::logic_error("scenario '" + name + "' has no root robot (it was not validated)");
+}
+
+const RobotConfig& Scenario::Robot(int id) const {
+  for (const RobotConfig& robot : robots) {
+    if (robot.id == id) return robot;
+  }
+  throw std::out_of_range("scenario '" + name + "': expected a robot id in the scenario, got " +
+                          std::to_string(id));
+}
+
+std::vector<int> Scenario::FollowersOf(int id) const {
+  std::vector<int> followers;
+  for (const RobotConfig& robot : robots) {
+    if (robot.leader_id == id) followers.push_back(robot.id);
+  }
+  return followers;
+}
+
+std::vector<int> Scenario::TopologicalOrder() const {
+  std::vector<int> order;
+  order.reserve(robots.size());
+  std::deque<int> pending{RootId()};
+  while (!pending.empty()) {
+    const int id = pending.front();
+    pending.pop_front();
+    order.push_back(id);
+    for (int follower : FollowersOf(id)) pending.push_back(follower);
+  }
+  return order;
+}
+
+control::ControllerParams LeaderParams(const Scenario& scenario, const RobotConfig& robot) {
+  const ControllerConfig& config = scenario.controller;
+  control::ControllerParams params;
+  params.robot = robot.model;
+  params.kind = config.kind;
+  params.adrc = config.leader_adrc;
+  params.sliding_mode = config.leader_sliding_mode;
+  params.observer =
+      control::LeaderObserver(config.leader_observer, scenario.step_s, config.discretisation);
+  return params;
+}
+
+control::ControllerParams FollowerParams(const Scenario& scenario, const RobotConfig& robot) {
+  const ControllerConfig& config = scenario.controller;
+  control::ControllerParams params;
+  params.robot = robot.model;
+  params.kind = config.kind;
+  params.adrc = config.follower_adrc;
+  params.sliding_mode = config.follower_sliding_mode;
+  params.observer =
+      control::FollowerObserver(config.follower_observer, scenario.step_s, config.discretisation);
+  return params;
+}
+
+}  // namespace convoy::scenario

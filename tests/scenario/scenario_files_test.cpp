@@ -1,0 +1,218 @@
+// The scenario files in deploy/scenarios load and hold the paper's values
+// (shared/paper/equations.md, "Section 5.1 scenario").
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <variant>
+
+#include "convoy/control/controller.hpp"
+#include "convoy/control/formation.hpp"
+#include "convoy/control/trajectory.hpp"
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::scenario {
+namespace {
+
+using control::kPi;
+using control::Vec3;
+
+const std::filesystem::path kScenarioDir = CONVOY_SCENARIO_DIR;
+
+Scenario Load(const char* file) { return LoadScenario(kScenarioDir / file); }
+
+void ExpectVec3Eq(const Vec3& actual, const Vec3& expected, double tolerance = 1e-12) {
+  EXPECT_NEAR(actual[0], expected[0], tolerance);
+  EXPECT_NEAR(actual[1], expected[1], tolerance);
+  EXPECT_NEAR(actual[2], expected[2], tolerance);
+}
+
+// Section 5.1, as printed (minus read where an operator was lost).
+Vec3 PaperLeaderDisturbance(double t) {
+  return Vec3(4 + std::cos(0.2 * t), 2 + 3 * std::sin(0.2 * t), 2 - 3 * std::sin(0.2 * t));
+}
+Vec3 PaperFollowerDisturbance(double t) {
+  return Vec3(4 + std::sin(0.2 * t), 2 - 3 * std::cos(0.2 * t), 2 + 3 * std::cos(0.2 * t));
+}
+
+void ExpectPaperRobotModel(const control::OmniParams& model) {
+  EXPECT_DOUBLE_EQ(model.mass_kg, 1.82);
+  EXPECT_DOUBLE_EQ(model.wheel_radius_m, 0.03);
+  EXPECT_DOUBLE_EQ(model.wheel_offset_rad, kPi / 6);
+  EXPECT_DOUBLE_EQ(model.center_to_wheel_m, 0.11);
+  EXPECT_DOUBLE_EQ(model.wheel_inertia_kgm2, 3.06e-5);
+  EXPECT_DOUBLE_EQ(model.body_inertia_kgm2, 0.0071);
+  EXPECT_DOUBLE_EQ(model.torque_limit_nm, 1.4);
+}
+
+void ExpectPaperLissajous(const control::Trajectory& trajectory) {
+  ASSERT_TRUE(std::holds_alternative<control::Lissajous>(trajectory));
+  const double w = 2 * kPi / 30;
+  for (double t : {0.0, 3.3, 17.0, 42.5, 60.0}) {
+    const control::Reference r = control::Evaluate(trajectory, t);
+    ExpectVec3Eq(r.q, Vec3(std::cos(w * t), std::sin(2 * w * t), 0.0));
+  }
+}
+
+void ExpectPaperFormation(const control::FormationReference& formation) {
+  for (double t : {0.0, 10.0, 33.3}) {
+    ExpectVec3Eq(control::Evaluate(formation, t), Vec3(0.4, kPi / 4, 0.0));
+  }
+}
+
+void ExpectPaperObservers(const ControllerConfig& c) {
+  ExpectVec3Eq(c.leader_observer.p, Vec3::Constant(120));
+  ExpectVec3Eq(c.leader_observer.z, Vec3::Constant(2));
+  ExpectVec3Eq(c.leader_observer.w, Vec3::Constant(30));
+  ExpectVec3Eq(c.follower_observer.p, Vec3::Constant(120));
+  ExpectVec3Eq(c.follower_observer.z, Vec3::Constant(3));
+  ExpectVec3Eq(c.follower_observer.w, Vec3::Constant(60));
+  EXPECT_EQ(c.discretisation, control::Discretisation::kExactZeroOrderHold);
+}
+
+void ExpectPaperAdrcGains(const ControllerConfig& c) {
+  ExpectVec3Eq(c.leader_adrc.kp, Vec3(225, 225, 100));
+  ExpectVec3Eq(c.leader_adrc.kd, Vec3(90, 90, 60));
+  ExpectVec3Eq(c.follower_adrc.kp, Vec3(144, 100, 100));
+  ExpectVec3Eq(c.follower_adrc.kd, Vec3(72, 60, 60));
+}
+
+void ExpectPaperDisturbances(const RobotConfig& leader, const RobotConfig& follower) {
+  for (double t : {0.0, 1.3, 7.7, 15.0, 31.4, 59.99}) {
+    ExpectVec3Eq(leader.disturbance.Evaluate(t), PaperLeaderDisturbance(t));
+    ExpectVec3Eq(follower.disturbance.Evaluate(t), PaperFollowerDisturbance(t));
+  }
+}
+
+TEST(ScenarioFiles, EveryShippedScenarioLoads) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kScenarioDir)) {
+    if (entry.path().extension() != ".pbtxt") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW({
+      const Scenario scenario = LoadScenario(entry.path());
+      EXPECT_EQ(scenario.name, entry.path().stem().string());
+    });
+    ++count;
+  }
+  EXPECT_GE(count, 3);
+}
+
+TEST(ScenarioFiles, PaperSimIsSection51) {
+  const Scenario s = Load("paper-sim.pbtxt");
+  EXPECT_EQ(s.name, "paper-sim");
+  EXPECT_EQ(s.source_path, (kScenarioDir / "paper-sim.pbtxt").string());
+  EXPECT_DOUBLE_EQ(s.step_s, 0.01);
+  EXPECT_DOUBLE_EQ(s.duration_s, 60.0);
+  EXPECT_EQ(s.StepCount(), 6000);
+  EXPECT_EQ(s.plant_substeps, 10);
+  ExpectPaperLissajous(s.leader_trajectory);
+
+  ASSERT_EQ(s.robots.size(), 2u);
+  const RobotConfig& leader = s.Robot(1);
+  const RobotConfig& follower = s.Robot(2);
+  EXPECT_EQ(s.RootId(), 1);
+  EXPECT_FALSE(leader.leader_id.has_value());
+  EXPECT_EQ(follower.leader_id, 1);
+  ExpectVec3Eq(leader.initial_pose, Vec3(0.6, 0.4, 0.0));
+  ExpectVec3Eq(follower.initial_pose, Vec3(0.85, 0.032, 0.0));
+  ExpectPaperRobotModel(leader.model);
+  ExpectPaperRobotModel(follower.model);
+  ExpectPaperFormation(follower.formation);
+  ExpectPaperDisturbances(leader, follower);
+
+  EXPECT_EQ(s.controller.kind, control::ControllerKind::kAdrc);
+  ExpectPaperAdrcGains(s.controller);
+  ExpectPaperObservers(s.controller);
+  EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kLockstep);
+  EXPECT_DOUBLE_EQ(s.sensor.position_noise_stddev_m, 0.0);
+  EXPECT_DOUBLE_EQ(s.sensor.rate_hz, 100.0);
+  EXPECT_TRUE(s.platforms.empty());
+  EXPECT_TRUE(s.faults.empty());
+}
+
+TEST(ScenarioFiles, PaperSimParamsMatchTheControlLibrarysPaperParams) {
+  const Scenario s = Load("paper-sim.pbtxt");
+  const control::ControllerParams leader = LeaderParams(s, s.Robot(1));
+  const control::ControllerParams follower = FollowerParams(s, s.Robot(2));
+  const control::ControllerParams paper_leader =
+      control::PaperLeaderParams(s.Robot(1).model, control::ControllerKind::kAdrc, s.step_s);
+  const control::ControllerParams paper_follower =
+      control::PaperFollowerParams(s.Robot(2).model, control::ControllerKind::kAdrc, s.step_s);
+  ExpectVec3Eq(leader.adrc.kp, paper_leader.adrc.kp);
+  ExpectVec3Eq(leader.adrc.kd, paper_leader.adrc.kd);
+  ExpectVec3Eq(follower.adrc.kp, paper_follower.adrc.kp);
+  ExpectVec3Eq(follower.adrc.kd, paper_follower.adrc.kd);
+  EXPECT_DOUBLE_EQ(leader.observer.dt_s, 0.01);
+  EXPECT_DOUBLE_EQ(follower.observer.dt_s, 0.01);
+  EXPECT_EQ(leader.observer.angular_axis, paper_leader.observer.angular_axis);
+  EXPECT_EQ(follower.observer.angular_axis, paper_follower.observer.angular_axis);
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_TRUE(leader.observer.phi[axis].isApprox(paper_leader.observer.phi[axis], 1e-12));
+    EXPECT_TRUE(follower.observer.phi[axis].isApprox(paper_follower.observer.phi[axis], 1e-12));
+    EXPECT_TRUE(
+        follower.observer.gamma_e[axis].isApprox(paper_follower.observer.gamma_e[axis], 1e-12));
+  }
+  EXPECT_DOUBLE_EQ(follower.robot.torque_limit_nm, 1.4);
+}
+
+TEST(ScenarioFiles, PaperSimSlidingModeIsTheSameScenarioWithSuperTwisting) {
+  const Scenario adrc = Load("paper-sim.pbtxt");
+  const Scenario sm = Load("paper-sim-sm.pbtxt");
+  EXPECT_EQ(sm.controller.kind, control::ControllerKind::kSlidingMode);
+  for (const control::SlidingModeGains& g :
+       {sm.controller.leader_sliding_mode, sm.controller.follower_sliding_mode}) {
+    ExpectVec3Eq(g.k, Vec3::Constant(30));
+    ExpectVec3Eq(g.k_bar, Vec3::Constant(0.01));
+    ExpectVec3Eq(g.beta, Vec3::Constant(6));
+  }
+  ExpectPaperObservers(sm.controller);
+  EXPECT_DOUBLE_EQ(sm.step_s, adrc.step_s);
+  EXPECT_DOUBLE_EQ(sm.duration_s, adrc.duration_s);
+  ExpectPaperLissajous(sm.leader_trajectory);
+  ASSERT_EQ(sm.robots.size(), 2u);
+  for (int id : {1, 2}) {
+    ExpectVec3Eq(sm.Robot(id).initial_pose, adrc.Robot(id).initial_pose);
+    EXPECT_EQ(sm.Robot(id).leader_id, adrc.Robot(id).leader_id);
+    ExpectPaperRobotModel(sm.Robot(id).model);
+  }
+  ExpectPaperDisturbances(sm.Robot(1), sm.Robot(2));
+  EXPECT_EQ(LeaderParams(sm, sm.Robot(1)).kind, control::ControllerKind::kSlidingMode);
+}
+
+TEST(ScenarioFiles, Convoy10IsAChainStartingInFormation) {
+  const Scenario s = Load("convoy-10.pbtxt");
+  ASSERT_EQ(s.robots.size(), 10u);
+  EXPECT_DOUBLE_EQ(s.duration_s, 60.0);
+  EXPECT_EQ(s.RootId(), 1);
+  EXPECT_EQ(s.TopologicalOrder(), (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
+  ExpectPaperLissajous(s.leader_trajectory);
+  // No controller block: the loader's defaults are the paper's gains.
+  EXPECT_EQ(s.controller.kind, control::ControllerKind::kAdrc);
+  ExpectPaperAdrcGains(s.controller);
+  ExpectPaperObservers(s.controller);
+  // The root starts on its reference.
+  ExpectVec3Eq(s.Robot(1).initial_pose, control::Evaluate(s.leader_trajectory, 0.0).q);
+  for (int id = 2; id <= 10; ++id) {
+    SCOPED_TRACE(id);
+    const RobotConfig& robot = s.Robot(id);
+    ASSERT_EQ(robot.leader_id, id - 1);
+    EXPECT_EQ(s.FollowersOf(id - 1), std::vector<int>{id});
+    ExpectPaperRobotModel(robot.model);
+    ExpectPaperFormation(robot.formation);
+    // Starts within 1 mm and 1 mrad of its formation reference (poses rounded to 0.1 mm).
+    const Vec3 eta =
+        control::FormationCoordinates(s.Robot(id - 1).initial_pose, robot.initial_pose);
+    ExpectVec3Eq(eta, Vec3(0.4, kPi / 4, 0.0), 1e-3);
+    for (double t : {0.0, 2.5, 44.0}) {
+      ExpectVec3Eq(robot.disturbance.Evaluate(t), PaperFollowerDisturbance(t));
+    }
+  }
+  for (double t : {0.0, 2.5, 44.0}) {
+    ExpectVec3Eq(s.Robot(1).disturbance.Evaluate(t), PaperLeaderDisturbance(t));
+  }
+}
+
+}  // namespace
+}  // namespace convoy::scenario

@@ -1,0 +1,365 @@
+// Every kind of bad scenario input is rejected at load, with the file name, the 1-based
+// line:column of the offending field and its path. In each case's text, '@' marks the position
+// the error must point at (it is removed before parsing).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::scenario {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct RejectionCase {
+  std::string name;
+  std::string text;        // '@' marks where the error must point
+  std::string field_path;  // empty for syntax errors
+  std::string problem;     // a substring of the message
+};
+
+std::ostream& operator<<(std::ostream& out, const RejectionCase& c) { return out << c.name; }
+
+const std::string kTrajectory = "leader_trajectory { lissajous {} }\n";
+const std::string kTwoRobots =
+    "robot { id: 1 initial_pose { x_m: 1 } }\n"
+    "robot { id: 2 leader_id: 1 initial_pose { x_m: 0.6 } }\n";
+
+// A valid scenario plus `extra` at the end.
+std::string Valid(const std::string& extra) {
+  return "duration_s: 1\n" + kTrajectory + kTwoRobots + extra;
+}
+// A valid scenario whose robots are `robots`.
+std::string WithRobots(const std::string& robots) {
+  return "duration_s: 1\n" + kTrajectory + robots;
+}
+// A valid scenario whose leader trajectory is `trajectory`.
+std::string WithTrajectory(const std::string& trajectory) {
+  return "duration_s: 1\n" + trajectory + kTwoRobots;
+}
+// The follower (robot 2) carries `block`.
+std::string FollowerWith(const std::string& block) {
+  return WithRobots(
+      "robot { id: 1 initial_pose { x_m: 1 } }\n"
+      "robot { id: 2 leader_id: 1 initial_pose { x_m: 0.6 }\n  " +
+      block + "\n}\n");
+}
+
+std::vector<RejectionCase> Cases() {
+  return {
+      // Syntax and schema errors, reported by the text parser.
+      {"SyntaxError", Valid("robot { id: 3 initial_pose { x_m: @} }\n"), "", "Expected double"},
+      {"UnknownField", Valid("robot_defaults { model { @mas_kg: 1 } }\n"), "",
+       "no field named \"mas_kg\""},
+      {"UnknownEnumValue", Valid("controller { type: @PID }\n"), "", "PID"},
+      {"TwoTrajectories", WithTrajectory("leader_trajectory { lissajous {} @circle {} }\n"), "",
+       "oneof"},
+      {"FieldTwice", "duration_s: 1\n@duration_s: 2\n" + kTrajectory + kTwoRobots, "",
+       "specified multiple times"},
+
+      // Step, duration, substeps.
+      {"StepZero", "@step_s: 0\n" + Valid(""), "step_s", "expected a control step > 0, got 0"},
+      {"StepNegative", "@step_s: -0.01\n" + Valid(""), "step_s", "got -0.01"},
+      {"StepNan", "@step_s: nan\n" + Valid(""), "step_s", "expected a finite number, got nan"},
+      {"StepInf", "@step_s: inf\n" + Valid(""), "step_s", "expected a finite number, got inf"},
+      {"DurationMissing", "@" + kTrajectory + kTwoRobots, "duration_s",
+       "expected a duration > 0 s, got none"},
+      {"DurationZero", "@duration_s: 0\n" + kTrajectory + kTwoRobots, "duration_s",
+       "expected a duration > 0, got 0"},
+      {"DurationNegative", "@duration_s: -5\n" + kTrajectory + kTwoRobots, "duration_s", "got -5"},
+      {"DurationNotWholeSteps", "step_s: 0.01\n@duration_s: 1.005\n" + kTrajectory + kTwoRobots,
+       "duration_s", "expected a whole number of steps of step_s = 0.01 s, got 1.005 s"},
+      {"PlantSubstepsZero", "@plant_substeps: 0\n" + Valid(""), "plant_substeps",
+       "expected at least 1 substep per control step, got 0"},
+
+      // Robot model (own block and robot_defaults).
+      {"MassNegative", FollowerWith("model { @mass_kg: -1 }"), "robot[1].model.mass_kg",
+       "expected a mass (kg) > 0, got -1"},
+      {"MassZero", FollowerWith("model { @mass_kg: 0 }"), "robot[1].model.mass_kg",
+       "expected a mass (kg) > 0, got 0"},
+      {"MassNan", FollowerWith("model { @mass_kg: nan }"), "robot[1].model.mass_kg",
+       "expected a finite number, got nan"},
+      {"MassInf", FollowerWith("model { @mass_kg: inf }"), "robot[1].model.mass_kg",
+       "expected a finite number, got inf"},
+      {"DefaultMassNegative", Valid("robot_defaults { model { @mass_kg: -2 } }\n"),
+       "robot_defaults.model.mass_kg", "expected a mass (kg) > 0, got -2"},
+      {"WheelRadiusZero", FollowerWith("model { @wheel_radius_m: 0 }"),
+       "robot[1].model.wheel_radius_m", "expected a wheel radius (m) > 0, got 0"},
+      {"CenterToWheelNegative", FollowerWith("model { @center_to_wheel_m: -0.1 }"),
+       "robot[1].model.center_to_wheel_m", "got -0.1"},
+      {"WheelInertiaNegative", FollowerWith("model { @wheel_inertia_kgm2: -1e-5 }"),
+       "robot[1].model.wheel_inertia_kgm2", "expected an inertia (kg m^2) > 0"},
+      {"BodyInertiaZero", FollowerWith("model { @body_inertia_kgm2: 0 }"),
+       "robot[1].model.body_inertia_kgm2", "expected an inertia (kg m^2) > 0, got 0"},
+      {"BodyInertiaNan", FollowerWith("model { @body_inertia_kgm2: -nan }"),
+       "robot[1].model.body_inertia_kgm2", "expected a finite number"},
+      {"TorqueLimitZero", FollowerWith("model { @torque_limit_nm: 0 }"),
+       "robot[1].model.torque_limit_nm", "expected a torque limit (N m) > 0, got 0"},
+      {"TorqueLimitNegative", FollowerWith("model { @torque_limit_nm: -1.4 }"),
+       "robot[1].model.torque_limit_nm", "got -1.4"},
+      {"WheelOffsetOutOfRange", FollowerWith("model { @wheel_offset_rad: 2 }"),
+       "robot[1].model.wheel_offset_rad", "expected a wheel offset in (0, pi/2) rad, got 2"},
+
+      // Robot ids and topology.
+      {"NoRobots", "@duration_s: 1\n" + kTrajectory, "robot",
+       "expected at least one robot, got none"},
+      {"IdZero", WithRobots("robot { @id: 0 initial_pose {} }\n"), "robot[0].id",
+       "expected a robot id > 0, got 0"},
+      {"IdMissing", WithRobots("@robot { initial_pose {} }\n"), "robot[0].id",
+       "expected a robot id > 0, got 0"},
+      {"IdNegative", WithRobots("robot { @id: -3 initial_pose {} }\n"), "robot[0].id", "got -3"},
+      {"DuplicateId",
+       WithRobots("robot { id: 1 initial_pose {} }\nrobot { @id: 1 initial_pose {} }\n"),
+       "robot[1].id", "expected a unique robot id, got 1, already used by robot[0]"},
+      {"UnknownLeader",
+       WithRobots("robot { id: 1 initial_pose {} }\n"
+                  "robot { id: 2 @leader_id: 7 initial_pose { x_m: 1 } }\n"),
+       "robot[1].leader_id", "expected the id of a robot in this scenario, got 7"},
+      {"NegativeLeader",
+       WithRobots("robot { id: 1 initial_pose {} }\n"
+                  "robot { id: 2 @leader_id: -1 initial_pose { x_m: 1 } }\n"),
+       "robot[1].leader_id", "got -1"},
+      {"LeadsItself",
+       WithRobots("robot { id: 1 initial_pose {} }\n"
+                  "robot { id: 2 @leader_id: 2 initial_pose { x_m: 1 } }\n"),
+       "robot[1].leader_id", "expected another robot's id, got its own id 2"},
+      {"Cycle",
+       WithRobots("robot { id: 1 initial_pose {} }\n"
+                  "robot { id: 2 @leader_id: 3 initial_pose { x_m: 1 } }\n"
+                  "robot { id: 3 leader_id: 2 initial_pose { x_m: 2 } }\n"),
+       "robot[1].leader_id", "got a cycle 2 -> 3 -> 2"},
+      {"NoRoot",
+       WithRobots("@robot { id: 1 leader_id: 2 initial_pose {} }\n"
+                  "robot { id: 2 leader_id: 1 initial_pose { x_m: 1 } }\n"),
+       "robot[0]", "expected exactly one root robot (without leader_id), got none"},
+      {"TwoRoots",
+       WithRobots("robot { id: 1 initial_pose {} }\n"
+                  "@robot { id: 5 initial_pose { x_m: 1 } }\n"),
+       "robot[1]", "got 2: robots 1 and 5 have no leader"},
+      {"InitialPoseMissing", WithRobots("@robot { id: 1 }\n"), "robot[0].initial_pose",
+       "expected an initial pose {x_m y_m theta_rad}, got none"},
+      {"FollowerOnItsLeader",
+       WithRobots("robot { id: 1 initial_pose { x_m: 1 } }\n"
+                  "robot { id: 2 leader_id: 1 @initial_pose { x_m: 1 theta_rad: 1 } }\n"),
+       "robot[1].initial_pose", "from its leader (robot 1), got 0 m"},
+      {"InitialPoseNan",
+       WithRobots("robot { id: 1 initial_pose {} }\n"
+                  "robot { id: 2 leader_id: 1 initial_pose { x_m: 1 @y_m: nan } }\n"),
+       "robot[1].initial_pose.y_m", "expected a finite number, got nan"},
+
+      // Formation reference.
+      {"FormationDistanceZero", FollowerWith("formation { @d_m: 0 }"), "robot[1].formation.d_m",
+       "expected d_m > |d_oscillation.amplitude|"},
+      {"FormationAmplitudeTooLarge",
+       FollowerWith("formation { d_m: 0.4 d_oscillation { @amplitude: -0.5 omega_rad_s: 1 } }"),
+       "robot[1].formation.d_oscillation.amplitude", "got d_m = 0.4 m and amplitude -0.5 m"},
+      {"DefaultFormationDistanceNegative", Valid("robot_defaults { formation { @d_m: -0.4 } }\n"),
+       "robot_defaults.formation.d_m", "expected d_m > |d_oscillation.amplitude|"},
+      {"FormationNan", FollowerWith("formation { @alpha_rad: nan }"),
+       "robot[1].formation.alpha_rad", "expected a finite number"},
+
+      // Disturbance.
+      {"DisturbanceEndBeforeStart", FollowerWith("disturbance { start_s: 5 @end_s: 5 }"),
+       "robot[1].disturbance.end_s", "expected an end time > start_s = 5 s, got 5 s"},
+      {"DisturbanceStartNegative", FollowerWith("disturbance { @start_s: -1 }"),
+       "robot[1].disturbance.start_s", "expected a start time >= 0, got -1"},
+      {"DisturbanceTermNan",
+       FollowerWith("disturbance { y_mps2 { term {} term { @amplitude: inf } } }"),
+       "robot[1].disturbance.y_mps2.term[1].amplitude", "expected a finite number, got inf"},
+
+      // Leader trajectory.
+      {"TrajectoryMissing", "@duration_s: 1\n" + kTwoRobots, "leader_trajectory",
+       "expected one of lissajous, circle, line or waypoints, got none"},
+      {"TrajectoryEmpty", "duration_s: 1\n@leader_trajectory {}\n" + kTwoRobots,
+       "leader_trajectory", "got none"},
+      {"CircleRadiusZero", WithTrajectory("leader_trajectory { circle { @radius_m: 0 } }\n"),
+       "leader_trajectory.circle.radius_m", "expected a radius > 0 m, got 0 m"},
+      {"CircleRadiusNegative", WithTrajectory("leader_trajectory { circle { @radius_m: -1 } }\n"),
+       "leader_trajectory.circle.radius_m", "got -1 m"},
+      {"WaypointsEmpty", WithTrajectory("leader_trajectory { @waypoints {} }\n"),
+       "leader_trajectory.waypoints", "expected at least one point, got none"},
+      {"WaypointTimesNotIncreasing",
+       WithTrajectory("leader_trajectory { waypoints {\n"
+                      "  point { t_s: 0 }\n  point { t_s: 2 x_m: 1 }\n"
+                      "  point { @t_s: 2 x_m: 2 }\n} }\n"),
+       "leader_trajectory.waypoints.point[2].t_s",
+       "expected a time > 2 s (strictly increasing), got 2 s"},
+      {"LissajousNan", WithTrajectory("leader_trajectory { lissajous { @omega_x_rad_s: nan } }\n"),
+       "leader_trajectory.lissajous.omega_x_rad_s", "expected a finite number"},
+
+      // Controller gains and observer poles.
+      {"AdrcGainNegative", Valid("controller { leader_adrc { kd { x: 90 @y: -90 theta: 60 } } }\n"),
+       "controller.leader_adrc.kd.y", "expected a gain >= 0, got -90"},
+      {"AdrcGainIncomplete", Valid("controller { follower_adrc { @kp { x: 1 y: 2 } } }\n"),
+       "controller.follower_adrc.kp", "expected x, y and theta, got no theta"},
+      {"SlidingModeGainNegative",
+       Valid("controller { follower_sliding_mode { k_bar { x: 0 y: 0 @theta: -0.01 } } }\n"),
+       "controller.follower_sliding_mode.k_bar.theta", "expected a gain >= 0, got -0.01"},
+      {"ObserverPoleZero",
+       Valid("controller { follower_observer { w { x: 60 y: 60 @theta: 0 } } }\n"),
+       "controller.follower_observer.w.theta", "expected a pole (stable observer) > 0, got 0"},
+      {"ObserverPoleNegative",
+       Valid("controller { leader_observer { p { @x: -120 y: 120 theta: 120 } } }\n"),
+       "controller.leader_observer.p.x", "got -120"},
+      {"ObserverDampingNan",
+       Valid("controller { leader_observer { z { x: 2 y: 2 @theta: nan } } }\n"),
+       "controller.leader_observer.z.theta", "expected a finite number"},
+      {"ControllerTypeUnknownNumber", Valid("controller { @type: 7 }\n"), "controller.type",
+       "expected ADRC or SLIDING_MODE, got 7"},
+
+      // Plant, world, sensor, DDS.
+      {"PlantDeadlineZero", Valid("plant { @lockstep_deadline_ms: 0 }\n"),
+       "plant.lockstep_deadline_ms", "expected a deadline > 0, got 0"},
+      {"PlantFrictionNegative", Valid("plant { @viscous_friction_n_s_per_m: -0.1 }\n"),
+       "plant.viscous_friction_n_s_per_m", "expected a friction coefficient >= 0, got -0.1"},
+      {"PlantGravityNegative", Valid("plant { @gravity_mps2: -9.81 }\n"), "plant.gravity_mps2",
+       "got -9.81"},
+      {"PlatformXMinNotBelowXMax",
+       Valid("inclined_platform { x_min_m: 1 @x_max_m: 1 y_min_m: 0 y_max_m: 1 }\n"),
+       "inclined_platform[0].x_max_m", "expected x_max_m > x_min_m = 1 m, got 1 m"},
+      {"PlatformYMinAboveYMax",
+       Valid("inclined_platform { x_max_m: 1 y_max_m: 1 }\n"
+             "inclined_platform { x_max_m: 1 y_min_m: 2 @y_max_m: 1 }\n"),
+       "inclined_platform[1].y_max_m", "expected y_max_m > y_min_m = 2 m, got 1 m"},
+      {"PlatformTiltTooSteep",
+       Valid("inclined_platform { x_max_m: 1 y_max_m: 1 @tilt_rad: 0.7854 }\n"),
+       "inclined_platform[0].tilt_rad", "expected |tilt_rad| < pi/4 (45 deg)"},
+      {"PlatformTiltTooSteepNegative",
+       Valid("inclined_platform { x_max_m: 1 y_max_m: 1 @tilt_rad: -1 }\n"),
+       "inclined_platform[0].tilt_rad", "got -1 rad"},
+      {"ObstacleRadiusZero", Valid("obstacle { x_m: 1 @radius_m: 0 }\n"), "obstacle[0].radius_m",
+       "expected a radius > 0, got 0"},
+      {"ObstacleRadiusMissing", Valid("@obstacle { x_m: 1 }\n"), "obstacle[0].radius_m",
+       "expected a radius > 0, got 0"},
+      {"SensorPositionNoiseNegative", Valid("sensor { @position_noise_stddev_m: -0.001 }\n"),
+       "sensor.position_noise_stddev_m", "expected a standard deviation >= 0, got -0.001"},
+      {"SensorAngleNoiseNegative", Valid("sensor { @angle_noise_stddev_rad: -1 }\n"),
+       "sensor.angle_noise_stddev_rad", "expected a standard deviation >= 0, got -1"},
+      {"SensorLatencyNegative", Valid("sensor { @latency_s: -0.1 }\n"), "sensor.latency_s",
+       "expected a latency >= 0, got -0.1"},
+      {"SensorRateZero", Valid("sensor { @rate_hz: 0 }\n"), "sensor.rate_hz",
+       "expected a rate > 0, got 0"},
+      {"SensorRateNegative", Valid("sensor { @rate_hz: -200 }\n"), "sensor.rate_hz", "got -200"},
+      {"DdsDomainTooLarge", Valid("dds { @domain_id: 233 }\n"), "dds.domain_id",
+       "expected a DDS domain id in 0..232, got 233"},
+      {"DdsDomainNegative", Valid("dds { @domain_id: -1 }\n"), "dds.domain_id", "got -1"},
+      {"DdsDiscoveryServerWithoutPort", Valid("dds { @discovery_server: \"localhost\" }\n"),
+       "dds.discovery_server", "expected \"host:port\""},
+
+      // Faults.
+      {"FaultUnknownRobot", Valid("fault { at_s: 0.5 @kill_agent: 9 }\n"), "fault[0].kill_agent",
+       "expected the id of a robot in this scenario, got 9"},
+      {"FaultStopUnknownRobot",
+       Valid("fault { at_s: 0.5 stop_agent { @robot_id: 4 duration_s: 1 } }\n"),
+       "fault[0].stop_agent.robot_id", "got 4"},
+      {"FaultRestartUnknownRobot",
+       Valid("fault { at_s: 0.1 kill_agent: 2 }\nfault { at_s: 0.5 @restart_agent: 3 }\n"),
+       "fault[1].restart_agent", "got 3"},
+      {"FaultKillsRoot", Valid("fault { at_s: 0.5 @kill_agent: 1 }\n"), "fault[0].kill_agent",
+       "killing the root leader (robot 1) is not supported yet"},
+      {"FaultBeforeStart", Valid("fault { @at_s: -0.1 kill_agent: 2 }\n"), "fault[0].at_s",
+       "expected a time in [0, duration_s = 1] s, got -0.1 s"},
+      {"FaultAfterEnd", Valid("fault { @at_s: 1.5 kill_agent: 2 }\n"), "fault[0].at_s",
+       "got 1.5 s"},
+      {"FaultStopDurationZero",
+       Valid("fault { at_s: 0.5 stop_agent { robot_id: 2 @duration_s: 0 } }\n"),
+       "fault[0].stop_agent.duration_s", "expected a duration > 0, got 0"},
+      {"FaultWithoutAction", Valid("@fault { at_s: 0.5 }\n"), "fault[0]",
+       "expected one of kill_agent, stop_agent or restart_agent, got none"},
+  };
+}
+
+// Removes the '@' marker and returns its 1-based (line, column).
+std::pair<int, int> TakeMarker(std::string& text) {
+  const std::size_t at = text.find('@');
+  EXPECT_NE(at, std::string::npos) << "test case without '@' marker";
+  EXPECT_EQ(text.find('@', at + 1), std::string::npos) << "test case with two '@' markers";
+  int line = 1, column = 1;
+  for (std::size_t i = 0; i < at; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  text.erase(at, 1);
+  return {line, column};
+}
+
+class ScenarioRejection : public ::testing::TestWithParam<RejectionCase> {};
+
+TEST_P(ScenarioRejection, NamesFileLineColumnAndField) {
+  const RejectionCase& c = GetParam();
+  std::string text = c.text;
+  const auto [line, column] = TakeMarker(text);
+  const std::string source = "bad-" + c.name + ".pbtxt";
+  try {
+    ParseScenario(text, source);
+    FAIL() << "accepted:\n" << text;
+  } catch (const ScenarioError& error) {
+    std::string expected_prefix =
+        source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ";
+    if (!c.field_path.empty()) expected_prefix += c.field_path + ": ";
+    EXPECT_THAT(error.what(), HasSubstr(expected_prefix)) << "text:\n" << text;
+    EXPECT_THAT(error.what(), HasSubstr(c.problem));
+    EXPECT_EQ(error.source(), source);
+    EXPECT_EQ(error.line(), line);
+    EXPECT_EQ(error.column(), column);
+    EXPECT_EQ(error.field_path(), c.field_path);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, ScenarioRejection, ::testing::ValuesIn(Cases()),
+                         [](const ::testing::TestParamInfo<RejectionCase>& info) {
+                           return info.param.name;
+                         });
+
+TEST(ScenarioRejection, TheBaseTextIsValid) {
+  EXPECT_NO_THROW(ParseScenario(Valid(""), "valid.pbtxt"));
+  EXPECT_NO_THROW(ParseScenario(FollowerWith("model { mass_kg: 2 }"), "valid.pbtxt"));
+}
+
+TEST(ScenarioRejection, MissingFileNamesThePath) {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "convoy-no-such-scenario.pbtxt";
+  std::filesystem::remove(path);
+  try {
+    LoadScenario(path);
+    FAIL() << "loaded a missing file";
+  } catch (const ScenarioError& error) {
+    EXPECT_THAT(error.what(), HasSubstr(path.string()));
+    EXPECT_THAT(error.what(), HasSubstr("no such file"));
+    EXPECT_EQ(error.line(), 0);
+  }
+}
+
+TEST(ScenarioRejection, DirectoryIsNotAScenario) {
+  EXPECT_THROW(LoadScenario(std::filesystem::temp_directory_path()), ScenarioError);
+}
+
+TEST(ScenarioRejection, LoadedFileErrorsCarryThePath) {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "convoy-bad-mass.pbtxt";
+  {
+    std::ofstream file(path);
+    file << FollowerWith("model { mass_kg: -1 }");
+  }
+  try {
+    LoadScenario(path);
+    FAIL() << "loaded a bad file";
+  } catch (const ScenarioError& error) {
+    EXPECT_THAT(error.what(), HasSubstr(path.string() + ":5:"));
+    EXPECT_THAT(error.what(),
+                HasSubstr("robot[1].model.mass_kg: expected a mass (kg) > 0, got -1"));
+  }
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace convoy::scenario
