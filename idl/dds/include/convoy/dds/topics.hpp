@@ -1,0 +1,47 @@
+#pragma once
+// DDS topic names and QoS profile names of the convoy wire contract (types: convoy.idl).
+// The profiles are defined in deploy/dds/convoy_profiles.xml; each topic has one writer and
+// one reader profile. Typed access (topic + profiles per message type): convoy/dds/traits.hpp.
+
+namespace convoy::dds {
+
+// ---- Topics (one per message type) ----
+inline constexpr char kPoseTopic[] = "convoy/pose";              // convoy::msg::Pose
+inline constexpr char kTorquesTopic[] = "convoy/torques";        // convoy::msg::WheelTorques
+inline constexpr char kAssignmentTopic[] = "convoy/assignment";  // convoy::msg::Assignment
+inline constexpr char kStatusTopic[] = "convoy/status";          // convoy::msg::AgentStatus
+inline constexpr char kCommandTopic[] = "convoy/command";        // convoy::msg::Command
+
+// ---- Participant profiles ----
+// SIMPLE discovery, built-in transports (SHM + UDPv4).
+inline constexpr char kDefaultParticipantProfile[] = "convoy_default";
+// SIMPLE discovery, UDPv4 only: network-namespace tests (SHM crosses namespaces).
+inline constexpr char kUdpOnlyParticipantProfile[] = "convoy_udp_only";
+// Client of a discovery server at 127.0.0.1:11811 (server id 0), built-in transports.
+inline constexpr char kDiscoveryClientParticipantProfile[] = "convoy_discovery_client";
+// The same, UDPv4 only.
+inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
+    "convoy_discovery_client_udp_only";
+
+// ---- Endpoint profiles ----
+// Pose and wheel torques: best effort, volatile, keep-last 1 per robot.
+inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
+inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
+// Assignments: reliable, transient-local, keep-last 1 per robot.
+inline constexpr char kAssignmentWriterProfile[] = "convoy_assignment_writer";
+inline constexpr char kAssignmentReaderProfile[] = "convoy_assignment_reader";
+// Agent status: reliable, keep-last 4 per robot, MANUAL_BY_TOPIC liveliness (lease
+// kStatusLivelinessLeaseMs), deadline kStatusDeadlineMs per robot.
+inline constexpr char kStatusWriterProfile[] = "convoy_status_writer";
+inline constexpr char kStatusReaderProfile[] = "convoy_status_reader";
+// Commands (convoy ctl): reliable, volatile, keep-last 32 (not keyed).
+inline constexpr char kCommandWriterProfile[] = "convoy_command_writer";
+inline constexpr char kCommandReaderProfile[] = "convoy_command_reader";
+
+// Values the status profiles use (checked against the XML by tests/dds). An agent must call
+// Writer::AssertLiveliness() (or write a status) more often than the lease, e.g. every
+// kStatusLivelinessLeaseMs / 3, and write each robot's status at least every deadline.
+inline constexpr int kStatusLivelinessLeaseMs = 500;
+inline constexpr int kStatusDeadlineMs = 1000;
+
+}  // namespace convoy::dds
