@@ -1,0 +1,349 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  convoy DDS QoS profiles (Fast DDS 2.9 XML syntax).
+
+  Loaded by convoy::dds::Participant (DomainParticipantFactory::load_XML_profiles_file) and
+  selected by profile name; the names are constants in idl/dds/include/convoy/dds/topics.hpp.
+  tests/dds checks that this file loads and that every profile yields the QoS described here.
+
+  Participant profiles (one per deployment situation):
+    convoy_default                   SIMPLE discovery, built-in transports (SHM + UDPv4).
+                                     Single host or a wired LAN with working multicast.
+    convoy_udp_only                  SIMPLE discovery, UDPv4 only. For network-namespace
+                                     tests: the SHM transport crosses namespaces (they share
+                                     /dev/shm) and would bypass the simulated network.
+    convoy_discovery_client          CLIENT of a discovery server at 127.0.0.1:11811 (server
+                                     id 0: `fast-discovery-server -i 0`), built-in transports.
+                                     Needed for large convoys (SIMPLE discovery of ~100
+                                     participants on one host does not converge) and Wi-Fi.
+    convoy_discovery_client_udp_only The same over UDPv4 only (distributed tests with a server).
+  Alternative to the client profiles: use convoy_default (or convoy_udp_only) and set
+  ROS_DISCOVERY_SERVER=<ip>:<port>[;<ip>:<port>...]; Fast DDS then turns a SIMPLE participant
+  into a client of those servers (server id = position in the list).
+  Note: ~101 participants per host per domain (mutation_tries); with unicast-only initial
+  peers, maxInitialPeersRange must cover the number of participants per host.
+
+  Endpoint profiles (the Fast DDS 2.9 XML has no inheritance, so each role is spelled out):
+    convoy_control_writer / _reader  pose and wheel-torque streams (lockstep control loop):
+                                     best effort, volatile, keep-last 1 per robot. A lost
+                                     sample is superseded by the next tick; the plant counts a
+                                     missing answer as a deadline miss and holds the torque.
+    convoy_assignment_writer / _reader  reliable, transient-local, keep-last 1 per robot: a
+                                     late or restarted agent receives its current assignment.
+    convoy_status_writer / _reader   reliable, keep-last 4 per robot, MANUAL_BY_TOPIC
+                                     liveliness with a 500 ms lease (the agent calls
+                                     assert_liveliness, at least every ~150 ms, writing a
+                                     sample also asserts it) and a 1 s deadline per robot.
+                                     Reliable because Fast DDS sends the manual liveliness
+                                     assertion as a heartbeat, which only reliable writers send.
+                                     AUTOMATIC liveliness does not detect one lost writer among
+                                     live ones in Fast DDS 2.9.1; MANUAL_BY_TOPIC does.
+    convoy_command_writer / _reader  reliable, volatile, keep-last 32 (Command is not keyed,
+                                     so the depth covers a burst of commands).
+  Resource limits: max_instances 0 (unlimited; the Fast DDS default is 10 instances, too few
+  for a convoy of more than 10 robots on one keyed topic).
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>convoy_udpv4</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- ======================== participant profiles ======================== -->
+
+    <!-- Default: SIMPLE discovery (multicast), built-in SHM + UDPv4 transports. -->
+    <participant profile_name="convoy_default">
+      <rtps>
+        <name>convoy</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SIMPLE</discoveryProtocol>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- UDPv4 only (no SHM): for network-namespace and other distributed tests. -->
+    <participant profile_name="convoy_udp_only">
+      <rtps>
+        <name>convoy</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SIMPLE</discoveryProtocol>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>convoy_udpv4</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- Discovery-server client: server id 0 (GUID prefix 44.53.00.5f.45.50.52.4f.53.49.4d.41)
+         at 127.0.0.1:11811, the defaults of `fast-discovery-server -i 0`. Edit the address
+         (or use ROS_DISCOVERY_SERVER with convoy_default) for a remote server. -->
+    <participant profile_name="convoy_discovery_client">
+      <rtps>
+        <name>convoy</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator>
+                    <udpv4>
+                      <address>127.0.0.1</address>
+                      <port>11811</port>
+                    </udpv4>
+                  </locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- Discovery-server client over UDPv4 only (distributed tests with a server). -->
+    <participant profile_name="convoy_discovery_client_udp_only">
+      <rtps>
+        <name>convoy</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator>
+                    <udpv4>
+                      <address>127.0.0.1</address>
+                      <port>11811</port>
+                    </udpv4>
+                  </locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>convoy_udpv4</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- ======================== control streams: pose, torques ======================== -->
+
+    <!-- Best effort, volatile, keep-last 1 per robot; synchronous publish (sent in write()). -->
+    <data_writer profile_name="convoy_control_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="convoy_control_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- ======================== assignments ======================== -->
+
+    <!-- Reliable, transient-local, keep-last 1 per robot: late joiners get the current one. -->
+    <data_writer profile_name="convoy_assignment_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="convoy_assignment_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- ======================== agent status ======================== -->
+
+    <!-- Reliable, keep-last 4 per robot; MANUAL_BY_TOPIC liveliness, lease 500 ms (asserted by
+         the agent); offered deadline 1 s per robot. -->
+    <data_writer profile_name="convoy_status_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>4</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>4</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+        </liveliness>
+        <deadline>
+          <period>
+            <sec>1</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
+      </qos>
+    </data_writer>
+
+    <!-- Requests MANUAL_BY_TOPIC with the same 500 ms lease and 1 s deadline: losing liveliness
+         of one writer, or no status of one robot for 1 s, is reported for that writer/robot. -->
+    <data_reader profile_name="convoy_status_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>4</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>4</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+        </liveliness>
+        <deadline>
+          <period>
+            <sec>1</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
+      </qos>
+    </data_reader>
+
+    <!-- ======================== commands (convoy ctl) ======================== -->
+
+    <!-- Reliable, volatile, keep-last 32 (not keyed). `convoy ctl` waits for a match first. -->
+    <data_writer profile_name="convoy_command_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>32</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="convoy_command_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>32</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
