@@ -1,0 +1,27 @@
+# convoy::dds: the thin typed DDS edge over convoy::idl. Participant (RAII, XML profiles),
+# Writer<T> / Reader<T> (named QoS profiles, every ReturnCode checked, a latest-sample-per-robot
+# mailbox and callbacks so the control loop never blocks on DDS), WaitForMatched.
+set(convoy_dds_profiles_source ${PROJECT_SOURCE_DIR}/deploy/dds/convoy_profiles.xml)
+set(convoy_dds_profiles_installed_dir share/convoy/dds)
+
+add_library(convoy_dds
+  src/endpoint.cpp
+  src/participant.cpp
+  src/return_code.cpp
+  src/robot_id_filter.cpp
+)
+add_library(convoy::dds ALIAS convoy_dds)
+target_include_directories(convoy_dds PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(convoy_dds PUBLIC convoy::idl fastrtps fastcdr)
+target_compile_features(convoy_dds PUBLIC cxx_std_20)
+target_compile_definitions(convoy_dds PRIVATE
+  CONVOY_DDS_SOURCE_PROFILES_FILE="${convoy_dds_profiles_source}"
+  CONVOY_DDS_INSTALLED_PROFILES_FILE="${CMAKE_INSTALL_PREFIX}/${convoy_dds_profiles_installed_dir}/convoy_profiles.xml")
+set_target_properties(convoy_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+convoy_strict_warnings(convoy_dds)
+
+install(TARGETS convoy_dds EXPORT convoyTargets ARCHIVE DESTINATION lib)
+install(DIRECTORY include/ DESTINATION include)
+install(FILES ${convoy_dds_profiles_source} DESTINATION ${convoy_dds_profiles_installed_dir})

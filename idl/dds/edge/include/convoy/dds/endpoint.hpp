@@ -1,0 +1,46 @@
+#pragma once
+// The untyped part of Writer<T> / Reader<T>: creation from a named QoS profile with every
+// ReturnCode checked, deletion, matched counts. Used by writer.hpp and reader.hpp.
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+
+#include "convoy/dds/participant.hpp"
+#include "convoy/dds/traits.hpp"
+
+namespace convoy::dds {
+
+namespace detail {
+
+// Throws std::runtime_error("creating writer for topic X with profile Y: ...").
+eprosima::fastdds::dds::DataWriter* CreateDataWriter(Participant& participant,
+                                                     eprosima::fastdds::dds::Topic& topic,
+                                                     const std::string& qos_profile);
+// Logs (never throws): used from destructors.
+void DeleteDataWriter(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
+
+// A ContentFilteredTopic on `topic` keeping the samples of `robot_ids` (robot_id_filter.hpp);
+// nullptr if `robot_ids` is empty (no filter). Throws std::runtime_error.
+eprosima::fastdds::dds::ContentFilteredTopic* CreateRobotIdFilteredTopic(
+    Participant& participant, eprosima::fastdds::dds::Topic& topic,
+    const std::vector<RobotId>& robot_ids);
+void DeleteFilteredTopic(Participant& participant,
+                         eprosima::fastdds::dds::ContentFilteredTopic* filtered_topic);
+
+// Throws std::runtime_error("creating reader for topic X with profile Y: ...").
+eprosima::fastdds::dds::DataReader* CreateDataReader(
+    Participant& participant, eprosima::fastdds::dds::TopicDescription& topic,
+    const std::string& qos_profile, eprosima::fastdds::dds::DataReaderListener* listener);
+void DeleteDataReader(Participant& participant, eprosima::fastdds::dds::DataReader* reader);
+
+// Current matched counts; -1 if Fast DDS refuses to tell.
+int MatchedReaderCount(eprosima::fastdds::dds::DataWriter& writer);
+int MatchedWriterCount(eprosima::fastdds::dds::DataReader& reader);
+
+}  // namespace detail
+}  // namespace convoy::dds

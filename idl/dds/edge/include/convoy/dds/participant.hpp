@@ -1,0 +1,81 @@
+#pragma once
+// RAII owner of one Fast DDS DomainParticipant with one Publisher and one Subscriber, and of
+// the topics its writers and readers share. Setup throws std::runtime_error with context;
+// nothing here is meant for the control loop.
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <string_view>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace convoy::dds {
+
+// Where the convoy QoS profiles are: `explicit_path` if not empty, else the environment
+// variable CONVOY_DDS_PROFILES_FILE if set, else deploy/dds/convoy_profiles.xml of the source
+// tree this was built from if it exists, else the installed share/convoy/dds copy.
+// Throws std::runtime_error if the chosen file does not exist.
+std::string ResolveProfilesFile(std::string_view explicit_path = {});
+
+// Loads an XML profiles file into the process-wide DomainParticipantFactory. Loading the same
+// file again is harmless. Throws std::runtime_error if the file is missing or rejected.
+void LoadProfilesFile(const std::string& path);
+
+struct ParticipantConfig {
+  uint32_t domain_id = 0;  // 0..232 (UDP port arithmetic of RTPS)
+  // XML profiles file loaded before the participant is created; empty: none (Fast DDS still
+  // loads DEFAULT_FASTRTPS_PROFILES.xml / $FASTRTPS_DEFAULT_PROFILES_FILE on its own).
+  std::string profiles_file;
+  // Participant profile name (e.g. kDefaultParticipantProfile); empty: the factory default.
+  std::string participant_profile;
+  // Participant name seen by discovery and tools; empty: the profile's name.
+  std::string name;
+};
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantConfig& config);
+  // Deletes all DDS entities. Every Writer/Reader made from this participant must already be
+  // destroyed (checked: aborts otherwise, as that would leave them dangling).
+  ~Participant();
+
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+  Participant(Participant&&) = delete;
+  Participant& operator=(Participant&&) = delete;
+
+  uint32_t domain_id() const { return domain_id_; }
+  const std::string& profile() const { return profile_; }
+
+  // The topic `topic_name` of the type `type`: registers the type and creates the topic the
+  // first time, returns the same topic afterwards. Throws if the name is already used by a
+  // topic of another type.
+  eprosima::fastdds::dds::Topic& TopicFor(const std::string& topic_name,
+                                          eprosima::fastdds::dds::TypeSupport type);
+
+  eprosima::fastdds::dds::DomainParticipant& native() { return *participant_; }
+  eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
+  eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+
+  // Bookkeeping of the Writers/Readers that live on this participant (see ~Participant).
+  void AttachEndpoint() { ++endpoint_count_; }
+  void DetachEndpoint() { --endpoint_count_; }
+
+ private:
+  uint32_t domain_id_;
+  std::string profile_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex topics_mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::atomic<int> endpoint_count_ = 0;
+};
+
+}  // namespace convoy::dds

@@ -1,0 +1,263 @@
+#pragma once
+// Typed DataReader of one convoy message type T on a Participant, with a named QoS profile.
+// Samples are taken on Fast DDS's thread and handed over two ways:
+//   - a latest-sample-per-key mailbox (TryGetLatest): a mutex held only for a copy, so the
+//     control loop never waits on DDS;
+//   - optional callbacks (Options), run on Fast DDS's thread: keep them short, never block.
+// Liveliness and deadline events are reported per writer and per robot: the reader remembers
+// which writer and which instance each robot's latest sample came from.
+// Construction throws std::runtime_error with context.
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <fastdds/dds/common/InstanceHandle.hpp>
+#include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include "convoy/dds/endpoint.hpp"
+#include "convoy/dds/participant.hpp"
+#include "convoy/dds/return_code.hpp"
+#include "convoy/dds/robot_id_filter.hpp"
+#include "convoy/dds/traits.hpp"
+#include "convoy/dds/wait.hpp"
+
+namespace convoy::dds {
+
+// What came with a sample.
+struct SampleMeta {
+  int64_t source_timestamp_ns = 0;                              // writer's wall clock at write()
+  int64_t reception_timestamp_ns = 0;                           // reader's wall clock at reception
+  eprosima::fastdds::dds::InstanceHandle_t publication_handle;  // the writer (Writer::handle)
+  eprosima::fastdds::dds::InstanceHandle_t instance_handle;     // the instance (key)
+  uint64_t key_sample_count = 0;  // samples received for this key so far (1 = the first)
+};
+
+// A writer's liveliness changed (on_liveliness_changed).
+struct LivelinessChange {
+  eprosima::fastdds::dds::InstanceHandle_t writer;  // the writer it concerns
+  bool alive = false;                               // true: (again) alive; false: lost or gone
+  std::vector<RobotId> robot_ids;  // robots whose latest sample came from that writer
+  int alive_writer_count = 0;      // writers currently alive on this reader
+  int not_alive_writer_count = 0;  // matched writers currently not alive
+};
+
+// No sample of one instance within the deadline period (on_requested_deadline_missed).
+struct DeadlineMiss {
+  std::optional<RobotId> robot_id;  // empty if no sample of that instance was ever received
+  eprosima::fastdds::dds::InstanceHandle_t instance_handle;
+  uint32_t total_count = 0;  // deadline misses of this reader so far, all instances
+};
+
+template <typename T>
+class Reader {
+ public:
+  using Traits = TopicTraits<T>;
+
+  struct Options {
+    // Every valid sample, after it is in the mailbox. Fast DDS thread.
+    std::function<void(const T& sample, const SampleMeta& meta)> on_sample;
+    std::function<void(const LivelinessChange& change)> on_liveliness_changed;
+    std::function<void(const DeadlineMiss& miss)> on_deadline_missed;
+    // Non-empty: deliver only these robots' samples (e.g. an agent's own pose and its
+    // leader's), filtered by the writer where it can (robot_id_filter.hpp). Keyed types only.
+    std::vector<RobotId> only_robot_ids;
+  };
+
+  // The topic and profile of TopicTraits<T> (e.g. "convoy/pose", "convoy_control_reader").
+  explicit Reader(Participant& participant, Options options = {})
+      : Reader(participant, Traits::kTopic, Traits::kReaderProfile, std::move(options)) {}
+
+  Reader(Participant& participant, const std::string& topic_name, const std::string& qos_profile,
+         Options options = {})
+      : participant_(participant),
+        topic_name_(topic_name),
+        qos_profile_(qos_profile),
+        options_(std::move(options)),
+        listener_(*this) {
+    eprosima::fastdds::dds::Topic& topic = participant_.TopicFor(
+        topic_name_, eprosima::fastdds::dds::TypeSupport(new typename Traits::PubSubType()));
+    if (!options_.only_robot_ids.empty() && !Traits::kKeyed) {
+      throw std::runtime_error("reader for topic '" + topic_name_ +
+                               "': only_robot_ids needs a type keyed on robot_id");
+    }
+    filtered_topic_ =
+        detail::CreateRobotIdFilteredTopic(participant_, topic, options_.only_robot_ids);
+    eprosima::fastdds::dds::TopicDescription& description =
+        filtered_topic_ != nullptr
+            ? static_cast<eprosima::fastdds::dds::TopicDescription&>(*filtered_topic_)
+            : static_cast<eprosima::fastdds::dds::TopicDescription&>(topic);
+    try {
+      reader_ = detail::CreateDataReader(participant_, description, qos_profile_, &listener_);
+    } catch (...) {
+      detail::DeleteFilteredTopic(participant_, filtered_topic_);
+      throw;
+    }
+    participant_.AttachEndpoint();
+  }
+
+  ~Reader() {
+    // Deleting the DataReader first stops the callbacks into this object.
+    detail::DeleteDataReader(participant_, reader_);
+    detail::DeleteFilteredTopic(participant_, filtered_topic_);
+    participant_.DetachEndpoint();
+  }
+
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+  Reader(Reader&&) = delete;
+  Reader& operator=(Reader&&) = delete;
+
+  // Copies the latest sample of robot `key` (and its meta) out of the mailbox. False if none
+  // has arrived yet. Never waits on DDS (the lock is held only for the copy).
+  bool TryGetLatest(RobotId key, T& sample, SampleMeta* meta = nullptr) const {
+    std::lock_guard lock(mailbox_mutex_);
+    const auto it = mailbox_.find(key);
+    if (it == mailbox_.end()) return false;
+    sample = it->second.sample;
+    if (meta != nullptr) *meta = it->second.meta;
+    return true;
+  }
+  std::optional<T> Latest(RobotId key) const {
+    T sample;
+    if (!TryGetLatest(key, sample)) return std::nullopt;
+    return sample;
+  }
+  // Robots with a sample in the mailbox.
+  std::vector<RobotId> Keys() const {
+    std::lock_guard lock(mailbox_mutex_);
+    std::vector<RobotId> keys;
+    keys.reserve(mailbox_.size());
+    for (const auto& [key, slot] : mailbox_) keys.push_back(key);
+    return keys;
+  }
+  // Valid samples received so far, all keys.
+  uint64_t ReceivedCount() const {
+    std::lock_guard lock(mailbox_mutex_);
+    return received_count_;
+  }
+
+  // A new robot set for the filter of Options::only_robot_ids, e.g. after a re-chain changed
+  // this robot's leader (the mailbox keeps what it already has). False if the reader was made
+  // without a filter, `robot_ids` is empty or Fast DDS refused. Not for the control loop.
+  bool SetOnlyRobotIds(const std::vector<RobotId>& robot_ids) {
+    if (filtered_topic_ == nullptr || robot_ids.empty()) return false;
+    return filtered_topic_->set_expression_parameters(RobotIdFilterParameters(robot_ids)) ==
+           ReturnCode::RETCODE_OK;
+  }
+
+  int MatchedCount() const { return detail::MatchedWriterCount(*reader_); }
+  bool WaitForMatched(int writer_count, std::chrono::milliseconds timeout) const {
+    return dds::WaitForMatched(*this, writer_count, timeout);
+  }
+
+  const std::string& topic_name() const { return topic_name_; }
+  const std::string& qos_profile() const { return qos_profile_; }
+  eprosima::fastdds::dds::DataReader& native() { return *reader_; }
+
+ private:
+  struct Slot {
+    T sample;
+    SampleMeta meta;
+  };
+
+  class Listener : public eprosima::fastdds::dds::DataReaderListener {
+   public:
+    explicit Listener(Reader& owner) : owner_(owner) {}
+    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+      owner_.TakeAvailable(*reader);
+    }
+    void on_liveliness_changed(
+        eprosima::fastdds::dds::DataReader* /*reader*/,
+        const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
+      owner_.ReportLiveliness(status);
+    }
+    void on_requested_deadline_missed(
+        eprosima::fastdds::dds::DataReader* /*reader*/,
+        const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
+      owner_.ReportDeadlineMiss(status);
+    }
+
+   private:
+    Reader& owner_;
+  };
+
+  void TakeAvailable(eprosima::fastdds::dds::DataReader& reader) {
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader.take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;  // instance state change only (disposed, no writers)
+      SampleMeta meta;
+      meta.source_timestamp_ns = info.source_timestamp.to_ns();
+      meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
+      meta.publication_handle = info.publication_handle;
+      meta.instance_handle = info.instance_handle;
+      {
+        std::lock_guard lock(mailbox_mutex_);
+        Slot& slot = mailbox_[Traits::KeyOf(sample)];
+        meta.key_sample_count = slot.meta.key_sample_count + 1;
+        slot.sample = sample;
+        slot.meta = meta;
+        ++received_count_;
+      }
+      if (options_.on_sample) options_.on_sample(sample, meta);
+    }
+  }
+
+  void ReportLiveliness(const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
+    if (!options_.on_liveliness_changed) return;
+    LivelinessChange change;
+    change.writer = status.last_publication_handle;
+    change.alive = status.alive_count_change > 0;
+    change.alive_writer_count = status.alive_count;
+    change.not_alive_writer_count = status.not_alive_count;
+    {
+      std::lock_guard lock(mailbox_mutex_);
+      for (const auto& [key, slot] : mailbox_) {
+        if (slot.meta.publication_handle == change.writer) change.robot_ids.push_back(key);
+      }
+    }
+    options_.on_liveliness_changed(change);
+  }
+
+  void ReportDeadlineMiss(const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) {
+    if (!options_.on_deadline_missed) return;
+    DeadlineMiss miss;
+    miss.instance_handle = status.last_instance_handle;
+    miss.total_count = status.total_count;
+    {
+      std::lock_guard lock(mailbox_mutex_);
+      for (const auto& [key, slot] : mailbox_) {
+        if (slot.meta.instance_handle == miss.instance_handle) {
+          miss.robot_id = key;
+          break;
+        }
+      }
+    }
+    options_.on_deadline_missed(miss);
+  }
+
+  Participant& participant_;
+  std::string topic_name_;
+  std::string qos_profile_;
+  Options options_;
+  Listener listener_;
+  eprosima::fastdds::dds::ContentFilteredTopic* filtered_topic_ = nullptr;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+
+  mutable std::mutex mailbox_mutex_;
+  std::unordered_map<RobotId, Slot> mailbox_;
+  uint64_t received_count_ = 0;
+};
+
+}  // namespace convoy::dds

@@ -1,0 +1,68 @@
+#pragma once
+// Per message type: the generated TopicDataType, its topic and its QoS profiles, and how to
+// read its key. Writer<T> and Reader<T> use these defaults unless told otherwise.
+#include <cstdint>
+
+#include "convoy/dds/topics.hpp"
+#include "convoy/msg/convoyPubSubTypes.h"
+
+namespace convoy::dds {
+
+// The key of the per-robot mailbox (Reader<T>::TryGetLatest): a robot id.
+using RobotId = uint32_t;
+
+template <typename T>
+struct TopicTraits;  // specialised below for every convoy message type
+
+template <>
+struct TopicTraits<msg::Pose> {
+  using PubSubType = msg::PosePubSubType;
+  static constexpr const char* kTopic = kPoseTopic;
+  static constexpr const char* kWriterProfile = kControlWriterProfile;
+  static constexpr const char* kReaderProfile = kControlReaderProfile;
+  static constexpr bool kKeyed = true;
+  static RobotId KeyOf(const msg::Pose& sample) { return sample.robot_id(); }
+};
+
+template <>
+struct TopicTraits<msg::WheelTorques> {
+  using PubSubType = msg::WheelTorquesPubSubType;
+  static constexpr const char* kTopic = kTorquesTopic;
+  static constexpr const char* kWriterProfile = kControlWriterProfile;
+  static constexpr const char* kReaderProfile = kControlReaderProfile;
+  static constexpr bool kKeyed = true;
+  static RobotId KeyOf(const msg::WheelTorques& sample) { return sample.robot_id(); }
+};
+
+template <>
+struct TopicTraits<msg::Assignment> {
+  using PubSubType = msg::AssignmentPubSubType;
+  static constexpr const char* kTopic = kAssignmentTopic;
+  static constexpr const char* kWriterProfile = kAssignmentWriterProfile;
+  static constexpr const char* kReaderProfile = kAssignmentReaderProfile;
+  static constexpr bool kKeyed = true;
+  static RobotId KeyOf(const msg::Assignment& sample) { return sample.robot_id(); }
+};
+
+template <>
+struct TopicTraits<msg::AgentStatus> {
+  using PubSubType = msg::AgentStatusPubSubType;
+  static constexpr const char* kTopic = kStatusTopic;
+  static constexpr const char* kWriterProfile = kStatusWriterProfile;
+  static constexpr const char* kReaderProfile = kStatusReaderProfile;
+  static constexpr bool kKeyed = true;
+  static RobotId KeyOf(const msg::AgentStatus& sample) { return sample.robot_id(); }
+};
+
+// Command is not keyed on the wire; the mailbox files it under its target robot.
+template <>
+struct TopicTraits<msg::Command> {
+  using PubSubType = msg::CommandPubSubType;
+  static constexpr const char* kTopic = kCommandTopic;
+  static constexpr const char* kWriterProfile = kCommandWriterProfile;
+  static constexpr const char* kReaderProfile = kCommandReaderProfile;
+  static constexpr bool kKeyed = false;
+  static RobotId KeyOf(const msg::Command& sample) { return sample.target_robot_id(); }
+};
+
+}  // namespace convoy::dds

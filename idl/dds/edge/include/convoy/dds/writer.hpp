@@ -1,0 +1,78 @@
+#pragma once
+// Typed DataWriter of one convoy message type T on a Participant, with a named QoS profile.
+// Construction throws std::runtime_error with context; Write() and AssertLiveliness() are
+// hot-path safe: no throw, no allocation of their own, a bool result.
+#include <chrono>
+#include <string>
+
+#include <fastdds/dds/common/InstanceHandle.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+
+#include "convoy/dds/endpoint.hpp"
+#include "convoy/dds/participant.hpp"
+#include "convoy/dds/return_code.hpp"
+#include "convoy/dds/traits.hpp"
+#include "convoy/dds/wait.hpp"
+
+namespace convoy::dds {
+
+template <typename T>
+class Writer {
+ public:
+  using Traits = TopicTraits<T>;
+
+  // The topic and profile of TopicTraits<T> (e.g. "convoy/pose", "convoy_control_writer").
+  explicit Writer(Participant& participant)
+      : Writer(participant, Traits::kTopic, Traits::kWriterProfile) {}
+
+  Writer(Participant& participant, const std::string& topic_name, const std::string& qos_profile)
+      : participant_(participant), topic_name_(topic_name), qos_profile_(qos_profile) {
+    eprosima::fastdds::dds::Topic& topic = participant_.TopicFor(
+        topic_name_, eprosima::fastdds::dds::TypeSupport(new typename Traits::PubSubType()));
+    writer_ = detail::CreateDataWriter(participant_, topic, qos_profile_);
+    participant_.AttachEndpoint();
+  }
+
+  ~Writer() {
+    detail::DeleteDataWriter(participant_, writer_);
+    participant_.DetachEndpoint();
+  }
+
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  Writer(Writer&&) = delete;
+  Writer& operator=(Writer&&) = delete;
+
+  // Publishes one sample (for keyed types: of the instance of its key). False if Fast DDS
+  // refused it (e.g. resource limits); never blocks beyond what the profile allows (best
+  // effort and keep-last never block on readers).
+  bool Write(const T& sample) {
+    // DataWriter::write takes a non-const pointer but does not modify the sample.
+    return writer_->write(const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL) ==
+           ReturnCode::RETCODE_OK;
+  }
+
+  // MANUAL_BY_TOPIC / MANUAL_BY_PARTICIPANT liveliness: "this writer is alive". Writing a
+  // sample asserts it too. False if Fast DDS refused (e.g. AUTOMATIC liveliness).
+  bool AssertLiveliness() { return writer_->assert_liveliness() == ReturnCode::RETCODE_OK; }
+
+  int MatchedCount() const { return detail::MatchedReaderCount(*writer_); }
+  bool WaitForMatched(int reader_count, std::chrono::milliseconds timeout) const {
+    return dds::WaitForMatched(*this, reader_count, timeout);
+  }
+
+  const std::string& topic_name() const { return topic_name_; }
+  const std::string& qos_profile() const { return qos_profile_; }
+  // The writer's handle as readers see it (SampleMeta::publication_handle,
+  // LivelinessChange::writer).
+  eprosima::fastdds::dds::InstanceHandle_t handle() const { return writer_->get_instance_handle(); }
+  eprosima::fastdds::dds::DataWriter& native() { return *writer_; }
+
+ private:
+  Participant& participant_;
+  std::string topic_name_;
+  std::string qos_profile_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+}  // namespace convoy::dds
