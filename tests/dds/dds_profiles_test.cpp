@@ -1,0 +1,206 @@
+// deploy/dds/convoy_profiles.xml loads and every profile yields the QoS it documents; setup
+// errors name the topic and the profile at fault.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "dds_test_support.hpp"
+
+namespace convoy::dds {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using testing::TestDomainId;
+using testing::TestParticipantConfig;
+
+double Seconds(const eprosima::fastrtps::Duration_t& duration) {
+  return duration.seconds + duration.nanosec * 1e-9;
+}
+
+fdds::DomainParticipantQos ParticipantQos(const std::string& profile) {
+  fdds::DomainParticipantQos qos;
+  const ReturnCode code =
+      fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile,
+                                                                                       qos);
+  EXPECT_EQ(code, ReturnCode::RETCODE_OK) << profile;
+  return qos;
+}
+
+TEST(DdsProfiles, FileResolvesAndLoadsTwice) {
+  const std::string path = ResolveProfilesFile();
+  EXPECT_TRUE(path.ends_with("deploy/dds/convoy_profiles.xml")) << path;
+  LoadProfilesFile(path);
+  LoadProfilesFile(path);  // a second load (every Participant loads it) is harmless
+}
+
+TEST(DdsProfiles, MissingOrMalformedFileIsRejectedWithItsPath) {
+  EXPECT_THROW(ResolveProfilesFile("/nonexistent/convoy_profiles.xml"), std::runtime_error);
+  try {
+    LoadProfilesFile("/nonexistent/convoy_profiles.xml");
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("/nonexistent/convoy_profiles.xml"), std::string::npos)
+        << error.what();
+  }
+  const std::filesystem::path malformed = std::filesystem::temp_directory_path() /
+                                          ("convoy_malformed_" + std::to_string(getpid()) + ".xml");
+  {
+    std::ofstream out(malformed);
+    out << "<dds><profiles><participant profile_name=\"broken\"><rtps></participant>";
+  }
+  EXPECT_THROW(LoadProfilesFile(malformed.string()), std::runtime_error);
+  std::filesystem::remove(malformed);
+}
+
+TEST(DdsProfiles, ParticipantProfilesSelectTransportsAndDiscovery) {
+  LoadProfilesFile(ResolveProfilesFile());
+
+  const fdds::DomainParticipantQos by_default = ParticipantQos(kDefaultParticipantProfile);
+  EXPECT_TRUE(by_default.transport().use_builtin_transports);
+  EXPECT_EQ(by_default.wire_protocol().builtin.discovery_config.discoveryProtocol,
+            eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE);
+
+  const fdds::DomainParticipantQos udp_only = ParticipantQos(kUdpOnlyParticipantProfile);
+  EXPECT_FALSE(udp_only.transport().use_builtin_transports);
+  ASSERT_EQ(udp_only.transport().user_transports.size(), 1u);
+  EXPECT_NE(dynamic_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
+                udp_only.transport().user_transports.front().get()),
+            nullptr);
+
+  for (const char* profile :
+       {kDiscoveryClientParticipantProfile, kDiscoveryClientUdpOnlyParticipantProfile}) {
+    SCOPED_TRACE(profile);
+    const fdds::DomainParticipantQos client = ParticipantQos(profile);
+    const auto& discovery = client.wire_protocol().builtin.discovery_config;
+    EXPECT_EQ(discovery.discoveryProtocol, eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT);
+    ASSERT_EQ(discovery.m_DiscoveryServers.size(), 1u);
+    const auto& locators = discovery.m_DiscoveryServers.front().metatrafficUnicastLocatorList;
+    ASSERT_EQ(locators.size(), 1u);
+    EXPECT_EQ(locators.begin()->port, 11811u);
+  }
+  EXPECT_FALSE(
+      ParticipantQos(kDiscoveryClientUdpOnlyParticipantProfile).transport().use_builtin_transports);
+}
+
+// Endpoint QoS is read through a live participant's publisher/subscriber.
+class DdsProfilesEndpoints : public ::testing::Test {
+ protected:
+  DdsProfilesEndpoints() : participant_(TestParticipantConfig(TestDomainId(), "profiles_test")) {}
+
+  fdds::DataWriterQos WriterQos(const std::string& profile) {
+    fdds::DataWriterQos qos;
+    EXPECT_EQ(participant_.publisher().get_datawriter_qos_from_profile(profile, qos),
+              ReturnCode::RETCODE_OK)
+        << profile;
+    return qos;
+  }
+  fdds::DataReaderQos ReaderQos(const std::string& profile) {
+    fdds::DataReaderQos qos;
+    EXPECT_EQ(participant_.subscriber().get_datareader_qos_from_profile(profile, qos),
+              ReturnCode::RETCODE_OK)
+        << profile;
+    return qos;
+  }
+
+  Participant participant_;
+};
+
+TEST_F(DdsProfilesEndpoints, ControlStreamsAreBestEffortKeepLastOnePerRobot) {
+  const fdds::DataWriterQos writer = WriterQos(kControlWriterProfile);
+  const fdds::DataReaderQos reader = ReaderQos(kControlReaderProfile);
+  EXPECT_EQ(writer.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(reader.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(writer.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(writer.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(writer.history().depth, 1);
+  EXPECT_EQ(reader.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(reader.history().depth, 1);
+  EXPECT_EQ(writer.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
+  // Unlimited instances: the Fast DDS default of 10 would cap a convoy at 10 robots.
+  EXPECT_LE(writer.resource_limits().max_instances, 0);
+  EXPECT_LE(reader.resource_limits().max_instances, 0);
+}
+
+TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {
+  const fdds::DataWriterQos writer = WriterQos(kAssignmentWriterProfile);
+  const fdds::DataReaderQos reader = ReaderQos(kAssignmentReaderProfile);
+  EXPECT_EQ(writer.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(reader.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(writer.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(reader.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(writer.history().depth, 1);
+  EXPECT_EQ(reader.history().depth, 1);
+  EXPECT_LE(writer.resource_limits().max_instances, 0);
+}
+
+TEST_F(DdsProfilesEndpoints, StatusHasManualByTopicLivelinessAndDeadline) {
+  const fdds::DataWriterQos writer = WriterQos(kStatusWriterProfile);
+  const fdds::DataReaderQos reader = ReaderQos(kStatusReaderProfile);
+  EXPECT_EQ(writer.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(writer.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
+  EXPECT_EQ(reader.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
+  EXPECT_DOUBLE_EQ(Seconds(writer.liveliness().lease_duration), kStatusLivelinessLeaseMs * 1e-3);
+  EXPECT_DOUBLE_EQ(Seconds(reader.liveliness().lease_duration), kStatusLivelinessLeaseMs * 1e-3);
+  EXPECT_DOUBLE_EQ(Seconds(writer.deadline().period), kStatusDeadlineMs * 1e-3);
+  EXPECT_DOUBLE_EQ(Seconds(reader.deadline().period), kStatusDeadlineMs * 1e-3);
+  EXPECT_LE(reader.resource_limits().max_instances, 0);
+}
+
+TEST_F(DdsProfilesEndpoints, CommandsAreReliable) {
+  EXPECT_EQ(WriterQos(kCommandWriterProfile).reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(ReaderQos(kCommandReaderProfile).reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(WriterQos(kCommandWriterProfile).history().depth, 32);
+}
+
+TEST_F(DdsProfilesEndpoints, UnknownProfileErrorNamesTopicAndProfile) {
+  try {
+    Writer<msg::Pose> writer(participant_, kPoseTopic, "no_such_profile");
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("creating writer for topic 'convoy/pose' with profile 'no_such_profile'"),
+              std::string::npos)
+        << what;
+  }
+  try {
+    Reader<msg::Pose> reader(participant_, kPoseTopic, "no_such_profile");
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("creating reader for topic 'convoy/pose'"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
+TEST_F(DdsProfilesEndpoints, TopicNameCannotBeReusedWithAnotherType) {
+  Writer<msg::Pose> pose_writer(participant_);
+  EXPECT_THROW(Writer<msg::WheelTorques>(participant_, kPoseTopic, kControlWriterProfile),
+               std::runtime_error);
+}
+
+TEST(DdsProfilesParticipant, UnknownParticipantProfileIsRejected) {
+  EXPECT_THROW(Participant(TestParticipantConfig(TestDomainId(), "x", "no_such_participant")),
+               std::runtime_error);
+}
+
+TEST_F(DdsProfilesEndpoints, WaitForMatchedTimesOutWithoutPeers) {
+  Writer<msg::Command> writer(participant_);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(writer.WaitForMatched(1, std::chrono::milliseconds(100)));
+  EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(100));
+  EXPECT_EQ(writer.MatchedCount(), 0);
+}
+
+}  // namespace
+}  // namespace convoy::dds
