@@ -55,13 +55,21 @@ Vec3 MassDiagonal(const OmniParams& p) {
 Mat3 MassMatrix(const OmniParams& p) { return MassDiagonal(p).asDiagonal(); }
 
 Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {
-  const double phi[3] = {p.wheel_offset_rad, kPi - p.wheel_offset_rad, 1.5 * kPi};
+  // Wheels at phi = delta, pi - delta, 3 pi / 2. By the angle-addition formulas only sin/cos of
+  // theta and delta are needed (two libm calls instead of six; this is on the control path):
+  //   sin(theta + delta),      cos(theta + delta)
+  //   sin(theta + pi - delta) = sin(delta - theta),  cos(theta + pi - delta) = -cos(delta - theta)
+  //   sin(theta + 3 pi / 2)   = -cos(theta),         cos(theta + 3 pi / 2)   = sin(theta)
+  const double st = std::sin(theta_rad), ct = std::cos(theta_rad);
+  const double sd = std::sin(p.wheel_offset_rad), cd = std::cos(p.wheel_offset_rad);
+  const double sin_sum = st * cd + ct * sd, cos_sum = ct * cd - st * sd;    // theta + delta
+  const double sin_diff = sd * ct - cd * st, cos_diff = cd * ct + sd * st;  // delta - theta
+  const double d = p.center_to_wheel_m, inv_r = 1.0 / p.wheel_radius_m;
   Mat3 jacobian;
-  for (int i = 0; i < 3; ++i) {
-    const double angle = theta_rad + phi[i];
-    jacobian.row(i) << -std::sin(angle), std::cos(angle), p.center_to_wheel_m;
-  }
-  return jacobian / p.wheel_radius_m;
+  jacobian << -sin_sum, cos_sum, d,  //
+      -sin_diff, -cos_diff, d,       //
+      ct, st, d;
+  return jacobian * inv_r;
 }
 
 Mat3 InputMatrix(const OmniParams& p, double theta_rad) {

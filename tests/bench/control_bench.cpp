@@ -1,0 +1,137 @@
+// Cost of one control step (LeaderStep, FollowerStep; GPIO-ADRC and super-twisting) and of the
+// GPIO update alone (StepGpio). Target: <= 100 ns per control step. Global operator new is
+// replaced by a counting version so that every benchmark reports allocations per step
+// (expected 0; tests/control/allocation_test.cpp asserts it).
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "convoy/control/controller.hpp"
+#include "convoy/control/gpio.hpp"
+#include "convoy/control/trajectory.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+
+void* CountedAllocate(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+
+void* CountedAllocateAligned(std::size_t size, std::align_val_t alignment) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t align = static_cast<std::size_t>(alignment);
+  const std::size_t rounded = (size + align - 1) / align * align;
+  if (void* p = std::aligned_alloc(align, rounded == 0 ? align : rounded)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t size) { return CountedAllocate(size); }
+void* operator new[](std::size_t size) { return CountedAllocate(size); }
+void* operator new(std::size_t size, std::align_val_t a) { return CountedAllocateAligned(size, a); }
+void* operator new[](std::size_t size, std::align_val_t a) {
+  return CountedAllocateAligned(size, a);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace convoy::control {
+namespace {
+
+constexpr double kDt = 0.01;
+constexpr std::size_t kSamples = 1024;  // power of two: index with a mask
+
+// Measurements near the paper's Section 5.1 formation (leader on the Lissajous, follower about
+// (0.4, pi/4) behind), varying every step so that nothing is constant-folded.
+struct Inputs {
+  std::array<Vec3, kSamples> q_leader, q_follower, q_reference, eta_reference;
+};
+
+const Inputs& SampleInputs() {
+  static const Inputs inputs = [] {
+    Inputs in;
+    const Trajectory lissajous = Lissajous{};
+    const FormationReference formation;
+    for (std::size_t i = 0; i < kSamples; ++i) {
+      const double t = static_cast<double>(i) * kDt;
+      in.q_reference[i] = Evaluate(lissajous, t).q;
+      in.q_leader[i] = in.q_reference[i] + Vec3(1e-3 * std::sin(t), 1e-3 * std::cos(t), 1e-3);
+      in.eta_reference[i] = Evaluate(formation, t);
+      const double bearing = in.q_leader[i][2] - kPi / 4;  // leader seen at alpha = pi/4
+      in.q_follower[i] = in.q_leader[i] - Vec3(0.4 * std::cos(bearing), 0.4 * std::sin(bearing), 0);
+    }
+    return in;
+  }();
+  return inputs;
+}
+
+void ReportAllocations(benchmark::State& state, long allocations) {
+  state.counters["allocs_per_step"] =
+      static_cast<double>(allocations) / static_cast<double>(state.iterations());
+}
+
+void BM_LeaderStep(benchmark::State& state, ControllerKind kind) {
+  const ControllerParams params = PaperLeaderParams(OmniParams{}, kind, kDt);
+  const Inputs& in = SampleInputs();
+  ControllerState controller;
+  std::size_t i = 0;
+  const long allocations_before = g_allocations.load();
+  for (auto _ : state) {
+    const ControlOutput out =
+        LeaderStep(params, controller, in.q_leader[i], in.q_reference[i], kDt);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) & (kSamples - 1);
+  }
+  ReportAllocations(state, g_allocations.load() - allocations_before);
+}
+
+void BM_FollowerStep(benchmark::State& state, ControllerKind kind) {
+  const ControllerParams params = PaperFollowerParams(OmniParams{}, kind, kDt);
+  const Inputs& in = SampleInputs();
+  ControllerState controller;
+  std::size_t i = 0;
+  const long allocations_before = g_allocations.load();
+  for (auto _ : state) {
+    const ControlOutput out = FollowerStep(params, controller, in.q_leader[i], in.q_follower[i],
+                                           in.eta_reference[i], kDt);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) & (kSamples - 1);
+  }
+  ReportAllocations(state, g_allocations.load() - allocations_before);
+}
+
+void BM_StepGpio(benchmark::State& state) {
+  const DiscreteGpio gpio = FollowerObserver(GpioPoles{}, kDt);
+  const Inputs& in = SampleInputs();
+  GpioState observer;
+  ResetGpio(observer, Vec3::Zero());
+  std::size_t i = 0;
+  const long allocations_before = g_allocations.load();
+  for (auto _ : state) {
+    StepGpio(gpio, observer, in.q_leader[i] - in.q_reference[i], in.q_follower[i]);
+    benchmark::DoNotOptimize(observer);
+    i = (i + 1) & (kSamples - 1);
+  }
+  ReportAllocations(state, g_allocations.load() - allocations_before);
+}
+
+BENCHMARK_CAPTURE(BM_LeaderStep, adrc, ControllerKind::kAdrc);
+BENCHMARK_CAPTURE(BM_LeaderStep, sliding_mode, ControllerKind::kSlidingMode);
+BENCHMARK_CAPTURE(BM_FollowerStep, adrc, ControllerKind::kAdrc);
+BENCHMARK_CAPTURE(BM_FollowerStep, sliding_mode, ControllerKind::kSlidingMode);
+BENCHMARK(BM_StepGpio);
+
+}  // namespace
+}  // namespace convoy::control
