@@ -177,6 +177,7 @@ TEST(ScenarioDefaults, AbsentBlocksAreThePapersValues) {
   ExpectVec3Eq(c.leader_observer.z, Vec3::Constant(2));
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kLockstep);
   EXPECT_DOUBLE_EQ(s.plant.gravity_mps2, 9.81);
+  EXPECT_DOUBLE_EQ(s.plant.robot_radius_m, 0.15);
   EXPECT_DOUBLE_EQ(s.sensor.rate_hz, 100.0) << "one pose per control step";
   EXPECT_EQ(s.sensor.seed, 1u);
   EXPECT_EQ(s.dds.domain_id, 0);
@@ -219,7 +220,7 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
            "  coulomb_friction_n: 0.1 angular_viscous_friction_nm_s_per_rad: 0.01\n"
            "  angular_coulomb_friction_nm: 0.002 gravity_mps2: 9.8 }\n"
            "inclined_platform { x_min_m: -1 x_max_m: 1 y_min_m: 0.5 y_max_m: 2\n"
-           "  tilt_rad: 0.17453292519943295 axis: Y }\n"
+           "  tilt_rad: 0.17453292519943295 uphill_heading_rad: 1.5707963267948966 }\n"
            "obstacle { x_m: 3 y_m: 4 radius_m: 0.2 }\n"
            "sensor { position_noise_stddev_m: 0.0005 angle_noise_stddev_rad: 0.001\n"
            "  latency_s: 0.005 rate_hz: 200 seed: 42 }\n"
@@ -240,7 +241,7 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
   EXPECT_DOUBLE_EQ(s.platforms[0].x_min_m, -1);
   EXPECT_DOUBLE_EQ(s.platforms[0].y_max_m, 2);
   EXPECT_DOUBLE_EQ(s.platforms[0].tilt_rad, 10 * kPi / 180);
-  EXPECT_EQ(s.platforms[0].axis, InclinedPlatform::Axis::kY);
+  EXPECT_DOUBLE_EQ(s.platforms[0].uphill_heading_rad, kPi / 2);
   ASSERT_EQ(s.obstacles.size(), 1u);
   EXPECT_DOUBLE_EQ(s.obstacles[0].radius_m, 0.2);
   EXPECT_DOUBLE_EQ(s.sensor.position_noise_stddev_m, 0.0005);

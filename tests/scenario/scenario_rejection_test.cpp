@@ -147,6 +147,21 @@ std::vector<RejectionCase> Cases() {
        WithRobots("robot { id: 1 initial_pose { x_m: 1 } }\n"
                   "robot { id: 2 leader_id: 1 @initial_pose { x_m: 1 theta_rad: 1 } }\n"),
        "robot[1].initial_pose", "from its leader (robot 1), got 0 m"},
+      {"RobotsOverlap",
+       WithRobots("robot { id: 1 initial_pose {} }\n"
+                  "robot { id: 2 leader_id: 1 initial_pose { x_m: 1 } }\n"
+                  "robot { id: 3 leader_id: 2 @initial_pose { x_m: 0.1 y_m: 0.1 } }\n"),
+       "robot[2].initial_pose", "expected at least 2 plant.robot_radius_m = 0.3 m from robot 1"},
+      {"RobotsOverlapWithLargerRadius",
+       WithRobots("robot { id: 1 initial_pose { x_m: 1 } }\n"
+                  "robot { id: 2 leader_id: 1 @initial_pose { x_m: 0.6 } }\n"
+                  "plant { robot_radius_m: 0.25 }\n"),
+       "robot[1].initial_pose", "= 0.5 m from robot 1 (no overlap), got 0.4 m"},
+      {"RobotOnObstacle",
+       "duration_s: 1\n" + kTrajectory +
+           "robot { id: 1 @initial_pose { x_m: 1 } }\n"
+           "obstacle { x_m: 1.2 radius_m: 0.1 }\n",
+       "robot[0].initial_pose", "from obstacle[0] (no overlap), got 0.2 m"},
       {"InitialPoseNan",
        WithRobots("robot { id: 1 initial_pose {} }\n"
                   "robot { id: 2 leader_id: 1 initial_pose { x_m: 1 @y_m: nan } }\n"),
@@ -219,6 +234,8 @@ std::vector<RejectionCase> Cases() {
        "plant.viscous_friction_n_s_per_m", "expected a friction coefficient >= 0, got -0.1"},
       {"PlantGravityNegative", Valid("plant { @gravity_mps2: -9.81 }\n"), "plant.gravity_mps2",
        "got -9.81"},
+      {"PlantRobotRadiusZero", Valid("plant { @robot_radius_m: 0 }\n"), "plant.robot_radius_m",
+       "expected a radius > 0, got 0"},
       {"PlatformXMinNotBelowXMax",
        Valid("inclined_platform { x_min_m: 1 @x_max_m: 1 y_min_m: 0 y_max_m: 1 }\n"),
        "inclined_platform[0].x_max_m", "expected x_max_m > x_min_m = 1 m, got 1 m"},

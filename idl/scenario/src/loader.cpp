@@ -608,6 +608,14 @@ PlantConfig ResolvePlant(const Node& root, const proto::Scenario& scenario) {
     RequireNonNegative(node, "gravity_mps2", m.gravity_mps2(), "a gravity magnitude");
     plant.gravity_mps2 = m.gravity_mps2();
   }
+  if (m.has_robot_radius_m()) {
+    RequirePositive(node, "robot_radius_m", m.robot_radius_m(), "a radius");
+    plant.robot_radius_m = m.robot_radius_m();
+  }
+  if (m.has_robot_height_m()) {
+    RequirePositive(node, "robot_height_m", m.robot_height_m(), "a height");
+    plant.robot_height_m = m.robot_height_m();
+  }
   return plant;
 }
 
@@ -634,16 +642,7 @@ std::vector<InclinedPlatform> ResolvePlatforms(const Node& root, const proto::Sc
     platform.y_min_m = m.y_min_m();
     platform.y_max_m = m.y_max_m();
     platform.tilt_rad = m.tilt_rad();
-    switch (m.axis()) {
-      case proto::InclinedPlatform::X:
-        platform.axis = InclinedPlatform::Axis::kX;
-        break;
-      case proto::InclinedPlatform::Y:
-        platform.axis = InclinedPlatform::Axis::kY;
-        break;
-      default:
-        node.Fail("axis", "expected X or Y, got " + std::to_string(m.axis()));
-    }
+    platform.uphill_heading_rad = m.uphill_heading_rad();
     platforms.push_back(platform);
   }
   return platforms;
@@ -835,6 +834,36 @@ int ColumnOfReportedName(std::string_view text, int line, int column, const std:
   return at == std::string_view::npos ? column : static_cast<int>(at);
 }
 
+// Robots are cylinders of plant.robot_radius_m: none may start inside another or an obstacle.
+void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& robots,
+                              const PlantConfig& plant, const std::vector<Obstacle>& obstacles) {
+  const double radius_m = plant.robot_radius_m;
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const Eigen::Vector2d p = robots[i].initial_pose.head<2>();
+    for (std::size_t j = 0; j < i; ++j) {
+      const double distance_m = (p - robots[j].initial_pose.head<2>()).norm();
+      if (distance_m < 2.0 * radius_m) {
+        root.Child("robot", static_cast<int>(i))
+            .Fail("initial_pose",
+                  "expected at least 2 plant.robot_radius_m = " + Number(2.0 * radius_m) +
+                      " m from robot " + std::to_string(robots[j].id) + " (no overlap), got " +
+                      Number(distance_m) + " m");
+      }
+    }
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      const Obstacle& o = obstacles[k];
+      const double distance_m = (p - Eigen::Vector2d(o.x_m, o.y_m)).norm();
+      if (distance_m < radius_m + o.radius_m) {
+        root.Child("robot", static_cast<int>(i))
+            .Fail("initial_pose", "expected at least plant.robot_radius_m + radius_m = " +
+                                      Number(radius_m + o.radius_m) + " m from obstacle[" +
+                                      std::to_string(k) + "] (no overlap), got " +
+                                      Number(distance_m) + " m");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
@@ -896,6 +925,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   scenario.plant = ResolvePlant(root, message);
   scenario.platforms = ResolvePlatforms(root, message);
   scenario.obstacles = ResolveObstacles(root, message);
+  ValidateInitialClearance(root, scenario.robots, scenario.plant, scenario.obstacles);
   scenario.sensor = ResolveSensor(root, message, scenario.step_s);
   scenario.dds = ResolveDds(root, message);
   scenario.faults = ResolveFaults(root, message, scenario.robots, scenario.duration_s);

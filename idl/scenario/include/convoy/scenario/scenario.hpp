@@ -48,6 +48,9 @@ struct Disturbance {
   control::Vec3 Evaluate(double t_s) const;
 };
 
+// One robot, resolved at load from its `robot` block over `robot_defaults`: model and formation
+// fields the robot does not set come from robot_defaults, then from the paper (Section 5.1);
+// the disturbance block is taken whole from the robot, else from robot_defaults, else none.
 struct RobotConfig {
   int id = 0;
   std::optional<int> leader_id;  // none: the convoy's root (the leader tracking the trajectory)
@@ -81,15 +84,16 @@ struct PlantConfig {
   double coulomb_friction_n = 0.0;
   double angular_viscous_friction_nm_s_per_rad = 0.0;
   double angular_coulomb_friction_nm = 0.0;
-  double gravity_mps2 = 9.81;  // magnitude, along -z
+  double gravity_mps2 = 9.81;                          // magnitude, along -z
+  double robot_radius_m = 0.15, robot_height_m = 0.1;  // collision cylinder of each robot
 };
 
-// Rectangle [x_min, x_max] x [y_min, y_max], ground rising along +axis when tilt_rad > 0.
+// Rectangle [x_min, x_max] x [y_min, y_max] seen from above; the ground rises by tilt_rad in
+// the world-frame direction uphill_heading_rad (0: along +x).
 struct InclinedPlatform {
-  enum class Axis { kX, kY };
   double x_min_m = 0.0, x_max_m = 0.0, y_min_m = 0.0, y_max_m = 0.0;
   double tilt_rad = 0.0;  // |tilt_rad| < pi/4
-  Axis axis = Axis::kX;
+  double uphill_heading_rad = 0.0;
 };
 
 struct Obstacle {
@@ -142,8 +146,8 @@ struct Scenario {
   const RobotConfig& Robot(int id) const;
   // Ids of the robots whose leader is `id`, in file order.
   std::vector<int> FollowersOf(int id) const;
-  // All ids, leaders before their followers (breadth first from the root, file order within a
-  // level).
+  // All ids, leaders before their followers: breadth first from the root, each robot's
+  // followers in file order.
   std::vector<int> TopologicalOrder() const;
 };
 
