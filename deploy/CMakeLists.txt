@@ -1,9 +1,5 @@
 # convoy::deploy: the `convoy` command line (sim, and later launch/ctl/report), run summaries,
 # metrics; plus the launcher scripts, DDS profiles (dds/) and scenarios (scenarios/).
-# TEMPORARY guard while scenario/ and plant/ land.
-if(NOT (TARGET convoy::scenario AND TARGET convoy::plant))
-  return()
-endif()
 add_library(convoy_deploy
   src/metrics.cpp
   src/run_summary.cpp

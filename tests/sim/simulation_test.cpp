@@ -1,0 +1,141 @@
+// Closed-loop properties of whole scenarios run in one process (`convoy sim`): the paper's
+// two-robot scenario converges with both controllers, GPIO-ADRC beats sliding mode on J(e_d)
+// (the paper's claim), a 10-robot chain converges, runs are deterministic, and the Bullet plant
+// on flat frictionless ground gives the model plant's figures.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "convoy/deploy/simulation.hpp"
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::deploy {
+namespace {
+
+std::filesystem::path ScenarioFile(const std::string& name) {
+  return std::filesystem::path(CONVOY_SCENARIO_DIR) / (name + ".pbtxt");
+}
+
+RunSummary RunScenario(const std::string& name, PlantKind plant = PlantKind::kModel) {
+  SimulationOptions options;
+  options.plant = plant;
+  return RunSimulation(scenario::LoadScenario(ScenarioFile(name)), options);
+}
+
+const RobotSummary& RobotById(const RunSummary& summary, int id) {
+  for (const RobotSummary& r : summary.per_robot) {
+    if (r.id == id) return r;
+  }
+  throw std::out_of_range("no robot " + std::to_string(id));
+}
+
+TEST(Simulation, PaperScenarioConvergesWithAdrc) {
+  const RunSummary s = RunScenario("paper-sim");
+  ASSERT_EQ(s.ticks, 6000);
+  const RobotSummary& leader = RobotById(s, 1);
+  const RobotSummary& follower = RobotById(s, 2);
+  EXPECT_EQ(leader.role, agents::Role::kLeader);
+  EXPECT_EQ(follower.role, agents::Role::kFollower);
+  ASSERT_TRUE(follower.rms_e_d_last10s_m && follower.max_abs_e_alpha_last10s_rad);
+  // Measured: 0.50 mm, 1.2 mrad, 1.1 mrad; leader 0.62 mm. design.md: ~0.6 mm steady state.
+  EXPECT_LT(*follower.rms_e_d_last10s_m, 1e-3);
+  EXPECT_LT(*follower.max_abs_e_alpha_last10s_rad, 5e-3);
+  EXPECT_LT(follower.max_abs_e_theta_last10s_rad, 5e-3);
+  ASSERT_TRUE(leader.rms_e_q_last10s_m);
+  EXPECT_LT(*leader.rms_e_q_last10s_m, 1e-3);
+  EXPECT_FALSE(leader.j_e_d.has_value());
+  EXPECT_FALSE(follower.j_e_q.has_value());
+}
+
+TEST(Simulation, AdrcHasSmallerDistanceIndexThanSlidingMode) {
+  const RunSummary adrc = RunScenario("paper-sim");
+  const RunSummary sm = RunScenario("paper-sim-sm");
+  EXPECT_EQ(sm.controller, "sliding_mode");
+  const RobotSummary& f_adrc = RobotById(adrc, 2);
+  const RobotSummary& f_sm = RobotById(sm, 2);
+  // Both converge (SM measured: 1.9 mm rms) ...
+  EXPECT_LT(*f_sm.rms_e_d_last10s_m, 5e-3);
+  // ... and GPIO-ADRC keeps the distance better: the paper's claim (measured 1.06e-3 vs 7.36e-3).
+  EXPECT_LT(*f_adrc.j_e_d, *f_sm.j_e_d);
+  // The paper: sliding mode spends more leader energy.
+  EXPECT_GT(RobotById(sm, 1).j_tau, RobotById(adrc, 1).j_tau);
+}
+
+TEST(Simulation, TenRobotChainConverges) {
+  const RunSummary s = RunScenario("convoy-10");
+  ASSERT_EQ(s.per_robot.size(), 10u);
+  for (const RobotSummary& r : s.per_robot) {
+    if (r.role != agents::Role::kFollower) continue;
+    ASSERT_TRUE(r.rms_e_d_last10s_m);
+    EXPECT_LT(*r.rms_e_d_last10s_m, 5e-3) << "robot " << r.id;
+    EXPECT_EQ(*r.leader_id, r.id - 1);
+  }
+}
+
+TEST(Simulation, IsDeterministic) {
+  RunSummary a = RunScenario("paper-sim");
+  RunSummary b = RunScenario("paper-sim");
+  a.wall_s = b.wall_s = 0.0;
+  EXPECT_EQ(SummaryJson(a), SummaryJson(b));
+}
+
+TEST(Simulation, BulletPlantOnFlatFrictionlessGroundMatchesModelPlant) {
+  const RunSummary model = RunScenario("paper-sim", PlantKind::kModel);
+  const RunSummary bullet = RunScenario("paper-sim", PlantKind::kBullet);
+  EXPECT_EQ(bullet.plant, "bullet");
+  for (int id : {1, 2}) {
+    const RobotSummary& m = RobotById(model, id);
+    const RobotSummary& b = RobotById(bullet, id);
+    EXPECT_NEAR(b.j_tau, m.j_tau, 1e-3 * m.j_tau) << "robot " << id;
+    EXPECT_NEAR(b.j_z_hat, m.j_z_hat, 1e-3 * m.j_z_hat) << "robot " << id;
+  }
+  EXPECT_NEAR(*RobotById(bullet, 2).j_e_d, *RobotById(model, 2).j_e_d,
+              1e-3 * *RobotById(model, 2).j_e_d);
+}
+
+TEST(Simulation, TickSamplesCoverEveryRobotAtEveryTick) {
+  const scenario::Scenario sc = scenario::LoadScenario(ScenarioFile("paper-sim"));
+  SimulationOptions options;
+  long samples = 0;
+  double last_t = -1.0;
+  bool monotonic = true;
+  options.on_sample = [&](const TickSample& sample) {
+    ++samples;
+    monotonic = monotonic && sample.t_s >= last_t;
+    last_t = sample.t_s;
+    ASSERT_TRUE(sample.tau_nm.allFinite());
+    ASSERT_LE(sample.tau_nm.cwiseAbs().maxCoeff(), 1.4 + 1e-12);
+  };
+  const RunSummary s = RunSimulation(sc, options);
+  EXPECT_EQ(samples, s.ticks * 2);
+  EXPECT_TRUE(monotonic);
+}
+
+TEST(Simulation, CsvWriterWritesHeaderAndOneRowPerSample) {
+  const auto path = std::filesystem::temp_directory_path() / "convoy_sim_test_ticks.csv";
+  {
+    TickCsvWriter csv(path);
+    TickSample sample;
+    sample.robot_id = 3;
+    sample.role = agents::Role::kFollower;
+    csv.Write(sample);
+    csv.Write(sample);
+    csv.Flush();
+  }
+  std::ifstream in(path);
+  std::string header, row;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t_s,robot_id,role,leader_id,x_m", 0), 0u);
+  int rows = 0;
+  while (std::getline(in, row)) {
+    ++rows;
+    EXPECT_EQ(row.rfind("0,3,follower,0,", 0), 0u);
+  }
+  EXPECT_EQ(rows, 2);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace convoy::deploy
