@@ -164,6 +164,7 @@ BulletPlant::BulletPlant(std::vector<control::OmniParams> robots, std::vector<Ro
   tau_held_.assign(n, Vec3::Zero());
   psi_held_.assign(n, Vec3::Zero());
   last_accel_.assign(n, Vec3::Zero());
+  free_velocity_.assign(n, Vec3::Zero());
 
   world_ = std::make_unique<World>();
   btDiscreteDynamicsWorld& dynamics = world_->dynamics;
@@ -264,10 +265,8 @@ void BulletPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, 
       const Vec3& m = mass_diagonal_[i];
       const Vec3& q = states_[i].q;
       Vec3& a_last = last_accel_[i];
-      // True velocity at the start of the step: Bullet's plus the half kick (see ReadBack).
-      const btVector3& vb = body.getLinearVelocity();
-      const Vec3 v(vb.x() + 0.5 * h * a_last[0], vb.y() + 0.5 * h * a_last[1],
-                   body.getAngularVelocity().z() + 0.5 * h * a_last[2]);
+      // True velocity at the start of the step: the one ReadBack reported.
+      const Vec3 v = states_[i].q_dot;
       // Eq. 2 times M: generalised force B(theta) tau + M psi (x, y force; torque about z),
       // B at the step's midpoint angle (second order in h while the robot turns).
       const double theta_mid = q[2] + 0.5 * h * v[2];
@@ -295,10 +294,13 @@ void BulletPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, 
       // of this step's and the last step's accelerations keeps Bullet's velocity at v - h a / 2
       // and makes the step exact for an acceleration held over it: x' = x + h v + h^2 a / 2,
       // v' = v + h a (velocity Verlet in effect). Contact impulses act on Bullet's velocity
-      // as usual.
+      // as usual; ReadBack accounts for them.
       const Vec3 a = f.cwiseQuotient(m);
       const Vec3 applied = m.cwiseProduct(0.5 * (a + a_last));
       a_last = a;
+      const btVector3& vb = body.getLinearVelocity();
+      free_velocity_[i] =
+          Vec3(vb.x(), vb.y(), body.getAngularVelocity().z()) + h * applied.cwiseQuotient(m);
       body.applyCentralForce(btVector3(applied[0], applied[1], 0));
       body.applyTorque(btVector3(0, 0, applied[2]));
     }
@@ -321,11 +323,14 @@ void BulletPlant::ReadBack(std::size_t index, double h) {
   // previous theta is the right one.
   const double yaw = std::atan2(basis[1][0], basis[0][0]);
   state.q[2] += std::remainder(yaw - state.q[2], 2.0 * control::kPi);
-  // Bullet's velocity lags the true one by half a kick of the last step's acceleration.
-  const Vec3& a_last = last_accel_[index];
-  state.q_dot[0] = body.getLinearVelocity().x() + 0.5 * h * a_last[0];
-  state.q_dot[1] = body.getLinearVelocity().y() + 0.5 * h * a_last[1];
-  state.q_dot[2] = body.getAngularVelocity().z() + 0.5 * h * a_last[2];
+  // Bullet's velocity lags the true one by half a kick of the step's acceleration: the applied
+  // one plus that of the contacts, which Bullet's solver added to its velocity as a whole kick
+  // (zero without contact, up to rounding). Without the contact term a robot pushed against
+  // another would report a speed of h a / 2 while it stands still.
+  const Vec3 bullet_velocity(body.getLinearVelocity().x(), body.getLinearVelocity().y(),
+                             body.getAngularVelocity().z());
+  const Vec3 contact_accel = (bullet_velocity - free_velocity_[index]) / h;
+  state.q_dot = bullet_velocity + (0.5 * h) * (last_accel_[index] + contact_accel);
 }
 
 }  // namespace convoy::plant

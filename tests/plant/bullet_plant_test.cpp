@@ -264,6 +264,10 @@ TEST(BulletPlant, RobotsDoNotInterpenetrate) {
               min_robot_distance, 2 * r, min_obstacle_distance, r + 0.25);
   EXPECT_GT(min_robot_distance, 2.0 * r - 5e-3);
   EXPECT_GT(min_obstacle_distance, r + 0.25 - 5e-3);
+  // Pressed together at rest: the velocities say so too.
+  std::printf("speeds while pressed: %.3e %.3e %.3e m/s\n", plant.state(0).q_dot.norm(),
+              plant.state(1).q_dot.norm(), plant.state(2).q_dot.norm());
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_LT(plant.state(i).q_dot.head<2>().norm(), 1e-5);
   // They did collide, and are still pressed together.
   EXPECT_LT((plant.state(1).q.head<2>() - plant.state(0).q.head<2>()).norm(), 2.0 * r + 5e-3);
   EXPECT_LT((plant.state(2).q.head<2>() - Eigen::Vector2d(0.0, 3.0)).norm(), r + 0.25 + 5e-3);

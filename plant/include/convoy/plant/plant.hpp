@@ -88,7 +88,7 @@ struct BulletConfig {
   // the other forces stay below mu (stick), so there is no chatter and no smoothing parameter.
   double viscous_friction_n_s_per_m = 0.0, coulomb_friction_n = 0.0;
   double angular_viscous_friction_nm_s_per_rad = 0.0, angular_coulomb_friction_nm = 0.0;
-  int substeps = 10;  // fixed Bullet steps of dt_s / substeps per Step; forces re-evaluated each
+  int substeps = 10;  // fixed Bullet steps of dt_s / substeps per Step (forces re-evaluated)
   // A rectangular inclined region of the ground, seen from above. The plant stays planar: while a
   // robot's centre (x, y) is inside [x_min_m, x_max_m] x [y_min_m, y_max_m] it feels the slope's
   // gravity component m g sin(tilt_rad) downhill (m: the robot's mass_kg). The slope rises by
@@ -153,7 +153,8 @@ class BulletPlant final : public Plant {
   std::vector<char> active_;
   std::vector<control::Vec3> tau_held_;  // sanitised inputs of the current Step
   std::vector<control::Vec3> psi_held_;
-  std::vector<control::Vec3> last_accel_;  // q'' applied over the last internal step
+  std::vector<control::Vec3> last_accel_;     // q'' applied over the last internal step
+  std::vector<control::Vec3> free_velocity_;  // Bullet's velocity after it, without contacts
   std::unique_ptr<World> world_;
   std::uint64_t nonfinite_inputs_ = 0;
   double time_s_ = 0.0;
@@ -172,7 +173,7 @@ struct SensorConfig {
 class PoseSensor {
  public:
   // Ring buffers of latency_ticks() + 1 poses per robot are allocated here, once. Throws
-  // std::invalid_argument on an invalid config, robots == 0 or dt_s not finite and > 0.
+  // std::invalid_argument on an invalid config, robots == 0 or dt_s not a finite value > 0.
   PoseSensor(SensorConfig config, std::size_t robots, double dt_s);
 
   // Call once per robot and per plant tick with the true state of that tick. Returns the pose of
@@ -186,8 +187,8 @@ class PoseSensor {
 
  private:
   struct Channel {
-    std::uint64_t rng[4];  // xoshiro256** state
-    double spare = 0.0;    // second Box-Muller deviate
+    std::uint64_t rng[4] = {};  // xoshiro256** state
+    double spare = 0.0;         // second Box-Muller deviate
     bool has_spare = false;
     std::size_t head = 0;    // next slot to write
     std::size_t filled = 0;  // slots written so far (saturates at the ring size)
