@@ -154,6 +154,26 @@ TEST_F(DdsRoundTrip, MailboxKeepsLatestPerRobotAndCallbackSeesEverySample) {
   EXPECT_FALSE(reader.Latest(TestRobotId(9)).has_value());
 }
 
+// Fast DDS keeps at most 10 instances per endpoint by default; the profiles lift that limit.
+TEST_F(DdsRoundTrip, FiftyRobotsShareOneTopicBeyondTheDefaultInstanceLimit) {
+  constexpr int kRobotCount = 50;
+  Writer<msg::Pose> writer(sender_);
+  Reader<msg::Pose> reader(receiver_);
+  SendUntilReceived(testing::MakePose(TestRobotId(0), 1), writer, reader);
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        for (int i = 0; i < kRobotCount; ++i) {
+          EXPECT_TRUE(writer.Write(testing::MakePose(TestRobotId(i), 2)));
+        }
+        return WaitUntil([&] { return reader.Keys().size() == kRobotCount; }, 100ms);
+      },
+      5s))
+      << "robots seen: " << reader.Keys().size();
+  for (int i = 0; i < kRobotCount; ++i) {
+    ASSERT_TRUE(reader.Latest(TestRobotId(i)).has_value()) << i;
+  }
+}
+
 TEST_F(DdsRoundTrip, RobotIdFilterDeliversOnlySelectedRobots) {
   const RobotId own = TestRobotId(1);
   const RobotId leader = TestRobotId(2);

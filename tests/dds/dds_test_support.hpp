@@ -22,9 +22,9 @@ inline uint32_t TestDomainId() {
 }
 
 // Robot ids specific to this process, so a stray sample from another test on the same domain
-// cannot pass for ours.
+// cannot pass for ours. index < 100.
 inline RobotId TestRobotId(int index) {
-  return 100000 + static_cast<RobotId>(getpid() % 100000) * 10 + static_cast<RobotId>(index);
+  return 100000 + static_cast<RobotId>(getpid() % 100000) * 100 + static_cast<RobotId>(index);
 }
 
 inline ParticipantConfig TestParticipantConfig(
