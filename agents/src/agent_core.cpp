@@ -6,9 +6,12 @@ namespace convoy::agents {
 
 const char* ToString(Role role) {
   switch (role) {
-    case Role::kLeader: return "leader";
-    case Role::kFollower: return "follower";
-    case Role::kOut: return "out";
+    case Role::kLeader:
+      return "leader";
+    case Role::kFollower:
+      return "follower";
+    case Role::kOut:
+      return "out";
   }
   return "unknown";
 }
@@ -16,9 +19,9 @@ const char* ToString(Role role) {
 AgentCore::AgentCore(AgentParams params) : params_(std::move(params)) {}
 
 void AgentCore::Assign(const Assignment& assignment) {
-  const bool same_loop = assignment.role == assignment_.role &&
-                         (assignment.role != Role::kFollower ||
-                          assignment.leader_id == assignment_.leader_id);
+  const bool same_loop =
+      assignment.role == assignment_.role &&
+      (assignment.role != Role::kFollower || assignment.leader_id == assignment_.leader_id);
   if (!same_loop) state_ = control::ControllerState{};
   assignment_ = assignment;
 }

@@ -1,6 +1,5 @@
 #include "convoy/control/controller.hpp"
 
-#include <Eigen/LU>  // Matrix3d::inverse() (declared in Core, defined here)
 #include <cmath>
 
 #include "convoy/control/angles.hpp"
@@ -19,8 +18,8 @@ bool StepMatches(const DiscreteGpio& observer, double dt_s) {
 // ADRC (Eq. 14 / Eq. 21): v = -K_p e - K_d e_hat2 - z_hat.
 // Super-twisting (Section 5.1): s = e_hat2 + beta e, v = -K |s|^1/2 sign(s) + nu,
 // nu' = -K_bar sign(s); z_hat is not fed forward.
-Vec3 DesiredErrorAcceleration(const ControllerParams& params, ControllerState& state,
-                              const Vec3& e, double dt_s) {
+Vec3 DesiredErrorAcceleration(const ControllerParams& params, ControllerState& state, const Vec3& e,
+                              double dt_s) {
   const GpioState& observer = state.observer;
   if (params.kind == ControllerKind::kAdrc) {
     return -params.adrc.kp.cwiseProduct(e) - params.adrc.kd.cwiseProduct(observer.e_hat2) -
@@ -42,12 +41,43 @@ ControlOutput Rejected(StepStatus status) {
   return output;
 }
 
-// Applies tau = input_matrix^-1 v, saturates, and advances the observer with the torque that
-// was actually applied, u = input_matrix tau_sat (so saturation does not wind the observer up).
-// Works on a copy of the state and commits it only when the step succeeds: a rejected step
-// (e.g. an error that overflows to inf) leaves the observer and nu exactly as they were.
+// The input map of the error dynamics, e'' = G tau + Psi: G = M^-1 B(theta) for a leader
+// (Eq. 9), G = A_F M^-1 B(theta_F) for a follower (Eq. 16). Both inverses are closed forms
+// (InputMatrixInverse, FollowerCouplingInverse): no general 3x3 inverse in the step.
+struct InputMap {
+  Mat3 b_inverse;  // B(theta)^-1
+  Mat3 b;          // B(theta) = J^T
+  Vec3 mass;       // diagonal of M
+  bool follower = false;
+  Mat3 a_f, a_f_inverse;  // follower only
+
+  InputMap(const OmniParams& robot, double theta_rad) : mass(MassDiagonal(robot)) {
+    const Mat3 wheel_jacobian = WheelJacobian(robot, theta_rad);
+    b = wheel_jacobian.transpose();
+    b_inverse = InputMatrixInverse(robot, wheel_jacobian);
+  }
+  // Follower at heading theta_F, leader at distance d and bearing (cos, sin) beta.
+  InputMap(const OmniParams& robot, double theta_rad, double d_m, double cos_beta, double sin_beta)
+      : InputMap(robot, theta_rad) {
+    follower = true;
+    a_f = FollowerCoupling(d_m, cos_beta, sin_beta);
+    a_f_inverse = FollowerCouplingInverse(d_m, cos_beta, sin_beta);
+  }
+
+  Vec3 Inverse(const Vec3& v) const {  // G^-1 v = B^-1 M (A_F^-1 v)
+    return b_inverse * mass.cwiseProduct(follower ? Vec3(a_f_inverse * v) : v);
+  }
+  Vec3 Apply(const Vec3& tau) const {  // G tau = (A_F) M^-1 B tau
+    const Vec3 a = (b * tau).cwiseQuotient(mass);
+    return follower ? Vec3(a_f * a) : a;
+  }
+};
+
+// Applies tau = G^-1 v, saturates, and advances the observer with the torque that was actually
+// applied, u = G tau_sat (so saturation does not wind the observer up). Works on a copy of the
+// state and commits it only when the step succeeds.
 ControlOutput Actuate(const ControllerParams& params, ControllerState& committed_state,
-                      const Vec3& e, const Mat3& input_matrix, double dt_s) {
+                      const Vec3& e, const InputMap& input_map, double dt_s) {
   ControllerState state = committed_state;
   if (!state.observer.initialised) ResetGpio(state.observer, e);
   ControlOutput output;
@@ -55,12 +85,12 @@ ControlOutput Actuate(const ControllerParams& params, ControllerState& committed
   output.e_hat2 = state.observer.e_hat2;
   output.z_hat = state.observer.z_hat;
   const Vec3 v = DesiredErrorAcceleration(params, state, e, dt_s);
-  output.tau_nm = input_matrix.inverse() * v;
+  output.tau_nm = input_map.Inverse(v);
   // B and A_F (d >= min_distance_m) are well conditioned: a non-finite torque means the error
   // was absurd enough for K e or |s|^1/2 to overflow.
   if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);
   output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
-  StepGpio(params.observer, state.observer, e, input_matrix * output.tau_nm);
+  StepGpio(params.observer, state.observer, e, input_map.Apply(output.tau_nm));
   const GpioState& next = state.observer;
   if (!(next.e_hat1.allFinite() && next.e_hat2.allFinite() && next.z_hat.allFinite())) {
     return Rejected(StepStatus::kInvalidMeasurement);  // an absurd (if finite) error
@@ -121,9 +151,7 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e'' = M^-1 B tau + Psi_L: the input map of Eq. 14 is M^-1 B(theta_L).
-  const Mat3 input_matrix = MassDiagonal(params.robot).cwiseInverse().asDiagonal() *
-                            InputMatrix(params.robot, q_measured[2]);
-  return Actuate(params, state, e, input_matrix, dt_s);
+  return Actuate(params, state, e, InputMap(params.robot, q_measured[2]), dt_s);
 }
 
 ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,
@@ -140,7 +168,11 @@ ControlOutput FollowerStep(const ControllerParams& params, ControllerState& stat
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e_eta'' = A_F M^-1 B tau_F + Psi_LF (Eq. 8, 16): the input map of Eq. 21.
-  return Actuate(params, state, e, FollowerInputMatrix(params.robot, eta), dt_s);
+  // beta = atan2(dy, dx): its cosine and sine are dx / d and dy / d, no trigonometry needed.
+  const double cos_beta = (q_leader_measured.x() - q_measured.x()) / eta[0];
+  const double sin_beta = (q_leader_measured.y() - q_measured.y()) / eta[0];
+  return Actuate(params, state, e, InputMap(params.robot, eta[2], eta[0], cos_beta, sin_beta),
+                 dt_s);
 }
 
 }  // namespace convoy::control

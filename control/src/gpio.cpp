@@ -48,7 +48,7 @@ DiscreteGpio Discretise(const GpioGains& gains, double dt_s, std::array<bool, 3>
     // Continuous error dynamics x' = A x + g_e e + g_u u for x = (e_hat1, e_hat2, z_hat).
     Eigen::Matrix3d a;
     a << -gains.lambda2[axis], 1.0, 0.0,  //
-        -gains.lambda1[axis], 0.0, 1.0,  //
+        -gains.lambda1[axis], 0.0, 1.0,   //
         -gains.lambda0[axis], 0.0, 0.0;
     const Eigen::Vector3d g_e(gains.lambda2[axis], gains.lambda1[axis], gains.lambda0[axis]);
     const Eigen::Vector3d g_u(0.0, 1.0, 0.0);

@@ -20,10 +20,14 @@ void RequirePositive(const char* name, double value) {
 
 const char* ToString(StepStatus status) {
   switch (status) {
-    case StepStatus::kOk: return "ok";
-    case StepStatus::kInvalidMeasurement: return "invalid_measurement";
-    case StepStatus::kDegenerateGeometry: return "degenerate_geometry";
-    case StepStatus::kStepMismatch: return "step_mismatch";
+    case StepStatus::kOk:
+      return "ok";
+    case StepStatus::kInvalidMeasurement:
+      return "invalid_measurement";
+    case StepStatus::kDegenerateGeometry:
+      return "degenerate_geometry";
+    case StepStatus::kStepMismatch:
+      return "step_mismatch";
   }
   return "unknown";
 }
@@ -35,10 +39,12 @@ void OmniParams::Validate() const {
   RequirePositive("wheel_inertia_kgm2", wheel_inertia_kgm2);
   RequirePositive("body_inertia_kgm2", body_inertia_kgm2);
   RequirePositive("torque_limit_nm", torque_limit_nm);
-  // Wheels at delta, pi - delta, 3pi/2 must be distinct and span the plane: 0 < delta < pi/2.
-  if (!(std::isfinite(wheel_offset_rad) && wheel_offset_rad > 0.0 && wheel_offset_rad < kPi / 2)) {
+  // Wheels at delta, pi - delta, 3pi/2: only delta = pi/6 puts them 120 degrees apart, and only
+  // then is M of Eq. 1 constant and diagonal (otherwise sum_i J_i^T J_i depends on theta).
+  if (!(std::abs(wheel_offset_rad - kPi / 6.0) <= 1e-9)) {
     std::ostringstream message;
-    message << "robot parameter wheel_offset_rad: expected a value in (0, pi/2), got "
+    message << "robot parameter wheel_offset_rad: expected pi/6 = 0.5235987755982988 (wheels "
+               "120 degrees apart, for which the model's inertia matrix M is diagonal), got "
             << wheel_offset_rad;
     throw std::invalid_argument(message.str());
   }
@@ -47,8 +53,8 @@ void OmniParams::Validate() const {
 Vec3 MassDiagonal(const OmniParams& p) {
   const double r2 = p.wheel_radius_m * p.wheel_radius_m;
   const double translational = p.mass_kg + 3.0 * p.wheel_inertia_kgm2 / (2.0 * r2);
-  const double rotational =
-      p.body_inertia_kgm2 + 3.0 * p.wheel_inertia_kgm2 * p.center_to_wheel_m * p.center_to_wheel_m / r2;
+  const double rotational = p.body_inertia_kgm2 + 3.0 * p.wheel_inertia_kgm2 * p.center_to_wheel_m *
+                                                      p.center_to_wheel_m / r2;
   return Vec3(translational, translational, rotational);
 }
 
@@ -74,6 +80,17 @@ Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {
 
 Mat3 InputMatrix(const OmniParams& p, double theta_rad) {
   return WheelJacobian(p, theta_rad).transpose();
+}
+
+Mat3 InputMatrixInverse(const OmniParams& p, const Mat3& wheel_jacobian) {
+  const double r2 = p.wheel_radius_m * p.wheel_radius_m;
+  const double dd = p.center_to_wheel_m * p.center_to_wheel_m;
+  const Vec3 scale(2.0 * r2 / 3.0, 2.0 * r2 / 3.0, r2 / (3.0 * dd));
+  return wheel_jacobian * scale.asDiagonal();
+}
+
+Mat3 InputMatrixInverse(const OmniParams& p, double theta_rad) {
+  return InputMatrixInverse(p, WheelJacobian(p, theta_rad));
 }
 
 Vec3 Acceleration(const OmniParams& p, double theta_rad, const Vec3& tau_nm, const Vec3& psi) {

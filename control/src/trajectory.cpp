@@ -68,10 +68,9 @@ Reference EvaluateWaypoints(const Waypoints& w, double t) {
     r.q = p.back().q;
     return r;
   }
-  const auto next = std::upper_bound(p.begin(), p.end(), t,
-                                     [](double time, const Waypoints::Point& point) {
-                                       return time < point.t_s;
-                                     });
+  const auto next =
+      std::upper_bound(p.begin(), p.end(), t,
+                       [](double time, const Waypoints::Point& point) { return time < point.t_s; });
   const std::size_t i1 = static_cast<std::size_t>(next - p.begin());
   const std::size_t i0 = i1 - 1;
   const double h = p[i1].t_s - p[i0].t_s;
@@ -95,50 +94,51 @@ Reference EvaluateWaypoints(const Waypoints& w, double t) {
 }  // namespace
 
 void Validate(const Trajectory& trajectory) {
-  std::visit(Overloaded{
-                 [](const Lissajous& l) {
-                   for (double v : {l.center_x_m, l.center_y_m, l.amplitude_x_m, l.amplitude_y_m,
-                                    l.omega_x_rad_s, l.omega_y_rad_s, l.phase_x_rad,
-                                    l.phase_y_rad, l.theta_rad}) {
-                     RequireFinite("lissajous trajectory", v);
-                   }
-                 },
-                 [](const Circle& c) {
-                   for (double v : {c.center_x_m, c.center_y_m, c.radius_m, c.omega_rad_s,
-                                    c.phase_rad, c.theta_rad}) {
-                     RequireFinite("circle trajectory", v);
-                   }
-                   if (!(c.radius_m > 0.0)) {
-                     throw std::invalid_argument(
-                         "circle trajectory radius_m: expected > 0, got " +
-                         std::to_string(c.radius_m));
-                   }
-                 },
-                 [](const Line& l) {
-                   if (!l.start.allFinite() || !l.velocity.allFinite()) {
-                     throw std::invalid_argument("line trajectory: expected finite start and velocity");
-                   }
-                 },
-                 [](const Waypoints& w) {
-                   if (w.points.empty()) {
-                     throw std::invalid_argument("waypoints trajectory: expected at least one point, got none");
-                   }
-                   for (std::size_t i = 0; i < w.points.size(); ++i) {
-                     RequireFinite("waypoint t_s", w.points[i].t_s);
-                     if (!w.points[i].q.allFinite()) {
-                       throw std::invalid_argument("waypoint " + std::to_string(i) +
-                                                   ": expected finite coordinates");
-                     }
-                     if (i > 0 && !(w.points[i].t_s > w.points[i - 1].t_s)) {
-                       std::ostringstream message;
-                       message << "waypoint " << i << " t_s: expected > " << w.points[i - 1].t_s
-                               << " (strictly increasing times), got " << w.points[i].t_s;
-                       throw std::invalid_argument(message.str());
-                     }
-                   }
-                 },
-             },
-             trajectory);
+  std::visit(
+      Overloaded{
+          [](const Lissajous& l) {
+            for (double v :
+                 {l.center_x_m, l.center_y_m, l.amplitude_x_m, l.amplitude_y_m, l.omega_x_rad_s,
+                  l.omega_y_rad_s, l.phase_x_rad, l.phase_y_rad, l.theta_rad}) {
+              RequireFinite("lissajous trajectory", v);
+            }
+          },
+          [](const Circle& c) {
+            for (double v : {c.center_x_m, c.center_y_m, c.radius_m, c.omega_rad_s, c.phase_rad,
+                             c.theta_rad}) {
+              RequireFinite("circle trajectory", v);
+            }
+            if (!(c.radius_m > 0.0)) {
+              throw std::invalid_argument("circle trajectory radius_m: expected > 0, got " +
+                                          std::to_string(c.radius_m));
+            }
+          },
+          [](const Line& l) {
+            if (!l.start.allFinite() || !l.velocity.allFinite()) {
+              throw std::invalid_argument("line trajectory: expected finite start and velocity");
+            }
+          },
+          [](const Waypoints& w) {
+            if (w.points.empty()) {
+              throw std::invalid_argument(
+                  "waypoints trajectory: expected at least one point, got none");
+            }
+            for (std::size_t i = 0; i < w.points.size(); ++i) {
+              RequireFinite("waypoint t_s", w.points[i].t_s);
+              if (!w.points[i].q.allFinite()) {
+                throw std::invalid_argument("waypoint " + std::to_string(i) +
+                                            ": expected finite coordinates");
+              }
+              if (i > 0 && !(w.points[i].t_s > w.points[i - 1].t_s)) {
+                std::ostringstream message;
+                message << "waypoint " << i << " t_s: expected > " << w.points[i - 1].t_s
+                        << " (strictly increasing times), got " << w.points[i].t_s;
+                throw std::invalid_argument(message.str());
+              }
+            }
+          },
+      },
+      trajectory);
 }
 
 Reference Evaluate(const Trajectory& trajectory, double t_s) {
@@ -168,8 +168,9 @@ void FormationReference::Validate() const {
 Vec3 Evaluate(const FormationReference& reference, double t_s) {
   Vec3 eta;
   for (int i = 0; i < 3; ++i) {
-    eta[i] = reference.offset[i] +
-             reference.amplitude[i] * std::sin(reference.omega_rad_s[i] * t_s + reference.phase_rad[i]);
+    eta[i] =
+        reference.offset[i] +
+        reference.amplitude[i] * std::sin(reference.omega_rad_s[i] * t_s + reference.phase_rad[i]);
   }
   return eta;
 }

@@ -41,7 +41,8 @@ void AddSimCommand(CLI::App& app, SimCommand& sim) {
       "DIR/summary.json (the indices J per robot, see README) and DIR/ticks.csv (one row per\n"
       "robot per tick: true pose, reference, true error, torques, disturbance estimate), and\n"
       "prints the table of figures.");
-  cmd->add_option("scenario", sim.scenario_path, "scenario file (protobuf text, e.g. deploy/scenarios/paper-sim.pbtxt)")
+  cmd->add_option("scenario", sim.scenario_path,
+                  "scenario file (protobuf text, e.g. deploy/scenarios/paper-sim.pbtxt)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out,-o", sim.out_dir, "output directory (created if missing)")->required();
@@ -66,7 +67,8 @@ int RunSim(const SimCommand& sim) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) {
-    std::cerr << "convoy sim: cannot create output directory " << out_dir << ": " << ec.message() << "\n";
+    std::cerr << "convoy sim: cannot create output directory " << out_dir << ": " << ec.message()
+              << "\n";
     return kExitBadInput;
   }
   try {

@@ -73,7 +73,8 @@ RobotSummary RobotMetrics::Summary() const {
     s.max_abs_e_alpha_last10s_rad = window_max_e_alpha_;
   }
   if (leader_ticks_ > 0) s.j_e_q = j_e_q_;
-  if (window_leader_ticks_ > 0) s.rms_e_q_last10s_m = std::sqrt(window_sum_e_q2_ / window_leader_ticks_);
+  if (window_leader_ticks_ > 0)
+    s.rms_e_q_last10s_m = std::sqrt(window_sum_e_q2_ / window_leader_ticks_);
   return s;
 }
 

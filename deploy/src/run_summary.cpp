@@ -15,10 +15,18 @@ std::string JsonString(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buffer[8];
@@ -46,8 +54,10 @@ std::string JsonNumber(const std::optional<double>& value) {
 std::string Cell(const std::optional<double>& value, int precision, bool scientific) {
   if (!value) return "-";
   std::ostringstream s;
-  if (scientific) s << std::scientific;
-  else s << std::fixed;
+  if (scientific)
+    s << std::scientific;
+  else
+    s << std::fixed;
   s << std::setprecision(precision) << *value;
   return s.str();
 }
@@ -68,7 +78,8 @@ std::string SummaryJson(const RunSummary& summary) {
   j << "  \"per_robot\": [";
   for (std::size_t i = 0; i < summary.per_robot.size(); ++i) {
     const RobotSummary& r = summary.per_robot[i];
-    j << (i ? ",\n" : "\n") << "    {\"id\": " << r.id << ", \"role\": " << JsonString(ToString(r.role))
+    j << (i ? ",\n" : "\n") << "    {\"id\": " << r.id
+      << ", \"role\": " << JsonString(ToString(r.role))
       << ", \"leader_id\": " << (r.leader_id ? std::to_string(*r.leader_id) : "null")
       << ", \"J_e_d\": " << JsonNumber(r.j_e_d)
       << ", \"J_e_alpha_theta\": " << JsonNumber(r.j_e_alpha_theta)
@@ -109,7 +120,8 @@ void PrintSummaryTable(const RunSummary& summary, std::ostream& out) {
       << std::right << std::setw(11) << "J(e_d)" << std::setw(13) << "J(e_a,e_th)" << std::setw(11)
       << "J(e_q)" << std::setw(10) << "J(tau)" << std::setw(11) << "J(z_hat)" << std::setw(13)
       << "rms e_d[m]" << std::setw(13) << "max|e_a|" << std::setw(13) << "max|e_th|"
-      << std::setw(13) << "rms e_q[m]" << std::setw(7) << "sat%" << "\n";
+      << std::setw(13) << "rms e_q[m]" << std::setw(7) << "sat%"
+      << "\n";
   for (const RobotSummary& r : summary.per_robot) {
     out << std::left << std::setw(6) << r.id << std::setw(10) << ToString(r.role) << std::setw(7)
         << (r.leader_id ? std::to_string(*r.leader_id) : "-") << std::right << std::setw(11)

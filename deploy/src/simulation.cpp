@@ -19,7 +19,8 @@ plant::BulletConfig MakeBulletConfig(const scenario::Scenario& scenario) {
   config.gravity_mps2 = scenario.plant.gravity_mps2;
   config.viscous_friction_n_s_per_m = scenario.plant.viscous_friction_n_s_per_m;
   config.coulomb_friction_n = scenario.plant.coulomb_friction_n;
-  config.angular_viscous_friction_nm_s_per_rad = scenario.plant.angular_viscous_friction_nm_s_per_rad;
+  config.angular_viscous_friction_nm_s_per_rad =
+      scenario.plant.angular_viscous_friction_nm_s_per_rad;
   config.angular_coulomb_friction_nm = scenario.plant.angular_coulomb_friction_nm;
   config.substeps = scenario.plant_substeps;
   for (const scenario::InclinedPlatform& p : scenario.platforms) {

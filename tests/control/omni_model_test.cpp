@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "convoy/control/formation.hpp"
 #include "convoy/control/omni_model.hpp"
 #include "test_support.hpp"
 
@@ -204,8 +205,33 @@ TEST(OmniParams, ValidateRejectsNonPhysicalValuesNamingTheField) {
   for (const auto& f : fields) {
     for (double bad : {0.0, -1.0, -1e-9, nan, inf, -inf}) ExpectRejected(f.field, bad, f.name);
   }
-  // Wheels at delta, pi - delta, 3 pi / 2 coincide at delta = pi / 2.
-  ExpectRejected(&OmniParams::wheel_offset_rad, kPi / 2, "wheel_offset_rad");
+  // Wheels at delta, pi - delta, 3 pi / 2 coincide at delta = pi / 2; any delta other than pi / 6
+  // makes M depend on theta (not diagonal), which the model of Eq. 1 does not describe.
+  for (double bad : {kPi / 2, 1.0, kPi / 6 + 1e-6}) {
+    ExpectRejected(&OmniParams::wheel_offset_rad, bad, "wheel_offset_rad");
+  }
+}
+
+}  // namespace
+}  // namespace convoy::control
+
+namespace convoy::control {
+namespace {
+
+// The closed forms used by the controllers (no general inverse in a step) equal the inverses.
+TEST(ClosedFormInverses, InputMatrixAndFollowerCouplingInverses) {
+  const OmniParams p;
+  for (double theta : {-3.0, -1.2, 0.0, 0.4, 2.9, 7.5}) {
+    const Mat3 reference = InputMatrix(p, theta).inverse();
+    EXPECT_LT((InputMatrixInverse(p, theta) - reference).norm(), 1e-12 * reference.norm())
+        << "theta " << theta;
+    EXPECT_LT((InputMatrixInverse(p, theta) * InputMatrix(p, theta) - Mat3::Identity()).norm(),
+              1e-12);
+  }
+  for (const Vec3& eta : {Vec3(0.4, kPi / 4, 0.0), Vec3(0.05, -2.0, 1.0), Vec3(3.0, 3.1, -2.5)}) {
+    const Mat3 product = FollowerCouplingInverse(eta) * FollowerCoupling(eta);
+    EXPECT_LT((product - Mat3::Identity()).norm(), 1e-12) << eta.transpose();
+  }
 }
 
 }  // namespace

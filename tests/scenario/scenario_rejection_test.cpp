@@ -103,7 +103,7 @@ std::vector<RejectionCase> Cases() {
       {"TorqueLimitNegative", FollowerWith("model { @torque_limit_nm: -1.4 }"),
        "robot[1].model.torque_limit_nm", "got -1.4"},
       {"WheelOffsetOutOfRange", FollowerWith("model { @wheel_offset_rad: 2 }"),
-       "robot[1].model.wheel_offset_rad", "expected a wheel offset in (0, pi/2) rad, got 2"},
+       "robot[1].model.wheel_offset_rad", "expected pi/6 = 0.5235987755982988 rad (wheels 120 degrees apart), got 2"},
 
       // Robot ids and topology.
       {"NoRobots", "@duration_s: 1\n" + kTrajectory, "robot",

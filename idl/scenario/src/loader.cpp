@@ -198,9 +198,11 @@ control::OmniParams ResolveModel(const Node& node, const proto::RobotModel& mode
            base.torque_limit_nm, "a torque limit (N m)");
   if (model.has_wheel_offset_rad()) {
     const double delta = model.wheel_offset_rad();
-    if (!(delta > 0.0 && delta < kPi / 2.0)) {
+    // Only wheels 120 degrees apart (delta = pi/6) give the constant diagonal M of Eq. 1.
+    if (!(std::abs(delta - kPi / 6.0) <= 1e-9)) {
       node.Fail("wheel_offset_rad",
-                "expected a wheel offset in (0, pi/2) rad, got " + Number(delta));
+                "expected pi/6 = 0.5235987755982988 rad (wheels 120 degrees apart), got " +
+                    Number(delta));
     }
     base.wheel_offset_rad = delta;
   }

@@ -15,10 +15,10 @@ const char* ToString(Role role);
 // What the supervisor assigns a robot (Remark 1: every follower may lead the next robot).
 struct Assignment {
   Role role = Role::kOut;
-  int leader_id = 0;                       // followers only
-  control::Trajectory trajectory;          // leaders only: q*(t)
-  control::FormationReference formation;   // followers only: eta*(t)
-  std::uint32_t epoch = 0;                 // bumps on every re-chaining
+  int leader_id = 0;                      // followers only
+  control::Trajectory trajectory;         // leaders only: q*(t)
+  control::FormationReference formation;  // followers only: eta*(t)
+  std::uint32_t epoch = 0;                // bumps on every re-chaining
 };
 
 // Constant parameters: one controller per role, both built once so a role change at run time
@@ -31,7 +31,7 @@ struct AgentParams {
 
 struct AgentStep {
   Role role = Role::kOut;
-  control::ControlOutput control;  // torques, errors, observer estimates, status
+  control::ControlOutput control;                   // torques, errors, observer estimates, status
   control::Vec3 reference = control::Vec3::Zero();  // q*(t) (leader) or eta*(t) (follower)
 };
 

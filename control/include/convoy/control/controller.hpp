@@ -17,9 +17,9 @@ struct AdrcGains {
 };
 
 struct SlidingModeGains {
-  Vec3 k = Vec3::Constant(30.0);       // K
-  Vec3 k_bar = Vec3::Constant(0.01);   // K-bar
-  Vec3 beta = Vec3::Constant(6.0);     // beta (surface slope)
+  Vec3 k = Vec3::Constant(30.0);      // K
+  Vec3 k_bar = Vec3::Constant(0.01);  // K-bar
+  Vec3 beta = Vec3::Constant(6.0);    // beta (surface slope)
 };
 
 // Constant parameters of one robot's controller at one step size.
@@ -49,11 +49,11 @@ struct ControllerState {
 
 struct ControlOutput {
   StepStatus status = StepStatus::kOk;
-  Vec3 tau_nm = Vec3::Zero();   // saturated wheel torques to apply
-  Vec3 error = Vec3::Zero();    // e (leader: q - q*) or e_eta (follower: eta - eta*), angles wrapped
-  Vec3 e_hat2 = Vec3::Zero();   // observer estimate of the error rate
-  Vec3 z_hat = Vec3::Zero();    // observer estimate of the total disturbance
-  bool saturated = false;       // a wheel hit the torque limit this step
+  Vec3 tau_nm = Vec3::Zero();  // saturated wheel torques to apply
+  Vec3 error = Vec3::Zero();   // e (leader: q - q*) or e_eta (follower: eta - eta*), angles wrapped
+  Vec3 e_hat2 = Vec3::Zero();  // observer estimate of the error rate
+  Vec3 z_hat = Vec3::Zero();   // observer estimate of the total disturbance
+  bool saturated = false;      // a wheel hit the torque limit this step
 };
 
 // Leader, Eq. 9-14: tracks q*(t). q_measured and q_reference are (x_m, y_m, theta_rad).

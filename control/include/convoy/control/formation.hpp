@@ -13,6 +13,12 @@ Vec3 FormationCoordinates(const Vec3& q_leader, const Vec3& q_follower);
 // They depend on eta only through d and beta = theta_F - alpha.
 Mat3 LeaderCoupling(const Vec3& eta);    // A_L
 Mat3 FollowerCoupling(const Vec3& eta);  // A_F, det = -1/d
+// A_F^-1 in closed form (det A_F = -1/d): rows (-c, -d s, d s), (-s, d c, -d c), (0, 0, 1),
+// with c, s = cos, sin of beta = theta_F - alpha.
+Mat3 FollowerCouplingInverse(const Vec3& eta);
+// The same from d and the bearing's cosine and sine (cos beta = dx / d, sin beta = dy / d).
+Mat3 FollowerCoupling(double d_m, double cos_beta, double sin_beta);
+Mat3 FollowerCouplingInverse(double d_m, double cos_beta, double sin_beta);
 Vec3 FormationDrift(const Vec3& eta, const Vec3& eta_dot);  // d(eta, eta')
 
 // A_F M^-1 B(theta_F) (Eq. 8): the follower's input matrix in formation coordinates.

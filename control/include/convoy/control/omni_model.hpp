@@ -6,13 +6,13 @@
 namespace convoy::control {
 
 struct OmniParams {
-  double mass_kg = 1.82;                    // m
-  double wheel_radius_m = 0.03;             // r
-  double wheel_offset_rad = kPi / 6.0;      // delta: wheels at body angles delta, pi - delta, 3pi/2
-  double center_to_wheel_m = 0.11;          // D
-  double wheel_inertia_kgm2 = 3.06e-5;      // I_w
-  double body_inertia_kgm2 = 0.0071;        // I_0
-  double torque_limit_nm = 1.4;             // per-wheel saturation
+  double mass_kg = 1.82;                // m
+  double wheel_radius_m = 0.03;         // r
+  double wheel_offset_rad = kPi / 6.0;  // delta: wheels at body angles delta, pi - delta, 3pi/2
+  double center_to_wheel_m = 0.11;      // D
+  double wheel_inertia_kgm2 = 3.06e-5;  // I_w
+  double body_inertia_kgm2 = 0.0071;    // I_0
+  double torque_limit_nm = 1.4;         // per-wheel saturation
 
   // Throws std::invalid_argument ("expected X, got Y") on a non-physical parameter.
   void Validate() const;
@@ -30,6 +30,13 @@ Mat3 WheelJacobian(const OmniParams& p, double theta_rad);
 
 // Input matrix B(theta) = J(theta)^T (Eq. 2): generalised force of the wheel torques.
 Mat3 InputMatrix(const OmniParams& p, double theta_rad);
+
+// B(theta)^-1 in closed form: with the wheels 120 degrees apart (delta = pi/6, as Validate
+// requires), J^T J = diag(3/2, 3/2, 3 D^2) / r^2, so B^-1 = (J^T)^-1 = J r^2 diag(2/3, 2/3, 1/(3
+// D^2)).
+Mat3 InputMatrixInverse(const OmniParams& p, double theta_rad);
+// The same from an already computed J(theta) (saves its sines and cosines).
+Mat3 InputMatrixInverse(const OmniParams& p, const Mat3& wheel_jacobian);
 
 // Eq. 2: q'' = M^-1 B(theta) tau + psi (psi: disturbance as an acceleration).
 Vec3 Acceleration(const OmniParams& p, double theta_rad, const Vec3& tau_nm, const Vec3& psi);

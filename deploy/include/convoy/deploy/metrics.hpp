@@ -24,7 +24,6 @@ struct RobotSummary {
   double saturated_fraction = 0.0;
 };
 
-
 // Leader error q - q* and follower error eta - eta* from true poses, angles wrapped.
 control::Vec3 LeaderError(const control::Vec3& q, const control::Vec3& q_reference);
 control::Vec3 FollowerError(const control::Vec3& q_leader, const control::Vec3& q,

@@ -44,13 +44,13 @@ struct TickSample {
   double t_s = 0.0;
   int robot_id = 0;
   agents::Role role = agents::Role::kOut;
-  int leader_id = 0;                                 // 0 when none
-  control::Vec3 q = control::Vec3::Zero();           // true pose (x_m, y_m, theta_rad)
-  control::Vec3 reference = control::Vec3::Zero();   // q* (leader) or eta* (follower)
-  control::Vec3 error = control::Vec3::Zero();       // true error, angles wrapped
+  int leader_id = 0;                                // 0 when none
+  control::Vec3 q = control::Vec3::Zero();          // true pose (x_m, y_m, theta_rad)
+  control::Vec3 reference = control::Vec3::Zero();  // q* (leader) or eta* (follower)
+  control::Vec3 error = control::Vec3::Zero();      // true error, angles wrapped
   control::Vec3 tau_nm = control::Vec3::Zero();
-  control::Vec3 z_hat = control::Vec3::Zero();       // disturbance estimate
-  control::Vec3 e_hat2 = control::Vec3::Zero();      // error-rate estimate
+  control::Vec3 z_hat = control::Vec3::Zero();   // disturbance estimate
+  control::Vec3 e_hat2 = control::Vec3::Zero();  // error-rate estimate
   bool saturated = false;
   control::StepStatus status = control::StepStatus::kOk;
 };

@@ -16,8 +16,8 @@ namespace convoy::supervisor {
 
 struct ConfiguredRobot {
   int id = 0;
-  std::optional<int> leader_id;            // empty for the root
-  control::FormationReference formation;   // eta* to its leader
+  std::optional<int> leader_id;           // empty for the root
+  control::FormationReference formation;  // eta* to its leader
 };
 
 struct AssignmentChange {
