@@ -233,6 +233,54 @@
       </qos>
     </data_reader>
 
+    <!-- ======================== run events ======================== -->
+
+    <!-- Reliable, transient-local, keep-last 4096 (not keyed, so one history for all events):
+         the plant, which writes the run's summary, receives every event even if it joins late. -->
+    <data_writer profile_name="convoy_event_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>4096</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="convoy_event_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>4096</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
     <!-- ======================== agent status ======================== -->
 
     <!-- Reliable, keep-last 4 per robot; MANUAL_BY_TOPIC liveliness, lease 500 ms (asserted by

@@ -76,6 +76,31 @@ TEST_F(DdsRoundTrip, WheelTorquesArriveWithAllFields) {
   EXPECT_TRUE(received == sent);
 }
 
+TEST_F(DdsRoundTrip, RunEventAndPlantStatusArriveWithAllFields) {
+  {
+    Writer<msg::RunEvent> writer(sender_);
+    Reader<msg::RunEvent> reader(receiver_);
+    msg::RunEvent sent;
+    sent.stamp_ns(20'000'000'000);
+    sent.kind("rechained");
+    sent.robot_id(TestRobotId(6));
+    sent.detail("follower of 5 -> follower of 4");
+    const msg::RunEvent received = SendUntilReceived(sent, writer, reader);
+    EXPECT_TRUE(received == sent);
+  }
+  Writer<msg::PlantStatus> writer(sender_);
+  Reader<msg::PlantStatus> reader(receiver_);
+  msg::PlantStatus sent;
+  sent.tick(1234);
+  sent.stamp_ns(12'340'000'000);
+  sent.duration_s(60.0);
+  sent.real_time_factor(3.5);
+  sent.deadline_misses(2);
+  sent.finished(true);
+  const msg::PlantStatus received = SendUntilReceived(sent, writer, reader);
+  EXPECT_TRUE(received == sent);
+}
+
 TEST_F(DdsRoundTrip, AssignmentArrivesWithAllFields) {
   Writer<msg::Assignment> writer(sender_);
   Reader<msg::Assignment> reader(receiver_);

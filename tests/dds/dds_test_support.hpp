@@ -84,6 +84,14 @@ inline msg::WheelTorques MakeTorques(RobotId robot_id, uint64_t tick) {
   torques.tau1_nm(0.125);
   torques.tau2_nm(-0.25);
   torques.tau3_nm(0.5 + static_cast<double>(tick));
+  torques.role(msg::ROLE_FOLLOWER);
+  torques.leader_id(robot_id + 1);
+  torques.assignment_epoch(7);
+  torques.step_status(msg::STEP_DEGENERATE_GEOMETRY);
+  torques.saturated(true);
+  torques.reference({0.4, 0.785, -0.1});
+  torques.z_hat({4.0, -2.5, 1e-9});
+  torques.e_hat2({-0.01, 0.02, 3.0});
   return torques;
 }
 

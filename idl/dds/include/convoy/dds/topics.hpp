@@ -11,6 +11,8 @@ inline constexpr char kTorquesTopic[] = "convoy/torques";        // convoy::msg:
 inline constexpr char kAssignmentTopic[] = "convoy/assignment";  // convoy::msg::Assignment
 inline constexpr char kStatusTopic[] = "convoy/status";          // convoy::msg::AgentStatus
 inline constexpr char kCommandTopic[] = "convoy/command";        // convoy::msg::Command
+inline constexpr char kEventTopic[] = "convoy/event";            // convoy::msg::RunEvent
+inline constexpr char kPlantStatusTopic[] = "convoy/plant_status";  // convoy::msg::PlantStatus
 
 // ---- Participant profiles ----
 // SIMPLE discovery, built-in transports (SHM + UDPv4).
@@ -37,6 +39,11 @@ inline constexpr char kStatusReaderProfile[] = "convoy_status_reader";
 // Commands (convoy ctl): reliable, volatile, keep-last 32 (not keyed).
 inline constexpr char kCommandWriterProfile[] = "convoy_command_writer";
 inline constexpr char kCommandReaderProfile[] = "convoy_command_reader";
+
+// Run events: reliable, transient-local, keep-last 4096 (not keyed): a late joiner (the plant
+// writing the summary) still gets every event.
+inline constexpr char kEventWriterProfile[] = "convoy_event_writer";
+inline constexpr char kEventReaderProfile[] = "convoy_event_reader";
 
 // Values the status profiles use (checked against the XML by tests/dds). An agent must call
 // Writer::AssertLiveliness() (or write a status) more often than the lease, e.g. every

@@ -65,4 +65,25 @@ struct TopicTraits<msg::Command> {
   static RobotId KeyOf(const msg::Command& sample) { return sample.target_robot_id(); }
 };
 
+template <>
+struct TopicTraits<msg::RunEvent> {
+  using PubSubType = msg::RunEventPubSubType;
+  static constexpr const char* kTopic = kEventTopic;
+  static constexpr const char* kWriterProfile = kEventWriterProfile;
+  static constexpr const char* kReaderProfile = kEventReaderProfile;
+  static constexpr bool kKeyed = false;
+  static RobotId KeyOf(const msg::RunEvent& sample) { return sample.robot_id(); }
+};
+
+// Plant progress: best effort, latest only (the control profiles; not keyed, mailbox key 0).
+template <>
+struct TopicTraits<msg::PlantStatus> {
+  using PubSubType = msg::PlantStatusPubSubType;
+  static constexpr const char* kTopic = kPlantStatusTopic;
+  static constexpr const char* kWriterProfile = kControlWriterProfile;
+  static constexpr const char* kReaderProfile = kControlReaderProfile;
+  static constexpr bool kKeyed = false;
+  static RobotId KeyOf(const msg::PlantStatus&) { return 0; }
+};
+
 }  // namespace convoy::dds
