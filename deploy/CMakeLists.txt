@@ -2,6 +2,7 @@
 # metrics; plus the launcher scripts, DDS profiles (dds/) and scenarios (scenarios/).
 add_library(convoy_deploy
   src/metrics.cpp
+  src/plant_setup.cpp
   src/run_summary.cpp
   src/simulation.cpp
 )

@@ -4,13 +4,11 @@
 // every agent sees the poses measured at tick k, answers with torques, then the plant steps.
 #include <functional>
 
+#include "convoy/deploy/plant_setup.hpp"
 #include "convoy/deploy/run_summary.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::deploy {
-
-enum class PlantKind { kModel, kBullet };
-const char* ToString(PlantKind kind);
 
 struct SimulationOptions {
   PlantKind plant = PlantKind::kModel;
