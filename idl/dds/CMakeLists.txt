@@ -53,3 +53,4 @@ list(FILTER idl_generated_headers INCLUDE REGEX "\\.h$")
 install(FILES ${idl_generated_headers} DESTINATION include/convoy/msg)
 
 add_subdirectory(edge)
+add_subdirectory(convert)

@@ -1,0 +1,149 @@
+// Wire <-> struct conversions: every field survives a round trip, and bad samples are refused
+// with a reason instead of reaching a controller.
+#include "convoy/dds/convert.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+namespace convoy::dds {
+namespace {
+
+using control::Vec3;
+
+agents::Assignment Follower() {
+  agents::Assignment a;
+  a.role = agents::Role::kFollower;
+  a.leader_id = 4;
+  a.epoch = 9;
+  a.formation.offset = Vec3(0.5, -0.3, 0.1);
+  a.formation.amplitude = Vec3(0.1, 0.2, 0.0);
+  a.formation.omega_rad_s = Vec3(0.5, 0.25, 0.0);
+  a.formation.phase_rad = Vec3(1.0, 0.0, 2.0);
+  return a;
+}
+
+TEST(Convert, FollowerAssignmentRoundTrip) {
+  const agents::Assignment sent = Follower();
+  const msg::Assignment wire = ToMsg(5, sent, 123);
+  EXPECT_EQ(wire.robot_id(), 5u);
+  EXPECT_EQ(wire.time_origin_ns(), 123);
+  std::string why;
+  const std::optional<agents::Assignment> back = FromMsg(wire, &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_EQ(back->role, agents::Role::kFollower);
+  EXPECT_EQ(back->leader_id, 4);
+  EXPECT_EQ(back->epoch, 9u);
+  EXPECT_EQ(back->formation.offset, sent.formation.offset);
+  EXPECT_EQ(back->formation.amplitude, sent.formation.amplitude);
+  EXPECT_EQ(back->formation.omega_rad_s, sent.formation.omega_rad_s);
+  EXPECT_EQ(back->formation.phase_rad, sent.formation.phase_rad);
+}
+
+TEST(Convert, EveryTrajectoryKindRoundTrips) {
+  control::Waypoints waypoints;
+  waypoints.points = {{0.0, Vec3(0, 0, 0)}, {2.0, Vec3(1, 0.5, 0.2)}, {5.0, Vec3(2, 2, 0)}};
+  const control::Trajectory trajectories[] = {
+      control::Lissajous{0.1, 0.2, 1.0, 0.8, 0.2, 0.4, 0.3, 0.6, 0.05},
+      control::Circle{0.5, -0.5, 0.5, 0.3, 1.0, 0.2},
+      control::Line{Vec3(1, 2, 0.3), Vec3(0.1, -0.2, 0.01)},
+      waypoints,
+  };
+  for (const control::Trajectory& trajectory : trajectories) {
+    agents::Assignment leader;
+    leader.role = agents::Role::kLeader;
+    leader.trajectory = trajectory;
+    std::string why;
+    const std::optional<agents::Assignment> back = FromMsg(ToMsg(1, leader, 0), &why);
+    ASSERT_TRUE(back) << why;
+    ASSERT_EQ(back->trajectory.index(), trajectory.index());
+    for (double t : {0.0, 1.3, 4.0, 7.5}) {
+      const control::Reference a = control::Evaluate(trajectory, t);
+      const control::Reference b = control::Evaluate(back->trajectory, t);
+      EXPECT_EQ(a.q, b.q) << "kind " << trajectory.index() << " t " << t;
+      EXPECT_EQ(a.qd, b.qd);
+      EXPECT_EQ(a.qdd, b.qdd);
+    }
+  }
+}
+
+TEST(Convert, RejectsBadSamplesWithAReason) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::string why;
+
+  msg::Assignment bad_role = ToMsg(2, Follower(), 0);
+  bad_role.role(static_cast<msg::RobotRole>(7));
+  EXPECT_FALSE(FromMsg(bad_role, &why));
+  EXPECT_NE(why.find("role"), std::string::npos) << why;
+
+  msg::Assignment nan_distance = ToMsg(2, Follower(), 0);
+  nan_distance.formation().d_m(nan);
+  EXPECT_FALSE(FromMsg(nan_distance, &why));
+  EXPECT_NE(why.find("formation"), std::string::npos) << why;
+
+  msg::Assignment amplitude_too_big = ToMsg(2, Follower(), 0);
+  amplitude_too_big.formation().amplitude_d_m(0.6);  // d* = 0.5: d*(t) would cross 0
+  EXPECT_FALSE(FromMsg(amplitude_too_big, &why));
+
+  msg::Assignment self_leader = ToMsg(4, Follower(), 0);  // robot 4 following 4
+  EXPECT_FALSE(FromMsg(self_leader, &why));
+  EXPECT_NE(why.find("leader_id"), std::string::npos) << why;
+
+  agents::Assignment leader;
+  leader.role = agents::Role::kLeader;
+  leader.trajectory = control::Circle{};
+  msg::Assignment bad_radius = ToMsg(1, leader, 0);
+  bad_radius.trajectory().circle().radius_m(-1.0);
+  EXPECT_FALSE(FromMsg(bad_radius, &why));
+  EXPECT_NE(why.find("radius"), std::string::npos) << why;
+
+  msg::Assignment bad_kind = ToMsg(1, leader, 0);
+  bad_kind.trajectory().kind(static_cast<msg::TrajectoryKind>(11));
+  EXPECT_FALSE(FromMsg(bad_kind, &why));
+  EXPECT_NE(why.find("kind"), std::string::npos) << why;
+
+  control::Waypoints backwards;
+  backwards.points = {{1.0, Vec3::Zero()}, {0.5, Vec3::Ones()}};
+  leader.trajectory = control::Waypoints{{{0.0, Vec3::Zero()}}};
+  msg::Assignment unordered = ToMsg(1, leader, 0);
+  unordered.trajectory().waypoints().clear();
+  for (const auto& p : backwards.points) {
+    msg::Waypoint w;
+    w.t_s(p.t_s);
+    unordered.trajectory().waypoints().push_back(w);
+  }
+  EXPECT_FALSE(FromMsg(unordered, &why));
+  EXPECT_NE(why.find("increasing"), std::string::npos) << why;
+}
+
+TEST(Convert, OutAssignmentNeedsNoReferences) {
+  agents::Assignment out;
+  out.role = agents::Role::kOut;
+  msg::Assignment wire = ToMsg(3, out, 0);
+  wire.formation().d_m(std::numeric_limits<double>::quiet_NaN());  // unused for OUT
+  std::string why;
+  const auto back = FromMsg(wire, &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_EQ(back->role, agents::Role::kOut);
+}
+
+TEST(Convert, TooManyWaypointsIsASetupError) {
+  control::Waypoints many;
+  for (unsigned i = 0; i <= msg::MAX_WAYPOINTS; ++i)
+    many.points.push_back({double(i), Vec3::Zero()});
+  agents::Assignment leader;
+  leader.role = agents::Role::kLeader;
+  leader.trajectory = many;
+  EXPECT_THROW(ToMsg(1, leader, 0), std::invalid_argument);
+}
+
+TEST(Convert, EnumsMapBothWays) {
+  for (agents::Role role : {agents::Role::kLeader, agents::Role::kFollower, agents::Role::kOut}) {
+    EXPECT_EQ(FromMsg(ToMsg(role)), role);
+  }
+  EXPECT_EQ(ToMsg(control::StepStatus::kDegenerateGeometry), msg::STEP_DEGENERATE_GEOMETRY);
+  EXPECT_EQ(ToMsg(control::StepStatus::kOk), msg::STEP_OK);
+}
+
+}  // namespace
+}  // namespace convoy::dds
