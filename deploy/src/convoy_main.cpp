@@ -1,5 +1,6 @@
 // `convoy`: the command line of the convoy framework.
-//   convoy sim SCENARIO --out DIR   run a scenario in one process (no DDS) and write its summary
+//   convoy sim SCENARIO --out DIR      run a scenario in one process (no DDS)
+//   convoy launch SCENARIO --out DIR   run it as processes: plant, supervisor, one agent per robot
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "convoy/deploy/launch.hpp"
 #include "convoy/deploy/run_summary.hpp"
 #include "convoy/deploy/simulation.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -53,6 +55,41 @@ void AddSimCommand(CLI::App& app, SimCommand& sim) {
       ->default_str("model");
   cmd->add_flag("!--no-csv", sim.write_csv, "do not write ticks.csv");
   cmd->add_flag("--quiet,-q", sim.quiet, "print no progress and no table");
+}
+
+void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch) {
+  CLI::App* cmd = app.add_subcommand(
+      "launch",
+      "Run a scenario as processes: the plant (Bullet by default), the supervisor and one agent\n"
+      "per robot, each its own Fast DDS participant, on a DDS domain no other launch on this\n"
+      "host is using (plus a discovery server above 16 robots). Shows progress (sim time,\n"
+      "real-time factor), injects the scenario's scripted faults (kill/stop/restart an agent),\n"
+      "reports a process that dies at once, and stops everything on Ctrl-C. The plant writes\n"
+      "DIR/summary.json and DIR/ticks.csv (as `convoy sim`, with the run's events); each\n"
+      "process logs to DIR/logs/. Exit status: 0 done, 1 failed or a robot lost that the\n"
+      "scenario did not script, 2 bad input, 130 interrupted.");
+  cmd->add_option("scenario", launch.scenario_path, "scenario file (protobuf text)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out,-o", launch.out_dir, "output directory (created if missing)")->required();
+  const std::map<std::string, PlantKind> plants{{"model", PlantKind::kModel},
+                                                {"bullet", PlantKind::kBullet}};
+  cmd->add_option("--plant", launch.plant, "plant: bullet (rigid bodies) or model (Eq. 2)")
+      ->transform(CLI::CheckedTransformer(plants, CLI::ignore_case))
+      ->default_str("bullet");
+  cmd->add_option("--mode", launch.mode, "lockstep or realtime (default: the scenario's)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  cmd->add_option("--domain", launch.domain_id, "DDS domain id (default: a free one)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_option("--profiles-file", launch.profiles_file,
+                  "Fast DDS XML profiles (default: deploy/dds/convoy_profiles.xml)");
+  cmd->add_option("--discovery", launch.discovery,
+                  "auto (server above 16 robots), simple or server")
+      ->check(CLI::IsMember({"auto", "simple", "server"}))
+      ->default_str("auto");
+  cmd->add_option("--timeout-s", launch.timeout_s,
+                  "wall-clock limit of the run (default 60 s + 20 x the duration)");
+  cmd->add_flag("--quiet,-q", launch.quiet, "print no progress and no table");
 }
 
 int RunSim(const SimCommand& sim) {
@@ -111,7 +148,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   SimCommand sim;
   AddSimCommand(app, sim);
+  convoy::deploy::LaunchOptions launch;
+  AddLaunchCommand(app, launch);
   CLI11_PARSE(app, argc, argv);
   if (app.got_subcommand("sim")) return RunSim(sim);
+  if (app.got_subcommand("launch")) return convoy::deploy::RunLaunch(launch);
   return kExitBadInput;
 }
