@@ -8,3 +8,4 @@ target_include_directories(convoy_agents PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(convoy_agents PUBLIC convoy::control)
 convoy_strict_warnings(convoy_agents)
+add_subdirectory(app)

@@ -1,0 +1,26 @@
+# convoy::agent_app: the agent process `convoy-agent` (one robot's AgentLoop behind the thin DDS
+# edge) and its pure per-tick decision logic (AgentLoop, testable without DDS).
+add_library(convoy_agent_app
+  src/agent_app.cpp
+  src/agent_loop.cpp
+)
+add_library(convoy::agent_app ALIAS convoy_agent_app)
+target_include_directories(convoy_agent_app PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(convoy_agent_app
+  PUBLIC convoy::agents convoy::scenario
+  PRIVATE convoy::dds convoy::dds_convert spdlog::spdlog Threads::Threads)
+convoy_strict_warnings(convoy_agent_app)
+
+add_executable(convoy-agent src/main.cpp)
+target_link_libraries(convoy-agent PRIVATE convoy::agent_app convoy::scenario CLI11::CLI11
+  spdlog::spdlog)
+convoy_strict_warnings(convoy-agent)
+install(TARGETS convoy-agent RUNTIME DESTINATION bin)
+
+# The tests live in tests/agents_app (tests/CMakeLists.txt does not list that area; its
+# CMakeLists.txt returns early if it was already added from there).
+if(BUILD_TESTING AND EXISTS ${PROJECT_SOURCE_DIR}/tests/agents_app/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/agents_app ${CMAKE_CURRENT_BINARY_DIR}/tests)
+endif()

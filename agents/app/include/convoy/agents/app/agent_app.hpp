@@ -1,0 +1,93 @@
+#pragma once
+// The agent process `convoy-agent` as an application object: one robot's AgentLoop behind a
+// thin DDS edge (design.md "Processes and data flow").
+//
+//   Assignment (reliable, transient-local, filtered to this robot) -> AgentLoop::Assign
+//   Pose (own + leader, robot-id content filter, re-set after every re-chain) -> AgentLoop
+//   AgentLoop -> WheelTorques (one answer per tick, with the step's telemetry)
+//   AgentStatus (MANUAL_BY_TOPIC liveliness): every control step, every 100 ms otherwise;
+//   liveliness asserted from the control loop at least every 100 ms.
+//
+// The DDS callbacks only copy samples into an inbox and signal a condition variable; the
+// control loop (the thread calling Run()) never blocks inside a DDS call.
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "convoy/agents/app/agent_loop.hpp"
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::agents {
+
+struct AgentAppConfig {
+  int robot_id = 0;              // must be a robot of the scenario
+  std::string scenario_file;     // physical parameters and gains of this robot
+  std::optional<int> domain_id;  // empty: the scenario's dds.domain_id
+  std::string profiles_file;     // empty: convoy::dds::ResolveProfilesFile()
+  // Empty: the scenario's dds.profile if it sets one, else "convoy_default".
+  std::string participant_profile;
+  int stale_ms = 500;       // watchdog: own/leader pose older than this -> safe stop
+  int leader_wait_ms = 50;  // a follower waits this long for its leader's pose of a tick
+
+  // Throws std::invalid_argument ("--stale-ms: expected > 0, got -3").
+  void Validate() const;
+};
+
+class AgentApp {
+ public:
+  // Validates the config, loads the scenario and builds this robot's controllers. Throws
+  // scenario::ScenarioError ("file:line:col: field: expected X, got Y") for a bad scenario and
+  // std::invalid_argument for a bad config or a robot id that is not in the scenario.
+  explicit AgentApp(AgentAppConfig config);
+  ~AgentApp();
+
+  AgentApp(const AgentApp&) = delete;
+  AgentApp& operator=(const AgentApp&) = delete;
+
+  // Creates the DDS entities and runs the control loop until Stop() or the watched stop flag.
+  // Returns the process exit code: 0 after a stop, 1 if DDS setup failed (logged).
+  int Run();
+  // Any thread (not from a signal handler: use WatchStopFlag).
+  void Stop();
+  // Run() polls *flag at least every 50 ms; a signal handler may set it (lock-free atomic).
+  void WatchStopFlag(const std::atomic<bool>* flag) { external_stop_ = flag; }
+
+  const AgentAppConfig& config() const { return config_; }
+  int domain_id() const { return domain_id_; }
+  const std::string& participant_profile() const { return participant_profile_; }
+
+ private:
+  struct PoseIn {
+    PoseSample sample;
+    std::int64_t wall_ns = 0;  // steady clock at reception
+  };
+  static constexpr std::size_t kInboxCapacity = 256;
+  class Edge;  // the DDS entities (agent_app.cpp)
+
+  bool StopRequested() const;
+  void OnPoseSample(const PoseSample& sample);
+
+  AgentAppConfig config_;
+  scenario::Scenario scenario_;
+  int domain_id_ = 0;
+  std::string participant_profile_;
+  std::unique_ptr<AgentLoop> loop_;
+  std::unique_ptr<Edge> edge_;  // while Run() runs
+
+  // Inbox filled by the DDS callbacks.
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::array<PoseIn, kInboxCapacity> poses_{};
+  std::size_t pose_head_ = 0, pose_count_ = 0;
+  std::uint64_t poses_dropped_ = 0;  // inbox overflow (the loop fell behind)
+  bool stop_ = false;
+  std::atomic<bool> assignment_arrived_ = false;
+  const std::atomic<bool>* external_stop_ = nullptr;
+};
+
+}  // namespace convoy::agents

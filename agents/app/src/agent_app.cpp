@@ -1,0 +1,410 @@
+#include "convoy/agents/app/agent_app.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "convoy/dds/convert.hpp"
+#include "convoy/dds/edge.hpp"
+#include "convoy/msg/convoy.h"
+
+namespace convoy::agents {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr std::int64_t kMsNs = 1'000'000;
+constexpr std::int64_t kStatusPeriodNs = 100 * kMsNs;     // status while no step runs
+constexpr std::int64_t kLivelinessPeriodNs = 80 * kMsNs;  // < 100 ms, lease 500 ms
+constexpr std::int64_t kMaxWaitNs = 50 * kMsNs;           // stop flag poll
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+msg::ControllerStepStatus StepStatusMsg(const std::optional<control::StepStatus>& status) {
+  return status ? dds::ToMsg(*status) : msg::STEP_NOT_RUN;
+}
+
+msg::AgentMode ModeMsg(Mode mode) {
+  switch (mode) {
+    case Mode::kRunning:
+      return msg::MODE_RUNNING;
+    case Mode::kSafeStop:
+      return msg::MODE_SAFE_STOP;
+    case Mode::kWaitingAssignment:
+      return msg::MODE_WAITING_ASSIGNMENT;
+  }
+  return msg::MODE_WAITING_ASSIGNMENT;
+}
+
+template <typename Array>
+void CopyVec3(const control::Vec3& v, Array& out) {
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+}
+
+// Logs the 1st, 10th, 100th, ... occurrence.
+bool LogWorthy(std::uint64_t count) {
+  while (count >= 10 && count % 10 == 0) count /= 10;
+  return count == 1;
+}
+
+std::string Join(const std::vector<int>& ids) {
+  std::string text;
+  for (int id : ids) text += (text.empty() ? "" : ", ") + std::to_string(id);
+  return text;
+}
+
+}  // namespace
+
+void AgentAppConfig::Validate() const {
+  if (robot_id <= 0) {
+    throw std::invalid_argument("--robot-id: expected a robot id > 0, got " +
+                                std::to_string(robot_id));
+  }
+  if (scenario_file.empty()) throw std::invalid_argument("--scenario: expected a file, got none");
+  if (domain_id && (*domain_id < 0 || *domain_id > 232)) {
+    throw std::invalid_argument("--domain: expected 0..232, got " + std::to_string(*domain_id));
+  }
+  if (stale_ms <= 0) {
+    throw std::invalid_argument("--stale-ms: expected > 0, got " + std::to_string(stale_ms));
+  }
+  if (leader_wait_ms < 0 || leader_wait_ms >= stale_ms) {
+    throw std::invalid_argument("--leader-wait-ms: expected 0 <= value < --stale-ms (" +
+                                std::to_string(stale_ms) + "), got " +
+                                std::to_string(leader_wait_ms));
+  }
+}
+
+// ---- The DDS edge: entities, callbacks into the inbox, message conversions. ----
+class AgentApp::Edge {
+ public:
+  Edge(AgentApp& app, const dds::ParticipantConfig& participant_config)
+      : app_(app),
+        participant_(participant_config),
+        torques_(participant_),
+        status_(participant_),
+        assignments_(participant_, AssignmentOptions()),
+        poses_(participant_, PoseOptions(app)) {}
+
+  // The latest assignment the callback left, if any.
+  std::optional<msg::Assignment> TakeAssignment() {
+    std::lock_guard lock(app_.mutex_);
+    std::optional<msg::Assignment> taken = std::move(pending_assignment_);
+    pending_assignment_.reset();
+    app_.assignment_arrived_ = false;
+    return taken;
+  }
+
+  bool SetPoseRobots(const std::vector<int>& ids) {
+    std::vector<dds::RobotId> robot_ids(ids.begin(), ids.end());
+    return poses_.SetOnlyRobotIds(robot_ids);
+  }
+
+  bool WriteTorques(const TorqueAnswer& answer) {
+    msg::WheelTorques& m = torques_msg_;
+    m.robot_id(static_cast<std::uint32_t>(answer.robot_id));
+    m.tick(answer.tick);
+    m.tau1_nm(answer.tau_nm.x());
+    m.tau2_nm(answer.tau_nm.y());
+    m.tau3_nm(answer.tau_nm.z());
+    m.role(dds::ToMsg(answer.role));
+    m.leader_id(static_cast<std::uint32_t>(answer.leader_id));
+    m.assignment_epoch(answer.epoch);
+    m.step_status(StepStatusMsg(answer.step_status));
+    m.saturated(answer.saturated);
+    CopyVec3(answer.reference, m.reference());
+    CopyVec3(answer.z_hat, m.z_hat());
+    CopyVec3(answer.e_hat2, m.e_hat2());
+    return torques_.Write(m);
+  }
+
+  bool WriteStatus(const LoopStatus& s, std::int64_t loop_time_ns) {
+    msg::AgentStatus& m = status_msg_;
+    m.robot_id(static_cast<std::uint32_t>(app_.config_.robot_id));
+    m.tick(s.tick);
+    m.stamp_ns(s.stamp_ns);
+    m.mode(ModeMsg(s.mode));
+    m.step_status(StepStatusMsg(s.step_status));
+    m.role(dds::ToMsg(s.role));
+    m.leader_id(static_cast<std::uint32_t>(s.leader_id));
+    m.assignment_epoch(s.epoch);
+    CopyVec3(s.e, m.e());
+    CopyVec3(s.e_hat2, m.e_hat2());
+    CopyVec3(s.z_hat, m.z_hat());
+    CopyVec3(s.tau_nm, m.tau_nm());
+    m.saturated(s.saturated);
+    m.loop_time_ns(loop_time_ns);
+    m.rejected_nan_count(s.rejected.nan);
+    m.rejected_inf_count(s.rejected.inf);
+    m.rejected_out_of_range_count(s.rejected.out_of_range);
+    m.rejected_stale_count(s.rejected.stale);
+    return status_.Write(m);
+  }
+
+  bool AssertLiveliness() { return status_.AssertLiveliness(); }
+
+ private:
+  // The transient-local assignment may arrive while the reader is still being created, so
+  // the callback uses only members constructed before it (pending_assignment_, app_).
+  dds::Reader<msg::Assignment>::Options AssignmentOptions() {
+    dds::Reader<msg::Assignment>::Options options;
+    options.only_robot_ids = {static_cast<dds::RobotId>(app_.config_.robot_id)};
+    options.on_sample = [this](const msg::Assignment& sample, const dds::SampleMeta&) {
+      {
+        std::lock_guard lock(app_.mutex_);
+        pending_assignment_ = sample;
+        app_.assignment_arrived_ = true;
+      }
+      app_.wake_.notify_one();
+    };
+    return options;
+  }
+
+  static dds::Reader<msg::Pose>::Options PoseOptions(AgentApp& app) {
+    dds::Reader<msg::Pose>::Options options;
+    options.only_robot_ids = {static_cast<dds::RobotId>(app.config_.robot_id)};
+    options.on_sample = [&app](const msg::Pose& sample, const dds::SampleMeta&) {
+      PoseSample pose;
+      pose.robot_id = static_cast<int>(sample.robot_id());
+      pose.tick = sample.tick();
+      pose.stamp_ns = sample.stamp_ns();
+      pose.q = control::Vec3(sample.x_m(), sample.y_m(), sample.theta_rad());
+      pose.valid = sample.valid();
+      app.OnPoseSample(pose);
+    };
+    return options;
+  }
+
+  AgentApp& app_;
+  std::optional<msg::Assignment> pending_assignment_;  // guarded by app_.mutex_
+  msg::WheelTorques torques_msg_;
+  msg::AgentStatus status_msg_;
+  // Declaration order = construction order: writers before readers, so no callback sees a
+  // half-built edge; readers are destroyed first, which stops the callbacks.
+  dds::Participant participant_;
+  dds::Writer<msg::WheelTorques> torques_;
+  dds::Writer<msg::AgentStatus> status_;
+  dds::Reader<msg::Assignment> assignments_;
+  dds::Reader<msg::Pose> poses_;
+};
+
+// ---- AgentApp ----
+
+AgentApp::AgentApp(AgentAppConfig config) : config_(std::move(config)) {
+  config_.Validate();
+  scenario_ = scenario::LoadScenario(config_.scenario_file);
+  const auto robot =
+      std::find_if(scenario_.robots.begin(), scenario_.robots.end(),
+                   [this](const scenario::RobotConfig& r) { return r.id == config_.robot_id; });
+  if (robot == scenario_.robots.end()) {
+    std::vector<int> ids;
+    for (const scenario::RobotConfig& r : scenario_.robots) ids.push_back(r.id);
+    throw std::invalid_argument("--robot-id: expected a robot of scenario '" + scenario_.name +
+                                "' (" + config_.scenario_file + ": " + Join(ids) + "), got " +
+                                std::to_string(config_.robot_id));
+  }
+  domain_id_ = config_.domain_id.value_or(scenario_.dds.domain_id);
+  participant_profile_ = !config_.participant_profile.empty() ? config_.participant_profile
+                         : !scenario_.dds.profile.empty()     ? scenario_.dds.profile
+                                                              : dds::kDefaultParticipantProfile;
+  AgentParams params{robot->id, scenario::LeaderParams(scenario_, *robot),
+                     scenario::FollowerParams(scenario_, *robot)};
+  AgentLoopConfig loop_config;
+  loop_config.robot_id = robot->id;
+  loop_config.step_s = scenario_.step_s;
+  loop_config.stale_ns = static_cast<std::int64_t>(config_.stale_ms) * kMsNs;
+  loop_config.leader_wait_ns = static_cast<std::int64_t>(config_.leader_wait_ms) * kMsNs;
+  loop_ = std::make_unique<AgentLoop>(std::move(params), loop_config);
+}
+
+AgentApp::~AgentApp() = default;
+
+void AgentApp::Stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+}
+
+bool AgentApp::StopRequested() const {
+  if (external_stop_ != nullptr && external_stop_->load()) return true;
+  std::lock_guard lock(mutex_);
+  return stop_;
+}
+
+void AgentApp::OnPoseSample(const PoseSample& sample) {
+  const std::int64_t now_ns = NowNs();
+  {
+    std::lock_guard lock(mutex_);
+    if (pose_count_ == kInboxCapacity) {  // the loop fell behind: drop the oldest
+      pose_head_ = (pose_head_ + 1) % kInboxCapacity;
+      --pose_count_;
+      ++poses_dropped_;
+    }
+    poses_[(pose_head_ + pose_count_) % kInboxCapacity] = PoseIn{sample, now_ns};
+    ++pose_count_;
+  }
+  wake_.notify_one();
+}
+
+int AgentApp::Run() {
+  const int robot_id = config_.robot_id;
+  dds::ParticipantConfig participant_config;
+  participant_config.domain_id = static_cast<std::uint32_t>(domain_id_);
+  participant_config.participant_profile = participant_profile_;
+  participant_config.name = "convoy-agent-" + std::to_string(robot_id);
+  try {
+    participant_config.profiles_file = dds::ResolveProfilesFile(config_.profiles_file);
+    edge_ = std::make_unique<Edge>(*this, participant_config);
+  } catch (const std::exception& e) {
+    spdlog::error("agent {}: DDS setup failed: {}", robot_id, e.what());
+    edge_.reset();
+    return 1;
+  }
+  spdlog::info(
+      "agent {}: running on domain {} (profile {}, profiles file {}), stale {} ms, "
+      "leader wait {} ms; waiting for an assignment",
+      robot_id, domain_id_, participant_profile_, participant_config.profiles_file,
+      config_.stale_ms, config_.leader_wait_ms);
+
+  AgentLoop& loop = *loop_;
+  std::vector<PoseIn> batch;
+  batch.reserve(kInboxCapacity);
+  std::vector<int> pose_ids = loop.PoseRobotIds();
+  std::int64_t last_status_ns = 0, last_assert_ns = 0;
+  std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
+  Mode logged_mode = loop.status().mode;
+
+  const auto publish_status = [&](std::int64_t now_ns, std::int64_t loop_time_ns) {
+    if (!edge_->WriteStatus(loop.status(), loop_time_ns) && LogWorthy(++status_write_failures)) {
+      spdlog::warn("agent {}: status write refused ({} times)", robot_id, status_write_failures);
+    }
+    last_status_ns = now_ns;
+  };
+  const auto publish = [&](const LoopOutput& out) {
+    if (!out.publish) return;
+    if (!edge_->WriteTorques(out.torques) && LogWorthy(++torque_write_failures)) {
+      spdlog::warn("agent {}: torque write refused ({} times)", robot_id, torque_write_failures);
+    }
+    const std::int64_t sent_ns = NowNs();
+    publish_status(sent_ns, sent_ns - out.pose_wall_ns);
+  };
+
+  while (!StopRequested()) {
+    std::int64_t now_ns = NowNs();
+    std::int64_t wake_ns = std::min({now_ns + kMaxWaitNs, last_status_ns + kStatusPeriodNs,
+                                     last_assert_ns + kLivelinessPeriodNs});
+    if (const std::optional<std::int64_t> next = loop.NextWakeNs(now_ns)) {
+      wake_ns = std::min(wake_ns, *next);
+    }
+    batch.clear();
+    {
+      std::unique_lock lock(mutex_);
+      const auto deadline = Clock::time_point(std::chrono::nanoseconds(wake_ns));
+      wake_.wait_until(lock, deadline,
+                       [this] { return pose_count_ > 0 || assignment_arrived_ || stop_; });
+      for (; pose_count_ > 0; --pose_count_) {
+        batch.push_back(poses_[pose_head_]);
+        pose_head_ = (pose_head_ + 1) % kInboxCapacity;
+      }
+      if (poses_dropped_ != dropped_logged) {
+        dropped_logged = poses_dropped_;
+        spdlog::warn("agent {}: pose inbox overflowed, {} samples dropped", robot_id,
+                     dropped_logged);
+      }
+    }
+    now_ns = NowNs();
+
+    if (assignment_arrived_) {
+      if (std::optional<msg::Assignment> in = edge_->TakeAssignment()) {
+        std::string why;
+        if (std::optional<Assignment> assignment = dds::FromMsg(*in, &why)) {
+          const Role before_role = loop.has_assignment() ? loop.assignment().role : Role::kOut;
+          const int before_leader = loop.assignment().leader_id;
+          const bool first = !loop.has_assignment();
+          if (loop.Assign(*assignment, in->time_origin_ns(), now_ns) ==
+              AgentLoop::AssignResult::kOlderEpoch) {
+            spdlog::warn("agent {}: assignment epoch {} ignored (epoch {} in force)", robot_id,
+                         in->epoch(), loop.assignment().epoch);
+          } else if (first || before_role != assignment->role ||
+                     before_leader != assignment->leader_id) {
+            spdlog::info("agent {}: epoch {}: {}{}", robot_id, assignment->epoch,
+                         ToString(assignment->role),
+                         assignment->role == Role::kFollower
+                             ? " of robot " + std::to_string(assignment->leader_id)
+                             : std::string());
+          }
+        } else {
+          loop.RejectAssignment();
+          spdlog::error("agent {}: invalid assignment (epoch {}) rejected ({} so far): {}",
+                        robot_id, in->epoch(), loop.status().assignments_rejected, why);
+        }
+        const std::vector<int> ids = loop.PoseRobotIds();
+        if (ids != pose_ids) {
+          if (edge_->SetPoseRobots(ids)) {
+            pose_ids = ids;
+          } else {
+            spdlog::error("agent {}: pose filter {{{}}} refused; retrying", robot_id, Join(ids));
+          }
+        }
+      }
+    } else if (loop.PoseRobotIds() != pose_ids && edge_->SetPoseRobots(loop.PoseRobotIds())) {
+      pose_ids = loop.PoseRobotIds();  // a refused filter change, retried
+    }
+
+    for (const PoseIn& in : batch) {
+      const PoseVerdict verdict = loop.OnPose(in.sample, in.wall_ns);
+      if (verdict != PoseVerdict::kAccepted && verdict != PoseVerdict::kIgnored) {
+        const RejectCounts& r = loop.status().rejected;
+        const std::uint64_t total = r.nan + r.inf + r.out_of_range + r.stale;
+        if (LogWorthy(total)) {
+          spdlog::warn(
+              "agent {}: pose of robot {} tick {} rejected ({}); rejected so far: nan "
+              "{}, inf {}, out_of_range {}, stale {}",
+              robot_id, in.sample.robot_id, in.sample.tick, ToString(verdict), r.nan, r.inf,
+              r.out_of_range, r.stale);
+        }
+      }
+      publish(loop.Poll(NowNs()));
+    }
+    now_ns = NowNs();
+    publish(loop.Poll(now_ns));
+
+    const LoopStatus& status = loop.status();
+    if (status.mode != logged_mode) {
+      spdlog::log(status.mode == Mode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
+                  "agent {}: mode {} -> {}{}{}", robot_id, ToString(logged_mode),
+                  ToString(status.mode), status.own_pose_stale ? " (own pose stale)" : "",
+                  status.leader_pose_stale ? " (leader pose stale)" : "");
+      logged_mode = status.mode;
+    }
+
+    now_ns = NowNs();
+    if (now_ns - last_status_ns >= kStatusPeriodNs) publish_status(now_ns, 0);
+    if (now_ns - last_assert_ns >= kLivelinessPeriodNs) {
+      edge_->AssertLiveliness();
+      last_assert_ns = now_ns;
+    }
+  }
+  spdlog::info(
+      "agent {}: stopping ({} steps, {} duplicates answered, rejected poses: nan {}, "
+      "inf {}, out_of_range {}, stale {})",
+      robot_id, loop.status().steps, loop.status().duplicates_answered, loop.status().rejected.nan,
+      loop.status().rejected.inf, loop.status().rejected.out_of_range,
+      loop.status().rejected.stale);
+  edge_.reset();
+  return 0;
+}
+
+}  // namespace convoy::agents

@@ -1,0 +1,29 @@
+# convoy-agent tests. Unit: the per-tick decision logic (AgentLoop) without DDS. Integration:
+# the convoy-agent executable on its own DDS domain (150 + pid % 80) against a test that plays
+# supervisor and plant. Added from agents/app/CMakeLists.txt; return if already added.
+if(TARGET convoy_agent_app_tests)
+  return()
+endif()
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(convoy_agent_app_tests
+  agent_loop_test.cpp
+  agent_process_test.cpp
+)
+target_link_libraries(convoy_agent_app_tests PRIVATE
+  convoy::agent_app convoy::dds convoy::dds_convert GTest::gtest_main Threads::Threads)
+target_compile_definitions(convoy_agent_app_tests PRIVATE
+  CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
+  CONVOY_AGENT_EXECUTABLE="$<TARGET_FILE:convoy-agent>")
+add_dependencies(convoy_agent_app_tests convoy-agent)
+convoy_strict_warnings(convoy_agent_app_tests)
+
+gtest_discover_tests(convoy_agent_app_tests
+  TEST_FILTER "AgentLoop*"
+  PROPERTIES LABELS unit TIMEOUT 30
+  DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(convoy_agent_app_tests
+  TEST_FILTER "AgentProcess*"
+  PROPERTIES LABELS integration TIMEOUT 120
+  DISCOVERY_TIMEOUT 30)
