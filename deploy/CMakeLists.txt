@@ -10,7 +10,7 @@ add_library(convoy_deploy
 add_library(convoy::deploy ALIAS convoy_deploy)
 target_include_directories(convoy_deploy PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(convoy_deploy PUBLIC convoy::agents convoy::scenario convoy::plant convoy::dds)
+target_link_libraries(convoy_deploy PUBLIC convoy::agents convoy::supervisor convoy::scenario convoy::plant convoy::dds)
 convoy_strict_warnings(convoy_deploy)
 
 add_executable(convoy src/convoy_main.cpp)

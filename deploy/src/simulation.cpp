@@ -8,24 +8,20 @@
 
 #include "convoy/agents/agent_core.hpp"
 #include "convoy/deploy/plant_setup.hpp"
+#include "convoy/supervisor/formation_plan.hpp"
 
 namespace convoy::deploy {
 namespace {
 
 using control::Vec3;
 
-agents::Assignment InitialAssignment(const scenario::Scenario& scenario,
-                                     const scenario::RobotConfig& robot) {
-  agents::Assignment assignment;
-  if (robot.leader_id) {
-    assignment.role = agents::Role::kFollower;
-    assignment.leader_id = *robot.leader_id;
-    assignment.formation = robot.formation;
-  } else {
-    assignment.role = agents::Role::kLeader;
-    assignment.trajectory = scenario.leader_trajectory;
+supervisor::FormationPlan PlanOf(const scenario::Scenario& scenario) {
+  std::vector<supervisor::ConfiguredRobot> robots;
+  for (int id : scenario.TopologicalOrder()) {
+    const scenario::RobotConfig& robot = scenario.Robot(id);
+    robots.push_back({robot.id, robot.leader_id, robot.formation});
   }
-  return assignment;
+  return supervisor::FormationPlan(std::move(robots), scenario.leader_trajectory);
 }
 
 }  // namespace
@@ -40,6 +36,10 @@ RunSummary RunSimulation(const scenario::Scenario& scenario, const SimulationOpt
   std::unordered_map<int, std::size_t> index_of;
   for (std::size_t i = 0; i < n; ++i) index_of[scenario.robots[i].id] = i;
 
+  // The supervisor's formation plan, so scripted faults re-chain the convoy as they would in a
+  // launch. Here a killed or stopped agent is lost at once (a launch notices it one liveliness
+  // lease later) and a restarted one rejoins at once.
+  supervisor::FormationPlan plan = PlanOf(scenario);
   std::vector<agents::AgentCore> agents;
   std::vector<RobotMetrics> metrics;
   std::vector<std::size_t> leader_index(n, 0);
@@ -48,18 +48,61 @@ RunSummary RunSimulation(const scenario::Scenario& scenario, const SimulationOpt
     agents::AgentParams params{robot.id, scenario::LeaderParams(scenario, robot),
                                scenario::FollowerParams(scenario, robot)};
     agents.emplace_back(std::move(params));
-    agents.back().Assign(InitialAssignment(scenario, robot));
     metrics.emplace_back(robot.id, window_start_s);
-    if (robot.leader_id) leader_index[i] = index_of.at(*robot.leader_id);
   }
-
   std::unique_ptr<plant::Plant> world = MakePlant(scenario, options.plant);
+  RunSummary summary;
+  // Gives every robot its current assignment (and its plant body its activity).
+  auto assign_all = [&]() {
+    for (std::size_t i = 0; i < n; ++i) {
+      const agents::Assignment assignment = plan.AssignmentOf(scenario.robots[i].id);
+      agents[i].Assign(assignment);
+      if (assignment.role == agents::Role::kFollower) {
+        leader_index[i] = index_of.at(assignment.leader_id);
+      }
+      world->SetActive(i, assignment.role != agents::Role::kOut);
+    }
+  };
+  auto record_changes = [&](double t_s, const std::vector<supervisor::AssignmentChange>& changes) {
+    for (const supervisor::AssignmentChange& change : changes) {
+      const char* kind = change.new_role == agents::Role::kOut   ? "robot_lost"
+                         : change.old_role == agents::Role::kOut ? "robot_rejoined"
+                                                                 : "rechained";
+      summary.events.push_back({t_s, kind, change.robot_id, change.Describe()});
+    }
+    if (!changes.empty()) assign_all();
+  };
+  assign_all();
+  struct Scheduled {
+    double at_s;
+    scenario::Fault::Kind kind;  // kStop's end is scheduled as a kRestart
+    int robot_id;
+  };
+  std::vector<Scheduled> pending;
+  for (const scenario::Fault& fault : scenario.faults) {
+    pending.push_back({fault.at_s, fault.kind, fault.robot_id});
+    if (fault.kind == scenario::Fault::Kind::kStop) {
+      pending.push_back(
+          {fault.at_s + fault.duration_s, scenario::Fault::Kind::kRestart, fault.robot_id});
+    }
+  }
   plant::PoseSensor sensor(MakeSensorConfig(scenario), n, dt_s);
   std::vector<Vec3> measured(n), tau(n), psi(n);
 
   auto last_progress = wall_start;
   for (std::int64_t k = 0; k < ticks; ++k) {
     const double t_s = static_cast<double>(k) * dt_s;
+    for (auto it = pending.begin(); it != pending.end();) {
+      if (it->at_s > t_s) {
+        ++it;
+        continue;
+      }
+      const bool lost = it->kind != scenario::Fault::Kind::kRestart;
+      summary.events.push_back({t_s, lost ? "fault_lost" : "fault_rejoin", it->robot_id,
+                                lost ? "scripted kill or stop" : "scripted restart or continue"});
+      record_changes(t_s, lost ? plan.MarkLost(it->robot_id) : plan.MarkPresent(it->robot_id));
+      it = pending.erase(it);
+    }
     for (std::size_t i = 0; i < n; ++i) measured[i] = sensor.Measure(i, world->state(i));
     for (std::size_t i = 0; i < n; ++i) {
       const scenario::RobotConfig& robot = scenario.robots[i];
@@ -72,14 +115,19 @@ RunSummary RunSimulation(const scenario::Scenario& scenario, const SimulationOpt
       const Vec3 error = step.role == agents::Role::kFollower
                              ? FollowerError(world->state(leader_index[i]).q, q, step.reference)
                              : LeaderError(q, step.reference);
-      metrics[i].Add(t_s, dt_s, step.role, robot.leader_id, error, tau[i], step.control.z_hat,
-                     step.control.saturated);
+      const std::optional<int> leader = step.role == agents::Role::kFollower
+                                            ? std::optional<int>(agents[i].assignment().leader_id)
+                                            : std::nullopt;
+      if (step.role != agents::Role::kOut) {
+        metrics[i].Add(t_s, dt_s, step.role, leader, error, tau[i], step.control.z_hat,
+                       step.control.saturated);
+      }
       if (options.on_sample) {
         TickSample sample;
         sample.t_s = t_s;
         sample.robot_id = robot.id;
         sample.role = step.role;
-        sample.leader_id = robot.leader_id.value_or(0);
+        sample.leader_id = leader.value_or(0);
         sample.q = q;
         sample.reference = step.reference;
         sample.error = error;
@@ -101,7 +149,6 @@ RunSummary RunSimulation(const scenario::Scenario& scenario, const SimulationOpt
     }
   }
 
-  RunSummary summary;
   summary.scenario = scenario.name;
   summary.mode = "sim";
   summary.plant = ToString(options.plant);

@@ -205,13 +205,44 @@ TEST(ScenarioFiles, Convoy10IsAChainStartingInFormation) {
     const Vec3 eta =
         control::FormationCoordinates(s.Robot(id - 1).initial_pose, robot.initial_pose);
     ExpectVec3Eq(eta, Vec3(0.4, kPi / 4, 0.0), 1e-3);
-    for (double t : {0.0, 2.5, 44.0}) {
-      ExpectVec3Eq(robot.disturbance.Evaluate(t), PaperFollowerDisturbance(t));
-    }
   }
-  for (double t : {0.0, 2.5, 44.0}) {
-    ExpectVec3Eq(s.Robot(1).disturbance.Evaluate(t), PaperLeaderDisturbance(t));
+  // The disturbance is the Bullet plant's ground friction (a robot without torque stops), no psi.
+  for (const RobotConfig& robot : s.robots) {
+    ExpectVec3Eq(robot.disturbance.Evaluate(3.0), Vec3::Zero());
   }
+  EXPECT_DOUBLE_EQ(s.plant.coulomb_friction_n, 1.0);
+  EXPECT_DOUBLE_EQ(s.plant.viscous_friction_n_s_per_m, 0.5);
+}
+
+TEST(ScenarioFiles, Convoy32AndTheLossScenario) {
+  const Scenario c32 = Load("convoy-32.pbtxt");
+  ASSERT_EQ(c32.robots.size(), 32u);
+  for (int id = 2; id <= 32; ++id) {
+    const Vec3 eta =
+        control::FormationCoordinates(c32.Robot(id - 1).initial_pose, c32.Robot(id).initial_pose);
+    ExpectVec3Eq(eta, Vec3(0.5, kPi / 4, 0.0), 1e-3);
+  }
+  const Scenario loss = Load("convoy-10-loss.pbtxt");
+  ASSERT_EQ(loss.faults.size(), 2u);
+  EXPECT_EQ(loss.faults[0].kind, Fault::Kind::kKill);
+  EXPECT_EQ(loss.faults[0].robot_id, 5);
+  EXPECT_DOUBLE_EQ(loss.faults[0].at_s, 20.0);
+  EXPECT_EQ(loss.faults[1].kind, Fault::Kind::kRestart);
+  EXPECT_DOUBLE_EQ(loss.faults[1].at_s, 40.0);
+}
+
+TEST(ScenarioFiles, Section52Experiments) {
+  const Scenario exp1 = Load("exp1-circle.pbtxt");
+  EXPECT_DOUBLE_EQ(exp1.step_s, 0.005);  // 200 Hz motion capture
+  EXPECT_DOUBLE_EQ(exp1.sensor.position_noise_stddev_m, 0.0005);
+  ASSERT_TRUE(std::holds_alternative<control::Circle>(exp1.leader_trajectory));
+  EXPECT_DOUBLE_EQ(std::get<control::Circle>(exp1.leader_trajectory).radius_m, 0.5);
+  ExpectVec3Eq(exp1.Robot(1).initial_pose, Vec3(0.8794, 0.0253, 0.2061));
+  ExpectVec3Eq(exp1.Robot(2).initial_pose, Vec3(0.6232, 0.6837, 0.0673));
+  EXPECT_TRUE(exp1.platforms.empty());
+  const Scenario exp2 = Load("exp2-incline.pbtxt");
+  ASSERT_EQ(exp2.platforms.size(), 1u);
+  EXPECT_NEAR(exp2.platforms[0].tilt_rad, 10.0 * kPi / 180.0, 1e-15);
 }
 
 }  // namespace

@@ -74,6 +74,26 @@ TEST(Simulation, TenRobotChainConverges) {
   }
 }
 
+TEST(Simulation, ScriptedLossRechainsAndReconverges) {
+  const RunSummary s = RunScenario("convoy-10-loss", PlantKind::kBullet);
+  auto has_event = [&](const std::string& kind, int robot, const std::string& detail) {
+    for (const RunEvent& e : s.events) {
+      if (e.kind == kind && e.robot_id == robot && e.detail == detail) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has_event("robot_lost", 5, "follower of 4 -> out"));
+  EXPECT_TRUE(has_event("rechained", 6, "follower of 5 -> follower of 4"));
+  EXPECT_TRUE(has_event("robot_rejoined", 5, "out -> follower of 4"));
+  EXPECT_TRUE(has_event("rechained", 6, "follower of 4 -> follower of 5"));
+  // After robot 5 is back (40 s), every follower converges again (last 10 s, measured ~0.25 mm).
+  for (const RobotSummary& r : s.per_robot) {
+    if (r.role != agents::Role::kFollower) continue;
+    EXPECT_LT(*r.rms_e_d_last10s_m, 5e-3) << "robot " << r.id;
+    EXPECT_EQ(*r.leader_id, r.id - 1);
+  }
+}
+
 TEST(Simulation, IsDeterministic) {
   RunSummary a = RunScenario("paper-sim");
   RunSummary b = RunScenario("paper-sim");
