@@ -1,1 +1,321 @@
-// placeholder
+// The convoy-agent executable on its own DDS domain: this test plays the supervisor (one
+// Assignment) and a lockstep plant (a model of the robot driven by the agent's torques), and
+// checks the torques bit for bit against an AgentCore run here on the same poses, the answer
+// to a re-sent tick, the status stream and its liveliness, safe stop when the pose feed stops,
+// liveliness lost while the process is stopped (SIGSTOP), and a clean exit on SIGTERM.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "convoy/agents/agent_core.hpp"
+#include "convoy/control/omni_model.hpp"
+#include "convoy/dds/convert.hpp"
+#include "convoy/dds/edge.hpp"
+#include "convoy/msg/convoy.h"
+#include "convoy/scenario/scenario.hpp"
+
+extern char** environ;
+
+namespace convoy::agents {
+namespace {
+
+using control::Vec3;
+using namespace std::chrono_literals;
+
+const std::string kScenarioFile = std::string(CONVOY_SCENARIO_DIR) + "/paper-sim.pbtxt";
+constexpr int kRobotId = 1;
+
+std::uint32_t TestDomainId() { return 150 + static_cast<std::uint32_t>(getpid() % 80); }
+
+template <typename Predicate>
+bool WaitUntil(Predicate&& predicate, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!predicate()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(1ms);
+  }
+  return true;
+}
+
+// The agent as a child process; SIGKILL on destruction if still running.
+class AgentProcess {
+ public:
+  explicit AgentProcess(const std::vector<std::string>& args) {
+    std::vector<char*> argv;
+    std::string exe = CONVOY_AGENT_EXECUTABLE;
+    argv.push_back(exe.data());
+    args_ = args;
+    for (std::string& a : args_) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
+  }
+  ~AgentProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGCONT);
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  pid_t pid() const { return pid_; }
+  // Sends `signal` and waits for the exit; the exit code, or -1 (killed by a signal, timeout).
+  int SignalAndWait(int signal, std::chrono::milliseconds timeout) {
+    kill(pid_, signal);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    return -1;
+  }
+
+ private:
+  std::vector<std::string> args_;
+  pid_t pid_ = -1;
+};
+
+struct Received {
+  std::mutex mutex;
+  std::vector<msg::WheelTorques> torques;
+  std::vector<msg::AgentStatus> statuses;
+  std::atomic<int> alive_events = 0;
+  std::atomic<int> lost_events = 0;
+
+  std::vector<msg::WheelTorques> TorquesOfTick(std::uint64_t tick) {
+    std::lock_guard lock(mutex);
+    std::vector<msg::WheelTorques> out;
+    for (const msg::WheelTorques& t : torques) {
+      if (t.tick() == tick) out.push_back(t);
+    }
+    return out;
+  }
+  std::optional<msg::AgentStatus> LastStatus() {
+    std::lock_guard lock(mutex);
+    if (statuses.empty()) return std::nullopt;
+    return statuses.back();
+  }
+};
+
+struct ModelRobot {
+  control::OmniParams params;
+  Vec3 q = Vec3::Zero();
+  Vec3 qd = Vec3::Zero();
+  void Step(const Vec3& tau_nm, double dt_s) {
+    constexpr int kSubsteps = 10;
+    const double h = dt_s / kSubsteps;
+    for (int i = 0; i < kSubsteps; ++i) {
+      qd += h * control::Acceleration(params, q.z(), tau_nm, Vec3::Zero());
+      q += h * qd;
+    }
+  }
+};
+
+msg::Pose PoseMsg(std::uint64_t tick, std::int64_t stamp_ns, const Vec3& q) {
+  msg::Pose pose;
+  pose.robot_id(kRobotId);
+  pose.tick(tick);
+  pose.stamp_ns(stamp_ns);
+  pose.x_m(q.x());
+  pose.y_m(q.y());
+  pose.theta_rad(q.z());
+  pose.valid(true);
+  return pose;
+}
+
+Vec3 TorquesOf(const msg::WheelTorques& t) { return Vec3(t.tau1_nm(), t.tau2_nm(), t.tau3_nm()); }
+
+TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPoses) {
+  const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
+  const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
+  const std::uint32_t domain = TestDomainId();
+
+  Received received;
+  dds::ParticipantConfig config;
+  config.domain_id = domain;
+  config.profiles_file = dds::ResolveProfilesFile();
+  config.participant_profile = dds::kDefaultParticipantProfile;
+  config.name = "agent-process-test";
+  dds::Participant participant(config);
+  dds::Writer<msg::Assignment> assignments(participant);
+  dds::Writer<msg::Pose> poses(participant);
+  dds::Reader<msg::WheelTorques>::Options torque_options;
+  torque_options.on_sample = [&](const msg::WheelTorques& t, const dds::SampleMeta&) {
+    std::lock_guard lock(received.mutex);
+    received.torques.push_back(t);
+  };
+  dds::Reader<msg::WheelTorques> torques(participant, torque_options);
+  dds::Reader<msg::AgentStatus>::Options status_options;
+  status_options.on_sample = [&](const msg::AgentStatus& s, const dds::SampleMeta&) {
+    std::lock_guard lock(received.mutex);
+    received.statuses.push_back(s);
+  };
+  status_options.on_liveliness_changed = [&](const dds::LivelinessChange& change) {
+    (change.alive ? received.alive_events : received.lost_events)++;
+  };
+  dds::Reader<msg::AgentStatus> statuses(participant, status_options);
+
+  AgentProcess agent({"--robot-id", std::to_string(kRobotId), "--scenario", kScenarioFile,
+                      "--domain", std::to_string(domain), "--stale-ms", "500"});
+  ASSERT_GT(agent.pid(), 0) << "could not start " << CONVOY_AGENT_EXECUTABLE;
+
+  ASSERT_TRUE(poses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(torques.WaitForMatched(1, 20s));
+  ASSERT_TRUE(statuses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(assignments.WaitForMatched(1, 20s));
+
+  // Before any assignment: MODE_WAITING_ASSIGNMENT, every 100 ms.
+  ASSERT_TRUE(WaitUntil([&] { return received.LastStatus().has_value(); }, 5s));
+  EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_WAITING_ASSIGNMENT);
+  EXPECT_EQ(received.LastStatus()->step_status(), msg::STEP_NOT_RUN);
+
+  // The supervisor: robot 1 leads on the scenario's Lissajous curve, t = 0 at sim time 0.
+  Assignment assignment;
+  assignment.role = Role::kLeader;
+  assignment.trajectory = scenario.leader_trajectory;
+  assignment.epoch = 1;
+  ASSERT_TRUE(assignments.Write(dds::ToMsg(kRobotId, assignment, 0)));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const auto s = received.LastStatus();
+        return s && s->role() == msg::ROLE_LEADER && s->assignment_epoch() == 1u &&
+               s->mode() != msg::MODE_WAITING_ASSIGNMENT;
+      },
+      5s));
+
+  // The plant: ticks 0..N-1 in lockstep, the agent's torques drive a model of the robot.
+  AgentCore reference(AgentParams{kRobotId, scenario::LeaderParams(scenario, robot),
+                                  scenario::FollowerParams(scenario, robot)});
+  reference.Assign(assignment);
+  ModelRobot model{robot.model, robot.initial_pose, Vec3::Zero()};
+  constexpr std::uint64_t kTicks = 60;
+  constexpr std::uint64_t kResentTick = 20;
+  const std::int64_t step_ns = std::llround(scenario.step_s * 1e9);
+  int resends = 0;
+  for (std::uint64_t k = 0; k < kTicks; ++k) {
+    const std::int64_t stamp_ns = static_cast<std::int64_t>(k) * step_ns;
+    const Vec3 q = model.q;
+    const AgentStep expected =
+        reference.Step(static_cast<double>(stamp_ns) * 1e-9, q, Vec3::Zero(), scenario.step_s);
+    // Best effort: re-send the pose if its answer does not come (the agent answers a re-sent
+    // tick from its cache, so this cannot change the torques).
+    bool answered = false;
+    for (int attempt = 0; attempt < 20 && !answered; ++attempt) {
+      if (attempt > 0) ++resends;
+      ASSERT_TRUE(poses.Write(PoseMsg(k, stamp_ns, q)));
+      answered = WaitUntil([&] { return !received.TorquesOfTick(k).empty(); }, 250ms);
+    }
+    ASSERT_TRUE(answered) << "no answer to tick " << k;
+    const msg::WheelTorques answer = received.TorquesOfTick(k).front();
+    ASSERT_EQ(answer.robot_id(), static_cast<std::uint32_t>(kRobotId));
+    // Bit-identical to the same core run here.
+    EXPECT_EQ(TorquesOf(answer), expected.control.tau_nm) << "tick " << k;
+    EXPECT_EQ(answer.z_hat()[0], expected.control.z_hat.x());
+    EXPECT_EQ(answer.z_hat()[2], expected.control.z_hat.z());
+    EXPECT_EQ(answer.e_hat2()[1], expected.control.e_hat2.y());
+    EXPECT_EQ(answer.reference()[0], expected.reference.x());
+    EXPECT_EQ(answer.reference()[1], expected.reference.y());
+    EXPECT_EQ(answer.saturated(), expected.control.saturated);
+    EXPECT_EQ(answer.step_status(), msg::STEP_OK);
+    EXPECT_EQ(answer.role(), msg::ROLE_LEADER);
+    EXPECT_EQ(answer.assignment_epoch(), 1u);
+
+    if (k == kResentTick) {
+      // The plant re-sends a tick whose answer it lost: the same torques come back.
+      const std::size_t before = received.TorquesOfTick(k).size();
+      ASSERT_TRUE(poses.Write(PoseMsg(k, stamp_ns, q)));
+      ASSERT_TRUE(WaitUntil([&] { return received.TorquesOfTick(k).size() > before; }, 2s));
+      for (const msg::WheelTorques& again : received.TorquesOfTick(k)) {
+        EXPECT_EQ(TorquesOf(again), TorquesOf(answer));
+        EXPECT_EQ(again.z_hat()[0], answer.z_hat()[0]);
+      }
+    }
+    model.Step(TorquesOf(answer), scenario.step_s);
+  }
+  EXPECT_LE(resends, 5);
+
+  // Status: one per control step, running, with the step's telemetry; liveliness alive.
+  ASSERT_TRUE(WaitUntil([&] { return received.LastStatus()->tick() == kTicks - 1; }, 2s));
+  {
+    const msg::AgentStatus s = *received.LastStatus();
+    EXPECT_EQ(s.mode(), msg::MODE_RUNNING);
+    EXPECT_EQ(s.step_status(), msg::STEP_OK);
+    EXPECT_EQ(s.robot_id(), static_cast<std::uint32_t>(kRobotId));
+    EXPECT_GT(s.loop_time_ns(), 0);
+    EXPECT_LT(s.loop_time_ns(), 100'000'000);
+    EXPECT_EQ(s.rejected_nan_count(), 0u);
+    const msg::WheelTorques last = received.TorquesOfTick(kTicks - 1).front();
+    EXPECT_EQ(s.tau_nm()[0], last.tau1_nm());
+  }
+  EXPECT_GE(received.alive_events.load(), 1);
+  EXPECT_EQ(received.lost_events.load(), 0);
+
+  // A NaN pose is rejected, counted, and not answered.
+  {
+    msg::Pose bad = PoseMsg(kTicks, static_cast<std::int64_t>(kTicks) * step_ns, model.q);
+    bad.x_m(std::numeric_limits<double>::quiet_NaN());
+    ASSERT_TRUE(poses.Write(bad));
+    ASSERT_TRUE(WaitUntil([&] { return received.LastStatus()->rejected_nan_count() == 1u; }, 2s));
+    EXPECT_TRUE(received.TorquesOfTick(kTicks).empty());
+  }
+
+  // The pose feed stops: within stale-ms the agent reports safe stop and answers zero torque.
+  const auto feed_stopped = std::chrono::steady_clock::now();
+  ASSERT_TRUE(WaitUntil([&] { return received.LastStatus()->mode() == msg::MODE_SAFE_STOP; }, 3s));
+  const auto safe_after = std::chrono::steady_clock::now() - feed_stopped;
+  EXPECT_GE(safe_after, 350ms);  // ~500 ms after the last good pose (NaN sample ~ in between)
+  {
+    const msg::AgentStatus s = *received.LastStatus();
+    EXPECT_EQ(s.step_status(), msg::STEP_NOT_RUN);
+    EXPECT_EQ(s.tau_nm()[0], 0.0);
+    EXPECT_EQ(s.tau_nm()[1], 0.0);
+    EXPECT_EQ(s.tau_nm()[2], 0.0);
+    const std::vector<msg::WheelTorques> last_tick = received.TorquesOfTick(kTicks - 1);
+    ASSERT_GE(last_tick.size(), 2u);
+    EXPECT_EQ(TorquesOf(last_tick.back()), Vec3::Zero());
+    EXPECT_EQ(last_tick.back().step_status(), msg::STEP_NOT_RUN);
+  }
+  // Still alive while waiting: statuses keep coming and liveliness holds.
+  std::this_thread::sleep_for(700ms);
+  EXPECT_EQ(received.lost_events.load(), 0);
+
+  // A stopped (hung) process loses its liveliness; it is back when it continues.
+  kill(agent.pid(), SIGSTOP);
+  EXPECT_TRUE(WaitUntil([&] { return received.lost_events.load() >= 1; }, 3s));
+  const int alive_before = received.alive_events.load();
+  kill(agent.pid(), SIGCONT);
+  EXPECT_TRUE(WaitUntil([&] { return received.alive_events.load() > alive_before; }, 3s));
+
+  EXPECT_EQ(agent.SignalAndWait(SIGTERM, 5s), 0);
+}
+
+TEST(AgentProcessTest, BadScenarioOrRobotIdExitsWithCodeTwo) {
+  {
+    AgentProcess agent({"--robot-id", "9", "--scenario", kScenarioFile});
+    ASSERT_GT(agent.pid(), 0);
+    EXPECT_EQ(agent.SignalAndWait(0, 10s), 2);
+  }
+  {
+    AgentProcess agent({"--robot-id", "1", "--scenario", "/nonexistent/scenario.pbtxt"});
+    EXPECT_EQ(agent.SignalAndWait(0, 10s), 2);
+  }
+}
+
+}  // namespace
+}  // namespace convoy::agents
