@@ -7,3 +7,4 @@ target_include_directories(convoy_supervisor PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(convoy_supervisor PUBLIC convoy::agents)
 convoy_strict_warnings(convoy_supervisor)
+add_subdirectory(app)

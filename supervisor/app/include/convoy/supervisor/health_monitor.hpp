@@ -1,0 +1,112 @@
+#pragma once
+// The supervisor's health bookkeeping around a FormationPlan, without DDS and without a clock:
+// per robot whether it is awaited (never seen), alive or lost, and whether an operator removed
+// it; the startup grace; and, for every input, what the process must publish (the changed
+// robots' assignments) and which run events happened. The DDS edge (SupervisorApp) feeds it
+// liveliness, deadline and command inputs with a monotonic time in seconds.
+//
+// A robot is present in the formation while it is not lost and not removed. All robots start
+// present (awaited): the scenario's formation is assigned at once, and a robot that shows no
+// sign of life within the startup grace is marked lost.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "convoy/control/trajectory.hpp"
+#include "convoy/supervisor/formation_plan.hpp"
+
+namespace convoy::supervisor {
+
+enum class RobotHealth { kAwaited, kAlive, kLost };
+const char* ToString(RobotHealth health);
+
+// Run event kinds the supervisor publishes (RunEvent.kind).
+inline constexpr char kEventRobotLost[] = "robot_lost";
+inline constexpr char kEventRobotRejoined[] = "robot_rejoined";
+inline constexpr char kEventRechained[] = "rechained";
+inline constexpr char kEventCommand[] = "command";
+inline constexpr char kEventCommandRejected[] = "command_rejected";
+
+struct SupervisorEvent {
+  std::string kind;  // one of kEvent*
+  int robot_id = 0;  // 0: none
+  std::string detail;
+};
+
+// What one input changed.
+struct HealthOutcome {
+  std::vector<int> publish;             // robots whose assignment must be re-published (plan order)
+  std::vector<SupervisorEvent> events;  // in the order they happened
+  std::vector<AssignmentChange> changes;
+  bool empty() const { return publish.empty() && events.empty(); }
+};
+
+// The detail of a "command" / "command_rejected" event reads
+//   "request=<id> <what>[: epoch=<E> changed=<N>]"   (accepted)
+//   "request=<id> <what> rejected: <reason>"         (rejected)
+// `convoy ctl` finds its answer by the request id and waits for epoch E when N > 0.
+std::string CommandAcceptedDetail(std::uint64_t request_id, std::string_view what,
+                                  std::uint32_t epoch, std::size_t changed);
+std::string CommandRejectedDetail(std::uint64_t request_id, std::string_view what,
+                                  std::string_view reason);
+// The value of "<key>=<digits>" in a detail; empty if absent.
+std::optional<std::uint64_t> DetailValue(std::string_view detail, std::string_view key);
+
+// Validates a follower reference for a runtime command: finite, d_m offset > |amplitude|.
+// Returns the reason it is invalid, or empty.
+std::optional<std::string> FormationProblem(const control::FormationReference& reference);
+
+class HealthMonitor {
+ public:
+  // `start_s`: the monotonic time the grace starts from.
+  HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s);
+
+  // A sign of life of a robot: a status sample, or its status writer's liveliness regained.
+  // A lost robot rejoins (unless removed by an operator).
+  HealthOutcome OnAlive(int robot_id, double now_s);
+  // Its status writer's liveliness was lost, or its status deadline missed. `why` goes into the
+  // robot_lost event.
+  HealthOutcome OnLost(int robot_id, double now_s, std::string_view why);
+  // Ends the startup grace once it is over: robots still awaited are marked lost.
+  HealthOutcome Tick(double now_s);
+
+  // Operator commands (request_id echoed in the event detail). Unknown robots and invalid
+  // formations are rejected with a "command_rejected" event.
+  HealthOutcome Remove(int robot_id, std::uint64_t request_id);
+  HealthOutcome Reinsert(int robot_id, std::uint64_t request_id);
+  HealthOutcome SetFormation(int robot_id, const control::FormationReference& reference,
+                             std::uint64_t request_id);
+
+  const FormationPlan& plan() const { return plan_; }
+  // Unknown robots: kLost / false.
+  RobotHealth health(int robot_id) const;
+  bool removed(int robot_id) const;
+  bool startup_grace_over() const { return grace_over_; }
+
+ private:
+  struct Robot {
+    int id = 0;
+    RobotHealth health = RobotHealth::kAwaited;
+    bool removed = false;
+  };
+  Robot* Find(int robot_id);
+  const Robot* Find(int robot_id) const;
+  // Brings the plan's presence of `robot` in line with its health and removal, appending the
+  // re-chaining to `outcome`.
+  void Sync(const Robot& robot, HealthOutcome& outcome);
+  void AddChanges(std::vector<AssignmentChange> changes, HealthOutcome& outcome);
+  HealthOutcome Rejected(int robot_id, std::uint64_t request_id, std::string_view what,
+                         std::string_view reason) const;
+  void Accepted(int robot_id, std::uint64_t request_id, std::string_view what,
+                HealthOutcome& outcome) const;
+
+  FormationPlan plan_;
+  std::vector<Robot> robots_;  // plan order
+  double startup_grace_s_;
+  double start_s_;
+  bool grace_over_ = false;
+};
+
+}  // namespace convoy::supervisor

@@ -1,0 +1,373 @@
+#include "convoy/supervisor/ctl.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "convoy/dds/convert.hpp"
+#include "convoy/dds/edge.hpp"
+#include "convoy/msg/convoy.h"
+#include "convoy/scenario/scenario.hpp"
+#include "convoy/supervisor/health_monitor.hpp"
+
+namespace convoy::supervisor {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+std::chrono::milliseconds Ms(double seconds) {
+  return std::chrono::milliseconds(static_cast<std::int64_t>(std::max(0.0, seconds) * 1000.0));
+}
+
+dds::ParticipantConfig ParticipantConfigOf(const CtlOptions& options) {
+  dds::ParticipantConfig config;
+  config.domain_id = options.domain_id;
+  config.profiles_file = dds::ResolveProfilesFile(options.profiles_file);
+  config.participant_profile = options.participant_profile.empty()
+                                   ? std::string(dds::kDefaultParticipantProfile)
+                                   : options.participant_profile;
+  config.name = "convoy-ctl";
+  return config;
+}
+
+const char* RoleText(msg::RobotRole role) {
+  switch (role) {
+    case msg::ROLE_LEADER:
+      return "leader";
+    case msg::ROLE_FOLLOWER:
+      return "follower";
+    case msg::ROLE_OUT:
+      return "out";
+  }
+  return "?";
+}
+
+const char* ModeText(msg::AgentMode mode) {
+  switch (mode) {
+    case msg::MODE_RUNNING:
+      return "running";
+    case msg::MODE_SAFE_STOP:
+      return "safe_stop";
+    case msg::MODE_WAITING_ASSIGNMENT:
+      return "waiting";
+  }
+  return "?";
+}
+
+std::string AssignmentText(const msg::Assignment& assignment) {
+  std::string text = "robot " + std::to_string(assignment.robot_id()) + ": ";
+  if (assignment.role() == msg::ROLE_FOLLOWER) {
+    char formation[96];
+    std::snprintf(formation, sizeof formation, " (d %.3g m, alpha %.3g rad, theta %.3g rad)",
+                  assignment.formation().d_m(), assignment.formation().alpha_rad(),
+                  assignment.formation().theta_rad());
+    text += "follower of " + std::to_string(assignment.leader_id()) + formation;
+  } else {
+    text += RoleText(assignment.role());
+  }
+  return text + ", epoch " + std::to_string(assignment.epoch());
+}
+
+// Where a robot's status stands, as this client sees it.
+struct StatusSeen {
+  Clock::time_point last_sample;
+  bool liveliness_lost = false;
+};
+
+int CtlListImpl(const CtlOptions& options, std::ostream& out) {
+  dds::Participant participant(ParticipantConfigOf(options));
+  std::mutex seen_mutex;
+  std::map<dds::RobotId, StatusSeen> seen;
+  dds::Reader<msg::AgentStatus>::Options status_options;
+  status_options.on_sample = [&](const msg::AgentStatus& status, const dds::SampleMeta&) {
+    std::lock_guard lock(seen_mutex);
+    seen[status.robot_id()] = StatusSeen{Clock::now(), false};
+  };
+  status_options.on_liveliness_changed = [&](const dds::LivelinessChange& change) {
+    if (change.alive) return;
+    std::lock_guard lock(seen_mutex);
+    for (dds::RobotId id : change.robot_ids) seen[id].liveliness_lost = true;
+  };
+  dds::Reader<msg::Assignment> assignments(participant);
+  dds::Reader<msg::AgentStatus> statuses(participant, std::move(status_options));
+  std::this_thread::sleep_for(Ms(options.listen_s));
+
+  std::set<dds::RobotId> ids;
+  for (dds::RobotId id : assignments.Keys()) ids.insert(id);
+  for (dds::RobotId id : statuses.Keys()) ids.insert(id);
+  if (ids.empty()) {
+    out << "no agent status and no assignment seen on domain " << options.domain_id << " within "
+        << options.listen_s << " s\n";
+    return 1;
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "%6s %-9s %6s %6s %-9s %-6s %10s %10s  %s\n", "robot", "role",
+                "leader", "epoch", "mode", "state", "tick", "|e|", "rejected nan/inf/range/stale");
+  out << line;
+  const Clock::time_point now = Clock::now();
+  for (dds::RobotId id : ids) {
+    std::string role = "-", leader = "-", epoch = "-", mode = "-", state = "silent", tick = "-",
+                error = "-", rejected = "-";
+    if (std::optional<msg::Assignment> assignment = assignments.Latest(id)) {
+      role = RoleText(assignment->role());
+      if (assignment->role() == msg::ROLE_FOLLOWER)
+        leader = std::to_string(assignment->leader_id());
+      epoch = std::to_string(assignment->epoch());
+    }
+    if (std::optional<msg::AgentStatus> status = statuses.Latest(id)) {
+      mode = ModeText(status->mode());
+      tick = std::to_string(status->tick());
+      const auto& e = status->e();
+      char text[32];
+      std::snprintf(text, sizeof text, "%.4g", std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
+      error = text;
+      rejected = std::to_string(status->rejected_nan_count()) + "/" +
+                 std::to_string(status->rejected_inf_count()) + "/" +
+                 std::to_string(status->rejected_out_of_range_count()) + "/" +
+                 std::to_string(status->rejected_stale_count());
+      std::lock_guard lock(seen_mutex);
+      const StatusSeen& s = seen[id];
+      const bool recent = now - s.last_sample < std::chrono::milliseconds(dds::kStatusDeadlineMs);
+      state = recent && !s.liveliness_lost ? "alive" : "lost";
+    }
+    std::snprintf(line, sizeof line, "%6u %-9s %6s %6s %-9s %-6s %10s %10s  %s\n", id, role.c_str(),
+                  leader.c_str(), epoch.c_str(), mode.c_str(), state.c_str(), tick.c_str(),
+                  error.c_str(), rejected.c_str());
+    out << line;
+  }
+  return 0;
+}
+
+std::uint64_t NewRequestId() {
+  std::random_device device;
+  std::mt19937_64 rng((static_cast<std::uint64_t>(device()) << 32) ^ device() ^
+                      static_cast<std::uint64_t>(Clock::now().time_since_epoch().count()));
+  return rng() >> 1;  // positive as a signed 64-bit number too
+}
+
+// Sends one command and waits for the supervisor's answer (see ctl.hpp).
+int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& out) {
+  command.request_id(NewRequestId());
+  const std::string prefix = "request=" + std::to_string(command.request_id()) + " ";
+  const auto timeout = Ms(4.0 * options.listen_s);
+
+  dds::Participant participant(ParticipantConfigOf(options));
+  std::mutex answer_mutex;
+  std::optional<msg::RunEvent> answer;
+  dds::Reader<msg::RunEvent>::Options event_options;
+  event_options.on_sample = [&](const msg::RunEvent& event, const dds::SampleMeta&) {
+    const std::string kind = event.kind().to_string();
+    if (kind != kEventCommand && kind != kEventCommandRejected) return;
+    if (event.detail().to_string().rfind(prefix, 0) != 0) return;
+    std::lock_guard lock(answer_mutex);
+    if (!answer) answer = event;
+  };
+  dds::Reader<msg::Assignment> assignments(participant);
+  dds::Reader<msg::RunEvent> events(participant, std::move(event_options));
+  dds::Writer<msg::Command> commands(participant);
+  if (!commands.WaitForMatched(1, timeout) || !events.WaitForMatched(1, timeout)) {
+    out << "no supervisor found on domain " << options.domain_id << " within "
+        << 4.0 * options.listen_s << " s\n";
+    return 1;
+  }
+  auto get_answer = [&]() -> std::optional<msg::RunEvent> {
+    std::lock_guard lock(answer_mutex);
+    return answer;
+  };
+  // Commands are volatile: a write racing the last step of discovery may not reach the
+  // supervisor, so the same request is repeated until answered (the supervisor executes a
+  // request id once).
+  const Clock::time_point deadline = Clock::now() + timeout;
+  std::optional<msg::RunEvent> reply;
+  while (!(reply = get_answer()) && Clock::now() < deadline) {
+    if (!commands.Write(command)) {
+      out << "Fast DDS refused to send the command\n";
+      return 1;
+    }
+    const Clock::time_point resend = std::min(deadline, Clock::now() + 1s);
+    while (!get_answer() && Clock::now() < resend) std::this_thread::sleep_for(5ms);
+  }
+  if (!reply) {
+    out << "no answer from the supervisor within " << 4.0 * options.listen_s << " s\n";
+    return 1;
+  }
+  const std::string detail = reply->detail().to_string();
+  if (reply->kind().to_string() == kEventCommandRejected) {
+    out << "rejected: " << detail << "\n";
+    return 1;
+  }
+  out << "accepted: " << detail << "\n";
+  const std::optional<std::uint64_t> epoch = DetailValue(detail, "epoch");
+  const std::optional<std::uint64_t> changed = DetailValue(detail, "changed");
+  if (!epoch || !changed || *changed == 0) {
+    out << "no assignment changed\n";
+    return 0;
+  }
+  // The assignments of the new epoch (published before the answer, on another writer).
+  auto changed_assignments = [&] {
+    std::vector<msg::Assignment> found;
+    for (dds::RobotId id : assignments.Keys()) {
+      std::optional<msg::Assignment> assignment = assignments.Latest(id);
+      if (assignment && assignment->epoch() == *epoch) found.push_back(*assignment);
+    }
+    return found;
+  };
+  std::vector<msg::Assignment> found;
+  while ((found = changed_assignments()).size() < *changed && Clock::now() < deadline + timeout) {
+    std::this_thread::sleep_for(5ms);
+  }
+  std::sort(found.begin(), found.end(), [](const msg::Assignment& a, const msg::Assignment& b) {
+    return a.robot_id() < b.robot_id();
+  });
+  for (const msg::Assignment& assignment : found) out << "  " << AssignmentText(assignment) << "\n";
+  if (found.size() < *changed) {
+    out << "only " << found.size() << " of " << *changed << " assignments of epoch " << *epoch
+        << " seen\n";
+    return 1;
+  }
+  return 0;
+}
+
+template <typename Fn>
+int Guarded(std::ostream& out, Fn&& fn) {
+  try {
+    return fn();
+  } catch (const std::exception& error) {
+    out << "convoy ctl: " << error.what() << "\n";
+    return 1;
+  }
+}
+
+msg::Command MakeCommand(int robot_id, msg::CommandKind kind) {
+  msg::Command command;
+  command.target_robot_id(static_cast<std::uint32_t>(robot_id));
+  command.kind(kind);
+  return command;
+}
+
+}  // namespace
+
+int CtlList(const CtlOptions& options, std::ostream& out) {
+  return Guarded(out, [&] { return CtlListImpl(options, out); });
+}
+
+int CtlSetFormation(const CtlOptions& options, int robot_id,
+                    const control::FormationReference& reference, std::ostream& out) {
+  return Guarded(out, [&] {
+    msg::Command command = MakeCommand(robot_id, msg::COMMAND_SET_FORMATION);
+    command.formation(dds::ToMsg(reference));
+    return SendCommand(options, command, out);
+  });
+}
+
+int CtlRemove(const CtlOptions& options, int robot_id, std::ostream& out) {
+  return Guarded(out, [&] {
+    return SendCommand(options, MakeCommand(robot_id, msg::COMMAND_REMOVE_ROBOT), out);
+  });
+}
+
+int CtlReinsert(const CtlOptions& options, int robot_id, std::ostream& out) {
+  return Guarded(out, [&] {
+    return SendCommand(options, MakeCommand(robot_id, msg::COMMAND_REINSERT_ROBOT), out);
+  });
+}
+
+CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
+  struct State {
+    CtlOptions options;
+    std::string scenario_path;
+    int robot_id = 0;
+    control::FormationReference formation;
+  };
+  auto state = std::make_shared<State>();
+  state->formation.offset = control::Vec3::Zero();
+
+  CLI::App* ctl = parent.add_subcommand(
+      "ctl",
+      "Talk to a running convoy's supervisor over DDS: list the robots, remove or reinsert one,\n"
+      "set a follower's formation reference.");
+  ctl->require_subcommand(1);
+  ctl->fallthrough();
+  ctl->add_option("--domain", state->options.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  ctl->add_option("--scenario", state->scenario_path,
+                  "take the DDS domain from this scenario file (dds.domain_id)")
+      ->excludes("--domain");
+  ctl->add_option("--profiles-file", state->options.profiles_file, "Fast DDS XML profiles");
+  ctl->add_option("--participant-profile", state->options.participant_profile,
+                  "participant profile name (default convoy_default)");
+  ctl->add_option("--listen-s", state->options.listen_s,
+                  "discovery/listen time; commands wait up to 4x this for an answer")
+      ->default_str("1.5")
+      ->check(CLI::PositiveNumber);
+
+  // Resolves --scenario into the domain id; false (exit code 2) if it cannot be loaded.
+  auto resolve = [state, &exit_code]() {
+    if (state->scenario_path.empty()) return true;
+    try {
+      state->options.domain_id =
+          static_cast<std::uint32_t>(scenario::LoadScenario(state->scenario_path).dds.domain_id);
+      return true;
+    } catch (const std::exception& error) {
+      std::cerr << "convoy ctl: " << error.what() << "\n";
+      exit_code = 2;
+      return false;
+    }
+  };
+
+  CLI::App* list = ctl->add_subcommand("list", "list the robots seen in status and assignments");
+  list->callback([state, resolve, &exit_code] {
+    if (resolve()) exit_code = CtlList(state->options, std::cout);
+  });
+
+  CLI::App* remove = ctl->add_subcommand(
+      "remove", "take a robot out of the convoy (it stays out, even alive, until reinserted)");
+  remove->add_option("robot", state->robot_id, "robot id")->required();
+  remove->callback([state, resolve, &exit_code] {
+    if (resolve()) exit_code = CtlRemove(state->options, state->robot_id, std::cout);
+  });
+
+  CLI::App* reinsert = ctl->add_subcommand("reinsert", "put a removed robot back");
+  reinsert->add_option("robot", state->robot_id, "robot id")->required();
+  reinsert->callback([state, resolve, &exit_code] {
+    if (resolve()) exit_code = CtlReinsert(state->options, state->robot_id, std::cout);
+  });
+
+  CLI::App* set_formation = ctl->add_subcommand(
+      "set-formation",
+      "set a follower's reference eta*(t) = offset + amplitude sin(omega t + phase) to its leader");
+  control::FormationReference& f = state->formation;
+  set_formation->add_option("robot", state->robot_id, "robot id")->required();
+  set_formation->add_option("--d-m", f.offset[0], "distance to the leader")->required();
+  set_formation->add_option("--alpha-rad", f.offset[1], "bearing angle")->required();
+  set_formation->add_option("--theta-rad", f.offset[2], "relative heading (default 0)");
+  set_formation->add_option("--amplitude-d-m", f.amplitude[0]);
+  set_formation->add_option("--amplitude-alpha-rad", f.amplitude[1]);
+  set_formation->add_option("--amplitude-theta-rad", f.amplitude[2]);
+  set_formation->add_option("--omega-d-rad-s", f.omega_rad_s[0]);
+  set_formation->add_option("--omega-alpha-rad-s", f.omega_rad_s[1]);
+  set_formation->add_option("--omega-theta-rad-s", f.omega_rad_s[2]);
+  set_formation->add_option("--phase-d-rad", f.phase_rad[0]);
+  set_formation->add_option("--phase-alpha-rad", f.phase_rad[1]);
+  set_formation->add_option("--phase-theta-rad", f.phase_rad[2]);
+  set_formation->callback([state, resolve, &exit_code] {
+    if (resolve()) {
+      exit_code = CtlSetFormation(state->options, state->robot_id, state->formation, std::cout);
+    }
+  });
+  return ctl;
+}
+
+}  // namespace convoy::supervisor

@@ -1,0 +1,252 @@
+#include "convoy/supervisor/supervisor_app.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <optional>
+#include <sstream>
+#include <utility>
+
+#include "convoy/dds/convert.hpp"
+
+namespace convoy::supervisor {
+namespace {
+
+constexpr std::size_t kRecentRequests = 1024;
+
+std::string SimTimeText(std::int64_t sim_time_ns) {
+  if (sim_time_ns < 0) return "t_sim=-";
+  char text[48];
+  std::snprintf(text, sizeof text, "t_sim=%.3f s", static_cast<double>(sim_time_ns) * 1e-9);
+  return text;
+}
+
+const char* CommandName(msg::CommandKind kind) {
+  switch (kind) {
+    case msg::COMMAND_SET_FORMATION:
+      return "set-formation";
+    case msg::COMMAND_REMOVE_ROBOT:
+      return "remove";
+    case msg::COMMAND_REINSERT_ROBOT:
+      return "reinsert";
+  }
+  return "unknown-command";
+}
+
+}  // namespace
+
+FormationPlan PlanFromScenario(const scenario::Scenario& scenario) {
+  std::vector<ConfiguredRobot> robots;
+  for (int id : scenario.TopologicalOrder()) {
+    const scenario::RobotConfig& robot = scenario.Robot(id);
+    robots.push_back(ConfiguredRobot{robot.id, robot.leader_id, robot.formation});
+  }
+  return FormationPlan(std::move(robots), scenario.leader_trajectory);
+}
+
+SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptions options,
+                             std::ostream& log)
+    : options_(std::move(options)),
+      log_(log),
+      monitor_(PlanFromScenario(scenario), options_.startup_grace_s, NowS()) {
+  epoch_ = monitor_.plan().epoch();
+  dds::ParticipantConfig config;
+  config.domain_id = options_.domain_id;
+  config.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
+  config.participant_profile = options_.participant_profile;
+  config.name = options_.participant_name;
+  participant_ = std::make_unique<dds::Participant>(config);
+  assignment_writer_ = std::make_unique<dds::Writer<msg::Assignment>>(*participant_);
+  event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
+
+  dds::Reader<msg::PlantStatus>::Options plant_options;
+  plant_options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
+    sim_time_ns_ = status.stamp_ns();
+  };
+  plant_status_reader_ =
+      std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_, std::move(plant_options));
+
+  dds::Reader<msg::Command>::Options command_options;
+  command_options.on_sample = [this](const msg::Command& command, const dds::SampleMeta&) {
+    Push(command);
+  };
+  command_reader_ =
+      std::make_unique<dds::Reader<msg::Command>>(*participant_, std::move(command_options));
+
+  dds::Reader<msg::AgentStatus>::Options status_options;
+  status_options.on_sample = [this](const msg::AgentStatus& status, const dds::SampleMeta&) {
+    Push(StatusSeen{status.robot_id()});
+  };
+  status_options.on_liveliness_changed = [this](const dds::LivelinessChange& change) {
+    if (change.robot_ids.empty()) return;  // a writer that never published a status
+    Push(LivelinessInput{change.alive, change.robot_ids});
+  };
+  status_options.on_deadline_missed = [this](const dds::DeadlineMiss& miss) {
+    if (miss.robot_id) Push(DeadlineInput{*miss.robot_id});
+  };
+  status_reader_ =
+      std::make_unique<dds::Reader<msg::AgentStatus>>(*participant_, std::move(status_options));
+}
+
+SupervisorApp::~SupervisorApp() {
+  // Readers first: their callbacks push into the queue.
+  status_reader_.reset();
+  command_reader_.reset();
+  plant_status_reader_.reset();
+}
+
+double SupervisorApp::NowS() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void SupervisorApp::Push(Input input) noexcept {
+  try {
+    {
+      std::lock_guard lock(queue_mutex_);
+      queue_.push_back(std::move(input));
+    }
+    queue_cv_.notify_one();
+  } catch (...) {
+    // Out of memory on Fast DDS's thread: drop the input (a status repeats, liveliness too).
+  }
+}
+
+void SupervisorApp::Stop() {
+  stop_ = true;
+  queue_cv_.notify_all();
+}
+
+void SupervisorApp::LogLine(const std::string& line) {
+  log_ << "[" << SimTimeText(sim_time_ns_.load()) << "] " << line << std::endl;
+}
+
+void SupervisorApp::PublishAssignment(int robot_id) {
+  const agents::Assignment assignment = monitor_.plan().AssignmentOf(robot_id);
+  msg::Assignment sample;
+  try {
+    sample = dds::ToMsg(robot_id, assignment, /*time_origin_ns=*/0);
+  } catch (const std::exception& error) {
+    LogLine("error: robot " + std::to_string(robot_id) +
+            ": assignment not published: " + error.what());
+    return;
+  }
+  if (!assignment_writer_->Write(sample)) {
+    LogLine("error: robot " + std::to_string(robot_id) + ": Fast DDS refused the assignment");
+  }
+}
+
+void SupervisorApp::PublishEvent(const SupervisorEvent& event) {
+  msg::RunEvent sample;
+  sample.stamp_ns(sim_time_ns_.load());
+  sample.kind(event.kind);
+  sample.robot_id(static_cast<std::uint32_t>(event.robot_id));
+  sample.detail(event.detail);
+  if (!event_writer_->Write(sample)) LogLine("error: Fast DDS refused the event " + event.kind);
+  std::ostringstream line;
+  if (event.kind == kEventCommandRejected) line << "error: ";
+  line << event.kind;
+  if (event.robot_id != 0) line << " robot " << event.robot_id;
+  line << ": " << event.detail;
+  if (event.kind == kEventRechained) line << " (epoch " << monitor_.plan().epoch() << ")";
+  LogLine(line.str());
+}
+
+void SupervisorApp::Apply(const HealthOutcome& outcome) {
+  // Assignments before events: who sees a "command" or "rechained" event finds the new epoch.
+  for (int robot_id : outcome.publish) PublishAssignment(robot_id);
+  epoch_ = monitor_.plan().epoch();
+  for (const SupervisorEvent& event : outcome.events) PublishEvent(event);
+}
+
+void SupervisorApp::Handle(const Input& input, double now_s) {
+  if (const auto* seen = std::get_if<StatusSeen>(&input)) {
+    Apply(monitor_.OnAlive(static_cast<int>(seen->robot_id), now_s));
+  } else if (const auto* liveliness = std::get_if<LivelinessInput>(&input)) {
+    for (dds::RobotId robot_id : liveliness->robot_ids) {
+      const int id = static_cast<int>(robot_id);
+      Apply(liveliness->alive ? monitor_.OnAlive(id, now_s)
+                              : monitor_.OnLost(id, now_s, "status liveliness lost"));
+    }
+  } else if (const auto* deadline = std::get_if<DeadlineInput>(&input)) {
+    const int id = static_cast<int>(deadline->robot_id);
+    if (monitor_.health(id) == RobotHealth::kAlive) {
+      Apply(monitor_.OnLost(id, now_s, "status deadline missed"));
+    }
+  } else if (const auto* command = std::get_if<msg::Command>(&input)) {
+    const int id = static_cast<int>(command->target_robot_id());
+    const std::uint64_t request_id = command->request_id();
+    // convoy ctl repeats a request until it is answered: execute each request id once.
+    if (std::find(recent_requests_.begin(), recent_requests_.end(), request_id) !=
+        recent_requests_.end()) {
+      return;
+    }
+    recent_requests_.push_back(request_id);
+    if (recent_requests_.size() > kRecentRequests) recent_requests_.pop_front();
+    switch (command->kind()) {
+      case msg::COMMAND_SET_FORMATION: {
+        std::string why;
+        const std::optional<control::FormationReference> reference =
+            dds::FromMsg(command->formation(), &why);
+        if (!reference) {
+          Apply(HealthOutcome{
+              {},
+              {SupervisorEvent{kEventCommandRejected, id,
+                               CommandRejectedDetail(
+                                   request_id, "set-formation robot " + std::to_string(id), why)}},
+              {}});
+        } else {
+          Apply(monitor_.SetFormation(id, *reference, request_id));
+        }
+        break;
+      }
+      case msg::COMMAND_REMOVE_ROBOT:
+        Apply(monitor_.Remove(id, request_id));
+        break;
+      case msg::COMMAND_REINSERT_ROBOT:
+        Apply(monitor_.Reinsert(id, request_id));
+        break;
+      default:
+        Apply(HealthOutcome{
+            {},
+            {SupervisorEvent{
+                kEventCommandRejected, id,
+                CommandRejectedDetail(request_id, CommandName(command->kind()),
+                                      "unknown command kind " + std::to_string(command->kind()))}},
+            {}});
+        break;
+    }
+  }
+}
+
+int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
+  const FormationPlan& plan = monitor_.plan();
+  for (int robot_id : plan.robot_ids()) PublishAssignment(robot_id);
+  epoch_ = plan.epoch();
+  {
+    std::ostringstream line;
+    line << "supervisor: domain " << participant_->domain_id() << ", " << plan.robot_ids().size()
+         << " robots, assignments published (epoch " << plan.epoch() << "), startup grace "
+         << options_.startup_grace_s << " s";
+    LogLine(line.str());
+  }
+  const auto idle = std::chrono::duration<double>(options_.idle_period_s);
+  auto stopping = [&] {
+    return stop_.load() || (external_stop != nullptr && external_stop->load());
+  };
+  std::deque<Input> batch;
+  while (!stopping()) {
+    {
+      std::unique_lock lock(queue_mutex_);
+      queue_cv_.wait_for(lock, idle, [&] { return !queue_.empty() || stop_.load(); });
+      batch.swap(queue_);
+    }
+    for (const Input& input : batch) Handle(input, NowS());
+    batch.clear();
+    Apply(monitor_.Tick(NowS()));
+  }
+  LogLine("supervisor: stopping");
+  return 0;
+}
+
+}  // namespace convoy::supervisor

@@ -1,0 +1,231 @@
+// HealthMonitor: the supervisor's health bookkeeping, without DDS and without a clock.
+#include "convoy/supervisor/health_monitor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace convoy::supervisor {
+namespace {
+
+using agents::Role;
+
+constexpr double kGraceS = 10.0;
+
+// A chain 1 <- 2 <- ... <- n.
+HealthMonitor Chain(int n) {
+  std::vector<ConfiguredRobot> robots;
+  for (int id = 1; id <= n; ++id) {
+    ConfiguredRobot robot;
+    robot.id = id;
+    if (id > 1) robot.leader_id = id - 1;
+    robots.push_back(robot);
+  }
+  return HealthMonitor(FormationPlan(robots, control::Circle{}), kGraceS, /*start_s=*/100.0);
+}
+
+void AllAlive(HealthMonitor& monitor, int n) {
+  for (int id = 1; id <= n; ++id) EXPECT_TRUE(monitor.OnAlive(id, 100.5).empty());
+}
+
+std::vector<std::string> Kinds(const HealthOutcome& outcome) {
+  std::vector<std::string> kinds;
+  for (const SupervisorEvent& event : outcome.events) kinds.push_back(event.kind);
+  return kinds;
+}
+
+const SupervisorEvent* FindEvent(const HealthOutcome& outcome, const std::string& kind,
+                                 int robot_id) {
+  for (const SupervisorEvent& event : outcome.events) {
+    if (event.kind == kind && event.robot_id == robot_id) return &event;
+  }
+  return nullptr;
+}
+
+TEST(HealthMonitor, StartsWithTheConfiguredFormationAwaitingEveryRobot) {
+  HealthMonitor monitor = Chain(4);
+  for (int id = 1; id <= 4; ++id) {
+    EXPECT_EQ(monitor.health(id), RobotHealth::kAwaited);
+    EXPECT_TRUE(monitor.plan().IsPresent(id));
+  }
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 2);
+  EXPECT_EQ(monitor.plan().epoch(), 1u);
+  AllAlive(monitor, 4);  // first signs of life change nothing
+  EXPECT_EQ(monitor.health(2), RobotHealth::kAlive);
+  EXPECT_EQ(monitor.plan().epoch(), 1u);
+}
+
+TEST(HealthMonitor, LostRobotIsRechainedAroundAndPublished) {
+  HealthMonitor monitor = Chain(10);
+  AllAlive(monitor, 10);
+  const HealthOutcome lost = monitor.OnLost(5, 101.0, "status liveliness lost");
+  EXPECT_EQ(lost.publish, (std::vector<int>{5, 6}));
+  EXPECT_EQ(Kinds(lost), (std::vector<std::string>{"robot_lost", "rechained", "rechained"}));
+  EXPECT_EQ(lost.events[0].robot_id, 5);
+  EXPECT_EQ(lost.events[0].detail, "status liveliness lost");
+  const SupervisorEvent* rechained = FindEvent(lost, kEventRechained, 6);
+  ASSERT_NE(rechained, nullptr);
+  EXPECT_EQ(rechained->detail, "follower of 5 -> follower of 4");
+  EXPECT_EQ(monitor.plan().AssignmentOf(5).role, Role::kOut);
+  EXPECT_EQ(monitor.plan().AssignmentOf(6).leader_id, 4);
+  EXPECT_EQ(monitor.plan().epoch(), 2u);
+  EXPECT_EQ(monitor.health(5), RobotHealth::kLost);
+
+  // Losing it again (deadline miss after the liveliness loss) changes nothing.
+  EXPECT_TRUE(monitor.OnLost(5, 101.5, "status deadline missed").empty());
+  EXPECT_EQ(monitor.plan().epoch(), 2u);
+}
+
+TEST(HealthMonitor, RegainedRobotIsReinserted) {
+  HealthMonitor monitor = Chain(10);
+  AllAlive(monitor, 10);
+  monitor.OnLost(5, 101.0, "status liveliness lost");
+  const HealthOutcome back = monitor.OnAlive(5, 102.0);
+  EXPECT_EQ(back.publish, (std::vector<int>{5, 6}));
+  EXPECT_EQ(Kinds(back), (std::vector<std::string>{"robot_rejoined", "rechained", "rechained"}));
+  EXPECT_EQ(monitor.plan().AssignmentOf(5).role, Role::kFollower);
+  EXPECT_EQ(monitor.plan().AssignmentOf(5).leader_id, 4);
+  EXPECT_EQ(monitor.plan().AssignmentOf(6).leader_id, 5);
+  EXPECT_EQ(monitor.plan().epoch(), 3u);
+  EXPECT_EQ(monitor.health(5), RobotHealth::kAlive);
+  EXPECT_TRUE(monitor.OnAlive(5, 102.1).empty());  // further statuses change nothing
+}
+
+TEST(HealthMonitor, LostRootHandsTheTrajectoryToItsFollower) {
+  HealthMonitor monitor = Chain(3);
+  AllAlive(monitor, 3);
+  const HealthOutcome lost = monitor.OnLost(1, 101.0, "status liveliness lost");
+  EXPECT_EQ(monitor.plan().AssignmentOf(2).role, Role::kLeader);
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 2);
+  EXPECT_EQ(lost.publish, (std::vector<int>{1, 2}));
+}
+
+TEST(HealthMonitor, RemovedRobotStaysOutWhileAliveUntilReinserted) {
+  HealthMonitor monitor = Chain(10);
+  AllAlive(monitor, 10);
+  const HealthOutcome removed = monitor.Remove(3, 77);
+  EXPECT_EQ(removed.publish, (std::vector<int>{3, 4}));
+  ASSERT_FALSE(removed.events.empty());
+  const SupervisorEvent& accepted = removed.events.back();
+  EXPECT_EQ(accepted.kind, kEventCommand);
+  EXPECT_EQ(accepted.robot_id, 3);
+  EXPECT_EQ(DetailValue(accepted.detail, "request"), 77u);
+  EXPECT_EQ(DetailValue(accepted.detail, "epoch"), 2u);
+  EXPECT_EQ(DetailValue(accepted.detail, "changed"), 2u);
+  EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 2);
+  EXPECT_TRUE(monitor.removed(3));
+
+  // Still alive: its statuses, even liveliness lost and regained, do not bring it back.
+  EXPECT_TRUE(monitor.OnAlive(3, 101.0).empty());
+  monitor.OnLost(3, 101.5, "status liveliness lost");
+  const HealthOutcome alive_again = monitor.OnAlive(3, 102.0);
+  EXPECT_TRUE(alive_again.publish.empty());
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).role, Role::kOut);
+  EXPECT_EQ(monitor.plan().epoch(), 2u);
+  // Removing it again is accepted and changes nothing.
+  EXPECT_EQ(DetailValue(monitor.Remove(3, 78).events.back().detail, "changed"), 0u);
+
+  const HealthOutcome reinserted = monitor.Reinsert(3, 79);
+  EXPECT_EQ(reinserted.publish, (std::vector<int>{3, 4}));
+  EXPECT_EQ(reinserted.events.back().kind, kEventCommand);
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 2);
+  EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 3);
+  EXPECT_FALSE(monitor.removed(3));
+}
+
+TEST(HealthMonitor, ReinsertingALostRobotWaitsForItToBeAlive) {
+  HealthMonitor monitor = Chain(4);
+  AllAlive(monitor, 4);
+  monitor.Remove(2, 1);
+  monitor.OnLost(2, 101.0, "status liveliness lost");
+  const HealthOutcome reinserted = monitor.Reinsert(2, 2);
+  EXPECT_TRUE(reinserted.publish.empty());
+  EXPECT_EQ(DetailValue(reinserted.events.back().detail, "changed"), 0u);
+  EXPECT_FALSE(monitor.plan().IsPresent(2));
+  const HealthOutcome back = monitor.OnAlive(2, 102.0);
+  EXPECT_EQ(back.publish, (std::vector<int>{2, 3}));
+  EXPECT_TRUE(monitor.plan().IsPresent(2));
+}
+
+TEST(HealthMonitor, StartupGraceMarksSilentRobotsLostOnce) {
+  HealthMonitor monitor = Chain(4);
+  monitor.OnAlive(1, 101.0);
+  monitor.OnAlive(2, 101.0);
+  monitor.OnAlive(4, 101.0);
+  EXPECT_TRUE(monitor.Tick(100.0 + kGraceS - 0.01).empty());
+  EXPECT_FALSE(monitor.startup_grace_over());
+  const HealthOutcome over = monitor.Tick(100.0 + kGraceS);
+  EXPECT_TRUE(monitor.startup_grace_over());
+  EXPECT_EQ(over.publish, (std::vector<int>{3, 4}));
+  const SupervisorEvent* lost = FindEvent(over, kEventRobotLost, 3);
+  ASSERT_NE(lost, nullptr);
+  EXPECT_NE(lost->detail.find("startup grace"), std::string::npos) << lost->detail;
+  EXPECT_EQ(monitor.health(3), RobotHealth::kLost);
+  EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 2);
+  EXPECT_TRUE(monitor.Tick(200.0).empty());
+  // It comes up late: rejoins.
+  monitor.OnAlive(3, 201.0);
+  EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 3);
+}
+
+TEST(HealthMonitor, UnknownRobotCommandsAreRejected) {
+  HealthMonitor monitor = Chain(3);
+  for (const HealthOutcome& outcome :
+       {monitor.Remove(42, 5), monitor.Reinsert(42, 6),
+        monitor.SetFormation(42, control::FormationReference{}, 7)}) {
+    EXPECT_TRUE(outcome.publish.empty());
+    ASSERT_EQ(outcome.events.size(), 1u);
+    EXPECT_EQ(outcome.events[0].kind, kEventCommandRejected);
+    EXPECT_EQ(outcome.events[0].robot_id, 42);
+    EXPECT_NE(outcome.events[0].detail.find("unknown robot"), std::string::npos);
+    EXPECT_TRUE(DetailValue(outcome.events[0].detail, "request").has_value());
+  }
+  EXPECT_EQ(monitor.plan().epoch(), 1u);
+  // Signs of life of unknown robots are ignored.
+  EXPECT_TRUE(monitor.OnAlive(42, 101.0).empty());
+  EXPECT_TRUE(monitor.OnLost(42, 101.0, "x").empty());
+}
+
+TEST(HealthMonitor, SetFormationValidatesAndRepublishes) {
+  HealthMonitor monitor = Chain(3);
+  control::FormationReference reference;
+  reference.offset = control::Vec3(0.6, 0.5, 0.0);
+  reference.amplitude = control::Vec3(0.1, 0.0, 0.0);
+  const HealthOutcome accepted = monitor.SetFormation(3, reference, 11);
+  EXPECT_EQ(accepted.publish, (std::vector<int>{3}));
+  EXPECT_EQ(Kinds(accepted), (std::vector<std::string>{"command"}));  // no re-chaining
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).formation.offset[0], 0.6);
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).epoch, 2u);
+
+  control::FormationReference zero = reference;
+  zero.offset[0] = 0.0;
+  zero.amplitude[0] = 0.0;
+  control::FormationReference too_wide = reference;
+  too_wide.amplitude[0] = -0.6;
+  control::FormationReference nan = reference;
+  nan.phase_rad[2] = std::numeric_limits<double>::quiet_NaN();
+  for (const control::FormationReference& bad : {zero, too_wide, nan}) {
+    const HealthOutcome rejected = monitor.SetFormation(3, bad, 12);
+    ASSERT_EQ(rejected.events.size(), 1u);
+    EXPECT_EQ(rejected.events[0].kind, kEventCommandRejected);
+    EXPECT_TRUE(rejected.publish.empty());
+  }
+  EXPECT_EQ(monitor.plan().epoch(), 2u);
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).formation.offset[0], 0.6);
+}
+
+TEST(HealthMonitor, CommandDetailsRoundTrip) {
+  const std::string accepted = CommandAcceptedDetail(123456789012345ull, "remove robot 3", 7, 2);
+  EXPECT_EQ(accepted, "request=123456789012345 remove robot 3: epoch=7 changed=2");
+  EXPECT_EQ(DetailValue(accepted, "request"), 123456789012345ull);
+  EXPECT_EQ(DetailValue(accepted, "epoch"), 7u);
+  EXPECT_EQ(DetailValue(accepted, "changed"), 2u);
+  EXPECT_FALSE(DetailValue(accepted, "poch").has_value());
+  EXPECT_FALSE(DetailValue("request= 5", "request").has_value());
+}
+
+}  // namespace
+}  // namespace convoy::supervisor

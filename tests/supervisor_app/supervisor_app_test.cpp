@@ -1,0 +1,185 @@
+// SupervisorApp on DDS with 10 fake agents (convoy-10): every robot gets its assignment; a
+// silent agent is re-chained around within ~2 s (robot_lost + rechained events, new epoch) and
+// put back when it asserts again. And the convoy-supervisor executable: bad scenario -> exit 2
+// with file:line:col, SIGTERM -> exit 0.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
+
+#include "supervisor_test_support.hpp"
+
+extern char** environ;
+
+namespace convoy::supervisor {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::FakeAgents;
+using testing::Observer;
+using testing::SupervisorThread;
+using testing::WaitUntil;
+
+TEST(SupervisorApp, PlanFromScenarioIsTheConfiguredChain) {
+  const FormationPlan plan = PlanFromScenario(testing::Convoy10());
+  ASSERT_EQ(plan.robot_ids().size(), 10u);
+  EXPECT_EQ(plan.AssignmentOf(1).role, agents::Role::kLeader);
+  for (int id = 2; id <= 10; ++id) EXPECT_EQ(plan.AssignmentOf(id).leader_id, id - 1);
+}
+
+TEST(SupervisorApp, RechainsAroundASilentAgentAndBack) {
+  const std::uint32_t domain_id = testing::TestDomainId();
+  Observer observer(domain_id);
+  SupervisorThread supervisor(testing::Convoy10(), domain_id);
+  FakeAgents agents(domain_id, 10);
+
+  // Every robot gets its scenario assignment.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        for (int id = 1; id <= 10; ++id) {
+          if (!observer.Assignment(id)) return false;
+        }
+        return true;
+      },
+      20s));
+  EXPECT_EQ(observer.Assignment(1)->role(), msg::ROLE_LEADER);
+  for (int id = 2; id <= 10; ++id) EXPECT_TRUE(observer.Follows(id, id - 1)) << id;
+  const std::uint32_t epoch_before = observer.Epoch(6);
+  EXPECT_EQ(epoch_before, 1u);
+
+  // All healthy for a while (three leases, past the first deadline): nobody is lost.
+  std::this_thread::sleep_for(2s);
+  for (int id = 1; id <= 10; ++id) EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
+  EXPECT_EQ(supervisor.app().epoch(), 1u);
+
+  // Agent 5 hangs: robot 6 follows 4 with a new epoch, robot 5 is out.
+  agents.SetAlive(5, false);
+  const auto hang = std::chrono::steady_clock::now();
+  ASSERT_TRUE(WaitUntil([&] { return observer.Follows(6, 4); }, 5s));
+  const auto detection = std::chrono::steady_clock::now() - hang;
+  EXPECT_LT(detection, 2500ms);
+  EXPECT_GT(observer.Epoch(6), epoch_before);
+  ASSERT_TRUE(WaitUntil([&] { return observer.Assignment(5)->role() == msg::ROLE_OUT; }, 2s));
+  EXPECT_EQ(observer.Epoch(5), observer.Epoch(6));
+  ASSERT_TRUE(WaitUntil([&] { return observer.HasEvent("robot_lost", 5); }, 2s));
+  ASSERT_TRUE(WaitUntil(
+      [&] { return observer.HasEvent("rechained", 6, "follower of 5 -> follower of 4"); }, 2s));
+  EXPECT_TRUE(observer.HasEvent("rechained", 5, "follower of 4 -> out"));
+  for (int id : {1, 2, 3, 4, 7, 8, 9, 10}) {
+    EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
+    EXPECT_EQ(observer.Epoch(id), 1u) << "only the changed robots are re-published";
+  }
+  const std::uint32_t epoch_lost = observer.Epoch(6);
+
+  // Agent 5 resumes: robot 5 back as follower of 4, robot 6 follows 5 again.
+  agents.SetAlive(5, true);
+  ASSERT_TRUE(WaitUntil([&] { return observer.Follows(5, 4) && observer.Follows(6, 5); }, 5s));
+  EXPECT_GT(observer.Epoch(6), epoch_lost);
+  EXPECT_EQ(observer.Epoch(5), observer.Epoch(6));
+  EXPECT_TRUE(WaitUntil([&] { return observer.HasEvent("robot_rejoined", 5); }, 2s));
+
+  // Events are stamped -1: no plant in this test.
+  for (const msg::RunEvent& event : observer.Events()) EXPECT_EQ(event.stamp_ns(), -1);
+
+  supervisor.Join();
+  EXPECT_EQ(supervisor.exit_code(), 0);
+  const std::string log = supervisor.log();
+  EXPECT_NE(log.find("robot_lost robot 5"), std::string::npos) << log;
+  EXPECT_NE(log.find("rechained robot 6: follower of 5 -> follower of 4"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("robot_rejoined robot 5"), std::string::npos) << log;
+}
+
+TEST(SupervisorApp, RobotSilentThroughTheStartupGraceIsLost) {
+  const std::uint32_t domain_id = testing::TestDomainId();
+  Observer observer(domain_id);
+  FakeAgents agents(domain_id, 10);
+  agents.SetAlive(10, false);  // its writer exists but never says anything
+  SupervisorThread supervisor(testing::Convoy10(), domain_id, /*startup_grace_s=*/3.0);
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const std::optional<msg::Assignment> a = observer.Assignment(10);
+        return a && a->role() == msg::ROLE_OUT;
+      },
+      15s));
+  EXPECT_TRUE(WaitUntil([&] { return observer.HasEvent("robot_lost", 10); }, 2s));
+  for (int id = 1; id <= 9; ++id) EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
+}
+
+// ---- the executable ----
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Starts convoy-supervisor with `args`, stdout and stderr into files.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& out_path,
+            const std::string& err_path) {
+  std::vector<char*> argv;
+  std::string binary = CONVOY_SUPERVISOR_BINARY;
+  argv.push_back(binary.data());
+  std::vector<std::string> copy = args;
+  for (std::string& arg : copy) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, binary.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+int WaitExit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "convoy_supervisor_" + std::to_string(getpid()) + "_" + name;
+}
+
+TEST(SupervisorExecutable, BadScenarioExitsTwoWithPosition) {
+  const std::string scenario = TempPath("bad.pbtxt");
+  {
+    std::ofstream out(scenario);
+    out << "name: \"bad\"\nstep_s: 0.01\nduration_s: 5\nrobot { id: 1 }\nrobot { id: 1 }\n";
+  }
+  const pid_t pid = Spawn({"--scenario", scenario}, TempPath("bad.out"), TempPath("bad.err"));
+  ASSERT_GT(pid, 0);
+  EXPECT_EQ(WaitExit(pid), 2);
+  const std::string err = ReadFile(TempPath("bad.err"));
+  EXPECT_NE(err.find(scenario + ":"), std::string::npos) << err;
+}
+
+TEST(SupervisorExecutable, SigtermExitsCleanly) {
+  const std::uint32_t domain_id = testing::TestDomainId();
+  Observer observer(domain_id);
+  const pid_t pid =
+      Spawn({"--scenario", std::string(CONVOY_SOURCE_DIR) + "/deploy/scenarios/convoy-10.pbtxt",
+             "--domain", std::to_string(domain_id), "--startup-grace-s", "60"},
+            TempPath("run.out"), TempPath("run.err"));
+  ASSERT_GT(pid, 0);
+  EXPECT_TRUE(WaitUntil([&] { return observer.Assignment(10).has_value(); }, 20s));
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  EXPECT_EQ(WaitExit(pid), 0) << ReadFile(TempPath("run.err"));
+  EXPECT_NE(ReadFile(TempPath("run.out")).find("assignments published"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace convoy::supervisor

@@ -1,0 +1,30 @@
+# convoy::supervisor_app tests: HealthMonitor bookkeeping (unit); SupervisorApp with 10 fake
+# agents on DDS, and the convoy ctl client against it (integration: own DDS domain from the
+# process id, hard timeout).
+# Included from tests/supervisor_app/CMakeLists.txt, or from the top-level directory by
+# supervisor/app/CMakeLists.txt, hence the absolute paths.
+set(convoy_supervisor_app_tests_dir ${PROJECT_SOURCE_DIR}/tests/supervisor_app)
+add_executable(convoy_supervisor_app_tests
+  ${convoy_supervisor_app_tests_dir}/ctl_test.cpp
+  ${convoy_supervisor_app_tests_dir}/health_monitor_test.cpp
+  ${convoy_supervisor_app_tests_dir}/supervisor_app_test.cpp
+)
+target_link_libraries(convoy_supervisor_app_tests PRIVATE
+  convoy::supervisor_app convoy::dds_convert GTest::gtest_main Threads::Threads)
+target_compile_definitions(convoy_supervisor_app_tests PRIVATE
+  CONVOY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+convoy_strict_warnings(convoy_supervisor_app_tests)
+
+gtest_discover_tests(convoy_supervisor_app_tests
+  TEST_FILTER "HealthMonitor*"
+  PROPERTIES LABELS unit TIMEOUT 30
+  DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(convoy_supervisor_app_tests
+  TEST_FILTER "-HealthMonitor*"
+  PROPERTIES LABELS integration TIMEOUT 120
+  DISCOVERY_TIMEOUT 30)
+
+# The executable tests spawn convoy-supervisor.
+add_dependencies(convoy_supervisor_app_tests convoy-supervisor)
+target_compile_definitions(convoy_supervisor_app_tests PRIVATE
+  CONVOY_SUPERVISOR_BINARY="$<TARGET_FILE:convoy-supervisor>")

@@ -1,0 +1,188 @@
+#pragma once
+// A supervisor under test: SupervisorApp on its own thread and DDS domain with the convoy-10
+// scenario, 10 fake agents (one status writer each, asserting liveliness every 100 ms and
+// writing a status every 300 ms while "alive"), and an observer of the assignments and events.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "convoy/dds/edge.hpp"
+#include "convoy/msg/convoy.h"
+#include "convoy/scenario/scenario.hpp"
+#include "convoy/supervisor/supervisor_app.hpp"
+
+namespace convoy::supervisor::testing {
+
+using namespace std::chrono_literals;
+
+// A domain in 150..229 from the process id (ctest runs each test in its own process).
+inline std::uint32_t TestDomainId() { return 150 + static_cast<std::uint32_t>(getpid() % 80); }
+
+inline dds::ParticipantConfig TestParticipantConfig(std::uint32_t domain_id,
+                                                    const std::string& name) {
+  dds::ParticipantConfig config;
+  config.domain_id = domain_id;
+  config.profiles_file = dds::ResolveProfilesFile();
+  config.participant_profile = dds::kDefaultParticipantProfile;
+  config.name = name;
+  return config;
+}
+
+template <typename Predicate>
+bool WaitUntil(Predicate&& predicate, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!predicate()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(5ms);
+  }
+  return true;
+}
+
+inline scenario::Scenario Convoy10() {
+  return scenario::LoadScenario(std::string(CONVOY_SOURCE_DIR) +
+                                "/deploy/scenarios/convoy-10.pbtxt");
+}
+
+// The status side of N agents: one participant, one status writer per robot (liveliness is
+// per writer).
+class FakeAgents {
+ public:
+  FakeAgents(std::uint32_t domain_id, int robot_count)
+      : participant_(TestParticipantConfig(domain_id, "fake_agents")) {
+    for (int id = 1; id <= robot_count; ++id) {
+      agents_.push_back(std::make_unique<Agent>(id, participant_));
+    }
+    thread_ = std::thread([this] { Run(); });
+  }
+  ~FakeAgents() {
+    stop_ = true;
+    thread_.join();
+  }
+  void SetAlive(int robot_id, bool alive) { agents_.at(robot_id - 1)->alive = alive; }
+
+ private:
+  struct Agent {
+    Agent(int id, dds::Participant& participant) : robot_id(id), writer(participant) {}
+    int robot_id;
+    dds::Writer<msg::AgentStatus> writer;
+    std::atomic<bool> alive = true;
+  };
+  void Run() {
+    for (std::uint64_t tick = 0; !stop_; ++tick) {
+      for (auto& agent : agents_) {
+        if (!agent->alive) continue;
+        agent->writer.AssertLiveliness();
+        if (tick % 3 == 0) {
+          msg::AgentStatus status;
+          status.robot_id(static_cast<std::uint32_t>(agent->robot_id));
+          status.tick(tick);
+          status.stamp_ns(static_cast<std::int64_t>(tick) * 100'000'000);
+          status.mode(msg::MODE_RUNNING);
+          status.e({0.003, -0.004, 0.0});
+          agent->writer.Write(status);
+        }
+      }
+      std::this_thread::sleep_for(100ms);
+    }
+  }
+
+  dds::Participant participant_;
+  std::vector<std::unique_ptr<Agent>> agents_;
+  std::atomic<bool> stop_ = false;
+  std::thread thread_;
+};
+
+// Sees what the supervisor publishes.
+class Observer {
+ public:
+  explicit Observer(std::uint32_t domain_id)
+      : participant_(TestParticipantConfig(domain_id, "observer")),
+        assignments_(participant_),
+        events_(participant_, EventOptions()) {}
+
+  std::optional<msg::Assignment> Assignment(int robot_id) const {
+    return assignments_.Latest(static_cast<dds::RobotId>(robot_id));
+  }
+  bool Follows(int robot_id, int leader_id) const {
+    const std::optional<msg::Assignment> a = Assignment(robot_id);
+    return a && a->role() == msg::ROLE_FOLLOWER &&
+           a->leader_id() == static_cast<std::uint32_t>(leader_id);
+  }
+  std::uint32_t Epoch(int robot_id) const {
+    const std::optional<msg::Assignment> a = Assignment(robot_id);
+    return a ? a->epoch() : 0;
+  }
+  std::vector<msg::RunEvent> Events() const {
+    std::lock_guard lock(mutex_);
+    return events_seen_;
+  }
+  bool HasEvent(const std::string& kind, int robot_id, const std::string& detail = {}) const {
+    for (const msg::RunEvent& event : Events()) {
+      if (event.kind().to_string() == kind &&
+          event.robot_id() == static_cast<std::uint32_t>(robot_id) &&
+          (detail.empty() || event.detail().to_string() == detail)) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  dds::Reader<msg::RunEvent>::Options EventOptions() {
+    dds::Reader<msg::RunEvent>::Options options;
+    options.on_sample = [this](const msg::RunEvent& event, const dds::SampleMeta&) {
+      std::lock_guard lock(mutex_);
+      events_seen_.push_back(event);
+    };
+    return options;
+  }
+
+  dds::Participant participant_;
+  dds::Reader<msg::Assignment> assignments_;
+  mutable std::mutex mutex_;
+  std::vector<msg::RunEvent> events_seen_;
+  dds::Reader<msg::RunEvent> events_;  // last: its callback uses the members above
+};
+
+// SupervisorApp on a thread, stopped and joined on destruction.
+class SupervisorThread {
+ public:
+  SupervisorThread(const scenario::Scenario& scenario, std::uint32_t domain_id,
+                   double startup_grace_s = 30.0)
+      : app_(scenario, Options(domain_id, startup_grace_s), log_),
+        thread_([this] { exit_code_ = app_.Run(); }) {}
+  ~SupervisorThread() { Join(); }
+  void Join() {
+    if (!thread_.joinable()) return;
+    app_.Stop();
+    thread_.join();
+  }
+  // After Join().
+  std::string log() const { return log_.str(); }
+  int exit_code() const { return exit_code_; }
+  SupervisorApp& app() { return app_; }
+
+ private:
+  static SupervisorOptions Options(std::uint32_t domain_id, double startup_grace_s) {
+    SupervisorOptions options;
+    options.domain_id = domain_id;
+    options.startup_grace_s = startup_grace_s;
+    return options;
+  }
+  std::ostringstream log_;
+  SupervisorApp app_;
+  int exit_code_ = -1;
+  std::thread thread_;
+};
+
+}  // namespace convoy::supervisor::testing
