@@ -1,0 +1,27 @@
+# convoy::plant_app: the plant process `convoy-plant` (DDS edge around convoy::plant): PlantApp
+# (lockstep and real-time loops, run figures as `convoy sim`) and its LockstepScheduler.
+add_library(convoy_plant_app
+  src/lockstep_scheduler.cpp
+  src/plant_app.cpp
+)
+add_library(convoy::plant_app ALIAS convoy_plant_app)
+target_include_directories(convoy_plant_app PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(convoy_plant_app
+  PUBLIC convoy::plant convoy::deploy convoy::scenario
+  PRIVATE convoy::dds Threads::Threads)
+target_compile_features(convoy_plant_app PUBLIC cxx_std_20)
+convoy_strict_warnings(convoy_plant_app)
+
+add_executable(convoy-plant src/convoy_plant_main.cpp)
+target_link_libraries(convoy-plant PRIVATE convoy::plant_app CLI11::CLI11)
+convoy_strict_warnings(convoy-plant)
+install(TARGETS convoy-plant RUNTIME DESTINATION bin)
+
+# Its tests live in tests/plant_app. tests/CMakeLists.txt does not list that area (yet), so it
+# is added from here; tests/plant_app/CMakeLists.txt guards against being added twice.
+if(BUILD_TESTING AND EXISTS ${PROJECT_SOURCE_DIR}/tests/plant_app/CMakeLists.txt)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/plant_app ${CMAKE_CURRENT_BINARY_DIR}/tests)
+endif()

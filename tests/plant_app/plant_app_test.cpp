@@ -1,0 +1,348 @@
+// PlantApp on DDS, in a thread of the test, against the two agents of paper-sim played by the
+// test with convoy::agents::AgentCore (the same core as the agent process and `convoy sim`).
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "convoy/agents/agent_core.hpp"
+#include "convoy/dds/edge.hpp"
+#include "convoy/deploy/simulation.hpp"
+#include "convoy/msg/convoy.h"
+#include "convoy/plant_app/plant_app.hpp"
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::plant_app {
+namespace {
+
+using control::Vec3;
+
+std::uint32_t TestDomainId() { return 150 + static_cast<std::uint32_t>(getpid() % 80); }
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void Replace(std::string& text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+}
+
+// paper-sim, shortened to `duration_s`, with an optional lockstep deadline.
+scenario::Scenario PaperSim(double duration_s, std::optional<double> deadline_ms = {}) {
+  std::string text = ReadFile(std::filesystem::path(CONVOY_SCENARIO_DIR) / "paper-sim.pbtxt");
+  Replace(text, "duration_s: 60", "duration_s: " + std::to_string(duration_s));
+  if (deadline_ms) {
+    Replace(text, "mode: LOCKSTEP",
+            "mode: LOCKSTEP\n  lockstep_deadline_ms: " + std::to_string(*deadline_ms));
+  }
+  return scenario::ParseScenario(text, "paper-sim (test)");
+}
+
+agents::Assignment InitialAssignment(const scenario::Scenario& scenario,
+                                     const scenario::RobotConfig& robot) {
+  agents::Assignment assignment;
+  if (robot.leader_id) {
+    assignment.role = agents::Role::kFollower;
+    assignment.leader_id = *robot.leader_id;
+    assignment.formation = robot.formation;
+  } else {
+    assignment.role = agents::Role::kLeader;
+    assignment.trajectory = scenario.leader_trajectory;
+  }
+  return assignment;
+}
+
+msg::RobotRole ToMsg(agents::Role role) {
+  switch (role) {
+    case agents::Role::kLeader:
+      return msg::ROLE_LEADER;
+    case agents::Role::kFollower:
+      return msg::ROLE_FOLLOWER;
+    default:
+      return msg::ROLE_OUT;
+  }
+}
+
+// The agents of a scenario on one participant: each answers the pose of tick k (its own and,
+// for a follower, its leader's) with its torques and telemetry; a duplicate tick gets the
+// cached answer. `silent_robot` stops answering after tick `silent_after`.
+class TestAgents {
+ public:
+  TestAgents(const scenario::Scenario& scenario, std::uint32_t domain,
+             std::optional<int> silent_robot = {}, std::uint64_t silent_after = 0)
+      : scenario_(scenario), silent_robot_(silent_robot), silent_after_(silent_after) {
+    for (const scenario::RobotConfig& robot : scenario.robots) {
+      Agent agent{
+          agents::AgentCore(agents::AgentParams{robot.id, scenario::LeaderParams(scenario, robot),
+                                                scenario::FollowerParams(scenario, robot)}),
+          robot.id, robot.leader_id.value_or(0), std::numeric_limits<std::uint64_t>::max(),
+          msg::WheelTorques()};
+      agent.core.Assign(InitialAssignment(scenario, robot));
+      agents_.push_back(std::move(agent));
+    }
+    dds::ParticipantConfig config;
+    config.domain_id = domain;
+    config.profiles_file = dds::ResolveProfilesFile();
+    config.participant_profile = dds::kDefaultParticipantProfile;
+    config.name = "test-agents";
+    participant_ = std::make_unique<dds::Participant>(config);
+    writer_ = std::make_unique<dds::Writer<msg::WheelTorques>>(*participant_);
+    dds::Reader<msg::Pose>::Options options;
+    options.on_sample = [this](const msg::Pose& pose, const dds::SampleMeta&) { OnPose(pose); };
+    reader_ = std::make_unique<dds::Reader<msg::Pose>>(*participant_, std::move(options));
+  }
+  ~TestAgents() {
+    reader_.reset();
+    writer_.reset();
+  }
+
+  std::uint64_t answers() {
+    std::lock_guard lock(mutex_);
+    return answers_;
+  }
+
+ private:
+  struct Agent {
+    agents::AgentCore core;
+    int id;
+    int leader_id;  // 0: none
+    std::uint64_t answered_tick = std::numeric_limits<std::uint64_t>::max();
+    msg::WheelTorques cached;
+  };
+
+  void OnPose(const msg::Pose& pose) {
+    std::vector<msg::WheelTorques> to_send;
+    {
+      std::lock_guard lock(mutex_);
+      latest_[static_cast<int>(pose.robot_id())] = pose;
+      for (Agent& agent : agents_) {
+        const auto own = latest_.find(agent.id);
+        if (own == latest_.end()) continue;
+        const std::uint64_t k = own->second.tick();
+        if (silent_robot_ && agent.id == *silent_robot_ && k > silent_after_) continue;
+        if (agent.answered_tick == k) {
+          if (static_cast<int>(pose.robot_id()) == agent.id) to_send.push_back(agent.cached);
+          continue;
+        }
+        if (agent.answered_tick != std::numeric_limits<std::uint64_t>::max() &&
+            k <= agent.answered_tick) {
+          continue;
+        }
+        Vec3 leader_pose = Vec3::Zero();
+        if (agent.leader_id != 0) {
+          const auto leader = latest_.find(agent.leader_id);
+          if (leader == latest_.end() || leader->second.tick() != k) continue;
+          leader_pose =
+              Vec3(leader->second.x_m(), leader->second.y_m(), leader->second.theta_rad());
+        }
+        const Vec3 own_pose(own->second.x_m(), own->second.y_m(), own->second.theta_rad());
+        // Time from the tick number, as convoy sim computes it (k * step_s).
+        const double t_s = static_cast<double>(k) * scenario_.step_s;
+        const agents::AgentStep step =
+            agent.core.Step(t_s, own_pose, leader_pose, scenario_.step_s);
+        msg::WheelTorques t;
+        t.robot_id(static_cast<std::uint32_t>(agent.id));
+        t.tick(k);
+        t.tau1_nm(step.control.tau_nm[0]);
+        t.tau2_nm(step.control.tau_nm[1]);
+        t.tau3_nm(step.control.tau_nm[2]);
+        t.role(ToMsg(step.role));
+        t.leader_id(static_cast<std::uint32_t>(agent.leader_id));
+        t.assignment_epoch(0);
+        t.step_status(msg::STEP_OK);
+        t.saturated(step.control.saturated);
+        t.reference({step.reference[0], step.reference[1], step.reference[2]});
+        t.z_hat({step.control.z_hat[0], step.control.z_hat[1], step.control.z_hat[2]});
+        t.e_hat2({step.control.e_hat2[0], step.control.e_hat2[1], step.control.e_hat2[2]});
+        agent.answered_tick = k;
+        agent.cached = t;
+        to_send.push_back(t);
+        ++answers_;
+      }
+    }
+    for (const msg::WheelTorques& t : to_send) writer_->Write(t);
+  }
+
+  const scenario::Scenario& scenario_;
+  std::optional<int> silent_robot_;
+  std::uint64_t silent_after_;
+  std::mutex mutex_;
+  std::vector<Agent> agents_;
+  std::unordered_map<int, msg::Pose> latest_;
+  std::uint64_t answers_ = 0;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::WheelTorques>> writer_;
+  std::unique_ptr<dds::Reader<msg::Pose>> reader_;
+};
+
+std::filesystem::path TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("convoy_plant_app_test_" + std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+PlantAppConfig AppConfig(const scenario::Scenario& scenario, const std::filesystem::path& out) {
+  PlantAppConfig config;
+  config.scenario = scenario;
+  config.plant = deploy::PlantKind::kModel;
+  config.domain_id = TestDomainId();
+  config.out_dir = out;
+  config.startup_timeout_s = 20.0;
+  config.retry_ms = 5.0;
+  config.quiet = true;
+  return config;
+}
+
+void ExpectClose(const std::optional<double>& a, const std::optional<double>& b,
+                 const std::string& what) {
+  ASSERT_EQ(a.has_value(), b.has_value()) << what;
+  if (!a) return;
+  EXPECT_LE(std::abs(*a - *b), 1e-9 * std::max(std::abs(*a), std::abs(*b))) << what;
+  EXPECT_EQ(*a, *b) << what << " (not bit-identical)";
+}
+
+TEST(PlantApp, LockstepLaunchReproducesConvoySim) {
+  const scenario::Scenario scenario = PaperSim(2.0);
+  const auto out = TempDir("sim");
+  TestAgents agents(scenario, TestDomainId());
+  PlantApp app(AppConfig(scenario, out));
+  int code = -1;
+  std::thread runner([&] { code = app.Run(); });
+  runner.join();
+  ASSERT_EQ(code, kExitOk) << app.error();
+  EXPECT_EQ(app.ticks_done(), 200u);
+  EXPECT_EQ(app.deadline_misses(), 0u);
+  EXPECT_EQ(app.rejected_samples(), 0u);
+
+  deploy::SimulationOptions options;
+  options.plant = deploy::PlantKind::kModel;
+  const deploy::RunSummary sim = deploy::RunSimulation(scenario, options);
+  const deploy::RunSummary& launch = app.summary();
+  EXPECT_EQ(launch.mode, "launch");
+  EXPECT_EQ(launch.plant, "model");
+  EXPECT_EQ(launch.ticks, sim.ticks);
+  ASSERT_EQ(launch.per_robot.size(), sim.per_robot.size());
+  for (std::size_t i = 0; i < sim.per_robot.size(); ++i) {
+    const deploy::RobotSummary& a = launch.per_robot[i];
+    const deploy::RobotSummary& b = sim.per_robot[i];
+    const std::string r = "robot " + std::to_string(b.id) + " ";
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.role, b.role);
+    EXPECT_EQ(a.leader_id, b.leader_id);
+    ExpectClose(a.j_e_d, b.j_e_d, r + "j_e_d");
+    ExpectClose(a.j_e_alpha_theta, b.j_e_alpha_theta, r + "j_e_alpha_theta");
+    ExpectClose(a.j_e_q, b.j_e_q, r + "j_e_q");
+    ExpectClose(a.j_tau, b.j_tau, r + "j_tau");
+    ExpectClose(a.j_z_hat, b.j_z_hat, r + "j_z_hat");
+    ExpectClose(a.rms_e_d_last10s_m, b.rms_e_d_last10s_m, r + "rms_e_d");
+    ExpectClose(a.max_abs_e_alpha_last10s_rad, b.max_abs_e_alpha_last10s_rad, r + "max_e_alpha");
+    ExpectClose(a.rms_e_q_last10s_m, b.rms_e_q_last10s_m, r + "rms_e_q");
+    ExpectClose(a.max_abs_e_theta_last10s_rad, b.max_abs_e_theta_last10s_rad, r + "max_e_theta");
+    ExpectClose(a.saturated_fraction, b.saturated_fraction, r + "saturated_fraction");
+  }
+  // The files: summary.json equal to the sim's but for mode and wall time; the table; the CSV.
+  EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(out / "summary.txt"));
+  EXPECT_TRUE(std::filesystem::exists(out / "ticks.csv"));
+  std::ifstream csv(out / "ticks.csv");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1u + 200u * 2u);
+  std::filesystem::remove_all(out);
+}
+
+TEST(PlantApp, SilentRobotCountsDeadlineMissesAndTheRunFinishes) {
+  const scenario::Scenario scenario = PaperSim(2.0, 10.0);
+  const auto out = TempDir("miss");
+  TestAgents agents(scenario, TestDomainId(), /*silent_robot=*/2, /*silent_after=*/50);
+  PlantApp app(AppConfig(scenario, out));
+  const int code = app.Run();
+  ASSERT_EQ(code, kExitOk) << app.error();
+  EXPECT_EQ(app.ticks_done(), 200u);
+  ASSERT_EQ(app.deadline_misses_per_robot().size(), 2u);
+  EXPECT_EQ(app.deadline_misses_per_robot()[0], 0u);
+  EXPECT_EQ(app.deadline_misses_per_robot()[1], 149u);  // ticks 51..199
+  EXPECT_EQ(app.deadline_misses(), 149u);
+  int miss_events = 0;
+  for (const deploy::RunEvent& e : app.summary().events) {
+    if (e.kind != "deadline_miss") continue;
+    ++miss_events;
+    EXPECT_EQ(e.robot_id, 2);
+    EXPECT_EQ(e.detail, "tick 51; 1 consecutive");
+    EXPECT_DOUBLE_EQ(e.t_s, 0.51);
+  }
+  EXPECT_EQ(miss_events, 1);  // one per streak, not one per tick
+  EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
+  std::filesystem::remove_all(out);
+}
+
+TEST(PlantApp, StartupTimeoutNamesTheRobotsThatNeverAnswered) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  PlantAppConfig config = AppConfig(scenario, {});  // no agents on this domain
+  config.startup_timeout_s = 0.5;
+  PlantApp app(config);
+  EXPECT_EQ(app.Run(), kExitRunFailed);
+  EXPECT_NE(app.error().find("robot(s) 1, 2"), std::string::npos) << app.error();
+  EXPECT_EQ(app.ticks_done(), 0u);
+}
+
+TEST(PlantApp, StopEndsTheRunAndStillWritesTheSummary) {
+  const scenario::Scenario scenario = PaperSim(600.0);
+  const auto out = TempDir("stop");
+  TestAgents agents(scenario, TestDomainId());
+  PlantApp app(AppConfig(scenario, out));
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    app.Stop(143);
+  });
+  const int code = app.Run();
+  stopper.join();
+  EXPECT_EQ(code, 143) << app.error();
+  EXPECT_GT(app.ticks_done(), 0u);
+  EXPECT_LT(app.ticks_done(), 60000u);
+  EXPECT_EQ(app.summary().ticks, static_cast<std::int64_t>(app.ticks_done()));
+  EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
+  std::filesystem::remove_all(out);
+}
+
+TEST(PlantApp, RealTimeModeRunsOnTheWallClock) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  TestAgents agents(scenario, TestDomainId());
+  PlantAppConfig config = AppConfig(scenario, {});
+  config.mode = scenario::PlantConfig::Mode::kRealTime;
+  PlantApp app(config);
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(app.ticks_done(), 100u);
+  EXPECT_GE(wall_s, 0.95);  // ~1 s of sim time took ~1 s of wall time
+  bool stats = false;
+  for (const deploy::RunEvent& e : app.summary().events) {
+    if (e.kind == "realtime_stats") stats = true;
+  }
+  EXPECT_TRUE(stats);
+  // Agents answer within ~0.1 ms: hardly any tick should see torques older than k - 1.
+  EXPECT_LT(app.deadline_misses(), 10u);
+}
+
+}  // namespace
+}  // namespace convoy::plant_app
