@@ -113,6 +113,51 @@ struct Received {
   }
 };
 
+// The test's side of the bus: supervisor (assignments), plant (poses), torque and status
+// readers recording every sample.
+struct TestBus {
+  static dds::ParticipantConfig Config(std::uint32_t domain) {
+    dds::ParticipantConfig config;
+    config.domain_id = domain;
+    config.profiles_file = dds::ResolveProfilesFile();
+    config.participant_profile = dds::kDefaultParticipantProfile;
+    config.name = "agent-process-test";
+    return config;
+  }
+  dds::Reader<msg::WheelTorques>::Options TorqueOptions() {
+    dds::Reader<msg::WheelTorques>::Options options;
+    options.on_sample = [this](const msg::WheelTorques& t, const dds::SampleMeta&) {
+      std::lock_guard lock(received.mutex);
+      received.torques.push_back(t);
+    };
+    return options;
+  }
+  dds::Reader<msg::AgentStatus>::Options StatusOptions() {
+    dds::Reader<msg::AgentStatus>::Options options;
+    options.on_sample = [this](const msg::AgentStatus& s, const dds::SampleMeta&) {
+      std::lock_guard lock(received.mutex);
+      received.statuses.push_back(s);
+    };
+    options.on_liveliness_changed = [this](const dds::LivelinessChange& change) {
+      (change.alive ? received.alive_events : received.lost_events)++;
+    };
+    return options;
+  }
+  explicit TestBus(std::uint32_t domain)
+      : participant(Config(domain)),
+        assignments(participant),
+        poses(participant),
+        torques(participant, TorqueOptions()),
+        statuses(participant, StatusOptions()) {}
+
+  Received received;
+  dds::Participant participant;
+  dds::Writer<msg::Assignment> assignments;
+  dds::Writer<msg::Pose> poses;
+  dds::Reader<msg::WheelTorques> torques;
+  dds::Reader<msg::AgentStatus> statuses;
+};
+
 struct ModelRobot {
   control::OmniParams params;
   Vec3 q = Vec3::Zero();
@@ -127,9 +172,10 @@ struct ModelRobot {
   }
 };
 
-msg::Pose PoseMsg(std::uint64_t tick, std::int64_t stamp_ns, const Vec3& q) {
+msg::Pose PoseMsg(std::uint64_t tick, std::int64_t stamp_ns, const Vec3& q,
+                  int robot_id = kRobotId) {
   msg::Pose pose;
-  pose.robot_id(kRobotId);
+  pose.robot_id(static_cast<std::uint32_t>(robot_id));
   pose.tick(tick);
   pose.stamp_ns(stamp_ns);
   pose.x_m(q.x());
@@ -146,30 +192,12 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
   const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
   const std::uint32_t domain = TestDomainId();
 
-  Received received;
-  dds::ParticipantConfig config;
-  config.domain_id = domain;
-  config.profiles_file = dds::ResolveProfilesFile();
-  config.participant_profile = dds::kDefaultParticipantProfile;
-  config.name = "agent-process-test";
-  dds::Participant participant(config);
-  dds::Writer<msg::Assignment> assignments(participant);
-  dds::Writer<msg::Pose> poses(participant);
-  dds::Reader<msg::WheelTorques>::Options torque_options;
-  torque_options.on_sample = [&](const msg::WheelTorques& t, const dds::SampleMeta&) {
-    std::lock_guard lock(received.mutex);
-    received.torques.push_back(t);
-  };
-  dds::Reader<msg::WheelTorques> torques(participant, torque_options);
-  dds::Reader<msg::AgentStatus>::Options status_options;
-  status_options.on_sample = [&](const msg::AgentStatus& s, const dds::SampleMeta&) {
-    std::lock_guard lock(received.mutex);
-    received.statuses.push_back(s);
-  };
-  status_options.on_liveliness_changed = [&](const dds::LivelinessChange& change) {
-    (change.alive ? received.alive_events : received.lost_events)++;
-  };
-  dds::Reader<msg::AgentStatus> statuses(participant, status_options);
+  TestBus bus(domain);
+  Received& received = bus.received;
+  dds::Writer<msg::Assignment>& assignments = bus.assignments;
+  dds::Writer<msg::Pose>& poses = bus.poses;
+  dds::Reader<msg::WheelTorques>& torques = bus.torques;
+  dds::Reader<msg::AgentStatus>& statuses = bus.statuses;
 
   AgentProcess agent({"--robot-id", std::to_string(kRobotId), "--scenario", kScenarioFile,
                       "--domain", std::to_string(domain), "--stale-ms", "500"});
@@ -303,6 +331,141 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
   EXPECT_TRUE(WaitUntil([&] { return received.alive_events.load() > alive_before; }, 3s));
 
   EXPECT_EQ(agent.SignalAndWait(SIGTERM, 5s), 0);
+}
+
+// Robot 2 as a follower: it waits for its leader's pose of each tick (sent before or after its
+// own), follows a re-chain to another leader (pose filter re-set), and brakes in safe stop when
+// only its leader's feed stops.
+TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafeStops) {
+  const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
+  constexpr int kFollowerId = 2;
+  const scenario::RobotConfig& robot = scenario.Robot(kFollowerId);
+  const std::uint32_t domain = TestDomainId();
+  TestBus bus(domain);
+  Received& received = bus.received;
+
+  AgentProcess agent({"--robot-id", std::to_string(kFollowerId), "--scenario", kScenarioFile,
+                      "--domain", std::to_string(domain)});
+  ASSERT_GT(agent.pid(), 0);
+  ASSERT_TRUE(bus.poses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.torques.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.statuses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.assignments.WaitForMatched(1, 20s));
+
+  Assignment assignment;
+  assignment.role = Role::kFollower;
+  assignment.leader_id = 1;
+  assignment.formation = robot.formation;
+  assignment.epoch = 1;
+  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, assignment, 0)));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const auto s = received.LastStatus();
+        return s && s->role() == msg::ROLE_FOLLOWER && s->leader_id() == 1u;
+      },
+      5s));
+  std::this_thread::sleep_for(200ms);  // the pose filter change reaches the test's writer
+
+  AgentCore reference(AgentParams{kFollowerId, scenario::LeaderParams(scenario, robot),
+                                  scenario::FollowerParams(scenario, robot)});
+  reference.Assign(assignment);
+  ModelRobot model{robot.model, robot.initial_pose, Vec3::Zero()};
+  const std::int64_t step_ns = std::llround(scenario.step_s * 1e9);
+  const auto leader_at = [](int leader, std::uint64_t k) {
+    const double t = 0.01 * static_cast<double>(k);
+    return leader == 1 ? Vec3(0.6 + 0.1 * t, 0.4, 0.0) : Vec3(0.7, 0.5 - 0.1 * t, 0.1);
+  };
+  // One tick of the lockstep plant; `leader` < 0: the leader's feed is gone.
+  const auto run_tick = [&](std::uint64_t k, int leader, bool leader_first) {
+    const std::int64_t stamp_ns = static_cast<std::int64_t>(k) * step_ns;
+    const Vec3 own = model.q;
+    bool answered = false;
+    for (int attempt = 0; attempt < 20 && !answered; ++attempt) {
+      if (leader > 0 && leader_first) {
+        EXPECT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, leader_at(leader, k), leader)));
+      }
+      EXPECT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, own, kFollowerId)));
+      if (leader > 0 && !leader_first) {
+        std::this_thread::sleep_for(2ms);
+        EXPECT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, leader_at(leader, k), leader)));
+      }
+      // A third robot's pose, which the agent's filter keeps away (or it ignores).
+      EXPECT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, Vec3(9, 9, 0), 78)));
+      answered = WaitUntil([&] { return !received.TorquesOfTick(k).empty(); }, 300ms);
+    }
+    EXPECT_TRUE(answered) << "no answer to tick " << k;
+    if (!answered) return msg::WheelTorques{};
+    const msg::WheelTorques answer = received.TorquesOfTick(k).front();
+    model.Step(TorquesOf(answer), scenario.step_s);
+    if (leader > 0) {
+      const AgentStep expected = reference.Step(static_cast<double>(stamp_ns) * 1e-9, own,
+                                                leader_at(leader, k), scenario.step_s);
+      EXPECT_EQ(TorquesOf(answer), expected.control.tau_nm) << "tick " << k;
+      EXPECT_EQ(answer.z_hat()[1], expected.control.z_hat.y());
+      EXPECT_EQ(answer.reference()[0], expected.reference.x());
+      EXPECT_EQ(answer.leader_id(), static_cast<std::uint32_t>(leader));
+    }
+    return answer;
+  };
+
+  std::uint64_t k = 0;
+  for (; k < 30; ++k) run_tick(k, 1, k % 2 == 0);
+
+  // Re-chain: robot 2 now follows robot 77 (epoch 2); the controller restarts (new leader).
+  assignment.leader_id = 77;
+  assignment.epoch = 2;
+  reference.Assign(assignment);
+  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, assignment, 0)));
+  ASSERT_TRUE(WaitUntil([&] { return received.LastStatus()->assignment_epoch() == 2u; }, 5s));
+  EXPECT_EQ(received.LastStatus()->leader_id(), 77u);
+  // An older epoch is ignored.
+  Assignment stale = assignment;
+  stale.epoch = 1;
+  stale.leader_id = 1;
+  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, stale, 0)));
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(received.LastStatus()->leader_id(), 77u);
+  EXPECT_EQ(received.LastStatus()->assignment_epoch(), 2u);
+  // (Transient-local keep-last 1: the rejected epoch-1 sample is what a late reader would get;
+  // put epoch 2 back in force on the topic.)
+  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, assignment, 0)));
+
+  for (const std::uint64_t end = k + 20; k < end; ++k) {
+    // Robot 77 moves on another path (leader_at(2, k)).
+    const std::int64_t stamp_ns = static_cast<std::int64_t>(k) * step_ns;
+    const Vec3 own = model.q;
+    const Vec3 lead = leader_at(2, k);
+    bool answered = false;
+    for (int attempt = 0; attempt < 20 && !answered; ++attempt) {
+      EXPECT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, lead, 77)));
+      EXPECT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, own, kFollowerId)));
+      answered = WaitUntil([&] { return !received.TorquesOfTick(k).empty(); }, 300ms);
+    }
+    ASSERT_TRUE(answered) << "no answer to tick " << k << " after the re-chain";
+    const msg::WheelTorques answer = received.TorquesOfTick(k).front();
+    const AgentStep expected =
+        reference.Step(static_cast<double>(stamp_ns) * 1e-9, own, lead, scenario.step_s);
+    EXPECT_EQ(TorquesOf(answer), expected.control.tau_nm) << "tick " << k;
+    EXPECT_EQ(answer.leader_id(), 77u);
+    EXPECT_EQ(answer.assignment_epoch(), 2u);
+    model.Step(TorquesOf(answer), scenario.step_s);
+  }
+  EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_RUNNING);
+
+  // The leader's feed stops, the follower's own poses keep coming: safe stop, braking answers.
+  bool safe = false;
+  for (const std::uint64_t end = k + 120; k < end && !safe; ++k) {
+    const msg::WheelTorques answer = run_tick(k, -1, false);
+    safe = answer.step_status() == msg::STEP_OK &&
+           received.LastStatus()->mode() == msg::MODE_SAFE_STOP;
+  }
+  EXPECT_TRUE(safe) << "no safe stop without the leader's pose";
+  for (int i = 0; i < 5; ++i, ++k) {
+    const msg::WheelTorques answer = run_tick(k, -1, false);
+    EXPECT_EQ(answer.step_status(), msg::STEP_OK);  // the hold-position brake steps
+  }
+  EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_SAFE_STOP);
+  EXPECT_EQ(agent.SignalAndWait(SIGINT, 5s), 0);
 }
 
 TEST(AgentProcessTest, BadScenarioOrRobotIdExitsWithCodeTwo) {
