@@ -12,7 +12,9 @@ add_executable(convoy_plant_app_tests
 target_link_libraries(convoy_plant_app_tests PRIVATE
   convoy::plant_app convoy::dds convoy::deploy GTest::gtest_main Threads::Threads)
 target_compile_definitions(convoy_plant_app_tests PRIVATE
-  CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios")
+  CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
+  CONVOY_PLANT_EXE="$<TARGET_FILE:convoy-plant>")
+add_dependencies(convoy_plant_app_tests convoy-plant)
 convoy_strict_warnings(convoy_plant_app_tests)
 gtest_discover_tests(convoy_plant_app_tests
   TEST_FILTER "LockstepScheduler*"

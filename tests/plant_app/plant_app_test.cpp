@@ -1,11 +1,15 @@
 // PlantApp on DDS, in a thread of the test, against the two agents of paper-sim played by the
 // test with convoy::agents::AgentCore (the same core as the agent process and `convoy sim`).
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -342,6 +346,95 @@ TEST(PlantApp, RealTimeModeRunsOnTheWallClock) {
   EXPECT_TRUE(stats);
   // Agents answer within ~0.1 ms: hardly any tick should see torques older than k - 1.
   EXPECT_LT(app.deadline_misses(), 10u);
+}
+
+// ---- convoy-plant as a child process: DDS over the real transports (SHM/UDP) ----
+
+extern "C" char** environ;
+
+// Starts `args` (args[0]: the program); returns its pid or -1.
+pid_t Spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  return pid;
+}
+
+// Exit code of the child (128 + signal if killed by one).
+int WaitExit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+
+std::string PerRobotJson(const std::string& json) {
+  const auto begin = json.find("\"per_robot\"");
+  const auto end = json.find("\"events\"");
+  if (begin == std::string::npos || end == std::string::npos) return "<no per_robot>";
+  return json.substr(begin, end - begin);
+}
+
+std::filesystem::path WriteScenario(const std::filesystem::path& dir, double duration_s) {
+  std::string text = ReadFile(std::filesystem::path(CONVOY_SCENARIO_DIR) / "paper-sim.pbtxt");
+  Replace(text, "duration_s: 60", "duration_s: " + std::to_string(duration_s));
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "scenario.pbtxt";
+  std::ofstream(path) << text;
+  return path;
+}
+
+// CONVOY_PLANT_TEST_DURATION_S (default 2) and CONVOY_PLANT_TEST_PLANT (model|bullet, default
+// model) make this the full-length check by hand, e.g. 60 s of paper-sim on Bullet.
+TEST(PlantAppProcess, LaunchSummaryJsonEqualsConvoySim) {
+  const char* duration_env = std::getenv("CONVOY_PLANT_TEST_DURATION_S");
+  const char* plant_env = std::getenv("CONVOY_PLANT_TEST_PLANT");
+  const double duration_s = duration_env != nullptr ? std::atof(duration_env) : 2.0;
+  const std::string plant = plant_env != nullptr ? plant_env : "model";
+  const auto dir = TempDir("process");
+  const auto scenario_path = WriteScenario(dir, duration_s);
+  const scenario::Scenario scenario = scenario::LoadScenario(scenario_path);
+  TestAgents agents(scenario, TestDomainId());
+  const pid_t pid = Spawn({CONVOY_PLANT_EXE, "--scenario", scenario_path.string(), "--domain",
+                           std::to_string(TestDomainId()), "--plant", plant, "--out",
+                           (dir / "out").string(), "--startup-timeout-s", "20", "--quiet"});
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(WaitExit(pid), 0);
+  const std::string launch = ReadFile(dir / "out" / "summary.json");
+  deploy::SimulationOptions options;
+  options.plant = plant == "bullet" ? deploy::PlantKind::kBullet : deploy::PlantKind::kModel;
+  const std::string sim = deploy::SummaryJson(deploy::RunSimulation(scenario, options));
+  // Numbers are written with 17 significant digits: equal text is bit-identical figures.
+  EXPECT_EQ(PerRobotJson(launch), PerRobotJson(sim));
+  EXPECT_NE(launch.find("\"mode\": \"launch\""), std::string::npos);
+  EXPECT_NE(launch.find("deadline_misses 0"), std::string::npos) << launch;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "summary.txt"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PlantAppProcess, SigtermStopsAndWritesTheSummary) {
+  const auto dir = TempDir("sigterm");
+  const auto scenario_path = WriteScenario(dir, 600.0);
+  const scenario::Scenario scenario = scenario::LoadScenario(scenario_path);
+  TestAgents agents(scenario, TestDomainId());
+  const pid_t pid = Spawn({CONVOY_PLANT_EXE, "--scenario", scenario_path.string(), "--domain",
+                           std::to_string(TestDomainId()), "--plant", "model", "--out",
+                           (dir / "out").string(), "--quiet"});
+  ASSERT_GT(pid, 0);
+  // Wait until it runs (the agents answered some ticks), then stop it.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (agents.answers() < 100 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(agents.answers(), 100u);
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  EXPECT_EQ(WaitExit(pid), 143);
+  const std::string json = ReadFile(dir / "out" / "summary.json");
+  EXPECT_NE(json.find("plant_stopped"), std::string::npos) << json;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

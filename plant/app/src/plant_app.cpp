@@ -82,6 +82,12 @@ std::string JoinIds(const scenario::Scenario& scenario, const std::vector<std::s
   return out;
 }
 
+std::string FormatSeconds(double s) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g s", s);
+  return buffer;
+}
+
 double Percentile(std::vector<double> values, double fraction) {
   if (values.empty()) return 0.0;
   const auto rank = static_cast<std::size_t>(
@@ -523,8 +529,8 @@ int PlantApp::Run() {
       if (wait == Impl::WaitResult::kStopped) break;
       if (wait == Impl::WaitResult::kStartupTimeout) {
         error_ = "no torques for tick 0 from robot(s) " + JoinIds(scenario, s.missing_at_startup) +
-                 " within the startup timeout of " + std::to_string(config_.startup_timeout_s) +
-                 " s (are their agents running on DDS domain " + std::to_string(config_.domain_id) +
+                 " within the startup timeout of " + FormatSeconds(config_.startup_timeout_s) +
+                 " (are their agents running on DDS domain " + std::to_string(config_.domain_id) +
                  "?)";
         result = kExitRunFailed;
         break;
