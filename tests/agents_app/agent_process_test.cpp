@@ -213,6 +213,19 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
   EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_WAITING_ASSIGNMENT);
   EXPECT_EQ(received.LastStatus()->step_status(), msg::STEP_NOT_RUN);
 
+  // An invalid assignment (NaN in the trajectory) is rejected: still waiting.
+  {
+    Assignment bad;
+    bad.role = Role::kLeader;
+    control::Lissajous curve;
+    curve.amplitude_x_m = std::numeric_limits<double>::quiet_NaN();
+    bad.trajectory = curve;
+    bad.epoch = 1;
+    ASSERT_TRUE(assignments.Write(dds::ToMsg(kRobotId, bad, 0)));
+    std::this_thread::sleep_for(300ms);
+    EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_WAITING_ASSIGNMENT);
+  }
+
   // The supervisor: robot 1 leads on the scenario's Lissajous curve, t = 0 at sim time 0.
   Assignment assignment;
   assignment.role = Role::kLeader;

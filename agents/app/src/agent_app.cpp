@@ -283,6 +283,7 @@ int AgentApp::Run() {
   batch.reserve(kInboxCapacity);
   std::vector<int> pose_ids = loop.PoseRobotIds();
   std::int64_t last_status_ns = 0, last_assert_ns = 0;
+  std::int64_t last_loop_time_ns = 0;  // of the last answer; repeated by the periodic status
   std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
   Mode logged_mode = loop.status().mode;
 
@@ -298,7 +299,8 @@ int AgentApp::Run() {
       spdlog::warn("agent {}: torque write refused ({} times)", robot_id, torque_write_failures);
     }
     const std::int64_t sent_ns = NowNs();
-    publish_status(sent_ns, sent_ns - out.pose_wall_ns);
+    last_loop_time_ns = sent_ns - out.pose_wall_ns;
+    publish_status(sent_ns, last_loop_time_ns);
   };
 
   while (!StopRequested()) {
@@ -391,7 +393,7 @@ int AgentApp::Run() {
     }
 
     now_ns = NowNs();
-    if (now_ns - last_status_ns >= kStatusPeriodNs) publish_status(now_ns, 0);
+    if (now_ns - last_status_ns >= kStatusPeriodNs) publish_status(now_ns, last_loop_time_ns);
     if (now_ns - last_assert_ns >= kLivelinessPeriodNs) {
       edge_->AssertLiveliness();
       last_assert_ns = now_ns;
