@@ -282,6 +282,8 @@ int AgentApp::Run() {
   std::vector<PoseIn> batch;
   batch.reserve(kInboxCapacity);
   std::vector<int> pose_ids = loop.PoseRobotIds();
+  bool filter_stale = false;  // pose_ids differ from what the loop needs
+  std::int64_t retry_filter_at_ns = 0;
   std::int64_t last_status_ns = 0, last_assert_ns = 0;
   std::int64_t last_loop_time_ns = 0;  // of the last answer; repeated by the periodic status
   std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
@@ -352,17 +354,21 @@ int AgentApp::Run() {
           spdlog::error("agent {}: invalid assignment (epoch {}) rejected ({} so far): {}",
                         robot_id, in->epoch(), loop.status().assignments_rejected, why);
         }
-        const std::vector<int> ids = loop.PoseRobotIds();
-        if (ids != pose_ids) {
-          if (edge_->SetPoseRobots(ids)) {
-            pose_ids = ids;
-          } else {
-            spdlog::error("agent {}: pose filter {{{}}} refused; retrying", robot_id, Join(ids));
-          }
-        }
+        filter_stale = loop.PoseRobotIds() != pose_ids;
+        retry_filter_at_ns = now_ns;
       }
-    } else if (loop.PoseRobotIds() != pose_ids && edge_->SetPoseRobots(loop.PoseRobotIds())) {
-      pose_ids = loop.PoseRobotIds();  // a refused filter change, retried
+    }
+    if (filter_stale && now_ns >= retry_filter_at_ns) {
+      // After a re-chain: the pose filter follows the leader (a setup call, rare).
+      const std::vector<int> ids = loop.PoseRobotIds();
+      if (edge_->SetPoseRobots(ids)) {
+        pose_ids = ids;
+        filter_stale = false;
+      } else {
+        spdlog::error("agent {}: pose filter {{{}}} refused; retrying in 100 ms", robot_id,
+                      Join(ids));
+        retry_filter_at_ns = now_ns + kStatusPeriodNs;
+      }
     }
 
     for (const PoseIn& in : batch) {
