@@ -164,7 +164,8 @@ TEST(SupervisorExecutable, BadScenarioExitsTwoWithPosition) {
   ASSERT_GT(pid, 0);
   EXPECT_EQ(WaitExit(pid), 2);
   const std::string err = ReadFile(TempPath("bad.err"));
-  EXPECT_NE(err.find(scenario + ":"), std::string::npos) << err;
+  EXPECT_NE(err.find(scenario + ":1:1: "), std::string::npos) << err;
+  for (const char* name : {"bad.pbtxt", "bad.out", "bad.err"}) std::remove(TempPath(name).c_str());
 }
 
 TEST(SupervisorExecutable, SigtermExitsCleanly) {
@@ -179,6 +180,7 @@ TEST(SupervisorExecutable, SigtermExitsCleanly) {
   ASSERT_EQ(kill(pid, SIGTERM), 0);
   EXPECT_EQ(WaitExit(pid), 0) << ReadFile(TempPath("run.err"));
   EXPECT_NE(ReadFile(TempPath("run.out")).find("assignments published"), std::string::npos);
+  for (const char* name : {"run.out", "run.err"}) std::remove(TempPath(name).c_str());
 }
 
 }  // namespace

@@ -28,3 +28,12 @@ gtest_discover_tests(convoy_supervisor_app_tests
 add_dependencies(convoy_supervisor_app_tests convoy-supervisor)
 target_compile_definitions(convoy_supervisor_app_tests PRIVATE
   CONVOY_SUPERVISOR_BINARY="$<TARGET_FILE:convoy-supervisor>")
+
+# The same integration tests with Fast DDS intraprocess delivery off, so the supervisor, the
+# fake agents and ctl of the test process talk over the real SHM/UDP transports.
+add_test(NAME SupervisorAppOverTransport.IntegrationTestsWithoutIntraprocessDelivery
+  COMMAND convoy_supervisor_app_tests --gtest_filter=SupervisorApp.*:CtlTest.*)
+set_tests_properties(SupervisorAppOverTransport.IntegrationTestsWithoutIntraprocessDelivery
+  PROPERTIES
+  ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/tests/dds/no_intraprocess.xml"
+  LABELS integration TIMEOUT 120)

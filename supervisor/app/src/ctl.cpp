@@ -103,6 +103,11 @@ int CtlListImpl(const CtlOptions& options, std::ostream& out) {
   };
   dds::Reader<msg::Assignment> assignments(participant);
   dds::Reader<msg::AgentStatus> statuses(participant, std::move(status_options));
+  // Discovery first (a participant created right after another one of the same process was
+  // deleted can take seconds to be matched), then listen_s of samples.
+  dds::WaitUntilMatched(
+      [&] { return std::max(assignments.MatchedCount(), statuses.MatchedCount()); }, 1,
+      Ms(4.0 * options.listen_s));
   std::this_thread::sleep_for(Ms(options.listen_s));
 
   std::set<dds::RobotId> ids;

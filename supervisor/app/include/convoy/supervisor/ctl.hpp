@@ -3,7 +3,8 @@
 // own participant on `domain_id`, does its job and returns a process exit code; human-readable
 // output goes to `out`.
 //
-//   CtlList          listens listen_s to AgentStatus and Assignment and prints one row per robot:
+//   CtlList          waits (up to 4 * listen_s) for a status or assignment writer to be matched,
+//                    listens listen_s to AgentStatus and Assignment and prints one row per robot:
 //                    id, role, leader, epoch (the supervisor's assignment), mode, alive/lost
 //                    (status seen within the deadline and liveliness not lost), last tick, |e|,
 //                    rejected sample counts (nan/inf/range/stale). 0, or 1 if nothing was seen.
