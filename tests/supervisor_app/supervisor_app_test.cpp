@@ -100,6 +100,23 @@ TEST(SupervisorApp, RechainsAroundASilentAgentAndBack) {
   EXPECT_NE(log.find("robot_rejoined robot 5"), std::string::npos) << log;
 }
 
+TEST(SupervisorApp, RestartedAgentIsANewWriterAndRejoins) {
+  const std::uint32_t domain_id = testing::TestDomainId();
+  Observer observer(domain_id);
+  SupervisorThread supervisor(testing::Convoy10(), domain_id);
+  FakeAgents agents(domain_id, 10);
+  ASSERT_TRUE(WaitUntil([&] { return observer.Assignment(10).has_value(); }, 20s));
+  std::this_thread::sleep_for(1s);  // every robot alive
+
+  // The process of agent 7 dies (its writer goes away) and comes back 2 s later.
+  std::thread restart([&] { agents.Restart(7, 2s); });
+  EXPECT_TRUE(WaitUntil([&] { return observer.Follows(8, 6); }, 5s));
+  EXPECT_TRUE(WaitUntil([&] { return observer.HasEvent("robot_lost", 7); }, 2s));
+  restart.join();
+  EXPECT_TRUE(WaitUntil([&] { return observer.Follows(7, 6) && observer.Follows(8, 7); }, 5s));
+  EXPECT_TRUE(observer.HasEvent("robot_rejoined", 7));
+}
+
 TEST(SupervisorApp, RobotSilentThroughTheStartupGraceIsLost) {
   const std::uint32_t domain_id = testing::TestDomainId();
   Observer observer(domain_id);

@@ -69,6 +69,17 @@ class FakeAgents {
     thread_.join();
   }
   void SetAlive(int robot_id, bool alive) { agents_.at(robot_id - 1)->alive = alive; }
+  // A restarted agent: its status writer is deleted, then a new one (a new writer for the
+  // supervisor) starts after `down`.
+  void Restart(int robot_id, std::chrono::milliseconds down) {
+    {
+      std::lock_guard lock(mutex_);
+      agents_.at(robot_id - 1).reset();
+    }
+    std::this_thread::sleep_for(down);
+    std::lock_guard lock(mutex_);
+    agents_.at(robot_id - 1) = std::make_unique<Agent>(robot_id, participant_);
+  }
 
  private:
   struct Agent {
@@ -79,8 +90,9 @@ class FakeAgents {
   };
   void Run() {
     for (std::uint64_t tick = 0; !stop_; ++tick) {
+      std::unique_lock lock(mutex_);
       for (auto& agent : agents_) {
-        if (!agent->alive) continue;
+        if (!agent || !agent->alive) continue;
         agent->writer.AssertLiveliness();
         if (tick % 3 == 0) {
           msg::AgentStatus status;
@@ -92,12 +104,14 @@ class FakeAgents {
           agent->writer.Write(status);
         }
       }
+      lock.unlock();
       std::this_thread::sleep_for(100ms);
     }
   }
 
   dds::Participant participant_;
-  std::vector<std::unique_ptr<Agent>> agents_;
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Agent>> agents_;  // guarded by mutex_ (Restart) but SetAlive
   std::atomic<bool> stop_ = false;
   std::thread thread_;
 };
