@@ -7,6 +7,7 @@
 
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "supervisor_test_support.hpp"
 
@@ -112,6 +113,36 @@ TEST(Ctl, NoSupervisorIsReported) {
   EXPECT_NE(out.str().find("no supervisor"), std::string::npos) << out.str();
   std::ostringstream list;
   EXPECT_EQ(CtlList(options, list), 1);
+}
+
+// The CLI11 builder: options before or after the command, --scenario for the domain.
+int ParseCtl(std::vector<std::string> args) {
+  CLI::App app{"test"};
+  int exit_code = -1;
+  AddCtlCommand(app, exit_code);
+  args.insert(args.begin(), "convoy");
+  std::vector<const char*> argv;
+  for (const std::string& arg : args) argv.push_back(arg.c_str());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& error) {
+    return 100 + app.exit(error);
+  }
+  return exit_code;
+}
+
+TEST(CtlCommandLine, RunsTheChosenCommand) {
+  const std::string domain = std::to_string(testing::TestDomainId());
+  // No supervisor on that domain: 1 after the (short) wait.
+  EXPECT_EQ(ParseCtl({"ctl", "--domain", domain, "--listen-s", "0.2", "remove", "3"}), 1);
+  EXPECT_EQ(ParseCtl({"ctl", "reinsert", "3", "--domain", domain, "--listen-s", "0.2"}), 1);
+  EXPECT_EQ(ParseCtl({"ctl", "--domain", domain, "--listen-s", "0.2", "set-formation", "4", "--d-m",
+                      "0.5", "--alpha-rad", "0.7"}),
+            1);
+  // Bad input.
+  EXPECT_EQ(ParseCtl({"ctl", "--scenario", "/nonexistent.pbtxt", "list"}), 2);
+  EXPECT_GE(ParseCtl({"ctl", "set-formation", "4", "--alpha-rad", "0.7"}), 100);  // no --d-m
+  EXPECT_GE(ParseCtl({"ctl"}), 100);                                              // no command
 }
 
 }  // namespace
