@@ -14,6 +14,6 @@ target_link_libraries(convoy_deploy PUBLIC convoy::agents convoy::supervisor con
 convoy_strict_warnings(convoy_deploy)
 
 add_executable(convoy src/convoy_main.cpp)
-target_link_libraries(convoy PRIVATE convoy::deploy CLI11::CLI11)
+target_link_libraries(convoy PRIVATE convoy::deploy convoy::supervisor_app CLI11::CLI11)
 convoy_strict_warnings(convoy)
 install(TARGETS convoy RUNTIME DESTINATION bin)

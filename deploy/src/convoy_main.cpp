@@ -1,6 +1,7 @@
 // `convoy`: the command line of the convoy framework.
 //   convoy sim SCENARIO --out DIR      run a scenario in one process (no DDS)
 //   convoy launch SCENARIO --out DIR   run it as processes: plant, supervisor, one agent per robot
+//   convoy ctl list|remove|reinsert|set-formation   talk to a running convoy
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +18,7 @@
 #include "convoy/deploy/run_summary.hpp"
 #include "convoy/deploy/simulation.hpp"
 #include "convoy/scenario/scenario.hpp"
+#include "convoy/supervisor/ctl.hpp"
 
 namespace {
 
@@ -150,7 +152,10 @@ int main(int argc, char** argv) {
   AddSimCommand(app, sim);
   convoy::deploy::LaunchOptions launch;
   AddLaunchCommand(app, launch);
+  int ctl_exit_code = 0;
+  convoy::supervisor::AddCtlCommand(app, ctl_exit_code);
   CLI11_PARSE(app, argc, argv);
+  if (app.got_subcommand("ctl")) return ctl_exit_code;
   if (app.got_subcommand("sim")) return RunSim(sim);
   if (app.got_subcommand("launch")) return convoy::deploy::RunLaunch(launch);
   return kExitBadInput;

@@ -1,0 +1,22 @@
+# Multi-process integration tests of `convoy launch` (label integration). Each launch gets a DDS
+# domain of its own from the launcher's host-wide lock, and a hard timeout here.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(convoy_launch_tests
+  paper_converges_as_processes
+  lockstep_launch_matches_sim
+  convoy10_converges
+  convoy10_loss_rechains_and_reinserts
+  deadline_keeps_lockstep_going_while_an_agent_is_stopped
+  unscripted_agent_death_fails_the_launch
+  bad_scenario_is_rejected_before_anything_starts
+  interrupt_stops_everything_cleanly
+)
+foreach(name IN LISTS convoy_launch_tests)
+  add_test(NAME Launch.${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/launch_tests.py
+            ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/deploy/scenarios ${name})
+  # Serial: launches of a dozen processes each would compete for the 2 cores (and a lockstep
+  # deadline missed under that load would spoil the determinism check); the interrupt test
+  # also inspects /dev/shm, which concurrent runs would populate.
+  set_tests_properties(Launch.${name} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()

@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""Multi-process integration tests of `convoy launch` (ctest label: integration).
+
+Each test launches a scenario as real processes (plant, supervisor, one agent per robot, each
+its own Fast DDS participant) and asserts on the run's recorded figures and events
+(summary.json), not on log lines. The launcher gives every launch a DDS domain no other launch
+on the host holds; every run has a hard wall-clock timeout.
+
+Usage: launch_tests.py BIN_DIR SCENARIO_DIR TEST_NAME
+"""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+BIN, SCENARIOS, TEST_SCENARIOS = None, None, Path(__file__).resolve().parent / "scenarios"
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+def launch(scenario, *args, timeout_s=240, expect_rc=0):
+    out = Path(tempfile.mkdtemp(prefix="convoy-it-"))
+    cmd = [str(BIN / "convoy"), "launch", str(scenario), "--out", str(out), "--quiet", *args]
+    started = time.monotonic()
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
+    wall = time.monotonic() - started
+    print(f"$ {' '.join(cmd)}\n  -> exit {proc.returncode} in {wall:.1f} s")
+    if proc.stderr.strip():
+        print("  stderr:\n    " + proc.stderr.strip().replace("\n", "\n    "))
+    if expect_rc is not None and proc.returncode != expect_rc:
+        for log in sorted((out / "logs").glob("*.log")):
+            print(f"--- {log.name} (tail)\n" + "".join(log.read_text(errors="replace").splitlines(True)[-15:]))
+        raise Failure(f"expected exit {expect_rc}, got {proc.returncode}")
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else None
+    return proc, summary, out
+
+
+def sim(scenario, plant):
+    out = Path(tempfile.mkdtemp(prefix="convoy-it-sim-"))
+    subprocess.run([str(BIN / "convoy"), "sim", str(scenario), "--out", str(out), "--plant", plant,
+                    "--quiet", "--no-csv"], check=True, timeout=120)
+    return json.loads((out / "summary.json").read_text())
+
+
+def robot(summary, robot_id):
+    return next(r for r in summary["per_robot"] if r["id"] == robot_id)
+
+
+def events(summary, kind=None):
+    return [e for e in summary["events"] if kind is None or e["kind"] == kind]
+
+
+def followers_converged(summary, limit_m):
+    for r in summary["per_robot"]:
+        if r["role"] == "follower":
+            check(r["rms_e_d_last10s_m"] is not None and r["rms_e_d_last10s_m"] < limit_m,
+                  f"robot {r['id']}: rms e_d over the last 10 s = {r['rms_e_d_last10s_m']} m, expected < {limit_m}")
+
+
+def test_paper_converges_as_processes():
+    _, s, _ = launch(SCENARIOS / "paper-sim.pbtxt")
+    check(s["mode"] == "launch" and s["plant"] == "bullet", f"mode/plant: {s['mode']}/{s['plant']}")
+    check(s["ticks"] == 6000, f"ticks {s['ticks']}")
+    followers_converged(s, 1e-3)
+    leader = robot(s, 1)
+    check(leader["rms_e_q_last10s_m"] < 1e-3, f"leader rms e_q {leader['rms_e_q_last10s_m']}")
+    check(not events(s, "deadline_miss"), f"deadline misses: {events(s, 'deadline_miss')}")
+    print(f"  follower rms e_d last 10 s = {robot(s, 2)['rms_e_d_last10s_m']:.3e} m")
+
+
+def test_lockstep_launch_matches_sim():
+    _, launched, _ = launch(SCENARIOS / "paper-sim.pbtxt", "--plant", "model", "--mode", "lockstep")
+    simulated = sim(SCENARIOS / "paper-sim.pbtxt", "model")
+    check(not events(launched, "deadline_miss"), "a deadline was missed: not comparable")
+    worst = 0.0
+    for a, b in zip(launched["per_robot"], simulated["per_robot"]):
+        for key, value in b.items():
+            if isinstance(value, float):
+                other = a[key]
+                rel = abs(other - value) / max(abs(value), 1e-300)
+                worst = max(worst, rel)
+                check(rel <= 1e-9, f"robot {b['id']} {key}: launch {other!r} vs sim {value!r} (rel {rel:.2e})")
+            else:
+                check(a[key] == value, f"robot {b['id']} {key}: launch {a[key]!r} vs sim {value!r}")
+    print(f"  largest relative difference launch vs sim: {worst:.3e}")
+
+
+def test_convoy10_converges():
+    _, s, _ = launch(SCENARIOS / "convoy-10.pbtxt")
+    check(len(s["per_robot"]) == 10, "10 robots")
+    followers_converged(s, 5e-3)
+    worst = max(r["rms_e_d_last10s_m"] for r in s["per_robot"] if r["role"] == "follower")
+    print(f"  worst follower rms e_d last 10 s = {worst:.3e} m")
+
+
+def test_convoy10_loss_rechains_and_reinserts():
+    _, s, _ = launch(SCENARIOS / "convoy-10-loss.pbtxt")  # scripted loss: exit 0
+    details = [(e["kind"], e["robot_id"], e["detail"]) for e in events(s)]
+    for expected in [("robot_lost", 5, None), ("rechained", 6, "follower of 5 -> follower of 4"),
+                     ("robot_rejoined", 5, None), ("rechained", 6, "follower of 4 -> follower of 5")]:
+        check(any(k == expected[0] and r == expected[1] and (expected[2] is None or d == expected[2])
+                  for k, r, d in details), f"missing event {expected}; events: {details}")
+    lost_t = min(e["t_s"] for e in events(s, "robot_lost") if e["robot_id"] == 5)
+    check(20.0 <= lost_t < 23.0, f"robot 5 lost at t = {lost_t} s, expected shortly after 20 s")
+    followers_converged(s, 5e-3)
+    check(robot(s, 6)["leader_id"] == 5, "robot 6 follows robot 5 again at the end")
+
+
+def test_deadline_keeps_lockstep_going_while_an_agent_is_stopped():
+    _, s, _ = launch(TEST_SCENARIOS / "paper-stop-agent.pbtxt")
+    check(s["ticks"] == 2000, f"the run finished all its ticks: {s['ticks']}")
+    check(events(s, "deadline_miss"), "the stopped agent's ticks were counted as deadline misses")
+    check(events(s, "robot_lost") and events(s, "robot_rejoined"),
+          f"the stopped robot was declared lost and rejoined: {events(s)}")
+
+
+def test_unscripted_agent_death_fails_the_launch():
+    scenario = SCENARIOS / "convoy-10.pbtxt"
+    out = Path(tempfile.mkdtemp(prefix="convoy-it-kill-"))
+    proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(scenario), "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        victim = None
+        while victim is None and time.monotonic() < deadline:
+            time.sleep(0.5)
+            ps = subprocess.run(["pgrep", "-P", str(proc.pid), "-f", "convoy-agent --robot-id 7 "],
+                                capture_output=True, text=True).stdout.split()
+            if ps and (out / "logs" / "plant.log").exists():
+                victim = int(ps[0])
+        check(victim is not None, "agent 7 never started")
+        time.sleep(3)
+        os.kill(victim, signal.SIGKILL)
+        _, err = proc.communicate(timeout=240)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    print(err)
+    check(proc.returncode == 1, f"expected exit 1 for an unscripted loss, got {proc.returncode}")
+    check("agent 7 died" in err, "the death is reported with the process name")
+    s = json.loads((out / "summary.json").read_text())
+    check(any(e["kind"] == "process_died" and e["robot_id"] == 7 for e in s["events"]), "process_died event")
+    check(any(e["kind"] == "rechained" and e["robot_id"] == 8 for e in s["events"]), "robot 8 re-chained")
+
+
+def test_bad_scenario_is_rejected_before_anything_starts():
+    bad = Path(tempfile.mkdtemp()) / "bad.pbtxt"
+    bad.write_text((SCENARIOS / "paper-sim.pbtxt").read_text().replace("mass_kg: 1.82", "mass_kg: -1"))
+    proc, _, out = launch(bad, expect_rc=2)
+    check(f"{bad}:" in proc.stderr and "mass_kg" in proc.stderr, f"file:line and field named: {proc.stderr}")
+    check(not (out / "logs" / "plant.log").exists(), "no process was started")
+
+
+def test_interrupt_stops_everything_cleanly():
+    out = Path(tempfile.mkdtemp(prefix="convoy-it-int-"))
+    shm_before = set(os.listdir("/dev/shm"))
+    proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(SCENARIOS / "convoy-10.pbtxt"),
+                             "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(6)
+    children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    check(len(children) >= 12, f"plant, supervisor and 10 agents running: {children}")
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=30)
+    check(proc.returncode == 130, f"exit 130 on interrupt, got {proc.returncode}")
+    alive = [pid for pid in children if Path(f"/proc/{pid}").exists()]
+    check(not alive, f"stray processes: {alive}")
+    leaked = [f for f in set(os.listdir("/dev/shm")) - shm_before if f.startswith("fastrtps")]
+    check(not leaked, f"stale shared-memory segments: {leaked}")
+
+
+def main():
+    global BIN, SCENARIOS
+    BIN, SCENARIOS, name = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+    test = globals().get("test_" + name)
+    if test is None:
+        print(f"unknown test {name}", file=sys.stderr)
+        return 2
+    try:
+        test()
+    except Failure as failure:
+        print(f"FAILED {name}: {failure}")
+        return 1
+    print(f"PASSED {name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
