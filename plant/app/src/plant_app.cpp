@@ -502,6 +502,10 @@ int PlantApp::Run() {
   Clock::time_point first_step{};  // when tick 0 was answered (after discovery and startup)
   std::vector<double> periods_ms;  // real time: wall time between consecutive tick starts
   if (realtime) periods_ms.reserve(ticks);
+  // Lockstep: wall time from writing the poses of a tick to having every answer (the loop
+  // round trip plant -> agents -> plant), tick 0 (discovery, startup) excluded.
+  std::vector<double> round_trips_us;
+  if (!realtime) round_trips_us.reserve(ticks);
   std::vector<std::uint64_t> rt_consecutive(n, 0);
   std::vector<char> have(n, 0);
   std::uint64_t k = 0;
@@ -524,8 +528,13 @@ int PlantApp::Run() {
         std::lock_guard lock(s.mutex);
         s.scheduler.BeginTick(k, Clock::now());
       }
+      const auto poses_written = Clock::now();
       s.WritePoses();
       const Impl::WaitResult wait = s.WaitForAnswers(stop_code_);
+      if (k > 0 && !realtime) {
+        round_trips_us.push_back(
+            std::chrono::duration<double, std::micro>(Clock::now() - poses_written).count());
+      }
       if (wait == Impl::WaitResult::kStopped) break;
       if (wait == Impl::WaitResult::kStartupTimeout) {
         error_ = "no torques for tick 0 from robot(s) " + JoinIds(scenario, s.missing_at_startup) +
@@ -631,6 +640,15 @@ int PlantApp::Run() {
            << s.nonfinite_samples.load() << "; unknown_robot " << s.unknown_samples.load()
            << "; plant_nonfinite_inputs " << s.world->nonfinite_input_count();
     std::string stats = detail.str();
+    if (!realtime) {
+      char buffer[200];
+      std::snprintf(buffer, sizeof buffer,
+                    "ticks_per_s %.1f; round_trip p50 %.1f us, p99 %.1f us; startup_s %.3f; ",
+                    wall_s > 0.0 ? static_cast<double>(k) / wall_s : 0.0,
+                    Percentile(round_trips_us, 0.50), Percentile(round_trips_us, 0.99),
+                    std::chrono::duration<double>(wall_origin - run_start).count());
+      stats = buffer + stats;
+    }
     if (realtime) {
       char buffer[160];
       std::snprintf(buffer, sizeof buffer,

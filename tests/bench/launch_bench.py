@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""Benchmarks of the distributed convoy (`convoy launch`), printed as figures (not a test).
+
+  1. Loop round trip plant -> agent -> plant for N = 1 (lockstep, the plant's own timing of
+     "poses written -> every answer in") against a raw Fast DDS ping-pong of the same message
+     types (convoy_dds_pingpong) run in the same invocation: ratio of medians.
+  2. Lockstep ticks per second, free running, dt = 5 ms, N = 1, 2, 4, 8, 16, 32 (model plant, so
+     the figure is the middleware and process cost), and per-robot cost relative to N = 4.
+  3. Real-time mode at 200 Hz, N = 16: tick period p50/p99 and the deadline-miss rate.
+  4. Time until every participant is matched (the plant's tick 0 answered by all agents, which
+     needs plant <-> agent and supervisor -> agent matching), N = 8, 32, 100 (100 agents on
+     one host, with the discovery server).
+
+Usage: tests/bench/launch_bench.py [--bin build/bin] [--quick]
+"""
+import argparse
+import json
+import math
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def chain_scenario(n, duration_s, step_s=0.005, mode="LOCKSTEP"):
+    lines = [f'name: "bench-chain-{n}"', f"step_s: {step_s}", f"duration_s: {duration_s}",
+             "plant_substeps: 5",
+             "leader_trajectory { lissajous { amplitude_x_m: 1 amplitude_y_m: 1 "
+             "omega_x_rad_s: 0.20943951023931953 omega_y_rad_s: 0.41887902047863906 } }",
+             "robot_defaults { formation { d_m: 0.5 alpha_rad: 0.7853981633974483 theta_rad: 0 } }",
+             f"plant {{ mode: {mode} lockstep_deadline_ms: 1000 }}"]
+    for k in range(1, n + 1):
+        s = 0.5 * (k - 1)
+        leader = f" leader_id: {k - 1}" if k > 1 else ""
+        lines.append(f"robot {{ id: {k}{leader} initial_pose {{ x_m: {1 - s * math.cos(math.pi / 4):.4f} "
+                     f"y_m: {s * math.sin(math.pi / 4):.4f} theta_rad: 0 }} }}")
+    path = Path(tempfile.mkdtemp(prefix="convoy-bench-")) / f"chain-{n}.pbtxt"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def launch(bin_dir, scenario, *args, timeout_s=900):
+    out = scenario.parent / "out"
+    cmd = [str(bin_dir / "convoy"), "launch", str(scenario), "--out", str(out), "--quiet", *args]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr}")
+    summary = json.loads((out / "summary.json").read_text())
+    stats = next(e["detail"] for e in summary["events"] if e["kind"].endswith("_stats"))
+    return summary, stats
+
+
+def number(pattern, text):
+    match = re.search(pattern, text)
+    if not match:
+        raise RuntimeError(f"'{pattern}' not found in: {text}")
+    return float(match.group(1))
+
+
+def pingpong(bin_dir, round_trips):
+    proc = subprocess.run([str(bin_dir / "convoy_dds_pingpong"), "--round-trips", str(round_trips)],
+                          capture_output=True, text=True, timeout=300, check=True)
+    return number(r"median\D*([\d.]+)", proc.stdout), proc.stdout.strip()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--bin", default=str(Path(__file__).resolve().parents[2] / "build" / "bin"))
+    parser.add_argument("--quick", action="store_true", help="shorter runs, N = 100 skipped")
+    args = parser.parse_args()
+    bin_dir = Path(args.bin)
+    duration = 5 if args.quick else 10
+
+    print("1. loop round trip, N = 1 (lockstep) vs raw Fast DDS ping-pong, same invocation")
+    raw_median, raw_text = pingpong(bin_dir, 2000 if args.quick else 5000)
+    _, stats = launch(bin_dir, chain_scenario(1, duration), "--plant", "model")
+    loop_p50 = number(r"round_trip p50 ([\d.]+) us", stats)
+    loop_p99 = number(r"p99 ([\d.]+) us", stats)
+    print(f"   raw ping-pong: {raw_text.splitlines()[-1]}")
+    print(f"   convoy loop:   p50 {loop_p50:.1f} us, p99 {loop_p99:.1f} us")
+    print(f"   ratio of medians (target <= 1.2): {loop_p50 / raw_median:.2f}")
+
+    print(f"\n2. lockstep ticks/s, free running, dt = 5 ms, {duration} s of sim time, model plant")
+    per_robot = {}
+    for n in (1, 2, 4, 8, 16, 32):
+        started = time.monotonic()
+        _, stats = launch(bin_dir, chain_scenario(n, duration), "--plant", "model")
+        tps = number(r"ticks_per_s ([\d.]+)", stats)
+        per_robot[n] = 1e6 / (tps * n)
+        print(f"   N = {n:2d}: {tps:8.1f} ticks/s ({tps * 0.005:5.2f}x real time), "
+              f"{per_robot[n]:7.1f} us per robot-tick, misses {number(r'deadline_misses (\d+)', stats):.0f}, "
+              f"launch wall {time.monotonic() - started:.1f} s")
+    print(f"   N = 32 target >= 600 ticks/s; per-robot cost N = 32 / N = 4 (target <= 1.5): "
+          f"{per_robot[32] / per_robot[4]:.2f}")
+
+    print("\n3. real time, 200 Hz, N = 16")
+    _, stats = launch(bin_dir, chain_scenario(16, duration, mode="REAL_TIME"), "--plant", "model")
+    ticks = duration / 0.005
+    misses = number(r"deadline_misses (\d+)", stats)
+    print(f"   {stats.split('; deadline')[0]}")
+    print(f"   deadline-miss rate: {misses / (ticks * 16):.4%} of robot-ticks ({misses:.0f})")
+
+    print("\n4. time until all participants are matched (tick 0 answered by every agent)")
+    for n in (8, 32) if args.quick else (8, 32, 100):
+        _, stats = launch(bin_dir, chain_scenario(n, 1), "--plant", "model")
+        print(f"   N = {n:3d} agents (+ plant, supervisor, launcher"
+              f"{', discovery server' if n > 16 else ''}): {number(r'startup_s ([\d.]+)', stats):.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
