@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -95,29 +94,6 @@ bool Spawn(Child& child) {
   return true;
 }
 
-// Holds a host-wide lock on one DDS domain id for the launch's lifetime, so two launches on
-// one host never share a domain.
-class DomainLock {
- public:
-  bool TryLock(int domain_id) {
-    const std::string path = "/tmp/convoy-launch-domain-" + std::to_string(domain_id) + ".lock";
-    fd_ = open(path.c_str(), O_RDWR | O_CREAT, 0666);
-    if (fd_ < 0) return false;
-    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      close(fd_);
-      fd_ = -1;
-      return false;
-    }
-    return true;
-  }
-  ~DomainLock() {
-    if (fd_ >= 0) close(fd_);
-  }
-
- private:
-  int fd_ = -1;
-};
-
 fs::path BinaryDir() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
@@ -147,7 +123,7 @@ class Launch {
   fs::path out_dir_, bin_dir_;
   int domain_id_ = 0;
   std::string participant_profile_ = "convoy_default";
-  DomainLock domain_lock_;
+  std::optional<dds::DomainClaim> domain_claim_;  // held for the launch's lifetime
   std::vector<Child> children_;
   std::vector<bool> fault_done_;
   struct PendingContinue {
@@ -196,23 +172,21 @@ bool Launch::Prepare(std::string* error) {
       *error = "--domain: expected 0..232, got " + std::to_string(domain_id_);
       return false;
     }
-    if (!domain_lock_.TryLock(domain_id_)) {
-      *error = "DDS domain " + std::to_string(domain_id_) + " is in use by another launch";
+    domain_claim_ = dds::DomainClaim::TryClaim(static_cast<std::uint32_t>(domain_id_));
+    if (!domain_claim_) {
+      *error = "DDS domain " + std::to_string(domain_id_) +
+               " is held by another launch or test on this host";
       return false;
     }
   } else {
-    bool found = false;
-    for (int i = 0; i <= 232 && !found; ++i) {
-      const int candidate = (scenario_.dds.domain_id + i) % 233;
-      if (domain_lock_.TryLock(candidate)) {
-        domain_id_ = candidate;
-        found = true;
-      }
-    }
-    if (!found) {
-      *error = "no free DDS domain on this host (all 233 held by other launches)";
+    try {
+      domain_claim_ =
+          dds::DomainClaim::ClaimFree(0, 232, static_cast<std::uint32_t>(scenario_.dds.domain_id));
+    } catch (const std::exception& e) {
+      *error = e.what();
       return false;
     }
+    domain_id_ = static_cast<int>(domain_claim_->domain_id());
   }
   options_.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
 
@@ -225,9 +199,9 @@ bool Launch::Prepare(std::string* error) {
   }
   const std::string common_scenario = fs::absolute(options_.scenario_path).string();
   auto dds_args = [&](std::vector<std::string> argv) {
-    for (std::string arg : {std::string("--domain"), std::to_string(domain_id_),
-                            std::string("--profiles-file"), options_.profiles_file,
-                            std::string("--participant-profile"), participant_profile_}) {
+    for (std::string arg :
+         {std::string("--domain"), std::to_string(domain_id_), std::string("--profiles-file"),
+          options_.profiles_file, std::string("--participant-profile"), participant_profile_}) {
       argv.push_back(std::move(arg));
     }
     return argv;
@@ -238,7 +212,9 @@ bool Launch::Prepare(std::string* error) {
     const int port = 11811 + domain_id_;
     const std::string server = "127.0.0.1:" + std::to_string(port);
     setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
-    Child discovery{Child::Kind::kDiscovery, "discovery server", 0,
+    Child discovery{Child::Kind::kDiscovery,
+                    "discovery server",
+                    0,
                     {"/usr/bin/fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p",
                      std::to_string(port)},
                     out_dir_ / "logs" / "discovery-server.log"};
@@ -246,20 +222,20 @@ bool Launch::Prepare(std::string* error) {
   } else {
     unsetenv("ROS_DISCOVERY_SERVER");
   }
-  children_.push_back({Child::Kind::kSupervisor, "supervisor", 0,
-                       dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario",
-                                 common_scenario}),
-                       out_dir_ / "logs" / "supervisor.log"});
+  children_.push_back(
+      {Child::Kind::kSupervisor, "supervisor", 0,
+       dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario", common_scenario}),
+       out_dir_ / "logs" / "supervisor.log"});
   for (const scenario::RobotConfig& robot : scenario_.robots) {
     children_.push_back({Child::Kind::kAgent, "agent " + std::to_string(robot.id), robot.id,
                          dds_args({(bin_dir_ / "convoy-agent").string(), "--robot-id",
                                    std::to_string(robot.id), "--scenario", common_scenario}),
                          out_dir_ / "logs" / ("agent-" + std::to_string(robot.id) + ".log")});
   }
-  std::vector<std::string> plant = dds_args(
-      {(bin_dir_ / "convoy-plant").string(), "--scenario", common_scenario, "--plant",
-       ToString(options_.plant), "--out", fs::absolute(out_dir_).string(), "--summary-mode",
-       "launch"});
+  std::vector<std::string> plant =
+      dds_args({(bin_dir_ / "convoy-plant").string(), "--scenario", common_scenario, "--plant",
+                ToString(options_.plant), "--out", fs::absolute(out_dir_).string(),
+                "--summary-mode", "launch"});
   if (options_.mode) {
     plant.push_back("--mode");
     plant.push_back(*options_.mode);
@@ -396,9 +372,9 @@ void Launch::ShowProgress(const msg::PlantStatus& status, bool force) {
   if (!force && now - last_progress_ < period) return;
   last_progress_ = now;
   std::fprintf(stderr, "%slaunch t = %6.1f / %.1f s  (%.1fx real time, %llu deadline misses)%s",
-               tty_ ? "\r" : "", static_cast<double>(status.stamp_ns()) * 1e-9,
-               status.duration_s(), status.real_time_factor(),
-               static_cast<unsigned long long>(status.deadline_misses()), tty_ ? "" : "\n");
+               tty_ ? "\r" : "", static_cast<double>(status.stamp_ns()) * 1e-9, status.duration_s(),
+               status.real_time_factor(), static_cast<unsigned long long>(status.deadline_misses()),
+               tty_ ? "" : "\n");
 }
 
 void Launch::StopAll() {
@@ -447,7 +423,8 @@ int Launch::Run() {
   if (!options_.quiet) {
     std::cerr << "convoy launch: " << scenario_.name << ", " << scenario_.robots.size()
               << " robots, DDS domain " << domain_id_
-              << (std::getenv("ROS_DISCOVERY_SERVER") ? ", discovery server " : ", SIMPLE discovery")
+              << (std::getenv("ROS_DISCOVERY_SERVER") ? ", discovery server "
+                                                      : ", SIMPLE discovery")
               << (std::getenv("ROS_DISCOVERY_SERVER") ? std::getenv("ROS_DISCOVERY_SERVER") : "")
               << "; logs in " << (out_dir_ / "logs").string() << "\n";
   }

@@ -204,3 +204,23 @@ TEST_F(DdsProfilesEndpoints, WaitForMatchedTimesOutWithoutPeers) {
 
 }  // namespace
 }  // namespace convoy::dds
+
+namespace convoy::dds {
+namespace {
+
+// Concurrent launches and tests claim DDS domains host-wide; a held domain is not handed out
+// again until its claim is released.
+TEST(DomainClaim, AHeldDomainIsNotClaimedTwice) {
+  DomainClaim first = DomainClaim::ClaimFree(200, 229, 7);
+  EXPECT_FALSE(DomainClaim::TryClaim(first.domain_id()).has_value());
+  DomainClaim second = DomainClaim::ClaimFree(200, 229, 7);
+  EXPECT_NE(second.domain_id(), first.domain_id());
+  const std::uint32_t released = first.domain_id();
+  { DomainClaim moved = std::move(first); }  // released with the moved-to claim
+  EXPECT_TRUE(DomainClaim::TryClaim(released).has_value());
+  EXPECT_FALSE(DomainClaim::TryClaim(233).has_value());
+  EXPECT_THROW(DomainClaim::ClaimFree(10, 5), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace convoy::dds

@@ -6,8 +6,10 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "convoy/dds/edge.hpp"
 #include "convoy/msg/convoy.h"
@@ -16,9 +18,14 @@ namespace convoy::dds::testing {
 
 // A domain id in 150..229 from the process id: ctest runs each test in its own process, so
 // concurrent tests land on different domains (and consecutive calls in one process differ).
+// A DDS domain of this test process's own: claimed host-wide (convoy::dds::DomainClaim), so
+// tests running at the same time never share a domain; held until the process exits.
 inline uint32_t TestDomainId() {
-  static std::atomic<int> calls = 0;
-  return 150 + static_cast<uint32_t>((getpid() + 37 * calls++) % 80);
+  static std::mutex mutex;
+  static std::vector<convoy::dds::DomainClaim> claims;
+  std::lock_guard lock(mutex);
+  claims.push_back(convoy::dds::DomainClaim::ClaimFree(150, 229, static_cast<uint32_t>(getpid())));
+  return claims.back().domain_id();
 }
 
 // Robot ids specific to this process, so a stray sample from another test on the same domain

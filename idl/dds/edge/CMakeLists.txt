@@ -5,6 +5,7 @@ set(convoy_dds_profiles_source ${PROJECT_SOURCE_DIR}/deploy/dds/convoy_profiles.
 set(convoy_dds_profiles_installed_dir share/convoy/dds)
 
 add_library(convoy_dds
+  src/domain_claim.cpp
   src/endpoint.cpp
   src/participant.cpp
   src/return_code.cpp

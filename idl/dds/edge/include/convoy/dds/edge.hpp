@@ -1,5 +1,6 @@
 #pragma once
 // The thin typed DDS edge of convoy: Participant, Writer<T>, Reader<T>, WaitForMatched.
+#include "convoy/dds/domain_claim.hpp"     // IWYU pragma: export
 #include "convoy/dds/participant.hpp"      // IWYU pragma: export
 #include "convoy/dds/reader.hpp"           // IWYU pragma: export
 #include "convoy/dds/return_code.hpp"      // IWYU pragma: export
