@@ -10,42 +10,10 @@
 #include <cstdlib>
 #include <new>
 
+#include "allocation_counter.hpp"
 #include "convoy/control/controller.hpp"
 #include "convoy/control/gpio.hpp"
 #include "convoy/control/trajectory.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* CountedAllocate(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-
-void* CountedAllocateAligned(std::size_t size, std::align_val_t alignment) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t align = static_cast<std::size_t>(alignment);
-  const std::size_t rounded = (size + align - 1) / align * align;
-  if (void* p = std::aligned_alloc(align, rounded == 0 ? align : rounded)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) { return CountedAllocate(size); }
-void* operator new[](std::size_t size) { return CountedAllocate(size); }
-void* operator new(std::size_t size, std::align_val_t a) { return CountedAllocateAligned(size, a); }
-void* operator new[](std::size_t size, std::align_val_t a) {
-  return CountedAllocateAligned(size, a);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace convoy::control {
 namespace {
@@ -87,14 +55,14 @@ void BM_LeaderStep(benchmark::State& state, ControllerKind kind) {
   const Inputs& in = SampleInputs();
   ControllerState controller;
   std::size_t i = 0;
-  const long allocations_before = g_allocations.load();
+  const long allocations_before = convoy::testing::AllocationCount();
   for (auto _ : state) {
     const ControlOutput out =
         LeaderStep(params, controller, in.q_leader[i], in.q_reference[i], kDt);
     benchmark::DoNotOptimize(out);
     i = (i + 1) & (kSamples - 1);
   }
-  ReportAllocations(state, g_allocations.load() - allocations_before);
+  ReportAllocations(state, convoy::testing::AllocationCount() - allocations_before);
 }
 
 void BM_FollowerStep(benchmark::State& state, ControllerKind kind) {
@@ -102,14 +70,14 @@ void BM_FollowerStep(benchmark::State& state, ControllerKind kind) {
   const Inputs& in = SampleInputs();
   ControllerState controller;
   std::size_t i = 0;
-  const long allocations_before = g_allocations.load();
+  const long allocations_before = convoy::testing::AllocationCount();
   for (auto _ : state) {
     const ControlOutput out = FollowerStep(params, controller, in.q_leader[i], in.q_follower[i],
                                            in.eta_reference[i], kDt);
     benchmark::DoNotOptimize(out);
     i = (i + 1) & (kSamples - 1);
   }
-  ReportAllocations(state, g_allocations.load() - allocations_before);
+  ReportAllocations(state, convoy::testing::AllocationCount() - allocations_before);
 }
 
 void BM_StepGpio(benchmark::State& state) {
@@ -118,13 +86,13 @@ void BM_StepGpio(benchmark::State& state) {
   GpioState observer;
   ResetGpio(observer, Vec3::Zero());
   std::size_t i = 0;
-  const long allocations_before = g_allocations.load();
+  const long allocations_before = convoy::testing::AllocationCount();
   for (auto _ : state) {
     StepGpio(gpio, observer, in.q_leader[i] - in.q_reference[i], in.q_follower[i]);
     benchmark::DoNotOptimize(observer);
     i = (i + 1) & (kSamples - 1);
   }
-  ReportAllocations(state, g_allocations.load() - allocations_before);
+  ReportAllocations(state, convoy::testing::AllocationCount() - allocations_before);
 }
 
 BENCHMARK_CAPTURE(BM_LeaderStep, adrc, ControllerKind::kAdrc);

@@ -9,6 +9,6 @@ add_executable(convoy_control_tests
   omni_model_test.cpp
   trajectory_test.cpp
 )
-target_link_libraries(convoy_control_tests PRIVATE convoy::control GTest::gmock GTest::gtest_main)
+target_link_libraries(convoy_control_tests PRIVATE convoy::control convoy_test_allocation_counter GTest::gmock GTest::gtest_main)
 convoy_strict_warnings(convoy_control_tests)
 gtest_discover_tests(convoy_control_tests PROPERTIES LABELS unit)

@@ -11,61 +11,26 @@
 
 #include <LinearMath/btAlignedAllocator.h>
 
+#include "allocation_counter.hpp"
 #include "convoy/plant/plant.hpp"
 #include "test_support.hpp"
 
 namespace {
-std::atomic<long> g_allocations{0};
-
-void* CountedAllocate(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-
-void* CountedAllocateAligned(std::size_t size, std::align_val_t alignment) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t align = static_cast<std::size_t>(alignment);
-  const std::size_t rounded = (size + align - 1) / align * align;
-  if (void* p = std::aligned_alloc(align, rounded == 0 ? align : rounded)) return p;
-  throw std::bad_alloc();
-}
-
 void* BulletAllocate(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  convoy::testing::CountAllocation();
   return std::malloc(size);
 }
 void BulletFree(void* p) { std::free(p); }
 }  // namespace
 
-void* operator new(std::size_t size) { return CountedAllocate(size); }
-void* operator new[](std::size_t size) { return CountedAllocate(size); }
-void* operator new(std::size_t size, std::align_val_t a) { return CountedAllocateAligned(size, a); }
-void* operator new[](std::size_t size, std::align_val_t a) {
-  return CountedAllocateAligned(size, a);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-
 namespace convoy::plant {
 namespace {
+
+using convoy::testing::AllocationsIn;
 
 using testing::At;
 using testing::OmniParams;
 using testing::Vec3;
-
-template <class Body>
-long AllocationsIn(Body&& body) {
-  const long before = g_allocations.load();
-  body();
-  return g_allocations.load() - before;
-}
 
 // Both allocators count (Bullet's default one is malloc, so blocks allocated before the hook
 // are freed correctly by BulletFree).
@@ -76,7 +41,8 @@ class Allocation : public ::testing::Test {
 };
 
 TEST_F(Allocation, CounterSeesBothAllocators) {
-  EXPECT_EQ(AllocationsIn([] { auto v = std::make_unique<std::vector<double>>(10); }), 2);
+  // Direct calls: a new-expression's allocation may be elided by the compiler (C++14).
+  EXPECT_EQ(AllocationsIn([] { ::operator delete(::operator new(64)); }), 1);
   EXPECT_EQ(AllocationsIn([] { btAlignedFree(btAlignedAlloc(64, 16)); }), 1);
 }
 

@@ -4,7 +4,7 @@ add_executable(convoy_scenario_tests
   scenario_files_test.cpp
   scenario_model_test.cpp
   scenario_allocation_test.cpp)
-target_link_libraries(convoy_scenario_tests PRIVATE convoy::scenario GTest::gtest_main)
+target_link_libraries(convoy_scenario_tests PRIVATE convoy::scenario convoy_test_allocation_counter GTest::gtest_main)
 cmake_path(SET convoy_scenario_dir NORMALIZE "${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/scenarios")
 target_compile_definitions(convoy_scenario_tests PRIVATE
   CONVOY_SCENARIO_DIR="${convoy_scenario_dir}")
