@@ -33,15 +33,13 @@ namespace {
 
 using control::Vec3;
 
-// A DDS domain of this test process's own: claimed host-wide (convoy::dds::DomainClaim), so
-// tests running at the same time never share a domain; held until the process exits.
+// A DDS domain of this test process's own, the same on every call: claimed host-wide
+// (convoy::dds::DomainClaim), so tests running at the same time never share a domain; held
+// until the process exits.
 inline std::uint32_t TestDomainId() {
-  static std::mutex mutex;
-  static std::vector<convoy::dds::DomainClaim> claims;
-  std::lock_guard lock(mutex);
-  claims.push_back(
-      convoy::dds::DomainClaim::ClaimFree(150, 229, static_cast<std::uint32_t>(getpid())));
-  return claims.back().domain_id();
+  static const convoy::dds::DomainClaim claim =
+      convoy::dds::DomainClaim::ClaimFree(150, 229, static_cast<std::uint32_t>(getpid()));
+  return claim.domain_id();
 }
 
 std::string ReadFile(const std::filesystem::path& path) {

@@ -26,15 +26,13 @@ namespace convoy::supervisor::testing {
 using namespace std::chrono_literals;
 
 // A domain in 150..229 from the process id (ctest runs each test in its own process).
-// A DDS domain of this test process's own: claimed host-wide (convoy::dds::DomainClaim), so
-// tests running at the same time never share a domain; held until the process exits.
+// A DDS domain of this test process's own, the same on every call: claimed host-wide
+// (convoy::dds::DomainClaim), so tests running at the same time never share a domain; held
+// until the process exits.
 inline std::uint32_t TestDomainId() {
-  static std::mutex mutex;
-  static std::vector<convoy::dds::DomainClaim> claims;
-  std::lock_guard lock(mutex);
-  claims.push_back(
-      convoy::dds::DomainClaim::ClaimFree(150, 229, static_cast<std::uint32_t>(getpid())));
-  return claims.back().domain_id();
+  static const convoy::dds::DomainClaim claim =
+      convoy::dds::DomainClaim::ClaimFree(150, 229, static_cast<std::uint32_t>(getpid()));
+  return claim.domain_id();
 }
 
 inline dds::ParticipantConfig TestParticipantConfig(std::uint32_t domain_id,
