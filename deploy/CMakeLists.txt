@@ -4,13 +4,14 @@ add_library(convoy_deploy
   src/launch.cpp
   src/metrics.cpp
   src/plant_setup.cpp
+  src/record_sink.cpp
   src/run_summary.cpp
   src/simulation.cpp
 )
 add_library(convoy::deploy ALIAS convoy_deploy)
 target_include_directories(convoy_deploy PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(convoy_deploy PUBLIC convoy::agents convoy::supervisor convoy::scenario convoy::plant convoy::dds)
+target_link_libraries(convoy_deploy PUBLIC convoy::agents convoy::supervisor convoy::scenario convoy::record convoy::plant convoy::dds)
 convoy_strict_warnings(convoy_deploy)
 
 add_executable(convoy src/convoy_main.cpp)

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "convoy/deploy/launch.hpp"
+#include "convoy/deploy/record_sink.hpp"
 #include "convoy/deploy/run_summary.hpp"
 #include "convoy/deploy/simulation.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -33,6 +34,7 @@ struct SimCommand {
   std::string out_dir;
   PlantKind plant = PlantKind::kModel;
   bool write_csv = true;
+  bool write_record = true;
   bool quiet = false;
 };
 
@@ -42,9 +44,10 @@ void AddSimCommand(CLI::App& app, SimCommand& sim) {
       "Run a scenario in one process, without DDS: every robot runs the same agent core\n"
       "(observer + controller) as its agent process would, against the model plant of the\n"
       "paper's Eq. 2 (RK4, plant_substeps per control step) or the Bullet plant. Writes\n"
-      "DIR/summary.json (the indices J per robot, see README) and DIR/ticks.csv (one row per\n"
-      "robot per tick: true pose, reference, true error, torques, disturbance estimate), and\n"
-      "prints the table of figures.");
+      "DIR/summary.json (the indices J per robot, see README), DIR/ticks.csv (one row per\n"
+      "robot per tick: true pose, reference, true error, torques, disturbance estimate) and\n"
+      "DIR/run.record (the same per tick, the scenario and the events, as crash-safe framed\n"
+      "protobuf records), and prints the table of figures.");
   cmd->add_option("scenario", sim.scenario_path,
                   "scenario file (protobuf text, e.g. deploy/scenarios/paper-sim.pbtxt)")
       ->required()
@@ -56,6 +59,8 @@ void AddSimCommand(CLI::App& app, SimCommand& sim) {
       ->transform(CLI::CheckedTransformer(plants, CLI::ignore_case))
       ->default_str("model");
   cmd->add_flag("!--no-csv", sim.write_csv, "do not write ticks.csv");
+  cmd->add_flag("--record,!--no-record", sim.write_record,
+                "write run.record (default; --no-record: do not)");
   cmd->add_flag("--quiet,-q", sim.quiet, "print no progress and no table");
 }
 
@@ -112,11 +117,21 @@ int RunSim(const SimCommand& sim) {
   }
   try {
     std::unique_ptr<convoy::deploy::TickCsvWriter> csv;
+    std::unique_ptr<convoy::deploy::RecordSink> record;
     convoy::deploy::SimulationOptions options;
     options.plant = sim.plant;
     if (sim.write_csv) {
       csv = std::make_unique<convoy::deploy::TickCsvWriter>(out_dir / "ticks.csv");
-      options.on_sample = [&csv](const convoy::deploy::TickSample& s) { csv->Write(s); };
+    }
+    if (sim.write_record) {
+      record = std::make_unique<convoy::deploy::RecordSink>(out_dir / "run.record", scenario,
+                                                            sim.plant, "sim");
+    }
+    if (csv || record) {
+      options.on_sample = [&csv, &record](const convoy::deploy::TickSample& s) {
+        if (csv) csv->Write(s);
+        if (record) record->Add(s);
+      };
     }
     const bool tty = isatty(STDERR_FILENO) != 0;
     if (!sim.quiet) {
@@ -128,11 +143,17 @@ int RunSim(const SimCommand& sim) {
     const convoy::deploy::RunSummary summary = convoy::deploy::RunSimulation(scenario, options);
     if (!sim.quiet && tty) std::fprintf(stderr, "\r%60s\r", "");
     if (csv) csv->Flush();
+    if (record) {
+      // The sim learns its events from the summary, so they follow the ticks in the record.
+      for (const convoy::deploy::RunEvent& event : summary.events) record->AddEvent(event);
+      record->Finish(summary.wall_s);
+    }
     convoy::deploy::WriteSummaryJson(summary, out_dir / "summary.json");
     if (!sim.quiet) {
       convoy::deploy::PrintSummaryTable(summary, std::cout);
       std::cout << "wrote " << (out_dir / "summary.json").string()
-                << (csv ? " and " + (out_dir / "ticks.csv").string() : std::string()) << "\n";
+                << (csv ? ", " + (out_dir / "ticks.csv").string() : std::string())
+                << (record ? ", " + (out_dir / "run.record").string() : std::string()) << "\n";
     }
   } catch (const std::exception& error) {
     std::cerr << "convoy sim: " << error.what() << "\n";
