@@ -33,3 +33,12 @@ add_test(NAME RecordPythonReader
           --reader ${CMAKE_SOURCE_DIR}/idl/record/read_record.py
           --python-dir ${CMAKE_BINARY_DIR}/python)
 set_tests_properties(RecordPythonReader PROPERTIES LABELS unit TIMEOUT 60)
+# `convoy sim` (the binary): writes DIR/run.record by default, none with --no-record.
+add_test(NAME RecordConvoySimWritesRunRecord
+  COMMAND ${record_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_read_record.py
+          --writer $<TARGET_FILE:convoy_record_sample_writer>
+          --reader ${CMAKE_SOURCE_DIR}/idl/record/read_record.py
+          --python-dir ${CMAKE_BINARY_DIR}/python
+          --convoy $<TARGET_FILE:convoy>
+          --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt)
+set_tests_properties(RecordConvoySimWritesRunRecord PROPERTIES LABELS unit TIMEOUT 120)

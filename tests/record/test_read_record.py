@@ -14,6 +14,8 @@ def main():
     parser.add_argument("--writer", required=True)
     parser.add_argument("--reader", required=True)
     parser.add_argument("--python-dir", required=True)
+    parser.add_argument("--convoy", help="the convoy binary: also check `convoy sim`'s record")
+    parser.add_argument("--scenario", help="with --convoy: the scenario to run")
     args = parser.parse_args()
     failures = []
 
@@ -76,6 +78,24 @@ def main():
 
         code, _, err = read(os.path.join(tmp, "missing.record"))
         check(code == 2 and "missing.record" in err, "missing file: exit 2 naming it")
+
+        if args.convoy:
+            out = os.path.join(tmp, "sim")
+            subprocess.run([args.convoy, "sim", args.scenario, "--out", out, "-q", "--no-csv"],
+                           check=True, timeout=120)
+            code, text, err = read(os.path.join(out, "run.record"), "--json")
+            s = json.loads(text)
+            check(code == 0 and s["status"] == "end", f"convoy sim: a clean record ({err.strip()})")
+            check(s["header"]["scenario_name"] == "paper-sim", "convoy sim: header scenario")
+            check(s["ticks"] == 6000 and s["ticks_per_robot"] == {"1": 6000, "2": 6000},
+                  f"convoy sim: 6000 ticks of both robots ({s['ticks_per_robot']})")
+            check(s["footer"] is not None and s["footer"]["ticks"] == 6000, "convoy sim: footer")
+            out = os.path.join(tmp, "sim-no-record")
+            subprocess.run([args.convoy, "sim", args.scenario, "--out", out, "-q", "--no-record"],
+                           check=True, timeout=120)
+            check(not os.path.exists(os.path.join(out, "run.record")) and
+                  os.path.exists(os.path.join(out, "summary.json")),
+                  "convoy sim --no-record: summary.json, no run.record")
 
     print(f"read_record.py: {len(failures)} failed")
     return 1 if failures else 0
