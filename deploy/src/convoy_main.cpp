@@ -95,7 +95,7 @@ void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch) {
       ->check(CLI::IsMember({"auto", "simple", "server"}))
       ->default_str("auto");
   cmd->add_option("--timeout-s", launch.timeout_s,
-                  "wall-clock limit of the run (default 60 s + 20 x the duration)");
+                  "wall-clock limit of the run (default 60 s + 1 s per robot + 20 x the duration)");
   cmd->add_flag("--quiet,-q", launch.quiet, "print no progress and no table");
 }
 

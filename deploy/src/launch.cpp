@@ -222,10 +222,14 @@ bool Launch::Prepare(std::string* error) {
   } else {
     unsetenv("ROS_DISCOVERY_SERVER");
   }
-  children_.push_back(
-      {Child::Kind::kSupervisor, "supervisor", 0,
-       dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario", common_scenario}),
-       out_dir_ / "logs" / "supervisor.log"});
+  // Starting N processes on a small host takes time: the supervisor's grace before it declares
+  // a never-seen robot lost, and the plant's wait for tick 0, grow with N.
+  const std::string startup_grace_s = std::to_string(10 + robots / 2);
+  const std::string startup_timeout_s = std::to_string(30 + robots);
+  children_.push_back({Child::Kind::kSupervisor, "supervisor", 0,
+                       dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario",
+                                 common_scenario, "--startup-grace-s", startup_grace_s}),
+                       out_dir_ / "logs" / "supervisor.log"});
   for (const scenario::RobotConfig& robot : scenario_.robots) {
     children_.push_back({Child::Kind::kAgent, "agent " + std::to_string(robot.id), robot.id,
                          dds_args({(bin_dir_ / "convoy-agent").string(), "--robot-id",
@@ -235,7 +239,7 @@ bool Launch::Prepare(std::string* error) {
   std::vector<std::string> plant =
       dds_args({(bin_dir_ / "convoy-plant").string(), "--scenario", common_scenario, "--plant",
                 ToString(options_.plant), "--out", fs::absolute(out_dir_).string(),
-                "--summary-mode", "launch"});
+                "--summary-mode", "launch", "--startup-timeout-s", startup_timeout_s});
   if (options_.mode) {
     plant.push_back("--mode");
     plant.push_back(*options_.mode);
@@ -429,7 +433,9 @@ int Launch::Run() {
               << "; logs in " << (out_dir_ / "logs").string() << "\n";
   }
   const double timeout_s =
-      options_.timeout_s > 0.0 ? options_.timeout_s : 60.0 + 20.0 * scenario_.duration_s;
+      options_.timeout_s > 0.0
+          ? options_.timeout_s
+          : 60.0 + static_cast<double>(scenario_.robots.size()) + 20.0 * scenario_.duration_s;
   const auto started = Clock::now();
   int exit_code = kExitOk;
   try {

@@ -296,6 +296,7 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
     }
     model.Step(TorquesOf(answer), scenario.step_s);
   }
+  const auto last_good_pose = std::chrono::steady_clock::now();  // the watchdog's clock starts
   EXPECT_LE(resends, 5);
 
   // Status: one per control step, running, with the step's telemetry; liveliness alive.
@@ -324,10 +325,9 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
   }
 
   // The pose feed stops: within stale-ms the agent reports safe stop and answers zero torque.
-  const auto feed_stopped = std::chrono::steady_clock::now();
   ASSERT_TRUE(WaitUntil([&] { return received.LastStatus()->mode() == msg::MODE_SAFE_STOP; }, 3s));
-  const auto safe_after = std::chrono::steady_clock::now() - feed_stopped;
-  EXPECT_GE(safe_after, 350ms);  // ~500 ms after the last good pose (NaN sample ~ in between)
+  const auto safe_after = std::chrono::steady_clock::now() - last_good_pose;
+  EXPECT_GE(safe_after, 450ms);  // not before stale-ms (500 ms) after the last good pose
   {
     const msg::AgentStatus s = *received.LastStatus();
     EXPECT_EQ(s.step_status(), msg::STEP_NOT_RUN);

@@ -89,8 +89,9 @@ def main():
         _, stats = launch(bin_dir, chain_scenario(n, duration), "--plant", "model")
         tps = number(r"ticks_per_s ([\d.]+)", stats)
         per_robot[n] = 1e6 / (tps * n)
+        misses = number(r"deadline_misses (\d+)", stats)
         print(f"   N = {n:2d}: {tps:8.1f} ticks/s ({tps * 0.005:5.2f}x real time), "
-              f"{per_robot[n]:7.1f} us per robot-tick, misses {number(r'deadline_misses (\d+)', stats):.0f}, "
+              f"{per_robot[n]:7.1f} us per robot-tick, misses {misses:.0f}, "
               f"launch wall {time.monotonic() - started:.1f} s")
     print(f"   N = 32 target >= 600 ticks/s; per-robot cost N = 32 / N = 4 (target <= 1.5): "
           f"{per_robot[32] / per_robot[4]:.2f}")
@@ -104,9 +105,14 @@ def main():
 
     print("\n4. time until all participants are matched (tick 0 answered by every agent)")
     for n in (8, 32) if args.quick else (8, 32, 100):
-        _, stats = launch(bin_dir, chain_scenario(n, 1), "--plant", "model")
-        print(f"   N = {n:3d} agents (+ plant, supervisor, launcher"
-              f"{', discovery server' if n > 16 else ''}): {number(r'startup_s ([\d.]+)', stats):.2f} s")
+        try:
+            _, stats = launch(bin_dir, chain_scenario(n, 1), "--plant", "model")
+        except RuntimeError as failure:
+            print(f"   N = {n:3d}: FAILED: {str(failure).splitlines()[-1]}")
+            continue
+        startup_s = number(r"startup_s ([\d.]+)", stats)
+        server = ", discovery server" if n > 16 else ""
+        print(f"   N = {n:3d} agents (+ plant, supervisor, launcher{server}): {startup_s:.2f} s")
     return 0
 
 

@@ -20,7 +20,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr std::int64_t kMsNs = 1'000'000;
-constexpr std::int64_t kStatusPeriodNs = 100 * kMsNs;     // status while no step runs
+constexpr std::int64_t kStatusPeriodNs = 100 * kMsNs;  // status while no step runs
+// Status after answers, at most this often: a reliable sample (and its acknowledgements) per
+// tick would cost as much as the control loop itself in a fast lockstep run; liveliness is
+// asserted separately and the plant gets each step's telemetry with the torques.
+constexpr std::int64_t kAnswerStatusPeriodNs = 20 * kMsNs;
 constexpr std::int64_t kLivelinessPeriodNs = 80 * kMsNs;  // < 100 ms, lease 500 ms
 constexpr std::int64_t kMaxWaitNs = 50 * kMsNs;           // stop flag poll
 
@@ -302,7 +306,9 @@ int AgentApp::Run() {
     }
     const std::int64_t sent_ns = NowNs();
     last_loop_time_ns = sent_ns - out.pose_wall_ns;
-    publish_status(sent_ns, last_loop_time_ns);
+    if (sent_ns - last_status_ns >= kAnswerStatusPeriodNs) {
+      publish_status(sent_ns, last_loop_time_ns);
+    }
   };
 
   while (!StopRequested()) {
@@ -396,6 +402,7 @@ int AgentApp::Run() {
                   ToString(status.mode), status.own_pose_stale ? " (own pose stale)" : "",
                   status.leader_pose_stale ? " (leader pose stale)" : "");
       logged_mode = status.mode;
+      publish_status(NowNs(), last_loop_time_ns);  // a mode change is news: say it at once
     }
 
     now_ns = NowNs();

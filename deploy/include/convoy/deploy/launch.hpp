@@ -16,11 +16,11 @@ struct LaunchOptions {
   std::string scenario_path;
   std::string out_dir;
   PlantKind plant = PlantKind::kBullet;
-  std::optional<std::string> mode;           // "lockstep" | "realtime"; default: the scenario's
-  std::optional<int> domain_id;              // default: a domain no other launch on the host holds
-  std::string profiles_file;                 // default: convoy::dds::ResolveProfilesFile()
-  std::string discovery = "auto";            // "auto" | "simple" | "server"
-  double timeout_s = 0.0;                    // wall-clock limit; 0: 60 s + 20 x the duration
+  std::optional<std::string> mode;  // "lockstep" | "realtime"; default: the scenario's
+  std::optional<int> domain_id;     // default: a domain no other launch on the host holds
+  std::string profiles_file;        // default: convoy::dds::ResolveProfilesFile()
+  std::string discovery = "auto";   // "auto" | "simple" | "server"
+  double timeout_s = 0.0;           // wall-clock limit; 0: 60 s + 1 s per robot + 20 x the duration
   bool quiet = false;
 };
 
