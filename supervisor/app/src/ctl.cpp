@@ -105,10 +105,16 @@ int CtlListImpl(const CtlOptions& options, std::ostream& out) {
   dds::Reader<msg::AgentStatus> statuses(participant, std::move(status_options));
   // Discovery first (a participant created right after another one of the same process was
   // deleted can take seconds to be matched), then listen_s of samples.
-  dds::WaitUntilMatched(
-      [&] { return std::max(assignments.MatchedCount(), statuses.MatchedCount()); }, 1,
-      Ms(4.0 * options.listen_s));
+  // Each reader on its own: under load the status stream can match well before the
+  // supervisor's (transient-local) assignments arrive, and a list without roles misleads.
+  const bool assignments_matched = dds::WaitUntilMatched([&] { return assignments.MatchedCount(); },
+                                                         1, Ms(4.0 * options.listen_s));
+  dds::WaitUntilMatched([&] { return statuses.MatchedCount(); }, 1, Ms(4.0 * options.listen_s));
   std::this_thread::sleep_for(Ms(options.listen_s));
+  if (!assignments_matched) {
+    out << "note: no supervisor (assignment writer) seen on domain " << options.domain_id
+        << ": roles are unknown\n";
+  }
 
   std::set<dds::RobotId> ids;
   for (dds::RobotId id : assignments.Keys()) ids.insert(id);
