@@ -1,4 +1,4 @@
-# convoy::deploy: the `convoy` command line (sim, and later launch/ctl/report), run summaries,
+# convoy::deploy: the `convoy` command line (sim, launch, ctl, report), run summaries,
 # metrics; plus the launcher scripts, DDS profiles (dds/) and scenarios (scenarios/).
 add_library(convoy_deploy
   src/launch.cpp
@@ -17,4 +17,9 @@ convoy_strict_warnings(convoy_deploy)
 add_executable(convoy src/convoy_main.cpp)
 target_link_libraries(convoy PRIVATE convoy::deploy convoy::supervisor_app CLI11::CLI11)
 convoy_strict_warnings(convoy)
+# `convoy report` runs the report script from the source tree with record_pb2.py from this build.
+target_compile_definitions(convoy PRIVATE
+  CONVOY_REPORT_SCRIPT="${CMAKE_SOURCE_DIR}/deploy/report/convoy_report.py"
+  CONVOY_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+add_dependencies(convoy convoy_record_python)
 install(TARGETS convoy RUNTIME DESTINATION bin)

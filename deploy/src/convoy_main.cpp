@@ -2,9 +2,12 @@
 //   convoy sim SCENARIO --out DIR      run a scenario in one process (no DDS)
 //   convoy launch SCENARIO --out DIR   run it as processes: plant, supervisor, one agent per robot
 //   convoy ctl list|remove|reinsert|set-formation   talk to a running convoy
+//   convoy report DIR [DIR2 ...] --out OUT    the paper's figures and report.md from run records
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -13,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "convoy/deploy/launch.hpp"
 #include "convoy/deploy/record_sink.hpp"
@@ -28,6 +32,15 @@ using convoy::deploy::PlantKind;
 
 constexpr int kExitBadInput = 2;
 constexpr int kExitRunFailed = 1;
+// `convoy report` runs deploy/report/convoy_report.py with the system interpreter: it has the
+// Debian packages python3-matplotlib and python3-protobuf (a pyenv/venv python3 may not).
+constexpr const char* kReportPython = "/usr/bin/python3";
+
+struct ReportCommand {
+  std::vector<std::string> run_dirs;
+  std::string out_dir;
+  bool write_csv = false;
+};
 
 struct SimCommand {
   std::string scenario_path;
@@ -36,6 +49,7 @@ struct SimCommand {
   bool write_csv = true;
   bool write_record = true;
   bool quiet = false;
+  bool report = false;
 };
 
 void AddSimCommand(CLI::App& app, SimCommand& sim) {
@@ -62,6 +76,25 @@ void AddSimCommand(CLI::App& app, SimCommand& sim) {
   cmd->add_flag("--record,!--no-record", sim.write_record,
                 "write run.record (default; --no-record: do not)");
   cmd->add_flag("--quiet,-q", sim.quiet, "print no progress and no table");
+  cmd->add_flag("--report", sim.report,
+                "at the end, run `convoy report` on DIR into DIR/report (needs the record)");
+}
+
+void AddReportCommand(CLI::App& app, ReportCommand& report) {
+  CLI::App* cmd = app.add_subcommand(
+      "report",
+      "The paper's figures from run records: reads DIR/run.record and DIR/summary.json of\n"
+      "each run and writes into OUT trajectories.png, errors_followers.png, errors_leader.png,\n"
+      "torques.png, disturbances.png, indices.png and report.md (runs, events, the indices J\n"
+      "recomputed from the record next to summary.json's). Two or more runs are overlaid and\n"
+      "compared. Runs deploy/report/convoy_report.py with /usr/bin/python3 (Debian packages\n"
+      "python3-matplotlib, python3-protobuf). Exit status: the script's (0 done, 2 bad input).");
+  cmd->add_option("dirs", report.run_dirs, "run output directories (of `convoy sim`)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out,-o", report.out_dir, "output directory (created if missing)")->required();
+  cmd->add_flag("--csv", report.write_csv,
+                "also write OUT/<run>_ticks.csv (one row per robot per tick, with units)");
 }
 
 void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch) {
@@ -99,7 +132,62 @@ void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch) {
   cmd->add_flag("--quiet,-q", launch.quiet, "print no progress and no table");
 }
 
+// Runs convoy_report.py and returns its exit status (128 + signal if it was killed).
+int RunReport(const ReportCommand& report) {
+  if (access(kReportPython, X_OK) != 0) {
+    std::cerr << "convoy report: " << kReportPython
+              << " not found: install the Debian packages python3, python3-matplotlib and "
+                 "python3-protobuf (apt-get install python3-matplotlib python3-protobuf)\n";
+    return kExitBadInput;
+  }
+  const std::string script = CONVOY_REPORT_SCRIPT;
+  if (!fs::is_regular_file(script)) {
+    std::cerr << "convoy report: the report script " << script << " does not exist\n";
+    return kExitBadInput;
+  }
+  std::vector<std::string> args{kReportPython, script};
+  args.insert(args.end(), report.run_dirs.begin(), report.run_dirs.end());
+  const std::vector<std::string> options{"--out", report.out_dir, "--python-dir",
+                                         CONVOY_PYTHON_DIR};
+  args.insert(args.end(), options.begin(), options.end());
+  if (report.write_csv) args.emplace_back("--csv");
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    std::perror("convoy report: fork");
+    return kExitRunFailed;
+  }
+  if (pid == 0) {
+    execv(kReportPython, argv.data());
+    std::perror("convoy report: exec /usr/bin/python3");
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      std::perror("convoy report: waitpid");
+      return kExitRunFailed;
+    }
+  }
+  if (WIFEXITED(status)) {
+    const int code = WEXITSTATUS(status);
+    // The script reports a missing matplotlib itself; this covers an interpreter that fails
+    // before it runs.
+    if (code == 127) std::cerr << "convoy report: could not run " << kReportPython << "\n";
+    return code;
+  }
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return kExitRunFailed;
+}
+
 int RunSim(const SimCommand& sim) {
+  if (sim.report && !sim.write_record) {
+    std::cerr << "convoy sim: --report needs the run record (drop --no-record)\n";
+    return kExitBadInput;
+  }
   convoy::scenario::Scenario scenario;
   try {
     scenario = convoy::scenario::LoadScenario(sim.scenario_path);
@@ -159,6 +247,12 @@ int RunSim(const SimCommand& sim) {
     std::cerr << "convoy sim: " << error.what() << "\n";
     return kExitRunFailed;
   }
+  if (sim.report) {
+    ReportCommand report;
+    report.run_dirs = {out_dir.string()};
+    report.out_dir = (out_dir / "report").string();
+    return RunReport(report);
+  }
   return 0;
 }
 
@@ -175,9 +269,12 @@ int main(int argc, char** argv) {
   AddLaunchCommand(app, launch);
   int ctl_exit_code = 0;
   convoy::supervisor::AddCtlCommand(app, ctl_exit_code);
+  ReportCommand report;
+  AddReportCommand(app, report);
   CLI11_PARSE(app, argc, argv);
   if (app.got_subcommand("ctl")) return ctl_exit_code;
   if (app.got_subcommand("sim")) return RunSim(sim);
   if (app.got_subcommand("launch")) return convoy::deploy::RunLaunch(launch);
+  if (app.got_subcommand("report")) return RunReport(report);
   return kExitBadInput;
 }

@@ -1,0 +1,16 @@
+# `convoy report`: the figures and report.md from the records of two short `convoy sim` runs
+# (GPIO-ADRC and sliding mode), compared and alone, --csv, and `convoy sim --report`.
+# The report script needs matplotlib and google.protobuf (Debian: python3-matplotlib,
+# python3-protobuf, for /usr/bin/python3, which `convoy report` runs); the test runs with it too.
+find_program(convoy_report_python NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT convoy_report_python)
+  message(WARNING "tests/report: /usr/bin/python3 not found; ReportConvoyReport is not added")
+  return()
+endif()
+# record_pb2.py (convoy_record_python) is built with the convoy executable (deploy/CMakeLists.txt).
+add_test(NAME ReportConvoyReport
+  COMMAND ${convoy_report_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py
+          --convoy $<TARGET_FILE:convoy>
+          --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt
+          --python-dir ${CMAKE_BINARY_DIR}/python)
+set_tests_properties(ReportConvoyReport PROPERTIES LABELS unit TIMEOUT 300)

@@ -1,0 +1,247 @@
+#!/usr/bin/env python3
+"""Test of `convoy report` (deploy/report/convoy_report.py through the convoy binary).
+
+    test_report.py --convoy BIN --scenario deploy/scenarios/paper-sim.pbtxt --python-dir DIR
+
+Runs `convoy sim` on 10 s copies of the paper scenario (GPIO-ADRC and the sliding-mode
+baseline, the latter with --report), then `convoy report` on both runs (comparison) and on one
+run with --csv, and checks: every figure is a PNG of more than 10 kB, report.md's J table
+matches summary.json within 1e-6 relative, the CSV has one row per robot per tick; a missing
+record fails naming the file, a cut-off record tail is a warning.
+"""
+import argparse
+import csv
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+MIN_PNG_BYTES = 10_000
+FIGURES = ["trajectories.png", "errors_followers.png", "errors_leader.png", "torques.png",
+           "disturbances.png", "indices.png"]
+# report.md column title -> summary.json key
+INDEX_COLUMNS = {"J(e_d)": "J_e_d", "J(e_α,e_θ)": "J_e_alpha_theta", "J(e_q)": "J_e_q",
+                 "J(τ)": "J_tau", "J(ẑ)": "J_z_hat"}
+REL_TOLERANCE = 1e-6
+
+
+class Checker:
+    def __init__(self):
+        self.failures = []
+
+    def check(self, condition, message):
+        if not condition:
+            self.failures.append(message)
+            print(f"FAIL: {message}")
+        return condition
+
+
+def run(cmd, expect=0, check=None):
+    print("$ " + " ".join(cmd), flush=True)
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
+    if proc.stdout:
+        print(proc.stdout, end="")
+    if proc.stderr:
+        print(proc.stderr, end="", file=sys.stderr)
+    if check is not None:
+        check.check(proc.returncode == expect,
+                    f"{' '.join(cmd)}: exit {proc.returncode}, expected {expect}")
+    return proc
+
+
+def write_scenarios(source, directory):
+    with open(source, encoding="utf-8") as f:
+        text = f.read()
+    short, n = re.subn(r"(?m)^duration_s:\s*[0-9.eE+-]+", "duration_s: 10", text)
+    assert n == 1, "paper-sim.pbtxt has no top-level duration_s"
+    sliding, n = re.subn(r"(?m)^(\s*)type:\s*ADRC\b", r"\1type: SLIDING_MODE", short)
+    assert n == 1, "paper-sim.pbtxt has no controller type ADRC"
+    sliding = re.sub(r'(?m)^name:\s*"paper-sim"', 'name: "paper-sim-sm"', sliding)
+    paths = {}
+    for name, content in (("adrc", short), ("sm", sliding)):
+        paths[name] = os.path.join(directory, f"paper-sim-10s-{name}.pbtxt")
+        with open(paths[name], "w", encoding="utf-8") as f:
+            f.write(content)
+    return paths
+
+
+def check_figures(out, c, names=FIGURES):
+    for name in names:
+        path = os.path.join(out, name)
+        if not c.check(os.path.isfile(path), f"{path} missing"):
+            continue
+        with open(path, "rb") as f:
+            head = f.read(len(PNG_SIGNATURE))
+        c.check(head == PNG_SIGNATURE, f"{path}: not a PNG (starts with {head!r})")
+        size = os.path.getsize(path)
+        c.check(size > MIN_PNG_BYTES, f"{path}: {size} bytes, expected > {MIN_PNG_BYTES}")
+
+
+def parse_j_tables(report_md):
+    """{section title: [row dicts]} for the tables under '### ' headings of '## Indices'."""
+    tables, section, header = {}, None, None
+    in_indices = False
+    for line in report_md.splitlines():
+        if line.startswith("## "):
+            in_indices = line.strip() == "## Indices"
+            section = None
+            continue
+        if not in_indices:
+            continue
+        if line.startswith("### "):
+            section, header = line[4:].strip(), None
+            tables[section] = []
+            continue
+        if section is None or not line.startswith("|"):
+            if section is not None and header is not None and not line.startswith("|"):
+                section = None  # the J table ended; the over-time table follows
+            continue
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if header is None:
+            header = cells
+        elif not set(line) <= set("|-"):
+            tables[section].append(dict(zip(header, cells)))
+    return tables
+
+
+def value_of(cell):
+    return None if cell in ("–", "-", "") else float(cell)
+
+
+def check_j_table(out, run_dirs, c):
+    path = os.path.join(out, "report.md")
+    if not c.check(os.path.isfile(path), f"{path} missing"):
+        return
+    with open(path, encoding="utf-8") as f:
+        report = f.read()
+    tables = parse_j_tables(report)
+    c.check(len(tables) == len(run_dirs),
+            f"{path}: {len(tables)} J tables, expected {len(run_dirs)} ({list(tables)})")
+    for run_dir in run_dirs:
+        with open(os.path.join(run_dir, "summary.json"), encoding="utf-8") as f:
+            summary = json.load(f)
+        label = os.path.basename(run_dir)
+        section = next((s for s in tables if s.startswith(label + " ")), None)
+        if not c.check(section is not None, f"{path}: no J table for {label}"):
+            continue
+        rows = {row["robot"]: row for row in tables[section]}
+        c.check(len(rows) == len(summary["per_robot"]),
+                f"{path} {label}: {len(rows)} robots, summary.json has "
+                f"{len(summary['per_robot'])}")
+        compared = 0
+        for robot in summary["per_robot"]:
+            row = rows.get(str(robot["id"]))
+            if not c.check(row is not None, f"{path} {label}: no row for robot {robot['id']}"):
+                continue
+            for title, key in INDEX_COLUMNS.items():
+                column = next((h for h in row if h.startswith(title + " [")), None)
+                if not c.check(column is not None, f"{path}: no column {title}"):
+                    continue
+                mine, theirs = value_of(row[column]), robot[key]
+                if theirs is None or mine is None:
+                    c.check(mine is None and theirs is None,
+                            f"{label} robot {robot['id']} {key}: report {mine}, summary {theirs}")
+                    continue
+                rel = abs(mine - theirs) / max(abs(theirs), 1e-300)
+                c.check(rel <= REL_TOLERANCE,
+                        f"{label} robot {robot['id']} {key}: report {mine}, summary {theirs} "
+                        f"(relative {rel:.2e})")
+                compared += 1
+        # paper-sim: the leader has J(e_q), J(tau), J(z_hat), the follower the other four.
+        c.check(compared >= 7, f"{label}: only {compared} indices compared")
+    if len(run_dirs) > 1:
+        c.check("## Comparison" in report, f"{path}: no comparison table")
+    for name in FIGURES:
+        c.check(f"]({name})" in report, f"{path}: no link to {name}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--convoy", required=True, help="the convoy binary")
+    parser.add_argument("--scenario", required=True, help="deploy/scenarios/paper-sim.pbtxt")
+    parser.add_argument("--python-dir", required=True, help="BUILD/python (record_pb2.py)")
+    parser.add_argument("--keep", help="work in this directory and keep it")
+    args = parser.parse_args()
+    c = Checker()
+    tmp = None
+    if args.keep:
+        work = args.keep
+        os.makedirs(work, exist_ok=True)
+    else:
+        tmp = tempfile.TemporaryDirectory(prefix="convoy-report-test-")
+        work = tmp.name
+    try:
+        scenarios = write_scenarios(args.scenario, work)
+        adrc = os.path.join(work, "runs", "adrc")
+        sm = os.path.join(work, "runs", "sm")
+        run([args.convoy, "sim", scenarios["adrc"], "--out", adrc, "--quiet"], check=c)
+        # --report: the report of the run into DIR/report.
+        run([args.convoy, "sim", scenarios["sm"], "--out", sm, "--quiet", "--report"], check=c)
+        check_figures(os.path.join(sm, "report"), c)
+        check_j_table(os.path.join(sm, "report"), [sm], c)
+
+        # Comparison of both runs.
+        compare = os.path.join(work, "compare")
+        run([args.convoy, "report", adrc, sm, "--out", compare], check=c)
+        check_figures(compare, c)
+        check_j_table(compare, [adrc, sm], c)
+        with open(os.path.join(compare, "report.md"), encoding="utf-8") as f:
+            text = f.read()
+        c.check("sliding_mode" in text and "adrc" in text,
+                "comparison report.md does not name both controllers")
+
+        # One run, with the CSV.
+        single = os.path.join(work, "single")
+        run([args.convoy, "report", adrc, "--out", single, "--csv"], check=c)
+        check_figures(single, c)
+        check_j_table(single, [adrc], c)
+        csv_path = os.path.join(single, "adrc_ticks.csv")
+        if c.check(os.path.isfile(csv_path), f"{csv_path} missing"):
+            with open(csv_path, newline="", encoding="utf-8") as f:
+                rows = list(csv.reader(f))
+            with open(os.path.join(adrc, "summary.json"), encoding="utf-8") as f:
+                summary = json.load(f)
+            expected = summary["ticks"] * summary["robots"]
+            c.check(len(rows) - 1 == expected,
+                    f"{csv_path}: {len(rows) - 1} rows, expected {expected}")
+            header = rows[0]
+            for column in ("t_s", "robot_id", "x_m", "tau1_nm", "z_hat3_rad_s2",
+                           "e_hat2_1_mps", "saturated", "step_status"):
+                c.check(column in header, f"{csv_path}: no column {column}")
+            c.check(all(len(r) == len(header) for r in rows[1:]),
+                    f"{csv_path}: rows of unequal length")
+
+        # No record: a clear failure naming the file.
+        empty = os.path.join(work, "runs", "empty")
+        os.makedirs(empty, exist_ok=True)
+        proc = run([args.convoy, "report", empty, "--out", os.path.join(work, "none")],
+                   expect=2, check=c)
+        c.check(os.path.join(empty, "run.record") in proc.stderr,
+                f"missing record: stderr does not name {empty}/run.record: {proc.stderr!r}")
+
+        # A cut-off tail: a warning, the report is still written.
+        cut = os.path.join(work, "runs", "cut")
+        shutil.copytree(adrc, cut)
+        record = os.path.join(cut, "run.record")
+        os.truncate(record, os.path.getsize(record) - 5000)
+        cut_out = os.path.join(work, "cut-report")
+        proc = run([args.convoy, "report", cut, "--out", cut_out], check=c)
+        c.check("warning" in proc.stderr and "truncated" in proc.stderr,
+                f"cut-off record: no truncation warning: {proc.stderr!r}")
+        check_figures(cut_out, c)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    if c.failures:
+        print(f"{len(c.failures)} check(s) failed")
+        return 1
+    print("all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
