@@ -23,3 +23,4 @@ target_compile_definitions(convoy PRIVATE
   CONVOY_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
 add_dependencies(convoy convoy_record_python)
 install(TARGETS convoy RUNTIME DESTINATION bin)
+add_subdirectory(record)

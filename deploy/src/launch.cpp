@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -15,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -41,9 +43,9 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void OnInterrupt(int) { g_interrupted = true; }
 
 struct Child {
-  enum class Kind { kDiscovery, kSupervisor, kAgent, kPlant };
+  enum class Kind { kDiscovery, kSupervisor, kAgent, kPlant, kRecorder };
   Kind kind;
-  std::string name;  // "plant", "supervisor", "agent 5", "discovery server"
+  std::string name;  // "plant", "supervisor", "agent 5", "discovery server", "recorder"
   int robot_id = 0;
   std::vector<std::string> argv;
   fs::path log;
@@ -116,6 +118,9 @@ class Launch {
   void InjectFaults(double sim_time_s);
   void ShowProgress(const msg::PlantStatus& status, bool force);
   void StopAll();
+  fs::path RecorderReadyFile() const;
+  void WaitForRecorder();
+  void StopKinds(std::initializer_list<Child::Kind> kinds);
   Child* AgentChild(int robot_id);
 
   LaunchOptions options_;
@@ -138,6 +143,7 @@ class Launch {
   bool tty_ = false;
   bool plant_finished_ = false;
   bool run_failed_ = false;
+  bool recorder_lost_ = false;
   std::set<int> unexpected_losses_;
   Clock::time_point last_progress_{};
 };
@@ -157,8 +163,9 @@ bool Launch::Prepare(std::string* error) {
     *error = "cannot create " + (out_dir_ / "logs").string() + ": " + ec.message();
     return false;
   }
+  fs::remove(RecorderReadyFile(), ec);  // from an earlier run into the same directory
   bin_dir_ = BinaryDir();
-  for (const char* tool : {"convoy-plant", "convoy-agent", "convoy-supervisor"}) {
+  for (const char* tool : {"convoy-plant", "convoy-agent", "convoy-supervisor", "convoy-record"}) {
     if (access((bin_dir_ / tool).c_str(), X_OK) != 0) {
       *error = "expected the executable " + (bin_dir_ / tool).string() +
                " beside convoy (build all targets: cmake --build --preset default)";
@@ -230,6 +237,14 @@ bool Launch::Prepare(std::string* error) {
                        dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario",
                                  common_scenario, "--startup-grace-s", startup_grace_s}),
                        out_dir_ / "logs" / "supervisor.log"});
+  // The recorder (DIR/run.record) starts before the plant, so that it sees tick 0, and stops
+  // last (StopAll), so that it has every answer of the last tick before it writes its footer.
+  children_.push_back(
+      {Child::Kind::kRecorder, "recorder", 0,
+       dds_args({(bin_dir_ / "convoy-record").string(), "--scenario", common_scenario, "--out",
+                 (fs::absolute(out_dir_) / "run.record").string(), "--plant",
+                 ToString(options_.plant), "--ready-file", RecorderReadyFile().string()}),
+       out_dir_ / "logs" / "recorder.log"});
   for (const scenario::RobotConfig& robot : scenario_.robots) {
     children_.push_back({Child::Kind::kAgent, "agent " + std::to_string(robot.id), robot.id,
                          dds_args({(bin_dir_ / "convoy-agent").string(), "--robot-id",
@@ -299,6 +314,17 @@ void Launch::ReapChildren() {
           Report("the " + child.name + " died (" + how + "): the run ends; see " +
                  child.log.string());
           run_failed_ = true;
+        }
+        break;
+      case Child::Kind::kRecorder:
+        // A lost recorder costs the record, not the run: reported, and the run goes on (the
+        // launch's exit code does not change; run.record ends at its last whole entry). Exit 0:
+        // it saw the plant finish and wrote its footer.
+        if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+          Report("the recorder died (" + how + "): the run goes on without a complete " +
+                 (out_dir_ / "run.record").string() + "; see " + child.log.string());
+          Publish("process_died", 0, "recorder " + how);
+          recorder_lost_ = true;
         }
         break;
       case Child::Kind::kAgent:
@@ -381,10 +407,40 @@ void Launch::ShowProgress(const msg::PlantStatus& status, bool force) {
                tty_ ? "" : "\n");
 }
 
+fs::path Launch::RecorderReadyFile() const {
+  return fs::absolute(out_dir_) / "logs" / "recorder.ready";
+}
+
+// The plant starts once the recorder has matched every agent's torque writer (best-effort
+// samples sent before a match never reach it). A missed SPDP/EDP exchange at startup took the
+// recorder ~6 s to match an agent (5001 gaps in 6000 ticks) without this wait. Bounded: a
+// recorder that is not ready in time (or died) is reported and the run goes on.
+void Launch::WaitForRecorder() {
+  std::error_code ec;
+  const auto deadline =
+      Clock::now() + std::chrono::seconds(10 + static_cast<int>(scenario_.robots.size()) / 2);
+  while (!fs::exists(RecorderReadyFile(), ec)) {
+    ReapChildren();
+    if (recorder_lost_ || g_interrupted) return;
+    if (Clock::now() > deadline) {
+      Report("the recorder did not match every agent in time: starting the plant anyway (" +
+             (out_dir_ / "run.record").string() + " may have gaps at the start)");
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 void Launch::StopAll() {
-  // Agents and supervisor first, the discovery server last.
-  for (Child::Kind kind : {Child::Kind::kPlant, Child::Kind::kAgent, Child::Kind::kSupervisor,
-                           Child::Kind::kDiscovery}) {
+  // Plant, agents and supervisor first; then the recorder (SIGTERM: it writes its footer once
+  // everything it records has stopped); the discovery server last.
+  StopKinds({Child::Kind::kPlant, Child::Kind::kAgent, Child::Kind::kSupervisor});
+  StopKinds({Child::Kind::kRecorder});
+  StopKinds({Child::Kind::kDiscovery});
+}
+
+void Launch::StopKinds(std::initializer_list<Child::Kind> kinds) {
+  for (Child::Kind kind : kinds) {
     for (Child& child : children_) {
       if (child.kind != kind || !child.running) continue;
       if (child.stopped) kill(child.pid, SIGCONT);
@@ -393,11 +449,18 @@ void Launch::StopAll() {
   }
   const auto deadline = Clock::now() + std::chrono::seconds(5);
   for (Child& child : children_) {
+    if (std::find(kinds.begin(), kinds.end(), child.kind) == kinds.end()) continue;
     while (child.running) {
       int status = 0;
       const pid_t done = waitpid(child.pid, &status, WNOHANG);
       if (done == child.pid || (done < 0 && errno == ECHILD)) {
         child.running = false;
+        if (done == child.pid && child.kind == Child::Kind::kRecorder && !recorder_lost_ &&
+            !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+          Report("the recorder ended with " + DescribeStatus(status) + ": " +
+                 (out_dir_ / "run.record").string() + " may be incomplete; see " +
+                 child.log.string());
+        }
         break;
       }
       if (Clock::now() > deadline) {
@@ -440,7 +503,8 @@ int Launch::Run() {
   int exit_code = kExitOk;
   try {
     for (Child& child : children_) {
-      if (child.kind == Child::Kind::kDiscovery || child.kind == Child::Kind::kSupervisor) {
+      if (child.kind == Child::Kind::kDiscovery || child.kind == Child::Kind::kSupervisor ||
+          child.kind == Child::Kind::kRecorder) {
         if (!Spawn(child)) throw std::runtime_error("cannot start " + child.name);
       }
     }
@@ -449,7 +513,13 @@ int Launch::Run() {
     }
     StartParticipant();
     for (Child& child : children_) {
-      if (child.kind == Child::Kind::kAgent || child.kind == Child::Kind::kPlant) {
+      if (child.kind == Child::Kind::kAgent) {
+        if (!Spawn(child)) throw std::runtime_error("cannot start " + child.name);
+      }
+    }
+    WaitForRecorder();
+    for (Child& child : children_) {
+      if (child.kind == Child::Kind::kPlant) {
         if (!Spawn(child)) throw std::runtime_error("cannot start " + child.name);
       }
     }

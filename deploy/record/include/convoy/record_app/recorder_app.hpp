@@ -1,0 +1,86 @@
+#pragma once
+// convoy-record: the run recorder of `convoy launch`, a DDS participant of its own. It
+// subscribes to every robot's Pose and WheelTorques (the control topics' default reader
+// profiles), to Assignment, RunEvent and PlantStatus, and writes DIR/run.record
+// (convoy/record/record_io.hpp) with a Header (from the scenario file), one Tick per plant tick,
+// Events as they arrive and a Footer (ticks written, gaps per robot) at the end.
+//
+// Threads: the DDS callbacks only copy the sample into an inbox under a mutex (no allocation
+// once the inbox has grown, never blocking on the file); one writer thread (Run's caller)
+// assembles the ticks and writes the file.
+//
+// Tick assembly: the plant publishes every robot's pose of tick k back to back and the agents
+// answer each with WheelTorques of tick k (with the step's telemetry). Tick k is written once
+// every robot that is not ROLE_OUT (per its latest assignment) has both its pose and its
+// torques of tick k, or when a later tick completes, or when it is 256 ticks behind the newest
+// sample, or at the end (what is missing then is a gap). Poses the plant re-sends and torques an
+// agent sends again for the same tick are dropped (dedupe by (robot, tick)); samples of a tick
+// already written are dropped too.
+//
+// A RobotTick is written for every robot whose torques of the tick arrived: pose (the measured
+// one: the recorder cannot see the true state), reference, torques and telemetry as the agent
+// sent them, errors from the poses with deploy::LeaderError / FollowerError (the leader's pose
+// of the same tick; NaN when a needed pose is missing).
+//
+// Gaps: per robot, the ticks of the run (0 .. last tick seen, or the plant's tick count) for
+// which no WheelTorques arrived while the robot was not ROLE_OUT.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::record_app {
+
+struct RecorderOptions {
+  std::filesystem::path out_path;  // the record file (e.g. DIR/run.record)
+  std::uint32_t domain_id = 0;
+  std::string profiles_file;        // empty: dds::ResolveProfilesFile's default
+  std::string participant_profile;  // empty: convoy_default
+  std::string plant = "unknown";    // Header.plant: "model", "bullet" or "unknown"
+  std::string mode = "launch";      // Header.mode
+  // Non-empty: created (empty) once the torque reader has matched a writer per robot of the
+  // scenario (every agent), so that a launcher can start the plant only then: a best-effort
+  // sample sent before the match is lost to the recorder (a gap).
+  std::filesystem::path ready_file;
+  // After the plant said finished: keep collecting this long, then write the footer and stop.
+  double finish_grace_s = 0.5;
+};
+
+// What one run recorded (for the caller's report and for tests).
+struct RecorderResult {
+  std::int64_t ticks_written = 0;
+  std::int64_t events_written = 0;
+  std::int64_t duplicates_dropped = 0;  // re-sent poses and torques of a tick already held
+  std::int64_t late_dropped = 0;        // samples of a tick already written
+  std::int64_t inbox_dropped = 0;       // samples a callback could not queue (out of memory)
+  std::map<int, std::int64_t> gaps_per_robot;
+  bool plant_finished = false;
+};
+
+class RecorderApp {
+ public:
+  // Throws std::runtime_error if the record file cannot be created.
+  RecorderApp(const scenario::Scenario& scenario, const RecorderOptions& options);
+  ~RecorderApp();
+  RecorderApp(const RecorderApp&) = delete;
+  RecorderApp& operator=(const RecorderApp&) = delete;
+
+  // Records until *stop is set or the plant reported the run finished (plus the grace), then
+  // writes the pending ticks and the Footer and closes the file. Throws std::runtime_error on a
+  // DDS setup or write error (the file then ends without a Footer).
+  RecorderResult Run(const std::atomic<bool>* stop);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// "gaps: robot 1: 0, robot 2: 0"
+std::string FormatGaps(const std::map<int, std::int64_t>& gaps_per_robot);
+
+}  // namespace convoy::record_app
