@@ -450,6 +450,12 @@ def time_grid(plt, np, pb2, runs, style, path, ids, panels, suptitle, role_of_id
     for row, robot_id in enumerate(ids):
         for p, (title, unit, value) in enumerate(panels):
             ax = grid[row][p]
+            # A title or unit may depend on the robot's role (a dict keyed by role_of_ids).
+            role = None if overlay else role_of_ids.get(robot_id, "")
+            if isinstance(title, dict):
+                title = title.get(role, title[None])
+            if isinstance(unit, dict):
+                unit = unit.get(role, unit[None])
             for k, run in enumerate(runs):
                 s = run.robots.get(robot_id)
                 if s is None:
@@ -569,8 +575,11 @@ def plot_disturbances(plt, np, pb2, runs, style, path):
     def component(field):
         return lambda run, s: masked(s.values[field], active(s), np)
 
-    panels = [("ẑ1 linear (x | d)", "m/s²", component("z_hat1")),
-              ("ẑ2 linear (y | α)", unit2, component("z_hat2")),
+    leader, follower = " (leader)", " (follower)"
+    panels = [({None: "ẑ1 linear (x | d)", leader: "ẑ1 linear (x)", follower: "ẑ1 linear (d)"},
+               "m/s²", component("z_hat1")),
+              ({None: "ẑ2 linear (y | α)", leader: "ẑ2 linear (y)", follower: "ẑ2 (α)"},
+               {None: unit2, leader: "m/s²", follower: "rad/s²"}, component("z_hat2")),
               ("ẑ3 angular (θ)", "rad/s²", component("z_hat3"))]
     time_grid(plt, np, pb2, runs, style, path, ids, panels,
               "GPIO disturbance estimates ẑ (leader axes x, y, θ; follower axes d, α, θ)",
