@@ -75,6 +75,9 @@ using Item =
 
 // What arrived of one tick.
 struct PendingTick {
+  // Robot id -> ROLE_OUT when the tick's first sample arrived: a robot is expected (and its
+  // missing torques are a gap) if it was assigned then, even if it is taken out meanwhile.
+  std::map<int, bool> out;
   std::map<int, msg::Pose> poses;
   std::map<int, msg::WheelTorques> torques;
 };
@@ -173,7 +176,7 @@ struct RecorderApp::Impl {
       ++result.late_dropped;
       return;
     }
-    PendingTick& tick = pending[k];
+    PendingTick& tick = Pending(k);
     if (!tick.poses.emplace(id, pose).second) ++result.duplicates_dropped;
     TryComplete(k);
     if (k - next_tick > kMaxPendingTicks) WriteThrough(k - kMaxPendingTicks);
@@ -188,7 +191,7 @@ struct RecorderApp::Impl {
       ++result.late_dropped;
       return;
     }
-    PendingTick& tick = pending[k];
+    PendingTick& tick = Pending(k);
     if (!tick.torques.emplace(id, torques).second) ++result.duplicates_dropped;
     TryComplete(k);
     if (k - next_tick > kMaxPendingTicks) WriteThrough(k - kMaxPendingTicks);
@@ -227,9 +230,15 @@ struct RecorderApp::Impl {
 
   // Tick k is complete when every robot not out has its pose and torques; then it and every
   // earlier pending tick are written.
+  PendingTick& Pending(std::int64_t k) {
+    auto [it, inserted] = pending.try_emplace(k);
+    if (inserted) it->second.out = out;
+    return it->second;
+  }
+
   void TryComplete(std::int64_t k) {
-    const PendingTick& tick = pending[k];
-    for (const auto& [id, is_out] : out) {
+    const PendingTick& tick = pending.at(k);
+    for (const auto& [id, is_out] : tick.out) {
       if (is_out) continue;
       if (tick.poses.count(id) == 0 || tick.torques.count(id) == 0) return;
     }
@@ -251,7 +260,7 @@ struct RecorderApp::Impl {
   }
 
   void CountGaps(const PendingTick* tick) {
-    for (const auto& [id, is_out] : out) {
+    for (const auto& [id, is_out] : tick != nullptr ? tick->out : out) {
       if (is_out) continue;
       if (tick == nullptr || tick->torques.count(id) == 0) ++result.gaps_per_robot[id];
     }

@@ -23,7 +23,9 @@
 // of the same tick; NaN when a needed pose is missing).
 //
 // Gaps: per robot, the ticks of the run (0 .. last tick seen, or the plant's tick count) for
-// which no WheelTorques arrived while the robot was not ROLE_OUT.
+// which no WheelTorques arrived while the robot was not ROLE_OUT (its role when the tick's first
+// sample arrived). Close to, not the same as, the plant's deadline misses: a tick during which
+// the robot was taken out counts here (convoy-10-loss, agent 5 killed: 5 gaps, 4 misses).
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
