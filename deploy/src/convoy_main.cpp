@@ -97,7 +97,7 @@ void AddReportCommand(CLI::App& app, ReportCommand& report) {
                 "also write OUT/<run>_ticks.csv (one row per robot per tick, with units)");
 }
 
-void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch) {
+void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch, bool& launch_report) {
   CLI::App* cmd = app.add_subcommand(
       "launch",
       "Run a scenario as processes: the plant (Bullet by default), the supervisor and one agent\n"
@@ -130,6 +130,8 @@ void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch) {
   cmd->add_option("--timeout-s", launch.timeout_s,
                   "wall-clock limit of the run (default 60 s + 1 s per robot + 20 x the duration)");
   cmd->add_flag("--quiet,-q", launch.quiet, "print no progress and no table");
+  cmd->add_flag("--report", launch_report,
+                "at the end, run `convoy report` on DIR into DIR/report (from DIR/run.record)");
 }
 
 // Runs convoy_report.py and returns its exit status (128 + signal if it was killed).
@@ -266,7 +268,8 @@ int main(int argc, char** argv) {
   SimCommand sim;
   AddSimCommand(app, sim);
   convoy::deploy::LaunchOptions launch;
-  AddLaunchCommand(app, launch);
+  bool launch_report = false;
+  AddLaunchCommand(app, launch, launch_report);
   int ctl_exit_code = 0;
   convoy::supervisor::AddCtlCommand(app, ctl_exit_code);
   ReportCommand report;
@@ -274,7 +277,14 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (app.got_subcommand("ctl")) return ctl_exit_code;
   if (app.got_subcommand("sim")) return RunSim(sim);
-  if (app.got_subcommand("launch")) return convoy::deploy::RunLaunch(launch);
+  if (app.got_subcommand("launch")) {
+    const int code = convoy::deploy::RunLaunch(launch);
+    if (code != 0 || !launch_report) return code;
+    ReportCommand report;
+    report.run_dirs = {launch.out_dir};
+    report.out_dir = (fs::path(launch.out_dir) / "report").string();
+    return RunReport(report);
+  }
   if (app.got_subcommand("report")) return RunReport(report);
   return kExitBadInput;
 }
