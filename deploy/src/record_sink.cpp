@@ -74,30 +74,36 @@ void ToProto(const TickSample& s, pb::RobotTick* out) {
   out->set_step_status(ToProto(s.status));
 }
 
+pb::Header MakeHeader(const scenario::Scenario& scenario, const std::string& plant,
+                      const std::string& mode) {
+  pb::Header header;
+  header.set_scenario_name(scenario.name);
+  header.set_scenario_path(scenario.source_path);
+  header.set_scenario_text(FileText(scenario.source_path));
+  header.set_controller(control::ToString(scenario.controller.kind));
+  header.set_plant(plant);
+  header.set_mode(mode);
+  header.set_convoy_version(record::ConvoyVersion());
+  header.set_start_unix_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count());
+  header.set_step_s(scenario.step_s);
+  header.set_duration_s(scenario.duration_s);
+  for (const scenario::RobotConfig& robot : scenario.robots) {
+    pb::RobotInfo* info = header.add_robots();
+    info->set_id(robot.id);
+    info->set_leader_id(robot.leader_id.value_or(0));
+    info->set_role(robot.IsRoot() ? pb::ROLE_LEADER : pb::ROLE_FOLLOWER);
+  }
+  return header;
+}
+
 RecordSink::RecordSink(const std::filesystem::path& path, const scenario::Scenario& scenario,
                        PlantKind plant, const std::string& mode)
     : writer_(path) {
   pb::Record record;
-  pb::Header* header = record.mutable_header();
-  header->set_scenario_name(scenario.name);
-  header->set_scenario_path(scenario.source_path);
-  header->set_scenario_text(FileText(scenario.source_path));
-  header->set_controller(control::ToString(scenario.controller.kind));
-  header->set_plant(ToString(plant));
-  header->set_mode(mode);
-  header->set_convoy_version(record::ConvoyVersion());
-  header->set_start_unix_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                std::chrono::system_clock::now().time_since_epoch())
-                                .count());
-  header->set_step_s(scenario.step_s);
-  header->set_duration_s(scenario.duration_s);
-  for (const scenario::RobotConfig& robot : scenario.robots) {
-    pb::RobotInfo* info = header->add_robots();
-    info->set_id(robot.id);
-    info->set_leader_id(robot.leader_id.value_or(0));
-    info->set_role(robot.IsRoot() ? pb::ROLE_LEADER : pb::ROLE_FOLLOWER);
-    samples_per_robot_[robot.id] = 0;
-  }
+  *record.mutable_header() = MakeHeader(scenario, ToString(plant), mode);
+  for (const scenario::RobotConfig& robot : scenario.robots) samples_per_robot_[robot.id] = 0;
   writer_.Write(record);
 }
 

@@ -17,6 +17,7 @@
 #include "convoy/control/types.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/deploy/metrics.hpp"
+#include "convoy/deploy/record_sink.hpp"
 #include "convoy/record/record_io.hpp"
 
 namespace convoy::record_app {
@@ -59,15 +60,6 @@ pb::StepStatus ToProto(msg::ControllerStepStatus status) {
   return pb::STEP_STATUS_UNSPECIFIED;
 }
 
-std::string FileText(const std::string& path) {
-  if (path.empty()) return {};
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return {};
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 Vec3 PoseOf(const msg::Pose& pose) { return {pose.x_m(), pose.y_m(), pose.theta_rad()}; }
 
 using Item =
@@ -96,25 +88,7 @@ struct RecorderApp::Impl {
 
   void WriteHeader() {
     pb::Record record;
-    pb::Header* header = record.mutable_header();
-    header->set_scenario_name(scenario.name);
-    header->set_scenario_path(scenario.source_path);
-    header->set_scenario_text(FileText(scenario.source_path));
-    header->set_controller(control::ToString(scenario.controller.kind));
-    header->set_plant(options.plant);
-    header->set_mode(options.mode);
-    header->set_convoy_version(record::ConvoyVersion());
-    header->set_start_unix_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                  std::chrono::system_clock::now().time_since_epoch())
-                                  .count());
-    header->set_step_s(scenario.step_s);
-    header->set_duration_s(scenario.duration_s);
-    for (const scenario::RobotConfig& robot : scenario.robots) {
-      pb::RobotInfo* info = header->add_robots();
-      info->set_id(robot.id);
-      info->set_leader_id(robot.leader_id.value_or(0));
-      info->set_role(robot.IsRoot() ? pb::ROLE_LEADER : pb::ROLE_FOLLOWER);
-    }
+    *record.mutable_header() = deploy::MakeHeader(scenario, options.plant, options.mode);
     writer.Write(record);
   }
 

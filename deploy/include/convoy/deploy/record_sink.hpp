@@ -18,6 +18,12 @@ namespace convoy::deploy {
 // The record message of one sample (the conversion in one tested place).
 void ToProto(const TickSample& sample, record::proto::RobotTick* out);
 
+// The Header of a run of `scenario` (with the scenario file's text, read from
+// scenario.source_path when it is a readable file, and the wall-clock start time now), for
+// `convoy sim` and `convoy-record` alike. plant: "model", "bullet" or "unknown".
+record::proto::Header MakeHeader(const scenario::Scenario& scenario, const std::string& plant,
+                                 const std::string& mode);
+
 class RecordSink {
  public:
   // Creates the file and writes the Header (with the scenario file's text, read from
