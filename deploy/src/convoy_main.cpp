@@ -230,13 +230,14 @@ int RunSim(const SimCommand& sim) {
                      sim_time_s, scenario.duration_s, sim_time_s / wall_s, tty ? "" : "\n");
       };
     }
-    const convoy::deploy::RunSummary summary = convoy::deploy::RunSimulation(scenario, options);
+    convoy::deploy::RunSummary summary = convoy::deploy::RunSimulation(scenario, options);
     if (!sim.quiet && tty) std::fprintf(stderr, "\r%60s\r", "");
     if (csv) csv->Flush();
     if (record) {
       // The sim learns its events from the summary, so they follow the ticks in the record.
       for (const convoy::deploy::RunEvent& event : summary.events) record->AddEvent(event);
       record->Finish(summary.wall_s);
+      summary.recording = record->Recording();
     }
     convoy::deploy::WriteSummaryJson(summary, out_dir / "summary.json");
     if (!sim.quiet) {

@@ -38,6 +38,9 @@ constexpr int kExitOk = 0, kExitFailed = 1, kExitBadInput = 2, kExitInterrupted 
 // Above this many robots the launch uses a discovery server ("auto"): SIMPLE discovery
 // matched only 2 of 100 readers within 20 s on this machine (design.md).
 constexpr int kDiscoveryServerAboveRobots = 16;
+// After the last tick the plant waits this long for the recorder's account of run.record
+// (ticks, gaps per robot) for summary.json. The recorder gives it about 0.5 s after the end.
+constexpr int kRecorderSummaryWaitS = 10;
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void OnInterrupt(int) { g_interrupted = true; }
@@ -254,7 +257,8 @@ bool Launch::Prepare(std::string* error) {
   std::vector<std::string> plant =
       dds_args({(bin_dir_ / "convoy-plant").string(), "--scenario", common_scenario, "--plant",
                 ToString(options_.plant), "--out", fs::absolute(out_dir_).string(),
-                "--summary-mode", "launch", "--startup-timeout-s", startup_timeout_s});
+                "--summary-mode", "launch", "--startup-timeout-s", startup_timeout_s,
+                "--recorder-wait-s", std::to_string(kRecorderSummaryWaitS)});
   if (options_.mode) {
     plant.push_back("--mode");
     plant.push_back(*options_.mode);

@@ -144,13 +144,24 @@ void RecordSink::Finish(double wall_s) {
   pb::Footer* footer = record.mutable_footer();
   footer->set_ticks(ticks_);
   footer->set_wall_s(wall_s);
-  for (const auto& [robot_id, samples] : samples_per_robot_) {
-    pb::RobotGaps* gaps = footer->add_gaps_per_robot();
-    gaps->set_robot_id(robot_id);
-    gaps->set_gaps(ticks_ - samples);
+  for (const auto& [robot_id, gaps] : Recording().gaps_per_robot) {
+    pb::RobotGaps* robot_gaps = footer->add_gaps_per_robot();
+    robot_gaps->set_robot_id(robot_id);
+    robot_gaps->set_gaps(gaps);
   }
   writer_.Write(record);
   writer_.Close();
+}
+
+RecordingSummary RecordSink::Recording() const {
+  RecordingSummary recording;
+  recording.recorder = "convoy sim";
+  recording.record_path = writer_.path().string();
+  recording.ticks_written = ticks_;
+  for (const auto& [robot_id, samples] : samples_per_robot_) {
+    recording.gaps_per_robot[robot_id] = ticks_ - samples;
+  }
+  return recording;
 }
 
 }  // namespace convoy::deploy

@@ -64,6 +64,12 @@ std::string Cell(const std::optional<double>& value, int precision, bool scienti
 
 }  // namespace
 
+std::int64_t RecordingSummary::total_gaps() const {
+  std::int64_t total = 0;
+  for (const auto& [id, gaps] : gaps_per_robot) total += gaps;
+  return total;
+}
+
 std::string SummaryJson(const RunSummary& summary) {
   std::ostringstream j;
   j << "{\n";
@@ -99,7 +105,23 @@ std::string SummaryJson(const RunSummary& summary) {
       << ", \"kind\": " << JsonString(e.kind) << ", \"robot_id\": " << e.robot_id
       << ", \"detail\": " << JsonString(e.detail) << "}";
   }
-  j << (summary.events.empty() ? "]\n" : "\n  ]\n");
+  j << (summary.events.empty() ? "],\n" : "\n  ],\n");
+  j << "  \"recording\": ";
+  if (!summary.recording) {
+    j << "null\n";
+  } else {
+    const RecordingSummary& r = *summary.recording;
+    j << "{\"recorder\": " << JsonString(r.recorder)
+      << ", \"record_path\": " << JsonString(r.record_path)
+      << ", \"ticks_written\": " << r.ticks_written << ", \"total_gaps\": " << r.total_gaps()
+      << ", \"gaps_per_robot\": [";
+    bool first = true;
+    for (const auto& [id, gaps] : r.gaps_per_robot) {
+      j << (first ? "" : ", ") << "{\"id\": " << id << ", \"gaps\": " << gaps << "}";
+      first = false;
+    }
+    j << "]}\n";
+  }
   j << "}\n";
   return j.str();
 }
@@ -133,6 +155,17 @@ void PrintSummaryTable(const RunSummary& summary, std::ostream& out) {
         << Cell(r.max_abs_e_theta_last10s_rad, 3, true) << std::setw(13)
         << Cell(r.rms_e_q_last10s_m, 3, true) << std::setw(7)
         << Cell(100.0 * r.saturated_fraction, 1, false) << "\n";
+  }
+  if (summary.recording) {
+    const RecordingSummary& r = *summary.recording;
+    out << "recorded by " << r.recorder << ": " << r.ticks_written << " ticks, " << r.total_gaps()
+        << " gaps";
+    if (r.total_gaps() > 0) {
+      for (const auto& [id, gaps] : r.gaps_per_robot) {
+        if (gaps > 0) out << "; robot " << id << ": " << gaps;
+      }
+    }
+    out << " (" << r.record_path << ")\n";
   }
   for (const RunEvent& e : summary.events) {
     out << "event t=" << std::setprecision(2) << e.t_s << " s " << e.kind << " robot " << e.robot_id

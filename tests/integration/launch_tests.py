@@ -69,6 +69,19 @@ def followers_converged(summary, limit_m):
                   f"robot {r['id']}: rms e_d over the last 10 s = {r['rms_e_d_last10s_m']} m, expected < {limit_m}")
 
 
+def recorded_without_gaps(summary, recorder):
+    """The issue's rule: on a lockstep run the record has every robot at every tick."""
+    rec = summary["recording"]
+    check(rec is not None, f"summary.json has no recording section; events: {summary['events']}")
+    check(rec["recorder"] == recorder, f"recorded by {rec['recorder']}, expected {recorder}")
+    check(rec["ticks_written"] == summary["ticks"],
+          f"{rec['ticks_written']} ticks recorded of {summary['ticks']}")
+    check(rec["total_gaps"] == 0 and all(g["gaps"] == 0 for g in rec["gaps_per_robot"]),
+          f"gaps in the record: {rec['gaps_per_robot']}")
+    check(sorted(g["id"] for g in rec["gaps_per_robot"]) == sorted(r["id"] for r in summary["per_robot"]),
+          f"gaps of every robot: {rec['gaps_per_robot']}")
+
+
 def test_paper_converges_as_processes():
     _, s, _ = launch(SCENARIOS / "paper-sim.pbtxt")
     check(s["mode"] == "launch" and s["plant"] == "bullet", f"mode/plant: {s['mode']}/{s['plant']}")
@@ -77,6 +90,7 @@ def test_paper_converges_as_processes():
     leader = robot(s, 1)
     check(leader["rms_e_q_last10s_m"] < 1e-3, f"leader rms e_q {leader['rms_e_q_last10s_m']}")
     check(not events(s, "deadline_miss"), f"deadline misses: {events(s, 'deadline_miss')}")
+    recorded_without_gaps(s, "convoy-record")
     print(f"  follower rms e_d last 10 s = {robot(s, 2)['rms_e_d_last10s_m']:.3e} m")
 
 
@@ -84,6 +98,8 @@ def test_lockstep_launch_matches_sim():
     _, launched, _ = launch(SCENARIOS / "paper-sim.pbtxt", "--plant", "model", "--mode", "lockstep")
     simulated = sim(SCENARIOS / "paper-sim.pbtxt", "model")
     check(not events(launched, "deadline_miss"), "a deadline was missed: not comparable")
+    recorded_without_gaps(launched, "convoy-record")
+    recorded_without_gaps(simulated, "convoy sim")
     worst = 0.0
     for a, b in zip(launched["per_robot"], simulated["per_robot"]):
         for key, value in b.items():
@@ -101,6 +117,7 @@ def test_convoy10_converges():
     _, s, _ = launch(SCENARIOS / "convoy-10.pbtxt")
     check(len(s["per_robot"]) == 10, "10 robots")
     followers_converged(s, 5e-3)
+    recorded_without_gaps(s, "convoy-record")
     worst = max(r["rms_e_d_last10s_m"] for r in s["per_robot"] if r["role"] == "follower")
     print(f"  worst follower rms e_d last 10 s = {worst:.3e} m")
 

@@ -7,18 +7,21 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "convoy/agents/agent_core.hpp"
@@ -353,6 +356,138 @@ TEST(PlantApp, RealTimeModeRunsOnTheWallClock) {
   EXPECT_TRUE(stats);
   // Agents answer within ~0.1 ms: hardly any tick should see torques older than k - 1.
   EXPECT_LT(app.deadline_misses(), 10u);
+}
+
+// ---- the recorder's account (msg::RecordSummary) in the summary ----
+
+msg::RecordSummary RecordSummaryOf(
+    std::int64_t ticks, const std::vector<std::pair<std::uint32_t, std::int64_t>>& gaps) {
+  msg::RecordSummary message;
+  message.record_path("/runs/x/run.record");
+  message.ticks_written(ticks);
+  for (const auto& [id, count] : gaps) {
+    msg::RecordedRobotGaps g;
+    g.robot_id(id);
+    g.gaps(count);
+    message.gaps_per_robot().push_back(g);
+  }
+  return message;
+}
+
+TEST(RecordingFromMessage, AcceptsEveryRobotOfTheScenarioOnce) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  std::string why;
+  const auto recording =
+      RecordingFromMessage(RecordSummaryOf(100, {{1, 0}, {2, 3}}), scenario, &why);
+  ASSERT_TRUE(recording) << why;
+  EXPECT_EQ(recording->recorder, "convoy-record");
+  EXPECT_EQ(recording->record_path, "/runs/x/run.record");
+  EXPECT_EQ(recording->ticks_written, 100);
+  EXPECT_EQ(recording->gaps_per_robot, (std::map<int, std::int64_t>{{1, 0}, {2, 3}}));
+  EXPECT_EQ(recording->total_gaps(), 3);
+}
+
+TEST(RecordingFromMessage, RejectsWhatDoesNotFitTheScenario) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  const std::vector<std::pair<msg::RecordSummary, std::string>> cases{
+      {RecordSummaryOf(-1, {{1, 0}, {2, 0}}), "ticks_written: expected >= 0, got -1"},
+      {RecordSummaryOf(10, {{1, 0}, {2, 0}, {7, 0}}), "robot 7 is not in the scenario"},
+      {RecordSummaryOf(10, {{1, 0}}), "robot 2 missing"},
+      {RecordSummaryOf(10, {{1, 0}, {2, -4}}), "robot 2: expected gaps >= 0, got -4"},
+      {RecordSummaryOf(10, {{1, 0}, {1, 0}, {2, 0}}), "robot 1 listed twice"},
+  };
+  for (const auto& [message, expected] : cases) {
+    std::string why;
+    EXPECT_FALSE(RecordingFromMessage(message, scenario, &why)) << expected;
+    EXPECT_NE(why.find(expected), std::string::npos) << why;
+  }
+}
+
+// A stand-in for convoy-record: once the plant says finished, publishes its account.
+class TestRecorder {
+ public:
+  TestRecorder(std::uint32_t domain, msg::RecordSummary summary) : summary_(std::move(summary)) {
+    dds::ParticipantConfig config;
+    config.domain_id = domain;
+    config.profiles_file = dds::ResolveProfilesFile();
+    config.participant_profile = dds::kDefaultParticipantProfile;
+    config.name = "test-recorder";
+    participant_ = std::make_unique<dds::Participant>(config);
+    writer_ = std::make_unique<dds::Writer<msg::RecordSummary>>(*participant_);
+    dds::Reader<msg::PlantStatus>::Options options;
+    options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
+      if (status.finished() && !published_.exchange(true)) writer_->Write(summary_);
+    };
+    reader_ = std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_, std::move(options));
+  }
+  ~TestRecorder() { reader_.reset(); }
+  bool published() const { return published_.load(); }
+
+ private:
+  msg::RecordSummary summary_;
+  std::atomic<bool> published_{false};
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::RecordSummary>> writer_;
+  std::unique_ptr<dds::Reader<msg::PlantStatus>> reader_;
+};
+
+bool HasEvent(const deploy::RunSummary& summary, const std::string& kind) {
+  for (const deploy::RunEvent& e : summary.events) {
+    if (e.kind == kind) return true;
+  }
+  return false;
+}
+
+TEST(PlantApp, RecorderSummaryReachesSummaryJson) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  const auto out = TempDir("recording");
+  TestAgents agents(scenario, TestDomainId());
+  TestRecorder recorder(TestDomainId(), RecordSummaryOf(100, {{1, 0}, {2, 2}}));
+  PlantAppConfig config = AppConfig(scenario, out);
+  config.recorder_wait_s = 10.0;
+  PlantApp app(config);
+  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  EXPECT_TRUE(recorder.published());
+  ASSERT_TRUE(app.summary().recording);
+  EXPECT_EQ(app.summary().recording->ticks_written, 100);
+  EXPECT_EQ(app.summary().recording->total_gaps(), 2);
+  EXPECT_FALSE(HasEvent(app.summary(), "recording_unreported"));
+  const std::string json = ReadFile(out / "summary.json");
+  EXPECT_NE(json.find("\"recording\": {\"recorder\": \"convoy-record\", \"record_path\": "
+                      "\"/runs/x/run.record\", \"ticks_written\": 100, \"total_gaps\": 2, "
+                      "\"gaps_per_robot\": [{\"id\": 1, \"gaps\": 0}, {\"id\": 2, \"gaps\": 2}]}"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(ReadFile(out / "summary.txt")
+                .find("recorded by convoy-record: 100 ticks, 2 gaps; robot 2: 2"),
+            std::string::npos);
+  std::filesystem::remove_all(out);
+}
+
+TEST(PlantApp, SilentRecorderIsAnEventAndTheSummaryIsStillWritten) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  const auto out = TempDir("no-recorder");
+  TestAgents agents(scenario, TestDomainId());
+  PlantAppConfig config = AppConfig(scenario, out);
+  config.recorder_wait_s = 0.3;
+  PlantApp app(config);
+  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  EXPECT_FALSE(app.summary().recording);
+  EXPECT_TRUE(HasEvent(app.summary(), "recording_unreported"));
+  EXPECT_NE(ReadFile(out / "summary.json").find("\"recording\": null"), std::string::npos);
+  std::filesystem::remove_all(out);
+}
+
+TEST(PlantApp, RecorderSummaryThatDoesNotFitIsRejected) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  TestAgents agents(scenario, TestDomainId());
+  TestRecorder recorder(TestDomainId(), RecordSummaryOf(100, {{1, 0}, {9, 0}}));
+  PlantAppConfig config = AppConfig(scenario, {});
+  config.recorder_wait_s = 10.0;
+  PlantApp app(config);
+  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  EXPECT_FALSE(app.summary().recording);
+  EXPECT_TRUE(HasEvent(app.summary(), "record_summary_rejected"));
 }
 
 // ---- convoy-plant as a child process: DDS over the real transports (SHM/UDP) ----

@@ -143,6 +143,18 @@ TEST(RecordApp, LaunchRecordsEveryTickOfThePaperRun) {
   const Summary summary = ReadSummary(out / "summary.json");
   ASSERT_EQ(summary.ticks, 6000);
   ASSERT_EQ(summary.j_tau.size(), 2u);
+  // The recorder's account reached the plant's summary.json: every tick, no gap.
+  const std::string summary_text = ReadText(out / "summary.json");
+  EXPECT_NE(
+      summary_text.find("\"recording\": {\"recorder\": \"convoy-record\", \"record_path\": \"" +
+                        (out / "run.record").string() +
+                        "\", \"ticks_written\": 6000, \"total_gaps\": 0, "
+                        "\"gaps_per_robot\": [{\"id\": 1, \"gaps\": 0}, "
+                        "{\"id\": 2, \"gaps\": 0}]}"),
+      std::string::npos)
+      << summary_text;
+  EXPECT_NE(recorder_log.find("the plant acknowledged the record summary"), std::string::npos)
+      << recorder_log;
 
   record::RecordReader reader(out / "run.record");
   pb::Record r;
@@ -222,6 +234,11 @@ TEST(RecordApp, KilledRecorderIsReportedAndTheLaunchStillFinishes) {
   EXPECT_NE(stderr_text.find("the recorder died (killed by signal 9"), std::string::npos)
       << stderr_text;
   EXPECT_EQ(ReadSummary(out / "summary.json").ticks, 6000);
+  // The plant waited for the recorder's account in vain, and says so.
+  const std::string summary_text = ReadText(out / "summary.json");
+  EXPECT_NE(summary_text.find("\"recording\": null"), std::string::npos) << summary_text;
+  EXPECT_NE(summary_text.find("\"kind\": \"recording_unreported\""), std::string::npos)
+      << summary_text;
 
   record::RecordReader reader(record_path);
   pb::Record r;

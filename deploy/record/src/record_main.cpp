@@ -91,7 +91,12 @@ int main(int argc, char** argv) {
               << (result.plant_finished ? "" : " (the plant did not report the end)") << "; "
               << result.duplicates_dropped << " duplicates and " << result.late_dropped
               << " late samples dropped\n"
-              << convoy::record_app::FormatGaps(result.gaps_per_robot) << std::endl;
+              << convoy::record_app::FormatGaps(result.gaps_per_robot) << "\n"
+              << (result.summary_acknowledged
+                      ? "convoy-record: the plant acknowledged the record summary"
+                      : "convoy-record: no plant acknowledged the record summary (summary.json "
+                        "has no recording section unless a plant waited for it)")
+              << std::endl;
     return kExitOk;
   } catch (const std::exception& error) {
     std::cerr << "convoy-record: " << error.what() << "\n";

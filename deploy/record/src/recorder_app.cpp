@@ -127,15 +127,42 @@ struct RecorderApp::Impl {
     status_reader = MakeReader<msg::PlantStatus>();
     torque_reader = MakeReader<msg::WheelTorques>();
     pose_reader = MakeReader<msg::Pose>();
+    summary_writer = std::make_unique<dds::Writer<msg::RecordSummary>>(*participant);
   }
 
-  void TearDownDds() {
+  // No more callbacks after this: the inbox can be drained without the lock racing anyone.
+  void StopReading() {
     pose_reader.reset();
     torque_reader.reset();
     status_reader.reset();
     event_reader.reset();
     assignment_reader.reset();
+  }
+
+  void TearDownDds() {
+    StopReading();
+    summary_writer.reset();
     participant.reset();
+  }
+
+  // Tells the plant (msg::RecordSummary, for summary.json) what the record holds, once the
+  // footer is on disk; waits a little for the plant to acknowledge it. False when nothing is
+  // matched or it was not acknowledged (a plant that does not wait for the recorder is normal).
+  bool PublishSummary() {
+    if (!summary_writer) return false;
+    msg::RecordSummary message;
+    message.record_path(options.out_path.string());
+    message.ticks_written(result.ticks_written);
+    for (const auto& [id, gaps] : result.gaps_per_robot) {
+      if (message.gaps_per_robot().size() >= msg::MAX_RECORDED_ROBOTS) break;
+      msg::RecordedRobotGaps robot_gaps;
+      robot_gaps.robot_id(static_cast<std::uint32_t>(id));
+      robot_gaps.gaps(gaps);
+      message.gaps_per_robot().push_back(robot_gaps);
+    }
+    if (!summary_writer->Write(message)) return false;
+    return summary_writer->MatchedCount() > 0 &&
+           summary_writer->WaitForAcknowledgments(std::chrono::seconds(2));
   }
 
   // ---- writer thread ----
@@ -328,6 +355,7 @@ struct RecorderApp::Impl {
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
   std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> status_reader;
+  std::unique_ptr<dds::Writer<msg::RecordSummary>> summary_writer;
 
   std::map<int, bool> out;  // robot id -> ROLE_OUT per its latest assignment
   std::map<int, std::int64_t> epochs;
@@ -369,13 +397,15 @@ RecorderResult RecorderApp::Run(const std::atomic<bool>* stop) {
     }
     batch.clear();
   }
-  s.TearDownDds();  // no more callbacks: drain what is left
+  s.StopReading();  // no more callbacks: drain what is left
   for (const Item& item : s.inbox) {
     std::visit([&](const auto& sample) { s.Handle(sample); }, item);
   }
   s.inbox.clear();
   s.result.inbox_dropped = s.inbox_dropped.load();
   s.Finish(std::chrono::duration<double>(Clock::now() - started).count());
+  s.result.summary_acknowledged = s.PublishSummary();
+  s.TearDownDds();
   return s.result;
 }
 

@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
   std::string summary_mode = "launch";
   double startup_timeout_s = 30.0;
   double retry_ms = 20.0;
+  double recorder_wait_s = 0.0;
   bool quiet = false;
 
   cli.add_option("--scenario", scenario_path, "scenario file (protobuf text)")
@@ -101,6 +102,12 @@ int main(int argc, char** argv) {
   cli.add_option("--retry-ms", retry_ms,
                  "lockstep: re-publish the poses of robots still missing this often")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cli.add_option("--recorder-wait-s", recorder_wait_s,
+                 "a run recorder (convoy-record) is expected: after the last tick, wait this long "
+                 "for its record summary (ticks written, gaps per robot) and put it into "
+                 "summary.json; 0: no recorder")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cli.add_flag("--quiet,-q", quiet, "no progress lines on stderr");
   try {
@@ -133,6 +140,7 @@ int main(int argc, char** argv) {
   config.summary_mode = summary_mode;
   config.startup_timeout_s = startup_timeout_s;
   config.retry_ms = retry_ms;
+  config.recorder_wait_s = recorder_wait_s;
   config.quiet = quiet;
 
   std::optional<PlantApp> app;

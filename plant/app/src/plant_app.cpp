@@ -12,6 +12,7 @@
 #include <limits>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -100,6 +101,44 @@ double Percentile(std::vector<double> values, double fraction) {
 
 }  // namespace
 
+std::optional<deploy::RecordingSummary> RecordingFromMessage(const msg::RecordSummary& message,
+                                                             const scenario::Scenario& scenario,
+                                                             std::string* why) {
+  deploy::RecordingSummary recording;
+  recording.recorder = "convoy-record";
+  recording.record_path = message.record_path().to_string();
+  recording.ticks_written = message.ticks_written();
+  if (recording.ticks_written < 0) {
+    *why = "ticks_written: expected >= 0, got " + std::to_string(recording.ticks_written);
+    return std::nullopt;
+  }
+  std::set<int> expected;
+  for (const scenario::RobotConfig& robot : scenario.robots) expected.insert(robot.id);
+  for (const msg::RecordedRobotGaps& gaps : message.gaps_per_robot()) {
+    const auto id = static_cast<std::int64_t>(gaps.robot_id());
+    if (expected.count(static_cast<int>(id)) == 0 || id > std::numeric_limits<int>::max()) {
+      *why = "gaps_per_robot: robot " + std::to_string(id) + " is not in the scenario";
+      return std::nullopt;
+    }
+    if (gaps.gaps() < 0) {
+      *why = "gaps_per_robot: robot " + std::to_string(id) + ": expected gaps >= 0, got " +
+             std::to_string(gaps.gaps());
+      return std::nullopt;
+    }
+    if (!recording.gaps_per_robot.emplace(static_cast<int>(id), gaps.gaps()).second) {
+      *why = "gaps_per_robot: robot " + std::to_string(id) + " listed twice";
+      return std::nullopt;
+    }
+  }
+  for (int id : expected) {
+    if (recording.gaps_per_robot.count(id) == 0) {
+      *why = "gaps_per_robot: robot " + std::to_string(id) + " missing";
+      return std::nullopt;
+    }
+  }
+  return recording;
+}
+
 void PlantAppConfig::Validate() const {
   if (scenario.robots.empty()) {
     throw std::invalid_argument("plant: expected a scenario with at least 1 robot, got 0");
@@ -125,6 +164,10 @@ void PlantAppConfig::Validate() const {
                                 std::to_string(scenario.plant.lockstep_deadline_ms));
   }
   if (summary_mode.empty()) throw std::invalid_argument("plant: expected a summary mode, got ''");
+  if (!(recorder_wait_s >= 0.0) || !std::isfinite(recorder_wait_s)) {
+    throw std::invalid_argument("plant: expected a recorder wait >= 0 s, got " +
+                                std::to_string(recorder_wait_s));
+  }
 }
 
 // Everything of one run. Member order matters: the DDS readers (last) are destroyed first, so
@@ -245,6 +288,39 @@ struct PlantApp::Impl {
     };
     event_reader =
         std::make_unique<dds::Reader<msg::RunEvent>>(*participant, std::move(event_options));
+    if (config.recorder_wait_s > 0.0) {
+      record_summary_reader = std::make_unique<dds::Reader<msg::RecordSummary>>(*participant);
+    }
+  }
+
+  // After the last tick: says "finished" (the recorder then writes its footer) until the
+  // recorder's RecordSummary arrives, at most config.recorder_wait_s or until stopped.
+  std::optional<deploy::RecordingSummary> AwaitRecording(std::uint64_t ticks_done, double rtf,
+                                                         std::int64_t stamp_ns,
+                                                         const std::atomic<int>& stop_code) {
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(config.recorder_wait_s));
+    if (!config.quiet) {
+      std::fprintf(stderr, "convoy-plant: waiting up to %s for the recorder's summary\n",
+                   FormatSeconds(config.recorder_wait_s).c_str());
+    }
+    msg::RecordSummary message;
+    while (true) {
+      PublishStatus(ticks_done, rtf, true);  // best effort: repeated until the recorder answers
+      if (record_summary_reader->TryGetLatest(0, message)) {
+        std::string why;
+        std::optional<deploy::RecordingSummary> recording =
+            RecordingFromMessage(message, scenario, &why);
+        if (!recording) Event(stamp_ns, "record_summary_rejected", 0, why);
+        return recording;
+      }
+      if (Clock::now() >= deadline || stop_code.load() >= 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    Event(stamp_ns, "recording_unreported", 0,
+          "no record summary from convoy-record within " + FormatSeconds(config.recorder_wait_s) +
+              ": summary.json has no recording section");
+    return std::nullopt;
   }
 
   // Publishes and records one of the plant's own events (rare: allocation is fine).
@@ -442,6 +518,7 @@ struct PlantApp::Impl {
   std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader;
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
   std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
+  std::unique_ptr<dds::Reader<msg::RecordSummary>> record_summary_reader;  // recorder_wait_s > 0
 };
 
 PlantApp::PlantApp(PlantAppConfig config) : config_(std::move(config)) { config_.Validate(); }
@@ -663,6 +740,14 @@ int PlantApp::Run() {
     }
   }
 
+  std::optional<deploy::RecordingSummary> recording;
+  if (config_.recorder_wait_s > 0.0 && stop_code >= 0) {
+    s.Event(end_stamp_ns, "recording_unreported", 0,
+            "the plant was stopped: it did not wait for the recorder's summary");
+  } else if (config_.recorder_wait_s > 0.0) {
+    recording = s.AwaitRecording(k, rtf, end_stamp_ns, stop_code_);
+  }
+
   summary_.scenario = scenario.name;
   summary_.mode = config_.summary_mode;
   summary_.plant = deploy::ToString(config_.plant);
@@ -676,6 +761,7 @@ int PlantApp::Run() {
     std::lock_guard lock(s.mutex);
     summary_.events = s.events;
   }
+  summary_.recording = std::move(recording);
 
   if (!config_.out_dir.empty()) {
     try {

@@ -41,6 +41,9 @@ class RecordSink {
   void Finish(double wall_s);
 
   std::int64_t ticks_written() const { return ticks_; }
+  // For summary.json (after Finish): the ticks written and, per robot, the ticks without its
+  // sample (none, as long as the simulation hands over every robot at every tick).
+  RecordingSummary Recording() const;
   const std::filesystem::path& path() const { return writer_.path(); }
 
  private:

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iosfwd>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,18 @@ struct RunEvent {
   std::string detail;
 };
 
+// What the run's recorder wrote: `convoy sim`'s in-process sink, or convoy-record as it reported
+// over DDS (msg::RecordSummary). A gap is a tick of a robot in the convoy of which the record
+// has no sample; on a lockstep run there must be none.
+struct RecordingSummary {
+  std::string recorder;     // "convoy sim" or "convoy-record"
+  std::string record_path;  // as the recorder named it
+  std::int64_t ticks_written = 0;
+  std::map<int, std::int64_t> gaps_per_robot;  // every robot of the scenario
+
+  std::int64_t total_gaps() const;
+};
+
 struct RunSummary {
   std::string scenario;
   std::string mode;        // "sim" (one process) or "launch" (processes)
@@ -31,6 +45,8 @@ struct RunSummary {
   double wall_s = 0.0;
   std::vector<RobotSummary> per_robot;
   std::vector<RunEvent> events;
+  // Empty when the run was not recorded, or its recorder did not report (an event says so).
+  std::optional<RecordingSummary> recording;
 };
 
 // Writes summary.json (numbers with 17 significant digits, null where a figure does not apply).

@@ -3,7 +3,8 @@
 // subscribes to every robot's Pose and WheelTorques (the control topics' default reader
 // profiles), to Assignment, RunEvent and PlantStatus, and writes DIR/run.record
 // (convoy/record/record_io.hpp) with a Header (from the scenario file), one Tick per plant tick,
-// Events as they arrive and a Footer (ticks written, gaps per robot) at the end.
+// Events as they arrive and a Footer (ticks written, gaps per robot) at the end, and then
+// publishes the same account (msg::RecordSummary) for the plant's summary.json.
 //
 // Threads: the DDS callbacks only copy the sample into an inbox under a mutex (no allocation
 // once the inbox has grown, never blocking on the file); one writer thread (Run's caller)
@@ -62,6 +63,9 @@ struct RecorderResult {
   std::int64_t inbox_dropped = 0;       // samples a callback could not queue (out of memory)
   std::map<int, std::int64_t> gaps_per_robot;
   bool plant_finished = false;
+  // The plant acknowledged the msg::RecordSummary published after the footer (it waits for one
+  // when started with --recorder-wait-s, as `convoy launch` does, and puts it in summary.json).
+  bool summary_acknowledged = false;
 };
 
 class RecorderApp {

@@ -6,13 +6,15 @@
 namespace convoy::dds {
 
 // ---- Topics (one per message type) ----
-inline constexpr char kPoseTopic[] = "convoy/pose";              // convoy::msg::Pose
-inline constexpr char kTorquesTopic[] = "convoy/torques";        // convoy::msg::WheelTorques
-inline constexpr char kAssignmentTopic[] = "convoy/assignment";  // convoy::msg::Assignment
-inline constexpr char kStatusTopic[] = "convoy/status";          // convoy::msg::AgentStatus
-inline constexpr char kCommandTopic[] = "convoy/command";        // convoy::msg::Command
-inline constexpr char kEventTopic[] = "convoy/event";            // convoy::msg::RunEvent
+inline constexpr char kPoseTopic[] = "convoy/pose";                 // convoy::msg::Pose
+inline constexpr char kTorquesTopic[] = "convoy/torques";           // convoy::msg::WheelTorques
+inline constexpr char kAssignmentTopic[] = "convoy/assignment";     // convoy::msg::Assignment
+inline constexpr char kStatusTopic[] = "convoy/status";             // convoy::msg::AgentStatus
+inline constexpr char kCommandTopic[] = "convoy/command";           // convoy::msg::Command
+inline constexpr char kEventTopic[] = "convoy/event";               // convoy::msg::RunEvent
 inline constexpr char kPlantStatusTopic[] = "convoy/plant_status";  // convoy::msg::PlantStatus
+inline constexpr char kRecordSummaryTopic[] =
+    "convoy/record_summary";  // convoy::msg::RecordSummary
 
 // ---- Participant profiles ----
 // SIMPLE discovery, built-in transports (SHM + UDPv4).
@@ -29,7 +31,8 @@ inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
 // Pose and wheel torques: best effort, volatile, keep-last 1 per robot.
 inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
 inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
-// Assignments: reliable, transient-local, keep-last 1 per robot.
+// Assignments: reliable, transient-local, keep-last 1 per robot. The recorder's RecordSummary
+// (not keyed: keep-last 1) uses them too: a plant that matches late still gets it.
 inline constexpr char kAssignmentWriterProfile[] = "convoy_assignment_writer";
 inline constexpr char kAssignmentReaderProfile[] = "convoy_assignment_reader";
 // Agent status: reliable, keep-last 4 per robot, MANUAL_BY_TOPIC liveliness (lease

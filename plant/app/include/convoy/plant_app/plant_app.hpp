@@ -11,12 +11,17 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "convoy/deploy/plant_setup.hpp"
 #include "convoy/deploy/run_summary.hpp"
 #include "convoy/scenario/scenario.hpp"
+
+namespace convoy::msg {
+class RecordSummary;
+}  // namespace convoy::msg
 
 namespace convoy::plant_app {
 
@@ -38,10 +43,21 @@ struct PlantAppConfig {
   double startup_timeout_s = 30.0;      // tick 0: wait this long for every robot that is not out
   double retry_ms = 20.0;               // lockstep: re-publish missing robots' poses this often
   bool quiet = false;                   // no progress/table on stdout/stderr
+  // > 0: a run recorder (convoy-record) is expected. After the last tick the plant waits up to
+  // this long for its msg::RecordSummary and puts it into the summary ("recording"); without
+  // one the summary says so in an event. 0: no recorder is expected (the summary has none).
+  double recorder_wait_s = 0.0;
 
   // Throws std::invalid_argument ("expected X, got Y").
   void Validate() const;
 };
+
+// The recorder's account of its record (a DDS sample) as the summary's recording section, or
+// nullopt with *why set when it does not fit the scenario: a robot the scenario does not have,
+// a robot missing, a negative count.
+std::optional<deploy::RecordingSummary> RecordingFromMessage(const msg::RecordSummary& message,
+                                                             const scenario::Scenario& scenario,
+                                                             std::string* why);
 
 class PlantApp {
  public:

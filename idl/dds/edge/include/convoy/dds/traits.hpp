@@ -86,4 +86,16 @@ struct TopicTraits<msg::PlantStatus> {
   static RobotId KeyOf(const msg::PlantStatus&) { return 0; }
 };
 
+// The recorder's account of its record: reliable and transient-local (the assignment profiles;
+// not keyed, so keep-last 1 overall).
+template <>
+struct TopicTraits<msg::RecordSummary> {
+  using PubSubType = msg::RecordSummaryPubSubType;
+  static constexpr const char* kTopic = kRecordSummaryTopic;
+  static constexpr const char* kWriterProfile = kAssignmentWriterProfile;
+  static constexpr const char* kReaderProfile = kAssignmentReaderProfile;
+  static constexpr bool kKeyed = false;
+  static RobotId KeyOf(const msg::RecordSummary&) { return 0; }
+};
+
 }  // namespace convoy::dds

@@ -3,6 +3,7 @@
 // Construction throws std::runtime_error with context; Write() and AssertLiveliness() are
 // hot-path safe: no throw, no allocation of their own, a bool result.
 #include <chrono>
+#include <cstdint>
 #include <string>
 
 #include <fastdds/dds/common/InstanceHandle.hpp>
@@ -55,6 +56,15 @@ class Writer {
   // MANUAL_BY_TOPIC / MANUAL_BY_PARTICIPANT liveliness: "this writer is alive". Writing a
   // sample asserts it too. False if Fast DDS refused (e.g. AUTOMATIC liveliness).
   bool AssertLiveliness() { return writer_->assert_liveliness() == ReturnCode::RETCODE_OK; }
+
+  // Reliable writers: waits until every matched reader acknowledged every sample written, at
+  // most `timeout`. True when they did (also when no reader is matched).
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    const eprosima::fastrtps::Duration_t duration(static_cast<std::int32_t>(ns / 1000000000),
+                                                  static_cast<std::uint32_t>(ns % 1000000000));
+    return writer_->wait_for_acknowledgments(duration) == ReturnCode::RETCODE_OK;
+  }
 
   int MatchedCount() const { return detail::MatchedReaderCount(*writer_); }
   bool WaitForMatched(int reader_count, std::chrono::milliseconds timeout) const {
