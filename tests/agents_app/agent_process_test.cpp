@@ -102,6 +102,7 @@ struct Received {
   std::mutex mutex;
   std::vector<msg::WheelTorques> torques;
   std::vector<msg::AgentStatus> statuses;
+  std::vector<msg::RunEvent> events;
   std::atomic<int> alive_events = 0;
   std::atomic<int> lost_events = 0;
 
@@ -110,6 +111,14 @@ struct Received {
     std::vector<msg::WheelTorques> out;
     for (const msg::WheelTorques& t : torques) {
       if (t.tick() == tick) out.push_back(t);
+    }
+    return out;
+  }
+  std::vector<msg::RunEvent> EventsOfKind(const std::string& kind) {
+    std::lock_guard lock(mutex);
+    std::vector<msg::RunEvent> out;
+    for (const msg::RunEvent& e : events) {
+      if (e.kind().to_string() == kind) out.push_back(e);
     }
     return out;
   }
@@ -150,12 +159,21 @@ struct TestBus {
     };
     return options;
   }
+  dds::Reader<msg::RunEvent>::Options EventOptions() {
+    dds::Reader<msg::RunEvent>::Options options;
+    options.on_sample = [this](const msg::RunEvent& e, const dds::SampleMeta&) {
+      std::lock_guard lock(received.mutex);
+      received.events.push_back(e);
+    };
+    return options;
+  }
   explicit TestBus(std::uint32_t domain)
       : participant(Config(domain)),
         assignments(participant),
         poses(participant),
         torques(participant, TorqueOptions()),
-        statuses(participant, StatusOptions()) {}
+        statuses(participant, StatusOptions()),
+        events(participant, EventOptions()) {}
 
   Received received;
   dds::Participant participant;
@@ -163,6 +181,7 @@ struct TestBus {
   dds::Writer<msg::Pose> poses;
   dds::Reader<msg::WheelTorques> torques;
   dds::Reader<msg::AgentStatus> statuses;
+  dds::Reader<msg::RunEvent> events;
 };
 
 struct ModelRobot {
@@ -339,6 +358,15 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
     EXPECT_EQ(TorquesOf(last_tick.back()), Vec3::Zero());
     EXPECT_EQ(last_tick.back().step_status(), msg::STEP_NOT_RUN);
   }
+  // ... and says so as a run event (the plant's summary and the record keep it).
+  ASSERT_TRUE(WaitUntil([&] { return !received.EventsOfKind("safe_stop").empty(); }, 2s));
+  {
+    const std::vector<msg::RunEvent> entered = received.EventsOfKind("safe_stop");
+    ASSERT_EQ(entered.size(), 1u);
+    EXPECT_EQ(entered[0].robot_id(), static_cast<std::uint32_t>(kRobotId));
+    EXPECT_EQ(entered[0].detail().to_string(), "braking to standstill: own pose stale");
+    EXPECT_EQ(entered[0].stamp_ns(), static_cast<std::int64_t>(kTicks - 1) * step_ns);
+  }
   // Still alive while waiting: statuses keep coming and liveliness holds.
   std::this_thread::sleep_for(700ms);
   EXPECT_EQ(received.lost_events.load(), 0);
@@ -485,6 +513,10 @@ TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafe
     EXPECT_EQ(answer.step_status(), msg::STEP_OK);  // the hold-position brake steps
   }
   EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_SAFE_STOP);
+  ASSERT_TRUE(WaitUntil([&] { return !received.EventsOfKind("safe_stop").empty(); }, 2s));
+  EXPECT_EQ(received.EventsOfKind("safe_stop").front().detail().to_string(),
+            "braking to standstill: leader pose stale");
+  EXPECT_TRUE(received.EventsOfKind("safe_stop_left").empty());
   EXPECT_EQ(agent.SignalAndWait(SIGINT, 5s), 0);
 }
 

@@ -97,6 +97,7 @@ class AgentApp::Edge {
         participant_(participant_config),
         torques_(participant_),
         status_(participant_),
+        events_(participant_),
         assignments_(participant_, AssignmentOptions()),
         poses_(participant_, PoseOptions(app)) {}
 
@@ -157,6 +158,16 @@ class AgentApp::Edge {
 
   bool AssertLiveliness() { return status_.AssertLiveliness(); }
 
+  // A run event of this robot (rare: mode changes), for the plant's summary and the record.
+  bool WriteEvent(std::int64_t stamp_ns, const char* kind, const std::string& detail) {
+    msg::RunEvent m;
+    m.stamp_ns(stamp_ns);
+    m.kind(kind);
+    m.robot_id(static_cast<std::uint32_t>(app_.config_.robot_id));
+    m.detail(detail.substr(0, 255));
+    return events_.Write(m);
+  }
+
  private:
   // The transient-local assignment may arrive while the reader is still being created, so
   // the callback uses only members constructed before it (pending_assignment_, app_).
@@ -198,6 +209,7 @@ class AgentApp::Edge {
   dds::Participant participant_;
   dds::Writer<msg::WheelTorques> torques_;
   dds::Writer<msg::AgentStatus> status_;
+  dds::Writer<msg::RunEvent> events_;
   dds::Reader<msg::Assignment> assignments_;
   dds::Reader<msg::Pose> poses_;
 };
@@ -401,6 +413,17 @@ int AgentApp::Run() {
                   "agent {}: mode {} -> {}{}{}", robot_id, ToString(logged_mode),
                   ToString(status.mode), status.own_pose_stale ? " (own pose stale)" : "",
                   status.leader_pose_stale ? " (leader pose stale)" : "");
+      // Safe stop is an event of the run (summary.json and the record): entered, with why,
+      // and left. Stamped with the sim time of the last pose tick the loop saw.
+      const bool entered = status.mode == Mode::kSafeStop;
+      if (entered || logged_mode == Mode::kSafeStop) {
+        std::string why = entered ? "braking to standstill:" : "running again";
+        if (entered && status.own_pose_stale) why += " own pose stale";
+        if (entered && status.leader_pose_stale) why += " leader pose stale";
+        if (!edge_->WriteEvent(status.stamp_ns, entered ? "safe_stop" : "safe_stop_left", why)) {
+          spdlog::warn("agent {}: the safe-stop event was refused", robot_id);
+        }
+      }
       logged_mode = status.mode;
       publish_status(NowNs(), last_loop_time_ns);  // a mode change is news: say it at once
     }
