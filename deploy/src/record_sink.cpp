@@ -75,7 +75,7 @@ void ToProto(const TickSample& s, pb::RobotTick* out) {
 }
 
 pb::Header MakeHeader(const scenario::Scenario& scenario, const std::string& plant,
-                      const std::string& mode) {
+                      const std::string& mode, const std::string& pose_source) {
   pb::Header header;
   header.set_scenario_name(scenario.name);
   header.set_scenario_path(scenario.source_path);
@@ -95,6 +95,17 @@ pb::Header MakeHeader(const scenario::Scenario& scenario, const std::string& pla
     info->set_leader_id(robot.leader_id.value_or(0));
     info->set_role(robot.IsRoot() ? pb::ROLE_LEADER : pb::ROLE_FOLLOWER);
   }
+  // The report lifts the paths onto the platforms (the plant itself stays planar).
+  for (const scenario::InclinedPlatform& platform : scenario.platforms) {
+    pb::Platform* out = header.add_platforms();
+    out->set_x_min_m(platform.x_min_m);
+    out->set_x_max_m(platform.x_max_m);
+    out->set_y_min_m(platform.y_min_m);
+    out->set_y_max_m(platform.y_max_m);
+    out->set_tilt_rad(platform.tilt_rad);
+    out->set_uphill_heading_rad(platform.uphill_heading_rad);
+  }
+  header.set_pose_source(pose_source);
   return header;
 }
 
@@ -102,7 +113,8 @@ RecordSink::RecordSink(const std::filesystem::path& path, const scenario::Scenar
                        PlantKind plant, const std::string& mode)
     : writer_(path) {
   pb::Record record;
-  *record.mutable_header() = MakeHeader(scenario, ToString(plant), mode);
+  // The simulation hands the sink the plant's true state (the agents see the measured one).
+  *record.mutable_header() = MakeHeader(scenario, ToString(plant), mode, "true");
   for (const scenario::RobotConfig& robot : scenario.robots) samples_per_robot_[robot.id] = 0;
   writer_.Write(record);
 }

@@ -64,6 +64,8 @@ TEST(RecordSim, PaperSimRecordHoldsEveryTickAsOnSampleSawIt) {
   EXPECT_EQ(h.robots(0).role(), pb::ROLE_LEADER);
   EXPECT_EQ(h.robots(1).role(), pb::ROLE_FOLLOWER);
   EXPECT_EQ(h.robots(1).leader_id(), h.robots(0).id());
+  EXPECT_EQ(h.pose_source(), "true");  // the sink is handed the plant's true state
+  EXPECT_EQ(h.platforms_size(), 0);
 
   std::size_t next_sample = 0;
   std::int64_t ticks = 0;
@@ -118,6 +120,25 @@ TEST(RecordSim, PaperSimRecordHoldsEveryTickAsOnSampleSawIt) {
   for (const pb::RobotGaps& g : r.footer().gaps_per_robot()) EXPECT_EQ(g.gaps(), 0);
   EXPECT_EQ(reader.Next(r), RecordReader::Status::kEnd) << reader.error();
   fs::remove_all(dir);
+}
+
+TEST(RecordSim, HeaderHoldsTheScenariosPlatformsAndThePoseSource) {
+  // exp2-incline's 10 degree platform, rising towards -x, for the report's 3D figure.
+  const scenario::Scenario sc =
+      scenario::LoadScenario(fs::path(CONVOY_SCENARIO_DIR) / "exp2-incline.pbtxt");
+  ASSERT_EQ(sc.platforms.size(), 1u);
+  const pb::Header h = MakeHeader(sc, "bullet", "lockstep", "measured");
+  EXPECT_EQ(h.pose_source(), "measured");
+  ASSERT_EQ(h.platforms_size(), 1);
+  const pb::Platform& p = h.platforms(0);
+  EXPECT_EQ(p.x_min_m(), -2.0);
+  EXPECT_EQ(p.x_max_m(), 0.25);
+  EXPECT_EQ(p.y_min_m(), -2.0);
+  EXPECT_EQ(p.y_max_m(), 2.0);
+  EXPECT_EQ(p.tilt_rad(), sc.platforms[0].tilt_rad);
+  EXPECT_NEAR(p.tilt_rad(), 10.0 * control::kPi / 180.0, 1e-15);
+  EXPECT_EQ(p.uphill_heading_rad(), sc.platforms[0].uphill_heading_rad);
+  EXPECT_NEAR(p.uphill_heading_rad(), control::kPi, 1e-15);
 }
 
 TEST(RecordSim, EventsGoAfterThePendingTickAndGapsAreCounted) {

@@ -151,6 +151,7 @@ TEST(RecordApp, LaunchRecordsEveryTickOfThePaperRun) {
   EXPECT_EQ(r.header().scenario_name(), "paper-sim");
   EXPECT_EQ(r.header().mode(), "launch");
   EXPECT_EQ(r.header().plant(), "model");
+  EXPECT_EQ(r.header().pose_source(), "measured");  // the recorder sees the Pose topic only
   EXPECT_FALSE(r.header().scenario_text().empty());
   const double dt_s = r.header().step_s();
   std::map<int, deploy::RobotMetrics> metrics;

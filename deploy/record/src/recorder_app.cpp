@@ -88,7 +88,8 @@ struct RecorderApp::Impl {
 
   void WriteHeader() {
     pb::Record record;
-    *record.mutable_header() = deploy::MakeHeader(scenario, options.plant, options.mode);
+    *record.mutable_header() =
+        deploy::MakeHeader(scenario, options.plant, options.mode, "measured");
     writer.Write(record);
   }
 

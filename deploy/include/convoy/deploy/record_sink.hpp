@@ -19,15 +19,17 @@ namespace convoy::deploy {
 void ToProto(const TickSample& sample, record::proto::RobotTick* out);
 
 // The Header of a run of `scenario` (with the scenario file's text, read from
-// scenario.source_path when it is a readable file, and the wall-clock start time now), for
-// `convoy sim` and `convoy-record` alike. plant: "model", "bullet" or "unknown".
+// scenario.source_path when it is a readable file, the scenario's inclined platforms, and the
+// wall-clock start time now), for `convoy sim` and `convoy-record` alike. plant: "model",
+// "bullet" or "unknown"; mode: "sim", "lockstep" or "realtime"; pose_source: "true" (the
+// ticks' poses and errors are the plant's true state) or "measured" (from the Pose topic).
 record::proto::Header MakeHeader(const scenario::Scenario& scenario, const std::string& plant,
-                                 const std::string& mode);
+                                 const std::string& mode, const std::string& pose_source);
 
 class RecordSink {
  public:
-  // Creates the file and writes the Header (with the scenario file's text, read from
-  // scenario.source_path when it is a readable file). mode: "sim", "lockstep" or "realtime".
+  // Creates the file and writes the Header (MakeHeader, pose_source "true": the samples hold the
+  // plant's true poses). mode: "sim", "lockstep" or "realtime".
   // Throws std::runtime_error naming the path when the file cannot be written.
   RecordSink(const std::filesystem::path& path, const scenario::Scenario& scenario, PlantKind plant,
              const std::string& mode);
