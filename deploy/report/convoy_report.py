@@ -9,16 +9,22 @@ idl/record/record.proto) and DIR/summary.json (optional; its indices are shown n
 recomputed from the record). Writes into OUT:
 
   trajectories.png     every robot's path in the plane, the leader's reference q* dashed
+  trajectories_3d.png  only when a run's scenario has inclined platforms (Fig. 15): the paths
+                       lifted onto the ground surface, z = the platform's height under (x, y)
+                       (the plant itself is planar), the platforms drawn as tilted surfaces
   errors_followers.png e_d [m], e_alpha [rad], e_theta [rad] per follower (Fig. 3/11/16)
   errors_leader.png    the leader's tracking errors e_x, e_y [m], e_theta [rad]
   torques.png          wheel torques tau1..tau3 [N m] with the saturation limits (Fig. 4/5/12/17)
   disturbances.png     the GPIO disturbance estimates z_hat1..z_hat3 (Fig. 14/19)
   indices.png          the cumulative indices J over time per robot (Fig. 6/7/20/21)
-  report.md            runs, events, the J tables (record vs summary.json), links to the figures
+  report.md            runs (with the pose source and the footer's gaps), events, the J tables
+                       (record vs summary.json), links to the figures
   <run>_ticks.csv      with --csv: one row per robot per tick, every RobotTick field
 
 With two or more runs every figure overlays them (one colour and line style per run) and
-report.md compares the indices per robot per run.
+report.md compares the indices per robot per run. Poses and errors are the true ones for a
+`convoy sim` record and the measured ones for a `convoy-record` record (Header.pose_source);
+the titles say which.
 
 Exit status: 0 done (a cut-off or damaged record tail is a warning: the entries before it are
 used), 2 bad input (no record, no ticks, no record_pb2, no matplotlib).
@@ -38,6 +44,13 @@ DEFAULT_TORQUE_LIMIT_NM = 1.4
 MAX_SUBPLOT_ROBOTS = 6  # beyond this, robots are overlaid with a colour map
 RUN_STYLES = ["-", "--", "-.", ":"]
 RUN_COLOURS = ["tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown"]
+PLATFORM_COLOURS = ["tan", "lightsteelblue", "palegreen", "plum"]
+# trajectories_3d.png: the heights (~0.1 m over ~1 m of travel) are stretched so that the box's z
+# side is about this fraction of its longer x-y side, by a factor in [1, MAX_Z_EXAGGERATION]
+# taken from NICE_Z_EXAGGERATIONS (so the note can state it); x and y keep a common scale.
+Z_BOX_FRACTION = 0.3
+NICE_Z_EXAGGERATIONS = [1, 1.5, 2, 2.5, 3, 4, 5]
+MAX_Z_EXAGGERATION = 5
 WHEEL_COLOURS = ["tab:blue", "tab:orange", "tab:green"]
 FIELDS = ["x_m", "y_m", "theta_rad", "ref1", "ref2", "ref3", "error1", "error2", "error3",
           "tau1_nm", "tau2_nm", "tau3_nm", "z_hat1", "z_hat2", "z_hat3", "e_hat2_1", "e_hat2_2",
@@ -58,6 +71,7 @@ INDICES = [("J_e_d", "J(e_d)", "m²·s"), ("J_e_alpha_theta", "J(e_α,e_θ)", "r
            ("J_e_q", "J(e_q)", "m²·s"), ("J_tau", "J(τ)", "N²·m²·s"),
            ("J_z_hat", "J(ẑ)", "ẑ²·s")]
 FIGURES = [("trajectories.png", "Trajectories in the plane"),
+           ("trajectories_3d.png", "Trajectories on the inclined platform(s), in 3D (Fig. 15)"),
            ("errors_followers.png", "Formation errors per follower (e_d, e_α, e_θ)"),
            ("errors_leader.png", "Leader tracking errors (e_x, e_y, e_θ)"),
            ("torques.png", "Wheel torques with the saturation limits"),
@@ -184,6 +198,19 @@ class Run:
     @property
     def legend(self):
         return f"{self.label} ({self.controller})"
+
+    @property
+    def pose_source(self):
+        """"true" or "measured"; records from before Header.pose_source were all `convoy sim`'s,
+        i.e. true poses."""
+        return (self.header.pose_source if self.header else "") or "true"
+
+    @property
+    def total_gaps(self):
+        """The footer's gaps summed over the robots; None without a footer (a killed run)."""
+        if self.footer is None:
+            return None
+        return sum(g.gaps for g in self.footer.gaps_per_robot)
 
     def ids_with_role(self, role):
         return [i for i, r in sorted(self.robots.items()) if (r.role == role).any()]
@@ -339,6 +366,14 @@ def title_of(runs):
     return f"{', '.join(scenarios)} — controller: {' vs '.join(controllers)}"
 
 
+def poses_phrase(runs):
+    """"true poses" / "measured poses", or per run when the runs differ."""
+    sources = {run.pose_source for run in runs}
+    if len(sources) == 1:
+        return f"{sources.pop()} poses"
+    return "poses: " + ", ".join(f"{run.label} {run.pose_source}" for run in runs)
+
+
 def masked(values, mask, np):
     return np.where(mask, values, np.nan)
 
@@ -424,8 +459,252 @@ def plot_trajectories(plt, np, pb2, runs, style, path):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
-    ax.set_title(f"Trajectories in the plane\n{title_of(runs)}")
+    ax.set_title(f"Trajectories in the plane ({poses_phrase(runs)})\n{title_of(runs)}")
     ax.legend(fontsize="small", loc="best", ncol=2 if many or style.multi else 1)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------------------------------
+# The ground surface (trajectories_3d.png)
+#
+# A platform is a Header Platform (or anything with its fields): the rectangle [x_min_m,
+# x_max_m] x [y_min_m, y_max_m] seen from above (edges included, as in the plant), the ground
+# rising by tilt_rad in the direction uphill_heading_rad. The plant is planar (it only applies
+# the slope's gravity pull, plant/include/convoy/plant/plant.hpp); the heights only place the
+# paths on the surface they crossed.
+
+
+def platform_owner(platforms, x, y):
+    """Index of the platform under each (x, y) (numpy arrays, broadcast), -1 off every
+    platform or where x or y is NaN. Where platforms overlap the first one listed wins, as in
+    the plant."""
+    import numpy as np
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    owner = np.full(x.shape, -1, dtype=int)
+    for i, p in enumerate(platforms):
+        inside = ((owner < 0) & (x >= p.x_min_m) & (x <= p.x_max_m) & (y >= p.y_min_m)
+                  & (y <= p.y_max_m))
+        owner[inside] = i
+    return owner
+
+
+def platform_plane(p, x, y):
+    """Height [m] of platform p's plane at (x, y): tan(tilt_rad) times the distance along the
+    uphill direction from the platform's low edge (the corner lowest on the plane), so the
+    platform rises from the flat ground at z = 0. For tilt_rad >= 0 the low edge is where the
+    projection on the uphill direction is smallest; a negative tilt falls along
+    uphill_heading_rad, so its low edge is on the other side (heights stay >= 0)."""
+    import numpy as np
+    ux, uy = math.cos(p.uphill_heading_rad), math.sin(p.uphill_heading_rad)
+    slope = math.tan(p.tilt_rad)
+    low = min(slope * (cx * ux + cy * uy) for cx in (p.x_min_m, p.x_max_m)
+              for cy in (p.y_min_m, p.y_max_m))
+    return slope * (np.asarray(x, dtype=float) * ux + np.asarray(y, dtype=float) * uy) - low
+
+
+def surface_height(platforms, x, y):
+    """Height [m] of the ground surface at (x, y) (numpy arrays, broadcast): the plane of the
+    platform under the point (the first listed where they overlap), 0 off every platform, NaN
+    where x or y is NaN (a robot without a sample)."""
+    import numpy as np
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    owner = platform_owner(platforms, x, y)
+    z = np.where(np.isnan(x) | np.isnan(y), np.nan, 0.0)
+    for i, p in enumerate(platforms):
+        on = owner == i
+        z[on] = platform_plane(p, x[on], y[on])
+    return z
+
+
+def rect_minus(rect, other):
+    """rect minus other, for axis-aligned rectangles (x0, x1, y0, y1): up to four pieces."""
+    x0, x1, y0, y1 = rect
+    ox0, ox1 = max(x0, other[0]), min(x1, other[1])
+    oy0, oy1 = max(y0, other[2]), min(y1, other[3])
+    if ox0 >= ox1 or oy0 >= oy1:
+        return [rect]
+    parts = [(x0, ox0, y0, y1), (ox1, x1, y0, y1), (ox0, ox1, y0, oy0), (ox0, ox1, oy1, y1)]
+    return [r for r in parts if r[1] > r[0] and r[3] > r[2]]
+
+
+def visible_rects(platforms, bounds):
+    """Per platform, the rectangles where it is the surface (earlier platforms cut out, as
+    they win), clipped to bounds (x0, x1, y0, y1)."""
+    out = []
+    for i, p in enumerate(platforms):
+        rects = [(max(p.x_min_m, bounds[0]), min(p.x_max_m, bounds[1]),
+                  max(p.y_min_m, bounds[2]), min(p.y_max_m, bounds[3]))]
+        rects = [r for r in rects if r[1] > r[0] and r[3] > r[2]]
+        for earlier in platforms[:i]:
+            cut = (earlier.x_min_m, earlier.x_max_m, earlier.y_min_m, earlier.y_max_m)
+            rects = [piece for r in rects for piece in rect_minus(r, cut)]
+        out.append(rects)
+    return out
+
+
+def platform_key(p):
+    return (p.x_min_m, p.x_max_m, p.y_min_m, p.y_max_m, p.tilt_rad, p.uphill_heading_rad)
+
+
+def z_exaggeration(z_span_m, xy_span_m):
+    """The factor applied to z in the 3D box (see Z_BOX_FRACTION)."""
+    if z_span_m <= 0 or xy_span_m <= 0:
+        return 1
+    wanted = Z_BOX_FRACTION * xy_span_m / z_span_m
+    nice = [k for k in NICE_Z_EXAGGERATIONS if k <= min(wanted, MAX_Z_EXAGGERATION)]
+    return nice[-1] if nice else 1
+
+
+def heading_name(heading_rad):
+    """"+x", "+y", "−x", "−y" for the axis directions, else the angle from +x in degrees."""
+    degrees = math.degrees(heading_rad) % 360.0
+    for axis_deg, name in ((0.0, "+x"), (90.0, "+y"), (180.0, "−x"), (270.0, "−y"),
+                           (360.0, "+x")):
+        if abs(degrees - axis_deg) < 1e-6:
+            return name
+    return f"{degrees:.3g}° from +x"
+
+
+def view_azimuth_deg(uphill_heading_rad):
+    """The 3D view's azimuth: across the slope (perpendicular to the uphill direction, so the
+    rise is seen in profile), from the side nearer matplotlib's default -60° (from -y, which
+    looks like the plan view of trajectories.png tilted back), turned up to 25° towards -60° so
+    that the other axis keeps some depth."""
+    def wrap(a):
+        return (a + 180.0) % 360.0 - 180.0
+    candidates = [wrap(math.degrees(uphill_heading_rad) + side) for side in (90.0, -90.0)]
+    best = min(candidates, key=lambda a: abs(wrap(a + 60.0)))
+    return best + max(-25.0, min(25.0, wrap(-60.0 - best)))
+
+
+def plot_trajectories_3d(plt, np, pb2, runs, style, path):
+    """Every run's paths on its own ground surface (a run without platforms stays at z = 0),
+    the platforms of all runs drawn translucent over the paths' extent."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    platforms_of = [list(run.header.platforms) for run in runs]
+    # The paths and references, lifted: (run index, robot id or None for q*, x, y, z).
+    lines = []
+    reference_done = []
+    for k, run in enumerate(runs):
+        for robot_id, s in sorted(run.robots.items()):
+            x, y = s.values["x_m"], s.values["y_m"]
+            if np.isnan(x).all():
+                continue
+            lines.append((k, robot_id, x, y, surface_height(platforms_of[k], x, y)))
+        for robot_id in run.ids_with_role(pb2.ROLE_LEADER):
+            s = run.robots[robot_id]
+            leading = s.role == pb2.ROLE_LEADER
+            rx = masked(s.values["ref1"], leading, np)
+            ry = masked(s.values["ref2"], leading, np)
+            if any(r.shape == rx.shape and np.allclose(r, rx, equal_nan=True)
+                   for r in reference_done):
+                continue
+            reference_done.append(rx)
+            lines.append((k, None, rx, ry, surface_height(platforms_of[k], rx, ry)))
+    xs = np.concatenate([line[2] for line in lines])
+    ys = np.concatenate([line[3] for line in lines])
+    # The view: the paths' extent plus a margin; a platform (exp2's spans 4 m x 4 m) is drawn
+    # only there, so that it does not dwarf the paths.
+    x0, x1, y0, y1 = np.nanmin(xs), np.nanmax(xs), np.nanmin(ys), np.nanmax(ys)
+    margin = max(0.1, 0.1 * max(x1 - x0, y1 - y0))
+    bounds = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
+
+    fig = plt.figure(figsize=(10, 6.8), layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    handles = []
+    z_values = [0.0]
+    drawn = set()  # a platform shared by several runs (ADRC vs sliding mode) is drawn once
+    # Runs on different grounds (flat vs incline): name the run of each platform.
+    grounds_differ = len({tuple(map(platform_key, ps)) for ps in platforms_of}) > 1
+    for k, platforms in enumerate(platforms_of):
+        for i, rects in enumerate(visible_rects(platforms, bounds)):
+            key = platform_key(platforms[i])
+            if key in drawn or not rects:
+                continue
+            drawn.add(key)
+            colour = PLATFORM_COLOURS[(len(drawn) - 1) % len(PLATFORM_COLOURS)]
+            quads = []
+            for rx0, rx1, ry0, ry1 in rects:
+                cx = np.array([rx0, rx1, rx1, rx0])
+                cy = np.array([ry0, ry0, ry1, ry1])
+                cz = platform_plane(platforms[i], cx, cy)
+                z_values += list(cz)
+                quads.append(list(zip(cx, cy, cz)))
+            ax.add_collection3d(Poly3DCollection(quads, facecolor=colour, edgecolor="dimgray",
+                                                 linewidth=0.6, alpha=0.35))
+            p = platforms[i]
+            label = (f"platform {abs(math.degrees(p.tilt_rad)):.3g}° "
+                     f"{'rising' if p.tilt_rad >= 0 else 'falling'} towards "
+                     f"{heading_name(p.uphill_heading_rad)}")
+            if grounds_differ:
+                label += f" ({runs[k].label})"
+            handles.append(Patch(facecolor=colour, edgecolor="dimgray", alpha=0.5,
+                                 label=label))
+    many = len(style.robot_ids) > 10
+    for k, robot_id, x, y, z in lines:
+        z_values += [float(np.nanmin(z)), float(np.nanmax(z))]
+        run = runs[k]
+        linestyle = RUN_STYLES[k % len(RUN_STYLES)] if style.multi else "-"
+        if robot_id is None:
+            ax.plot(x, y, z, linestyle="--", color="black", linewidth=1.0, alpha=0.8)
+            handles.append(Line2D([], [], linestyle="--", color="black",
+                                  label="leader reference q*"
+                                        + (f" ({run.label})" if style.multi else "")))
+            continue
+        s = run.robots[robot_id]
+        is_leader = (s.role == pb2.ROLE_LEADER).any()
+        if style.multi:
+            colour = RUN_COLOURS[k % len(RUN_COLOURS)]
+            label = f"{run.label}: robot {robot_id}" if len(run.robots) <= 4 else None
+        else:
+            colour = style.robot_colour[robot_id]
+            label = None if many else f"robot {robot_id} ({'leader' if is_leader else 'follower'})"
+        ax.plot(x, y, z, color=colour, linestyle=linestyle,
+                linewidth=2.0 if style.multi and is_leader else 1.4)
+        # The path's shadow on z = 0: shows how far the surface lifts it.
+        ax.plot(x, y, np.zeros_like(z), color=colour, linestyle=linestyle, linewidth=0.6,
+                alpha=0.3)
+        if label:
+            handles.append(Line2D([], [], color=colour, linestyle=linestyle, label=label))
+        present = np.flatnonzero(~np.isnan(x))
+        first, last = present[0], present[-1]
+        ax.plot([x[first]], [y[first]], [z[first]], "o", color=colour, markersize=7,
+                markerfacecolor="none")
+        ax.plot([x[last]], [y[last]], [z[last]], "x", color=colour, markersize=8,
+                markeredgewidth=2)
+    # Dedupe the q* entries (one per run at most) and add the markers' meaning.
+    seen = set()
+    handles = [h for h in handles if not (h.get_label() in seen or seen.add(h.get_label()))]
+    handles += [Line2D([], [], marker="o", color="gray", markerfacecolor="none", linestyle="",
+                       label="start"),
+                Line2D([], [], marker="x", color="gray", markeredgewidth=2, linestyle="",
+                       label="end")]
+    z_low, z_high = min(z_values), max(z_values)
+    xy_span = max(bounds[1] - bounds[0], bounds[3] - bounds[2])
+    if z_high - z_low <= 0:
+        z_high = z_low + 0.05 * xy_span  # all flat: a thin box, not a degenerate one
+    stretch = z_exaggeration(z_high - z_low, xy_span)
+    ax.set_xlim(bounds[0], bounds[1])
+    ax.set_ylim(bounds[2], bounds[3])
+    ax.set_zlim(z_low, z_high)
+    ax.set_box_aspect((bounds[1] - bounds[0], bounds[3] - bounds[2], stretch * (z_high - z_low)),
+                      zoom=1.2)  # the flat box leaves the default frame half empty
+    heading = next((ps[0].uphill_heading_rad for ps in platforms_of if ps), 0.0)
+    ax.view_init(elev=25, azim=view_azimuth_deg(heading))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(handles=handles, fontsize="small", loc="upper left",
+              ncol=2 if many or style.multi else 1)
+    ax.set_title(f"Trajectories on the ground surface ({poses_phrase(runs)})\n{title_of(runs)}")
+    stretched = f"z drawn {stretch:g}× the x-y scale" if stretch != 1 else "z to the x-y scale"
+    fig.text(0.5, 0.01, "The plant is planar (it applies the slope's gravity pull only): z is "
+             "the height of the platform surface under (x, y), 0 off the platforms. "
+             f"{stretched}; platforms drawn over the paths' extent only.",
+             ha="center", va="bottom", fontsize=8, wrap=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -500,7 +779,7 @@ def plot_follower_errors(plt, np, pb2, runs, style, path):
     if not ids:
         return False
     time_grid(plt, np, pb2, runs, style, path, ids, panels,
-              "Formation errors per follower (true poses)", roles)
+              f"Formation errors per follower ({poses_phrase(runs)})", roles)
     return True
 
 
@@ -515,7 +794,8 @@ def plot_leader_errors(plt, np, pb2, runs, style, path):
     panels = [("e_x tracking error", "m", component("error1")),
               ("e_y tracking error", "m", component("error2")),
               ("e_θ orientation error", "rad", component("error3"))]
-    time_grid(plt, np, pb2, runs, style, path, ids, panels, "Leader tracking errors q − q*",
+    time_grid(plt, np, pb2, runs, style, path, ids, panels,
+              f"Leader tracking errors q − q* ({poses_phrase(runs)})",
               {i: " (leader)" for i in ids})
     return True
 
@@ -725,15 +1005,23 @@ def comparison_table(runs, cumulatives):
 def write_report(path, runs, cumulatives, figures, csv_files, pb2):
     lines = [f"# convoy report: {title_of(runs)}", ""]
     lines += ["## Runs", "",
-              "| run | scenario | controller | plant | mode | duration [s] | step [s] | ticks | "
-              "record |", "|---|---|---|---|---|---|---|---|---|"]
+              "| run | scenario | controller | plant | mode | pose source | duration [s] | "
+              "step [s] | ticks | gaps | record |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for run in runs:
         h = run.header
         status = "clean" if run.read_status == "end" else f"**{run.read_status} tail**"
         if run.footer is None:
             status += ", no footer (the run did not finish)"
+        gaps = "–" if run.total_gaps is None else str(run.total_gaps)
         lines.append(f"| `{run.dir}` | {h.scenario_name} | {h.controller} | {h.plant} | "
-                     f"{h.mode} | {h.duration_s:g} | {h.step_s:g} | {len(run.ticks)} | {status} |")
+                     f"{h.mode} | {run.pose_source} | {h.duration_s:g} | {h.step_s:g} | "
+                     f"{len(run.ticks)} | {gaps} | {status} |")
+    lines += ["", "Pose source: `true` (the plant's true state: `convoy sim`) or `measured` (the "
+              "Pose topic, with the sensor's noise and latency: `convoy-record`); the figures and "
+              "the indices recomputed from the record use those poses, while a launch's "
+              "summary.json is the plant's, from the true ones, so the error indices of a "
+              "measured record differ from it by the sensor noise. Gaps: ticks without a robot's "
+              "sample, summed over the robots (the record's footer; – without one)."]
     lines += ["", "## Events", ""]
     for run in runs:
         lines.append(f"**{run.label}**: " + ("none" if not run.events else ""))
@@ -819,6 +1107,9 @@ def main(argv=None):
     titles = dict(FIGURES)
     plot_trajectories(plt, np, pb2, runs, style, out("trajectories.png"))
     figures.append("trajectories.png")
+    if any(run.header.platforms for run in runs):
+        plot_trajectories_3d(plt, np, pb2, runs, style, out("trajectories_3d.png"))
+        figures.append("trajectories_3d.png")
     if plot_follower_errors(plt, np, pb2, runs, style, out("errors_followers.png")):
         figures.append("errors_followers.png")
     if plot_leader_errors(plt, np, pb2, runs, style, out("errors_leader.png")):

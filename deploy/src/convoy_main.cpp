@@ -86,9 +86,11 @@ void AddReportCommand(CLI::App& app, ReportCommand& report) {
       "The paper's figures from run records: reads DIR/run.record and DIR/summary.json of\n"
       "each run and writes into OUT trajectories.png, errors_followers.png, errors_leader.png,\n"
       "torques.png, disturbances.png, indices.png and report.md (runs, events, the indices J\n"
-      "recomputed from the record next to summary.json's). Two or more runs are overlaid and\n"
-      "compared. Runs deploy/report/convoy_report.py with /usr/bin/python3 (Debian packages\n"
-      "python3-matplotlib, python3-protobuf). Exit status: the script's (0 done, 2 bad input).");
+      "recomputed from the record next to summary.json's); for a scenario with inclined\n"
+      "platforms also trajectories_3d.png (the paths lifted onto the platforms' surface).\n"
+      "Two or more runs are overlaid and compared. Runs deploy/report/convoy_report.py with\n"
+      "/usr/bin/python3 (Debian packages python3-matplotlib, python3-protobuf). Exit status:\n"
+      "the script's (0 done, 2 bad input).");
   cmd->add_option("dirs", report.run_dirs, "run output directories (of `convoy sim`)")
       ->required()
       ->check(CLI::ExistingDirectory);

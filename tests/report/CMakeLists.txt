@@ -1,5 +1,6 @@
 # `convoy report`: the figures and report.md from the records of two short `convoy sim` runs
-# (GPIO-ADRC and sliding mode), compared and alone, --csv, and `convoy sim --report`.
+# (GPIO-ADRC and sliding mode), compared and alone, --csv, and `convoy sim --report`; a short
+# exp2-incline run on the Bullet plant for the 3D figure, and the script's height function.
 # The report script needs matplotlib and google.protobuf (Debian: python3-matplotlib,
 # python3-protobuf, for /usr/bin/python3, which `convoy report` runs); the test runs with it too.
 find_program(convoy_report_python NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -12,5 +13,7 @@ add_test(NAME ReportConvoyReport
   COMMAND ${convoy_report_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py
           --convoy $<TARGET_FILE:convoy>
           --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt
+          --incline-scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/exp2-incline.pbtxt
+          --report-script ${CMAKE_SOURCE_DIR}/deploy/report/convoy_report.py
           --python-dir ${CMAKE_BINARY_DIR}/python)
 set_tests_properties(ReportConvoyReport PROPERTIES LABELS unit TIMEOUT 300)

@@ -1,28 +1,43 @@
 #!/usr/bin/env python3
 """Test of `convoy report` (deploy/report/convoy_report.py through the convoy binary).
 
-    test_report.py --convoy BIN --scenario deploy/scenarios/paper-sim.pbtxt --python-dir DIR
+    test_report.py --convoy BIN --scenario deploy/scenarios/paper-sim.pbtxt
+                   --incline-scenario deploy/scenarios/exp2-incline.pbtxt
+                   --report-script deploy/report/convoy_report.py --python-dir DIR
 
 Runs `convoy sim` on 10 s copies of the paper scenario (GPIO-ADRC and the sliding-mode
 baseline, the latter with --report), then `convoy report` on both runs (comparison) and on one
 run with --csv, and checks: every figure is a PNG of more than 10 kB, report.md's J table
 matches summary.json within 1e-6 relative, the CSV has one row per robot per tick; a missing
-record fails naming the file, a cut-off record tail is a warning.
+record fails naming the file, a cut-off record tail is a warning; none of these flat runs gets
+trajectories_3d.png.
+
+The inclined platform: a 15 s copy of exp2-incline on the Bullet plant (the leader enters the
+platform at t = 5 s) with --report gets trajectories_3d.png too; with copies of its record
+rewritten as a `convoy-record` one (pose_source "measured", no footer) and as one from before
+pose_source (empty), report.md's Runs table shows each run's pose source and gaps. And the
+report's height function surface_height() against numbers worked out by hand.
 """
 import argparse
 import csv
+import importlib.util
 import json
+import math
 import os
 import re
 import shutil
 import subprocess
 import sys
 import tempfile
+import types
+import zlib
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 MIN_PNG_BYTES = 10_000
 FIGURES = ["trajectories.png", "errors_followers.png", "errors_leader.png", "torques.png",
            "disturbances.png", "indices.png"]
+FIGURE_3D = "trajectories_3d.png"  # only for runs on inclined platforms
+INCLINE_DURATION_S = 15  # the leader is on exp2's platform during t in [5, 25] s
 # report.md column title -> summary.json key
 INDEX_COLUMNS = {"J(e_d)": "J_e_d", "J(e_α,e_θ)": "J_e_alpha_theta", "J(e_q)": "J_e_q",
                  "J(τ)": "J_tau", "J(ẑ)": "J_z_hat"}
@@ -67,6 +82,125 @@ def write_scenarios(source, directory):
         with open(paths[name], "w", encoding="utf-8") as f:
             f.write(content)
     return paths
+
+
+def write_incline_scenario(source, directory):
+    with open(source, encoding="utf-8") as f:
+        text = f.read()
+    assert "inclined_platform" in text, f"{source} has no inclined_platform"
+    short, n = re.subn(r"(?m)^duration_s:\s*[0-9.eE+-]+", f"duration_s: {INCLINE_DURATION_S}",
+                       text)
+    assert n == 1, f"{source} has no top-level duration_s"
+    path = os.path.join(directory, f"exp2-incline-{INCLINE_DURATION_S}s.pbtxt")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(short)
+    return path
+
+
+def load_module(name, path):
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def rewrite_record(source_dir, target_dir, reader, pb2, pose_source, keep_footer):
+    """A copy of a run directory whose record's header has pose_source (and, without
+    keep_footer, no footer: as a recorder that was killed). Framing as in record_io.hpp."""
+    shutil.copytree(source_dir, target_dir)
+    shutil.rmtree(os.path.join(target_dir, "report"), ignore_errors=True)
+    path = os.path.join(target_dir, "run.record")
+    result = reader.read_records(path, pb2)
+    assert result.status == "end", result.error
+    with open(path, "wb") as f:
+        f.write(reader.MAGIC)
+        for record in result.records:
+            if record.HasField("header"):
+                record.header.pose_source = pose_source
+            elif record.HasField("footer") and not keep_footer:
+                continue
+            payload = record.SerializeToString()
+            f.write(reader.ENTRY_HEADER.pack(len(payload), zlib.crc32(payload)))
+            f.write(payload)
+
+
+def runs_table(report_md):
+    """report.md's Runs table: {run directory: row dict}."""
+    rows, header = {}, None
+    in_runs = False
+    for line in report_md.splitlines():
+        if line.startswith("## "):
+            in_runs = line.strip() == "## Runs"
+            continue
+        if not in_runs or not line.startswith("|"):
+            continue
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if header is None:
+            header = cells
+        elif not set(line) <= set("|-"):
+            row = dict(zip(header, cells))
+            rows[row["run"].strip("`")] = row
+    return rows
+
+
+def check_surface_height(report, pb2, c):
+    """surface_height(platforms, x, y) against numbers worked out by hand."""
+    tan10 = math.tan(math.radians(10))
+
+    def platform(**fields):
+        p = pb2.Platform()
+        for name, value in fields.items():
+            setattr(p, name, value)
+        return p
+
+    def expect(platforms, x, y, want, what):
+        got = [float(v) for v in report.surface_height(platforms, x, y)]
+        ok = len(got) == len(want) and all(
+            (math.isnan(w) and math.isnan(g)) or abs(g - w) <= 1e-12 for g, w in zip(got, want))
+        c.check(ok, f"surface_height {what}: got {got}, expected {want}")
+
+    # exp2: x in [-2, 0.25], y in [-2, 2], 10 deg rising towards -x: 0 at the low edge x = 0.25.
+    exp2 = platform(x_min_m=-2, x_max_m=0.25, y_min_m=-2, y_max_m=2,
+                    tilt_rad=math.radians(10), uphill_heading_rad=math.pi)
+    expect([exp2], [-0.25, 0.25, -2.0, 0.0, 0.5, 0.0, -3.0],
+           [0.0, 0.0, 1.0, 0.0, 0.0, 2.5, 0.0],
+           [0.5 * tan10, 0.0, 2.25 * tan10, 0.25 * tan10, 0.0, 0.0, 0.0],
+           "exp2 (on the platform, at its low edge, its high edge, off it in x, in y, in -x)")
+    # Rising along +y: 0 at y_min_m = 0.
+    north = platform(x_min_m=-1, x_max_m=1, y_min_m=0, y_max_m=2, tilt_rad=0.1,
+                     uphill_heading_rad=math.pi / 2)
+    expect([north], [0.0, 0.5, 0.0, 1.5], [0.0, 1.0, 1.5, 1.5],
+           [0.0, math.tan(0.1), 1.5 * math.tan(0.1), 0.0], "rising along +y")
+    # A negative tilt falls along +y: 0 at y_max_m = 2, highest at y_min_m = 0.
+    falling = platform(x_min_m=-1, x_max_m=1, y_min_m=0, y_max_m=2, tilt_rad=-0.1,
+                       uphill_heading_rad=math.pi / 2)
+    expect([falling], [0.0, 0.0, 0.0], [2.0, 0.5, 0.0],
+           [0.0, 1.5 * math.tan(0.1), 2.0 * math.tan(0.1)], "negative tilt along +y")
+    # Overlap: the first listed wins; NaN (no sample) stays NaN; grids keep their shape.
+    expect([north, exp2], [-0.25, -0.25, float("nan")], [1.0, -1.0, 0.0],
+           [math.tan(0.1), 0.5 * tan10, float("nan")], "overlap, north first")
+    expect([exp2, north], [-0.25], [1.0], [0.5 * tan10], "overlap, exp2 first")
+    grid = report.surface_height([exp2], [[-0.25, 0.25], [-0.75, 1.0]], [[0.0], [1.0]])
+    c.check(getattr(grid, "shape", None) == (2, 2), f"surface_height grid shape {grid!r}")
+    expect([], [0.0, -0.25], [0.0, 0.0], [0.0, 0.0], "no platforms")
+
+    def run(label, source):
+        return types.SimpleNamespace(label=label, pose_source=source)
+
+    c.check(report.poses_phrase([run("a", "true"), run("b", "true")]) == "true poses",
+            "poses_phrase of two convoy sim runs")
+    c.check(report.poses_phrase([run("a", "measured")]) == "measured poses",
+            "poses_phrase of a convoy-record run")
+    mixed = report.poses_phrase([run("a", "true"), run("b", "measured")])
+    c.check("a true" in mixed and "b measured" in mixed, f"poses_phrase mixed: {mixed!r}")
+
+
+def check_no_3d(out, c):
+    """A run without platforms gets no 3D figure."""
+    path = os.path.join(out, FIGURE_3D)
+    c.check(not os.path.exists(path), f"{path} written for runs without inclined platforms")
+    with open(os.path.join(out, "report.md"), encoding="utf-8") as f:
+        c.check(FIGURE_3D not in f.read(), f"{out}/report.md links {FIGURE_3D}")
 
 
 def check_figures(out, c, names=FIGURES):
@@ -163,6 +297,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--convoy", required=True, help="the convoy binary")
     parser.add_argument("--scenario", required=True, help="deploy/scenarios/paper-sim.pbtxt")
+    parser.add_argument("--incline-scenario", required=True,
+                        help="deploy/scenarios/exp2-incline.pbtxt")
+    parser.add_argument("--report-script", required=True,
+                        help="deploy/report/convoy_report.py (for its height function)")
     parser.add_argument("--python-dir", required=True, help="BUILD/python (record_pb2.py)")
     parser.add_argument("--keep", help="work in this directory and keep it")
     args = parser.parse_args()
@@ -175,6 +313,12 @@ def main():
         tmp = tempfile.TemporaryDirectory(prefix="convoy-report-test-")
         work = tmp.name
     try:
+        report = load_module("convoy_report", args.report_script)
+        reader = report.load_module("convoy_read_record",
+                                    os.path.normpath(report.READ_RECORD_PATH))
+        pb2 = reader.load_pb2(args.python_dir)
+        check_surface_height(report, pb2, c)
+
         scenarios = write_scenarios(args.scenario, work)
         adrc = os.path.join(work, "runs", "adrc")
         sm = os.path.join(work, "runs", "sm")
@@ -183,12 +327,14 @@ def main():
         run([args.convoy, "sim", scenarios["sm"], "--out", sm, "--quiet", "--report"], check=c)
         check_figures(os.path.join(sm, "report"), c)
         check_j_table(os.path.join(sm, "report"), [sm], c)
+        check_no_3d(os.path.join(sm, "report"), c)
 
         # Comparison of both runs.
         compare = os.path.join(work, "compare")
         run([args.convoy, "report", adrc, sm, "--out", compare], check=c)
         check_figures(compare, c)
         check_j_table(compare, [adrc, sm], c)
+        check_no_3d(compare, c)
         with open(os.path.join(compare, "report.md"), encoding="utf-8") as f:
             text = f.read()
         c.check("sliding_mode" in text and "adrc" in text,
@@ -199,6 +345,7 @@ def main():
         run([args.convoy, "report", adrc, "--out", single, "--csv"], check=c)
         check_figures(single, c)
         check_j_table(single, [adrc], c)
+        check_no_3d(single, c)
         csv_path = os.path.join(single, "adrc_ticks.csv")
         if c.check(os.path.isfile(csv_path), f"{csv_path} missing"):
             with open(csv_path, newline="", encoding="utf-8") as f:
@@ -214,6 +361,37 @@ def main():
                 c.check(column in header, f"{csv_path}: no column {column}")
             c.check(all(len(r) == len(header) for r in rows[1:]),
                     f"{csv_path}: rows of unequal length")
+
+        # The inclined platform (Bullet plant: the model plant has no platforms).
+        incline = os.path.join(work, "runs", "incline")
+        run([args.convoy, "sim", write_incline_scenario(args.incline_scenario, work), "--plant",
+             "bullet", "--out", incline, "--quiet", "--report"], check=c)
+        incline_out = os.path.join(incline, "report")
+        check_figures(incline_out, c, FIGURES + [FIGURE_3D])
+        check_j_table(incline_out, [incline], c)
+        with open(os.path.join(incline_out, "report.md"), encoding="utf-8") as f:
+            c.check(f"]({FIGURE_3D})" in f.read(), f"{incline_out}/report.md: no link to "
+                    f"{FIGURE_3D}")
+        # As convoy-record would write it (killed: no footer), and as an old record.
+        measured = os.path.join(work, "runs", "measured")
+        rewrite_record(incline, measured, reader, pb2, "measured", keep_footer=False)
+        old = os.path.join(work, "runs", "old")
+        rewrite_record(incline, old, reader, pb2, "", keep_footer=True)
+        sources = os.path.join(work, "sources")
+        run([args.convoy, "report", incline, measured, old, "--out", sources], check=c)
+        check_figures(sources, c, [FIGURE_3D])
+        with open(os.path.join(sources, "report.md"), encoding="utf-8") as f:
+            rows = runs_table(f.read())
+        for run_dir, source, gaps in ((incline, "true", "0"), (measured, "measured", "–"),
+                                      (old, "true", "0")):
+            row = rows.get(run_dir)
+            if not c.check(row is not None, f"{sources}/report.md: no Runs row for {run_dir} "
+                           f"({list(rows)})"):
+                continue
+            c.check(row.get("pose source") == source,
+                    f"{run_dir}: pose source {row.get('pose source')!r}, expected {source!r}")
+            c.check(row.get("gaps") == gaps,
+                    f"{run_dir}: gaps {row.get('gaps')!r}, expected {gaps!r}")
 
         # No record: a clear failure naming the file.
         empty = os.path.join(work, "runs", "empty")
