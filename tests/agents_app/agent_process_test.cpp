@@ -494,6 +494,10 @@ TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafe
     const AgentStep expected =
         reference.Step(static_cast<double>(stamp_ns) * 1e-9, own, lead, scenario.step_s);
     EXPECT_EQ(TorquesOf(answer), expected.control.tau_nm) << "tick " << k;
+    // The measured poses the step used travel with the answer (for the recorder).
+    EXPECT_EQ(Vec3(answer.pose()[0], answer.pose()[1], answer.pose()[2]), own) << "tick " << k;
+    EXPECT_EQ(Vec3(answer.leader_pose()[0], answer.leader_pose()[1], answer.leader_pose()[2]), lead)
+        << "tick " << k;
     EXPECT_EQ(answer.leader_id(), 77u);
     EXPECT_EQ(answer.assignment_epoch(), 2u);
     model.Step(TorquesOf(answer), scenario.step_s);

@@ -202,9 +202,9 @@ TEST(RecordApp, LaunchRecordsEveryTickOfThePaperRun) {
   EXPECT_EQ(status, record::RecordReader::Status::kEnd) << reader.error();
   EXPECT_TRUE(footer);
   EXPECT_EQ(ticks, summary.ticks);
-  // Poses are not counted as gaps (the plant re-sends them; a lost one leaves NaN pose and
-  // errors in the record): reported, expected to be none on an idle host.
-  std::printf("robot-ticks without a pose: %ld\n", ticks_without_pose);
+  // Every robot-tick has the measured pose its step used (it comes with the torques).
+  EXPECT_EQ(ticks_without_pose, 0);
+
   for (const auto& [id, m] : metrics) {
     const double expected = summary.j_tau.at(id);
     EXPECT_NEAR(m.Summary().j_tau, expected, 1e-9 * std::abs(expected)) << "robot " << id;

@@ -130,6 +130,8 @@ class AgentApp::Edge {
     CopyVec3(answer.reference, m.reference());
     CopyVec3(answer.z_hat, m.z_hat());
     CopyVec3(answer.e_hat2, m.e_hat2());
+    CopyVec3(answer.pose, m.pose());
+    CopyVec3(answer.leader_pose, m.leader_pose());
     return torques_.Write(m);
   }
 

@@ -299,7 +299,9 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     out.torques.reference = step.reference;
     out.torques.z_hat = step.control.z_hat;
     out.torques.e_hat2 = step.control.e_hat2;
+    out.torques.leader_pose = status_.mode == Mode::kSafeStop ? control::Vec3::Zero() : leader_q;
   }
+  out.torques.pose = own_.q;
   out.publish = true;
   out.pose_wall_ns = own_.wall_ns;
   pending_ = false;

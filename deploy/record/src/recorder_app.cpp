@@ -1,10 +1,10 @@
 #include "convoy/record_app/recorder_app.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <fstream>
-#include <limits>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -27,7 +27,6 @@ namespace pb = record::proto;
 using Clock = std::chrono::steady_clock;
 using control::Vec3;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A tick still incomplete this many ticks after a later one arrived is written with what it has
 // (its missing torques are gaps): bounds memory, and what a killed recorder loses.
 constexpr std::int64_t kMaxPendingTicks = 256;
@@ -60,17 +59,15 @@ pb::StepStatus ToProto(msg::ControllerStepStatus status) {
   return pb::STEP_STATUS_UNSPECIFIED;
 }
 
-Vec3 PoseOf(const msg::Pose& pose) { return {pose.x_m(), pose.y_m(), pose.theta_rad()}; }
+Vec3 ToVec3(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
 
-using Item =
-    std::variant<msg::Pose, msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
+using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
 
 // What arrived of one tick.
 struct PendingTick {
   // Robot id -> ROLE_OUT when the tick's first sample arrived: a robot is expected (and its
   // missing torques are a gap) if it was assigned then, even if it is taken out meanwhile.
   std::map<int, bool> out;
-  std::map<int, msg::Pose> poses;
   std::map<int, msg::WheelTorques> torques;
 };
 
@@ -127,13 +124,11 @@ struct RecorderApp::Impl {
     event_reader = MakeReader<msg::RunEvent>();
     status_reader = MakeReader<msg::PlantStatus>();
     torque_reader = MakeReader<msg::WheelTorques>();
-    pose_reader = MakeReader<msg::Pose>();
     summary_writer = std::make_unique<dds::Writer<msg::RecordSummary>>(*participant);
   }
 
   // No more callbacks after this: the inbox can be drained without the lock racing anyone.
   void StopReading() {
-    pose_reader.reset();
     torque_reader.reset();
     status_reader.reset();
     event_reader.reset();
@@ -168,21 +163,6 @@ struct RecorderApp::Impl {
 
   // ---- writer thread ----
   bool Known(int robot_id) const { return out.count(robot_id) != 0; }
-
-  void Handle(const msg::Pose& pose) {
-    const int id = static_cast<int>(pose.robot_id());
-    if (!Known(id)) return;
-    const auto k = static_cast<std::int64_t>(pose.tick());
-    max_tick_seen = std::max(max_tick_seen, k);
-    if (k < next_tick) {
-      ++result.late_dropped;
-      return;
-    }
-    PendingTick& tick = Pending(k);
-    if (!tick.poses.emplace(id, pose).second) ++result.duplicates_dropped;
-    TryComplete(k);
-    if (k - next_tick > kMaxPendingTicks) WriteThrough(k - kMaxPendingTicks);
-  }
 
   void Handle(const msg::WheelTorques& torques) {
     const int id = static_cast<int>(torques.robot_id());
@@ -242,7 +222,7 @@ struct RecorderApp::Impl {
     const PendingTick& tick = pending.at(k);
     for (const auto& [id, is_out] : tick.out) {
       if (is_out) continue;
-      if (tick.poses.count(id) == 0 || tick.torques.count(id) == 0) return;
+      if (tick.torques.count(id) == 0) return;
     }
     WriteThrough(k);
   }
@@ -270,35 +250,24 @@ struct RecorderApp::Impl {
 
   void WriteTick(std::int64_t k, const PendingTick& tick) {
     CountGaps(&tick);
-    if (tick.torques.empty()) return;  // poses only: nothing to record, all gaps
+    if (tick.torques.empty()) return;  // nothing to record: all gaps
     pb::Record record;
     pb::Tick* out_tick = record.mutable_tick();
     out_tick->set_tick(k);
-    double t_s = static_cast<double>(k) * scenario.step_s;
-    if (!tick.poses.empty())
-      t_s = static_cast<double>(tick.poses.begin()->second.stamp_ns()) * 1e-9;
-    out_tick->set_t_s(t_s);
+    // The plant's tick k is at sim time k step_s (Pose.stamp_ns, in lockstep and real time).
+    out_tick->set_t_s(static_cast<double>(k) * scenario.step_s);
     for (const auto& [id, t] : tick.torques) {
       pb::RobotTick* r = out_tick->add_robots();
       r->set_robot_id(id);
       r->set_role(ToProto(t.role()));
       const bool follower = t.role() == msg::ROLE_FOLLOWER;
       r->set_leader_id(follower ? static_cast<std::int32_t>(t.leader_id()) : 0);
-      const Vec3 reference{t.reference()[0], t.reference()[1], t.reference()[2]};
-      Vec3 q{kNaN, kNaN, kNaN};
-      Vec3 error{kNaN, kNaN, kNaN};
-      const auto pose = tick.poses.find(id);
-      if (pose != tick.poses.end() && pose->second.valid()) {
-        q = PoseOf(pose->second);
-        if (follower) {
-          const auto leader = tick.poses.find(static_cast<int>(t.leader_id()));
-          if (leader != tick.poses.end() && leader->second.valid()) {
-            error = deploy::FollowerError(PoseOf(leader->second), q, reference);
-          }
-        } else {
-          error = deploy::LeaderError(q, reference);
-        }
-      }
+      const Vec3 reference = ToVec3(t.reference());
+      // The measured poses the step used, as the agent sent them: errors as its controller
+      // saw them (deploy::LeaderError / FollowerError).
+      const Vec3 q = ToVec3(t.pose());
+      const Vec3 error = follower ? deploy::FollowerError(ToVec3(t.leader_pose()), q, reference)
+                                  : deploy::LeaderError(q, reference);
       r->set_x_m(q.x());
       r->set_y_m(q.y());
       r->set_theta_rad(q.z());
@@ -351,7 +320,6 @@ struct RecorderApp::Impl {
   std::atomic<std::int64_t> inbox_dropped{0};
 
   std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Reader<msg::Pose>> pose_reader;
   std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader;
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
   std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;

@@ -1,27 +1,28 @@
 #pragma once
 // convoy-record: the run recorder of `convoy launch`, a DDS participant of its own. It
-// subscribes to every robot's Pose and WheelTorques (the control topics' default reader
-// profiles), to Assignment, RunEvent and PlantStatus, and writes DIR/run.record
-// (convoy/record/record_io.hpp) with a Header (from the scenario file), one Tick per plant tick,
-// Events as they arrive and a Footer (ticks written, gaps per robot) at the end, and then
-// publishes the same account (msg::RecordSummary) for the plant's summary.json.
+// subscribes to every robot's WheelTorques (the control topic's default reader profile), to
+// Assignment, RunEvent and PlantStatus, and writes DIR/run.record (convoy/record/record_io.hpp)
+// with a Header (from the scenario file), one Tick per plant tick, Events as they arrive and a
+// Footer (ticks written, gaps per robot) at the end, and then publishes the same account
+// (msg::RecordSummary) for the plant's summary.json.
 //
 // Threads: the DDS callbacks only copy the sample into an inbox under a mutex (no allocation
 // once the inbox has grown, never blocking on the file); one writer thread (Run's caller)
 // assembles the ticks and writes the file.
 //
-// Tick assembly: the plant publishes every robot's pose of tick k back to back and the agents
-// answer each with WheelTorques of tick k (with the step's telemetry). Tick k is written once
-// every robot that is not ROLE_OUT (per its latest assignment) has both its pose and its
-// torques of tick k, or when a later tick completes, or when it is 256 ticks behind the newest
-// sample, or at the end (what is missing then is a gap). Poses the plant re-sends and torques an
-// agent sends again for the same tick are dropped (dedupe by (robot, tick)); samples of a tick
-// already written are dropped too.
+// Tick assembly: the agents answer the plant's poses of tick k with WheelTorques of tick k,
+// which carry everything of the step: torques, reference, estimates and the measured poses the
+// step used (its own and its leader's). The Pose topic itself is not needed: best effort, the
+// recorder could miss a pose whose answer it has. Tick k is written once every robot that is
+// not ROLE_OUT (per its latest assignment) has its torques of tick k, or when a later tick
+// completes, or when it is 256 ticks behind the newest sample, or at the end (what is missing
+// then is a gap). Torques an agent sends again for the same tick are dropped (dedupe by
+// (robot, tick)); samples of a tick already written are dropped too.
 //
-// A RobotTick is written for every robot whose torques of the tick arrived: pose (the measured
-// one: the recorder cannot see the true state), reference, torques and telemetry as the agent
-// sent them, errors from the poses with deploy::LeaderError / FollowerError (the leader's pose
-// of the same tick; NaN when a needed pose is missing).
+// A RobotTick is written for every robot whose torques of the tick arrived: the measured pose
+// (the recorder cannot see the true state), reference, torques and telemetry as the agent sent
+// them, and the errors the controller saw (deploy::LeaderError / FollowerError of the poses in
+// the sample).
 //
 // Gaps: per robot, the ticks of the run (0 .. last tick seen, or the plant's tick count) for
 // which no WheelTorques arrived while the robot was not ROLE_OUT (its role when the tick's first
@@ -58,7 +59,7 @@ struct RecorderOptions {
 struct RecorderResult {
   std::int64_t ticks_written = 0;
   std::int64_t events_written = 0;
-  std::int64_t duplicates_dropped = 0;  // re-sent poses and torques of a tick already held
+  std::int64_t duplicates_dropped = 0;  // torques of a tick already held (re-sent)
   std::int64_t late_dropped = 0;        // samples of a tick already written
   std::int64_t inbox_dropped = 0;       // samples a callback could not queue (out of memory)
   std::map<int, std::int64_t> gaps_per_robot;

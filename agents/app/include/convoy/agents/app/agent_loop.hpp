@@ -86,6 +86,10 @@ struct TorqueAnswer {
   control::Vec3 reference = control::Vec3::Zero();
   control::Vec3 z_hat = control::Vec3::Zero();
   control::Vec3 e_hat2 = control::Vec3::Zero();
+  // The measured poses the answer is for: the robot's own, and the leader's the follower law
+  // used (zero when none).
+  control::Vec3 pose = control::Vec3::Zero();
+  control::Vec3 leader_pose = control::Vec3::Zero();
 };
 
 // What Poll() asks the edge to do.
