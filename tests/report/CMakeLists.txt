@@ -17,3 +17,14 @@ add_test(NAME ReportConvoyReport
           --report-script ${CMAKE_SOURCE_DIR}/deploy/report/convoy_report.py
           --python-dir ${CMAKE_BINARY_DIR}/python)
 set_tests_properties(ReportConvoyReport PROPERTIES LABELS unit TIMEOUT 300)
+# The report of a record that convoy-record wrote during a `convoy launch` (processes on a DDS
+# domain the launcher claims host-wide); serial, as the launch tests are.
+add_test(NAME ReportOnALaunchRecord
+  COMMAND ${convoy_report_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py --launch
+          --convoy $<TARGET_FILE:convoy>
+          --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt
+          --incline-scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/exp2-incline.pbtxt
+          --report-script ${CMAKE_SOURCE_DIR}/deploy/report/convoy_report.py
+          --python-dir ${CMAKE_BINARY_DIR}/python)
+set_tests_properties(ReportOnALaunchRecord PROPERTIES LABELS integration TIMEOUT 300
+                     RUN_SERIAL TRUE)

@@ -17,6 +17,11 @@ platform at t = 5 s) with --report gets trajectories_3d.png too; with copies of 
 rewritten as a `convoy-record` one (pose_source "measured", no footer) and as one from before
 pose_source (empty), report.md's Runs table shows each run's pose source and gaps. And the
 report's height function surface_height() against numbers worked out by hand.
+
+With --launch (a multi-process test of its own): `convoy launch --report` of the 10 s paper copy
+on the model plant, i.e. the report of a record convoy-record wrote from DDS; its J table must
+match the plant's summary.json (the paper's poses are noise-free), summary.json's recording
+section must show every tick and no gap, and the Runs table must say "measured".
 """
 import argparse
 import csv
@@ -293,6 +298,34 @@ def check_j_table(out, run_dirs, c):
         c.check(f"]({name})" in report, f"{path}: no link to {name}")
 
 
+def check_launch_record(args, work, c):
+    """`convoy launch --report` of the 10 s paper copy on the model plant: the report of a record
+    that convoy-record wrote from DDS (measured poses: noise-free in paper-sim, so its indices
+    must equal the plant's true ones in summary.json), and summary.json's recording section."""
+    scenario = write_scenarios(args.scenario, work)["adrc"]
+    out = os.path.join(work, "launch")
+    run([args.convoy, "launch", scenario, "--out", out, "--plant", "model", "--mode",
+         "lockstep", "--quiet", "--report"], check=c)
+    with open(os.path.join(out, "summary.json"), encoding="utf-8") as f:
+        summary = json.load(f)
+    recording = summary.get("recording")
+    if c.check(recording is not None, f"{out}/summary.json: no recording section"):
+        c.check(recording["recorder"] == "convoy-record" and
+                recording["ticks_written"] == summary["ticks"] == 1000 and
+                recording["total_gaps"] == 0,
+                f"{out}/summary.json: recording {recording}, expected 1000 ticks and no gap")
+    report_dir = os.path.join(out, "report")
+    check_figures(report_dir, c)
+    check_j_table(report_dir, [out], c)
+    check_no_3d(report_dir, c)
+    with open(os.path.join(report_dir, "report.md"), encoding="utf-8") as f:
+        row = runs_table(f.read()).get(out)
+    if c.check(row is not None, f"{report_dir}/report.md: no Runs row for {out}"):
+        c.check(row.get("pose source") == "measured" and row.get("gaps") == "0",
+                f"{out}: pose source {row.get('pose source')!r} and gaps {row.get('gaps')!r}, "
+                "expected 'measured' and '0'")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--convoy", required=True, help="the convoy binary")
@@ -303,6 +336,8 @@ def main():
                         help="deploy/report/convoy_report.py (for its height function)")
     parser.add_argument("--python-dir", required=True, help="BUILD/python (record_pb2.py)")
     parser.add_argument("--keep", help="work in this directory and keep it")
+    parser.add_argument("--launch", action="store_true",
+                        help="only the report of a `convoy launch` record (multi-process)")
     args = parser.parse_args()
     c = Checker()
     tmp = None
@@ -317,6 +352,9 @@ def main():
         reader = report.load_module("convoy_read_record",
                                     os.path.normpath(report.READ_RECORD_PATH))
         pb2 = reader.load_pb2(args.python_dir)
+        if args.launch:
+            check_launch_record(args, work, c)
+            return verdict(c)
         check_surface_height(report, pb2, c)
 
         scenarios = write_scenarios(args.scenario, work)
@@ -414,6 +452,10 @@ def main():
     finally:
         if tmp is not None:
             tmp.cleanup()
+    return verdict(c)
+
+
+def verdict(c):
     if c.failures:
         print(f"{len(c.failures)} check(s) failed")
         return 1
