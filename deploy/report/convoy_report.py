@@ -4,7 +4,7 @@ convoy run records.
 
     convoy_report.py DIR [DIR2 ...] --out OUT [--csv] [--python-dir BUILD/python]
 
-Each DIR is the output folder of a run (`convoy sim`): DIR/run.record (required; see
+Each DIR is the output folder of a run (`convoy sim` or `convoy launch`): DIR/run.record (required; see
 idl/record/record.proto) and DIR/summary.json (optional; its indices are shown next to the ones
 recomputed from the record). Writes into OUT:
 
@@ -1017,7 +1017,7 @@ def write_report(path, runs, cumulatives, figures, csv_files, pb2):
                      f"{h.mode} | {run.pose_source} | {h.duration_s:g} | {h.step_s:g} | "
                      f"{len(run.ticks)} | {gaps} | {status} |")
     lines += ["", "Pose source: `true` (the plant's true state: `convoy sim`) or `measured` (the "
-              "Pose topic, with the sensor's noise and latency: `convoy-record`); the figures and "
+              "poses the agents' steps used, with the sensor's noise and latency: `convoy-record`); the figures and "
               "the indices recomputed from the record use those poses, while a launch's "
               "summary.json is the plant's, from the true ones, so the error indices of a "
               "measured record differ from it by the sensor noise. Gaps: ticks without a robot's "

@@ -91,7 +91,8 @@ void AddReportCommand(CLI::App& app, ReportCommand& report) {
       "Two or more runs are overlaid and compared. Runs deploy/report/convoy_report.py with\n"
       "/usr/bin/python3 (Debian packages python3-matplotlib, python3-protobuf). Exit status:\n"
       "the script's (0 done, 2 bad input).");
-  cmd->add_option("dirs", report.run_dirs, "run output directories (of `convoy sim`)")
+  cmd->add_option("dirs", report.run_dirs,
+                  "run output directories (of `convoy sim` or `convoy launch`)")
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--out,-o", report.out_dir, "output directory (created if missing)")->required();
