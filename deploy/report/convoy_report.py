@@ -4,9 +4,9 @@ convoy run records.
 
     convoy_report.py DIR [DIR2 ...] --out OUT [--csv] [--python-dir BUILD/python]
 
-Each DIR is the output folder of a run (`convoy sim` or `convoy launch`): DIR/run.record (required; see
-idl/record/record.proto) and DIR/summary.json (optional; its indices are shown next to the ones
-recomputed from the record). Writes into OUT:
+Each DIR is the output folder of a run (`convoy sim` or `convoy launch`): DIR/run.record
+(required; see idl/record/record.proto) and DIR/summary.json (optional; its indices are shown
+next to the ones recomputed from the record). Writes into OUT:
 
   trajectories.png     every robot's path in the plane, the leader's reference q* dashed
   trajectories_3d.png  only when a run's scenario has inclined platforms (Fig. 15): the paths
