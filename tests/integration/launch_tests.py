@@ -90,6 +90,8 @@ def test_paper_converges_as_processes():
     leader = robot(s, 1)
     check(leader["rms_e_q_last10s_m"] < 1e-3, f"leader rms e_q {leader['rms_e_q_last10s_m']}")
     check(not events(s, "deadline_miss"), f"deadline misses: {events(s, 'deadline_miss')}")
+    # Nobody braked: not during the run, nor while the plant waited for the recorder at the end.
+    check(not events(s, "safe_stop"), f"safe stops in a clean run: {events(s, 'safe_stop')}")
     recorded_without_gaps(s, "convoy-record")
     print(f"  follower rms e_d last 10 s = {robot(s, 2)['rms_e_d_last10s_m']:.3e} m")
 

@@ -295,6 +295,9 @@ struct PlantApp::Impl {
 
   // After the last tick: says "finished" (the recorder then writes its footer) until the
   // recorder's RecordSummary arrives, at most config.recorder_wait_s or until stopped.
+  // Meanwhile the convoy is held, not dropped: the last tick's poses are re-sent, which the
+  // agents answer from their cache, so that their pose feed does not go stale (they would brake
+  // into safe stop, and say so in events, merely because the plant is winding down).
   std::optional<deploy::RecordingSummary> AwaitRecording(std::uint64_t ticks_done, double rtf,
                                                          std::int64_t stamp_ns,
                                                          const std::atomic<int>& stop_code) {
@@ -307,6 +310,7 @@ struct PlantApp::Impl {
     msg::RecordSummary message;
     while (true) {
       PublishStatus(ticks_done, rtf, true);  // best effort: repeated until the recorder answers
+      WritePoses();
       if (record_summary_reader->TryGetLatest(0, message)) {
         std::string why;
         std::optional<deploy::RecordingSummary> recording =
