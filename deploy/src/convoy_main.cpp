@@ -108,7 +108,8 @@ void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch, bool
       "host is using (plus a discovery server above 16 robots). Shows progress (sim time,\n"
       "real-time factor), injects the scenario's scripted faults (kill/stop/restart an agent),\n"
       "reports a process that dies at once, and stops everything on Ctrl-C. The plant writes\n"
-      "DIR/summary.json and DIR/ticks.csv (as `convoy sim`, with the run's events); each\n"
+      "DIR/summary.json and DIR/ticks.csv (as `convoy sim`, with the run's events), the\n"
+      "recorder convoy-record DIR/run.record (its gap count goes into summary.json); each\n"
       "process logs to DIR/logs/. Exit status: 0 done, 1 failed or a robot lost that the\n"
       "scenario did not script, 2 bad input, 130 interrupted.");
   cmd->add_option("scenario", launch.scenario_path, "scenario file (protobuf text)")
@@ -133,6 +134,9 @@ void AddLaunchCommand(CLI::App& app, convoy::deploy::LaunchOptions& launch, bool
   cmd->add_option("--timeout-s", launch.timeout_s,
                   "wall-clock limit of the run (default 60 s + 1 s per robot + 20 x the duration)");
   cmd->add_flag("--quiet,-q", launch.quiet, "print no progress and no table");
+  cmd->add_flag("--record,!--no-record", launch.record,
+                "start the recorder convoy-record for DIR/run.record (default; --no-record: do "
+                "not)");
   cmd->add_flag("--report", launch_report,
                 "at the end, run `convoy report` on DIR into DIR/report (from DIR/run.record)");
 }
@@ -282,6 +286,10 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("ctl")) return ctl_exit_code;
   if (app.got_subcommand("sim")) return RunSim(sim);
   if (app.got_subcommand("launch")) {
+    if (launch_report && !launch.record) {
+      std::cerr << "convoy launch: --report needs the run record (drop --no-record)\n";
+      return kExitBadInput;
+    }
     const int code = convoy::deploy::RunLaunch(launch);
     if (code != 0 || !launch_report) return code;
     ReportCommand report;

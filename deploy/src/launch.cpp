@@ -242,12 +242,16 @@ bool Launch::Prepare(std::string* error) {
                        out_dir_ / "logs" / "supervisor.log"});
   // The recorder (DIR/run.record) starts before the plant, so that it sees tick 0, and stops
   // last (StopAll), so that it has every answer of the last tick before it writes its footer.
-  children_.push_back(
-      {Child::Kind::kRecorder, "recorder", 0,
-       dds_args({(bin_dir_ / "convoy-record").string(), "--scenario", common_scenario, "--out",
-                 (fs::absolute(out_dir_) / "run.record").string(), "--plant",
-                 ToString(options_.plant), "--ready-file", RecorderReadyFile().string()}),
-       out_dir_ / "logs" / "recorder.log"});
+  if (options_.record) {
+    children_.push_back(
+        {Child::Kind::kRecorder, "recorder", 0,
+         dds_args({(bin_dir_ / "convoy-record").string(), "--scenario", common_scenario, "--out",
+                   (fs::absolute(out_dir_) / "run.record").string(), "--plant",
+                   ToString(options_.plant), "--ready-file", RecorderReadyFile().string()}),
+         out_dir_ / "logs" / "recorder.log"});
+  } else {
+    fs::remove(out_dir_ / "run.record", ec);  // not this run's: an earlier one's into DIR
+  }
   for (const scenario::RobotConfig& robot : scenario_.robots) {
     children_.push_back({Child::Kind::kAgent, "agent " + std::to_string(robot.id), robot.id,
                          dds_args({(bin_dir_ / "convoy-agent").string(), "--robot-id",
@@ -258,7 +262,7 @@ bool Launch::Prepare(std::string* error) {
       dds_args({(bin_dir_ / "convoy-plant").string(), "--scenario", common_scenario, "--plant",
                 ToString(options_.plant), "--out", fs::absolute(out_dir_).string(),
                 "--summary-mode", "launch", "--startup-timeout-s", startup_timeout_s,
-                "--recorder-wait-s", std::to_string(kRecorderSummaryWaitS)});
+                "--recorder-wait-s", std::to_string(options_.record ? kRecorderSummaryWaitS : 0)});
   if (options_.mode) {
     plant.push_back("--mode");
     plant.push_back(*options_.mode);
@@ -420,6 +424,7 @@ fs::path Launch::RecorderReadyFile() const {
 // recorder ~6 s to match an agent (5001 gaps in 6000 ticks) without this wait. Bounded: a
 // recorder that is not ready in time (or died) is reported and the run goes on.
 void Launch::WaitForRecorder() {
+  if (!options_.record) return;
   std::error_code ec;
   const auto deadline =
       Clock::now() + std::chrono::seconds(10 + static_cast<int>(scenario_.robots.size()) / 2);

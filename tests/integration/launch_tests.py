@@ -182,6 +182,18 @@ def test_bad_scenario_is_rejected_before_anything_starts():
     check(not (out / "logs" / "plant.log").exists(), "no process was started")
 
 
+def test_no_record_launch_runs_without_a_recorder():
+    short = Path(tempfile.mkdtemp()) / "paper-2s.pbtxt"
+    short.write_text((SCENARIOS / "paper-sim.pbtxt").read_text().replace("duration_s: 60", "duration_s: 2"))
+    proc, s, out = launch(short, "--plant", "model", "--no-record")
+    check(s["ticks"] == 200 and s["recording"] is None, f"ticks {s['ticks']}, recording {s['recording']}")
+    check(not (out / "run.record").exists() and not (out / "logs" / "recorder.log").exists(),
+          "no recorder was started")
+    check(not events(s, "recording_unreported"), "the plant did not wait for a recorder")
+    proc, _, _ = launch(short, "--no-record", "--report", expect_rc=2)
+    check("--report needs the run record" in proc.stderr, f"--report without a record: {proc.stderr}")
+
+
 def test_interrupt_stops_everything_cleanly():
     out = Path(tempfile.mkdtemp(prefix="convoy-it-int-"))
     shm_before = set(os.listdir("/dev/shm"))
