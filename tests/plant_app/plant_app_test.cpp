@@ -131,6 +131,12 @@ class TestAgents {
     std::lock_guard lock(mutex_);
     return answers_;
   }
+  // How often the plant sent robot_id's pose of `tick`.
+  int PosesReceived(int robot_id, std::uint64_t tick) {
+    std::lock_guard lock(mutex_);
+    const auto it = poses_received_.find({robot_id, tick});
+    return it == poses_received_.end() ? 0 : it->second;
+  }
 
  private:
   struct Agent {
@@ -146,6 +152,7 @@ class TestAgents {
     {
       std::lock_guard lock(mutex_);
       latest_[static_cast<int>(pose.robot_id())] = pose;
+      ++poses_received_[{static_cast<int>(pose.robot_id()), pose.tick()}];
       for (Agent& agent : agents_) {
         const auto own = latest_.find(agent.id);
         if (own == latest_.end()) continue;
@@ -200,6 +207,7 @@ class TestAgents {
   std::mutex mutex_;
   std::vector<Agent> agents_;
   std::unordered_map<int, msg::Pose> latest_;
+  std::map<std::pair<int, std::uint64_t>, int> poses_received_;
   std::uint64_t answers_ = 0;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::WheelTorques>> writer_;
@@ -306,6 +314,23 @@ TEST(PlantApp, SilentRobotCountsDeadlineMissesAndTheRunFinishes) {
   EXPECT_EQ(miss_events, 1);  // one per streak, not one per tick
   EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
   std::filesystem::remove_all(out);
+}
+
+// A robot that answered keeps receiving its pose of the tick while the plant waits for a silent
+// one (every 100 ms), so that its pose feed never looks stale to it during a long deadline.
+// The leader is the silent one: the follower's pose is then not re-sent with the retries (those
+// re-send the missing robots' poses and their leaders').
+TEST(PlantApp, PosesOfAnOutstandingTickAreKeptAliveForTheRobotsThatAnswered) {
+  const scenario::Scenario scenario = PaperSim(0.53, /*deadline_ms=*/600.0);
+  TestAgents agents(scenario, TestDomainId(), /*silent_robot=*/1, /*silent_after=*/50);
+  PlantApp app(AppConfig(scenario, {}));
+  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  EXPECT_EQ(app.deadline_misses_per_robot()[0], 2u);  // ticks 51 and 52
+  // Tick 51: sent once, then re-sent every 100 ms of the 600 ms deadline.
+  EXPECT_GE(agents.PosesReceived(2, 51), 4);
+  EXPECT_LE(agents.PosesReceived(2, 51), 8);
+  // A tick answered at once is sent once.
+  EXPECT_EQ(agents.PosesReceived(2, 10), 1);
 }
 
 TEST(PlantApp, StartupTimeoutNamesTheRobotsThatNeverAnswered) {

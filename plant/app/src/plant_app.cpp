@@ -34,6 +34,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using control::Vec3;
 constexpr std::size_t kNoRobot = std::numeric_limits<std::size_t>::max();
+// Lockstep: while a tick is outstanding, every robot's pose of it is re-sent this often (the
+// agents that answered already answer again from their cache). Otherwise an agent that answered
+// sees its pose feed go stale (convoy-agent --stale-ms, 500 ms by default) and brakes into safe
+// stop merely because the plant waits for a slow robot: lockstep_deadline_ms may be longer than
+// that, and a single slow agent then put the whole convoy into safe stop.
+constexpr auto kPoseKeepAlive = std::chrono::milliseconds(100);
 
 agents::Role RoleFromMsg(msg::RobotRole role) {
   switch (role) {
@@ -417,6 +423,7 @@ struct PlantApp::Impl {
   // tick is ended (misses counted) and the answers are copied into the loop's buffers.
   WaitResult WaitForAnswers(const std::atomic<int>& stop_code) {
     std::unique_lock lock(mutex);
+    Clock::time_point keep_alive_at = Clock::now() + kPoseKeepAlive;
     while (true) {
       const LockstepScheduler::Action action = scheduler.Poll(Clock::now());
       if (action == LockstepScheduler::Action::kStep ||
@@ -448,7 +455,14 @@ struct PlantApp::Impl {
         lock.lock();
         continue;
       }
-      cv.wait_until(lock, scheduler.NextWakeup());
+      if (const Clock::time_point now = Clock::now(); now >= keep_alive_at) {
+        keep_alive_at = now + kPoseKeepAlive;
+        lock.unlock();
+        WritePoses();
+        lock.lock();
+        continue;
+      }
+      cv.wait_until(lock, std::min(scheduler.NextWakeup(), keep_alive_at));
     }
     scheduler.EndTick();
     total_misses = scheduler.total_deadline_misses();
