@@ -20,8 +20,10 @@
   Alternative to the client profiles: use convoy_default (or convoy_udp_only) and set
   ROS_DISCOVERY_SERVER=<ip>:<port>[;<ip>:<port>...]; Fast DDS then turns a SIMPLE participant
   into a client of those servers (server id = position in the list).
-  Note: ~101 participants per host per domain (mutation_tries); with unicast-only initial
-  peers, maxInitialPeersRange must cover the number of participants per host.
+  mutation_tries 400 (every participant profile): Fast DDS 2.9 gives every participant process the same first
+  port and tries the next one up to mutation_tries times, 100 by default, which capped a host
+  at ~101 participants per domain (a 100-robot launch has 104; its last agents never matched).
+  With unicast-only initial peers, maxInitialPeersRange must cover the participants per host.
 
   Endpoint profiles (the Fast DDS 2.9 XML has no inheritance, so each role is spelled out):
     convoy_control_writer / _reader  pose and wheel-torque streams (lockstep control loop):
@@ -62,6 +64,7 @@
           <discovery_config>
             <discoveryProtocol>SIMPLE</discoveryProtocol>
           </discovery_config>
+          <mutation_tries>400</mutation_tries>
         </builtin>
       </rtps>
     </participant>
@@ -74,6 +77,7 @@
           <discovery_config>
             <discoveryProtocol>SIMPLE</discoveryProtocol>
           </discovery_config>
+          <mutation_tries>400</mutation_tries>
         </builtin>
         <userTransports>
           <transport_id>convoy_udpv4</transport_id>
@@ -104,6 +108,7 @@
               </RemoteServer>
             </discoveryServersList>
           </discovery_config>
+          <mutation_tries>400</mutation_tries>
         </builtin>
       </rtps>
     </participant>
@@ -128,6 +133,7 @@
               </RemoteServer>
             </discoveryServersList>
           </discovery_config>
+          <mutation_tries>400</mutation_tries>
         </builtin>
         <userTransports>
           <transport_id>convoy_udpv4</transport_id>

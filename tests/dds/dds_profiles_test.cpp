@@ -91,6 +91,12 @@ TEST(DdsProfiles, ParticipantProfilesSelectTransportsAndDiscovery) {
   }
   EXPECT_FALSE(
       ParticipantQos(kDiscoveryClientUdpOnlyParticipantProfile).transport().use_builtin_transports);
+  // More than ~101 participants per host and domain need more port tries than the default 100.
+  for (const char* profile :
+       {kDefaultParticipantProfile, kUdpOnlyParticipantProfile, kDiscoveryClientParticipantProfile,
+        kDiscoveryClientUdpOnlyParticipantProfile}) {
+    EXPECT_EQ(ParticipantQos(profile).wire_protocol().builtin.mutation_tries, 400u) << profile;
+  }
 }
 
 // Endpoint QoS is read through a live participant's publisher/subscriber.
