@@ -235,11 +235,19 @@ bool Launch::Prepare(std::string* error) {
   // Starting N processes on a small host takes time: the supervisor's grace before it declares
   // a never-seen robot lost, and the plant's wait for tick 0, grow with N.
   const std::string startup_grace_s = std::to_string(10 + robots / 2);
+  // Large convoys load the host enough for status liveliness to flap: a lost robot then rejoins
+  // only after one liveliness lease of life, instead of re-chaining its neighbours on every
+  // flap (a wall-clock hold: in a fast lockstep run it spans several seconds of sim time).
+  const std::string rejoin_hold_s =
+      robots > kDiscoveryServerAboveRobots
+          ? std::to_string(static_cast<double>(dds::kStatusLivelinessLeaseMs) / 1000.0)
+          : std::string("0");
   const std::string startup_timeout_s = std::to_string(30 + robots);
-  children_.push_back({Child::Kind::kSupervisor, "supervisor", 0,
-                       dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario",
-                                 common_scenario, "--startup-grace-s", startup_grace_s}),
-                       out_dir_ / "logs" / "supervisor.log"});
+  children_.push_back(
+      {Child::Kind::kSupervisor, "supervisor", 0,
+       dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario", common_scenario,
+                 "--startup-grace-s", startup_grace_s, "--rejoin-hold-s", rejoin_hold_s}),
+       out_dir_ / "logs" / "supervisor.log"});
   // The recorder (DIR/run.record) starts before the plant, so that it sees tick 0, and stops
   // last (StopAll), so that it has every answer of the last tick before it writes its footer.
   if (options_.record) {

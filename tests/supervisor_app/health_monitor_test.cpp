@@ -16,7 +16,7 @@ using agents::Role;
 constexpr double kGraceS = 10.0;
 
 // A chain 1 <- 2 <- ... <- n.
-HealthMonitor Chain(int n) {
+HealthMonitor Chain(int n, double rejoin_hold_s = 0.0) {
   std::vector<ConfiguredRobot> robots;
   for (int id = 1; id <= n; ++id) {
     ConfiguredRobot robot;
@@ -24,7 +24,8 @@ HealthMonitor Chain(int n) {
     if (id > 1) robot.leader_id = id - 1;
     robots.push_back(robot);
   }
-  return HealthMonitor(FormationPlan(robots, control::Circle{}), kGraceS, /*start_s=*/100.0);
+  return HealthMonitor(FormationPlan(robots, control::Circle{}), kGraceS, /*start_s=*/100.0,
+                       rejoin_hold_s);
 }
 
 void AllAlive(HealthMonitor& monitor, int n) {
@@ -92,6 +93,31 @@ TEST(HealthMonitor, RegainedRobotIsReinserted) {
   EXPECT_EQ(monitor.plan().epoch(), 3u);
   EXPECT_EQ(monitor.health(5), RobotHealth::kAlive);
   EXPECT_TRUE(monitor.OnAlive(5, 102.1).empty());  // further statuses change nothing
+}
+
+// With a rejoin hold, a lost robot comes back only after being alive that long without being
+// lost again: a flapping robot does not re-chain its neighbours on every flap.
+TEST(HealthMonitor, LostRobotRejoinsOnlyAfterTheHold) {
+  HealthMonitor monitor = Chain(4, /*rejoin_hold_s=*/1.0);
+  AllAlive(monitor, 4);
+  EXPECT_EQ(Kinds(monitor.OnLost(3, 101.0, "status liveliness lost")),
+            (std::vector<std::string>{"robot_lost", "rechained", "rechained"}));
+  // Alive again, then lost within the hold: no event, no re-chaining, the hold starts over.
+  EXPECT_TRUE(monitor.OnAlive(3, 102.0).empty());
+  EXPECT_TRUE(monitor.Tick(102.5).empty());
+  EXPECT_TRUE(monitor.OnLost(3, 102.6, "status liveliness lost").empty());
+  EXPECT_TRUE(monitor.OnAlive(3, 102.7).empty());
+  EXPECT_TRUE(monitor.Tick(103.5).empty());  // 0.8 s since the last sign of life began
+  EXPECT_EQ(monitor.health(3), RobotHealth::kLost);
+  EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 2);
+  // Alive for the whole hold: it rejoins (from the periodic Tick, or a status sample).
+  const HealthOutcome back = monitor.Tick(103.7);
+  EXPECT_EQ(Kinds(back), (std::vector<std::string>{"robot_rejoined", "rechained", "rechained"}));
+  ASSERT_NE(FindEvent(back, "robot_rejoined", 3), nullptr);
+  EXPECT_EQ(FindEvent(back, "robot_rejoined", 3)->detail, "alive again for 1 s");
+  EXPECT_EQ(monitor.health(3), RobotHealth::kAlive);
+  EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 3);
+  EXPECT_TRUE(monitor.Tick(104.0).empty());
 }
 
 TEST(HealthMonitor, LostRootHandsTheTrajectoryToItsFollower) {

@@ -80,9 +80,17 @@ std::optional<std::string> FormationProblem(const control::FormationReference& r
   return std::nullopt;
 }
 
-HealthMonitor::HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s)
-    : plan_(std::move(plan)), startup_grace_s_(startup_grace_s), start_s_(start_s) {
-  for (int id : plan_.robot_ids()) robots_.push_back(Robot{id});
+HealthMonitor::HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s,
+                             double rejoin_hold_s)
+    : plan_(std::move(plan)),
+      startup_grace_s_(startup_grace_s),
+      start_s_(start_s),
+      rejoin_hold_s_(rejoin_hold_s) {
+  for (int id : plan_.robot_ids()) {
+    Robot robot;
+    robot.id = id;
+    robots_.push_back(robot);
+  }
 }
 
 HealthMonitor::Robot* HealthMonitor::Find(int robot_id) {
@@ -126,25 +134,40 @@ void HealthMonitor::Sync(const Robot& robot, HealthOutcome& outcome) {
   AddChanges(want_present ? plan_.MarkPresent(robot.id) : plan_.MarkLost(robot.id), outcome);
 }
 
-HealthOutcome HealthMonitor::OnAlive(int robot_id, double /*now_s*/) {
+HealthOutcome HealthMonitor::OnAlive(int robot_id, double now_s) {
   HealthOutcome outcome;
   Robot* robot = Find(robot_id);
   if (robot == nullptr || robot->health == RobotHealth::kAlive) return outcome;
-  const bool was_lost = robot->health == RobotHealth::kLost;
-  robot->health = RobotHealth::kAlive;
-  if (was_lost) {
-    outcome.events.push_back(SupervisorEvent{
-        kEventRobotRejoined, robot_id,
-        robot->removed ? "alive again; stays out: removed by an operator" : "alive again"});
+  if (robot->health == RobotHealth::kAwaited) {
+    robot->health = RobotHealth::kAlive;
+    Sync(*robot, outcome);
+    return outcome;
   }
-  Sync(*robot, outcome);
+  if (!robot->alive_since_s) robot->alive_since_s = now_s;
+  const double alive_for_s = now_s - *robot->alive_since_s;
+  if (alive_for_s >= rejoin_hold_s_) Rejoin(*robot, alive_for_s, outcome);
   return outcome;
+}
+
+void HealthMonitor::Rejoin(Robot& robot, double alive_for_s, HealthOutcome& outcome) {
+  robot.health = RobotHealth::kAlive;
+  robot.alive_since_s.reset();
+  std::ostringstream detail;
+  detail << "alive again";
+  if (rejoin_hold_s_ > 0.0) detail << " for " << alive_for_s << " s";
+  if (robot.removed) detail << "; stays out: removed by an operator";
+  outcome.events.push_back(SupervisorEvent{kEventRobotRejoined, robot.id, detail.str()});
+  Sync(robot, outcome);
 }
 
 HealthOutcome HealthMonitor::OnLost(int robot_id, double /*now_s*/, std::string_view why) {
   HealthOutcome outcome;
   Robot* robot = Find(robot_id);
-  if (robot == nullptr || robot->health == RobotHealth::kLost) return outcome;
+  if (robot == nullptr) return outcome;
+  if (robot->health == RobotHealth::kLost) {
+    robot->alive_since_s.reset();  // flapped within its rejoin hold: the hold starts over
+    return outcome;
+  }
   robot->health = RobotHealth::kLost;
   outcome.events.push_back(SupervisorEvent{kEventRobotLost, robot_id, std::string(why)});
   Sync(*robot, outcome);
@@ -153,6 +176,12 @@ HealthOutcome HealthMonitor::OnLost(int robot_id, double /*now_s*/, std::string_
 
 HealthOutcome HealthMonitor::Tick(double now_s) {
   HealthOutcome outcome;
+  for (Robot& robot : robots_) {
+    if (robot.health == RobotHealth::kLost && robot.alive_since_s &&
+        now_s - *robot.alive_since_s >= rejoin_hold_s_) {
+      Rejoin(robot, now_s - *robot.alive_since_s, outcome);
+    }
+  }
   if (grace_over_ || now_s - start_s_ < startup_grace_s_) return outcome;
   grace_over_ = true;
   std::ostringstream why;

@@ -49,7 +49,8 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
                              std::ostream& log)
     : options_(std::move(options)),
       log_(log),
-      monitor_(PlanFromScenario(scenario), options_.startup_grace_s, NowS()) {
+      monitor_(PlanFromScenario(scenario), options_.startup_grace_s, NowS(),
+               options_.rejoin_hold_s) {
   epoch_ = monitor_.plan().epoch();
   dds::ParticipantConfig config;
   config.domain_id = options_.domain_id;

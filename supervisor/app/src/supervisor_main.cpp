@@ -48,6 +48,11 @@ int main(int argc, char** argv) {
                  "a robot with no status within this time of start is marked lost")
       ->default_str("10")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--rejoin-hold-s", options.rejoin_hold_s,
+                 "a lost robot rejoins the formation once alive this long without being lost "
+                 "again (0: at its first sign of life)")
+      ->default_str("0")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   convoy::scenario::Scenario scenario;

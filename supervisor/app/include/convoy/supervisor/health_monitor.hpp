@@ -7,7 +7,9 @@
 //
 // A robot is present in the formation while it is not lost and not removed. All robots start
 // present (awaited): the scenario's formation is assigned at once, and a robot that shows no
-// sign of life within the startup grace is marked lost.
+// sign of life within the startup grace is marked lost. A lost robot rejoins once it has been
+// alive for the rejoin hold without being lost again: a robot whose liveliness flaps (an
+// overloaded host) stays out rather than re-chaining its neighbours on every flap.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -60,16 +62,20 @@ std::optional<std::string> FormationProblem(const control::FormationReference& r
 
 class HealthMonitor {
  public:
-  // `start_s`: the monotonic time the grace starts from.
-  HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s);
+  // `start_s`: the monotonic time the grace starts from. `rejoin_hold_s` >= 0 (0: a lost robot
+  // rejoins at its first sign of life).
+  HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s,
+                double rejoin_hold_s = 0.0);
 
   // A sign of life of a robot: a status sample, or its status writer's liveliness regained.
-  // A lost robot rejoins (unless removed by an operator).
+  // A lost robot rejoins (unless removed by an operator) once alive for the rejoin hold: at
+  // once when the hold is 0, else from a later OnAlive or Tick.
   HealthOutcome OnAlive(int robot_id, double now_s);
   // Its status writer's liveliness was lost, or its status deadline missed. `why` goes into the
-  // robot_lost event.
+  // robot_lost event. A lost robot within its rejoin hold starts the hold over.
   HealthOutcome OnLost(int robot_id, double now_s, std::string_view why);
-  // Ends the startup grace once it is over: robots still awaited are marked lost.
+  // Ends the startup grace once it is over (robots still awaited are marked lost), and lets
+  // lost robots that have been alive for the rejoin hold rejoin. Call it periodically.
   HealthOutcome Tick(double now_s);
 
   // Operator commands (request_id echoed in the event detail). Unknown robots and invalid
@@ -90,12 +96,15 @@ class HealthMonitor {
     int id = 0;
     RobotHealth health = RobotHealth::kAwaited;
     bool removed = false;
+    std::optional<double> alive_since_s;  // lost, but alive since then (the rejoin hold)
   };
   Robot* Find(int robot_id);
   const Robot* Find(int robot_id) const;
   // Brings the plan's presence of `robot` in line with its health and removal, appending the
   // re-chaining to `outcome`.
   void Sync(const Robot& robot, HealthOutcome& outcome);
+  // A lost robot alive for the hold: alive again, and back in the formation (unless removed).
+  void Rejoin(Robot& robot, double alive_for_s, HealthOutcome& outcome);
   void AddChanges(std::vector<AssignmentChange> changes, HealthOutcome& outcome);
   HealthOutcome Rejected(int robot_id, std::uint64_t request_id, std::string_view what,
                          std::string_view reason) const;
@@ -106,6 +115,7 @@ class HealthMonitor {
   std::vector<Robot> robots_;  // plan order
   double startup_grace_s_;
   double start_s_;
+  double rejoin_hold_s_;
   bool grace_over_ = false;
 };
 

@@ -37,6 +37,11 @@ struct SupervisorOptions {
   std::string participant_profile = dds::kDefaultParticipantProfile;
   std::string participant_name = "convoy-supervisor";
   double startup_grace_s = 10.0;
+  // A lost robot rejoins the formation once alive this long without being lost again; 0: at its
+  // first sign of life. `convoy launch` sets one status liveliness lease above 16 robots, where
+  // a host is loaded enough for liveliness to flap (a 100-robot launch on 2 cores re-chained
+  // 32651 times in 240 s without it, 394 times with it).
+  double rejoin_hold_s = 0.0;
   // Period of the loop when no input arrives (startup grace, stop requests).
   double idle_period_s = 0.05;
 };
