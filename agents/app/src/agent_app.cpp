@@ -306,6 +306,7 @@ int AgentApp::Run() {
   std::int64_t last_loop_time_ns = 0;  // of the last answer; repeated by the periodic status
   std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
   Mode logged_mode = loop.status().mode;
+  bool safe_stop_reported = false;  // the current safe stop's event was published
 
   const auto publish_status = [&](std::int64_t now_ns, std::int64_t loop_time_ns) {
     if (!edge_->WriteStatus(loop.status(), loop_time_ns) && LogWorthy(++status_write_failures)) {
@@ -416,9 +417,13 @@ int AgentApp::Run() {
                   ToString(status.mode), status.own_pose_stale ? " (own pose stale)" : "",
                   status.leader_pose_stale ? " (leader pose stale)" : "");
       // Safe stop is an event of the run (summary.json and the record): entered, with why,
-      // and left. Stamped with the sim time of the last pose tick the loop saw.
+      // and left. Stamped with the sim time of the last pose tick the loop saw. Not before the
+      // first controller step: an agent assigned before the plant's first tick brakes while it
+      // waits (no pose yet), which is the run not having started rather than a fault.
       const bool entered = status.mode == Mode::kSafeStop;
-      if (entered || logged_mode == Mode::kSafeStop) {
+      const bool left = logged_mode == Mode::kSafeStop;
+      if ((entered && status.steps > 0) || (left && safe_stop_reported)) {
+        safe_stop_reported = entered;
         std::string why = entered ? "braking to standstill:" : "running again";
         if (entered && status.own_pose_stale) why += " own pose stale";
         if (entered && status.leader_pose_stale) why += " leader pose stale";
