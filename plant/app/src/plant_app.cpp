@@ -122,7 +122,7 @@ std::optional<deploy::RecordingSummary> RecordingFromMessage(const msg::RecordSu
   for (const scenario::RobotConfig& robot : scenario.robots) expected.insert(robot.id);
   for (const msg::RecordedRobotGaps& gaps : message.gaps_per_robot()) {
     const auto id = static_cast<std::int64_t>(gaps.robot_id());
-    if (expected.count(static_cast<int>(id)) == 0 || id > std::numeric_limits<int>::max()) {
+    if (id > std::numeric_limits<int>::max() || expected.count(static_cast<int>(id)) == 0) {
       *why = "gaps_per_robot: robot " + std::to_string(id) + " is not in the scenario";
       return std::nullopt;
     }
