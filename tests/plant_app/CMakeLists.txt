@@ -17,7 +17,7 @@ target_compile_definitions(convoy_plant_app_tests PRIVATE
 add_dependencies(convoy_plant_app_tests convoy-plant)
 convoy_strict_warnings(convoy_plant_app_tests)
 gtest_discover_tests(convoy_plant_app_tests
-  TEST_FILTER "LockstepScheduler*"
+  TEST_FILTER "LockstepScheduler*:RecordingFromMessage*"
   PROPERTIES LABELS unit TIMEOUT 30
   DISCOVERY_TIMEOUT 30)
 gtest_discover_tests(convoy_plant_app_tests
