@@ -32,12 +32,12 @@ AgentStep AgentCore::Step(double t_s, const control::Vec3& own_pose,
   step.role = assignment_.role;
   switch (assignment_.role) {
     case Role::kLeader: {
-      step.reference = control::Evaluate(assignment_.trajectory, t_s).q;
+      step.reference = ReferenceAt(t_s);
       step.control = control::LeaderStep(params_.leader, state_, own_pose, step.reference, dt_s);
       break;
     }
     case Role::kFollower: {
-      step.reference = control::Evaluate(assignment_.formation, t_s);
+      step.reference = ReferenceAt(t_s);
       step.control = control::FollowerStep(params_.follower, state_, leader_pose, own_pose,
                                            step.reference, dt_s);
       break;
@@ -46,6 +46,18 @@ AgentStep AgentCore::Step(double t_s, const control::Vec3& own_pose,
       break;
   }
   return step;
+}
+
+control::Vec3 AgentCore::ReferenceAt(double t_s) const {
+  switch (assignment_.role) {
+    case Role::kLeader:
+      return control::Evaluate(assignment_.trajectory, t_s).q;
+    case Role::kFollower:
+      return control::Evaluate(assignment_.formation, t_s);
+    case Role::kOut:
+      break;
+  }
+  return control::Vec3::Zero();
 }
 
 }  // namespace convoy::agents

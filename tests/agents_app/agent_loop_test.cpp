@@ -328,6 +328,10 @@ TEST(AgentLoopTest, StaleLeaderPutsTheFollowerInSafeStopWhichBrakesToStandstill)
       saw_safe_stop = true;
       EXPECT_TRUE(out.stepped);
       EXPECT_EQ(out.torques.role, Role::kFollower);  // the assignment in force, reported
+      // ... with its reference eta* (not the brake's hold pose) and the leader's last pose.
+      EXPECT_EQ(out.torques.reference, control::Evaluate(PaperSim().Robot(2).formation,
+                                                         0.01 * static_cast<double>(k - 1)));
+      EXPECT_EQ(out.torques.leader_pose, leader_at(99));
     }
   }
   ASSERT_TRUE(saw_safe_stop);

@@ -299,7 +299,14 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     out.torques.reference = step.reference;
     out.torques.z_hat = step.control.z_hat;
     out.torques.e_hat2 = step.control.e_hat2;
-    out.torques.leader_pose = status_.mode == Mode::kSafeStop ? control::Vec3::Zero() : leader_q;
+    out.torques.leader_pose = leader_q;
+    if (status_.mode == Mode::kSafeStop) {
+      // The brake tracks the hold pose, but the answer reports the assignment in force (its
+      // role): with the assignment's reference, and the leader's pose last seen, the plant and
+      // the recorder measure how far braking left the robot from its formation or trajectory.
+      out.torques.reference = core_.ReferenceAt(t_s);
+      out.torques.leader_pose = leader_.has ? leader_.q : control::Vec3::Zero();
+    }
   }
   out.torques.pose = own_.q;
   out.publish = true;

@@ -49,6 +49,9 @@ class AgentCore {
   // A robot that is out of the convoy gets zero torque. No allocation, no throw.
   AgentStep Step(double t_s, const control::Vec3& own_pose, const control::Vec3& leader_pose,
                  double dt_s);
+  // The assignment's reference at t_s, without a step: q*(t) for a leader, eta*(t) for a
+  // follower, zero when out.
+  control::Vec3 ReferenceAt(double t_s) const;
 
  private:
   AgentParams params_;
