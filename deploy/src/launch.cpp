@@ -339,7 +339,7 @@ void Launch::ReapChildren() {
         if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
           Report("the recorder died (" + how + "): the run goes on without a complete " +
                  (out_dir_ / "run.record").string() + "; see " + child.log.string());
-          Publish("process_died", 0, "recorder " + how);
+          Publish(dds::kEventRecorderDied, 0, "recorder " + how);
           recorder_lost_ = true;
         }
         break;

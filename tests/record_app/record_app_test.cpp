@@ -240,6 +240,11 @@ TEST(RecordApp, KilledRecorderIsReportedAndTheLaunchStillFinishes) {
   EXPECT_NE(summary_text.find("\"recording\": null"), std::string::npos) << summary_text;
   EXPECT_NE(summary_text.find("\"kind\": \"recording_unreported\""), std::string::npos)
       << summary_text;
+  // The launcher told the plant, which did not wait its full recorder wait in vain.
+  EXPECT_NE(summary_text.find("\"kind\": \"recorder_died\""), std::string::npos) << summary_text;
+  EXPECT_NE(summary_text.find("the recorder died: summary.json has no recording section"),
+            std::string::npos)
+      << summary_text;
 
   record::RecordReader reader(record_path);
   pb::Record r;

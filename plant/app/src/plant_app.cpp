@@ -260,6 +260,7 @@ struct PlantApp::Impl {
     event.kind = sample.kind().to_string();
     event.robot_id = static_cast<int>(sample.robot_id());
     event.detail = sample.detail().to_string();
+    if (event.kind == dds::kEventRecorderDied) recorder_died.store(true);
     std::lock_guard lock(mutex);
     events.push_back(std::move(event));
   }
@@ -324,12 +325,15 @@ struct PlantApp::Impl {
         if (!recording) Event(stamp_ns, "record_summary_rejected", 0, why);
         return recording;
       }
-      if (Clock::now() >= deadline || stop_code.load() >= 0) break;
+      if (Clock::now() >= deadline || stop_code.load() >= 0 || recorder_died.load()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     Event(stamp_ns, "recording_unreported", 0,
-          "no record summary from convoy-record within " + FormatSeconds(config.recorder_wait_s) +
-              ": summary.json has no recording section");
+          recorder_died.load()
+              ? std::string("the recorder died: summary.json has no recording section")
+              : "no record summary from convoy-record within " +
+                    FormatSeconds(config.recorder_wait_s) +
+                    ": summary.json has no recording section");
     return std::nullopt;
   }
 
@@ -512,6 +516,7 @@ struct PlantApp::Impl {
   std::vector<deploy::RunEvent> events;
   std::vector<std::size_t> missing_at_startup;
   std::atomic<std::uint64_t> nonfinite_samples{0}, unknown_samples{0};
+  std::atomic<bool> recorder_died{false};  // the launcher said so (kEventRecorderDied)
 
   // The loop's own state (no lock).
   std::unique_ptr<plant::Plant> world;

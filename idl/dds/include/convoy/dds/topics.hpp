@@ -48,6 +48,11 @@ inline constexpr char kCommandReaderProfile[] = "convoy_command_reader";
 inline constexpr char kEventWriterProfile[] = "convoy_event_writer";
 inline constexpr char kEventReaderProfile[] = "convoy_event_reader";
 
+// RunEvent kinds that processes act on (others are informative).
+// The launcher's word that the recorder process died: the plant stops waiting for its
+// RecordSummary.
+inline constexpr char kEventRecorderDied[] = "recorder_died";
+
 // Values the status profiles use (checked against the XML by tests/dds). An agent must call
 // Writer::AssertLiveliness() (or write a status) more often than the lease, e.g. every
 // kStatusLivelinessLeaseMs / 3, and write each robot's status at least every deadline.
