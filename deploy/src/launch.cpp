@@ -257,8 +257,10 @@ bool Launch::Prepare(std::string* error) {
                    (fs::absolute(out_dir_) / "run.record").string(), "--plant",
                    ToString(options_.plant), "--ready-file", RecorderReadyFile().string()}),
          out_dir_ / "logs" / "recorder.log"});
-  } else {
-    fs::remove(out_dir_ / "run.record", ec);  // not this run's: an earlier one's into DIR
+  } else if (fs::remove(out_dir_ / "run.record", ec)) {
+    // An earlier run's record beside this run's summary would be taken for this run's.
+    std::cerr << "convoy launch: --no-record: removed the earlier run's "
+              << (out_dir_ / "run.record").string() << "\n";
   }
   for (const scenario::RobotConfig& robot : scenario_.robots) {
     children_.push_back({Child::Kind::kAgent, "agent " + std::to_string(robot.id), robot.id,
