@@ -3,6 +3,7 @@
 add_library(convoy_plant
   src/bullet_plant.cpp
   src/model_plant.cpp
+  src/plant_base.cpp
   src/pose_sensor.cpp
 )
 add_library(convoy::plant ALIAS convoy_plant)

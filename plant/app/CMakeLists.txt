@@ -9,7 +9,7 @@ target_include_directories(convoy_plant_app PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(convoy_plant_app
   PUBLIC convoy::plant convoy::deploy convoy::scenario
-  PRIVATE convoy::dds Threads::Threads)
+  PRIVATE convoy::dds convoy::dds_convert Threads::Threads)
 target_compile_features(convoy_plant_app PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_plant_app)
 

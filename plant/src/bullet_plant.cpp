@@ -34,17 +34,6 @@ std::string Field(const char* list, std::size_t index, const char* field) {
   return std::string("BulletConfig.") + list + "[" + std::to_string(index) + "]." + field;
 }
 
-int Sanitise(Vec3& v) {
-  int replaced = 0;
-  for (int k = 0; k < 3; ++k) {
-    if (!std::isfinite(v[k])) {
-      v[k] = 0.0;
-      ++replaced;
-    }
-  }
-  return replaced;
-}
-
 // Ground friction over one internal step h, integrated implicitly. v_free is the velocity the
 // step would end with without friction. Coulomb (-mu v / |v|) first, backward Euler with the
 // subgradient at zero: if mu can stop the robot within the step it stops exactly (stick, no
@@ -121,20 +110,9 @@ struct BulletPlant::World {
 
 BulletPlant::BulletPlant(std::vector<control::OmniParams> robots, std::vector<RobotState> initial,
                          BulletConfig config)
-    : robots_(std::move(robots)), config_(std::move(config)), states_(std::move(initial)) {
+    : PlantBase("BulletPlant", std::move(robots), std::move(initial)), config_(std::move(config)) {
   config_.Validate();
   const std::size_t n = robots_.size();
-  if (n != states_.size()) {
-    internal::Reject("BulletPlant initial states", "one per robot (" + std::to_string(n) + ")",
-                     states_.size());
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    robots_[i].Validate();
-    for (int k = 0; k < 3; ++k) {
-      internal::RequireFinite("robot " + std::to_string(i) + " initial q", states_[i].q[k]);
-      internal::RequireFinite("robot " + std::to_string(i) + " initial q_dot", states_[i].q_dot[k]);
-    }
-  }
   // Overlapping bodies at the start would be pushed apart by the solver: reject them instead.
   const double radius = config_.robot_radius_m;
   for (std::size_t i = 0; i < n; ++i) {
@@ -160,7 +138,6 @@ BulletPlant::BulletPlant(std::vector<control::OmniParams> robots, std::vector<Ro
 
   mass_diagonal_.reserve(n);
   for (const control::OmniParams& p : robots_) mass_diagonal_.push_back(control::MassDiagonal(p));
-  active_.assign(n, 1);
   tau_held_.assign(n, Vec3::Zero());
   psi_held_.assign(n, Vec3::Zero());
   last_accel_.assign(n, Vec3::Zero());
@@ -223,31 +200,12 @@ BulletPlant::BulletPlant(std::vector<control::OmniParams> robots, std::vector<Ro
 
 BulletPlant::~BulletPlant() = default;
 
-const RobotState& BulletPlant::state(std::size_t index) const {
-  CONVOY_PLANT_CHECK(index < states_.size(), "BulletPlant::state");
-  return states_[index];
-}
-
-void BulletPlant::SetActive(std::size_t index, bool active) {
-  CONVOY_PLANT_CHECK(index < active_.size(), "BulletPlant::SetActive");
-  active_[index] = active ? 1 : 0;
-}
-
-bool BulletPlant::active(std::size_t index) const {
-  CONVOY_PLANT_CHECK(index < active_.size(), "BulletPlant::active");
-  return active_[index] != 0;
-}
-
 void BulletPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, double dt_s) {
   const std::size_t n = states_.size();
   CONVOY_PLANT_CHECK(tau_nm.size() == n, "BulletPlant::Step");
   CONVOY_PLANT_CHECK(psi.size() == n, "BulletPlant::Step");
   CONVOY_PLANT_CHECK(std::isfinite(dt_s) && dt_s > 0.0, "BulletPlant::Step");
-  for (std::size_t i = 0; i < n; ++i) {
-    tau_held_[i] = active_[i] ? tau_nm[i] : Vec3::Zero();
-    psi_held_[i] = psi[i];
-    nonfinite_inputs_ += Sanitise(tau_held_[i]) + Sanitise(psi_held_[i]);
-  }
+  for (std::size_t i = 0; i < n; ++i) HeldInputs(i, tau_nm[i], psi[i], tau_held_[i], psi_held_[i]);
 
   const double h = dt_s / config_.substeps;
   const double c = config_.viscous_friction_n_s_per_m;

@@ -7,60 +7,12 @@
 #include "convoy/plant/plant.hpp"
 
 namespace convoy::plant {
-namespace {
-
 using control::Vec3;
-
-// Replaces a non-finite input by zero; returns the number of entries replaced.
-int Sanitise(Vec3& v) {
-  int replaced = 0;
-  for (int k = 0; k < 3; ++k) {
-    if (!std::isfinite(v[k])) {
-      v[k] = 0.0;
-      ++replaced;
-    }
-  }
-  return replaced;
-}
-
-}  // namespace
 
 ModelPlant::ModelPlant(std::vector<control::OmniParams> robots, std::vector<RobotState> initial,
                        int substeps)
-    : robots_(std::move(robots)), states_(std::move(initial)), substeps_(substeps) {
-  if (robots_.size() != states_.size()) {
-    internal::Reject("ModelPlant initial states",
-                     "one per robot (" + std::to_string(robots_.size()) + ")", states_.size());
-  }
+    : PlantBase("ModelPlant", std::move(robots), std::move(initial)), substeps_(substeps) {
   if (substeps_ < 1) internal::Reject("ModelPlant substeps", "an integer >= 1", substeps_);
-  for (std::size_t i = 0; i < robots_.size(); ++i) {
-    robots_[i].Validate();
-    for (int k = 0; k < 3; ++k) {
-      internal::RequireFinite("robot " + std::to_string(i) + " initial q", states_[i].q[k]);
-      internal::RequireFinite("robot " + std::to_string(i) + " initial q_dot", states_[i].q_dot[k]);
-    }
-  }
-  active_.assign(robots_.size(), 1);
-}
-
-const RobotState& ModelPlant::state(std::size_t index) const {
-  CONVOY_PLANT_CHECK(index < states_.size(), "ModelPlant::state");
-  return states_[index];
-}
-
-const control::OmniParams& ModelPlant::params(std::size_t index) const {
-  CONVOY_PLANT_CHECK(index < robots_.size(), "ModelPlant::params");
-  return robots_[index];
-}
-
-void ModelPlant::SetActive(std::size_t index, bool active) {
-  CONVOY_PLANT_CHECK(index < active_.size(), "ModelPlant::SetActive");
-  active_[index] = active ? 1 : 0;
-}
-
-bool ModelPlant::active(std::size_t index) const {
-  CONVOY_PLANT_CHECK(index < active_.size(), "ModelPlant::active");
-  return active_[index] != 0;
 }
 
 void ModelPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, double dt_s) {
@@ -69,9 +21,8 @@ void ModelPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, d
   CONVOY_PLANT_CHECK(std::isfinite(dt_s) && dt_s > 0.0, "ModelPlant::Step");
   const double h = dt_s / substeps_;
   for (std::size_t i = 0; i < states_.size(); ++i) {
-    Vec3 tau = active_[i] ? tau_nm[i] : Vec3::Zero();
-    Vec3 disturbance = psi[i];
-    nonfinite_inputs_ += Sanitise(tau) + Sanitise(disturbance);
+    Vec3 tau, disturbance;
+    HeldInputs(i, tau_nm[i], psi[i], tau, disturbance);
     const control::OmniParams& p = robots_[i];
     // Eq. 2: q'' = M^-1 B(theta) tau + psi depends on q only through theta.
     const auto accel = [&](const Vec3& q) {

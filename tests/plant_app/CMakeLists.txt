@@ -10,7 +10,8 @@ add_executable(convoy_plant_app_tests
   plant_app_test.cpp
 )
 target_link_libraries(convoy_plant_app_tests PRIVATE
-  convoy::plant_app convoy::dds convoy::deploy GTest::gtest_main Threads::Threads)
+  convoy::plant_app convoy::dds convoy::dds_convert convoy::deploy GTest::gtest_main
+  Threads::Threads)
 target_compile_definitions(convoy_plant_app_tests PRIVATE
   CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
   CONVOY_PLANT_EXE="$<TARGET_FILE:convoy-plant>")

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "convoy/agents/agent_core.hpp"
+#include "convoy/dds/convert.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/deploy/simulation.hpp"
 #include "convoy/msg/convoy.h"
@@ -81,17 +82,6 @@ agents::Assignment InitialAssignment(const scenario::Scenario& scenario,
     assignment.trajectory = scenario.leader_trajectory;
   }
   return assignment;
-}
-
-msg::RobotRole ToMsg(agents::Role role) {
-  switch (role) {
-    case agents::Role::kLeader:
-      return msg::ROLE_LEADER;
-    case agents::Role::kFollower:
-      return msg::ROLE_FOLLOWER;
-    default:
-      return msg::ROLE_OUT;
-  }
 }
 
 // The agents of a scenario on one participant: each answers the pose of tick k (its own and,
@@ -184,7 +174,7 @@ class TestAgents {
         t.tau1_nm(step.control.tau_nm[0]);
         t.tau2_nm(step.control.tau_nm[1]);
         t.tau3_nm(step.control.tau_nm[2]);
-        t.role(ToMsg(step.role));
+        t.role(dds::ToMsg(step.role));
         t.leader_id(static_cast<std::uint32_t>(agent.leader_id));
         t.assignment_epoch(0);
         t.step_status(msg::STEP_OK);

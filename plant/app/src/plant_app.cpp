@@ -21,6 +21,7 @@
 
 #include "convoy/agents/agent_core.hpp"
 #include "convoy/control/types.hpp"
+#include "convoy/dds/convert.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/deploy/metrics.hpp"
 #include "convoy/msg/convoy.h"
@@ -40,17 +41,6 @@ constexpr std::size_t kNoRobot = std::numeric_limits<std::size_t>::max();
 // stop merely because the plant waits for a slow robot: lockstep_deadline_ms may be longer than
 // that, and a single slow agent then put the whole convoy into safe stop.
 constexpr auto kPoseKeepAlive = std::chrono::milliseconds(100);
-
-agents::Role RoleFromMsg(msg::RobotRole role) {
-  switch (role) {
-    case msg::ROLE_LEADER:
-      return agents::Role::kLeader;
-    case msg::ROLE_FOLLOWER:
-      return agents::Role::kFollower;
-    default:
-      return agents::Role::kOut;
-  }
-}
 
 control::StepStatus StatusFromMsg(msg::ControllerStepStatus status) {
   switch (status) {
@@ -364,7 +354,7 @@ struct PlantApp::Impl {
   // the same arithmetic as deploy::RunSimulation.
   void Record(std::size_t i, double t_s, double dt_s, const msg::WheelTorques& t,
               const Vec3& tau_nm) {
-    const agents::Role role = RoleFromMsg(t.role());
+    const agents::Role role = dds::FromMsg(t.role()).value_or(agents::Role::kOut);
     std::optional<int> leader_id;
     std::size_t leader = kNoRobot;
     if (role == agents::Role::kFollower) {

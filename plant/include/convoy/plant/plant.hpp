@@ -50,33 +50,50 @@ class Plant {
   virtual double time_s() const = 0;
 };
 
+// What both plants keep alike: the robots' parameters (validated) and states (finite at the
+// start), which robots are active, the count of non-finite inputs and the sim time. A plant
+// implements Step on top, taking each robot's inputs through HeldInputs.
+class PlantBase : public Plant {
+ public:
+  std::size_t size() const final { return states_.size(); }
+  const RobotState& state(std::size_t index) const final;
+  void SetActive(std::size_t index, bool active) final;
+  bool active(std::size_t index) const final;
+  std::uint64_t nonfinite_input_count() const final { return nonfinite_inputs_; }
+  double time_s() const final { return time_s_; }
+
+ protected:
+  // Throws std::invalid_argument ("expected X, got Y") on invalid parameters, a size mismatch
+  // between robots and initial (named after `plant_name`) or a non-finite initial state.
+  PlantBase(const char* plant_name, std::vector<control::OmniParams> robots,
+            std::vector<RobotState> initial);
+
+  // Robot i's inputs as Step applies them (Plant::Step): zero torque when inactive, non-finite
+  // entries replaced by zero and counted. No allocation.
+  void HeldInputs(std::size_t i, const control::Vec3& tau_nm, const control::Vec3& psi,
+                  control::Vec3& tau_held, control::Vec3& psi_held);
+
+  std::vector<control::OmniParams> robots_;
+  std::vector<RobotState> states_;
+  std::vector<char> active_;
+  std::uint64_t nonfinite_inputs_ = 0;
+  double time_s_ = 0.0;
+};
+
 // Eq. 2, q'' = M^-1 B(theta) tau + psi, integrated with classical RK4 at `substeps` fixed steps
 // of dt_s / substeps per Step, torques and psi held (zero-order hold). No friction, no contacts.
-class ModelPlant final : public Plant {
+class ModelPlant final : public PlantBase {
  public:
   // Throws std::invalid_argument ("expected X, got Y") on invalid parameters, a size mismatch
   // between robots and initial, a non-finite initial state or substeps < 1.
   ModelPlant(std::vector<control::OmniParams> robots, std::vector<RobotState> initial,
              int substeps);
 
-  std::size_t size() const override { return states_.size(); }
-  const RobotState& state(std::size_t index) const override;
   void Step(std::span<const control::Vec3> tau_nm, std::span<const control::Vec3> psi,
             double dt_s) override;
-  void SetActive(std::size_t index, bool active) override;
-  bool active(std::size_t index) const override;
-  std::uint64_t nonfinite_input_count() const override { return nonfinite_inputs_; }
-  double time_s() const override { return time_s_; }
-
-  const control::OmniParams& params(std::size_t index) const;
 
  private:
-  std::vector<control::OmniParams> robots_;
-  std::vector<RobotState> states_;
-  std::vector<char> active_;
   int substeps_;
-  std::uint64_t nonfinite_inputs_ = 0;
-  double time_s_ = 0.0;
 };
 
 // Configuration of the Bullet world. A plain aggregate; Validate() throws std::invalid_argument
@@ -120,7 +137,7 @@ struct BulletConfig {
 // Euler becomes second order (see bullet_plant.cpp): on flat frictionless ground it follows
 // ModelPlant to micrometres. Robots collide with each other and with obstacles.
 // Deterministic: the same construction and inputs give bit-identical states.
-class BulletPlant final : public Plant {
+class BulletPlant final : public PlantBase {
  public:
   // Throws std::invalid_argument on invalid parameters/config, a size mismatch, a non-finite
   // initial state or initial robots overlapping each other or an obstacle.
@@ -130,14 +147,8 @@ class BulletPlant final : public Plant {
   BulletPlant(const BulletPlant&) = delete;
   BulletPlant& operator=(const BulletPlant&) = delete;
 
-  std::size_t size() const override { return states_.size(); }
-  const RobotState& state(std::size_t index) const override;
   void Step(std::span<const control::Vec3> tau_nm, std::span<const control::Vec3> psi,
             double dt_s) override;
-  void SetActive(std::size_t index, bool active) override;
-  bool active(std::size_t index) const override;
-  std::uint64_t nonfinite_input_count() const override { return nonfinite_inputs_; }
-  double time_s() const override { return time_s_; }
 
   const BulletConfig& config() const { return config_; }
 
@@ -146,18 +157,13 @@ class BulletPlant final : public Plant {
 
   void ReadBack(std::size_t index, double substep_s);
 
-  std::vector<control::OmniParams> robots_;
   std::vector<control::Vec3> mass_diagonal_;
   BulletConfig config_;
-  std::vector<RobotState> states_;
-  std::vector<char> active_;
   std::vector<control::Vec3> tau_held_;  // sanitised inputs of the current Step
   std::vector<control::Vec3> psi_held_;
   std::vector<control::Vec3> last_accel_;     // q'' applied over the last internal step
   std::vector<control::Vec3> free_velocity_;  // Bullet's velocity after it, without contacts
   std::unique_ptr<World> world_;
-  std::uint64_t nonfinite_inputs_ = 0;
-  double time_s_ = 0.0;
 };
 
 // Pose sensor (motion capture): seeded Gaussian noise on x, y (same std) and theta, and a latency
