@@ -14,7 +14,7 @@ target_link_libraries(convoy_agent_app
 convoy_strict_warnings(convoy_agent_app)
 
 add_executable(convoy-agent src/main.cpp)
-target_link_libraries(convoy-agent PRIVATE convoy::agent_app convoy::scenario CLI11::CLI11
+target_link_libraries(convoy-agent PRIVATE convoy::agent_app convoy::scenario convoy::dds CLI11::CLI11
   spdlog::spdlog)
 convoy_strict_warnings(convoy-agent)
 install(TARGETS convoy-agent RUNTIME DESTINATION bin)

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "convoy/dds/edge.hpp"
+#include "convoy/dds/stop_signals.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::deploy {
@@ -41,9 +42,6 @@ constexpr int kDiscoveryServerAboveRobots = 16;
 // After the last tick the plant waits this long for the recorder's account of run.record
 // (ticks, gaps per robot) for summary.json. The recorder gives it about 0.5 s after the end.
 constexpr int kRecorderSummaryWaitS = 10;
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void OnInterrupt(int) { g_interrupted = true; }
 
 struct Child {
   enum class Kind { kDiscovery, kSupervisor, kAgent, kPlant, kRecorder };
@@ -144,6 +142,7 @@ class Launch {
   std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_;
   std::int64_t last_stamp_ns_ = -1;
   bool tty_ = false;
+  const std::atomic<bool>& interrupted_ = dds::StopOnSignals();  // SIGINT or SIGTERM came
   bool plant_finished_ = false;
   bool run_failed_ = false;
   bool recorder_lost_ = false;
@@ -440,7 +439,7 @@ void Launch::WaitForRecorder() {
       Clock::now() + std::chrono::seconds(10 + static_cast<int>(scenario_.robots.size()) / 2);
   while (!fs::exists(RecorderReadyFile(), ec)) {
     ReapChildren();
-    if (recorder_lost_ || g_interrupted) return;
+    if (recorder_lost_ || interrupted_.load()) return;
     if (Clock::now() > deadline) {
       Report("the recorder did not match every agent in time: starting the plant anyway (" +
              (out_dir_ / "run.record").string() + " may have gaps at the start)");
@@ -501,11 +500,6 @@ int Launch::Run() {
     std::cerr << "convoy launch: " << error << "\n";
     return kExitBadInput;
   }
-  struct sigaction action {};
-  action.sa_handler = OnInterrupt;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
   if (!options_.quiet) {
     std::cerr << "convoy launch: " << scenario_.name << ", " << scenario_.robots.size()
               << " robots, DDS domain " << domain_id_
@@ -544,7 +538,7 @@ int Launch::Run() {
     }
     msg::PlantStatus status;
     while (!plant_finished_ && !run_failed_) {
-      if (g_interrupted) {
+      if (interrupted_.load()) {
         Report("interrupted: stopping every process");
         exit_code = kExitInterrupted;
         break;

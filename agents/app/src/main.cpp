@@ -2,31 +2,13 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include "convoy/agents/app/agent_app.hpp"
+#include "convoy/dds/stop_signals.hpp"
 #include "convoy/scenario/scenario.hpp"
-
-namespace {
-
-std::atomic<bool> g_stop_requested = false;
-static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
-
-extern "C" void HandleStopSignal(int /*signal*/) { g_stop_requested.store(true); }
-
-void InstallStopHandlers() {
-  struct sigaction action {};
-  action.sa_handler = HandleStopSignal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   convoy::agents::AgentAppConfig config;
@@ -79,7 +61,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "convoy-agent: %s\n", e.what());
     return 2;
   }
-  InstallStopHandlers();
-  app->WatchStopFlag(&g_stop_requested);
+  app->WatchStopFlag(&convoy::dds::StopOnSignals());
   return app->Run();
 }

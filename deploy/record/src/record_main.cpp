@@ -1,16 +1,15 @@
 // convoy-record: records a distributed run (poses, wheel torques with telemetry, assignments,
 // run events) into a run record file (see convoy/record_app/recorder_app.hpp).
-#include <signal.h>
 #include <CLI/CLI.hpp>
 #include <atomic>
 
-#include <csignal>
 #include <cstdint>
 #include <exception>
 #include <iostream>
 #include <optional>
 #include <string>
 
+#include "convoy/dds/stop_signals.hpp"
 #include "convoy/dds/topics.hpp"
 #include "convoy/record_app/recorder_app.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -20,11 +19,6 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitBadInput = 2;
-
-std::atomic<bool> g_stop_requested = false;
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-extern "C" void OnStopSignal(int /*signal*/) { g_stop_requested = true; }
 
 }  // namespace
 
@@ -78,14 +72,10 @@ int main(int argc, char** argv) {
                                       : scenario.dds.profile;
   }
 
-  struct sigaction action {};
-  action.sa_handler = OnStopSignal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {
     convoy::record_app::RecorderApp recorder(scenario, options);
-    const convoy::record_app::RecorderResult result = recorder.Run(&g_stop_requested);
+    const convoy::record_app::RecorderResult result = recorder.Run(&stop_requested);
     std::cout << "convoy-record: wrote " << out_path << ": " << result.ticks_written << " ticks, "
               << result.events_written << " events"
               << (result.plant_finished ? "" : " (the plant did not report the end)") << "; "

@@ -10,6 +10,7 @@ add_library(convoy_dds
   src/participant.cpp
   src/return_code.cpp
   src/robot_id_filter.cpp
+  src/stop_signals.cpp
 )
 add_library(convoy::dds ALIAS convoy_dds)
 target_include_directories(convoy_dds PUBLIC

@@ -2,12 +2,12 @@
 // for one convoy scenario (see convoy/supervisor/supervisor_app.hpp).
 #include <CLI/CLI.hpp>
 #include <atomic>
-#include <csignal>
 #include <exception>
 #include <iostream>
 #include <optional>
 #include <string>
 
+#include "convoy/dds/stop_signals.hpp"
 #include "convoy/dds/topics.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "convoy/supervisor/supervisor_app.hpp"
@@ -16,11 +16,6 @@ namespace {
 
 constexpr int kExitBadInput = 2;
 constexpr int kExitFailed = 1;
-
-std::atomic<bool> g_stop_requested = false;
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-extern "C" void OnStopSignal(int /*signal*/) { g_stop_requested = true; }
 
 }  // namespace
 
@@ -67,11 +62,10 @@ int main(int argc, char** argv) {
     options.participant_profile = scenario.dds.profile;
   }
 
-  std::signal(SIGINT, OnStopSignal);
-  std::signal(SIGTERM, OnStopSignal);
+  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {
     convoy::supervisor::SupervisorApp supervisor(scenario, options, std::cout);
-    return supervisor.Run(&g_stop_requested);
+    return supervisor.Run(&stop_requested);
   } catch (const std::exception& error) {
     std::cerr << "convoy-supervisor: " << error.what() << "\n";
     return kExitFailed;
