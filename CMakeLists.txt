@@ -2,8 +2,9 @@ cmake_minimum_required(VERSION 3.25)
 project(convoy VERSION 0.1.0 LANGUAGES CXX)
 
 # Leader-follower formations of omnidirectional robots on DDS (Ramirez-Neria et al. 2023).
-# One library target per folder; dependencies point one way: control <- plant, agents,
-# supervisor; idl <- the processes. See ../shared/design.md.
+# One role per top-level folder, and dependencies point one way (docs/architecture.md; the
+# test tests/layout/folder_stack.py fails on a cycle):
+#   control <- physics <- idl <- run <- agents, supervisor, plant, recorder <- launcher
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -37,12 +38,16 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
-add_subdirectory(control)
-add_subdirectory(idl)
-add_subdirectory(plant)
-add_subdirectory(agents)
-add_subdirectory(supervisor)
-add_subdirectory(deploy)
+# In layer order: a folder only uses the ones above it in this list.
+add_subdirectory(control)     # the paper's mathematics, Eigen only
+add_subdirectory(physics)     # the simulated robots: model plant, Bullet plant, pose sensor
+add_subdirectory(idl)         # the contract: schemas, domain structs, conversions, DDS edge
+add_subdirectory(run)         # what a run is: indices, summary, CSV, record
+add_subdirectory(agents)      # convoy-agent
+add_subdirectory(supervisor)  # convoy-supervisor, convoy ctl
+add_subdirectory(plant)       # convoy-plant
+add_subdirectory(recorder)    # convoy-record
+add_subdirectory(launcher)    # the convoy command line: sim, launch, ctl, report
 
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

@@ -6,6 +6,6 @@ add_library(convoy::agents ALIAS convoy_agents)
 target_include_directories(convoy_agents PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(convoy_agents PUBLIC convoy::control)
+target_link_libraries(convoy_agents PUBLIC convoy::control convoy::domain)
 convoy_strict_warnings(convoy_agents)
 add_subdirectory(app)

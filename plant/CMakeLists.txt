@@ -1,20 +1,20 @@
-# convoy::plant: the true physics (model plant, Bullet plant, pose sensor). No DDS, no clock.
-# The plant process (DDS edge) lives elsewhere and links this library.
-add_library(convoy_plant
-  src/bullet_plant.cpp
-  src/model_plant.cpp
-  src/plant_base.cpp
-  src/pose_sensor.cpp
+# convoy::plant_app: the plant process `convoy-plant` (DDS edge around convoy::physics): PlantApp
+# (lockstep and real-time loops, run figures as `convoy sim`) and its LockstepScheduler.
+add_library(convoy_plant_app
+  src/lockstep_scheduler.cpp
+  src/plant_app.cpp
 )
-add_library(convoy::plant ALIAS convoy_plant)
-target_include_directories(convoy_plant PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-# Bullet stays out of the public header (pimpl): private dependency. Its include directories
-# come from an imported target, hence are SYSTEM: -Werror applies to our code only.
-target_link_libraries(convoy_plant PUBLIC convoy::control PRIVATE PkgConfig::BULLET)
-target_compile_features(convoy_plant PUBLIC cxx_std_20)
-convoy_strict_warnings(convoy_plant)
-install(TARGETS convoy_plant EXPORT convoyTargets ARCHIVE DESTINATION lib)
-install(DIRECTORY include/ DESTINATION include)
-add_subdirectory(app)
+add_library(convoy::plant_app ALIAS convoy_plant_app)
+target_include_directories(convoy_plant_app PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(convoy_plant_app
+  PUBLIC convoy::physics convoy::run convoy::scenario
+  PRIVATE convoy::dds convoy::convert Threads::Threads)
+target_compile_features(convoy_plant_app PUBLIC cxx_std_20)
+convoy_strict_warnings(convoy_plant_app)
+
+add_executable(convoy-plant src/convoy_plant_main.cpp)
+target_link_libraries(convoy-plant PRIVATE convoy::plant_app CLI11::CLI11)
+convoy_strict_warnings(convoy-plant)
+install(TARGETS convoy-plant RUNTIME DESTINATION bin)
+

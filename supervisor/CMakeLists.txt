@@ -5,6 +5,6 @@ add_library(convoy_supervisor
 add_library(convoy::supervisor ALIAS convoy_supervisor)
 target_include_directories(convoy_supervisor PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(convoy_supervisor PUBLIC convoy::agents)
+target_link_libraries(convoy_supervisor PUBLIC convoy::domain)
 convoy_strict_warnings(convoy_supervisor)
 add_subdirectory(app)

@@ -2,8 +2,8 @@
 # integration (multi-process, own DDS domain, hard timeout), bench (not run by default).
 include(GoogleTest)
 add_subdirectory(support)
-foreach(area purity control scenario plant dds agents supervisor plant_app agents_app supervisor_app sim record record_app report integration bench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
-  endif()
+# One folder per area, in the layer order of the code they test.
+foreach(area layout purity control physics domain scenario record dds supervisor
+             plant_app agents_app supervisor_app recorder sim report integration bench)
+  add_subdirectory(${area})
 endforeach()

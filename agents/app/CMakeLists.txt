@@ -10,7 +10,7 @@ target_include_directories(convoy_agent_app PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(convoy_agent_app
   PUBLIC convoy::agents convoy::scenario
-  PRIVATE convoy::dds convoy::dds_convert spdlog::spdlog Threads::Threads)
+  PRIVATE convoy::dds convoy::convert spdlog::spdlog Threads::Threads)
 convoy_strict_warnings(convoy_agent_app)
 
 add_executable(convoy-agent src/main.cpp)
@@ -19,8 +19,3 @@ target_link_libraries(convoy-agent PRIVATE convoy::agent_app convoy::scenario co
 convoy_strict_warnings(convoy-agent)
 install(TARGETS convoy-agent RUNTIME DESTINATION bin)
 
-# The tests live in tests/agents_app (tests/CMakeLists.txt does not list that area; its
-# CMakeLists.txt returns early if it was already added from there).
-if(BUILD_TESTING AND EXISTS ${PROJECT_SOURCE_DIR}/tests/agents_app/CMakeLists.txt)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/agents_app ${CMAKE_CURRENT_BINARY_DIR}/tests)
-endif()

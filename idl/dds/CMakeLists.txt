@@ -53,4 +53,3 @@ list(FILTER idl_generated_headers INCLUDE REGEX "\\.h$")
 install(FILES ${idl_generated_headers} DESTINATION include/convoy/msg)
 
 add_subdirectory(edge)
-add_subdirectory(convert)

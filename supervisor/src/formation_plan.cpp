@@ -5,9 +5,9 @@
 namespace convoy::supervisor {
 namespace {
 
-std::string RoleText(agents::Role role, int leader_id) {
-  if (role == agents::Role::kFollower) return "follower of " + std::to_string(leader_id);
-  return agents::ToString(role);
+std::string RoleText(domain::Role role, int leader_id) {
+  if (role == domain::Role::kFollower) return "follower of " + std::to_string(leader_id);
+  return domain::ToString(role);
 }
 
 }  // namespace
@@ -71,19 +71,19 @@ std::vector<AssignmentChange> FormationPlan::Recompute() {
   int acting_root = 0;
   std::vector<AssignmentChange> changes;
   for (Slot& slot : slots_) {
-    agents::Role role = agents::Role::kOut;
+    domain::Role role = domain::Role::kOut;
     int leader = 0;
     if (slot.present) {
       std::optional<int> ancestor = slot.config.leader_id;
       while (ancestor && !Find(*ancestor)->present) ancestor = Find(*ancestor)->config.leader_id;
       if (ancestor) {
-        role = agents::Role::kFollower;
+        role = domain::Role::kFollower;
         leader = *ancestor;
       } else if (acting_root == 0) {
-        role = agents::Role::kLeader;
+        role = domain::Role::kLeader;
         acting_root = slot.config.id;
       } else {
-        role = agents::Role::kFollower;  // another orphan: follow the acting root
+        role = domain::Role::kFollower;  // another orphan: follow the acting root
         leader = acting_root;
       }
     }
@@ -97,14 +97,14 @@ std::vector<AssignmentChange> FormationPlan::Recompute() {
   return changes;
 }
 
-agents::Assignment FormationPlan::AssignmentOf(int robot_id) const {
-  agents::Assignment assignment;
+domain::Assignment FormationPlan::AssignmentOf(int robot_id) const {
+  domain::Assignment assignment;
   assignment.epoch = epoch_;
   const Slot* slot = Find(robot_id);
   if (slot == nullptr) return assignment;
   assignment.role = slot->role;
   assignment.leader_id = slot->leader_id;
-  if (slot->role == agents::Role::kLeader) assignment.trajectory = leader_trajectory_;
+  if (slot->role == domain::Role::kLeader) assignment.trajectory = leader_trajectory_;
   assignment.formation = slot->config.formation;
   return assignment;
 }

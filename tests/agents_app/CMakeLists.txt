@@ -1,18 +1,13 @@
 # convoy-agent tests. Unit: the per-tick decision logic (AgentLoop) without DDS. Integration:
 # the convoy-agent executable on its own DDS domain (150 + pid % 80) against a test that plays
-# supervisor and plant. Added from agents/app/CMakeLists.txt; return if already added.
-if(TARGET convoy_agent_app_tests)
-  return()
-endif()
-find_package(GTest REQUIRED)
-include(GoogleTest)
+# supervisor and plant.
 
 add_executable(convoy_agent_app_tests
   agent_loop_test.cpp
   agent_process_test.cpp
 )
 target_link_libraries(convoy_agent_app_tests PRIVATE
-  convoy::agent_app convoy::dds convoy::dds_convert GTest::gtest_main Threads::Threads)
+  convoy::agent_app convoy::dds convoy::convert GTest::gtest_main Threads::Threads)
 target_compile_definitions(convoy_agent_app_tests PRIVATE
   CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
   CONVOY_AGENT_EXECUTABLE="$<TARGET_FILE:convoy-agent>")

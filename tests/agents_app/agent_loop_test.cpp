@@ -14,6 +14,9 @@
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::agents {
+
+using domain::Assignment;
+using domain::Role;
 namespace {
 
 using control::Vec3;

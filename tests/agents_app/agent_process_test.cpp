@@ -23,7 +23,7 @@
 
 #include "convoy/agents/agent_core.hpp"
 #include "convoy/control/omni_model.hpp"
-#include "convoy/dds/convert.hpp"
+#include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/msg/convoy.h"
 #include "convoy/scenario/scenario.hpp"
@@ -31,6 +31,9 @@
 extern char** environ;
 
 namespace convoy::agents {
+
+using domain::Assignment;
+using domain::Role;
 namespace {
 
 using control::Vec3;
@@ -247,7 +250,7 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
     curve.amplitude_x_m = std::numeric_limits<double>::quiet_NaN();
     bad.trajectory = curve;
     bad.epoch = 1;
-    ASSERT_TRUE(assignments.Write(dds::ToMsg(kRobotId, bad, 0)));
+    ASSERT_TRUE(assignments.Write(convert::ToMsg(kRobotId, bad, 0)));
     std::this_thread::sleep_for(300ms);
     EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_WAITING_ASSIGNMENT);
   }
@@ -257,7 +260,7 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
   assignment.role = Role::kLeader;
   assignment.trajectory = scenario.leader_trajectory;
   assignment.epoch = 1;
-  ASSERT_TRUE(assignments.Write(dds::ToMsg(kRobotId, assignment, 0)));
+  ASSERT_TRUE(assignments.Write(convert::ToMsg(kRobotId, assignment, 0)));
   ASSERT_TRUE(WaitUntil(
       [&] {
         const auto s = received.LastStatus();
@@ -405,7 +408,7 @@ TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafe
   assignment.leader_id = 1;
   assignment.formation = robot.formation;
   assignment.epoch = 1;
-  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, assignment, 0)));
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0)));
   ASSERT_TRUE(WaitUntil(
       [&] {
         const auto s = received.LastStatus();
@@ -463,20 +466,20 @@ TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafe
   assignment.leader_id = 77;
   assignment.epoch = 2;
   reference.Assign(assignment);
-  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, assignment, 0)));
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0)));
   ASSERT_TRUE(WaitUntil([&] { return received.LastStatus()->assignment_epoch() == 2u; }, 5s));
   EXPECT_EQ(received.LastStatus()->leader_id(), 77u);
   // An older epoch is ignored.
   Assignment stale = assignment;
   stale.epoch = 1;
   stale.leader_id = 1;
-  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, stale, 0)));
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, stale, 0)));
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(received.LastStatus()->leader_id(), 77u);
   EXPECT_EQ(received.LastStatus()->assignment_epoch(), 2u);
   // (Transient-local keep-last 1: the rejected epoch-1 sample is what a late reader would get;
   // put epoch 2 back in force on the topic.)
-  ASSERT_TRUE(bus.assignments.Write(dds::ToMsg(kFollowerId, assignment, 0)));
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0)));
 
   for (const std::uint64_t end = k + 20; k < end; ++k) {
     // Robot 77 moves on another path (leader_at(2, k)).

@@ -1,24 +1,25 @@
 // Plant::Step throughput: robots on a grid 1 m apart (no contacts), sinusoidal torques, one
 // Step of dt = 0.01 s (10 internal steps) per iteration. items_per_second = robot-steps per
-// second; robot_substeps_per_s (robot-body internal steps per second) compares with design.md's
-// ~1.4 us per robot-body Bullet step (cylinder on a plane; here there is no ground contact).
+// second; robot_substeps_per_s (robot-body internal steps per second) compares with the
+// ~1.4 us per robot-body Bullet step measured on a 2-core host (docs/architecture.md; here there
+// is no ground contact).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <memory>
 #include <vector>
 
-#include "convoy/plant/plant.hpp"
+#include "convoy/physics/plant.hpp"
 
 namespace {
 
 using convoy::control::OmniParams;
 using convoy::control::Vec3;
-using convoy::plant::BulletConfig;
-using convoy::plant::BulletPlant;
-using convoy::plant::ModelPlant;
-using convoy::plant::Plant;
-using convoy::plant::RobotState;
+using convoy::physics::BulletConfig;
+using convoy::physics::BulletPlant;
+using convoy::physics::ModelPlant;
+using convoy::physics::Plant;
+using convoy::physics::RobotState;
 
 constexpr double kDt = 0.01;
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "convoy/deploy/simulation.hpp"
+#include "convoy/launcher/simulation.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace {
@@ -32,10 +32,10 @@ convoy::scenario::Scenario Chain(int n, double duration_s) {
 void BM_SimulationChain(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const convoy::scenario::Scenario scenario = Chain(n, 2.0);
-  const convoy::deploy::SimulationOptions options;
+  const convoy::launcher::SimulationOptions options;
   std::int64_t robot_steps = 0;
   for (auto _ : state) {
-    const convoy::deploy::RunSummary summary = convoy::deploy::RunSimulation(scenario, options);
+    const convoy::run::RunSummary summary = convoy::launcher::RunSimulation(scenario, options);
     benchmark::DoNotOptimize(summary.per_robot.data());
     robot_steps += summary.ticks * n;
   }

@@ -29,7 +29,7 @@ set_tests_properties(DdsOverTransport.IntegrationTestsWithoutIntraprocessDeliver
   ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${CMAKE_CURRENT_SOURCE_DIR}/no_intraprocess.xml"
   LABELS integration TIMEOUT 120)
 
-add_executable(convoy_dds_convert_tests convert_test.cpp)
-target_link_libraries(convoy_dds_convert_tests PRIVATE convoy::dds_convert GTest::gtest_main)
-convoy_strict_warnings(convoy_dds_convert_tests)
-gtest_discover_tests(convoy_dds_convert_tests PROPERTIES LABELS unit)
+add_executable(convoy_convert_tests convert_test.cpp)
+target_link_libraries(convoy_convert_tests PRIVATE convoy::convert GTest::gtest_main)
+convoy_strict_warnings(convoy_convert_tests)
+gtest_discover_tests(convoy_convert_tests PROPERTIES LABELS unit)

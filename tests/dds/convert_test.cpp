@@ -1,19 +1,19 @@
 // Wire <-> struct conversions: every field survives a round trip, and bad samples are refused
 // with a reason instead of reaching a controller.
-#include "convoy/dds/convert.hpp"
+#include "convoy/convert/wire.hpp"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
-namespace convoy::dds {
+namespace convoy::convert {
 namespace {
 
 using control::Vec3;
 
-agents::Assignment Follower() {
-  agents::Assignment a;
-  a.role = agents::Role::kFollower;
+domain::Assignment Follower() {
+  domain::Assignment a;
+  a.role = domain::Role::kFollower;
   a.leader_id = 4;
   a.epoch = 9;
   a.formation.offset = Vec3(0.5, -0.3, 0.1);
@@ -24,14 +24,14 @@ agents::Assignment Follower() {
 }
 
 TEST(Convert, FollowerAssignmentRoundTrip) {
-  const agents::Assignment sent = Follower();
+  const domain::Assignment sent = Follower();
   const msg::Assignment wire = ToMsg(5, sent, 123);
   EXPECT_EQ(wire.robot_id(), 5u);
   EXPECT_EQ(wire.time_origin_ns(), 123);
   std::string why;
-  const std::optional<agents::Assignment> back = FromMsg(wire, &why);
+  const std::optional<domain::Assignment> back = FromMsg(wire, &why);
   ASSERT_TRUE(back) << why;
-  EXPECT_EQ(back->role, agents::Role::kFollower);
+  EXPECT_EQ(back->role, domain::Role::kFollower);
   EXPECT_EQ(back->leader_id, 4);
   EXPECT_EQ(back->epoch, 9u);
   EXPECT_EQ(back->formation.offset, sent.formation.offset);
@@ -50,11 +50,11 @@ TEST(Convert, EveryTrajectoryKindRoundTrips) {
       waypoints,
   };
   for (const control::Trajectory& trajectory : trajectories) {
-    agents::Assignment leader;
-    leader.role = agents::Role::kLeader;
+    domain::Assignment leader;
+    leader.role = domain::Role::kLeader;
     leader.trajectory = trajectory;
     std::string why;
-    const std::optional<agents::Assignment> back = FromMsg(ToMsg(1, leader, 0), &why);
+    const std::optional<domain::Assignment> back = FromMsg(ToMsg(1, leader, 0), &why);
     ASSERT_TRUE(back) << why;
     ASSERT_EQ(back->trajectory.index(), trajectory.index());
     for (double t : {0.0, 1.3, 4.0, 7.5}) {
@@ -89,8 +89,8 @@ TEST(Convert, RejectsBadSamplesWithAReason) {
   EXPECT_FALSE(FromMsg(self_leader, &why));
   EXPECT_NE(why.find("leader_id"), std::string::npos) << why;
 
-  agents::Assignment leader;
-  leader.role = agents::Role::kLeader;
+  domain::Assignment leader;
+  leader.role = domain::Role::kLeader;
   leader.trajectory = control::Circle{};
   msg::Assignment bad_radius = ToMsg(1, leader, 0);
   bad_radius.trajectory().circle().radius_m(-1.0);
@@ -117,28 +117,28 @@ TEST(Convert, RejectsBadSamplesWithAReason) {
 }
 
 TEST(Convert, OutAssignmentNeedsNoReferences) {
-  agents::Assignment out;
-  out.role = agents::Role::kOut;
+  domain::Assignment out;
+  out.role = domain::Role::kOut;
   msg::Assignment wire = ToMsg(3, out, 0);
   wire.formation().d_m(std::numeric_limits<double>::quiet_NaN());  // unused for OUT
   std::string why;
   const auto back = FromMsg(wire, &why);
   ASSERT_TRUE(back) << why;
-  EXPECT_EQ(back->role, agents::Role::kOut);
+  EXPECT_EQ(back->role, domain::Role::kOut);
 }
 
 TEST(Convert, TooManyWaypointsIsASetupError) {
   control::Waypoints many;
   for (unsigned i = 0; i <= msg::MAX_WAYPOINTS; ++i)
     many.points.push_back({double(i), Vec3::Zero()});
-  agents::Assignment leader;
-  leader.role = agents::Role::kLeader;
+  domain::Assignment leader;
+  leader.role = domain::Role::kLeader;
   leader.trajectory = many;
   EXPECT_THROW(ToMsg(1, leader, 0), std::invalid_argument);
 }
 
 TEST(Convert, EnumsMapBothWays) {
-  for (agents::Role role : {agents::Role::kLeader, agents::Role::kFollower, agents::Role::kOut}) {
+  for (domain::Role role : {domain::Role::kLeader, domain::Role::kFollower, domain::Role::kOut}) {
     EXPECT_EQ(FromMsg(ToMsg(role)), role);
   }
   EXPECT_EQ(ToMsg(control::StepStatus::kDegenerateGeometry), msg::STEP_DEGENERATE_GEOMETRY);
@@ -146,4 +146,4 @@ TEST(Convert, EnumsMapBothWays) {
 }
 
 }  // namespace
-}  // namespace convoy::dds
+}  // namespace convoy::convert

@@ -1,16 +1,11 @@
 # convoy-plant tests: the LockstepScheduler (unit, no DDS) and PlantApp on DDS against agents
 # played by the test with convoy::agents::AgentCore (integration: own DDS domain, hard timeout).
-# Added from plant/app/CMakeLists.txt (tests/CMakeLists.txt does not list this area); the guard
-# keeps a second add_subdirectory harmless.
-if(TARGET convoy_plant_app_tests)
-  return()
-endif()
 add_executable(convoy_plant_app_tests
   lockstep_scheduler_test.cpp
   plant_app_test.cpp
 )
 target_link_libraries(convoy_plant_app_tests PRIVATE
-  convoy::plant_app convoy::dds convoy::dds_convert convoy::deploy GTest::gtest_main
+  convoy::plant_app convoy::dds convoy::convert convoy::launcher GTest::gtest_main
   Threads::Threads)
 target_compile_definitions(convoy_plant_app_tests PRIVATE
   CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"

@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "convoy/agents/agent_core.hpp"
-#include "convoy/dds/convert.hpp"
+#include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
-#include "convoy/deploy/simulation.hpp"
+#include "convoy/launcher/simulation.hpp"
 #include "convoy/msg/convoy.h"
 #include "convoy/plant_app/plant_app.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -70,15 +70,15 @@ scenario::Scenario PaperSim(double duration_s, std::optional<double> deadline_ms
   return scenario::ParseScenario(text, "paper-sim (test)");
 }
 
-agents::Assignment InitialAssignment(const scenario::Scenario& scenario,
+domain::Assignment InitialAssignment(const scenario::Scenario& scenario,
                                      const scenario::RobotConfig& robot) {
-  agents::Assignment assignment;
+  domain::Assignment assignment;
   if (robot.leader_id) {
-    assignment.role = agents::Role::kFollower;
+    assignment.role = domain::Role::kFollower;
     assignment.leader_id = *robot.leader_id;
     assignment.formation = robot.formation;
   } else {
-    assignment.role = agents::Role::kLeader;
+    assignment.role = domain::Role::kLeader;
     assignment.trajectory = scenario.leader_trajectory;
   }
   return assignment;
@@ -174,7 +174,7 @@ class TestAgents {
         t.tau1_nm(step.control.tau_nm[0]);
         t.tau2_nm(step.control.tau_nm[1]);
         t.tau3_nm(step.control.tau_nm[2]);
-        t.role(dds::ToMsg(step.role));
+        t.role(convert::ToMsg(step.role));
         t.leader_id(static_cast<std::uint32_t>(agent.leader_id));
         t.assignment_epoch(0);
         t.step_status(msg::STEP_OK);
@@ -214,7 +214,7 @@ std::filesystem::path TempDir(const std::string& name) {
 PlantAppConfig AppConfig(const scenario::Scenario& scenario, const std::filesystem::path& out) {
   PlantAppConfig config;
   config.scenario = scenario;
-  config.plant = deploy::PlantKind::kModel;
+  config.plant = run::PlantKind::kModel;
   config.domain_id = TestDomainId();
   config.out_dir = out;
   config.startup_timeout_s = 20.0;
@@ -244,17 +244,17 @@ TEST(PlantApp, LockstepLaunchReproducesConvoySim) {
   EXPECT_EQ(app.deadline_misses(), 0u);
   EXPECT_EQ(app.rejected_samples(), 0u);
 
-  deploy::SimulationOptions options;
-  options.plant = deploy::PlantKind::kModel;
-  const deploy::RunSummary sim = deploy::RunSimulation(scenario, options);
-  const deploy::RunSummary& launch = app.summary();
+  launcher::SimulationOptions options;
+  options.plant = run::PlantKind::kModel;
+  const run::RunSummary sim = launcher::RunSimulation(scenario, options);
+  const run::RunSummary& launch = app.summary();
   EXPECT_EQ(launch.mode, "launch");
   EXPECT_EQ(launch.plant, "model");
   EXPECT_EQ(launch.ticks, sim.ticks);
   ASSERT_EQ(launch.per_robot.size(), sim.per_robot.size());
   for (std::size_t i = 0; i < sim.per_robot.size(); ++i) {
-    const deploy::RobotSummary& a = launch.per_robot[i];
-    const deploy::RobotSummary& b = sim.per_robot[i];
+    const run::RobotSummary& a = launch.per_robot[i];
+    const run::RobotSummary& b = sim.per_robot[i];
     const std::string r = "robot " + std::to_string(b.id) + " ";
     EXPECT_EQ(a.id, b.id);
     EXPECT_EQ(a.role, b.role);
@@ -294,7 +294,7 @@ TEST(PlantApp, SilentRobotCountsDeadlineMissesAndTheRunFinishes) {
   EXPECT_EQ(app.deadline_misses_per_robot()[1], 149u);  // ticks 51..199
   EXPECT_EQ(app.deadline_misses(), 149u);
   int miss_events = 0;
-  for (const deploy::RunEvent& e : app.summary().events) {
+  for (const run::RunEvent& e : app.summary().events) {
     if (e.kind != "deadline_miss") continue;
     ++miss_events;
     EXPECT_EQ(e.robot_id, 2);
@@ -365,7 +365,7 @@ TEST(PlantApp, RealTimeModeRunsOnTheWallClock) {
   EXPECT_EQ(app.ticks_done(), 100u);
   EXPECT_GE(wall_s, 0.95);  // ~1 s of sim time took ~1 s of wall time
   bool stats = false;
-  for (const deploy::RunEvent& e : app.summary().events) {
+  for (const run::RunEvent& e : app.summary().events) {
     if (e.kind == "realtime_stats") stats = true;
   }
   EXPECT_TRUE(stats);
@@ -446,8 +446,8 @@ class TestRecorder {
   std::unique_ptr<dds::Reader<msg::PlantStatus>> reader_;
 };
 
-bool HasEvent(const deploy::RunSummary& summary, const std::string& kind) {
-  for (const deploy::RunEvent& e : summary.events) {
+bool HasEvent(const run::RunSummary& summary, const std::string& kind) {
+  for (const run::RunEvent& e : summary.events) {
     if (e.kind == kind) return true;
   }
   return false;
@@ -561,9 +561,9 @@ TEST(PlantAppProcess, LaunchSummaryJsonEqualsConvoySim) {
   ASSERT_GT(pid, 0);
   ASSERT_EQ(WaitExit(pid), 0);
   const std::string launch = ReadFile(dir / "out" / "summary.json");
-  deploy::SimulationOptions options;
-  options.plant = plant == "bullet" ? deploy::PlantKind::kBullet : deploy::PlantKind::kModel;
-  const std::string sim = deploy::SummaryJson(deploy::RunSimulation(scenario, options));
+  launcher::SimulationOptions options;
+  options.plant = plant == "bullet" ? run::PlantKind::kBullet : run::PlantKind::kModel;
+  const std::string sim = run::SummaryJson(launcher::RunSimulation(scenario, options));
   // Numbers are written with 17 significant digits: equal text is bit-identical figures.
   EXPECT_EQ(PerRobotJson(launch), PerRobotJson(sim));
   EXPECT_NE(launch.find("\"mode\": \"launch\""), std::string::npos);

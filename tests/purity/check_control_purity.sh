@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # control/ is pure maths: Eigen and the C++ standard library only, no clock, no I/O, no DDS,
-# no Bullet, no protobuf (design.md, dependency rule). Checks every #include in control/
+# no Bullet, no protobuf (docs/architecture.md, the folder stack). Checks every #include in control/
 # against an allow-list, then builds control/ as a project of its own that finds Eigen alone.
 # Usage: check_control_purity.sh SOURCE_DIR WORK_DIR
 set -euo pipefail

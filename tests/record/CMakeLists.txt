@@ -1,7 +1,7 @@
 # The run record: CRC, framing, writer/reader round trip, truncation and corruption, a killed
 # writer, `convoy sim --record`'s sink; and the Python reader on a file the C++ writer made.
 add_executable(convoy_record_tests record_test.cpp record_sim_test.cpp)
-target_link_libraries(convoy_record_tests PRIVATE convoy::record convoy::deploy GTest::gtest_main)
+target_link_libraries(convoy_record_tests PRIVATE convoy::record convoy::launcher GTest::gtest_main)
 target_compile_definitions(convoy_record_tests PRIVATE
   CONVOY_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios")
 convoy_strict_warnings(convoy_record_tests)

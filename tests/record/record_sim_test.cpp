@@ -1,4 +1,4 @@
-// `convoy sim --record`'s path in process: the paper scenario through deploy::RecordSink, then
+// `convoy sim --record`'s path in process: the paper scenario through run::RecordSink, then
 // the file read back against what on_sample saw.
 #include <gtest/gtest.h>
 
@@ -9,16 +9,18 @@
 #include <string>
 #include <vector>
 
-#include "convoy/deploy/record_sink.hpp"
-#include "convoy/deploy/simulation.hpp"
+#include "convoy/run/record_sink.hpp"
+#include "convoy/launcher/simulation.hpp"
 #include "convoy/record/record_io.hpp"
 #include "convoy/scenario/scenario.hpp"
 
-namespace convoy::deploy {
+namespace convoy::run {
 namespace {
 
 namespace fs = std::filesystem;
 namespace pb = record::proto;
+using launcher::RunSimulation;
+using launcher::SimulationOptions;
 using record::RecordReader;
 
 TEST(RecordSim, PaperSimRecordHoldsEveryTickAsOnSampleSawIt) {
@@ -80,7 +82,7 @@ TEST(RecordSim, PaperSimRecordHoldsEveryTickAsOnSampleSawIt) {
       ASSERT_EQ(t.t_s(), s.t_s);
       ASSERT_EQ(rt.robot_id(), s.robot_id);
       ASSERT_EQ(rt.leader_id(), s.leader_id);
-      ASSERT_EQ(rt.role(), s.role == agents::Role::kLeader ? pb::ROLE_LEADER : pb::ROLE_FOLLOWER);
+      ASSERT_EQ(rt.role(), s.role == domain::Role::kLeader ? pb::ROLE_LEADER : pb::ROLE_FOLLOWER);
       ASSERT_EQ(rt.x_m(), s.q.x());
       ASSERT_EQ(rt.y_m(), s.q.y());
       ASSERT_EQ(rt.theta_rad(), s.q.z());
@@ -182,4 +184,4 @@ TEST(RecordSim, EventsGoAfterThePendingTickAndGapsAreCounted) {
 }
 
 }  // namespace
-}  // namespace convoy::deploy
+}  // namespace convoy::run

@@ -8,11 +8,18 @@
 #include <fstream>
 #include <string>
 
-#include "convoy/deploy/simulation.hpp"
+#include "convoy/launcher/simulation.hpp"
 #include "convoy/scenario/scenario.hpp"
 
-namespace convoy::deploy {
+namespace convoy::launcher {
 namespace {
+
+using run::PlantKind;
+using run::RobotSummary;
+using run::RunEvent;
+using run::RunSummary;
+using run::TickCsvWriter;
+using run::TickSample;
 
 std::filesystem::path ScenarioFile(const std::string& name) {
   return std::filesystem::path(CONVOY_SCENARIO_DIR) / (name + ".pbtxt");
@@ -36,10 +43,10 @@ TEST(Simulation, PaperScenarioConvergesWithAdrc) {
   ASSERT_EQ(s.ticks, 6000);
   const RobotSummary& leader = RobotById(s, 1);
   const RobotSummary& follower = RobotById(s, 2);
-  EXPECT_EQ(leader.role, agents::Role::kLeader);
-  EXPECT_EQ(follower.role, agents::Role::kFollower);
+  EXPECT_EQ(leader.role, domain::Role::kLeader);
+  EXPECT_EQ(follower.role, domain::Role::kFollower);
   ASSERT_TRUE(follower.rms_e_d_last10s_m && follower.max_abs_e_alpha_last10s_rad);
-  // Measured: 0.50 mm, 1.2 mrad, 1.1 mrad; leader 0.62 mm. design.md: ~0.6 mm steady state.
+  // Measured: 0.50 mm, 1.2 mrad, 1.1 mrad; leader 0.62 mm.
   EXPECT_LT(*follower.rms_e_d_last10s_m, 1e-3);
   EXPECT_LT(*follower.max_abs_e_alpha_last10s_rad, 5e-3);
   EXPECT_LT(follower.max_abs_e_theta_last10s_rad, 5e-3);
@@ -67,7 +74,7 @@ TEST(Simulation, TenRobotChainConverges) {
   const RunSummary s = RunScenario("convoy-10");
   ASSERT_EQ(s.per_robot.size(), 10u);
   for (const RobotSummary& r : s.per_robot) {
-    if (r.role != agents::Role::kFollower) continue;
+    if (r.role != domain::Role::kFollower) continue;
     ASSERT_TRUE(r.rms_e_d_last10s_m);
     EXPECT_LT(*r.rms_e_d_last10s_m, 5e-3) << "robot " << r.id;
     EXPECT_EQ(*r.leader_id, r.id - 1);
@@ -88,7 +95,7 @@ TEST(Simulation, ScriptedLossRechainsAndReconverges) {
   EXPECT_TRUE(has_event("rechained", 6, "follower of 4 -> follower of 5"));
   // After robot 5 is back (40 s), every follower converges again (last 10 s, measured ~0.25 mm).
   for (const RobotSummary& r : s.per_robot) {
-    if (r.role != agents::Role::kFollower) continue;
+    if (r.role != domain::Role::kFollower) continue;
     EXPECT_LT(*r.rms_e_d_last10s_m, 5e-3) << "robot " << r.id;
     EXPECT_EQ(*r.leader_id, r.id - 1);
   }
@@ -139,7 +146,7 @@ TEST(Simulation, CsvWriterWritesHeaderAndOneRowPerSample) {
     TickCsvWriter csv(path);
     TickSample sample;
     sample.robot_id = 3;
-    sample.role = agents::Role::kFollower;
+    sample.role = domain::Role::kFollower;
     csv.Write(sample);
     csv.Write(sample);
     csv.Flush();
@@ -158,4 +165,4 @@ TEST(Simulation, CsvWriterWritesHeaderAndOneRowPerSample) {
 }
 
 }  // namespace
-}  // namespace convoy::deploy
+}  // namespace convoy::launcher

@@ -5,7 +5,7 @@
 namespace convoy::supervisor {
 namespace {
 
-using agents::Role;
+using domain::Role;
 
 // A chain 1 <- 2 <- 3 <- ... <- n.
 FormationPlan Chain(int n) {

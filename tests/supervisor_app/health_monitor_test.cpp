@@ -11,7 +11,7 @@
 namespace convoy::supervisor {
 namespace {
 
-using agents::Role;
+using domain::Role;
 
 constexpr double kGraceS = 10.0;
 

@@ -33,7 +33,7 @@ using testing::WaitUntil;
 TEST(SupervisorApp, PlanFromScenarioIsTheConfiguredChain) {
   const FormationPlan plan = PlanFromScenario(testing::Convoy10());
   ASSERT_EQ(plan.robot_ids().size(), 10u);
-  EXPECT_EQ(plan.AssignmentOf(1).role, agents::Role::kLeader);
+  EXPECT_EQ(plan.AssignmentOf(1).role, domain::Role::kLeader);
   for (int id = 2; id <= 10; ++id) EXPECT_EQ(plan.AssignmentOf(id).leader_id, id - 1);
 }
 

@@ -1,8 +1,6 @@
 # convoy::supervisor_app tests: HealthMonitor bookkeeping (unit); SupervisorApp with 10 fake
 # agents on DDS, and the convoy ctl client against it (integration: own DDS domain from the
 # process id, hard timeout).
-# Included from tests/supervisor_app/CMakeLists.txt, or from the top-level directory by
-# supervisor/app/CMakeLists.txt, hence the absolute paths.
 set(convoy_supervisor_app_tests_dir ${PROJECT_SOURCE_DIR}/tests/supervisor_app)
 add_executable(convoy_supervisor_app_tests
   ${convoy_supervisor_app_tests_dir}/ctl_test.cpp
@@ -10,7 +8,7 @@ add_executable(convoy_supervisor_app_tests
   ${convoy_supervisor_app_tests_dir}/supervisor_app_test.cpp
 )
 target_link_libraries(convoy_supervisor_app_tests PRIVATE
-  convoy::supervisor_app convoy::dds_convert GTest::gtest_main Threads::Threads)
+  convoy::supervisor_app convoy::convert GTest::gtest_main Threads::Threads)
 target_compile_definitions(convoy_supervisor_app_tests PRIVATE
   CONVOY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 convoy_strict_warnings(convoy_supervisor_app_tests)

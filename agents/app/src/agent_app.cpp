@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "convoy/dds/convert.hpp"
+#include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/msg/convoy.h"
 
@@ -34,7 +34,7 @@ std::int64_t NowNs() {
 }
 
 msg::ControllerStepStatus StepStatusMsg(const std::optional<control::StepStatus>& status) {
-  return status ? dds::ToMsg(*status) : msg::STEP_NOT_RUN;
+  return status ? convert::ToMsg(*status) : msg::STEP_NOT_RUN;
 }
 
 msg::AgentMode ModeMsg(Mode mode) {
@@ -122,7 +122,7 @@ class AgentApp::Edge {
     m.tau1_nm(answer.tau_nm.x());
     m.tau2_nm(answer.tau_nm.y());
     m.tau3_nm(answer.tau_nm.z());
-    m.role(dds::ToMsg(answer.role));
+    m.role(convert::ToMsg(answer.role));
     m.leader_id(static_cast<std::uint32_t>(answer.leader_id));
     m.assignment_epoch(answer.epoch);
     m.step_status(StepStatusMsg(answer.step_status));
@@ -142,7 +142,7 @@ class AgentApp::Edge {
     m.stamp_ns(s.stamp_ns);
     m.mode(ModeMsg(s.mode));
     m.step_status(StepStatusMsg(s.step_status));
-    m.role(dds::ToMsg(s.role));
+    m.role(convert::ToMsg(s.role));
     m.leader_id(static_cast<std::uint32_t>(s.leader_id));
     m.assignment_epoch(s.epoch);
     CopyVec3(s.e, m.e());
@@ -354,8 +354,8 @@ int AgentApp::Run() {
     if (assignment_arrived_) {
       if (std::optional<msg::Assignment> in = edge_->TakeAssignment()) {
         std::string why;
-        if (std::optional<Assignment> assignment = dds::FromMsg(*in, &why)) {
-          const Role before_role = loop.has_assignment() ? loop.assignment().role : Role::kOut;
+        if (std::optional<domain::Assignment> assignment = convert::FromMsg(*in, &why)) {
+          const domain::Role before_role = loop.has_assignment() ? loop.assignment().role : domain::Role::kOut;
           const int before_leader = loop.assignment().leader_id;
           const bool first = !loop.has_assignment();
           if (loop.Assign(*assignment, in->time_origin_ns(), now_ns) ==
@@ -366,7 +366,7 @@ int AgentApp::Run() {
                      before_leader != assignment->leader_id) {
             spdlog::info("agent {}: epoch {}: {}{}", robot_id, assignment->epoch,
                          ToString(assignment->role),
-                         assignment->role == Role::kFollower
+                         assignment->role == domain::Role::kFollower
                              ? " of robot " + std::to_string(assignment->leader_id)
                              : std::string());
           }

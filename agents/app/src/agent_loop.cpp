@@ -77,16 +77,16 @@ AgentLoop::AgentLoop(AgentParams params, AgentLoopConfig config)
   }
 }
 
-bool AgentLoop::Watched() const { return has_assignment_ && core_.assignment().role != Role::kOut; }
+bool AgentLoop::Watched() const { return has_assignment_ && core_.assignment().role != domain::Role::kOut; }
 
-AgentLoop::AssignResult AgentLoop::Assign(const Assignment& assignment, std::int64_t time_origin_ns,
+AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment, std::int64_t time_origin_ns,
                                           std::int64_t now_ns) {
   if (has_assignment_ && assignment.epoch < core_.assignment().epoch) {
     ++status_.assignments_older_epoch;
     return AssignResult::kOlderEpoch;
   }
   const bool was_watched = Watched();
-  const bool was_following = has_assignment_ && core_.assignment().role == Role::kFollower;
+  const bool was_following = has_assignment_ && core_.assignment().role == domain::Role::kFollower;
   const int previous_leader = core_.assignment().leader_id;
 
   core_.Assign(assignment);  // resets the controller when the role or the leader changes
@@ -96,7 +96,7 @@ AgentLoop::AssignResult AgentLoop::Assign(const Assignment& assignment, std::int
   if (!was_watched && Watched()) {
     own_ref_wall_ns_ = now_ns;  // the watchdog starts counting now
   }
-  if (assignment.role == Role::kFollower &&
+  if (assignment.role == domain::Role::kFollower &&
       (!was_following || previous_leader != assignment.leader_id)) {
     leader_ = Latest{};  // another robot's pose: nothing to reuse
     leader_ref_wall_ns_ = now_ns;
@@ -108,14 +108,14 @@ AgentLoop::AssignResult AgentLoop::Assign(const Assignment& assignment, std::int
     brake_assigned_ = false;
   }
   status_.role = assignment.role;
-  status_.leader_id = assignment.role == Role::kFollower ? assignment.leader_id : 0;
+  status_.leader_id = assignment.role == domain::Role::kFollower ? assignment.leader_id : 0;
   status_.epoch = assignment.epoch;
   return AssignResult::kAccepted;
 }
 
 std::vector<int> AgentLoop::PoseRobotIds() const {
   std::vector<int> ids{config_.robot_id};
-  if (has_assignment_ && core_.assignment().role == Role::kFollower &&
+  if (has_assignment_ && core_.assignment().role == domain::Role::kFollower &&
       core_.assignment().leader_id != config_.robot_id) {
     ids.push_back(core_.assignment().leader_id);
   }
@@ -135,7 +135,7 @@ PoseVerdict AgentLoop::Check(const PoseSample& sample) const {
 
 PoseVerdict AgentLoop::OnPose(const PoseSample& sample, std::int64_t now_ns) {
   const bool own = sample.robot_id == config_.robot_id;
-  const bool leader = !own && has_assignment_ && core_.assignment().role == Role::kFollower &&
+  const bool leader = !own && has_assignment_ && core_.assignment().role == domain::Role::kFollower &&
                       sample.robot_id == core_.assignment().leader_id;
   if (!own && !leader) return PoseVerdict::kIgnored;
 
@@ -218,8 +218,8 @@ void AgentLoop::LeaveSafeStop() {
   status_.own_pose_stale = status_.leader_pose_stale = false;
   brake_assigned_ = false;
   // A fresh controller: the estimates from before the outage describe another motion.
-  const Assignment assignment = core_.assignment();
-  core_.Assign(Assignment{});  // role out: the next Assign is a role change, which resets
+  const domain::Assignment assignment = core_.assignment();
+  core_.Assign(domain::Assignment{});  // role out: the next Assign is a role change, which resets
   core_.Assign(assignment);
 }
 
@@ -228,7 +228,7 @@ TorqueAnswer AgentLoop::BaseAnswer(std::uint64_t tick) const {
   answer.robot_id = config_.robot_id;
   answer.tick = tick;
   answer.role = core_.assignment().role;
-  answer.leader_id = answer.role == Role::kFollower ? core_.assignment().leader_id : 0;
+  answer.leader_id = answer.role == domain::Role::kFollower ? core_.assignment().leader_id : 0;
   answer.epoch = core_.assignment().epoch;
   return answer;
 }
@@ -246,14 +246,14 @@ void AgentLoop::Record(const AgentStep& step, const LoopOutput& output) {
 
 LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
   LoopOutput out;
-  const Role role = core_.assignment().role;
+  const domain::Role role = core_.assignment().role;
   AgentStep step;
-  if (role == Role::kOut) {
+  if (role == domain::Role::kOut) {
     out.torques = BaseAnswer(own_.tick);  // zero torque, no step
   } else {
     bool leader_ok = true;
     control::Vec3 leader_q = control::Vec3::Zero();
-    if (role == Role::kFollower) {
+    if (role == domain::Role::kFollower) {
       if (leader_.has && leader_.tick >= own_.tick) {
         leader_q = leader_.q;  // the leader's pose of this tick
       } else if (!leader_gone_ && now_ns - pending_since_ns_ < config_.leader_wait_ns) {
@@ -278,11 +278,11 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     if (status_.mode == Mode::kSafeStop) {
       if (!brake_assigned_) {
         // Hold the pose where braking began: the leader law towards a constant reference.
-        Assignment hold;
-        hold.role = Role::kLeader;
+        domain::Assignment hold;
+        hold.role = domain::Role::kLeader;
         hold.trajectory = control::Line{own_.q, control::Vec3::Zero()};
         hold.epoch = core_.assignment().epoch;
-        brake_.Assign(Assignment{});  // out first, so the next Assign resets the controller
+        brake_.Assign(domain::Assignment{});  // out first, so the next Assign resets the controller
         brake_.Assign(hold);
         brake_assigned_ = true;
       }
@@ -346,7 +346,7 @@ LoopOutput AgentLoop::Poll(std::int64_t now_ns) {
       answered_any_ = false;
       return out;
     }
-    if (core_.assignment().role == Role::kFollower && !pending_ && !LeaderFresh(now_ns)) {
+    if (core_.assignment().role == domain::Role::kFollower && !pending_ && !LeaderFresh(now_ns)) {
       EnterSafeStop(false, true);  // brakes at the next own pose
       if (leader_.has) {
         leader_ref_wall_ns_ = std::max(leader_ref_wall_ns_, leader_.wall_ns);
@@ -379,7 +379,7 @@ std::optional<std::int64_t> AgentLoop::NextWakeNs(std::int64_t now_ns) const {
     if (t > now_ns && (!wake || t < *wake)) wake = t;
   };
   if (!has_assignment_) return wake;
-  const bool following = core_.assignment().role == Role::kFollower;
+  const bool following = core_.assignment().role == domain::Role::kFollower;
   if (pending_ && following) {
     if (!leader_gone_) consider(pending_since_ns_ + config_.leader_wait_ns);
     consider(leader_ref_wall_ns_ + config_.stale_ns + 1);

@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "convoy/dds/convert.hpp"
+#include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/msg/convoy.h"
 #include "convoy/scenario/scenario.hpp"
@@ -279,7 +279,7 @@ int CtlSetFormation(const CtlOptions& options, int robot_id,
                     const control::FormationReference& reference, std::ostream& out) {
   return Guarded(out, [&] {
     msg::Command command = MakeCommand(robot_id, msg::COMMAND_SET_FORMATION);
-    command.formation(dds::ToMsg(reference));
+    command.formation(convert::ToMsg(reference));
     return SendCommand(options, command, out);
   });
 }

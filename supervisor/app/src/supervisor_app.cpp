@@ -8,7 +8,7 @@
 #include <sstream>
 #include <utility>
 
-#include "convoy/dds/convert.hpp"
+#include "convoy/convert/wire.hpp"
 
 namespace convoy::supervisor {
 namespace {
@@ -123,10 +123,10 @@ void SupervisorApp::LogLine(const std::string& line) {
 }
 
 void SupervisorApp::PublishAssignment(int robot_id) {
-  const agents::Assignment assignment = monitor_.plan().AssignmentOf(robot_id);
+  const domain::Assignment assignment = monitor_.plan().AssignmentOf(robot_id);
   msg::Assignment sample;
   try {
-    sample = dds::ToMsg(robot_id, assignment, /*time_origin_ns=*/0);
+    sample = convert::ToMsg(robot_id, assignment, /*time_origin_ns=*/0);
   } catch (const std::exception& error) {
     LogLine("error: robot " + std::to_string(robot_id) +
             ": assignment not published: " + error.what());
@@ -188,7 +188,7 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
       case msg::COMMAND_SET_FORMATION: {
         std::string why;
         const std::optional<control::FormationReference> reference =
-            dds::FromMsg(command->formation(), &why);
+            convert::FromMsg(command->formation(), &why);
         if (!reference) {
           Apply(HealthOutcome{
               {},

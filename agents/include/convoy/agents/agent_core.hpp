@@ -6,20 +6,9 @@
 
 #include "convoy/control/controller.hpp"
 #include "convoy/control/trajectory.hpp"
+#include "convoy/domain/assignment.hpp"
 
 namespace convoy::agents {
-
-enum class Role { kLeader, kFollower, kOut };
-const char* ToString(Role role);
-
-// What the supervisor assigns a robot (Remark 1: every follower may lead the next robot).
-struct Assignment {
-  Role role = Role::kOut;
-  int leader_id = 0;                      // followers only
-  control::Trajectory trajectory;         // leaders only: q*(t)
-  control::FormationReference formation;  // followers only: eta*(t)
-  std::uint32_t epoch = 0;                // bumps on every re-chaining
-};
 
 // Constant parameters: one controller per role, both built once so a role change at run time
 // needs no allocation and no re-discretisation.
@@ -30,7 +19,7 @@ struct AgentParams {
 };
 
 struct AgentStep {
-  Role role = Role::kOut;
+  domain::Role role = domain::Role::kOut;
   control::ControlOutput control;                   // torques, errors, observer estimates, status
   control::Vec3 reference = control::Vec3::Zero();  // q*(t) (leader) or eta*(t) (follower)
 };
@@ -41,8 +30,8 @@ class AgentCore {
 
   // A new assignment resets the controller state when the role or the leader changes (the old
   // observer estimates describe another error signal); a same-role update keeps it.
-  void Assign(const Assignment& assignment);
-  const Assignment& assignment() const { return assignment_; }
+  void Assign(const domain::Assignment& assignment);
+  const domain::Assignment& assignment() const { return assignment_; }
   const AgentParams& params() const { return params_; }
 
   // One control step at time t_s. `leader_pose` is ignored for a leader; a follower needs it.
@@ -55,7 +44,7 @@ class AgentCore {
 
  private:
   AgentParams params_;
-  Assignment assignment_;
+  domain::Assignment assignment_;
   control::ControllerState state_;
 };
 

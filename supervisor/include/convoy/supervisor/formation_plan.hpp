@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "convoy/agents/agent_core.hpp"
+#include "convoy/domain/assignment.hpp"
 #include "convoy/control/trajectory.hpp"
 
 namespace convoy::supervisor {
@@ -22,7 +22,7 @@ struct ConfiguredRobot {
 
 struct AssignmentChange {
   int robot_id = 0;
-  agents::Role old_role = agents::Role::kOut, new_role = agents::Role::kOut;
+  domain::Role old_role = domain::Role::kOut, new_role = domain::Role::kOut;
   int old_leader_id = 0, new_leader_id = 0;  // 0: none
   std::string Describe() const;              // e.g. "follower of 5 -> follower of 4"
 };
@@ -45,13 +45,13 @@ class FormationPlan {
   const std::vector<int>& robot_ids() const { return ids_; }
 
   // The effective assignment of one robot (role kOut when it is missing), with the epoch.
-  agents::Assignment AssignmentOf(int robot_id) const;
+  domain::Assignment AssignmentOf(int robot_id) const;
 
  private:
   struct Slot {
     ConfiguredRobot config;
     bool present = true;
-    agents::Role role = agents::Role::kOut;
+    domain::Role role = domain::Role::kOut;
     int leader_id = 0;
   };
   const Slot* Find(int robot_id) const;

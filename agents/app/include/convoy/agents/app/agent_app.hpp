@@ -1,6 +1,6 @@
 #pragma once
 // The agent process `convoy-agent` as an application object: one robot's AgentLoop behind a
-// thin DDS edge (design.md "Processes and data flow").
+// thin DDS edge (docs/architecture.md, "Processes and topics").
 //
 //   Assignment (reliable, transient-local, filtered to this robot) -> AgentLoop::Assign
 //   Pose (own + leader, robot-id content filter, re-set after every re-chain) -> AgentLoop

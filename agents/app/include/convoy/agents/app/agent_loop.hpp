@@ -4,7 +4,7 @@
 // DDS edge (agent_app.hpp) only converts messages and calls this; the unit tests drive it
 // directly.
 //
-// Lockstep protocol (design.md "Time and stepping"):
+// Lockstep protocol (docs/architecture.md, "One tick of lockstep"):
 //   - own pose of a NEW tick k: a follower waits up to leader_wait_ns for its leader's pose of
 //     tick k, then steps the AgentCore once and answers tick k;
 //   - own pose of the tick already answered (the plant re-sent it): the cached answer again,
@@ -78,7 +78,7 @@ struct TorqueAnswer {
   int robot_id = 0;
   std::uint64_t tick = 0;
   control::Vec3 tau_nm = control::Vec3::Zero();
-  Role role = Role::kOut;
+  domain::Role role = domain::Role::kOut;
   int leader_id = 0;
   std::uint32_t epoch = 0;
   std::optional<control::StepStatus> step_status;  // empty: no controller step ran
@@ -107,7 +107,7 @@ struct LoopStatus {
   bool own_pose_stale = false;                     // safe stop cause (either or both)
   bool leader_pose_stale = false;                  // safe stop cause
   std::optional<control::StepStatus> step_status;  // of the last step; empty: none ran
-  Role role = Role::kOut;
+  domain::Role role = domain::Role::kOut;
   int leader_id = 0;
   std::uint32_t epoch = 0;
   std::uint64_t tick = 0;     // own pose tick of the last answer
@@ -136,7 +136,7 @@ class AgentLoop {
   };
   // An assignment (already validated, e.g. by convoy::dds FromMsg) whose t = 0 is the sim time
   // time_origin_ns. Equal epochs are accepted (a re-delivery or a same-epoch update).
-  AssignResult Assign(const Assignment& assignment, std::int64_t time_origin_ns,
+  AssignResult Assign(const domain::Assignment& assignment, std::int64_t time_origin_ns,
                       std::int64_t now_ns);
   // Counts an assignment that failed validation (the one in force stays).
   void RejectAssignment() { ++status_.assignments_rejected; }
@@ -155,7 +155,7 @@ class AgentLoop {
   std::optional<std::int64_t> NextWakeNs(std::int64_t now_ns) const;
 
   bool has_assignment() const { return has_assignment_; }
-  const Assignment& assignment() const { return core_.assignment(); }
+  const domain::Assignment& assignment() const { return core_.assignment(); }
   // The robots whose poses this agent needs: itself, and its leader when following.
   std::vector<int> PoseRobotIds() const;
   const LoopStatus& status() const { return status_; }

@@ -1,0 +1,21 @@
+# convoy::launcher: the `convoy` command line: `sim` (a scenario in one process), `launch` (a
+# scenario as processes), `ctl` and `report`.
+add_library(convoy_launcher
+  src/launch.cpp
+  src/simulation.cpp
+)
+add_library(convoy::launcher ALIAS convoy_launcher)
+target_include_directories(convoy_launcher PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(convoy_launcher PUBLIC convoy::run convoy::agents convoy::supervisor convoy::dds)
+convoy_strict_warnings(convoy_launcher)
+
+add_executable(convoy src/convoy_main.cpp)
+target_link_libraries(convoy PRIVATE convoy::launcher convoy::supervisor_app CLI11::CLI11)
+convoy_strict_warnings(convoy)
+# `convoy report` runs the report script from the source tree with record_pb2.py from this build.
+target_compile_definitions(convoy PRIVATE
+  CONVOY_REPORT_SCRIPT="${CMAKE_SOURCE_DIR}/deploy/report/convoy_report.py"
+  CONVOY_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+add_dependencies(convoy convoy_record_python)
+install(TARGETS convoy RUNTIME DESTINATION bin)

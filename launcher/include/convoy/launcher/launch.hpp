@@ -1,0 +1,32 @@
+#pragma once
+// `convoy launch`: a scenario as processes. One plant, one supervisor and one agent per robot
+// (each its own DDS participant), plus a discovery server for large convoys (SIMPLE discovery
+// fails near 100 participants per host, docs/architecture.md), and the recorder convoy-record. The plant
+// writes the run's summary.json and ticks.csv, the recorder run.record; the launcher shows
+// progress, injects the scenario's scripted faults, reports any process that dies, and stops
+// everything cleanly (also on Ctrl-C), leaving no stray process and no stale shared-memory segment.
+#include <optional>
+#include <string>
+
+#include "convoy/run/plant_setup.hpp"
+
+namespace convoy::launcher {
+
+struct LaunchOptions {
+  std::string scenario_path;
+  std::string out_dir;
+  run::PlantKind plant = run::PlantKind::kBullet;
+  std::optional<std::string> mode;  // "lockstep" | "realtime"; default: the scenario's
+  std::optional<int> domain_id;     // default: a domain no other launch on the host holds
+  std::string profiles_file;        // default: convoy::dds::ResolveProfilesFile()
+  std::string discovery = "auto";   // "auto" | "simple" | "server"
+  double timeout_s = 0.0;           // wall-clock limit; 0: 60 s + 1 s per robot + 20 x the duration
+  bool quiet = false;
+  bool record = true;  // start convoy-record (DIR/run.record); false: no record
+};
+
+// Exit codes: 0 the run completed (no robot lost that the scenario did not script), 1 the run
+// failed or an agent died unexpectedly, 2 bad input, 130 interrupted.
+int RunLaunch(const LaunchOptions& options);
+
+}  // namespace convoy::launcher

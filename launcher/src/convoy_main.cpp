@@ -1,0 +1,302 @@
+// `convoy`: the command line of the convoy framework.
+//   convoy sim SCENARIO --out DIR      run a scenario in one process (no DDS)
+//   convoy launch SCENARIO --out DIR   run it as processes: plant, supervisor, one agent per robot
+//   convoy ctl list|remove|reinsert|set-formation   talk to a running convoy
+//   convoy report DIR [DIR2 ...] --out OUT    the paper's figures and report.md from run records
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "convoy/launcher/launch.hpp"
+#include "convoy/run/record_sink.hpp"
+#include "convoy/run/run_summary.hpp"
+#include "convoy/launcher/simulation.hpp"
+#include "convoy/scenario/scenario.hpp"
+#include "convoy/supervisor/ctl.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using convoy::run::PlantKind;
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitRunFailed = 1;
+// `convoy report` runs deploy/report/convoy_report.py with the system interpreter: it has the
+// Debian packages python3-matplotlib and python3-protobuf (a pyenv/venv python3 may not).
+constexpr const char* kReportPython = "/usr/bin/python3";
+
+struct ReportCommand {
+  std::vector<std::string> run_dirs;
+  std::string out_dir;
+  bool write_csv = false;
+};
+
+struct SimCommand {
+  std::string scenario_path;
+  std::string out_dir;
+  PlantKind plant = PlantKind::kModel;
+  bool write_csv = true;
+  bool write_record = true;
+  bool quiet = false;
+  bool report = false;
+};
+
+void AddSimCommand(CLI::App& app, SimCommand& sim) {
+  CLI::App* cmd = app.add_subcommand(
+      "sim",
+      "Run a scenario in one process, without DDS: every robot runs the same agent core\n"
+      "(observer + controller) as its agent process would, against the model plant of the\n"
+      "paper's Eq. 2 (RK4, plant_substeps per control step) or the Bullet plant. Writes\n"
+      "DIR/summary.json (the indices J per robot, see README), DIR/ticks.csv (one row per\n"
+      "robot per tick: true pose, reference, true error, torques, disturbance estimate) and\n"
+      "DIR/run.record (the same per tick, the scenario and the events, as crash-safe framed\n"
+      "protobuf records), and prints the table of figures.");
+  cmd->add_option("scenario", sim.scenario_path,
+                  "scenario file (protobuf text, e.g. deploy/scenarios/paper-sim.pbtxt)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out,-o", sim.out_dir, "output directory (created if missing)")->required();
+  const std::map<std::string, PlantKind> plants{{"model", PlantKind::kModel},
+                                                {"bullet", PlantKind::kBullet}};
+  cmd->add_option("--plant", sim.plant, "plant: model (Eq. 2) or bullet (rigid bodies)")
+      ->transform(CLI::CheckedTransformer(plants, CLI::ignore_case))
+      ->default_str("model");
+  cmd->add_flag("!--no-csv", sim.write_csv, "do not write ticks.csv");
+  cmd->add_flag("--record,!--no-record", sim.write_record,
+                "write run.record (default; --no-record: do not)");
+  cmd->add_flag("--quiet,-q", sim.quiet, "print no progress and no table");
+  cmd->add_flag("--report", sim.report,
+                "at the end, run `convoy report` on DIR into DIR/report (needs the record)");
+}
+
+void AddReportCommand(CLI::App& app, ReportCommand& report) {
+  CLI::App* cmd = app.add_subcommand(
+      "report",
+      "The paper's figures from run records: reads DIR/run.record and DIR/summary.json of\n"
+      "each run and writes into OUT trajectories.png, errors_followers.png, errors_leader.png,\n"
+      "torques.png, disturbances.png, indices.png and report.md (runs, events, the indices J\n"
+      "recomputed from the record next to summary.json's); for a scenario with inclined\n"
+      "platforms also trajectories_3d.png (the paths lifted onto the platforms' surface).\n"
+      "Two or more runs are overlaid and compared. Runs deploy/report/convoy_report.py with\n"
+      "/usr/bin/python3 (Debian packages python3-matplotlib, python3-protobuf). Exit status:\n"
+      "the script's (0 done, 2 bad input).");
+  cmd->add_option("dirs", report.run_dirs,
+                  "run output directories (of `convoy sim` or `convoy launch`)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out,-o", report.out_dir, "output directory (created if missing)")->required();
+  cmd->add_flag("--csv", report.write_csv,
+                "also write OUT/<run>_ticks.csv (one row per robot per tick, with units)");
+}
+
+void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bool& launch_report) {
+  CLI::App* cmd = app.add_subcommand(
+      "launch",
+      "Run a scenario as processes: the plant (Bullet by default), the supervisor and one agent\n"
+      "per robot, each its own Fast DDS participant, on a DDS domain no other launch on this\n"
+      "host is using (plus a discovery server above 16 robots). Shows progress (sim time,\n"
+      "real-time factor), injects the scenario's scripted faults (kill/stop/restart an agent),\n"
+      "reports a process that dies at once, and stops everything on Ctrl-C. The plant writes\n"
+      "DIR/summary.json and DIR/ticks.csv (as `convoy sim`, with the run's events), the\n"
+      "recorder convoy-record DIR/run.record (its gap count goes into summary.json); each\n"
+      "process logs to DIR/logs/. Exit status: 0 done, 1 failed or a robot lost that the\n"
+      "scenario did not script, 2 bad input, 130 interrupted.");
+  cmd->add_option("scenario", launch.scenario_path, "scenario file (protobuf text)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out,-o", launch.out_dir, "output directory (created if missing)")->required();
+  const std::map<std::string, PlantKind> plants{{"model", PlantKind::kModel},
+                                                {"bullet", PlantKind::kBullet}};
+  cmd->add_option("--plant", launch.plant, "plant: bullet (rigid bodies) or model (Eq. 2)")
+      ->transform(CLI::CheckedTransformer(plants, CLI::ignore_case))
+      ->default_str("bullet");
+  cmd->add_option("--mode", launch.mode, "lockstep or realtime (default: the scenario's)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  cmd->add_option("--domain", launch.domain_id, "DDS domain id (default: a free one)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_option("--profiles-file", launch.profiles_file,
+                  "Fast DDS XML profiles (default: deploy/dds/convoy_profiles.xml)");
+  cmd->add_option("--discovery", launch.discovery,
+                  "auto (server above 16 robots), simple or server")
+      ->check(CLI::IsMember({"auto", "simple", "server"}))
+      ->default_str("auto");
+  cmd->add_option("--timeout-s", launch.timeout_s,
+                  "wall-clock limit of the run (default 60 s + 1 s per robot + 20 x the duration)");
+  cmd->add_flag("--quiet,-q", launch.quiet, "print no progress and no table");
+  cmd->add_flag("--record,!--no-record", launch.record,
+                "start the recorder convoy-record for DIR/run.record (default; --no-record: do "
+                "not)");
+  cmd->add_flag("--report", launch_report,
+                "at the end, run `convoy report` on DIR into DIR/report (from DIR/run.record)");
+}
+
+// Runs convoy_report.py and returns its exit status (128 + signal if it was killed).
+int RunReport(const ReportCommand& report) {
+  if (access(kReportPython, X_OK) != 0) {
+    std::cerr << "convoy report: " << kReportPython
+              << " not found: install the Debian packages python3, python3-matplotlib and "
+                 "python3-protobuf (apt-get install python3-matplotlib python3-protobuf)\n";
+    return kExitBadInput;
+  }
+  const std::string script = CONVOY_REPORT_SCRIPT;
+  if (!fs::is_regular_file(script)) {
+    std::cerr << "convoy report: the report script " << script << " does not exist\n";
+    return kExitBadInput;
+  }
+  std::vector<std::string> args{kReportPython, script};
+  args.insert(args.end(), report.run_dirs.begin(), report.run_dirs.end());
+  const std::vector<std::string> options{"--out", report.out_dir, "--python-dir",
+                                         CONVOY_PYTHON_DIR};
+  args.insert(args.end(), options.begin(), options.end());
+  if (report.write_csv) args.emplace_back("--csv");
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    std::perror("convoy report: fork");
+    return kExitRunFailed;
+  }
+  if (pid == 0) {
+    execv(kReportPython, argv.data());
+    std::perror("convoy report: exec /usr/bin/python3");
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      std::perror("convoy report: waitpid");
+      return kExitRunFailed;
+    }
+  }
+  if (WIFEXITED(status)) {
+    const int code = WEXITSTATUS(status);
+    // The script reports a missing matplotlib itself; this covers an interpreter that fails
+    // before it runs.
+    if (code == 127) std::cerr << "convoy report: could not run " << kReportPython << "\n";
+    return code;
+  }
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return kExitRunFailed;
+}
+
+int RunSim(const SimCommand& sim) {
+  if (sim.report && !sim.write_record) {
+    std::cerr << "convoy sim: --report needs the run record (drop --no-record)\n";
+    return kExitBadInput;
+  }
+  convoy::scenario::Scenario scenario;
+  try {
+    scenario = convoy::scenario::LoadScenario(sim.scenario_path);
+  } catch (const std::exception& error) {
+    std::cerr << "convoy sim: " << error.what() << "\n";
+    return kExitBadInput;
+  }
+  const fs::path out_dir(sim.out_dir);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::cerr << "convoy sim: cannot create output directory " << out_dir << ": " << ec.message()
+              << "\n";
+    return kExitBadInput;
+  }
+  try {
+    std::unique_ptr<convoy::run::TickCsvWriter> csv;
+    std::unique_ptr<convoy::run::RecordSink> record;
+    convoy::launcher::SimulationOptions options;
+    options.plant = sim.plant;
+    if (sim.write_csv) {
+      csv = std::make_unique<convoy::run::TickCsvWriter>(out_dir / "ticks.csv");
+    }
+    if (sim.write_record) {
+      record = std::make_unique<convoy::run::RecordSink>(out_dir / "run.record", scenario,
+                                                            sim.plant, "sim");
+    }
+    if (csv || record) {
+      options.on_sample = [&csv, &record](const convoy::run::TickSample& s) {
+        if (csv) csv->Write(s);
+        if (record) record->Add(s);
+      };
+    }
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    if (!sim.quiet) {
+      options.on_progress = [&scenario, tty](double sim_time_s, double wall_s) {
+        std::fprintf(stderr, "%ssim t = %6.1f / %.1f s  (%.1fx real time)%s", tty ? "\r" : "",
+                     sim_time_s, scenario.duration_s, sim_time_s / wall_s, tty ? "" : "\n");
+      };
+    }
+    convoy::run::RunSummary summary = convoy::launcher::RunSimulation(scenario, options);
+    if (!sim.quiet && tty) std::fprintf(stderr, "\r%60s\r", "");
+    if (csv) csv->Flush();
+    if (record) {
+      // The sim learns its events from the summary, so they follow the ticks in the record.
+      for (const convoy::run::RunEvent& event : summary.events) record->AddEvent(event);
+      record->Finish(summary.wall_s);
+      summary.recording = record->Recording();
+    }
+    convoy::run::WriteSummaryJson(summary, out_dir / "summary.json");
+    if (!sim.quiet) {
+      convoy::run::PrintSummaryTable(summary, std::cout);
+      std::cout << "wrote " << (out_dir / "summary.json").string()
+                << (csv ? ", " + (out_dir / "ticks.csv").string() : std::string())
+                << (record ? ", " + (out_dir / "run.record").string() : std::string()) << "\n";
+    }
+  } catch (const std::exception& error) {
+    std::cerr << "convoy sim: " << error.what() << "\n";
+    return kExitRunFailed;
+  }
+  if (sim.report) {
+    ReportCommand report;
+    report.run_dirs = {out_dir.string()};
+    report.out_dir = (out_dir / "report").string();
+    return RunReport(report);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "convoy: leader-follower formations of omnidirectional robots (GPIO observer + ADRC,\n"
+      "Ramirez-Neria et al. 2023). Run `convoy <command> --help` for each command."};
+  app.require_subcommand(1);
+  SimCommand sim;
+  AddSimCommand(app, sim);
+  convoy::launcher::LaunchOptions launch;
+  bool launch_report = false;
+  AddLaunchCommand(app, launch, launch_report);
+  int ctl_exit_code = 0;
+  convoy::supervisor::AddCtlCommand(app, ctl_exit_code);
+  ReportCommand report;
+  AddReportCommand(app, report);
+  CLI11_PARSE(app, argc, argv);
+  if (app.got_subcommand("ctl")) return ctl_exit_code;
+  if (app.got_subcommand("sim")) return RunSim(sim);
+  if (app.got_subcommand("launch")) {
+    if (launch_report && !launch.record) {
+      std::cerr << "convoy launch: --report needs the run record (drop --no-record)\n";
+      return kExitBadInput;
+    }
+    const int code = convoy::launcher::RunLaunch(launch);
+    if (code != 0 || !launch_report) return code;
+    ReportCommand report;
+    report.run_dirs = {launch.out_dir};
+    report.out_dir = (fs::path(launch.out_dir) / "report").string();
+    return RunReport(report);
+  }
+  if (app.got_subcommand("report")) return RunReport(report);
+  return kExitBadInput;
+}

@@ -1,0 +1,100 @@
+#pragma once
+// The plant process (`convoy-plant`): the true physics of a scenario on DDS. It publishes every
+// robot's measured pose for tick k, waits for the agents' wheel torques of tick k (lockstep) or
+// applies the latest torques on a wall-clock period (real time), steps the plant, and computes
+// the run's figures from the true state and the agents' controller telemetry, exactly as
+// `convoy sim` does (deploy/src/simulation.cpp). Writes summary.json, summary.txt and ticks.csv.
+//
+// Thin DDS edge: DDS callbacks only copy samples into mailboxes under a mutex and notify a
+// condition variable; the loop waits on that condition variable with a timeout, never on DDS.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "convoy/run/plant_setup.hpp"
+#include "convoy/run/run_summary.hpp"
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::msg {
+class RecordSummary;
+}  // namespace convoy::msg
+
+namespace convoy::plant_app {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitRunFailed = 1;      // DDS setup, startup timeout, output not written
+inline constexpr int kExitBadInput = 2;       // bad scenario or command line
+inline constexpr int kExitInterrupted = 130;  // 128 + SIGINT (default code of Stop())
+
+struct PlantAppConfig {
+  scenario::Scenario scenario;  // validated at load (scenario::LoadScenario)
+  run::PlantKind plant = run::PlantKind::kBullet;
+  scenario::PlantConfig::Mode mode = scenario::PlantConfig::Mode::kLockstep;
+  std::uint32_t domain_id = 0;
+  std::string profiles_file;  // empty: convoy::dds::ResolveProfilesFile()
+  std::string participant_profile = "convoy_default";
+  std::string participant_name = "convoy-plant";
+  std::filesystem::path out_dir;        // empty: write no files
+  std::string summary_mode = "launch";  // RunSummary::mode
+  double startup_timeout_s = 30.0;      // tick 0: wait this long for every robot that is not out
+  double retry_ms = 20.0;               // lockstep: re-publish missing robots' poses this often
+  bool quiet = false;                   // no progress/table on stdout/stderr
+  // > 0: a run recorder (convoy-record) is expected. After the last tick the plant waits up to
+  // this long for its msg::RecordSummary and puts it into the summary ("recording"); without
+  // one the summary says so in an event. 0: no recorder is expected (the summary has none).
+  double recorder_wait_s = 0.0;
+
+  // Throws std::invalid_argument ("expected X, got Y").
+  void Validate() const;
+};
+
+// The recorder's account of its record (a DDS sample) as the summary's recording section, or
+// nullopt with *why set when it does not fit the scenario: a robot the scenario does not have,
+// a robot missing, a negative count.
+std::optional<run::RecordingSummary> RecordingFromMessage(const msg::RecordSummary& message,
+                                                             const scenario::Scenario& scenario,
+                                                             std::string* why);
+
+class PlantApp {
+ public:
+  explicit PlantApp(PlantAppConfig config);  // validates the config (std::invalid_argument)
+  ~PlantApp();
+  PlantApp(const PlantApp&) = delete;
+  PlantApp& operator=(const PlantApp&) = delete;
+
+  // Sets up DDS, runs the whole scenario, writes the outputs. Returns kExitOk, kExitRunFailed
+  // (see error()), or the code given to Stop() when stopped early (the summary then holds the
+  // ticks done so far and is still written). Call once.
+  int Run();
+  // Asks Run() to stop after the current tick and return `exit_code`. Thread-safe and
+  // async-signal-safe (stores into a lock-free atomic); Run() notices it within retry_ms.
+  void Stop(int exit_code = kExitInterrupted) noexcept;
+
+  // After Run():
+  const run::RunSummary& summary() const { return summary_; }
+  const std::string& error() const { return error_; }  // why Run() failed
+  std::uint64_t ticks_done() const { return ticks_done_; }
+  std::uint64_t deadline_misses() const { return deadline_misses_; }
+  // Per robot, scenario file order.
+  const std::vector<std::uint64_t>& deadline_misses_per_robot() const { return misses_per_robot_; }
+  // Torque samples rejected for non-finite values, and samples of unknown robots.
+  std::uint64_t rejected_samples() const { return rejected_samples_; }
+
+ private:
+  struct Impl;
+
+  PlantAppConfig config_;
+  std::atomic<int> stop_code_{-1};  // -1: keep running
+  static_assert(std::atomic<int>::is_always_lock_free);
+  run::RunSummary summary_;
+  std::string error_;
+  std::uint64_t ticks_done_ = 0, deadline_misses_ = 0, rejected_samples_ = 0;
+  std::vector<std::uint64_t> misses_per_robot_;
+  bool ran_ = false;
+};
+
+}  // namespace convoy::plant_app

@@ -1,0 +1,93 @@
+#pragma once
+// convoy-record: the run recorder of `convoy launch`, a DDS participant of its own. It
+// subscribes to every robot's WheelTorques (the control topic's default reader profile), to
+// Assignment, RunEvent and PlantStatus, and writes DIR/run.record (convoy/record/record_io.hpp)
+// with a Header (from the scenario file), one Tick per plant tick, Events as they arrive and a
+// Footer (ticks written, gaps per robot) at the end, and then publishes the same account
+// (msg::RecordSummary) for the plant's summary.json.
+//
+// Threads: the DDS callbacks only copy the sample into an inbox under a mutex (no allocation
+// once the inbox has grown, never blocking on the file); one writer thread (Run's caller)
+// assembles the ticks and writes the file.
+//
+// Tick assembly: the agents answer the plant's poses of tick k with WheelTorques of tick k,
+// which carry everything of the step: torques, reference, estimates and the measured poses the
+// step used (its own and its leader's). The Pose topic itself is not needed: best effort, the
+// recorder could miss a pose whose answer it has. Tick k is written once every robot that is
+// not ROLE_OUT (per its latest assignment) has its torques of tick k, or when a later tick
+// completes, or when it is 256 ticks behind the newest sample, or at the end (what is missing
+// then is a gap). Torques an agent sends again for the same tick are dropped (dedupe by
+// (robot, tick)); samples of a tick already written are dropped too.
+//
+// A RobotTick is written for every robot whose torques of the tick arrived: the measured pose
+// (the recorder cannot see the true state), reference, torques and telemetry as the agent sent
+// them, and the errors the controller saw (run::LeaderError / FollowerError of the poses in
+// the sample).
+//
+// Gaps: per robot, the ticks of the run (0 .. last tick seen, or the plant's tick count) for
+// which no WheelTorques arrived while the robot was not ROLE_OUT (its role when the tick's first
+// sample arrived). Close to, not the same as, the plant's deadline misses: a tick during which
+// the robot was taken out counts here (convoy-10-loss, agent 5 killed: 5 gaps, 4 misses).
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::recorder {
+
+struct RecorderOptions {
+  std::filesystem::path out_path;  // the record file (e.g. DIR/run.record)
+  std::uint32_t domain_id = 0;
+  std::string profiles_file;        // empty: dds::ResolveProfilesFile's default
+  std::string participant_profile;  // empty: convoy_default
+  std::string plant = "unknown";    // Header.plant: "model", "bullet" or "unknown"
+  std::string mode = "launch";      // Header.mode
+  // Non-empty: created (empty) once the torque reader has matched a writer per robot of the
+  // scenario (every agent), so that a launcher can start the plant only then: a best-effort
+  // sample sent before the match is lost to the recorder (a gap).
+  std::filesystem::path ready_file;
+  // After the plant said finished: keep collecting this long, then write the footer and stop.
+  double finish_grace_s = 0.5;
+};
+
+// What one run recorded (for the caller's report and for tests).
+struct RecorderResult {
+  std::int64_t ticks_written = 0;
+  std::int64_t events_written = 0;
+  std::int64_t duplicates_dropped = 0;  // torques of a tick already held (re-sent)
+  std::int64_t late_dropped = 0;        // samples of a tick already written
+  std::int64_t inbox_dropped = 0;       // samples a callback could not queue (out of memory)
+  std::map<int, std::int64_t> gaps_per_robot;
+  bool plant_finished = false;
+  // The plant acknowledged the msg::RecordSummary published after the footer (it waits for one
+  // when started with --recorder-wait-s, as `convoy launch` does, and puts it in summary.json).
+  bool summary_acknowledged = false;
+};
+
+class RecorderApp {
+ public:
+  // Throws std::runtime_error if the record file cannot be created.
+  RecorderApp(const scenario::Scenario& scenario, const RecorderOptions& options);
+  ~RecorderApp();
+  RecorderApp(const RecorderApp&) = delete;
+  RecorderApp& operator=(const RecorderApp&) = delete;
+
+  // Records until *stop is set or the plant reported the run finished (plus the grace), then
+  // writes the pending ticks and the Footer and closes the file. Throws std::runtime_error on a
+  // DDS setup or write error (the file then ends without a Footer).
+  RecorderResult Run(const std::atomic<bool>* stop);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// "gaps: robot 1: 0, robot 2: 0"
+std::string FormatGaps(const std::map<int, std::int64_t>& gaps_per_robot);
+
+}  // namespace convoy::recorder

@@ -1,0 +1,392 @@
+#include "convoy/recorder/recorder_app.hpp"
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "convoy/control/controller.hpp"
+#include "convoy/control/types.hpp"
+#include "convoy/dds/edge.hpp"
+#include "convoy/run/metrics.hpp"
+#include "convoy/run/record_sink.hpp"
+#include "convoy/record/record_io.hpp"
+
+namespace convoy::recorder {
+namespace {
+
+namespace pb = record::proto;
+using Clock = std::chrono::steady_clock;
+using control::Vec3;
+
+// A tick still incomplete this many ticks after a later one arrived is written with what it has
+// (its missing torques are gaps): bounds memory, and what a killed recorder loses.
+constexpr std::int64_t kMaxPendingTicks = 256;
+
+pb::Role ToProto(msg::RobotRole role) {
+  switch (role) {
+    case msg::ROLE_LEADER:
+      return pb::ROLE_LEADER;
+    case msg::ROLE_FOLLOWER:
+      return pb::ROLE_FOLLOWER;
+    case msg::ROLE_OUT:
+      return pb::ROLE_OUT;
+  }
+  return pb::ROLE_UNSPECIFIED;
+}
+
+pb::StepStatus ToProto(msg::ControllerStepStatus status) {
+  switch (status) {
+    case msg::STEP_OK:
+      return pb::STEP_OK;
+    case msg::STEP_INVALID_MEASUREMENT:
+      return pb::STEP_INVALID_MEASUREMENT;
+    case msg::STEP_DEGENERATE_GEOMETRY:
+      return pb::STEP_DEGENERATE_GEOMETRY;
+    case msg::STEP_STEP_MISMATCH:
+      return pb::STEP_STEP_MISMATCH;
+    case msg::STEP_NOT_RUN:
+      return pb::STEP_STATUS_UNSPECIFIED;
+  }
+  return pb::STEP_STATUS_UNSPECIFIED;
+}
+
+Vec3 ToVec3(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+
+using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
+
+// What arrived of one tick.
+struct PendingTick {
+  // Robot id -> ROLE_OUT when the tick's first sample arrived: a robot is expected (and its
+  // missing torques are a gap) if it was assigned then, even if it is taken out meanwhile.
+  std::map<int, bool> out;
+  std::map<int, msg::WheelTorques> torques;
+};
+
+}  // namespace
+
+struct RecorderApp::Impl {
+  Impl(const scenario::Scenario& sc, const RecorderOptions& opts)
+      : scenario(sc), options(opts), writer(opts.out_path) {
+    for (const scenario::RobotConfig& robot : scenario.robots) {
+      out[robot.id] = false;
+      result.gaps_per_robot[robot.id] = 0;
+    }
+    WriteHeader();
+  }
+
+  void WriteHeader() {
+    pb::Record record;
+    *record.mutable_header() =
+        run::MakeHeader(scenario, options.plant, options.mode, "measured");
+    writer.Write(record);
+  }
+
+  // ---- DDS threads: copy into the inbox, nothing else ----
+  template <typename T>
+  void Enqueue(const T& sample) noexcept {
+    try {
+      {
+        std::lock_guard lock(inbox_mutex);
+        inbox.emplace_back(sample);
+      }
+      inbox_cv.notify_one();
+    } catch (...) {
+      inbox_dropped.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+
+  template <typename T>
+  std::unique_ptr<dds::Reader<T>> MakeReader() {
+    typename dds::Reader<T>::Options reader_options;
+    reader_options.on_sample = [this](const T& sample, const dds::SampleMeta&) { Enqueue(sample); };
+    return std::make_unique<dds::Reader<T>>(*participant, std::move(reader_options));
+  }
+
+  void SetUpDds() {
+    dds::ParticipantConfig config;
+    config.domain_id = options.domain_id;
+    config.profiles_file = dds::ResolveProfilesFile(options.profiles_file);
+    config.participant_profile = options.participant_profile.empty()
+                                     ? std::string(dds::kDefaultParticipantProfile)
+                                     : options.participant_profile;
+    config.name = "convoy-record";
+    participant = std::make_unique<dds::Participant>(config);
+    assignment_reader = MakeReader<msg::Assignment>();
+    event_reader = MakeReader<msg::RunEvent>();
+    status_reader = MakeReader<msg::PlantStatus>();
+    torque_reader = MakeReader<msg::WheelTorques>();
+    summary_writer = std::make_unique<dds::Writer<msg::RecordSummary>>(*participant);
+  }
+
+  // No more callbacks after this: the inbox can be drained without the lock racing anyone.
+  void StopReading() {
+    torque_reader.reset();
+    status_reader.reset();
+    event_reader.reset();
+    assignment_reader.reset();
+  }
+
+  void TearDownDds() {
+    StopReading();
+    summary_writer.reset();
+    participant.reset();
+  }
+
+  // Tells the plant (msg::RecordSummary, for summary.json) what the record holds, once the
+  // footer is on disk; waits a little for the plant to acknowledge it. False when nothing is
+  // matched or it was not acknowledged (a plant that does not wait for the recorder is normal).
+  bool PublishSummary() {
+    if (!summary_writer) return false;
+    msg::RecordSummary message;
+    message.record_path(options.out_path.string());
+    message.ticks_written(result.ticks_written);
+    for (const auto& [id, gaps] : result.gaps_per_robot) {
+      if (message.gaps_per_robot().size() >= msg::MAX_RECORDED_ROBOTS) break;
+      msg::RecordedRobotGaps robot_gaps;
+      robot_gaps.robot_id(static_cast<std::uint32_t>(id));
+      robot_gaps.gaps(gaps);
+      message.gaps_per_robot().push_back(robot_gaps);
+    }
+    if (!summary_writer->Write(message)) return false;
+    return summary_writer->MatchedCount() > 0 &&
+           summary_writer->WaitForAcknowledgments(std::chrono::seconds(2));
+  }
+
+  // ---- writer thread ----
+  bool Known(int robot_id) const { return out.count(robot_id) != 0; }
+
+  void Handle(const msg::WheelTorques& torques) {
+    const int id = static_cast<int>(torques.robot_id());
+    if (!Known(id)) return;
+    const auto k = static_cast<std::int64_t>(torques.tick());
+    max_tick_seen = std::max(max_tick_seen, k);
+    if (k < next_tick) {
+      ++result.late_dropped;
+      return;
+    }
+    PendingTick& tick = Pending(k);
+    if (!tick.torques.emplace(id, torques).second) ++result.duplicates_dropped;
+    TryComplete(k);
+    if (k - next_tick > kMaxPendingTicks) WriteThrough(k - kMaxPendingTicks);
+  }
+
+  void Handle(const msg::Assignment& assignment) {
+    const int id = static_cast<int>(assignment.robot_id());
+    if (!Known(id)) return;
+    const auto epoch = static_cast<std::int64_t>(assignment.epoch());
+    auto [it, inserted] = epochs.emplace(id, epoch);
+    if (!inserted) {
+      if (epoch < it->second) return;  // older than the one in force
+      it->second = epoch;
+    }
+    out[id] = assignment.role() == msg::ROLE_OUT;
+  }
+
+  void Handle(const msg::RunEvent& event) {
+    pb::Record record;
+    pb::Event* e = record.mutable_event();
+    e->set_t_s(static_cast<double>(event.stamp_ns()) * 1e-9);
+    e->set_kind(event.kind().to_string());
+    e->set_robot_id(static_cast<std::int32_t>(event.robot_id()));
+    e->set_detail(event.detail().to_string());
+    writer.Write(record);
+    ++result.events_written;
+  }
+
+  void Handle(const msg::PlantStatus& status) {
+    plant_ticks = std::max(plant_ticks, static_cast<std::int64_t>(status.tick()));
+    if (status.finished() && !result.plant_finished) {
+      result.plant_finished = true;
+      finished_at = Clock::now();
+    }
+  }
+
+  // Tick k is complete when every robot not out has its pose and torques; then it and every
+  // earlier pending tick are written.
+  PendingTick& Pending(std::int64_t k) {
+    auto [it, inserted] = pending.try_emplace(k);
+    if (inserted) it->second.out = out;
+    return it->second;
+  }
+
+  void TryComplete(std::int64_t k) {
+    const PendingTick& tick = pending.at(k);
+    for (const auto& [id, is_out] : tick.out) {
+      if (is_out) continue;
+      if (tick.torques.count(id) == 0) return;
+    }
+    WriteThrough(k);
+  }
+
+  // Writes the pending ticks up to and including `last` (ticks with nothing at all are gaps).
+  void WriteThrough(std::int64_t last) {
+    while (next_tick <= last) {
+      const auto it = pending.find(next_tick);
+      if (it == pending.end()) {
+        CountGaps(nullptr);
+      } else {
+        WriteTick(next_tick, it->second);
+        pending.erase(it);
+      }
+      ++next_tick;
+    }
+  }
+
+  void CountGaps(const PendingTick* tick) {
+    for (const auto& [id, is_out] : tick != nullptr ? tick->out : out) {
+      if (is_out) continue;
+      if (tick == nullptr || tick->torques.count(id) == 0) ++result.gaps_per_robot[id];
+    }
+  }
+
+  void WriteTick(std::int64_t k, const PendingTick& tick) {
+    CountGaps(&tick);
+    if (tick.torques.empty()) return;  // nothing to record: all gaps
+    pb::Record record;
+    pb::Tick* out_tick = record.mutable_tick();
+    out_tick->set_tick(k);
+    // The plant's tick k is at sim time k step_s (Pose.stamp_ns, in lockstep and real time).
+    out_tick->set_t_s(static_cast<double>(k) * scenario.step_s);
+    for (const auto& [id, t] : tick.torques) {
+      pb::RobotTick* r = out_tick->add_robots();
+      r->set_robot_id(id);
+      r->set_role(ToProto(t.role()));
+      const bool follower = t.role() == msg::ROLE_FOLLOWER;
+      r->set_leader_id(follower ? static_cast<std::int32_t>(t.leader_id()) : 0);
+      const Vec3 reference = ToVec3(t.reference());
+      // The measured poses the step used, as the agent sent them: errors as its controller
+      // saw them (run::LeaderError / FollowerError).
+      const Vec3 q = ToVec3(t.pose());
+      const Vec3 error = follower ? run::FollowerError(ToVec3(t.leader_pose()), q, reference)
+                                  : run::LeaderError(q, reference);
+      r->set_x_m(q.x());
+      r->set_y_m(q.y());
+      r->set_theta_rad(q.z());
+      r->set_ref1(reference.x());
+      r->set_ref2(reference.y());
+      r->set_ref3(reference.z());
+      r->set_error1(error.x());
+      r->set_error2(error.y());
+      r->set_error3(error.z());
+      r->set_tau1_nm(t.tau1_nm());
+      r->set_tau2_nm(t.tau2_nm());
+      r->set_tau3_nm(t.tau3_nm());
+      r->set_z_hat1(t.z_hat()[0]);
+      r->set_z_hat2(t.z_hat()[1]);
+      r->set_z_hat3(t.z_hat()[2]);
+      r->set_e_hat2_1(t.e_hat2()[0]);
+      r->set_e_hat2_2(t.e_hat2()[1]);
+      r->set_e_hat2_3(t.e_hat2()[2]);
+      r->set_saturated(t.saturated());
+      r->set_step_status(ToProto(t.step_status()));
+    }
+    writer.Write(record);
+    ++result.ticks_written;
+  }
+
+  void Finish(double wall_s) {
+    // Every tick of the run: those seen and those the plant says it completed.
+    WriteThrough(std::max(max_tick_seen, plant_ticks - 1));
+    pb::Record record;
+    pb::Footer* footer = record.mutable_footer();
+    footer->set_ticks(result.ticks_written);
+    footer->set_wall_s(wall_s);
+    for (const auto& [id, gaps] : result.gaps_per_robot) {
+      pb::RobotGaps* g = footer->add_gaps_per_robot();
+      g->set_robot_id(id);
+      g->set_gaps(gaps);
+    }
+    writer.Write(record);
+    writer.Close();
+  }
+
+  const scenario::Scenario& scenario;
+  RecorderOptions options;
+  record::RecordWriter writer;
+  RecorderResult result;
+
+  std::mutex inbox_mutex;
+  std::condition_variable inbox_cv;
+  std::vector<Item> inbox;
+  std::atomic<std::int64_t> inbox_dropped{0};
+
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader;
+  std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
+  std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
+  std::unique_ptr<dds::Reader<msg::PlantStatus>> status_reader;
+  std::unique_ptr<dds::Writer<msg::RecordSummary>> summary_writer;
+
+  std::map<int, bool> out;  // robot id -> ROLE_OUT per its latest assignment
+  std::map<int, std::int64_t> epochs;
+  std::map<std::int64_t, PendingTick> pending;
+  std::int64_t next_tick = 0;  // the next tick to write
+  std::int64_t max_tick_seen = -1;
+  std::int64_t plant_ticks = 0;  // ticks the plant completed (PlantStatus.tick)
+  Clock::time_point finished_at{};
+};
+
+RecorderApp::RecorderApp(const scenario::Scenario& scenario, const RecorderOptions& options)
+    : impl_(std::make_unique<Impl>(scenario, options)) {}
+
+RecorderApp::~RecorderApp() {
+  if (impl_) impl_->TearDownDds();
+}
+
+RecorderResult RecorderApp::Run(const std::atomic<bool>* stop) {
+  Impl& s = *impl_;
+  const auto started = Clock::now();
+  s.SetUpDds();
+  std::vector<Item> batch;
+  const auto grace = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(s.options.finish_grace_s));
+  bool ready = s.options.ready_file.empty();
+  while (!(stop != nullptr && stop->load())) {
+    if (!ready && s.torque_reader->MatchedCount() >= static_cast<int>(s.scenario.robots.size())) {
+      ready = true;
+      std::ofstream(s.options.ready_file).flush();
+    }
+    if (s.result.plant_finished && Clock::now() - s.finished_at >= grace) break;
+    {
+      std::unique_lock lock(s.inbox_mutex);
+      s.inbox_cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !s.inbox.empty(); });
+      batch.swap(s.inbox);
+    }
+    for (const Item& item : batch) {
+      std::visit([&](const auto& sample) { s.Handle(sample); }, item);
+    }
+    batch.clear();
+  }
+  s.StopReading();  // no more callbacks: drain what is left
+  for (const Item& item : s.inbox) {
+    std::visit([&](const auto& sample) { s.Handle(sample); }, item);
+  }
+  s.inbox.clear();
+  s.result.inbox_dropped = s.inbox_dropped.load();
+  s.Finish(std::chrono::duration<double>(Clock::now() - started).count());
+  s.result.summary_acknowledged = s.PublishSummary();
+  s.TearDownDds();
+  return s.result;
+}
+
+std::string FormatGaps(const std::map<int, std::int64_t>& gaps_per_robot) {
+  std::ostringstream text;
+  text << "gaps:";
+  bool first = true;
+  for (const auto& [id, gaps] : gaps_per_robot) {
+    text << (first ? " " : ", ") << "robot " << id << ": " << gaps;
+    first = false;
+  }
+  return text.str();
+}
+
+}  // namespace convoy::recorder

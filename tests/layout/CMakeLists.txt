@@ -1,0 +1,13 @@
+# The one-way stack of top-level folders (docs/architecture.md): no include cycle between
+# folders, no include of a peer or a higher folder. The second test proves the check can fail:
+# the same tree with control/ pretending to include the launcher must be refused.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layout.folders_form_a_one_way_stack
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/folder_stack.py ${PROJECT_SOURCE_DIR})
+add_test(NAME Layout.an_added_cycle_fails_the_check
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/folder_stack.py ${PROJECT_SOURCE_DIR}
+          --inject control/src/gpio.cpp:convoy/launcher/launch.hpp)
+set_tests_properties(Layout.folders_form_a_one_way_stack Layout.an_added_cycle_fails_the_check
+  PROPERTIES LABELS unit TIMEOUT 60)
+set_tests_properties(Layout.an_added_cycle_fails_the_check PROPERTIES
+  PASS_REGULAR_EXPRESSION "control/ includes launcher/, which is above it")

@@ -1,0 +1,17 @@
+# convoy-record in `convoy launch` (label integration, serial: each launch starts ~5 processes
+# on a shared 2-core host): the paper run recorded completely (6000 ticks of both robots, zero
+# gaps, J(tau) from the record = the plant's summary.json within 1e-9 relative, clean end); a
+# SIGKILLed recorder is reported, the launch still finishes (exit 0), and the partial record
+# reads cleanly up to its last whole entry.
+add_executable(convoy_recorder_tests recorder_app_test.cpp)
+target_link_libraries(convoy_recorder_tests PRIVATE
+  convoy::recorder convoy::record convoy::run GTest::gtest_main)
+target_compile_definitions(convoy_recorder_tests PRIVATE
+  CONVOY_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  CONVOY_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios")
+convoy_strict_warnings(convoy_recorder_tests)
+add_dependencies(convoy_recorder_tests convoy convoy-record convoy-plant convoy-agent
+  convoy-supervisor)
+gtest_discover_tests(convoy_recorder_tests
+  PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE
+  DISCOVERY_TIMEOUT 30)
