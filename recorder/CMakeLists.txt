@@ -7,7 +7,7 @@ target_include_directories(convoy_recorder PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(convoy_recorder
   PUBLIC convoy::record convoy::scenario convoy::dds
-  PRIVATE convoy::run)
+  PRIVATE convoy::run convoy::convert)
 convoy_strict_warnings(convoy_recorder)
 
 add_executable(convoy-record src/record_main.cpp)

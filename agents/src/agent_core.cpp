@@ -48,4 +48,22 @@ control::Vec3 AgentCore::ReferenceAt(double t_s) const {
   return control::Vec3::Zero();
 }
 
+domain::TorqueAnswer AgentCore::Answer(std::uint64_t tick, const AgentStep* step) const {
+  domain::TorqueAnswer answer;
+  answer.robot_id = params_.robot_id;
+  answer.tick = tick;
+  answer.role = assignment_.role;
+  answer.leader_id = assignment_.role == domain::Role::kFollower ? assignment_.leader_id : 0;
+  answer.epoch = assignment_.epoch;
+  if (step != nullptr) {
+    answer.tau_nm = step->control.tau_nm;
+    answer.step_status = step->control.status;
+    answer.saturated = step->control.saturated;
+    answer.reference = step->reference;
+    answer.z_hat = step->control.z_hat;
+    answer.e_hat2 = step->control.e_hat2;
+  }
+  return answer;
+}
+
 }  // namespace convoy::agents

@@ -20,6 +20,8 @@
 
 #include "convoy/launcher/launch.hpp"
 #include "convoy/run/record_sink.hpp"
+#include "convoy/run/run_account.hpp"
+#include "convoy/run/tick_csv.hpp"
 #include "convoy/run/run_summary.hpp"
 #include "convoy/launcher/simulation.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -215,37 +217,24 @@ int RunSim(const SimCommand& sim) {
   try {
     std::unique_ptr<convoy::run::TickCsvWriter> csv;
     std::unique_ptr<convoy::run::RecordSink> record;
+    std::unique_ptr<convoy::run::ProgressLine> progress;
     convoy::launcher::SimulationOptions options;
     options.plant = sim.plant;
     if (sim.write_csv) {
       csv = std::make_unique<convoy::run::TickCsvWriter>(out_dir / "ticks.csv");
+      options.sinks.push_back(csv.get());
     }
     if (sim.write_record) {
       record = std::make_unique<convoy::run::RecordSink>(out_dir / "run.record", scenario,
-                                                            sim.plant, "sim");
+                                                         sim.plant, "sim");
+      options.sinks.push_back(record.get());
     }
-    if (csv || record) {
-      options.on_sample = [&csv, &record](const convoy::run::TickSample& s) {
-        if (csv) csv->Write(s);
-        if (record) record->Add(s);
-      };
-    }
-    const bool tty = isatty(STDERR_FILENO) != 0;
     if (!sim.quiet) {
-      options.on_progress = [&scenario, tty](double sim_time_s, double wall_s) {
-        std::fprintf(stderr, "%ssim t = %6.1f / %.1f s  (%.1fx real time)%s", tty ? "\r" : "",
-                     sim_time_s, scenario.duration_s, sim_time_s / wall_s, tty ? "" : "\n");
-      };
+      progress = std::make_unique<convoy::run::ProgressLine>("sim", scenario.duration_s);
+      options.sinks.push_back(progress.get());
     }
     convoy::run::RunSummary summary = convoy::launcher::RunSimulation(scenario, options);
-    if (!sim.quiet && tty) std::fprintf(stderr, "\r%60s\r", "");
-    if (csv) csv->Flush();
-    if (record) {
-      // The sim learns its events from the summary, so they follow the ticks in the record.
-      for (const convoy::run::RunEvent& event : summary.events) record->AddEvent(event);
-      record->Finish(summary.wall_s);
-      summary.recording = record->Recording();
-    }
+    if (record) summary.recording = record->Recording();
     convoy::run::WriteSummaryJson(summary, out_dir / "summary.json");
     if (!sim.quiet) {
       convoy::run::PrintSummaryTable(summary, std::cout);

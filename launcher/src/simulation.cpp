@@ -8,6 +8,7 @@
 
 #include "convoy/agents/agent_core.hpp"
 #include "convoy/run/plant_setup.hpp"
+#include "convoy/run/run_account.hpp"
 #include "convoy/supervisor/formation_plan.hpp"
 
 namespace convoy::launcher {
@@ -31,7 +32,6 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
   const std::size_t n = scenario.robots.size();
   const double dt_s = scenario.step_s;
   const auto ticks = static_cast<std::int64_t>(std::llround(scenario.duration_s / dt_s));
-  const double window_start_s = std::max(0.0, scenario.duration_s - 10.0);
 
   std::unordered_map<int, std::size_t> index_of;
   for (std::size_t i = 0; i < n; ++i) index_of[scenario.robots[i].id] = i;
@@ -41,17 +41,16 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
   // lease later) and a restarted one rejoins at once.
   supervisor::FormationPlan plan = PlanOf(scenario);
   std::vector<agents::AgentCore> agents;
-  std::vector<run::RobotMetrics> metrics;
   std::vector<std::size_t> leader_index(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const scenario::RobotConfig& robot = scenario.robots[i];
     agents::AgentParams params{robot.id, scenario::LeaderParams(scenario, robot),
                                scenario::FollowerParams(scenario, robot)};
     agents.emplace_back(std::move(params));
-    metrics.emplace_back(robot.id, window_start_s);
   }
   std::unique_ptr<physics::Plant> world = run::MakePlant(scenario, options.plant);
-  run::RunSummary summary;
+  run::RunAccount account(scenario, "sim", run::ToString(options.plant));
+  for (run::RunSink* sink : options.sinks) account.AddSink(*sink);
   // Gives every robot its current assignment (and its plant body its activity).
   auto assign_all = [&]() {
     for (std::size_t i = 0; i < n; ++i) {
@@ -65,10 +64,12 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
   };
   auto record_changes = [&](double t_s, const std::vector<supervisor::AssignmentChange>& changes) {
     for (const supervisor::AssignmentChange& change : changes) {
-      const char* kind = change.new_role == domain::Role::kOut   ? "robot_lost"
-                         : change.old_role == domain::Role::kOut ? "robot_rejoined"
-                                                                 : "rechained";
-      summary.events.push_back({t_s, kind, change.robot_id, change.Describe()});
+      const domain::EventKind kind = change.new_role == domain::Role::kOut
+                                         ? domain::EventKind::kRobotLost
+                                     : change.old_role == domain::Role::kOut
+                                         ? domain::EventKind::kRobotRejoined
+                                         : domain::EventKind::kRechained;
+      account.AddEvent({t_s, kind, change.robot_id, change.Describe()});
     }
     if (!changes.empty()) assign_all();
   };
@@ -89,7 +90,6 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
   physics::PoseSensor sensor(run::MakeSensorConfig(scenario), n, dt_s);
   std::vector<Vec3> measured(n), tau(n), psi(n);
 
-  auto last_progress = wall_start;
   for (std::int64_t k = 0; k < ticks; ++k) {
     const double t_s = static_cast<double>(k) * dt_s;
     for (auto it = pending.begin(); it != pending.end();) {
@@ -98,68 +98,30 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
         continue;
       }
       const bool lost = it->kind != scenario::Fault::Kind::kRestart;
-      summary.events.push_back({t_s, lost ? "fault_lost" : "fault_rejoin", it->robot_id,
-                                lost ? "scripted kill or stop" : "scripted restart or continue"});
+      account.AddEvent({t_s, lost ? domain::EventKind::kFaultLost : domain::EventKind::kFaultRejoin,
+                        it->robot_id,
+                        lost ? "scripted kill or stop" : "scripted restart or continue"});
       record_changes(t_s, lost ? plan.MarkLost(it->robot_id) : plan.MarkPresent(it->robot_id));
       it = pending.erase(it);
     }
     for (std::size_t i = 0; i < n; ++i) measured[i] = sensor.Measure(i, world->state(i));
     for (std::size_t i = 0; i < n; ++i) {
-      const scenario::RobotConfig& robot = scenario.robots[i];
       const agents::AgentStep step =
           agents[i].Step(t_s, measured[i], measured[leader_index[i]], dt_s);
-      tau[i] = step.control.tau_nm;
-      psi[i] = robot.disturbance.Evaluate(t_s);
+      domain::TorqueAnswer answer = agents[i].Answer(static_cast<std::uint64_t>(k), &step);
+      answer.pose = measured[i];
+      answer.leader_pose = measured[leader_index[i]];
+      tau[i] = answer.tau_nm;
+      psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
       // Figures come from the true poses, not the measured ones.
-      const Vec3& q = world->state(i).q;
-      const Vec3 error = step.role == domain::Role::kFollower
-                             ? run::FollowerError(world->state(leader_index[i]).q, q, step.reference)
-                             : run::LeaderError(q, step.reference);
-      const std::optional<int> leader = step.role == domain::Role::kFollower
-                                            ? std::optional<int>(agents[i].assignment().leader_id)
-                                            : std::nullopt;
-      if (step.role != domain::Role::kOut) {
-        metrics[i].Add(t_s, dt_s, step.role, leader, error, tau[i], step.control.z_hat,
-                       step.control.saturated);
-      }
-      if (options.on_sample) {
-        run::TickSample sample;
-        sample.t_s = t_s;
-        sample.robot_id = robot.id;
-        sample.role = step.role;
-        sample.leader_id = leader.value_or(0);
-        sample.q = q;
-        sample.reference = step.reference;
-        sample.error = error;
-        sample.tau_nm = tau[i];
-        sample.z_hat = step.control.z_hat;
-        sample.e_hat2 = step.control.e_hat2;
-        sample.saturated = step.control.saturated;
-        sample.status = step.control.status;
-        options.on_sample(sample);
-      }
+      account.AddStep(t_s, dt_s, i, answer, world->state(i).q, world->state(leader_index[i]).q);
     }
     world->Step(tau, psi, dt_s);
-    if (options.on_progress) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_progress >= std::chrono::seconds(1)) {
-        last_progress = now;
-        options.on_progress(t_s + dt_s, std::chrono::duration<double>(now - wall_start).count());
-      }
-    }
+    account.EndTick(t_s + dt_s);
   }
-
-  summary.scenario = scenario.name;
-  summary.mode = "sim";
-  summary.plant = run::ToString(options.plant);
-  summary.controller = control::ToString(scenario.controller.kind);
-  summary.robots = static_cast<int>(n);
-  summary.duration_s = scenario.duration_s;
-  summary.ticks = ticks;
-  for (const run::RobotMetrics& m : metrics) summary.per_robot.push_back(m.Summary());
-  summary.wall_s =
+  const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  return summary;
+  return account.Finish(ticks, wall_s, std::nullopt);
 }
 
 }  // namespace convoy::launcher

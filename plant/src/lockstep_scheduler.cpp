@@ -32,9 +32,7 @@ LockstepScheduler::LockstepScheduler(Config config)
     : config_(config),
       out_(config.robots, 0),
       answered_(config.robots, 0),
-      missed_(config.robots, 0),
-      consecutive_(config.robots, 0),
-      misses_(config.robots, 0) {
+      misses_(config.robots) {
   config_.Validate();
 }
 
@@ -43,7 +41,7 @@ void LockstepScheduler::SetOut(std::size_t index, bool out) { out_[index] = out 
 void LockstepScheduler::BeginTick(std::uint64_t tick, Clock::time_point now) {
   tick_ = tick;
   std::fill(answered_.begin(), answered_.end(), 0);
-  std::fill(missed_.begin(), missed_.end(), 0);
+  misses_.BeginTick();
   deadline_at_ = now + (tick == 0 ? config_.startup_timeout : config_.deadline);
   next_retry_at_ = now + config_.retry;
 }
@@ -80,17 +78,9 @@ LockstepScheduler::Clock::time_point LockstepScheduler::NextWakeup() const {
 std::size_t LockstepScheduler::EndTick() {
   std::size_t misses = 0;
   for (std::size_t i = 0; i < out_.size(); ++i) {
-    if (missing(i)) {
-      missed_[i] = 1;
-      ++consecutive_[i];
-      ++misses_[i];
-      ++misses;
-    } else {
-      missed_[i] = 0;
-      consecutive_[i] = 0;
-    }
+    misses_.Count(i, missing(i));
+    if (missing(i)) ++misses;
   }
-  total_misses_ += misses;
   return misses;
 }
 

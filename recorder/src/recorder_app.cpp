@@ -5,7 +5,9 @@
 #include <cmath>
 #include <condition_variable>
 #include <fstream>
+#include <limits>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -15,9 +17,11 @@
 
 #include "convoy/control/controller.hpp"
 #include "convoy/control/types.hpp"
+#include "convoy/convert/record.hpp"
+#include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
-#include "convoy/run/metrics.hpp"
 #include "convoy/run/record_sink.hpp"
+#include "convoy/run/run_account.hpp"
 #include "convoy/record/record_io.hpp"
 
 namespace convoy::recorder {
@@ -25,41 +29,10 @@ namespace {
 
 namespace pb = record::proto;
 using Clock = std::chrono::steady_clock;
-using control::Vec3;
 
 // A tick still incomplete this many ticks after a later one arrived is written with what it has
 // (its missing torques are gaps): bounds memory, and what a killed recorder loses.
 constexpr std::int64_t kMaxPendingTicks = 256;
-
-pb::Role ToProto(msg::RobotRole role) {
-  switch (role) {
-    case msg::ROLE_LEADER:
-      return pb::ROLE_LEADER;
-    case msg::ROLE_FOLLOWER:
-      return pb::ROLE_FOLLOWER;
-    case msg::ROLE_OUT:
-      return pb::ROLE_OUT;
-  }
-  return pb::ROLE_UNSPECIFIED;
-}
-
-pb::StepStatus ToProto(msg::ControllerStepStatus status) {
-  switch (status) {
-    case msg::STEP_OK:
-      return pb::STEP_OK;
-    case msg::STEP_INVALID_MEASUREMENT:
-      return pb::STEP_INVALID_MEASUREMENT;
-    case msg::STEP_DEGENERATE_GEOMETRY:
-      return pb::STEP_DEGENERATE_GEOMETRY;
-    case msg::STEP_STEP_MISMATCH:
-      return pb::STEP_STEP_MISMATCH;
-    case msg::STEP_NOT_RUN:
-      return pb::STEP_STATUS_UNSPECIFIED;
-  }
-  return pb::STEP_STATUS_UNSPECIFIED;
-}
-
-Vec3 ToVec3(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
 
 using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
 
@@ -68,7 +41,7 @@ struct PendingTick {
   // Robot id -> ROLE_OUT when the tick's first sample arrived: a robot is expected (and its
   // missing torques are a gap) if it was assigned then, even if it is taken out meanwhile.
   std::map<int, bool> out;
-  std::map<int, msg::WheelTorques> torques;
+  std::map<int, domain::TorqueAnswer> torques;
 };
 
 }  // namespace
@@ -146,16 +119,11 @@ struct RecorderApp::Impl {
   // matched or it was not acknowledged (a plant that does not wait for the recorder is normal).
   bool PublishSummary() {
     if (!summary_writer) return false;
-    msg::RecordSummary message;
-    message.record_path(options.out_path.string());
-    message.ticks_written(result.ticks_written);
-    for (const auto& [id, gaps] : result.gaps_per_robot) {
-      if (message.gaps_per_robot().size() >= msg::MAX_RECORDED_ROBOTS) break;
-      msg::RecordedRobotGaps robot_gaps;
-      robot_gaps.robot_id(static_cast<std::uint32_t>(id));
-      robot_gaps.gaps(gaps);
-      message.gaps_per_robot().push_back(robot_gaps);
-    }
+    domain::RecordingSummary recording;
+    recording.record_path = options.out_path.string();
+    recording.ticks_written = result.ticks_written;
+    recording.gaps_per_robot = result.gaps_per_robot;
+    const msg::RecordSummary message = convert::ToMsg(recording);
     if (!summary_writer->Write(message)) return false;
     return summary_writer->MatchedCount() > 0 &&
            summary_writer->WaitForAcknowledgments(std::chrono::seconds(2));
@@ -164,17 +132,27 @@ struct RecorderApp::Impl {
   // ---- writer thread ----
   bool Known(int robot_id) const { return out.count(robot_id) != 0; }
 
-  void Handle(const msg::WheelTorques& torques) {
-    const int id = static_cast<int>(torques.robot_id());
+  void Handle(const msg::WheelTorques& sample) {
+    std::string why;
+    const std::optional<domain::TorqueAnswer> torques = convert::FromMsg(sample, &why);
+    if (!torques) {
+      ++result.rejected;
+      return;
+    }
+    const int id = torques->robot_id;
     if (!Known(id)) return;
-    const auto k = static_cast<std::int64_t>(torques.tick());
+    if (torques->tick > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      ++result.rejected;
+      return;
+    }
+    const auto k = static_cast<std::int64_t>(torques->tick);
     max_tick_seen = std::max(max_tick_seen, k);
     if (k < next_tick) {
       ++result.late_dropped;
       return;
     }
     PendingTick& tick = Pending(k);
-    if (!tick.torques.emplace(id, torques).second) ++result.duplicates_dropped;
+    if (!tick.torques.emplace(id, *torques).second) ++result.duplicates_dropped;
     TryComplete(k);
     if (k - next_tick > kMaxPendingTicks) WriteThrough(k - kMaxPendingTicks);
   }
@@ -191,13 +169,15 @@ struct RecorderApp::Impl {
     out[id] = assignment.role() == msg::ROLE_OUT;
   }
 
-  void Handle(const msg::RunEvent& event) {
+  void Handle(const msg::RunEvent& sample) {
+    std::string why;
+    const std::optional<domain::RunEvent> event = convert::FromMsg(sample, &why);
+    if (!event) {
+      ++result.rejected;
+      return;
+    }
     pb::Record record;
-    pb::Event* e = record.mutable_event();
-    e->set_t_s(static_cast<double>(event.stamp_ns()) * 1e-9);
-    e->set_kind(event.kind().to_string());
-    e->set_robot_id(static_cast<std::int32_t>(event.robot_id()));
-    e->set_detail(event.detail().to_string());
+    convert::ToProto(*event, record.mutable_event());
     writer.Write(record);
     ++result.events_written;
   }
@@ -255,39 +235,13 @@ struct RecorderApp::Impl {
     pb::Tick* out_tick = record.mutable_tick();
     out_tick->set_tick(k);
     // The plant's tick k is at sim time k step_s (Pose.stamp_ns, in lockstep and real time).
-    out_tick->set_t_s(static_cast<double>(k) * scenario.step_s);
-    for (const auto& [id, t] : tick.torques) {
-      pb::RobotTick* r = out_tick->add_robots();
-      r->set_robot_id(id);
-      r->set_role(ToProto(t.role()));
-      const bool follower = t.role() == msg::ROLE_FOLLOWER;
-      r->set_leader_id(follower ? static_cast<std::int32_t>(t.leader_id()) : 0);
-      const Vec3 reference = ToVec3(t.reference());
+    const double t_s = static_cast<double>(k) * scenario.step_s;
+    out_tick->set_t_s(t_s);
+    for (const auto& [id, answer] : tick.torques) {
       // The measured poses the step used, as the agent sent them: errors as its controller
-      // saw them (run::LeaderError / FollowerError).
-      const Vec3 q = ToVec3(t.pose());
-      const Vec3 error = follower ? run::FollowerError(ToVec3(t.leader_pose()), q, reference)
-                                  : run::LeaderError(q, reference);
-      r->set_x_m(q.x());
-      r->set_y_m(q.y());
-      r->set_theta_rad(q.z());
-      r->set_ref1(reference.x());
-      r->set_ref2(reference.y());
-      r->set_ref3(reference.z());
-      r->set_error1(error.x());
-      r->set_error2(error.y());
-      r->set_error3(error.z());
-      r->set_tau1_nm(t.tau1_nm());
-      r->set_tau2_nm(t.tau2_nm());
-      r->set_tau3_nm(t.tau3_nm());
-      r->set_z_hat1(t.z_hat()[0]);
-      r->set_z_hat2(t.z_hat()[1]);
-      r->set_z_hat3(t.z_hat()[2]);
-      r->set_e_hat2_1(t.e_hat2()[0]);
-      r->set_e_hat2_2(t.e_hat2()[1]);
-      r->set_e_hat2_3(t.e_hat2()[2]);
-      r->set_saturated(t.saturated());
-      r->set_step_status(ToProto(t.step_status()));
+      // saw them.
+      convert::ToProto(run::RobotTickOf(t_s, answer, answer.pose, answer.leader_pose),
+                       out_tick->add_robots());
     }
     writer.Write(record);
     ++result.ticks_written;

@@ -4,38 +4,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "convoy/domain/assignment.hpp"
+#include "convoy/convert/record.hpp"
 
 namespace convoy::run {
 namespace {
 
 namespace pb = record::proto;
-
-pb::Role ToProto(domain::Role role) {
-  switch (role) {
-    case domain::Role::kLeader:
-      return pb::ROLE_LEADER;
-    case domain::Role::kFollower:
-      return pb::ROLE_FOLLOWER;
-    case domain::Role::kOut:
-      return pb::ROLE_OUT;
-  }
-  return pb::ROLE_UNSPECIFIED;
-}
-
-pb::StepStatus ToProto(control::StepStatus status) {
-  switch (status) {
-    case control::StepStatus::kOk:
-      return pb::STEP_OK;
-    case control::StepStatus::kInvalidMeasurement:
-      return pb::STEP_INVALID_MEASUREMENT;
-    case control::StepStatus::kDegenerateGeometry:
-      return pb::STEP_DEGENERATE_GEOMETRY;
-    case control::StepStatus::kStepMismatch:
-      return pb::STEP_STEP_MISMATCH;
-  }
-  return pb::STEP_STATUS_UNSPECIFIED;
-}
 
 std::string FileText(const std::string& path) {
   if (path.empty()) return {};
@@ -47,32 +21,6 @@ std::string FileText(const std::string& path) {
 }
 
 }  // namespace
-
-void ToProto(const TickSample& s, pb::RobotTick* out) {
-  out->set_robot_id(s.robot_id);
-  out->set_role(ToProto(s.role));
-  out->set_leader_id(s.leader_id);
-  out->set_x_m(s.q.x());
-  out->set_y_m(s.q.y());
-  out->set_theta_rad(s.q.z());
-  out->set_ref1(s.reference.x());
-  out->set_ref2(s.reference.y());
-  out->set_ref3(s.reference.z());
-  out->set_error1(s.error.x());
-  out->set_error2(s.error.y());
-  out->set_error3(s.error.z());
-  out->set_tau1_nm(s.tau_nm.x());
-  out->set_tau2_nm(s.tau_nm.y());
-  out->set_tau3_nm(s.tau_nm.z());
-  out->set_z_hat1(s.z_hat.x());
-  out->set_z_hat2(s.z_hat.y());
-  out->set_z_hat3(s.z_hat.z());
-  out->set_e_hat2_1(s.e_hat2.x());
-  out->set_e_hat2_2(s.e_hat2.y());
-  out->set_e_hat2_3(s.e_hat2.z());
-  out->set_saturated(s.saturated);
-  out->set_step_status(ToProto(s.status));
-}
 
 pb::Header MakeHeader(const scenario::Scenario& scenario, const std::string& plant,
                       const std::string& mode, const std::string& pose_source) {
@@ -119,7 +67,7 @@ RecordSink::RecordSink(const std::filesystem::path& path, const scenario::Scenar
   writer_.Write(record);
 }
 
-void RecordSink::Add(const TickSample& sample) {
+void RecordSink::OnRobotTick(const domain::RobotTick& sample) {
   if (has_pending_ && pending_.tick().t_s() != sample.t_s) FlushTick();
   if (!has_pending_) {
     pb::Tick* tick = pending_.mutable_tick();
@@ -128,7 +76,7 @@ void RecordSink::Add(const TickSample& sample) {
     tick->set_t_s(sample.t_s);
     has_pending_ = true;
   }
-  ToProto(sample, pending_.mutable_tick()->add_robots());
+  convert::ToProto(sample, pending_.mutable_tick()->add_robots());
   ++samples_per_robot_[sample.robot_id];
 }
 
@@ -139,14 +87,10 @@ void RecordSink::FlushTick() {
   ++ticks_;
 }
 
-void RecordSink::AddEvent(const RunEvent& event) {
+void RecordSink::OnEvent(const domain::RunEvent& event) {
   FlushTick();
   pb::Record record;
-  pb::Event* out = record.mutable_event();
-  out->set_t_s(event.t_s);
-  out->set_kind(event.kind);
-  out->set_robot_id(event.robot_id);
-  out->set_detail(event.detail);
+  convert::ToProto(event, record.mutable_event());
   writer_.Write(record);
 }
 
@@ -165,8 +109,8 @@ void RecordSink::Finish(double wall_s) {
   writer_.Close();
 }
 
-RecordingSummary RecordSink::Recording() const {
-  RecordingSummary recording;
+domain::RecordingSummary RecordSink::Recording() const {
+  domain::RecordingSummary recording;
   recording.recorder = "convoy sim";
   recording.record_path = writer_.path().string();
   recording.ticks_written = ticks_;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <optional>
 #include <ostream>
@@ -64,12 +65,6 @@ std::string Cell(const std::optional<double>& value, int precision, bool scienti
 
 }  // namespace
 
-std::int64_t RecordingSummary::total_gaps() const {
-  std::int64_t total = 0;
-  for (const auto& [id, gaps] : gaps_per_robot) total += gaps;
-  return total;
-}
-
 std::string SummaryJson(const RunSummary& summary) {
   std::ostringstream j;
   j << "{\n";
@@ -100,9 +95,9 @@ std::string SummaryJson(const RunSummary& summary) {
   j << (summary.per_robot.empty() ? "],\n" : "\n  ],\n");
   j << "  \"events\": [";
   for (std::size_t i = 0; i < summary.events.size(); ++i) {
-    const RunEvent& e = summary.events[i];
+    const domain::RunEvent& e = summary.events[i];
     j << (i ? ",\n" : "\n") << "    {\"t_s\": " << JsonNumber(e.t_s)
-      << ", \"kind\": " << JsonString(e.kind) << ", \"robot_id\": " << e.robot_id
+      << ", \"kind\": " << JsonString(ToString(e.kind)) << ", \"robot_id\": " << e.robot_id
       << ", \"detail\": " << JsonString(e.detail) << "}";
   }
   j << (summary.events.empty() ? "],\n" : "\n  ],\n");
@@ -110,7 +105,7 @@ std::string SummaryJson(const RunSummary& summary) {
   if (!summary.recording) {
     j << "null\n";
   } else {
-    const RecordingSummary& r = *summary.recording;
+    const domain::RecordingSummary& r = *summary.recording;
     j << "{\"recorder\": " << JsonString(r.recorder)
       << ", \"record_path\": " << JsonString(r.record_path)
       << ", \"ticks_written\": " << r.ticks_written << ", \"total_gaps\": " << r.total_gaps()
@@ -157,7 +152,7 @@ void PrintSummaryTable(const RunSummary& summary, std::ostream& out) {
         << Cell(100.0 * r.saturated_fraction, 1, false) << "\n";
   }
   if (summary.recording) {
-    const RecordingSummary& r = *summary.recording;
+    const domain::RecordingSummary& r = *summary.recording;
     out << "recorded by " << r.recorder << ": " << r.ticks_written << " ticks, " << r.total_gaps()
         << " gaps";
     if (r.total_gaps() > 0) {
@@ -167,31 +162,10 @@ void PrintSummaryTable(const RunSummary& summary, std::ostream& out) {
     }
     out << " (" << r.record_path << ")\n";
   }
-  for (const RunEvent& e : summary.events) {
-    out << "event t=" << std::setprecision(2) << e.t_s << " s " << e.kind << " robot " << e.robot_id
+  for (const domain::RunEvent& e : summary.events) {
+    out << "event t=" << std::setprecision(2) << e.t_s << " s " << ToString(e.kind) << " robot " << e.robot_id
         << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
   }
-}
-
-TickCsvWriter::TickCsvWriter(const std::filesystem::path& path) : path_(path), out_(path) {
-  if (!out_) throw std::runtime_error("cannot open " + path.string() + " for writing");
-  out_ << "t_s,robot_id,role,leader_id,x_m,y_m,theta_rad,"
-          "ref1,ref2,ref3,e1,e2,e3,tau1_nm,tau2_nm,tau3_nm,z_hat1,z_hat2,z_hat3,"
-          "e_hat2_1,e_hat2_2,e_hat2_3,saturated,status\n";
-  out_ << std::setprecision(10);
-}
-
-void TickCsvWriter::Write(const TickSample& s) {
-  out_ << s.t_s << ',' << s.robot_id << ',' << ToString(s.role) << ',' << s.leader_id;
-  for (const control::Vec3* v : {&s.q, &s.reference, &s.error, &s.tau_nm, &s.z_hat, &s.e_hat2}) {
-    out_ << ',' << (*v)[0] << ',' << (*v)[1] << ',' << (*v)[2];
-  }
-  out_ << ',' << (s.saturated ? 1 : 0) << ',' << control::ToString(s.status) << '\n';
-}
-
-void TickCsvWriter::Flush() {
-  out_.flush();
-  if (!out_) throw std::runtime_error("error writing " + path_.string());
 }
 
 }  // namespace convoy::run

@@ -75,7 +75,7 @@ Vec3 LeaderPoseAt(std::uint64_t tick) {
   return Vec3(0.6 + 0.01 * t, 0.4 - 0.02 * t, 0.001 * t);
 }
 
-void ExpectSameAnswer(const TorqueAnswer& a, const TorqueAnswer& b) {
+void ExpectSameAnswer(const domain::TorqueAnswer& a, const domain::TorqueAnswer& b) {
   EXPECT_EQ(a.tick, b.tick);
   EXPECT_EQ(a.tau_nm, b.tau_nm);
   EXPECT_EQ(a.z_hat, b.z_hat);
@@ -92,7 +92,7 @@ TEST(AgentLoopTest, WaitsForAnAssignmentAndAnswersNothing) {
   EXPECT_EQ(loop.OnPose(Pose(1, 0, LeaderPoseAt(0)), 0), PoseVerdict::kAccepted);
   const LoopOutput out = loop.Poll(1 * kMs);
   EXPECT_FALSE(out.publish);
-  EXPECT_EQ(loop.status().mode, Mode::kWaitingAssignment);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kWaitingAssignment);
   EXPECT_FALSE(loop.NextWakeNs(1 * kMs).has_value());
 }
 
@@ -103,7 +103,7 @@ TEST(AgentLoopTest, LeaderMatchesAgentCoreAndDuplicateTickIsAnsweredFromCache) {
   loop.Assign(LeaderAssignment(), origin_ns, 0);
   reference.Assign(LeaderAssignment());
 
-  TorqueAnswer answer_of_tick1;
+  domain::TorqueAnswer answer_of_tick1;
   std::int64_t now = 0;
   for (std::uint64_t k = 0; k < 3; ++k) {
     now += kTickNs;
@@ -141,7 +141,7 @@ TEST(AgentLoopTest, LeaderMatchesAgentCoreAndDuplicateTickIsAnsweredFromCache) {
   EXPECT_EQ(loop.OnPose(Pose(1, 0, LeaderPoseAt(0)), now + 1), PoseVerdict::kStale);
   EXPECT_FALSE(loop.Poll(now + 1).publish);
   EXPECT_EQ(loop.status().rejected.stale, 1u);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
   EXPECT_EQ(loop.status().step_status, control::StepStatus::kOk);
 }
 
@@ -222,7 +222,7 @@ TEST(AgentLoopTest, FollowerWaitsForItsLeadersPoseOfTheSameTick) {
   ASSERT_TRUE(out.publish);
   expected = reference.Step(0.01, own1, LeaderPoseAt(0), 0.01);
   EXPECT_EQ(out.torques.tau_nm, expected.control.tau_nm);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
 }
 
 TEST(AgentLoopTest, AssignmentEpochsOlderThanTheOneInForceAreIgnored) {
@@ -260,10 +260,10 @@ TEST(AgentLoopTest, OutGetsZeroTorqueWithoutAControllerStep) {
     EXPECT_FALSE(out.torques.step_status.has_value());  // STEP_NOT_RUN
   }
   EXPECT_EQ(loop.status().steps, 0u);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
   // Out needs no poses: no watchdog.
   EXPECT_FALSE(loop.Poll(10'000 * kMs).publish);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
 }
 
 // Planar model of the robot (Eq. 2), semi-implicit Euler substeps.
@@ -313,7 +313,7 @@ TEST(AgentLoopTest, StaleLeaderPutsTheFollowerInSafeStopWhichBrakesToStandstill)
     return out;
   };
   for (int i = 0; i < 100; ++i) tick(true);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
   const double speed_at_loss = robot.Speed();
   EXPECT_GT(speed_at_loss, 0.1);
 
@@ -322,7 +322,7 @@ TEST(AgentLoopTest, StaleLeaderPutsTheFollowerInSafeStopWhichBrakesToStandstill)
   bool saw_safe_stop = false;
   for (int i = 0; i < 300; ++i) {
     const LoopOutput out = tick(false);
-    if (loop.status().mode == Mode::kSafeStop) {
+    if (loop.status().mode == domain::AgentMode::kSafeStop) {
       if (!saw_safe_stop) {
         EXPECT_LE(now, 100 * kTickNs + 500 * kMs + 60 * kMs + kTickNs);
         EXPECT_TRUE(loop.status().leader_pose_stale);
@@ -344,7 +344,7 @@ TEST(AgentLoopTest, StaleLeaderPutsTheFollowerInSafeStopWhichBrakesToStandstill)
 
   // The leader's pose returns: safe stop ends, the follower law runs again.
   for (int i = 0; i < 5; ++i) tick(true);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
   EXPECT_FALSE(loop.status().leader_pose_stale);
 }
 
@@ -367,7 +367,7 @@ TEST(AgentLoopTest, StaleOwnPoseGivesOneZeroTorqueAnswerAndSafeStop) {
   EXPECT_EQ(out.torques.tick, 9u);
   EXPECT_EQ(out.torques.tau_nm, Vec3::Zero());
   EXPECT_FALSE(out.torques.step_status.has_value());
-  EXPECT_EQ(loop.status().mode, Mode::kSafeStop);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kSafeStop);
   EXPECT_TRUE(loop.status().own_pose_stale);
   EXPECT_EQ(loop.status().tau_nm, Vec3::Zero());
   EXPECT_FALSE(loop.Poll(*wake + 100 * kMs).publish);  // once
@@ -380,7 +380,7 @@ TEST(AgentLoopTest, StaleOwnPoseGivesOneZeroTorqueAnswerAndSafeStop) {
   loop.OnPose(Pose(1, 0, LeaderPoseAt(0)), now);
   out = loop.Poll(now);
   ASSERT_TRUE(out.publish);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
   const AgentStep expected = reference.Step(0.0, LeaderPoseAt(0), Vec3::Zero(), 0.01);
   EXPECT_EQ(out.torques.tau_nm, expected.control.tau_nm);
   EXPECT_EQ(out.torques.z_hat, expected.control.z_hat);
@@ -390,9 +390,9 @@ TEST(AgentLoopTest, NoPoseAfterTheAssignmentIsSafeStopWithoutAnAnswer) {
   AgentLoop loop(ParamsOf(1), LoopConfig(1));
   loop.Assign(LeaderAssignment(), 0, 1000 * kMs);
   EXPECT_FALSE(loop.Poll(1400 * kMs).publish);
-  EXPECT_EQ(loop.status().mode, Mode::kRunning);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
   EXPECT_FALSE(loop.Poll(1501 * kMs).publish);  // nothing answered yet: no tick to answer
-  EXPECT_EQ(loop.status().mode, Mode::kSafeStop);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kSafeStop);
   EXPECT_TRUE(loop.status().own_pose_stale);
 }
 

@@ -6,6 +6,8 @@
 
 #include <limits>
 
+#include "convoy/convert/record.hpp"
+
 namespace convoy::convert {
 namespace {
 
@@ -141,8 +143,98 @@ TEST(Convert, EnumsMapBothWays) {
   for (domain::Role role : {domain::Role::kLeader, domain::Role::kFollower, domain::Role::kOut}) {
     EXPECT_EQ(FromMsg(ToMsg(role)), role);
   }
-  EXPECT_EQ(ToMsg(control::StepStatus::kDegenerateGeometry), msg::STEP_DEGENERATE_GEOMETRY);
-  EXPECT_EQ(ToMsg(control::StepStatus::kOk), msg::STEP_OK);
+  EXPECT_EQ(ToMsg(std::optional(control::StepStatus::kDegenerateGeometry)),
+            msg::STEP_DEGENERATE_GEOMETRY);
+  EXPECT_EQ(ToMsg(std::optional(control::StepStatus::kOk)), msg::STEP_OK);
+}
+
+domain::TorqueAnswer SomeAnswer() {
+  domain::TorqueAnswer a;
+  a.robot_id = 3;
+  a.tick = 41;
+  a.tau_nm = {0.1, -0.2, 0.3};
+  a.role = domain::Role::kFollower;
+  a.leader_id = 2;
+  a.epoch = 5;
+  a.step_status = control::StepStatus::kDegenerateGeometry;
+  a.saturated = true;
+  a.reference = {0.4, 0.7, 0.0};
+  a.z_hat = {1, 2, 3};
+  a.e_hat2 = {4, 5, 6};
+  a.pose = {7, 8, 9};
+  a.leader_pose = {10, 11, 12};
+  return a;
+}
+
+TEST(Convert, TorqueAnswerRoundTripsEveryField) {
+  const domain::TorqueAnswer sent = SomeAnswer();
+  std::string why;
+  const std::optional<domain::TorqueAnswer> back = FromMsg(ToMsg(sent), &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_EQ(back->robot_id, sent.robot_id);
+  EXPECT_EQ(back->tick, sent.tick);
+  EXPECT_EQ(back->tau_nm, sent.tau_nm);
+  EXPECT_EQ(back->role, sent.role);
+  EXPECT_EQ(back->leader_id, sent.leader_id);
+  EXPECT_EQ(back->epoch, sent.epoch);
+  EXPECT_EQ(back->step_status, sent.step_status);
+  EXPECT_EQ(back->saturated, sent.saturated);
+  EXPECT_EQ(back->reference, sent.reference);
+  EXPECT_EQ(back->z_hat, sent.z_hat);
+  EXPECT_EQ(back->e_hat2, sent.e_hat2);
+  EXPECT_EQ(back->pose, sent.pose);
+  EXPECT_EQ(back->leader_pose, sent.leader_pose);
+}
+
+TEST(Convert, TorqueAnswerRejectsNonFiniteValuesAndUnknownEnums) {
+  std::string why;
+  msg::WheelTorques nan_torque = ToMsg(SomeAnswer());
+  nan_torque.tau2_nm(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_FALSE(FromMsg(nan_torque, &why));
+  EXPECT_NE(why.find("finite"), std::string::npos) << why;
+  msg::WheelTorques inf_pose = ToMsg(SomeAnswer());
+  inf_pose.leader_pose()[1] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(FromMsg(inf_pose, &why));
+  msg::WheelTorques bad_role = ToMsg(SomeAnswer());
+  bad_role.role(static_cast<msg::RobotRole>(17));
+  EXPECT_FALSE(FromMsg(bad_role, &why));
+  EXPECT_NE(why.find("role"), std::string::npos) << why;
+  msg::WheelTorques bad_status = ToMsg(SomeAnswer());
+  bad_status.step_status(static_cast<msg::ControllerStepStatus>(17));
+  EXPECT_FALSE(FromMsg(bad_status, &why));
+  EXPECT_NE(why.find("step_status"), std::string::npos) << why;
+}
+
+TEST(Convert, RobotTickRoundTripsThroughTheRecord) {
+  domain::RobotTick sent;
+  sent.t_s = 2.5;
+  sent.robot_id = 4;
+  sent.role = domain::Role::kLeader;
+  sent.leader_id = 0;
+  sent.q = {1, 2, 3};
+  sent.reference = {4, 5, 6};
+  sent.error = {7, 8, 9};
+  sent.tau_nm = {0.1, 0.2, 0.3};
+  sent.z_hat = {10, 11, 12};
+  sent.e_hat2 = {13, 14, 15};
+  sent.saturated = true;
+  sent.status = std::nullopt;  // no step ran: STEP_STATUS_UNSPECIFIED
+  record::proto::RobotTick wire;
+  ToProto(sent, &wire);
+  EXPECT_EQ(wire.step_status(), record::proto::STEP_STATUS_UNSPECIFIED);
+  const std::optional<domain::RobotTick> back = FromProto(wire, 2.5);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->t_s, sent.t_s);
+  EXPECT_EQ(back->robot_id, sent.robot_id);
+  EXPECT_EQ(back->role, sent.role);
+  EXPECT_EQ(back->q, sent.q);
+  EXPECT_EQ(back->reference, sent.reference);
+  EXPECT_EQ(back->error, sent.error);
+  EXPECT_EQ(back->tau_nm, sent.tau_nm);
+  EXPECT_EQ(back->z_hat, sent.z_hat);
+  EXPECT_EQ(back->e_hat2, sent.e_hat2);
+  EXPECT_EQ(back->saturated, sent.saturated);
+  EXPECT_EQ(back->status, sent.status);
 }
 
 }  // namespace

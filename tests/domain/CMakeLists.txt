@@ -1,6 +1,6 @@
 # convoy::domain and convoy::convert: every enum's string table and its wire and record forms,
 # round trip and exhaustive (a value added to an enum without its conversions fails here).
 add_executable(convoy_domain_tests enums_test.cpp)
-target_link_libraries(convoy_domain_tests PRIVATE convoy::domain GTest::gtest_main)
+target_link_libraries(convoy_domain_tests PRIVATE convoy::domain convoy::convert GTest::gtest_main)
 convoy_strict_warnings(convoy_domain_tests)
 gtest_discover_tests(convoy_domain_tests PROPERTIES LABELS unit)

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -294,8 +295,8 @@ TEST(PlantApp, SilentRobotCountsDeadlineMissesAndTheRunFinishes) {
   EXPECT_EQ(app.deadline_misses_per_robot()[1], 149u);  // ticks 51..199
   EXPECT_EQ(app.deadline_misses(), 149u);
   int miss_events = 0;
-  for (const run::RunEvent& e : app.summary().events) {
-    if (e.kind != "deadline_miss") continue;
+  for (const domain::RunEvent& e : app.summary().events) {
+    if (domain::ToString(e.kind) != std::string("deadline_miss")) continue;
     ++miss_events;
     EXPECT_EQ(e.robot_id, 2);
     EXPECT_EQ(e.detail, "tick 51; 1 consecutive");
@@ -365,8 +366,8 @@ TEST(PlantApp, RealTimeModeRunsOnTheWallClock) {
   EXPECT_EQ(app.ticks_done(), 100u);
   EXPECT_GE(wall_s, 0.95);  // ~1 s of sim time took ~1 s of wall time
   bool stats = false;
-  for (const run::RunEvent& e : app.summary().events) {
-    if (e.kind == "realtime_stats") stats = true;
+  for (const domain::RunEvent& e : app.summary().events) {
+    if (domain::ToString(e.kind) == std::string("realtime_stats")) stats = true;
   }
   EXPECT_TRUE(stats);
   // Agents answer within ~0.1 ms: hardly any tick should see torques older than k - 1.
@@ -374,6 +375,12 @@ TEST(PlantApp, RealTimeModeRunsOnTheWallClock) {
 }
 
 // ---- the recorder's account (msg::RecordSummary) in the summary ----
+
+std::set<int> RobotIds(const scenario::Scenario& scenario) {
+  std::set<int> ids;
+  for (const scenario::RobotConfig& robot : scenario.robots) ids.insert(robot.id);
+  return ids;
+}
 
 msg::RecordSummary RecordSummaryOf(
     std::int64_t ticks, const std::vector<std::pair<std::uint32_t, std::int64_t>>& gaps) {
@@ -393,7 +400,7 @@ TEST(RecordingFromMessage, AcceptsEveryRobotOfTheScenarioOnce) {
   const scenario::Scenario scenario = PaperSim(1.0);
   std::string why;
   const auto recording =
-      RecordingFromMessage(RecordSummaryOf(100, {{1, 0}, {2, 3}}), scenario, &why);
+      convert::FromMsg(RecordSummaryOf(100, {{1, 0}, {2, 3}}), RobotIds(scenario), &why);
   ASSERT_TRUE(recording) << why;
   EXPECT_EQ(recording->recorder, "convoy-record");
   EXPECT_EQ(recording->record_path, "/runs/x/run.record");
@@ -413,7 +420,7 @@ TEST(RecordingFromMessage, RejectsWhatDoesNotFitTheScenario) {
   };
   for (const auto& [message, expected] : cases) {
     std::string why;
-    EXPECT_FALSE(RecordingFromMessage(message, scenario, &why)) << expected;
+    EXPECT_FALSE(convert::FromMsg(message, RobotIds(scenario), &why)) << expected;
     EXPECT_NE(why.find(expected), std::string::npos) << why;
   }
 }
@@ -447,8 +454,8 @@ class TestRecorder {
 };
 
 bool HasEvent(const run::RunSummary& summary, const std::string& kind) {
-  for (const run::RunEvent& e : summary.events) {
-    if (e.kind == kind) return true;
+  for (const domain::RunEvent& e : summary.events) {
+    if (domain::ToString(e.kind) == kind) return true;
   }
   return false;
 }

@@ -19,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace pb = record::proto;
+using TickSample = domain::RobotTick;
 using launcher::RunSimulation;
 using launcher::SimulationOptions;
 using record::RecordReader;
@@ -31,16 +32,17 @@ TEST(RecordSim, PaperSimRecordHoldsEveryTickAsOnSampleSawIt) {
   fs::create_directories(dir);
   const fs::path path = dir / "run.record";
 
-  std::vector<TickSample> samples;
+  // The samples as the run's account handed them to its sinks, and the record sink beside.
+  struct Collector final : RunSink {
+    std::vector<TickSample> samples;
+    void OnRobotTick(const TickSample& s) override { samples.push_back(s); }
+    void OnEvent(const domain::RunEvent&) override {}
+  } collector;
+  std::vector<TickSample>& samples = collector.samples;
   RecordSink sink(path, sc, PlantKind::kModel, "sim");
   SimulationOptions options;
-  options.on_sample = [&](const TickSample& s) {
-    samples.push_back(s);
-    sink.Add(s);
-  };
-  const RunSummary summary = RunSimulation(sc, options);
-  for (const RunEvent& event : summary.events) sink.AddEvent(event);
-  sink.Finish(summary.wall_s);
+  options.sinks = {&collector, &sink};
+  const RunSummary summary = RunSimulation(sc, options);  // finishes the sink too
   ASSERT_EQ(summary.ticks, 6000);
   ASSERT_EQ(samples.size(), 12000u);
 
@@ -109,7 +111,7 @@ TEST(RecordSim, PaperSimRecordHoldsEveryTickAsOnSampleSawIt) {
   std::size_t events = 0;
   while (status == RecordReader::Status::kRecord && r.has_event()) {
     ASSERT_LT(events, summary.events.size());
-    EXPECT_EQ(r.event().kind(), summary.events[events].kind);
+    EXPECT_EQ(r.event().kind(), domain::ToString(summary.events[events].kind));
     ++events;
     status = reader.Next(r);
   }
@@ -154,10 +156,10 @@ TEST(RecordSim, EventsGoAfterThePendingTickAndGapsAreCounted) {
     TickSample s;
     s.robot_id = sc.robots[0].id;
     s.t_s = 0.0;
-    sink.Add(s);
-    sink.AddEvent({0.005, "robot_lost", 2, "lost"});
+    sink.OnRobotTick(s);
+    sink.OnEvent({0.005, domain::EventKind::kRobotLost, 2, "lost"});
     s.t_s = 0.01;
-    sink.Add(s);
+    sink.OnRobotTick(s);
     sink.Finish(1.25);
     EXPECT_EQ(sink.ticks_written(), 2);
   }

@@ -6,9 +6,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include "convoy/launcher/simulation.hpp"
+#include "convoy/run/tick_csv.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::launcher {
@@ -16,10 +18,22 @@ namespace {
 
 using run::PlantKind;
 using run::RobotSummary;
-using run::RunEvent;
+using domain::RunEvent;
 using run::RunSummary;
 using run::TickCsvWriter;
-using run::TickSample;
+using TickSample = domain::RobotTick;
+
+// Hands every robot-tick of a run to a function.
+class SampleSink final : public run::RunSink {
+ public:
+  explicit SampleSink(std::function<void(const TickSample&)> on_sample)
+      : on_sample_(std::move(on_sample)) {}
+  void OnRobotTick(const TickSample& sample) override { on_sample_(sample); }
+  void OnEvent(const domain::RunEvent&) override {}
+
+ private:
+  std::function<void(const TickSample&)> on_sample_;
+};
 
 std::filesystem::path ScenarioFile(const std::string& name) {
   return std::filesystem::path(CONVOY_SCENARIO_DIR) / (name + ".pbtxt");
@@ -85,7 +99,7 @@ TEST(Simulation, ScriptedLossRechainsAndReconverges) {
   const RunSummary s = RunScenario("convoy-10-loss", PlantKind::kBullet);
   auto has_event = [&](const std::string& kind, int robot, const std::string& detail) {
     for (const RunEvent& e : s.events) {
-      if (e.kind == kind && e.robot_id == robot && e.detail == detail) return true;
+      if (domain::ToString(e.kind) == kind && e.robot_id == robot && e.detail == detail) return true;
     }
     return false;
   };
@@ -128,13 +142,14 @@ TEST(Simulation, TickSamplesCoverEveryRobotAtEveryTick) {
   long samples = 0;
   double last_t = -1.0;
   bool monotonic = true;
-  options.on_sample = [&](const TickSample& sample) {
+  SampleSink sink([&](const TickSample& sample) {
     ++samples;
     monotonic = monotonic && sample.t_s >= last_t;
     last_t = sample.t_s;
     ASSERT_TRUE(sample.tau_nm.allFinite());
     ASSERT_LE(sample.tau_nm.cwiseAbs().maxCoeff(), 1.4 + 1e-12);
-  };
+  });
+  options.sinks.push_back(&sink);
   const RunSummary s = RunSimulation(sc, options);
   EXPECT_EQ(samples, s.ticks * 2);
   EXPECT_TRUE(monotonic);
@@ -147,8 +162,8 @@ TEST(Simulation, CsvWriterWritesHeaderAndOneRowPerSample) {
     TickSample sample;
     sample.robot_id = 3;
     sample.role = domain::Role::kFollower;
-    csv.Write(sample);
-    csv.Write(sample);
+    csv.OnRobotTick(sample);
+    csv.OnRobotTick(sample);
     csv.Flush();
   }
   std::ifstream in(path);

@@ -34,16 +34,21 @@ void AllAlive(HealthMonitor& monitor, int n) {
 
 std::vector<std::string> Kinds(const HealthOutcome& outcome) {
   std::vector<std::string> kinds;
-  for (const SupervisorEvent& event : outcome.events) kinds.push_back(event.kind);
+  for (const SupervisorEvent& event : outcome.events) kinds.push_back(domain::ToString(event.kind));
   return kinds;
 }
 
 const SupervisorEvent* FindEvent(const HealthOutcome& outcome, const std::string& kind,
                                  int robot_id) {
   for (const SupervisorEvent& event : outcome.events) {
-    if (event.kind == kind && event.robot_id == robot_id) return &event;
+    if (domain::ToString(event.kind) == kind && event.robot_id == robot_id) return &event;
   }
   return nullptr;
+}
+
+const SupervisorEvent* FindEvent(const HealthOutcome& outcome, domain::EventKind kind,
+                                 int robot_id) {
+  return FindEvent(outcome, domain::ToString(kind), robot_id);
 }
 
 TEST(HealthMonitor, StartsWithTheConfiguredFormationAwaitingEveryRobot) {
@@ -67,7 +72,7 @@ TEST(HealthMonitor, LostRobotIsRechainedAroundAndPublished) {
   EXPECT_EQ(Kinds(lost), (std::vector<std::string>{"robot_lost", "rechained", "rechained"}));
   EXPECT_EQ(lost.events[0].robot_id, 5);
   EXPECT_EQ(lost.events[0].detail, "status liveliness lost");
-  const SupervisorEvent* rechained = FindEvent(lost, kEventRechained, 6);
+  const SupervisorEvent* rechained = FindEvent(lost, domain::EventKind::kRechained, 6);
   ASSERT_NE(rechained, nullptr);
   EXPECT_EQ(rechained->detail, "follower of 5 -> follower of 4");
   EXPECT_EQ(monitor.plan().AssignmentOf(5).role, Role::kOut);
@@ -136,7 +141,7 @@ TEST(HealthMonitor, RemovedRobotStaysOutWhileAliveUntilReinserted) {
   EXPECT_EQ(removed.publish, (std::vector<int>{3, 4}));
   ASSERT_FALSE(removed.events.empty());
   const SupervisorEvent& accepted = removed.events.back();
-  EXPECT_EQ(accepted.kind, kEventCommand);
+  EXPECT_EQ(accepted.kind, domain::EventKind::kCommand);
   EXPECT_EQ(accepted.robot_id, 3);
   EXPECT_EQ(DetailValue(accepted.detail, "request"), 77u);
   EXPECT_EQ(DetailValue(accepted.detail, "epoch"), 2u);
@@ -156,7 +161,7 @@ TEST(HealthMonitor, RemovedRobotStaysOutWhileAliveUntilReinserted) {
 
   const HealthOutcome reinserted = monitor.Reinsert(3, 79);
   EXPECT_EQ(reinserted.publish, (std::vector<int>{3, 4}));
-  EXPECT_EQ(reinserted.events.back().kind, kEventCommand);
+  EXPECT_EQ(reinserted.events.back().kind, domain::EventKind::kCommand);
   EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 2);
   EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 3);
   EXPECT_FALSE(monitor.removed(3));
@@ -186,7 +191,7 @@ TEST(HealthMonitor, StartupGraceMarksSilentRobotsLostOnce) {
   const HealthOutcome over = monitor.Tick(100.0 + kGraceS);
   EXPECT_TRUE(monitor.startup_grace_over());
   EXPECT_EQ(over.publish, (std::vector<int>{3, 4}));
-  const SupervisorEvent* lost = FindEvent(over, kEventRobotLost, 3);
+  const SupervisorEvent* lost = FindEvent(over, domain::EventKind::kRobotLost, 3);
   ASSERT_NE(lost, nullptr);
   EXPECT_NE(lost->detail.find("startup grace"), std::string::npos) << lost->detail;
   EXPECT_EQ(monitor.health(3), RobotHealth::kLost);
@@ -204,7 +209,7 @@ TEST(HealthMonitor, UnknownRobotCommandsAreRejected) {
         monitor.SetFormation(42, control::FormationReference{}, 7)}) {
     EXPECT_TRUE(outcome.publish.empty());
     ASSERT_EQ(outcome.events.size(), 1u);
-    EXPECT_EQ(outcome.events[0].kind, kEventCommandRejected);
+    EXPECT_EQ(outcome.events[0].kind, domain::EventKind::kCommandRejected);
     EXPECT_EQ(outcome.events[0].robot_id, 42);
     EXPECT_NE(outcome.events[0].detail.find("unknown robot"), std::string::npos);
     EXPECT_TRUE(DetailValue(outcome.events[0].detail, "request").has_value());
@@ -236,7 +241,7 @@ TEST(HealthMonitor, SetFormationValidatesAndRepublishes) {
   for (const control::FormationReference& bad : {zero, too_wide, nan}) {
     const HealthOutcome rejected = monitor.SetFormation(3, bad, 12);
     ASSERT_EQ(rejected.events.size(), 1u);
-    EXPECT_EQ(rejected.events[0].kind, kEventCommandRejected);
+    EXPECT_EQ(rejected.events[0].kind, domain::EventKind::kCommandRejected);
     EXPECT_TRUE(rejected.publish.empty());
   }
   EXPECT_EQ(monitor.plan().epoch(), 2u);

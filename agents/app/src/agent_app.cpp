@@ -33,22 +33,6 @@ std::int64_t NowNs() {
       .count();
 }
 
-msg::ControllerStepStatus StepStatusMsg(const std::optional<control::StepStatus>& status) {
-  return status ? convert::ToMsg(*status) : msg::STEP_NOT_RUN;
-}
-
-msg::AgentMode ModeMsg(Mode mode) {
-  switch (mode) {
-    case Mode::kRunning:
-      return msg::MODE_RUNNING;
-    case Mode::kSafeStop:
-      return msg::MODE_SAFE_STOP;
-    case Mode::kWaitingAssignment:
-      return msg::MODE_WAITING_ASSIGNMENT;
-  }
-  return msg::MODE_WAITING_ASSIGNMENT;
-}
-
 template <typename Array>
 void CopyVec3(const control::Vec3& v, Array& out) {
   out[0] = v.x();
@@ -115,24 +99,9 @@ class AgentApp::Edge {
     return poses_.SetOnlyRobotIds(robot_ids);
   }
 
-  bool WriteTorques(const TorqueAnswer& answer) {
-    msg::WheelTorques& m = torques_msg_;
-    m.robot_id(static_cast<std::uint32_t>(answer.robot_id));
-    m.tick(answer.tick);
-    m.tau1_nm(answer.tau_nm.x());
-    m.tau2_nm(answer.tau_nm.y());
-    m.tau3_nm(answer.tau_nm.z());
-    m.role(convert::ToMsg(answer.role));
-    m.leader_id(static_cast<std::uint32_t>(answer.leader_id));
-    m.assignment_epoch(answer.epoch);
-    m.step_status(StepStatusMsg(answer.step_status));
-    m.saturated(answer.saturated);
-    CopyVec3(answer.reference, m.reference());
-    CopyVec3(answer.z_hat, m.z_hat());
-    CopyVec3(answer.e_hat2, m.e_hat2());
-    CopyVec3(answer.pose, m.pose());
-    CopyVec3(answer.leader_pose, m.leader_pose());
-    return torques_.Write(m);
+  bool WriteTorques(const domain::TorqueAnswer& answer) {
+    torques_msg_ = convert::ToMsg(answer);
+    return torques_.Write(torques_msg_);
   }
 
   bool WriteStatus(const LoopStatus& s, std::int64_t loop_time_ns) {
@@ -140,8 +109,8 @@ class AgentApp::Edge {
     m.robot_id(static_cast<std::uint32_t>(app_.config_.robot_id));
     m.tick(s.tick);
     m.stamp_ns(s.stamp_ns);
-    m.mode(ModeMsg(s.mode));
-    m.step_status(StepStatusMsg(s.step_status));
+    m.mode(convert::ToMsg(s.mode));
+    m.step_status(convert::ToMsg(s.step_status));
     m.role(convert::ToMsg(s.role));
     m.leader_id(static_cast<std::uint32_t>(s.leader_id));
     m.assignment_epoch(s.epoch);
@@ -161,13 +130,10 @@ class AgentApp::Edge {
   bool AssertLiveliness() { return status_.AssertLiveliness(); }
 
   // A run event of this robot (rare: mode changes), for the plant's summary and the record.
-  bool WriteEvent(std::int64_t stamp_ns, const char* kind, const std::string& detail) {
-    msg::RunEvent m;
-    m.stamp_ns(stamp_ns);
-    m.kind(kind);
-    m.robot_id(static_cast<std::uint32_t>(app_.config_.robot_id));
-    m.detail(detail.substr(0, 255));
-    return events_.Write(m);
+  bool WriteEvent(std::int64_t stamp_ns, domain::EventKind kind, const std::string& detail) {
+    domain::RunEvent event{static_cast<double>(stamp_ns) * 1e-9, kind, app_.config_.robot_id,
+                           detail};
+    return events_.Write(convert::ToMsg(event));
   }
 
  private:
@@ -305,7 +271,7 @@ int AgentApp::Run() {
   std::int64_t last_status_ns = 0, last_assert_ns = 0;
   std::int64_t last_loop_time_ns = 0;  // of the last answer; repeated by the periodic status
   std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
-  Mode logged_mode = loop.status().mode;
+  domain::AgentMode logged_mode = loop.status().mode;
   bool safe_stop_reported = false;  // the current safe stop's event was published
 
   const auto publish_status = [&](std::int64_t now_ns, std::int64_t loop_time_ns) {
@@ -412,7 +378,7 @@ int AgentApp::Run() {
 
     const LoopStatus& status = loop.status();
     if (status.mode != logged_mode) {
-      spdlog::log(status.mode == Mode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
+      spdlog::log(status.mode == domain::AgentMode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
                   "agent {}: mode {} -> {}{}{}", robot_id, ToString(logged_mode),
                   ToString(status.mode), status.own_pose_stale ? " (own pose stale)" : "",
                   status.leader_pose_stale ? " (leader pose stale)" : "");
@@ -420,14 +386,16 @@ int AgentApp::Run() {
       // and left. Stamped with the sim time of the last pose tick the loop saw. Not before the
       // first controller step: an agent assigned before the plant's first tick brakes while it
       // waits (no pose yet), which is the run not having started rather than a fault.
-      const bool entered = status.mode == Mode::kSafeStop;
-      const bool left = logged_mode == Mode::kSafeStop;
+      const bool entered = status.mode == domain::AgentMode::kSafeStop;
+      const bool left = logged_mode == domain::AgentMode::kSafeStop;
       if ((entered && status.steps > 0) || (left && safe_stop_reported)) {
         safe_stop_reported = entered;
         std::string why = entered ? "braking to standstill:" : "running again";
         if (entered && status.own_pose_stale) why += " own pose stale";
         if (entered && status.leader_pose_stale) why += " leader pose stale";
-        if (!edge_->WriteEvent(status.stamp_ns, entered ? "safe_stop" : "safe_stop_left", why)) {
+        if (!edge_->WriteEvent(status.stamp_ns,
+                              entered ? domain::EventKind::kSafeStop : domain::EventKind::kSafeStopLeft,
+                              why)) {
           spdlog::warn("agent {}: the safe-stop event was refused", robot_id);
         }
       }

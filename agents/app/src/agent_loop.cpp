@@ -38,18 +38,6 @@ void AgentLoopConfig::Validate() const {
   }
 }
 
-const char* ToString(Mode mode) {
-  switch (mode) {
-    case Mode::kRunning:
-      return "running";
-    case Mode::kSafeStop:
-      return "safe_stop";
-    case Mode::kWaitingAssignment:
-      return "waiting_assignment";
-  }
-  return "unknown";
-}
-
 const char* ToString(PoseVerdict verdict) {
   switch (verdict) {
     case PoseVerdict::kAccepted:
@@ -102,8 +90,8 @@ AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment, 
     leader_ref_wall_ns_ = now_ns;
     leader_gone_ = false;
   }
-  if (!Watched() || status_.mode == Mode::kWaitingAssignment) {
-    status_.mode = Mode::kRunning;
+  if (!Watched() || status_.mode == domain::AgentMode::kWaitingAssignment) {
+    status_.mode = domain::AgentMode::kRunning;
     status_.own_pose_stale = status_.leader_pose_stale = false;
     brake_assigned_ = false;
   }
@@ -204,8 +192,8 @@ bool AgentLoop::LeaderFresh(std::int64_t now_ns) const {
 }
 
 void AgentLoop::EnterSafeStop(bool own_stale, bool leader_stale) {
-  if (status_.mode != Mode::kSafeStop) {
-    status_.mode = Mode::kSafeStop;
+  if (status_.mode != domain::AgentMode::kSafeStop) {
+    status_.mode = domain::AgentMode::kSafeStop;
     ++status_.safe_stop_entries;
     brake_assigned_ = false;
   }
@@ -214,23 +202,13 @@ void AgentLoop::EnterSafeStop(bool own_stale, bool leader_stale) {
 }
 
 void AgentLoop::LeaveSafeStop() {
-  status_.mode = Mode::kRunning;
+  status_.mode = domain::AgentMode::kRunning;
   status_.own_pose_stale = status_.leader_pose_stale = false;
   brake_assigned_ = false;
   // A fresh controller: the estimates from before the outage describe another motion.
   const domain::Assignment assignment = core_.assignment();
   core_.Assign(domain::Assignment{});  // role out: the next Assign is a role change, which resets
   core_.Assign(assignment);
-}
-
-TorqueAnswer AgentLoop::BaseAnswer(std::uint64_t tick) const {
-  TorqueAnswer answer;
-  answer.robot_id = config_.robot_id;
-  answer.tick = tick;
-  answer.role = core_.assignment().role;
-  answer.leader_id = answer.role == domain::Role::kFollower ? core_.assignment().leader_id : 0;
-  answer.epoch = core_.assignment().epoch;
-  return answer;
 }
 
 void AgentLoop::Record(const AgentStep& step, const LoopOutput& output) {
@@ -249,7 +227,7 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
   const domain::Role role = core_.assignment().role;
   AgentStep step;
   if (role == domain::Role::kOut) {
-    out.torques = BaseAnswer(own_.tick);  // zero torque, no step
+    out.torques = core_.Answer(own_.tick, nullptr);  // zero torque, no step
   } else {
     bool leader_ok = true;
     control::Vec3 leader_q = control::Vec3::Zero();
@@ -269,13 +247,13 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     }
     if (!leader_ok) {
       EnterSafeStop(false, true);
-    } else if (status_.mode == Mode::kSafeStop) {
+    } else if (status_.mode == domain::AgentMode::kSafeStop) {
       LeaveSafeStop();
     }
     status_.own_pose_stale = false;  // an own pose just came
 
     const double t_s = static_cast<double>(own_.stamp_ns - time_origin_ns_) * 1e-9;
-    if (status_.mode == Mode::kSafeStop) {
+    if (status_.mode == domain::AgentMode::kSafeStop) {
       if (!brake_assigned_) {
         // Hold the pose where braking began: the leader law towards a constant reference.
         domain::Assignment hold;
@@ -292,15 +270,9 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     }
     ++status_.steps;
     out.stepped = true;
-    out.torques = BaseAnswer(own_.tick);
-    out.torques.tau_nm = step.control.tau_nm;
-    out.torques.step_status = step.control.status;
-    out.torques.saturated = step.control.saturated;
-    out.torques.reference = step.reference;
-    out.torques.z_hat = step.control.z_hat;
-    out.torques.e_hat2 = step.control.e_hat2;
+    out.torques = core_.Answer(own_.tick, &step);  // the brake's step under the role in force
     out.torques.leader_pose = leader_q;
-    if (status_.mode == Mode::kSafeStop) {
+    if (status_.mode == domain::AgentMode::kSafeStop) {
       // The brake tracks the hold pose, but the answer reports the assignment in force (its
       // role): with the assignment's reference, and the leader's pose last seen, the plant and
       // the recorder measure how far braking left the robot from its formation or trajectory.
@@ -322,7 +294,7 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
 LoopOutput AgentLoop::Poll(std::int64_t now_ns) {
   LoopOutput out;
   if (!has_assignment_) {
-    status_.mode = Mode::kWaitingAssignment;
+    status_.mode = domain::AgentMode::kWaitingAssignment;
     return out;
   }
   if (Watched()) {
@@ -334,7 +306,7 @@ LoopOutput AgentLoop::Poll(std::int64_t now_ns) {
         EnterSafeStop(true, false);
         if (answered_any_) {
           out.publish = true;
-          out.torques = BaseAnswer(answered_tick_);
+          out.torques = core_.Answer(answered_tick_, nullptr);
           out.pose_wall_ns = now_ns;
           cached_ = out.torques;
           Record(AgentStep{}, out);

@@ -1,6 +1,8 @@
 #include "convoy/convert/wire.hpp"
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>
@@ -29,6 +31,17 @@ bool Valid(std::string* why, const char* what, F&& validate) {
   }
 }
 
+template <typename Array>
+void CopyVec3(const control::Vec3& v, Array& out) {
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+}
+
+control::Vec3 Vec3Of(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+
+bool AllFinite(const control::Vec3& v) { return v.allFinite(); }
+
 }  // namespace
 
 msg::RobotRole ToMsg(domain::Role role) {
@@ -55,8 +68,33 @@ std::optional<domain::Role> FromMsg(msg::RobotRole role) {
   return std::nullopt;
 }
 
-msg::ControllerStepStatus ToMsg(control::StepStatus status) {
-  switch (status) {
+msg::AgentMode ToMsg(domain::AgentMode mode) {
+  switch (mode) {
+    case domain::AgentMode::kRunning:
+      return msg::MODE_RUNNING;
+    case domain::AgentMode::kSafeStop:
+      return msg::MODE_SAFE_STOP;
+    case domain::AgentMode::kWaitingAssignment:
+      return msg::MODE_WAITING_ASSIGNMENT;
+  }
+  return msg::MODE_WAITING_ASSIGNMENT;
+}
+
+std::optional<domain::AgentMode> FromMsg(msg::AgentMode mode) {
+  switch (mode) {
+    case msg::MODE_RUNNING:
+      return domain::AgentMode::kRunning;
+    case msg::MODE_SAFE_STOP:
+      return domain::AgentMode::kSafeStop;
+    case msg::MODE_WAITING_ASSIGNMENT:
+      return domain::AgentMode::kWaitingAssignment;
+  }
+  return std::nullopt;
+}
+
+msg::ControllerStepStatus ToMsg(std::optional<control::StepStatus> status) {
+  if (!status) return msg::STEP_NOT_RUN;
+  switch (*status) {
     case control::StepStatus::kOk:
       return msg::STEP_OK;
     case control::StepStatus::kInvalidMeasurement:
@@ -67,6 +105,27 @@ msg::ControllerStepStatus ToMsg(control::StepStatus status) {
       return msg::STEP_STEP_MISMATCH;
   }
   return msg::STEP_NOT_RUN;
+}
+
+bool FromMsg(msg::ControllerStepStatus wire, std::optional<control::StepStatus>& status) {
+  switch (wire) {
+    case msg::STEP_OK:
+      status = control::StepStatus::kOk;
+      return true;
+    case msg::STEP_INVALID_MEASUREMENT:
+      status = control::StepStatus::kInvalidMeasurement;
+      return true;
+    case msg::STEP_DEGENERATE_GEOMETRY:
+      status = control::StepStatus::kDegenerateGeometry;
+      return true;
+    case msg::STEP_STEP_MISMATCH:
+      status = control::StepStatus::kStepMismatch;
+      return true;
+    case msg::STEP_NOT_RUN:
+      status.reset();
+      return true;
+  }
+  return false;
 }
 
 msg::FormationReference ToMsg(const control::FormationReference& r) {
@@ -233,6 +292,143 @@ std::optional<domain::Assignment> FromMsg(const msg::Assignment& m, std::string*
     a.trajectory = std::move(*trajectory);
   }
   return a;
+}
+
+msg::WheelTorques ToMsg(const domain::TorqueAnswer& answer) {
+  msg::WheelTorques m;
+  m.robot_id(static_cast<std::uint32_t>(answer.robot_id));
+  m.tick(answer.tick);
+  m.tau1_nm(answer.tau_nm.x());
+  m.tau2_nm(answer.tau_nm.y());
+  m.tau3_nm(answer.tau_nm.z());
+  m.role(ToMsg(answer.role));
+  m.leader_id(static_cast<std::uint32_t>(answer.leader_id));
+  m.assignment_epoch(answer.epoch);
+  m.step_status(ToMsg(answer.step_status));
+  m.saturated(answer.saturated);
+  CopyVec3(answer.reference, m.reference());
+  CopyVec3(answer.z_hat, m.z_hat());
+  CopyVec3(answer.e_hat2, m.e_hat2());
+  CopyVec3(answer.pose, m.pose());
+  CopyVec3(answer.leader_pose, m.leader_pose());
+  return m;
+}
+
+std::optional<domain::TorqueAnswer> FromMsg(const msg::WheelTorques& m, std::string* why) {
+  domain::TorqueAnswer a;
+  if (m.robot_id() > static_cast<std::uint32_t>(std::numeric_limits<int>::max()) ||
+      m.leader_id() > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
+    Fail(why, "robot_id or leader_id: expected at most 2^31 - 1");
+    return std::nullopt;
+  }
+  const std::optional<domain::Role> role = FromMsg(m.role());
+  if (!role) {
+    Fail(why, "role: expected ROLE_LEADER, ROLE_FOLLOWER or ROLE_OUT, got " +
+                  std::to_string(static_cast<int>(m.role())));
+    return std::nullopt;
+  }
+  std::optional<control::StepStatus> status;
+  if (!FromMsg(m.step_status(), status)) {
+    Fail(why, "step_status: expected a ControllerStepStatus, got " +
+                  std::to_string(static_cast<int>(m.step_status())));
+    return std::nullopt;
+  }
+  a.robot_id = static_cast<int>(m.robot_id());
+  a.tick = m.tick();
+  a.tau_nm = control::Vec3(m.tau1_nm(), m.tau2_nm(), m.tau3_nm());
+  a.role = *role;
+  a.leader_id = static_cast<int>(m.leader_id());
+  a.epoch = m.assignment_epoch();
+  a.step_status = status;
+  a.saturated = m.saturated();
+  a.reference = Vec3Of(m.reference());
+  a.z_hat = Vec3Of(m.z_hat());
+  a.e_hat2 = Vec3Of(m.e_hat2());
+  a.pose = Vec3Of(m.pose());
+  a.leader_pose = Vec3Of(m.leader_pose());
+  if (!AllFinite(a.tau_nm) || !AllFinite(a.reference) || !AllFinite(a.z_hat) ||
+      !AllFinite(a.e_hat2) || !AllFinite(a.pose) || !AllFinite(a.leader_pose)) {
+    Fail(why, "torques, reference, estimates and poses: expected finite values, got NaN or inf");
+    return std::nullopt;
+  }
+  return a;
+}
+
+msg::RunEvent ToMsg(const domain::RunEvent& event) {
+  msg::RunEvent m;
+  m.stamp_ns(std::llround(event.t_s * 1e9));
+  m.kind(std::string(domain::ToString(event.kind)).substr(0, 31));
+  m.robot_id(static_cast<std::uint32_t>(event.robot_id));
+  m.detail(event.detail.substr(0, 255));
+  return m;
+}
+
+std::optional<domain::RunEvent> FromMsg(const msg::RunEvent& m, std::string* why) {
+  const std::optional<domain::EventKind> kind = domain::EventKindFromString(m.kind().to_string());
+  if (!kind) {
+    Fail(why, "kind: expected a known event kind, got '" + m.kind().to_string() + "'");
+    return std::nullopt;
+  }
+  if (m.robot_id() > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
+    Fail(why, "robot_id: expected at most 2^31 - 1, got " + std::to_string(m.robot_id()));
+    return std::nullopt;
+  }
+  domain::RunEvent event;
+  event.t_s = static_cast<double>(m.stamp_ns()) / 1e9;
+  event.kind = *kind;
+  event.robot_id = static_cast<int>(m.robot_id());
+  event.detail = m.detail().to_string();
+  return event;
+}
+
+msg::RecordSummary ToMsg(const domain::RecordingSummary& recording) {
+  msg::RecordSummary m;
+  m.record_path(recording.record_path.substr(0, 1024));
+  m.ticks_written(recording.ticks_written);
+  for (const auto& [id, gaps] : recording.gaps_per_robot) {
+    if (m.gaps_per_robot().size() >= msg::MAX_RECORDED_ROBOTS) break;
+    msg::RecordedRobotGaps robot_gaps;
+    robot_gaps.robot_id(static_cast<std::uint32_t>(id));
+    robot_gaps.gaps(gaps);
+    m.gaps_per_robot().push_back(robot_gaps);
+  }
+  return m;
+}
+
+std::optional<domain::RecordingSummary> FromMsg(const msg::RecordSummary& message,
+                                                const std::set<int>& robot_ids,
+                                                std::string* why) {
+  domain::RecordingSummary recording;
+  recording.recorder = "convoy-record";
+  recording.record_path = message.record_path().to_string();
+  recording.ticks_written = message.ticks_written();
+  if (recording.ticks_written < 0) {
+    Fail(why, "ticks_written: expected >= 0, got " + std::to_string(recording.ticks_written));
+    return std::nullopt;
+  }
+  for (const msg::RecordedRobotGaps& gaps : message.gaps_per_robot()) {
+    const auto id = static_cast<std::int64_t>(gaps.robot_id());
+    if (id > std::numeric_limits<int>::max() || robot_ids.count(static_cast<int>(id)) == 0) {
+      Fail(why, "gaps_per_robot: robot " + std::to_string(id) + " is not in the scenario");
+      return std::nullopt;
+    }
+    if (gaps.gaps() < 0) {
+      Fail(why, "gaps_per_robot: robot " + std::to_string(id) + ": expected gaps >= 0, got " +
+                    std::to_string(gaps.gaps()));
+      return std::nullopt;
+    }
+    if (!recording.gaps_per_robot.emplace(static_cast<int>(id), gaps.gaps()).second) {
+      Fail(why, "gaps_per_robot: robot " + std::to_string(id) + " listed twice");
+      return std::nullopt;
+    }
+  }
+  for (int id : robot_ids) {
+    if (recording.gaps_per_robot.count(id) == 0) {
+      Fail(why, "gaps_per_robot: robot " + std::to_string(id) + " missing");
+      return std::nullopt;
+    }
+  }
+  return recording;
 }
 
 }  // namespace convoy::convert

@@ -43,28 +43,11 @@ dds::ParticipantConfig ParticipantConfigOf(const CtlOptions& options) {
   return config;
 }
 
-const char* RoleText(msg::RobotRole role) {
-  switch (role) {
-    case msg::ROLE_LEADER:
-      return "leader";
-    case msg::ROLE_FOLLOWER:
-      return "follower";
-    case msg::ROLE_OUT:
-      return "out";
-  }
-  return "?";
-}
-
-const char* ModeText(msg::AgentMode mode) {
-  switch (mode) {
-    case msg::MODE_RUNNING:
-      return "running";
-    case msg::MODE_SAFE_STOP:
-      return "safe_stop";
-    case msg::MODE_WAITING_ASSIGNMENT:
-      return "waiting";
-  }
-  return "?";
+// The text of a wire enum value, "?" for a value out of range (a corrupt or newer sender).
+template <class WireEnum>
+const char* WireText(WireEnum value) {
+  const auto domain_value = convert::FromMsg(value);
+  return domain_value ? domain::ToString(*domain_value) : "?";
 }
 
 std::string AssignmentText(const msg::Assignment& assignment) {
@@ -76,7 +59,7 @@ std::string AssignmentText(const msg::Assignment& assignment) {
                   assignment.formation().theta_rad());
     text += "follower of " + std::to_string(assignment.leader_id()) + formation;
   } else {
-    text += RoleText(assignment.role());
+    text += WireText(assignment.role());
   }
   return text + ", epoch " + std::to_string(assignment.epoch());
 }
@@ -133,13 +116,13 @@ int CtlListImpl(const CtlOptions& options, std::ostream& out) {
     std::string role = "-", leader = "-", epoch = "-", mode = "-", state = "silent", tick = "-",
                 error = "-", rejected = "-";
     if (std::optional<msg::Assignment> assignment = assignments.Latest(id)) {
-      role = RoleText(assignment->role());
+      role = WireText(assignment->role());
       if (assignment->role() == msg::ROLE_FOLLOWER)
         leader = std::to_string(assignment->leader_id());
       epoch = std::to_string(assignment->epoch());
     }
     if (std::optional<msg::AgentStatus> status = statuses.Latest(id)) {
-      mode = ModeText(status->mode());
+      mode = WireText(status->mode());
       tick = std::to_string(status->tick());
       const auto& e = status->e();
       char text[32];
@@ -180,8 +163,8 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
   std::optional<msg::RunEvent> answer;
   dds::Reader<msg::RunEvent>::Options event_options;
   event_options.on_sample = [&](const msg::RunEvent& event, const dds::SampleMeta&) {
-    const std::string kind = event.kind().to_string();
-    if (kind != kEventCommand && kind != kEventCommandRejected) return;
+    const std::optional<domain::EventKind> kind = domain::EventKindFromString(event.kind().to_string());
+    if (kind != domain::EventKind::kCommand && kind != domain::EventKind::kCommandRejected) return;
     if (event.detail().to_string().rfind(prefix, 0) != 0) return;
     std::lock_guard lock(answer_mutex);
     if (!answer) answer = event;
@@ -216,7 +199,8 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
     return 1;
   }
   const std::string detail = reply->detail().to_string();
-  if (reply->kind().to_string() == kEventCommandRejected) {
+  if (domain::EventKindFromString(reply->kind().to_string()) ==
+      domain::EventKind::kCommandRejected) {
     out << "rejected: " << detail << "\n";
     return 1;
   }

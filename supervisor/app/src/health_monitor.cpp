@@ -122,7 +122,7 @@ void HealthMonitor::AddChanges(std::vector<AssignmentChange> changes, HealthOutc
     }
     if (change.old_role != change.new_role || change.old_leader_id != change.new_leader_id) {
       outcome.events.push_back(
-          SupervisorEvent{kEventRechained, change.robot_id, change.Describe()});
+          SupervisorEvent{domain::EventKind::kRechained, change.robot_id, change.Describe()});
     }
     outcome.changes.push_back(std::move(change));
   }
@@ -156,7 +156,7 @@ void HealthMonitor::Rejoin(Robot& robot, double alive_for_s, HealthOutcome& outc
   detail << "alive again";
   if (rejoin_hold_s_ > 0.0) detail << " for " << alive_for_s << " s";
   if (robot.removed) detail << "; stays out: removed by an operator";
-  outcome.events.push_back(SupervisorEvent{kEventRobotRejoined, robot.id, detail.str()});
+  outcome.events.push_back(SupervisorEvent{domain::EventKind::kRobotRejoined, robot.id, detail.str()});
   Sync(robot, outcome);
 }
 
@@ -169,7 +169,7 @@ HealthOutcome HealthMonitor::OnLost(int robot_id, double /*now_s*/, std::string_
     return outcome;
   }
   robot->health = RobotHealth::kLost;
-  outcome.events.push_back(SupervisorEvent{kEventRobotLost, robot_id, std::string(why)});
+  outcome.events.push_back(SupervisorEvent{domain::EventKind::kRobotLost, robot_id, std::string(why)});
   Sync(*robot, outcome);
   return outcome;
 }
@@ -189,7 +189,7 @@ HealthOutcome HealthMonitor::Tick(double now_s) {
   for (Robot& robot : robots_) {
     if (robot.health != RobotHealth::kAwaited) continue;
     robot.health = RobotHealth::kLost;
-    outcome.events.push_back(SupervisorEvent{kEventRobotLost, robot.id, why.str()});
+    outcome.events.push_back(SupervisorEvent{domain::EventKind::kRobotLost, robot.id, why.str()});
     Sync(robot, outcome);
   }
   return outcome;
@@ -198,7 +198,7 @@ HealthOutcome HealthMonitor::Tick(double now_s) {
 HealthOutcome HealthMonitor::Rejected(int robot_id, std::uint64_t request_id, std::string_view what,
                                       std::string_view reason) const {
   HealthOutcome outcome;
-  outcome.events.push_back(SupervisorEvent{kEventCommandRejected, robot_id,
+  outcome.events.push_back(SupervisorEvent{domain::EventKind::kCommandRejected, robot_id,
                                            CommandRejectedDetail(request_id, what, reason)});
   return outcome;
 }
@@ -206,7 +206,7 @@ HealthOutcome HealthMonitor::Rejected(int robot_id, std::uint64_t request_id, st
 void HealthMonitor::Accepted(int robot_id, std::uint64_t request_id, std::string_view what,
                              HealthOutcome& outcome) const {
   outcome.events.push_back(SupervisorEvent{
-      kEventCommand, robot_id,
+      domain::EventKind::kCommand, robot_id,
       CommandAcceptedDetail(request_id, what, plan_.epoch(), outcome.publish.size())});
 }
 

@@ -140,16 +140,16 @@ void SupervisorApp::PublishAssignment(int robot_id) {
 void SupervisorApp::PublishEvent(const SupervisorEvent& event) {
   msg::RunEvent sample;
   sample.stamp_ns(sim_time_ns_.load());
-  sample.kind(event.kind);
+  sample.kind(domain::ToString(event.kind));
   sample.robot_id(static_cast<std::uint32_t>(event.robot_id));
   sample.detail(event.detail);
-  if (!event_writer_->Write(sample)) LogLine("error: Fast DDS refused the event " + event.kind);
+  if (!event_writer_->Write(sample)) LogLine(std::string("error: Fast DDS refused the event ") + domain::ToString(event.kind));
   std::ostringstream line;
-  if (event.kind == kEventCommandRejected) line << "error: ";
-  line << event.kind;
+  if (event.kind == domain::EventKind::kCommandRejected) line << "error: ";
+  line << domain::ToString(event.kind);
   if (event.robot_id != 0) line << " robot " << event.robot_id;
   line << ": " << event.detail;
-  if (event.kind == kEventRechained) line << " (epoch " << monitor_.plan().epoch() << ")";
+  if (event.kind == domain::EventKind::kRechained) line << " (epoch " << monitor_.plan().epoch() << ")";
   LogLine(line.str());
 }
 
@@ -192,7 +192,7 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
         if (!reference) {
           Apply(HealthOutcome{
               {},
-              {SupervisorEvent{kEventCommandRejected, id,
+              {SupervisorEvent{domain::EventKind::kCommandRejected, id,
                                CommandRejectedDetail(
                                    request_id, "set-formation robot " + std::to_string(id), why)}},
               {}});
@@ -211,7 +211,7 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
         Apply(HealthOutcome{
             {},
             {SupervisorEvent{
-                kEventCommandRejected, id,
+                domain::EventKind::kCommandRejected, id,
                 CommandRejectedDetail(request_id, CommandName(command->kind()),
                                       "unknown command kind " + std::to_string(command->kind()))}},
             {}});

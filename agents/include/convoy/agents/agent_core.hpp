@@ -7,6 +7,7 @@
 #include "convoy/control/controller.hpp"
 #include "convoy/control/trajectory.hpp"
 #include "convoy/domain/assignment.hpp"
+#include "convoy/domain/torque_answer.hpp"
 
 namespace convoy::agents {
 
@@ -41,6 +42,11 @@ class AgentCore {
   // The assignment's reference at t_s, without a step: q*(t) for a leader, eta*(t) for a
   // follower, zero when out.
   control::Vec3 ReferenceAt(double t_s) const;
+  // The answer to the plant's poses of `tick`: the assignment in force (role, leader, epoch)
+  // and, when a step ran, its torques, reference, estimates and status (its poses are the
+  // caller's to fill: they are the measured ones the step used). Without a step: zero torque,
+  // no status.
+  domain::TorqueAnswer Answer(std::uint64_t tick, const AgentStep* step) const;
 
  private:
   AgentParams params_;

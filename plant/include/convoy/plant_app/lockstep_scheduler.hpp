@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "convoy/plant_app/miss_counter.hpp"
+
 namespace convoy::plant_app {
 
 class LockstepScheduler {
@@ -69,18 +71,21 @@ class LockstepScheduler {
 
   // After EndTick(): whether robot `index` missed the tick just ended, and whether that miss
   // started a new streak (the previous tick it answered, was out, or this is the first tick).
-  bool missed(std::size_t index) const { return missed_[index] != 0; }
-  bool streak_started(std::size_t index) const { return missed(index) && consecutive_[index] == 1; }
-  std::uint64_t consecutive_misses(std::size_t index) const { return consecutive_[index]; }
-  std::uint64_t deadline_misses(std::size_t index) const { return misses_[index]; }
-  std::uint64_t total_deadline_misses() const { return total_misses_; }
+  bool missed(std::size_t index) const { return misses_.missed(index); }
+  bool streak_started(std::size_t index) const { return misses_.streak_started(index); }
+  std::uint64_t consecutive_misses(std::size_t index) const {
+    return misses_.consecutive_misses(index);
+  }
+  std::uint64_t deadline_misses(std::size_t index) const { return misses_.deadline_misses(index); }
+  std::uint64_t total_deadline_misses() const { return misses_.total(); }
+  const MissCounter& misses() const { return misses_; }
   std::uint64_t retries() const { return retries_; }
 
  private:
   Config config_;
-  std::vector<char> out_, answered_, missed_;
-  std::vector<std::uint64_t> consecutive_, misses_;
-  std::uint64_t tick_ = 0, total_misses_ = 0, retries_ = 0;
+  std::vector<char> out_, answered_;
+  MissCounter misses_;
+  std::uint64_t tick_ = 0, retries_ = 0;
   Clock::time_point deadline_at_{}, next_retry_at_{};
 };
 

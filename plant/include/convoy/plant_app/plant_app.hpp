@@ -1,12 +1,13 @@
 #pragma once
 // The plant process (`convoy-plant`): the true physics of a scenario on DDS. It publishes every
 // robot's measured pose for tick k, waits for the agents' wheel torques of tick k (lockstep) or
-// applies the latest torques on a wall-clock period (real time), steps the plant, and computes
-// the run's figures from the true state and the agents' controller telemetry, exactly as
-// `convoy sim` does (deploy/src/simulation.cpp). Writes summary.json, summary.txt and ticks.csv.
+// applies the latest torques on a wall-clock period (real time), steps the plant, and accounts
+// for the run from the true state and the agents' answers with run::RunAccount, as `convoy sim`
+// does. Writes summary.json, summary.txt and ticks.csv.
 //
-// Thin DDS edge: DDS callbacks only copy samples into mailboxes under a mutex and notify a
-// condition variable; the loop waits on that condition variable with a timeout, never on DDS.
+// Thin DDS edge (src/plant_edge.hpp): DDS callbacks only validate samples and copy them into a
+// mailbox under a mutex and notify a condition variable; the loop waits on that condition
+// variable with a timeout, never on DDS.
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -18,10 +19,6 @@
 #include "convoy/run/plant_setup.hpp"
 #include "convoy/run/run_summary.hpp"
 #include "convoy/scenario/scenario.hpp"
-
-namespace convoy::msg {
-class RecordSummary;
-}  // namespace convoy::msg
 
 namespace convoy::plant_app {
 
@@ -51,13 +48,6 @@ struct PlantAppConfig {
   // Throws std::invalid_argument ("expected X, got Y").
   void Validate() const;
 };
-
-// The recorder's account of its record (a DDS sample) as the summary's recording section, or
-// nullopt with *why set when it does not fit the scenario: a robot the scenario does not have,
-// a robot missing, a negative count.
-std::optional<run::RecordingSummary> RecordingFromMessage(const msg::RecordSummary& message,
-                                                             const scenario::Scenario& scenario,
-                                                             std::string* why);
 
 class PlantApp {
  public:

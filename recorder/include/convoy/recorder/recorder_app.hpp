@@ -21,8 +21,7 @@
 //
 // A RobotTick is written for every robot whose torques of the tick arrived: the measured pose
 // (the recorder cannot see the true state), reference, torques and telemetry as the agent sent
-// them, and the errors the controller saw (run::LeaderError / FollowerError of the poses in
-// the sample).
+// them, and the errors the controller saw (run::RobotTickOf of the poses in the sample).
 //
 // Gaps: per robot, the ticks of the run (0 .. last tick seen, or the plant's tick count) for
 // which no WheelTorques arrived while the robot was not ROLE_OUT (its role when the tick's first
@@ -62,6 +61,7 @@ struct RecorderResult {
   std::int64_t duplicates_dropped = 0;  // torques of a tick already held (re-sent)
   std::int64_t late_dropped = 0;        // samples of a tick already written
   std::int64_t inbox_dropped = 0;       // samples a callback could not queue (out of memory)
+  std::int64_t rejected = 0;  // samples that failed validation (non-finite, unknown kind/role)
   std::map<int, std::int64_t> gaps_per_robot;
   bool plant_finished = false;
   // The plant acknowledged the msg::RecordSummary published after the footer (it waits for one

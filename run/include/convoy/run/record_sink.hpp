@@ -1,6 +1,6 @@
 #pragma once
 // The run record (DIR/run.record, see idl/record/include/convoy/record/record_io.hpp) of a run:
-// the Header at construction, one Tick record per control step from the TickSamples (which come
+// the Header at construction, one Tick record per control step from the robot-ticks (which come
 // one per robot per tick, in tick order), Event records, and the Footer at Finish().
 #include <cstdint>
 #include <filesystem>
@@ -9,14 +9,12 @@
 #include <vector>
 
 #include "convoy/run/plant_setup.hpp"
+#include "convoy/run/run_sink.hpp"
 #include "convoy/run/run_summary.hpp"
 #include "convoy/record/record_io.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::run {
-
-// The record message of one sample (the conversion in one tested place).
-void ToProto(const TickSample& sample, record::proto::RobotTick* out);
 
 // The Header of a run of `scenario` (with the scenario file's text, read from
 // scenario.source_path when it is a readable file, the scenario's inclined platforms, and the
@@ -26,7 +24,8 @@ void ToProto(const TickSample& sample, record::proto::RobotTick* out);
 record::proto::Header MakeHeader(const scenario::Scenario& scenario, const std::string& plant,
                                  const std::string& mode, const std::string& pose_source);
 
-class RecordSink {
+// The run record as a sink of the run's account: robot-ticks of one t_s form one Tick record.
+class RecordSink final : public RunSink {
  public:
   // Creates the file and writes the Header (MakeHeader, pose_source "true": the samples hold the
   // plant's true poses). mode: "sim", "lockstep" or "realtime".
@@ -35,17 +34,18 @@ class RecordSink {
              const std::string& mode);
 
   // Adds one robot's sample. Samples with the same t_s form one Tick record, written when a
-  // sample of a later tick arrives (or at Finish). Throws std::runtime_error on a write error.
-  void Add(const TickSample& sample);
+  // sample of a later tick arrives (or at the end). Throws std::runtime_error on a write error.
+  void OnRobotTick(const domain::RobotTick& sample) override;
   // Writes an Event record (after the pending tick, so the file stays in time order).
-  void AddEvent(const RunEvent& event);
-  // Writes the pending tick and the Footer, and closes the file.
+  void OnEvent(const domain::RunEvent& event) override;
+  // Writes the pending tick and the Footer (with the summary's wall_s), and closes the file.
+  void OnFinish(const RunSummary& summary) override { Finish(summary.wall_s); }
   void Finish(double wall_s);
 
   std::int64_t ticks_written() const { return ticks_; }
   // For summary.json (after Finish): the ticks written and, per robot, the ticks without its
   // sample (none, as long as the simulation hands over every robot at every tick).
-  RecordingSummary Recording() const;
+  domain::RecordingSummary Recording() const;
   const std::filesystem::path& path() const { return writer_.path(); }
 
  private:

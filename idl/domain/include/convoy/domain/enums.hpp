@@ -1,16 +1,77 @@
 #pragma once
-// The convoy's enums, each with one string table (ToString / the matching FromString). The
-// wire (msg::), record (record::proto::) and text forms of each are converted in
-// convoy/convert/; tests/domain holds every enum's round trip.
+// The convoy's enums, each with one string table: ToString and the matching *FromString. Their
+// wire forms (msg::, convoy.idl) and record forms (record::proto::, record.proto) are converted
+// in convoy/convert/; tests/domain checks every value of every enum in all its forms.
+#include <array>
 #include <optional>
 #include <string_view>
 
+#include "convoy/control/types.hpp"
+
 namespace convoy::domain {
 
-// A robot's role in the chain: the leader tracks q*(t), a follower keeps eta*(t) to its
-// leader, an out robot brakes to standstill and holds.
+// A robot's role in the chain (the paper's Remark 1): the leader tracks q*(t), a follower keeps
+// eta*(t) to its leader, an out robot (lost or removed) brakes to standstill and holds.
 enum class Role { kLeader, kFollower, kOut };
+inline constexpr std::array kAllRoles = {Role::kLeader, Role::kFollower, Role::kOut};
 const char* ToString(Role role);
 std::optional<Role> RoleFromString(std::string_view text);
+
+// An agent's mode: running its control law, braking (its own or its leader's pose went stale),
+// or waiting for its first valid assignment.
+enum class AgentMode { kRunning, kSafeStop, kWaitingAssignment };
+inline constexpr std::array kAllAgentModes = {AgentMode::kRunning, AgentMode::kSafeStop,
+                                              AgentMode::kWaitingAssignment};
+const char* ToString(AgentMode mode);
+std::optional<AgentMode> AgentModeFromString(std::string_view text);
+
+// A controller step's status; empty when no controller step ran (safe stop, no assignment).
+// Text: control::ToString's, and "not_run" for none.
+const char* StepStatusText(std::optional<control::StepStatus> status);
+// False for a text that names no status (and not "not_run").
+bool StepStatusFromText(std::string_view text, std::optional<control::StepStatus>& status);
+inline constexpr std::array kAllStepStatuses = {
+    control::StepStatus::kOk, control::StepStatus::kInvalidMeasurement,
+    control::StepStatus::kDegenerateGeometry, control::StepStatus::kStepMismatch};
+
+// What happened during a run (RunEvent.kind). On the wire and in records the kind is its text,
+// so that a newer process's kinds stay readable; a kind this table does not know is rejected.
+enum class EventKind {
+  // supervisor
+  kRobotLost,       // a robot's liveliness or status deadline was lost: re-chained out
+  kRobotRejoined,   // a lost robot is back in the chain
+  kRechained,       // a robot's leader or role changed because another one left or came back
+  kCommand,         // an operator command (convoy ctl) was applied
+  kCommandRejected, // an operator command was refused (detail: why)
+  // agents
+  kSafeStop,      // an agent brakes: its own or its leader's pose went stale
+  kSafeStopLeft,  // ... and drives again
+  // plant
+  kDeadlineMiss,           // a lockstep or real-time deadline passed without the robot's torques
+  kPlantStopped,           // the plant was stopped before the scenario's end
+  kLockstepStats,          // the lockstep loop's figures at the end (ticks/s, round trip, ...)
+  kRealtimeStats,          // the real-time loop's figures at the end (real-time factor, ...)
+  kRecordingUnreported,    // no record summary from the recorder: summary.json has none
+  kRecordSummaryRejected,  // the recorder's summary did not fit the scenario
+  // launcher (convoy launch) and convoy sim
+  kProcessDied,     // a process of the launch died (detail: which, and how)
+  kRecorderDied,    // the recorder died: the plant stops waiting for its summary
+  kFaultKill,       // a scripted fault killed an agent
+  kFaultStop,       // ... stopped (SIGSTOP) one
+  kFaultContinue,   // ... let a stopped one continue
+  kFaultRestart,    // ... restarted a killed one
+  kFaultLost,       // convoy sim: a scripted kill or stop took a robot out at once
+  kFaultRejoin,     // convoy sim: a scripted restart or continue brought it back
+};
+inline constexpr std::array kAllEventKinds = {
+    EventKind::kRobotLost,      EventKind::kRobotRejoined,         EventKind::kRechained,
+    EventKind::kCommand,        EventKind::kCommandRejected,       EventKind::kSafeStop,
+    EventKind::kSafeStopLeft,   EventKind::kDeadlineMiss,          EventKind::kPlantStopped,
+    EventKind::kLockstepStats,  EventKind::kRealtimeStats,         EventKind::kRecordingUnreported,
+    EventKind::kRecordSummaryRejected, EventKind::kProcessDied,    EventKind::kRecorderDied,
+    EventKind::kFaultKill,      EventKind::kFaultStop,             EventKind::kFaultContinue,
+    EventKind::kFaultRestart,   EventKind::kFaultLost,             EventKind::kFaultRejoin};
+const char* ToString(EventKind kind);
+std::optional<EventKind> EventKindFromString(std::string_view text);
 
 }  // namespace convoy::domain

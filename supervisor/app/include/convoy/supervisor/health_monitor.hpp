@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "convoy/control/trajectory.hpp"
+#include "convoy/domain/enums.hpp"
 #include "convoy/supervisor/formation_plan.hpp"
 
 namespace convoy::supervisor {
@@ -24,15 +25,8 @@ namespace convoy::supervisor {
 enum class RobotHealth { kAwaited, kAlive, kLost };
 const char* ToString(RobotHealth health);
 
-// Run event kinds the supervisor publishes (RunEvent.kind).
-inline constexpr char kEventRobotLost[] = "robot_lost";
-inline constexpr char kEventRobotRejoined[] = "robot_rejoined";
-inline constexpr char kEventRechained[] = "rechained";
-inline constexpr char kEventCommand[] = "command";
-inline constexpr char kEventCommandRejected[] = "command_rejected";
-
 struct SupervisorEvent {
-  std::string kind;  // one of kEvent*
+  domain::EventKind kind = domain::EventKind::kRobotLost;
   int robot_id = 0;  // 0: none
   std::string detail;
 };

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "convoy/agents/agent_core.hpp"
+#include "convoy/domain/torque_answer.hpp"
 #include "convoy/control/types.hpp"
 
 namespace convoy::agents {
@@ -53,9 +54,6 @@ struct PoseSample {
   bool valid = true;
 };
 
-enum class Mode { kRunning, kSafeStop, kWaitingAssignment };
-const char* ToString(Mode mode);
-
 enum class PoseVerdict {
   kAccepted,
   kIgnored,     // not a robot this agent listens to
@@ -73,37 +71,18 @@ struct RejectCounts {
   std::uint64_t stale = 0;
 };
 
-// One answer to the plant (the plain form of msg::WheelTorques).
-struct TorqueAnswer {
-  int robot_id = 0;
-  std::uint64_t tick = 0;
-  control::Vec3 tau_nm = control::Vec3::Zero();
-  domain::Role role = domain::Role::kOut;
-  int leader_id = 0;
-  std::uint32_t epoch = 0;
-  std::optional<control::StepStatus> step_status;  // empty: no controller step ran
-  bool saturated = false;
-  control::Vec3 reference = control::Vec3::Zero();
-  control::Vec3 z_hat = control::Vec3::Zero();
-  control::Vec3 e_hat2 = control::Vec3::Zero();
-  // The measured poses the answer is for: the robot's own, and the leader's the follower law
-  // used (zero when none).
-  control::Vec3 pose = control::Vec3::Zero();
-  control::Vec3 leader_pose = control::Vec3::Zero();
-};
-
 // What Poll() asks the edge to do.
 struct LoopOutput {
   bool publish = false;    // publish `torques`
   bool stepped = false;    // a controller step (normal or brake) produced them
   bool duplicate = false;  // a re-sent tick answered from the cache
-  TorqueAnswer torques;
+  domain::TorqueAnswer torques;
   std::int64_t pose_wall_ns = 0;  // when the own pose being answered arrived (loop time)
 };
 
 // Health and telemetry for the status message.
 struct LoopStatus {
-  Mode mode = Mode::kWaitingAssignment;
+  domain::AgentMode mode = domain::AgentMode::kWaitingAssignment;
   bool own_pose_stale = false;                     // safe stop cause (either or both)
   bool leader_pose_stale = false;                  // safe stop cause
   std::optional<control::StepStatus> step_status;  // of the last step; empty: none ran
@@ -178,7 +157,6 @@ class AgentLoop {
   void LeaveSafeStop();
   LoopOutput AnswerPending(std::int64_t now_ns);
   void Record(const AgentStep& step, const LoopOutput& output);
-  TorqueAnswer BaseAnswer(std::uint64_t tick) const;
 
   AgentLoopConfig config_;
   AgentCore core_;
@@ -200,7 +178,7 @@ class AgentLoop {
   bool republish_ = false;  // the answered tick was re-sent
   std::int64_t republish_wall_ns_ = 0;
   bool zero_answer_due_ = false;  // safe stop entered on a stale own pose
-  TorqueAnswer cached_;
+  domain::TorqueAnswer cached_;
 
   LoopStatus status_;
 };

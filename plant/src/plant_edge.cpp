@@ -1,0 +1,143 @@
+#include "plant_edge.hpp"
+
+#include <string>
+#include <utility>
+
+#include "convoy/convert/wire.hpp"
+
+namespace convoy::plant_app {
+
+RobotIndex::RobotIndex(const scenario::Scenario& scenario) {
+  for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
+    index_of_[static_cast<std::uint32_t>(scenario.robots[i].id)] = i;
+  }
+}
+
+std::size_t RobotIndex::Of(long long id) const {
+  if (id < 0 || id > std::numeric_limits<std::uint32_t>::max()) return kNoRobot;
+  const auto it = index_of_.find(static_cast<std::uint32_t>(id));
+  return it == index_of_.end() ? kNoRobot : it->second;
+}
+
+Mailbox::Mailbox(std::size_t robots, LockstepScheduler::Config scheduler_config)
+    : scheduler(scheduler_config),
+      answer(robots),
+      latest(robots),
+      has_latest(robots, 0),
+      assigned_epoch(robots, -1),
+      retry_leader(robots, kNoRobot) {}
+
+PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox)
+    : robots_(robots), mailbox_(mailbox) {
+  dds::ParticipantConfig pc;
+  pc.domain_id = config.domain_id;
+  pc.profiles_file = dds::ResolveProfilesFile(config.profiles_file);
+  pc.participant_profile = config.participant_profile;
+  pc.name = config.participant_name;
+  participant_ = std::make_unique<dds::Participant>(pc);
+  pose_writer_ = std::make_unique<dds::Writer<msg::Pose>>(*participant_);
+  event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
+  status_writer_ = std::make_unique<dds::Writer<msg::PlantStatus>>(*participant_);
+  own_event_writer_ = event_writer_->handle();
+
+  dds::Reader<msg::WheelTorques>::Options torque_options;
+  torque_options.on_sample = [this](const msg::WheelTorques& s, const dds::SampleMeta&) {
+    OnTorques(s);
+  };
+  torque_reader_ =
+      std::make_unique<dds::Reader<msg::WheelTorques>>(*participant_, std::move(torque_options));
+  dds::Reader<msg::Assignment>::Options assignment_options;
+  assignment_options.on_sample = [this](const msg::Assignment& s, const dds::SampleMeta&) {
+    OnAssignment(s);
+  };
+  assignment_reader_ =
+      std::make_unique<dds::Reader<msg::Assignment>>(*participant_, std::move(assignment_options));
+  dds::Reader<msg::RunEvent>::Options event_options;
+  event_options.on_sample = [this](const msg::RunEvent& s, const dds::SampleMeta& meta) {
+    OnEvent(s, meta);
+  };
+  event_reader_ =
+      std::make_unique<dds::Reader<msg::RunEvent>>(*participant_, std::move(event_options));
+  if (config.recorder_wait_s > 0.0) {
+    record_summary_reader_ = std::make_unique<dds::Reader<msg::RecordSummary>>(*participant_);
+  }
+}
+
+PlantEdge::~PlantEdge() {
+  record_summary_reader_.reset();
+  event_reader_.reset();
+  assignment_reader_.reset();
+  torque_reader_.reset();
+}
+
+void PlantEdge::OnTorques(const msg::WheelTorques& sample) {
+  const std::size_t i = robots_.Of(sample.robot_id());
+  if (i == kNoRobot) {
+    mailbox_.unknown_samples.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  std::string why;
+  const std::optional<domain::TorqueAnswer> answer = convert::FromMsg(sample, &why);
+  if (!answer) {
+    mailbox_.rejected_samples.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  bool complete = false;
+  {
+    std::lock_guard lock(mailbox_.mutex);
+    mailbox_.latest[i] = *answer;
+    mailbox_.has_latest[i] = 1;
+    if (mailbox_.scheduler.OnAnswer(i, answer->tick)) {
+      mailbox_.answer[i] = *answer;
+      complete = mailbox_.scheduler.Complete();
+    }
+  }
+  if (complete) mailbox_.cv.notify_one();
+}
+
+void PlantEdge::OnAssignment(const msg::Assignment& sample) {
+  const std::size_t i = robots_.Of(sample.robot_id());
+  if (i == kNoRobot) return;
+  {
+    std::lock_guard lock(mailbox_.mutex);
+    const auto epoch = static_cast<std::int64_t>(sample.epoch());
+    if (epoch < mailbox_.assigned_epoch[i]) return;  // older than the one in force
+    mailbox_.assigned_epoch[i] = epoch;
+    // Takes effect at once (also while waiting): an out robot is not waited for.
+    mailbox_.scheduler.SetOut(i, sample.role() == msg::ROLE_OUT);
+    mailbox_.retry_leader[i] =
+        sample.role() == msg::ROLE_FOLLOWER ? robots_.Of(sample.leader_id()) : kNoRobot;
+  }
+  mailbox_.cv.notify_one();
+}
+
+void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta) {
+  if (meta.publication_handle == own_event_writer_) return;  // ours: already accounted for
+  std::string why;
+  std::optional<domain::RunEvent> event = convert::FromMsg(sample, &why);
+  if (!event) {
+    mailbox_.rejected_events.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  if (event->kind == domain::EventKind::kRecorderDied) mailbox_.recorder_died.store(true);
+  std::lock_guard lock(mailbox_.mutex);
+  mailbox_.events.push_back(std::move(*event));
+}
+
+void PlantEdge::WritePose(const msg::Pose& pose) {
+  if (!pose_writer_->Write(pose)) ++pose_write_failures_;
+}
+
+void PlantEdge::WriteEvent(const domain::RunEvent& event) {
+  if (!event_writer_->Write(convert::ToMsg(event))) ++event_write_failures_;
+}
+
+void PlantEdge::WriteStatus(const msg::PlantStatus& status) {
+  status_writer_->Write(status);  // best effort: the next one supersedes a refused one
+}
+
+bool PlantEdge::TakeRecordSummary(msg::RecordSummary& out) {
+  return record_summary_reader_ != nullptr && record_summary_reader_->TryGetLatest(0, out);
+}
+
+}  // namespace convoy::plant_app

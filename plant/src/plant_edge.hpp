@@ -1,0 +1,94 @@
+#pragma once
+// The plant process's DDS edge (private to plant/): the participant, its writers (poses, run
+// events, plant status) and readers (wheel torques, assignments, run events, the recorder's
+// summary). The readers' callbacks run on Fast DDS threads and only validate the sample
+// (convoy::convert) and copy it into the Mailbox under its mutex; the loop (plant_app.cpp)
+// reads the Mailbox and never waits on DDS.
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
+#include <vector>
+
+#include "convoy/dds/edge.hpp"
+#include "convoy/domain/run_event.hpp"
+#include "convoy/domain/torque_answer.hpp"
+#include "convoy/msg/convoy.h"
+#include "convoy/plant_app/lockstep_scheduler.hpp"
+#include "convoy/plant_app/plant_app.hpp"
+
+namespace convoy::plant_app {
+
+inline constexpr std::size_t kNoRobot = std::numeric_limits<std::size_t>::max();
+
+// Robot id -> index in scenario order.
+class RobotIndex {
+ public:
+  explicit RobotIndex(const scenario::Scenario& scenario);
+  // kNoRobot for an id the scenario does not have (or outside 0..2^32-1).
+  std::size_t Of(long long id) const;
+
+ private:
+  std::unordered_map<std::uint32_t, std::size_t> index_of_;
+};
+
+// What the DDS callbacks hand to the loop. Everything but the atomics is guarded by `mutex`.
+struct Mailbox {
+  Mailbox(std::size_t robots, LockstepScheduler::Config scheduler_config);
+
+  std::mutex mutex;
+  std::condition_variable cv;  // notified when a tick completes or an assignment changes
+  LockstepScheduler scheduler;
+  std::vector<domain::TorqueAnswer> answer;  // answers of the current lockstep tick
+  std::vector<domain::TorqueAnswer> latest;  // latest valid answer, any tick (real time)
+  std::vector<char> has_latest;
+  std::vector<std::int64_t> assigned_epoch;  // -1: none yet
+  std::vector<std::size_t> retry_leader;     // whose pose to re-publish with robot i's
+  std::vector<domain::RunEvent> events;      // other processes' events, not yet accounted for
+  std::atomic<std::uint64_t> rejected_samples{0}, unknown_samples{0}, rejected_events{0};
+  std::atomic<bool> recorder_died{false};  // the launcher said so (EventKind::kRecorderDied)
+};
+
+class PlantEdge {
+ public:
+  // Creates the participant and every endpoint (the record-summary reader only when
+  // config.recorder_wait_s > 0). Throws std::runtime_error on a DDS failure.
+  PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox);
+  ~PlantEdge();  // readers first: no callback runs into a half-destroyed edge
+  PlantEdge(const PlantEdge&) = delete;
+  PlantEdge& operator=(const PlantEdge&) = delete;
+
+  // Best effort: a refused write is counted (write_failures()).
+  void WritePose(const msg::Pose& pose);
+  void WriteEvent(const domain::RunEvent& event);
+  void WriteStatus(const msg::PlantStatus& status);
+  // The recorder's summary, once it arrived.
+  bool TakeRecordSummary(msg::RecordSummary& out);
+
+  std::uint64_t pose_write_failures() const { return pose_write_failures_; }
+  std::uint64_t event_write_failures() const { return event_write_failures_; }
+
+ private:
+  void OnTorques(const msg::WheelTorques& sample);
+  void OnAssignment(const msg::Assignment& sample);
+  void OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta);
+
+  const RobotIndex& robots_;
+  Mailbox& mailbox_;
+  std::uint64_t pose_write_failures_ = 0, event_write_failures_ = 0;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::Pose>> pose_writer_;
+  std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer_;
+  std::unique_ptr<dds::Writer<msg::PlantStatus>> status_writer_;
+  eprosima::fastdds::dds::InstanceHandle_t own_event_writer_;
+  std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader_;
+  std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader_;
+  std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader_;
+  std::unique_ptr<dds::Reader<msg::RecordSummary>> record_summary_reader_;
+};
+
+}  // namespace convoy::plant_app
