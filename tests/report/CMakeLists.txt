@@ -14,7 +14,7 @@ add_test(NAME ReportConvoyReport
           --convoy $<TARGET_FILE:convoy>
           --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt
           --incline-scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/exp2-incline.pbtxt
-          --report-script ${CMAKE_SOURCE_DIR}/deploy/report/convoy_report.py
+          --report-script ${CMAKE_SOURCE_DIR}/report/run_report.py
           --python-dir ${CMAKE_BINARY_DIR}/python)
 set_tests_properties(ReportConvoyReport PROPERTIES LABELS unit TIMEOUT 300)
 # The report of a record that convoy-record wrote during a `convoy launch` (processes on a DDS
@@ -24,7 +24,7 @@ add_test(NAME ReportOnALaunchRecord
           --convoy $<TARGET_FILE:convoy>
           --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt
           --incline-scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/exp2-incline.pbtxt
-          --report-script ${CMAKE_SOURCE_DIR}/deploy/report/convoy_report.py
+          --report-script ${CMAKE_SOURCE_DIR}/report/run_report.py
           --python-dir ${CMAKE_BINARY_DIR}/python)
 set_tests_properties(ReportOnALaunchRecord PROPERTIES LABELS integration TIMEOUT 300
                      RUN_SERIAL TRUE)

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Test of `convoy report` (deploy/report/convoy_report.py through the convoy binary).
+"""Test of `convoy report` (report/run_report.py through the convoy binary).
 
     test_report.py --convoy BIN --scenario deploy/scenarios/paper-sim.pbtxt
                    --incline-scenario deploy/scenarios/exp2-incline.pbtxt
-                   --report-script deploy/report/convoy_report.py --python-dir DIR
+                   --report-script report/run_report.py --python-dir DIR
 
 Runs `convoy sim` on 10 s copies of the paper scenario (GPIO-ADRC and the sliding-mode
 baseline, the latter with --report), then `convoy report` on both runs (comparison) and on one
@@ -25,7 +25,6 @@ section must show every tick and no gap, and the Runs table must say "measured".
 """
 import argparse
 import csv
-import importlib.util
 import json
 import math
 import os
@@ -102,13 +101,6 @@ def write_incline_scenario(source, directory):
     return path
 
 
-def load_module(name, path):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def rewrite_record(source_dir, target_dir, reader, pb2, pose_source, keep_footer):
     """A copy of a run directory whose record's header has pose_source (and, without
     keep_footer, no footer: as a recorder that was killed). Framing as in record_io.hpp."""
@@ -148,7 +140,7 @@ def runs_table(report_md):
     return rows
 
 
-def check_surface_height(report, pb2, c):
+def check_surface_height(geometry, records, pb2, c):
     """surface_height(platforms, x, y) against numbers worked out by hand."""
     tan10 = math.tan(math.radians(10))
 
@@ -159,7 +151,7 @@ def check_surface_height(report, pb2, c):
         return p
 
     def expect(platforms, x, y, want, what):
-        got = [float(v) for v in report.surface_height(platforms, x, y)]
+        got = [float(v) for v in geometry.surface_height(platforms, x, y)]
         ok = len(got) == len(want) and all(
             (math.isnan(w) and math.isnan(g)) or abs(g - w) <= 1e-12 for g, w in zip(got, want))
         c.check(ok, f"surface_height {what}: got {got}, expected {want}")
@@ -185,18 +177,18 @@ def check_surface_height(report, pb2, c):
     expect([north, exp2], [-0.25, -0.25, float("nan")], [1.0, -1.0, 0.0],
            [math.tan(0.1), 0.5 * tan10, float("nan")], "overlap, north first")
     expect([exp2, north], [-0.25], [1.0], [0.5 * tan10], "overlap, exp2 first")
-    grid = report.surface_height([exp2], [[-0.25, 0.25], [-0.75, 1.0]], [[0.0], [1.0]])
+    grid = geometry.surface_height([exp2], [[-0.25, 0.25], [-0.75, 1.0]], [[0.0], [1.0]])
     c.check(getattr(grid, "shape", None) == (2, 2), f"surface_height grid shape {grid!r}")
     expect([], [0.0, -0.25], [0.0, 0.0], [0.0, 0.0], "no platforms")
 
     def run(label, source):
         return types.SimpleNamespace(label=label, pose_source=source)
 
-    c.check(report.poses_phrase([run("a", "true"), run("b", "true")]) == "true poses",
+    c.check(records.poses_phrase([run("a", "true"), run("b", "true")]) == "true poses",
             "poses_phrase of two convoy sim runs")
-    c.check(report.poses_phrase([run("a", "measured")]) == "measured poses",
+    c.check(records.poses_phrase([run("a", "measured")]) == "measured poses",
             "poses_phrase of a convoy-record run")
-    mixed = report.poses_phrase([run("a", "true"), run("b", "measured")])
+    mixed = records.poses_phrase([run("a", "true"), run("b", "measured")])
     c.check("a true" in mixed and "b measured" in mixed, f"poses_phrase mixed: {mixed!r}")
 
 
@@ -333,7 +325,8 @@ def main():
     parser.add_argument("--incline-scenario", required=True,
                         help="deploy/scenarios/exp2-incline.pbtxt")
     parser.add_argument("--report-script", required=True,
-                        help="deploy/report/convoy_report.py (for its height function)")
+                        help="report/run_report.py (its package: the height function, the "
+                             "record reader)")
     parser.add_argument("--python-dir", required=True, help="BUILD/python (record_pb2.py)")
     parser.add_argument("--keep", help="work in this directory and keep it")
     parser.add_argument("--launch", action="store_true",
@@ -348,14 +341,14 @@ def main():
         tmp = tempfile.TemporaryDirectory(prefix="convoy-report-test-")
         work = tmp.name
     try:
-        report = load_module("convoy_report", args.report_script)
-        reader = report.load_module("convoy_read_record",
-                                    os.path.normpath(report.READ_RECORD_PATH))
+        sys.path.insert(0, os.path.dirname(os.path.abspath(args.report_script)))
+        from convoy_report import geometry, records
+        reader = records.load_read_record()
         pb2 = reader.load_pb2(args.python_dir)
         if args.launch:
             check_launch_record(args, work, c)
             return verdict(c)
-        check_surface_height(report, pb2, c)
+        check_surface_height(geometry, records, pb2, c)
 
         scenarios = write_scenarios(args.scenario, work)
         adrc = os.path.join(work, "runs", "adrc")
