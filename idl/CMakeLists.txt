@@ -1,4 +1,22 @@
 # idl: the wire contract. Scenario schema + loader here; DDS types in dds/ (owned separately).
+
+# convoy_proto_python(TARGET PROTO): PROTO's generated <stem>_pb2.py for the Python tools
+# (read_record.py, convoy report), into BUILD/python only, built by TARGET (part of ALL). The
+# import root is PROTO's own folder, so the module is plain `<stem>_pb2`.
+function(convoy_proto_python target proto)
+  cmake_path(GET proto STEM stem)
+  cmake_path(GET proto PARENT_PATH proto_dir)
+  set(python_dir ${CMAKE_BINARY_DIR}/python)
+  add_custom_command(
+    OUTPUT ${python_dir}/${stem}_pb2.py
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${python_dir}
+    COMMAND protobuf::protoc --python_out=${python_dir} -I ${proto_dir} ${proto}
+    DEPENDS ${proto} protobuf::protoc
+    COMMENT "protoc: ${stem}.proto -> python/${stem}_pb2.py"
+    VERBATIM)
+  add_custom_target(${target} ALL DEPENDS ${python_dir}/${stem}_pb2.py)
+endfunction()
+
 add_subdirectory(scenario)
 add_subdirectory(record)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)

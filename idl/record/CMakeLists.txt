@@ -42,14 +42,5 @@ convoy_strict_warnings(convoy_record)
 install(TARGETS convoy_record EXPORT convoyTargets ARCHIVE DESTINATION lib)
 install(DIRECTORY include/ DESTINATION include)
 
-# record_pb2.py for read_record.py (and later `convoy report`), in the build tree only.
-set(record_python_dir ${CMAKE_BINARY_DIR}/python)
-add_custom_command(
-  OUTPUT ${record_python_dir}/record_pb2.py
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${record_python_dir}
-  COMMAND protobuf::protoc --python_out=${record_python_dir} -I ${CMAKE_CURRENT_SOURCE_DIR}
-          ${record_proto}
-  DEPENDS ${record_proto} protobuf::protoc
-  COMMENT "protoc: record.proto -> python/record_pb2.py"
-  VERBATIM)
-add_custom_target(convoy_record_python ALL DEPENDS ${record_python_dir}/record_pb2.py)
+# record_pb2.py for read_record.py and `convoy report`, in the build tree only.
+convoy_proto_python(convoy_record_python ${record_proto})

@@ -43,3 +43,7 @@ target_compile_features(convoy_scenario PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_scenario)
 install(TARGETS convoy_scenario EXPORT convoyTargets ARCHIVE DESTINATION lib)
 install(DIRECTORY include/ DESTINATION include)
+
+# scenario_pb2.py for `convoy report` (the scenario text a run record's header holds), in the
+# build tree only, next to record_pb2.py.
+convoy_proto_python(convoy_scenario_python ${scenario_proto})

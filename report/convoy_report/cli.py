@@ -25,7 +25,8 @@ report.md compares the indices per robot per run. Poses and errors are the true 
 the titles say which.
 
 Exit status: 0 done (a cut-off or damaged record tail is a warning: the entries before it are
-used), 2 bad input (no record, no ticks, no record_pb2, no matplotlib).
+used), 2 bad input (no record, no ticks, a header whose scenario text does not parse, no
+record_pb2 or scenario_pb2, no matplotlib).
 """
 import argparse
 import importlib
@@ -70,15 +71,17 @@ def main(argv=None):
         print(f"convoy report: {error} for {sys.executable}: install the Debian package "
               "python3-matplotlib and run with /usr/bin/python3", file=sys.stderr)
         return 2
-    from . import csv_export, figures, indices, markdown, records
+    from . import csv_export, figures, indices, markdown, records, scenario_text
     try:
         reader = records.load_read_record()
         try:
             pb2 = reader.load_pb2(args.python_dir)
+            scenario_pb2 = scenario_text.load_scenario_pb2(os.path.dirname(pb2.__file__))
         except ImportError as error:
             raise records.ReportError(str(error)) from error
         labels = run_labels(args.dirs)
-        runs = [records.read_run(d, label, reader, pb2) for d, label in zip(args.dirs, labels)]
+        runs = [records.read_run(d, label, reader, pb2, scenario_pb2)
+                for d, label in zip(args.dirs, labels)]
     except records.ReportError as error:
         print(f"convoy report: {error}", file=sys.stderr)
         return 2

@@ -96,7 +96,11 @@ class Run:
         return [i for i, r in sorted(self.robots.items()) if (r.role == role).any()]
 
 
-def read_run(directory, label, reader, pb2):
+def read_run(directory, label, reader, pb2, scenario_pb2):
+    """The Run of directory; ReportError on bad input, a warning for a cut-off or damaged
+    record tail (the entries before it are used) or a missing or unreadable summary.json.
+    reader: read_record.py (load_read_record()), pb2: record_pb2, scenario_pb2: its
+    neighbour (scenario_text.load_scenario_pb2())."""
     path = os.path.join(directory, "run.record")
     if not os.path.isfile(path):
         raise ReportError(f"no run record: {path} does not exist (run `convoy sim` with a "
@@ -138,8 +142,11 @@ def read_run(directory, label, reader, pb2):
             series.status[k] = r.step_status
             for f in FIELDS:
                 series.values[f][k] = getattr(r, f)
-    run.torque_limit_nm, run.default_torque_limit_nm = scenario_text.torque_limits_nm(
-        run.header.scenario_text)
+    try:
+        scenario = scenario_text.parse_scenario(run.header.scenario_text, scenario_pb2)
+    except scenario_text.ScenarioTextError as error:
+        raise ReportError(f"{path}: the header's scenario text is {error}") from error
+    run.torque_limit_nm, run.default_torque_limit_nm = scenario_text.torque_limits_nm(scenario)
     summary_path = os.path.join(directory, "summary.json")
     if os.path.isfile(summary_path):
         try:

@@ -1,64 +1,51 @@
-"""The scenario text a run record's header holds (the scenario file as the run read it): the
-per-wheel torque limits of its robots, for the torque figure's saturation lines.
+"""The scenario text a run record's header holds (the scenario file as the run read it), parsed
+with protobuf's text format into idl/scenario/scenario.proto's Scenario message (scenario_pb2,
+generated at build time next to record_pb2 in BUILD/python by the convoy_scenario_python
+target): the robots' per-wheel torque limits, for the torque figure's saturation lines.
 """
-import re
+import importlib.util
+import os
+
+from google.protobuf import text_format
 
 DEFAULT_TORQUE_LIMIT_NM = 1.4  # scenario.proto RobotModel.torque_limit_nm's default
 
 
-def parse_text_format(text):
-    """A minimal protobuf text-format parser: a dict of field -> list of values (dicts for
-    messages, strings for scalars). Enough to find torque limits in a scenario."""
-    text = re.sub(r"#[^\n]*", "", text)
-    tokens = re.findall(r'"(?:[^"\\]|\\.)*"|[{}:]|[^\s{}:"]+', text)
-    root, stack, key = {}, [], None
-    current = root
-    i = 0
-    while i < len(tokens):
-        token = tokens[i]
-        if token == "}":
-            current = stack.pop() if stack else root
-        elif token == ":":
-            pass
-        elif token == "{":
-            child = {}
-            current.setdefault(key, []).append(child)
-            stack.append(current)
-            current = child
-        elif i + 1 < len(tokens) and tokens[i + 1] in ("{", ":"):
-            key = token
-            if tokens[i + 1] == ":" and i + 2 < len(tokens) and tokens[i + 2] != "{":
-                current.setdefault(key, []).append(tokens[i + 2].strip('"'))
-                i += 3
-                continue
-        i += 1
-    return root
+class ScenarioTextError(ValueError):
+    """The text is not a Scenario in protobuf text format (the message says where and why)."""
 
 
-def torque_limits_nm(scenario_text):
-    """Per-wheel torque limit per robot id (robot.model, robot_defaults.model, else 1.4)."""
+def load_scenario_pb2(python_dir):
+    """Imports scenario_pb2 from python_dir (the folder of record_pb2.py); ImportError if it is
+    not there."""
+    path = os.path.join(python_dir, "scenario_pb2.py")
+    if not os.path.isfile(path):
+        raise ImportError(f"cannot import scenario_pb2: {path} does not exist (build the "
+                          "convoy_scenario_python target)")
+    spec = importlib.util.spec_from_file_location("scenario_pb2", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def parse_scenario(text, scenario_pb2):
+    """The Scenario message of text; ScenarioTextError if text is not one."""
+    scenario = scenario_pb2.Scenario()
     try:
-        tree = parse_text_format(scenario_text)
-    except (IndexError, KeyError, ValueError):
-        return {}, DEFAULT_TORQUE_LIMIT_NM
+        text_format.Parse(text, scenario)
+    except text_format.ParseError as error:
+        raise ScenarioTextError(f"not a scenario (scenario.proto text format): {error}") from error
+    return scenario
 
-    def limit_of(block):
-        for model in block.get("model", []):
-            for value in model.get("torque_limit_nm", []):
-                try:
-                    return float(value)
-                except ValueError:
-                    return None
-        return None
 
-    default = DEFAULT_TORQUE_LIMIT_NM
-    for defaults in tree.get("robot_defaults", []):
-        default = limit_of(defaults) or default
-    per_robot = {}
-    for robot in tree.get("robot", []):
-        try:
-            robot_id = int(robot.get("id", ["0"])[0])
-        except ValueError:
-            continue
-        per_robot[robot_id] = limit_of(robot) or default
-    return per_robot, default
+def torque_limits_nm(scenario):
+    """(per-wheel torque limit per robot id, the limit of a robot the scenario does not list):
+    a robot's model.torque_limit_nm, else robot_defaults.model's, else 1.4, as the loader
+    (idl/scenario/src/loader.cpp) resolves it."""
+    defaults = scenario.robot_defaults.model
+    default_nm = (defaults.torque_limit_nm if defaults.HasField("torque_limit_nm")
+                  else DEFAULT_TORQUE_LIMIT_NM)
+    per_robot_nm = {robot.id: (robot.model.torque_limit_nm
+                               if robot.model.HasField("torque_limit_nm") else default_nm)
+                    for robot in scenario.robot}
+    return per_robot_nm, default_nm
