@@ -1,14 +1,20 @@
-# `convoy report`: the figures and report.md from the records of two short `convoy sim` runs
-# (GPIO-ADRC and sliding mode), compared and alone, --csv, and `convoy sim --report`; a short
-# exp2-incline run on the Bullet plant for the 3D figure, and the script's height function.
-# The report script needs matplotlib and google.protobuf (Debian: python3-matplotlib,
-# python3-protobuf, for /usr/bin/python3, which `convoy report` runs); the test runs with it too.
+# `convoy report` (report/run_report.py and its package report/convoy_report): the figures and
+# report.md from the records of two short `convoy sim` runs (GPIO-ADRC and sliding mode),
+# compared and alone, --csv, and `convoy sim --report`; a short exp2-incline run on the Bullet
+# plant for the 3D figure. ReportUnits: the package's arithmetic (indices, platform geometry,
+# scenario text) with matplotlib blocked.
+# The report needs matplotlib, numpy and google.protobuf (Debian: python3-matplotlib,
+# python3-protobuf, for /usr/bin/python3, which `convoy report` runs); the tests run with it too.
 find_program(convoy_report_python NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT convoy_report_python)
-  message(WARNING "tests/report: /usr/bin/python3 not found; ReportConvoyReport is not added")
+  message(WARNING "tests/report: /usr/bin/python3 not found; the Report tests are not added")
   return()
 endif()
-# record_pb2.py (convoy_record_python) is built with the convoy executable (deploy/CMakeLists.txt).
+# record_pb2.py and scenario_pb2.py (convoy_record_python, convoy_scenario_python) are in ALL.
+add_test(NAME ReportUnits
+  COMMAND ${convoy_report_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_report_units.py
+          --python-dir ${CMAKE_BINARY_DIR}/python)
+set_tests_properties(ReportUnits PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME ReportConvoyReport
   COMMAND ${convoy_report_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py
           --convoy $<TARGET_FILE:convoy>

@@ -15,8 +15,8 @@ trajectories_3d.png.
 The inclined platform: a 15 s copy of exp2-incline on the Bullet plant (the leader enters the
 platform at t = 5 s) with --report gets trajectories_3d.png too; with copies of its record
 rewritten as a `convoy-record` one (pose_source "measured", no footer) and as one from before
-pose_source (empty), report.md's Runs table shows each run's pose source and gaps. And the
-report's height function surface_height() against numbers worked out by hand.
+pose_source (empty), report.md's Runs table shows each run's pose source and gaps. (The
+report's arithmetic, the height function among it, is test_report_units.py's.)
 
 With --launch (a multi-process test of its own): `convoy launch --report` of the 10 s paper copy
 on the model plant, i.e. the report of a record convoy-record wrote from DDS; its J table must
@@ -26,14 +26,12 @@ section must show every tick and no gap, and the Runs table must say "measured".
 import argparse
 import csv
 import json
-import math
 import os
 import re
 import shutil
 import subprocess
 import sys
 import tempfile
-import types
 import zlib
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -138,58 +136,6 @@ def runs_table(report_md):
             row = dict(zip(header, cells))
             rows[row["run"].strip("`")] = row
     return rows
-
-
-def check_surface_height(geometry, records, pb2, c):
-    """surface_height(platforms, x, y) against numbers worked out by hand."""
-    tan10 = math.tan(math.radians(10))
-
-    def platform(**fields):
-        p = pb2.Platform()
-        for name, value in fields.items():
-            setattr(p, name, value)
-        return p
-
-    def expect(platforms, x, y, want, what):
-        got = [float(v) for v in geometry.surface_height(platforms, x, y)]
-        ok = len(got) == len(want) and all(
-            (math.isnan(w) and math.isnan(g)) or abs(g - w) <= 1e-12 for g, w in zip(got, want))
-        c.check(ok, f"surface_height {what}: got {got}, expected {want}")
-
-    # exp2: x in [-2, 0.25], y in [-2, 2], 10 deg rising towards -x: 0 at the low edge x = 0.25.
-    exp2 = platform(x_min_m=-2, x_max_m=0.25, y_min_m=-2, y_max_m=2,
-                    tilt_rad=math.radians(10), uphill_heading_rad=math.pi)
-    expect([exp2], [-0.25, 0.25, -2.0, 0.0, 0.5, 0.0, -3.0],
-           [0.0, 0.0, 1.0, 0.0, 0.0, 2.5, 0.0],
-           [0.5 * tan10, 0.0, 2.25 * tan10, 0.25 * tan10, 0.0, 0.0, 0.0],
-           "exp2 (on the platform, at its low edge, its high edge, off it in x, in y, in -x)")
-    # Rising along +y: 0 at y_min_m = 0.
-    north = platform(x_min_m=-1, x_max_m=1, y_min_m=0, y_max_m=2, tilt_rad=0.1,
-                     uphill_heading_rad=math.pi / 2)
-    expect([north], [0.0, 0.5, 0.0, 1.5], [0.0, 1.0, 1.5, 1.5],
-           [0.0, math.tan(0.1), 1.5 * math.tan(0.1), 0.0], "rising along +y")
-    # A negative tilt falls along +y: 0 at y_max_m = 2, highest at y_min_m = 0.
-    falling = platform(x_min_m=-1, x_max_m=1, y_min_m=0, y_max_m=2, tilt_rad=-0.1,
-                       uphill_heading_rad=math.pi / 2)
-    expect([falling], [0.0, 0.0, 0.0], [2.0, 0.5, 0.0],
-           [0.0, 1.5 * math.tan(0.1), 2.0 * math.tan(0.1)], "negative tilt along +y")
-    # Overlap: the first listed wins; NaN (no sample) stays NaN; grids keep their shape.
-    expect([north, exp2], [-0.25, -0.25, float("nan")], [1.0, -1.0, 0.0],
-           [math.tan(0.1), 0.5 * tan10, float("nan")], "overlap, north first")
-    expect([exp2, north], [-0.25], [1.0], [0.5 * tan10], "overlap, exp2 first")
-    grid = geometry.surface_height([exp2], [[-0.25, 0.25], [-0.75, 1.0]], [[0.0], [1.0]])
-    c.check(getattr(grid, "shape", None) == (2, 2), f"surface_height grid shape {grid!r}")
-    expect([], [0.0, -0.25], [0.0, 0.0], [0.0, 0.0], "no platforms")
-
-    def run(label, source):
-        return types.SimpleNamespace(label=label, pose_source=source)
-
-    c.check(records.poses_phrase([run("a", "true"), run("b", "true")]) == "true poses",
-            "poses_phrase of two convoy sim runs")
-    c.check(records.poses_phrase([run("a", "measured")]) == "measured poses",
-            "poses_phrase of a convoy-record run")
-    mixed = records.poses_phrase([run("a", "true"), run("b", "measured")])
-    c.check("a true" in mixed and "b measured" in mixed, f"poses_phrase mixed: {mixed!r}")
 
 
 def check_no_3d(out, c):
@@ -325,8 +271,7 @@ def main():
     parser.add_argument("--incline-scenario", required=True,
                         help="deploy/scenarios/exp2-incline.pbtxt")
     parser.add_argument("--report-script", required=True,
-                        help="report/run_report.py (its package: the height function, the "
-                             "record reader)")
+                        help="report/run_report.py (its package reads the records)")
     parser.add_argument("--python-dir", required=True, help="BUILD/python (record_pb2.py)")
     parser.add_argument("--keep", help="work in this directory and keep it")
     parser.add_argument("--launch", action="store_true",
@@ -342,14 +287,12 @@ def main():
         work = tmp.name
     try:
         sys.path.insert(0, os.path.dirname(os.path.abspath(args.report_script)))
-        from convoy_report import geometry, records
+        from convoy_report import records
         reader = records.load_read_record()
         pb2 = reader.load_pb2(args.python_dir)
         if args.launch:
             check_launch_record(args, work, c)
             return verdict(c)
-        check_surface_height(geometry, records, pb2, c)
-
         scenarios = write_scenarios(args.scenario, work)
         adrc = os.path.join(work, "runs", "adrc")
         sm = os.path.join(work, "runs", "sm")
