@@ -6,11 +6,13 @@ convoy run records (DIR/run.record, DIR/summary.json). Run it as report/run_repo
   scenario_text  the robots' torque limits, from the scenario text in the record's header
   indices        the indices J over time and summary.json's per-robot figures (numpy only)
   geometry       the ground surface of inclined platforms, the 3D figure's z scale and view
-  figures        the 2D figures (matplotlib)
+  plot_style     what the figures share: colours, line styles, legends (matplotlib)
+  figures        the 2D figures, and write_figures() for all of them (matplotlib)
   figures_3d     trajectories_3d.png (matplotlib)
   markdown       report.md
   csv_export     <run>_ticks.csv (--csv)
   cli            the command line: arguments, order of work, exit status
 
-Only figures and figures_3d import matplotlib; everything else needs numpy and protobuf.
+Only plot_style, figures and figures_3d import matplotlib (cli imports them after checking that
+it is there); everything else needs numpy and protobuf only.
 """

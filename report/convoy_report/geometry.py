@@ -4,9 +4,8 @@
 A platform is a record Header Platform (or anything with its fields): the rectangle [x_min_m,
 x_max_m] x [y_min_m, y_max_m] seen from above (edges included, as in the plant), the ground
 rising by tilt_rad in the direction uphill_heading_rad. Where platforms overlap, the first one
-listed wins, as in the plant. The plant is planar (it only applies the slope's gravity pull,
-plant/include/convoy/plant/plant.hpp); the heights only place the paths on the surface they
-crossed in trajectories_3d.png.
+listed wins, as in the plant. The plant is planar (it only applies the slope's gravity pull);
+the heights only place the paths on the surface they crossed in trajectories_3d.png.
 """
 import math
 

@@ -1,5 +1,5 @@
 """The performance indices of a run recomputed from its record (numpy only, no matplotlib), with
-the definitions deploy/src/metrics.cpp uses for summary.json:
+the definitions of the C++ RobotMetrics (metrics.cpp) that fill summary.json's per_robot:
 
   J(e_d) = sum e_d^2 dt and J(e_alpha,e_theta) = sum (e_alpha^2 + e_theta^2) dt over the
   robot's follower ticks, J(e_q) = sum (e_x^2 + e_y^2) dt over its leader ticks,

@@ -9,6 +9,7 @@ from .records import summary_robot, title_of
 
 
 def fmt(value):
+    """A table cell: 10 significant digits, "–" for None."""
     if value is None:
         return "–"
     if isinstance(value, float) and not math.isfinite(value):
@@ -17,6 +18,7 @@ def fmt(value):
 
 
 def rel_diff(a, b):
+    """|a - b| relative to the larger magnitude; None if either is None."""
     if a is None or b is None:
         return None
     scale = max(abs(a), abs(b))
@@ -24,6 +26,8 @@ def rel_diff(a, b):
 
 
 def j_table(run, cumulative, pb2):
+    """Per robot: role, leaders, each final J from the record next to summary.json's, and the
+    largest relative difference. cumulative: indices.cumulative_indices() of run."""
     lines = []
     head = ["robot", "role", "leader"]
     for _, title, unit in INDICES:
@@ -69,6 +73,7 @@ def over_time_table(run, cumulative):
 
 
 def comparison_table(runs, cumulatives):
+    """The final indices per robot (rows) per run (columns)."""
     ids = sorted({i for run in runs for i in run.robots})
     head = ["robot", "index"] + [run.legend for run in runs]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -86,6 +91,7 @@ def comparison_table(runs, cumulatives):
 
 
 def write_report(path, runs, cumulatives, figures, csv_files, pb2):
+    """Writes report.md to path; figures: (file name, title) pairs, csv_files: file names."""
     lines = [f"# convoy report: {title_of(runs)}", ""]
     lines += ["## Runs", "",
               "| run | scenario | controller | plant | mode | pose source | duration [s] | "

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """convoy report's indices (report/convoy_report/indices.py) held against the C++ ones
-(deploy/src/metrics.cpp, in summary.json) on the same record:
+(RobotMetrics, metrics.cpp: summary.json) on the same record:
 
     test_indices_vs_sim.py --convoy BIN --scenario deploy/scenarios/paper-sim.pbtxt
                            --loss-scenario deploy/scenarios/convoy-10-loss.pbtxt
