@@ -34,7 +34,7 @@ using convoy::run::PlantKind;
 
 constexpr int kExitBadInput = 2;
 constexpr int kExitRunFailed = 1;
-// `convoy report` runs deploy/report/convoy_report.py with the system interpreter: it has the
+// `convoy report` runs report/run_report.py with the system interpreter: it has the
 // Debian packages python3-matplotlib and python3-protobuf (a pyenv/venv python3 may not).
 constexpr const char* kReportPython = "/usr/bin/python3";
 
@@ -90,7 +90,7 @@ void AddReportCommand(CLI::App& app, ReportCommand& report) {
       "torques.png, disturbances.png, indices.png and report.md (runs, events, the indices J\n"
       "recomputed from the record next to summary.json's); for a scenario with inclined\n"
       "platforms also trajectories_3d.png (the paths lifted onto the platforms' surface).\n"
-      "Two or more runs are overlaid and compared. Runs deploy/report/convoy_report.py with\n"
+      "Two or more runs are overlaid and compared. Runs report/run_report.py with\n"
       "/usr/bin/python3 (Debian packages python3-matplotlib, python3-protobuf). Exit status:\n"
       "the script's (0 done, 2 bad input).");
   cmd->add_option("dirs", report.run_dirs,
@@ -143,7 +143,7 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
                 "at the end, run `convoy report` on DIR into DIR/report (from DIR/run.record)");
 }
 
-// Runs convoy_report.py and returns its exit status (128 + signal if it was killed).
+// Runs report/run_report.py and returns its exit status (128 + signal if it was killed).
 int RunReport(const ReportCommand& report) {
   if (access(kReportPython, X_OK) != 0) {
     std::cerr << "convoy report: " << kReportPython
