@@ -4,6 +4,7 @@ add_library(convoy_plant_app
   src/lockstep_scheduler.cpp
   src/plant_app.cpp
   src/plant_edge.cpp
+  src/plant_loop.cpp
 )
 add_library(convoy::plant_app ALIAS convoy_plant_app)
 target_include_directories(convoy_plant_app PUBLIC

@@ -27,7 +27,8 @@ supervisor::FormationPlan PlanOf(const scenario::Scenario& scenario) {
 
 }  // namespace
 
-run::RunSummary RunSimulation(const scenario::Scenario& scenario, const SimulationOptions& options) {
+run::RunSummary RunSimulation(const scenario::Scenario& scenario,
+                              const SimulationOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   const std::size_t n = scenario.robots.size();
   const double dt_s = scenario.step_s;
@@ -64,11 +65,10 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
   };
   auto record_changes = [&](double t_s, const std::vector<supervisor::AssignmentChange>& changes) {
     for (const supervisor::AssignmentChange& change : changes) {
-      const domain::EventKind kind = change.new_role == domain::Role::kOut
-                                         ? domain::EventKind::kRobotLost
-                                     : change.old_role == domain::Role::kOut
-                                         ? domain::EventKind::kRobotRejoined
-                                         : domain::EventKind::kRechained;
+      const domain::EventKind kind =
+          change.new_role == domain::Role::kOut   ? domain::EventKind::kRobotLost
+          : change.old_role == domain::Role::kOut ? domain::EventKind::kRobotRejoined
+                                                  : domain::EventKind::kRechained;
       account.AddEvent({t_s, kind, change.robot_id, change.Describe()});
     }
     if (!changes.empty()) assign_all();

@@ -20,9 +20,9 @@
 #include "convoy/convert/record.hpp"
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/record/record_io.hpp"
 #include "convoy/run/record_sink.hpp"
 #include "convoy/run/run_account.hpp"
-#include "convoy/record/record_io.hpp"
 
 namespace convoy::recorder {
 namespace {
@@ -58,8 +58,7 @@ struct RecorderApp::Impl {
 
   void WriteHeader() {
     pb::Record record;
-    *record.mutable_header() =
-        run::MakeHeader(scenario, options.plant, options.mode, "measured");
+    *record.mutable_header() = run::MakeHeader(scenario, options.plant, options.mode, "measured");
     writer.Write(record);
   }
 

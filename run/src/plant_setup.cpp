@@ -48,10 +48,10 @@ std::unique_ptr<physics::Plant> MakePlant(const scenario::Scenario& scenario, Pl
   }
   if (kind == PlantKind::kModel) {
     return std::make_unique<physics::ModelPlant>(std::move(models), std::move(initial),
-                                               scenario.plant_substeps);
+                                                 scenario.plant_substeps);
   }
   return std::make_unique<physics::BulletPlant>(std::move(models), std::move(initial),
-                                              MakeBulletConfig(scenario));
+                                                MakeBulletConfig(scenario));
 }
 
 }  // namespace convoy::run

@@ -102,11 +102,11 @@ void ProgressLine::OnTickEnd(double t_end_s) {
   const double wall_s = static_cast<double>(now_ns - start_ns_) * 1e-9;
   char misses[40] = "";
   if (misses_) {
-    std::snprintf(misses, sizeof misses, ", %llu misses", static_cast<unsigned long long>(misses_()));
+    std::snprintf(misses, sizeof misses, ", %llu misses",
+                  static_cast<unsigned long long>(misses_()));
   }
   std::fprintf(stderr, "%s%s t = %6.1f / %.1f s  (%.2fx real time%s)%s", tty_ ? "\r" : "",
-               prefix_.c_str(), t_end_s, duration_s_, t_end_s / wall_s, misses,
-               tty_ ? "" : "\n");
+               prefix_.c_str(), t_end_s, duration_s_, t_end_s / wall_s, misses, tty_ ? "" : "\n");
 }
 
 void ProgressLine::OnFinish(const RunSummary&) {

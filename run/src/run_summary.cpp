@@ -163,8 +163,8 @@ void PrintSummaryTable(const RunSummary& summary, std::ostream& out) {
     out << " (" << r.record_path << ")\n";
   }
   for (const domain::RunEvent& e : summary.events) {
-    out << "event t=" << std::setprecision(2) << e.t_s << " s " << ToString(e.kind) << " robot " << e.robot_id
-        << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
+    out << "event t=" << std::setprecision(2) << e.t_s << " s " << ToString(e.kind) << " robot "
+        << e.robot_id << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
   }
 }
 

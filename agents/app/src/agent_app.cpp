@@ -321,7 +321,8 @@ int AgentApp::Run() {
       if (std::optional<msg::Assignment> in = edge_->TakeAssignment()) {
         std::string why;
         if (std::optional<domain::Assignment> assignment = convert::FromMsg(*in, &why)) {
-          const domain::Role before_role = loop.has_assignment() ? loop.assignment().role : domain::Role::kOut;
+          const domain::Role before_role =
+              loop.has_assignment() ? loop.assignment().role : domain::Role::kOut;
           const int before_leader = loop.assignment().leader_id;
           const bool first = !loop.has_assignment();
           if (loop.Assign(*assignment, in->time_origin_ns(), now_ns) ==
@@ -378,10 +379,11 @@ int AgentApp::Run() {
 
     const LoopStatus& status = loop.status();
     if (status.mode != logged_mode) {
-      spdlog::log(status.mode == domain::AgentMode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
-                  "agent {}: mode {} -> {}{}{}", robot_id, ToString(logged_mode),
-                  ToString(status.mode), status.own_pose_stale ? " (own pose stale)" : "",
-                  status.leader_pose_stale ? " (leader pose stale)" : "");
+      spdlog::log(
+          status.mode == domain::AgentMode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
+          "agent {}: mode {} -> {}{}{}", robot_id, ToString(logged_mode), ToString(status.mode),
+          status.own_pose_stale ? " (own pose stale)" : "",
+          status.leader_pose_stale ? " (leader pose stale)" : "");
       // Safe stop is an event of the run (summary.json and the record): entered, with why,
       // and left. Stamped with the sim time of the last pose tick the loop saw. Not before the
       // first controller step: an agent assigned before the plant's first tick brakes while it
@@ -393,9 +395,9 @@ int AgentApp::Run() {
         std::string why = entered ? "braking to standstill:" : "running again";
         if (entered && status.own_pose_stale) why += " own pose stale";
         if (entered && status.leader_pose_stale) why += " leader pose stale";
-        if (!edge_->WriteEvent(status.stamp_ns,
-                              entered ? domain::EventKind::kSafeStop : domain::EventKind::kSafeStopLeft,
-                              why)) {
+        if (!edge_->WriteEvent(
+                status.stamp_ns,
+                entered ? domain::EventKind::kSafeStop : domain::EventKind::kSafeStopLeft, why)) {
           spdlog::warn("agent {}: the safe-stop event was refused", robot_id);
         }
       }

@@ -396,8 +396,7 @@ msg::RecordSummary ToMsg(const domain::RecordingSummary& recording) {
 }
 
 std::optional<domain::RecordingSummary> FromMsg(const msg::RecordSummary& message,
-                                                const std::set<int>& robot_ids,
-                                                std::string* why) {
+                                                const std::set<int>& robot_ids, std::string* why) {
   domain::RecordingSummary recording;
   recording.recorder = "convoy-record";
   recording.record_path = message.record_path().to_string();

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "convoy/domain/assignment.hpp"
 #include "convoy/control/types.hpp"
+#include "convoy/domain/assignment.hpp"
 
 namespace convoy::run {
 

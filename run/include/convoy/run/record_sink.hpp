@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "convoy/record/record_io.hpp"
 #include "convoy/run/plant_setup.hpp"
 #include "convoy/run/run_sink.hpp"
 #include "convoy/run/run_summary.hpp"
-#include "convoy/record/record_io.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::run {

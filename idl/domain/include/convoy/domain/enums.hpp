@@ -38,11 +38,11 @@ inline constexpr std::array kAllStepStatuses = {
 // so that a newer process's kinds stay readable; a kind this table does not know is rejected.
 enum class EventKind {
   // supervisor
-  kRobotLost,       // a robot's liveliness or status deadline was lost: re-chained out
-  kRobotRejoined,   // a lost robot is back in the chain
-  kRechained,       // a robot's leader or role changed because another one left or came back
-  kCommand,         // an operator command (convoy ctl) was applied
-  kCommandRejected, // an operator command was refused (detail: why)
+  kRobotLost,        // a robot's liveliness or status deadline was lost: re-chained out
+  kRobotRejoined,    // a lost robot is back in the chain
+  kRechained,        // a robot's leader or role changed because another one left or came back
+  kCommand,          // an operator command (convoy ctl) was applied
+  kCommandRejected,  // an operator command was refused (detail: why)
   // agents
   kSafeStop,      // an agent brakes: its own or its leader's pose went stale
   kSafeStopLeft,  // ... and drives again
@@ -54,23 +54,36 @@ enum class EventKind {
   kRecordingUnreported,    // no record summary from the recorder: summary.json has none
   kRecordSummaryRejected,  // the recorder's summary did not fit the scenario
   // launcher (convoy launch) and convoy sim
-  kProcessDied,     // a process of the launch died (detail: which, and how)
-  kRecorderDied,    // the recorder died: the plant stops waiting for its summary
-  kFaultKill,       // a scripted fault killed an agent
-  kFaultStop,       // ... stopped (SIGSTOP) one
-  kFaultContinue,   // ... let a stopped one continue
-  kFaultRestart,    // ... restarted a killed one
-  kFaultLost,       // convoy sim: a scripted kill or stop took a robot out at once
-  kFaultRejoin,     // convoy sim: a scripted restart or continue brought it back
+  kProcessDied,    // a process of the launch died (detail: which, and how)
+  kRecorderDied,   // the recorder died: the plant stops waiting for its summary
+  kFaultKill,      // a scripted fault killed an agent
+  kFaultStop,      // ... stopped (SIGSTOP) one
+  kFaultContinue,  // ... let a stopped one continue
+  kFaultRestart,   // ... restarted a killed one
+  kFaultLost,      // convoy sim: a scripted kill or stop took a robot out at once
+  kFaultRejoin,    // convoy sim: a scripted restart or continue brought it back
 };
-inline constexpr std::array kAllEventKinds = {
-    EventKind::kRobotLost,      EventKind::kRobotRejoined,         EventKind::kRechained,
-    EventKind::kCommand,        EventKind::kCommandRejected,       EventKind::kSafeStop,
-    EventKind::kSafeStopLeft,   EventKind::kDeadlineMiss,          EventKind::kPlantStopped,
-    EventKind::kLockstepStats,  EventKind::kRealtimeStats,         EventKind::kRecordingUnreported,
-    EventKind::kRecordSummaryRejected, EventKind::kProcessDied,    EventKind::kRecorderDied,
-    EventKind::kFaultKill,      EventKind::kFaultStop,             EventKind::kFaultContinue,
-    EventKind::kFaultRestart,   EventKind::kFaultLost,             EventKind::kFaultRejoin};
+inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
+                                              EventKind::kRobotRejoined,
+                                              EventKind::kRechained,
+                                              EventKind::kCommand,
+                                              EventKind::kCommandRejected,
+                                              EventKind::kSafeStop,
+                                              EventKind::kSafeStopLeft,
+                                              EventKind::kDeadlineMiss,
+                                              EventKind::kPlantStopped,
+                                              EventKind::kLockstepStats,
+                                              EventKind::kRealtimeStats,
+                                              EventKind::kRecordingUnreported,
+                                              EventKind::kRecordSummaryRejected,
+                                              EventKind::kProcessDied,
+                                              EventKind::kRecorderDied,
+                                              EventKind::kFaultKill,
+                                              EventKind::kFaultStop,
+                                              EventKind::kFaultContinue,
+                                              EventKind::kFaultRestart,
+                                              EventKind::kFaultLost,
+                                              EventKind::kFaultRejoin};
 const char* ToString(EventKind kind);
 std::optional<EventKind> EventKindFromString(std::string_view text);
 

@@ -1,0 +1,306 @@
+#include "plant_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <utility>
+
+#include "convoy/convert/wire.hpp"
+
+namespace convoy::plant_app {
+
+namespace {
+
+using control::Vec3;
+using domain::EventKind;
+// Lockstep: while a tick is outstanding, every robot's pose of it is re-sent this often (the
+// agents that answered already answer again from their cache). Otherwise an agent that answered
+// sees its pose feed go stale (convoy-agent --stale-ms, 500 ms by default) and brakes into safe
+// stop merely because the plant waits for a slow robot: lockstep_deadline_ms may be longer than
+// that, and a single slow agent then put the whole convoy into safe stop.
+constexpr auto kPoseKeepAlive = std::chrono::milliseconds(100);
+
+double Percentile(std::vector<double> values, double fraction) {
+  if (values.empty()) return 0.0;
+  const auto rank = static_cast<std::size_t>(
+      std::min<double>(static_cast<double>(values.size() - 1),
+                       std::ceil(fraction * static_cast<double>(values.size())) - 1.0));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(rank),
+                   values.end());
+  return values[rank];
+}
+
+std::set<int> RobotIds(const scenario::Scenario& scenario) {
+  std::set<int> ids;
+  for (const scenario::RobotConfig& robot : scenario.robots) ids.insert(robot.id);
+  return ids;
+}
+
+}  // namespace
+
+std::int64_t StampNs(double t_s) { return std::llround(t_s * 1e9); }
+
+std::string FormatSeconds(double s) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g s", s);
+  return buffer;
+}
+
+LockstepScheduler::Config SchedulerConfig(const PlantAppConfig& config) {
+  auto duration = [](double ms) {
+    return std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double, std::milli>(ms));
+  };
+  return {config.scenario.robots.size(), duration(config.scenario.plant.lockstep_deadline_ms),
+          duration(config.retry_ms), duration(1e3 * config.startup_timeout_s)};
+}
+
+void PlantApp::Impl::Account(std::size_t i, double t_s, const domain::TorqueAnswer& answer) {
+  std::size_t leader = i;
+  if (answer.role == domain::Role::kFollower) {
+    leader = robots.Of(answer.leader_id);
+    if (leader == kNoRobot) {  // a leader the plant does not know: no figures for this tick
+      ++unknown_leader_ticks;
+      return;
+    }
+  }
+  account.AddStep(t_s, scenario.step_s, i, answer, world->state(i).q, world->state(leader).q);
+}
+
+void PlantApp::Impl::Event(std::int64_t stamp_ns, EventKind kind, int robot_id,
+                           const std::string& detail) {
+  const domain::RunEvent event{static_cast<double>(stamp_ns) / 1e9, kind, robot_id, detail};
+  edge->WriteEvent(event);
+  account.AddEvent(event);
+}
+
+void PlantApp::Impl::AccountReceivedEvents() {
+  {
+    std::lock_guard lock(mailbox.mutex);
+    received_events.swap(mailbox.events);
+  }
+  for (domain::RunEvent& event : received_events) account.AddEvent(std::move(event));
+  received_events.clear();
+}
+
+void PlantApp::Impl::PublishStatus(std::uint64_t ticks_done, double rtf, bool finished) {
+  msg::PlantStatus status;
+  status.tick(ticks_done);
+  status.stamp_ns(StampNs(static_cast<double>(ticks_done) * scenario.step_s));
+  status.duration_s(scenario.duration_s);
+  status.real_time_factor(rtf);
+  status.deadline_misses(misses().total());
+  status.finished(finished);
+  edge->WriteStatus(status);
+}
+
+void PlantApp::Impl::MeasureAndPublish(std::uint64_t k, std::int64_t stamp_ns) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 m = sensor->Measure(i, world->state(i));
+    msg::Pose& pose = poses[i];
+    pose.robot_id(static_cast<std::uint32_t>(scenario.robots[i].id));
+    pose.tick(k);
+    pose.stamp_ns(stamp_ns);
+    pose.x_m(m[0]);
+    pose.y_m(m[1]);
+    pose.theta_rad(m[2]);
+    pose.valid(true);
+  }
+}
+
+void PlantApp::Impl::WritePoses() {
+  for (const msg::Pose& pose : poses) edge->WritePose(pose);
+}
+
+PlantApp::Impl::WaitResult PlantApp::Impl::WaitForAnswers(const std::atomic<int>& stop_code) {
+  LockstepScheduler& scheduler = mailbox.scheduler;
+  std::unique_lock lock(mailbox.mutex);
+  Clock::time_point keep_alive_at = Clock::now() + kPoseKeepAlive;
+  while (true) {
+    const LockstepScheduler::Action action = scheduler.Poll(Clock::now());
+    if (action == LockstepScheduler::Action::kStep ||
+        action == LockstepScheduler::Action::kDeadline) {
+      break;
+    }
+    if (action == LockstepScheduler::Action::kStartupTimeout) {
+      missing_at_startup = scheduler.Missing();
+      return WaitResult::kStartupTimeout;
+    }
+    if (stop_code.load() >= 0) return WaitResult::kStopped;
+    if (action == LockstepScheduler::Action::kRetry) {
+      retry_list.clear();
+      auto add = [this](std::size_t j) {
+        if (j != kNoRobot &&
+            std::find(retry_list.begin(), retry_list.end(), j) == retry_list.end()) {
+          retry_list.push_back(j);
+        }
+      };
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!scheduler.missing(i)) continue;
+        add(i);
+        add(mailbox.retry_leader[i]);  // the follower may have lost its leader's pose
+      }
+      lock.unlock();  // never hold the mutex while in DDS (intraprocess delivery calls back)
+      for (std::size_t j : retry_list) edge->WritePose(poses[j]);
+      lock.lock();
+      continue;
+    }
+    if (const Clock::time_point now = Clock::now(); now >= keep_alive_at) {
+      keep_alive_at = now + kPoseKeepAlive;
+      lock.unlock();
+      WritePoses();
+      lock.lock();
+      continue;
+    }
+    mailbox.cv.wait_until(lock, std::min(scheduler.NextWakeup(), keep_alive_at));
+  }
+  scheduler.EndTick();
+  lockstep_misses = scheduler.misses();
+  for (std::size_t i = 0; i < n; ++i) {
+    answered[i] = scheduler.answered(i) ? 1 : 0;
+    if (answered[i]) answers[i] = mailbox.answer[i];
+    out[i] = scheduler.out(i) ? 1 : 0;
+  }
+  return WaitResult::kDone;
+}
+
+void PlantApp::Impl::ApplyActive() {
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool active = out[i] == 0;
+    if (world->active(i) != active) world->SetActive(i, active);
+  }
+}
+
+void PlantApp::Impl::MissEvents(std::uint64_t k, std::int64_t stamp_ns) {
+  const MissCounter& counter = misses();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!counter.streak_started(i)) continue;
+    char detail[96];
+    std::snprintf(detail, sizeof detail, "tick %llu; %llu consecutive",
+                  static_cast<unsigned long long>(k),
+                  static_cast<unsigned long long>(counter.consecutive_misses(i)));
+    Event(stamp_ns, EventKind::kDeadlineMiss, scenario.robots[i].id, detail);
+  }
+}
+
+PlantApp::Impl::WaitResult PlantApp::Impl::LockstepTick(std::uint64_t k, double t_s,
+                                                        std::int64_t stamp_ns,
+                                                        const std::atomic<int>& stop_code) {
+  MeasureAndPublish(k, stamp_ns);
+  {
+    std::lock_guard lock(mailbox.mutex);
+    mailbox.scheduler.BeginTick(k, Clock::now());
+  }
+  const auto poses_written = Clock::now();
+  WritePoses();
+  const WaitResult wait = WaitForAnswers(stop_code);
+  if (k > 0 && !realtime) {
+    round_trips_us.push_back(
+        std::chrono::duration<double, std::micro>(Clock::now() - poses_written).count());
+  }
+  if (wait != WaitResult::kDone) return wait;
+  ApplyActive();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (answered[i]) {
+      tau[i] = answers[i].tau_nm;
+      held_tau[i] = tau[i];
+      Account(i, t_s, answers[i]);
+    } else {
+      tau[i] = held_tau[i];  // deadline miss: hold the last torque (zero if none)
+    }
+    psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
+  }
+  world->Step(tau, psi, scenario.step_s);
+  MissEvents(k, stamp_ns);
+  return WaitResult::kDone;
+}
+
+void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns) {
+  MeasureAndPublish(k, stamp_ns);
+  WritePoses();
+  {
+    std::lock_guard lock(mailbox.mutex);
+    for (std::size_t i = 0; i < n; ++i) {
+      answered[i] = mailbox.has_latest[i];
+      if (answered[i]) answers[i] = mailbox.latest[i];
+      out[i] = mailbox.scheduler.out(i) ? 1 : 0;
+    }
+  }
+  ApplyActive();
+  realtime_misses.BeginTick();
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool late = !answered[i] || answers[i].tick + 1 < k;  // older than k - 1
+    realtime_misses.Count(i, out[i] == 0 && late);
+    tau[i] = answered[i] ? answers[i].tau_nm : Vec3::Zero();
+    psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
+    if (answered[i]) Account(i, t_s, answers[i]);
+  }
+  world->Step(tau, psi, scenario.step_s);
+  MissEvents(k, stamp_ns);
+}
+
+std::optional<domain::RecordingSummary> PlantApp::Impl::AwaitRecording(
+    std::uint64_t ticks_done, double rtf, std::int64_t stamp_ns,
+    const std::atomic<int>& stop_code) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(config.recorder_wait_s));
+  if (!config.quiet) {
+    std::fprintf(stderr, "convoy-plant: waiting up to %s for the recorder's summary\n",
+                 FormatSeconds(config.recorder_wait_s).c_str());
+  }
+  const std::set<int> robot_ids = RobotIds(scenario);
+  msg::RecordSummary message;
+  while (true) {
+    PublishStatus(ticks_done, rtf, true);  // best effort: repeated until the recorder answers
+    WritePoses();
+    if (edge->TakeRecordSummary(message)) {
+      std::string why;
+      std::optional<domain::RecordingSummary> recording =
+          convert::FromMsg(message, robot_ids, &why);
+      if (!recording) Event(stamp_ns, EventKind::kRecordSummaryRejected, 0, why);
+      return recording;
+    }
+    if (Clock::now() >= deadline || stop_code.load() >= 0 || mailbox.recorder_died.load()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  Event(stamp_ns, EventKind::kRecordingUnreported, 0,
+        mailbox.recorder_died.load()
+            ? std::string("the recorder died: summary.json has no recording section")
+            : "no record summary from convoy-record within " +
+                  FormatSeconds(config.recorder_wait_s) +
+                  ": summary.json has no recording section");
+  return std::nullopt;
+}
+
+std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, double rtf,
+                                  Clock::time_point run_start, Clock::time_point wall_origin) {
+  const MissCounter& counter = misses();
+  std::ostringstream detail;
+  detail << "deadline_misses " << counter.total();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (counter.deadline_misses(i) > 0) {
+      detail << "; robot " << scenario.robots[i].id << ": " << counter.deadline_misses(i);
+    }
+  }
+  detail << "; retries " << mailbox.scheduler.retries() << "; rejected_nonfinite "
+         << mailbox.rejected_samples.load() << "; unknown_robot " << mailbox.unknown_samples.load()
+         << "; plant_nonfinite_inputs " << world->nonfinite_input_count();
+  char buffer[200];
+  if (realtime) {
+    std::snprintf(buffer, sizeof buffer,
+                  "real_time_factor %.4f; tick period p50 %.3f ms, p99 %.3f ms; ", rtf,
+                  Percentile(periods_ms, 0.50), Percentile(periods_ms, 0.99));
+  } else {
+    std::snprintf(buffer, sizeof buffer,
+                  "ticks_per_s %.1f; round_trip p50 %.1f us, p99 %.1f us; startup_s %.3f; ",
+                  wall_s > 0.0 ? static_cast<double>(ticks_done) / wall_s : 0.0,
+                  Percentile(round_trips_us, 0.50), Percentile(round_trips_us, 0.99),
+                  std::chrono::duration<double>(wall_origin - run_start).count());
+  }
+  return buffer + detail.str();
+}
+
+}  // namespace convoy::plant_app

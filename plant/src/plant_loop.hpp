@@ -1,0 +1,130 @@
+#pragma once
+// The plant process's loop (private to plant/): its state, the mailbox the DDS callbacks fill,
+// the edge, and one tick of lockstep or real time (plant_loop.cpp). PlantApp::Run
+// (plant_app.cpp) sets it up, runs the ticks and writes the outputs.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "convoy/physics/plant.hpp"
+#include "convoy/plant_app/miss_counter.hpp"
+#include "convoy/plant_app/plant_app.hpp"
+#include "convoy/run/run_account.hpp"
+#include "convoy/run/tick_csv.hpp"
+#include "plant_edge.hpp"
+
+namespace convoy::plant_app {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t StampNs(double t_s);
+std::string FormatSeconds(double s);
+LockstepScheduler::Config SchedulerConfig(const PlantAppConfig& config);
+
+// Everything of one run: the loop's state, the mailbox the DDS callbacks fill, and the edge
+// (destroyed first, so no callback runs into a half-destroyed object).
+struct PlantApp::Impl {
+  explicit Impl(const PlantAppConfig& config_in)
+      : config(config_in),
+        scenario(config_in.scenario),
+        n(scenario.robots.size()),
+        realtime(config_in.mode == scenario::PlantConfig::Mode::kRealTime),
+        robots(scenario),
+        mailbox(n, SchedulerConfig(config_in)),
+        account(scenario, config_in.summary_mode, run::ToString(config_in.plant)),
+        lockstep_misses(n),
+        realtime_misses(n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (scenario.robots[i].leader_id) {
+        mailbox.retry_leader[i] = robots.Of(*scenario.robots[i].leader_id);
+      }
+    }
+  }
+
+  // The misses of the loop in use: the real-time loop counts its own after the startup tick
+  // (tick 0 is a lockstep tick, where running out of time is a failure, not a miss).
+  const MissCounter& misses() const { return realtime ? realtime_misses : lockstep_misses; }
+
+  // Robot i's answer of the tick at t_s, for the run's figures (true poses) and ticks.csv.
+  void Account(std::size_t i, double t_s, const domain::TorqueAnswer& answer);
+
+  // Publishes and accounts for one of the plant's own events (rare: allocation is fine).
+  void Event(std::int64_t stamp_ns, domain::EventKind kind, int robot_id,
+             const std::string& detail);
+
+  // Hands the other processes' events received so far to the account.
+  void AccountReceivedEvents();
+
+  void PublishStatus(std::uint64_t ticks_done, double rtf, bool finished);
+
+  void MeasureAndPublish(std::uint64_t k, std::int64_t stamp_ns);
+
+  void WritePoses();
+
+  enum class WaitResult { kDone, kStartupTimeout, kStopped };
+
+  // Waits for the answers of the current tick (scheduler.BeginTick done, poses published),
+  // re-publishing missing robots' poses (and their leaders') every retry period and every
+  // robot's pose each kPoseKeepAlive. On kDone the tick is ended (misses counted) and the
+  // answers are copied into the loop's buffers.
+  WaitResult WaitForAnswers(const std::atomic<int>& stop_code);
+
+  void ApplyActive();
+
+  // One deadline_miss event per streak of misses.
+  void MissEvents(std::uint64_t k, std::int64_t stamp_ns);
+
+  // A lockstep tick (also the real-time startup tick): poses out, every answer in (or the
+  // deadline), step. Returns kDone when the plant stepped.
+  WaitResult LockstepTick(std::uint64_t k, double t_s, std::int64_t stamp_ns,
+                          const std::atomic<int>& stop_code);
+
+  // A real-time tick: on the wall clock, the latest torques (zero-order hold); a robot whose
+  // latest answer is older than tick k - 1 (or that never answered) missed the tick.
+  void RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns);
+
+  // After the last tick: says "finished" (the recorder then writes its footer) until the
+  // recorder's RecordSummary arrives, at most config.recorder_wait_s or until stopped.
+  // Meanwhile the convoy is held, not dropped: the last tick's poses are re-sent, which the
+  // agents answer from their cache, so that their pose feed does not go stale (they would brake
+  // into safe stop, and say so in events, merely because the plant is winding down).
+  std::optional<domain::RecordingSummary> AwaitRecording(std::uint64_t ticks_done, double rtf,
+                                                         std::int64_t stamp_ns,
+                                                         const std::atomic<int>& stop_code);
+
+  // The loop's figures at the end, for the stats event and the log.
+  std::string Stats(std::uint64_t ticks_done, double wall_s, double rtf,
+                    Clock::time_point run_start, Clock::time_point wall_origin);
+
+  const PlantAppConfig& config;
+  const scenario::Scenario& scenario;
+  const std::size_t n;
+  const bool realtime;
+  RobotIndex robots;
+  Mailbox mailbox;
+
+  // The loop's own state (no lock).
+  std::unique_ptr<physics::Plant> world;
+  std::optional<physics::PoseSensor> sensor;
+  run::RunAccount account;
+  std::unique_ptr<run::TickCsvWriter> csv;
+  std::unique_ptr<run::ProgressLine> progress;
+  MissCounter lockstep_misses, realtime_misses;
+  std::vector<msg::Pose> poses;
+  std::vector<domain::TorqueAnswer> answers;  // of the tick being stepped
+  std::vector<control::Vec3> tau, psi, held_tau;
+  std::vector<char> answered, out;
+  std::vector<std::size_t> retry_list, missing_at_startup;
+  std::vector<domain::RunEvent> received_events;
+  std::vector<double> periods_ms;      // real time: wall time between consecutive tick starts
+  std::vector<double> round_trips_us;  // lockstep: poses written -> every answer, tick 0 excluded
+  std::uint64_t unknown_leader_ticks = 0;
+
+  std::unique_ptr<PlantEdge> edge;  // last: destroyed first
+};
+
+}  // namespace convoy::plant_app
