@@ -20,6 +20,7 @@
 #include "convoy/msg/convoy.h"
 #include "convoy/scenario/scenario.hpp"
 #include "convoy/supervisor/supervisor_app.hpp"
+#include "dds_test_support.hpp"
 
 namespace convoy::supervisor::testing {
 
@@ -35,25 +36,9 @@ inline std::uint32_t TestDomainId() {
   return claim.domain_id();
 }
 
-inline dds::ParticipantConfig TestParticipantConfig(std::uint32_t domain_id,
-                                                    const std::string& name) {
-  dds::ParticipantConfig config;
-  config.domain_id = domain_id;
-  config.profiles_file = dds::ResolveProfilesFile();
-  config.participant_profile = dds::kDefaultParticipantProfile;
-  config.name = name;
-  return config;
-}
-
-template <typename Predicate>
-bool WaitUntil(Predicate&& predicate, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!predicate()) {
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+// Participants on the default profile, and polling with a timeout: as in the DDS tests.
+using dds::testing::TestParticipantConfig;
+using dds::testing::WaitUntil;
 
 inline scenario::Scenario Convoy10() {
   return scenario::LoadScenario(std::string(CONVOY_SOURCE_DIR) +
