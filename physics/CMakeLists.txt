@@ -1,6 +1,7 @@
 # convoy::physics: the true physics of the robots (model plant, Bullet plant, pose sensor) and
 # their config structs. No DDS, no clock. The plant process (plant/) links this library.
 add_library(convoy_physics
+  src/bullet_config.cpp
   src/bullet_plant.cpp
   src/model_plant.cpp
   src/plant_base.cpp

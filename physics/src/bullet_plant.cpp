@@ -30,10 +30,6 @@ constexpr int kObstacleGroup = 1 << 7;
 // Coulomb coefficient of body-body contacts (robot-robot and robot-obstacle), restitution 0.
 constexpr double kContactFriction = 0.5;
 
-std::string Field(const char* list, std::size_t index, const char* field) {
-  return std::string("BulletConfig.") + list + "[" + std::to_string(index) + "]." + field;
-}
-
 // Ground friction over one internal step h, integrated implicitly. v_free is the velocity the
 // step would end with without friction. Coulomb (-mu v / |v|) first, backward Euler with the
 // subgradient at zero: if mu can stop the robot within the step it stops exactly (stick, no
@@ -52,42 +48,6 @@ Eigen::Matrix<double, N, 1> GroundFriction(const Eigen::Matrix<double, N, 1>& v_
 }
 
 }  // namespace
-
-void BulletConfig::Validate() const {
-  internal::RequireNonNegative("BulletConfig.gravity_mps2", gravity_mps2);
-  internal::RequireNonNegative("BulletConfig.viscous_friction_n_s_per_m",
-                               viscous_friction_n_s_per_m);
-  internal::RequireNonNegative("BulletConfig.coulomb_friction_n", coulomb_friction_n);
-  internal::RequireNonNegative("BulletConfig.angular_viscous_friction_nm_s_per_rad",
-                               angular_viscous_friction_nm_s_per_rad);
-  internal::RequireNonNegative("BulletConfig.angular_coulomb_friction_nm",
-                               angular_coulomb_friction_nm);
-  if (substeps < 1 || substeps > 100000) {
-    internal::Reject("BulletConfig.substeps", "an integer in [1, 100000]", substeps);
-  }
-  internal::RequirePositive("BulletConfig.robot_radius_m", robot_radius_m);
-  internal::RequirePositive("BulletConfig.robot_height_m", robot_height_m);
-  for (std::size_t i = 0; i < platforms.size(); ++i) {
-    const Platform& p = platforms[i];
-    internal::RequireFinite(Field("platforms", i, "x_min_m"), p.x_min_m);
-    internal::RequireFinite(Field("platforms", i, "y_min_m"), p.y_min_m);
-    internal::RequireFinite(Field("platforms", i, "uphill_heading_rad"), p.uphill_heading_rad);
-    if (!(std::isfinite(p.x_max_m) && p.x_max_m > p.x_min_m)) {
-      internal::Reject(Field("platforms", i, "x_max_m"), "a finite value > x_min_m", p.x_max_m);
-    }
-    if (!(std::isfinite(p.y_max_m) && p.y_max_m > p.y_min_m)) {
-      internal::Reject(Field("platforms", i, "y_max_m"), "a finite value > y_min_m", p.y_max_m);
-    }
-    if (!(std::isfinite(p.tilt_rad) && std::abs(p.tilt_rad) < control::kPi / 2)) {
-      internal::Reject(Field("platforms", i, "tilt_rad"), "a value in (-pi/2, pi/2)", p.tilt_rad);
-    }
-  }
-  for (std::size_t i = 0; i < obstacles.size(); ++i) {
-    internal::RequireFinite(Field("obstacles", i, "x_m"), obstacles[i].x_m);
-    internal::RequireFinite(Field("obstacles", i, "y_m"), obstacles[i].y_m);
-    internal::RequirePositive(Field("obstacles", i, "radius_m"), obstacles[i].radius_m);
-  }
-}
 
 // The Bullet objects. Declaration order is construction order; the destructor takes the bodies
 // out of the world before anything is destroyed.

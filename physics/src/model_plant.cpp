@@ -12,7 +12,9 @@ using control::Vec3;
 ModelPlant::ModelPlant(std::vector<control::OmniParams> robots, std::vector<RobotState> initial,
                        int substeps)
     : PlantBase("ModelPlant", std::move(robots), std::move(initial)), substeps_(substeps) {
-  if (substeps_ < 1) internal::Reject("ModelPlant substeps", "an integer >= 1", substeps_);
+  if (substeps_ < 1 || substeps_ > kMaxSubsteps) {
+    internal::Reject("ModelPlant substeps", "1 to " + std::to_string(kMaxSubsteps), substeps_);
+  }
 }
 
 void ModelPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, double dt_s) {

@@ -38,9 +38,12 @@ std::uint64_t Next(std::uint64_t (&s)[4]) {
 }  // namespace
 
 void SensorConfig::Validate() const {
-  internal::RequireNonNegative("SensorConfig.position_noise_stddev_m", position_noise_stddev_m);
-  internal::RequireNonNegative("SensorConfig.angle_noise_stddev_rad", angle_noise_stddev_rad);
-  internal::RequireNonNegative("SensorConfig.latency_s", latency_s);
+  constexpr const char* kConfig = "SensorConfig";
+  internal::RequireNonNegativeField(kConfig, "position_noise_stddev_m", position_noise_stddev_m,
+                                    "a standard deviation");
+  internal::RequireNonNegativeField(kConfig, "angle_noise_stddev_rad", angle_noise_stddev_rad,
+                                    "a standard deviation");
+  internal::RequireNonNegativeField(kConfig, "latency_s", latency_s, "a latency");
 }
 
 PoseSensor::PoseSensor(SensorConfig config, std::size_t robots, double dt_s) : config_(config) {

@@ -19,6 +19,7 @@ namespace {
 using testing::At;
 using testing::OmniParams;
 using testing::TorquesFor;
+using testing::Validated;
 using testing::Vec3;
 
 constexpr double kDt = 0.01;
@@ -314,7 +315,7 @@ TEST(BulletConfig, ValidateRejectsBadValuesWithExpectedGot) {
   EXPECT_NE(Rejection(c).find("substeps: expected"), std::string::npos) << Rejection(c);
   c = BulletConfig{};
   c.coulomb_friction_n = -1.0;
-  EXPECT_NE(Rejection(c).find("coulomb_friction_n: expected a finite value >= 0, got -1"),
+  EXPECT_NE(Rejection(c).find("coulomb_friction_n: expected a friction force >= 0, got -1"),
             std::string::npos)
       << Rejection(c);
   c = BulletConfig{};
@@ -329,6 +330,117 @@ TEST(BulletConfig, ValidateRejectsBadValuesWithExpectedGot) {
   c = BulletConfig{};
   c.robot_radius_m = NAN;
   EXPECT_NE(Rejection(c).find("robot_radius_m: expected"), std::string::npos);
+}
+
+// Just inside and just outside a limit.
+double Below(double limit) { return std::nextafter(limit, -INFINITY); }
+double Above(double limit) { return std::nextafter(limit, INFINITY); }
+
+TEST(BulletConfig, PlatformValidateBothSidesOfEachLimit) {
+  using Platform = BulletConfig::Platform;
+  const Platform unit{0.0, 1.0, 0.0, 1.0, 0.0, 0.0};
+  EXPECT_EQ(Validated(unit).field, "");
+  Platform p = unit;
+  p.x_max_m = p.x_min_m;
+  EXPECT_EQ(Validated(p).field, "x_max_m");
+  EXPECT_EQ(Validated(p).problem, "expected x_max_m > x_min_m = 0 m, got 0 m");
+  p.x_max_m = Above(p.x_min_m);
+  EXPECT_EQ(Validated(p).field, "");
+  p = unit;
+  p.y_min_m = 2.0;
+  EXPECT_EQ(Validated(p).field, "y_max_m");
+  p.y_max_m = Above(2.0);
+  EXPECT_EQ(Validated(p).field, "");
+
+  // The tilt limit, pi/4, on both sides and both signs; the paper's 10 deg is well inside.
+  ASSERT_DOUBLE_EQ(Platform::kMaxAbsTiltRad, control::kPi / 4.0);
+  for (const double sign : {1.0, -1.0}) {
+    p = unit;
+    p.tilt_rad = sign * Below(Platform::kMaxAbsTiltRad);
+    EXPECT_EQ(Validated(p).field, "") << p.tilt_rad;
+    p.tilt_rad = sign * Platform::kMaxAbsTiltRad;
+    EXPECT_EQ(Validated(p).field, "tilt_rad") << p.tilt_rad;
+    p.tilt_rad = sign * Above(Platform::kMaxAbsTiltRad);
+    EXPECT_EQ(Validated(p).field, "tilt_rad") << p.tilt_rad;
+  }
+  p.tilt_rad = 10.0 * control::kPi / 180.0;
+  EXPECT_EQ(Validated(p).field, "");
+  p.tilt_rad = 1.0;
+  EXPECT_EQ(Validated(p).problem,
+            "expected |tilt_rad| < pi/4 (45 deg), got 1 rad (57.2957795131 deg)");
+  EXPECT_EQ(Validated(p).what,
+            "BulletConfig::Platform.tilt_rad: expected |tilt_rad| < pi/4 (45 deg), got 1 rad "
+            "(57.2957795131 deg)");
+  p.tilt_rad = NAN;
+  EXPECT_EQ(Validated(p).problem, "expected a finite number, got nan");
+
+  p = unit;
+  p.uphill_heading_rad = 100.0;  // any direction
+  EXPECT_EQ(Validated(p).field, "");
+  p.uphill_heading_rad = INFINITY;
+  EXPECT_EQ(Validated(p).field, "uphill_heading_rad");
+}
+
+TEST(BulletConfig, ObstacleValidateBothSidesOfEachLimit) {
+  BulletConfig::Obstacle o{-3.0, 2.0, 0.0};
+  EXPECT_EQ(Validated(o).field, "radius_m");
+  EXPECT_EQ(Validated(o).problem, "expected a radius > 0, got 0");
+  o.radius_m = Above(0.0);
+  EXPECT_EQ(Validated(o).field, "");
+  o.radius_m = -0.2;
+  EXPECT_EQ(Validated(o).field, "radius_m");
+  o = {NAN, 0.0, 0.2};
+  EXPECT_EQ(Validated(o).field, "x_m");
+  o = {0.0, -INFINITY, 0.2};
+  EXPECT_EQ(Validated(o).field, "y_m");
+}
+
+TEST(BulletConfig, ValidateNamesTheOffendingFieldOnBothSidesOfEachLimit) {
+  BulletConfig c;
+  EXPECT_EQ(Validated(c).field, "");
+  for (const int substeps : {1, kMaxSubsteps}) {
+    c.substeps = substeps;
+    EXPECT_EQ(Validated(c).field, "") << substeps;
+  }
+  for (const int substeps : {0, kMaxSubsteps + 1}) {
+    c.substeps = substeps;
+    EXPECT_EQ(Validated(c).field, "substeps") << substeps;
+  }
+  EXPECT_EQ(Validated(c).problem, "expected 1 to 100000 substeps per step, got 100001");
+
+  // Gravity and the frictions may be 0, not below.
+  double BulletConfig::*const non_negative[] = {
+      &BulletConfig::gravity_mps2, &BulletConfig::viscous_friction_n_s_per_m,
+      &BulletConfig::coulomb_friction_n, &BulletConfig::angular_viscous_friction_nm_s_per_rad,
+      &BulletConfig::angular_coulomb_friction_nm};
+  const char* non_negative_names[] = {"gravity_mps2", "viscous_friction_n_s_per_m",
+                                      "coulomb_friction_n", "angular_viscous_friction_nm_s_per_rad",
+                                      "angular_coulomb_friction_nm"};
+  for (int i = 0; i < 5; ++i) {
+    c = BulletConfig{};
+    c.*non_negative[i] = 0.0;
+    EXPECT_EQ(Validated(c).field, "") << non_negative_names[i];
+    c.*non_negative[i] = Below(0.0);
+    EXPECT_EQ(Validated(c).field, non_negative_names[i]);
+  }
+  // The robots' cylinder must have a size.
+  c = BulletConfig{};
+  c.robot_radius_m = 0.0;
+  EXPECT_EQ(Validated(c).field, "robot_radius_m");
+  c.robot_radius_m = Above(0.0);
+  EXPECT_EQ(Validated(c).field, "");
+  c.robot_height_m = 0.0;
+  EXPECT_EQ(Validated(c).field, "robot_height_m");
+
+  // A part's error is named by its place in the list.
+  c = BulletConfig{};
+  c.platforms = {{0.0, 1.0, 0.0, 1.0, 0.1, 0.0}, {0.0, 1.0, 0.0, 1.0, 0.9, 0.0}};
+  EXPECT_EQ(Validated(c).field, "platforms[1].tilt_rad");
+  EXPECT_EQ(Validated(c).problem, Validated(c.platforms[1]).problem);
+  c = BulletConfig{};
+  c.obstacles = {{0.0, 0.0, 0.1}, {1.0, 0.0, 0.1}, {2.0, 0.0, -1.0}};
+  EXPECT_EQ(Validated(c).field, "obstacles[2].radius_m");
+  EXPECT_EQ(Validated(c).what, "BulletConfig.obstacles[2].radius_m: expected a radius > 0, got -1");
 }
 
 TEST(BulletPlant, RejectsOverlappingStartAndSizeMismatch) {

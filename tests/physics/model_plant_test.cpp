@@ -170,6 +170,9 @@ TEST(ModelPlant, RejectsBadConstruction) {
   const OmniParams p;
   EXPECT_THROW(ModelPlant({p}, {}, 4), std::invalid_argument);
   EXPECT_THROW(ModelPlant({p}, {At(0, 0)}, 0), std::invalid_argument);
+  // The same substeps limit as BulletConfig's: a scenario's plant_substeps serves both plants.
+  EXPECT_NO_THROW(ModelPlant({p}, {At(0, 0)}, kMaxSubsteps));
+  EXPECT_THROW(ModelPlant({p}, {At(0, 0)}, kMaxSubsteps + 1), std::invalid_argument);
   OmniParams bad;
   bad.mass_kg = -1.0;
   EXPECT_THROW(ModelPlant({bad}, {At(0, 0)}, 4), std::invalid_argument);

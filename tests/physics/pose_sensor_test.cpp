@@ -107,6 +107,26 @@ TEST(PoseSensor, RobotStreamsDoNotDependOnMeasurementOrder) {
   }
 }
 
+TEST(SensorConfig, ValidateNamesTheFieldOnBothSidesOfEachLimit) {
+  using testing::Validated;
+  SensorConfig config;
+  EXPECT_EQ(Validated(config).field, "");
+  double SensorConfig::*const non_negative[] = {&SensorConfig::position_noise_stddev_m,
+                                                &SensorConfig::angle_noise_stddev_rad,
+                                                &SensorConfig::latency_s};
+  const char* names[] = {"position_noise_stddev_m", "angle_noise_stddev_rad", "latency_s"};
+  for (int i = 0; i < 3; ++i) {
+    config = SensorConfig{};
+    config.*non_negative[i] = 0.0;
+    EXPECT_EQ(Validated(config).field, "") << names[i];
+    config.*non_negative[i] = -1e-12;
+    EXPECT_EQ(Validated(config).field, names[i]);
+  }
+  EXPECT_EQ(Validated(config).problem, "expected a latency >= 0, got -1e-12");
+  config.latency_s = NAN;
+  EXPECT_EQ(Validated(config).what, "SensorConfig.latency_s: expected a finite number, got nan");
+}
+
 TEST(PoseSensor, RejectsBadConfig) {
   SensorConfig config;
   config.position_noise_stddev_m = -1.0;

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the plant tests.
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <Eigen/LU>
@@ -27,6 +28,21 @@ inline RobotState At(double x_m, double y_m, double theta_rad = 0.0) {
 
 inline double KineticEnergy(const OmniParams& p, const RobotState& s) {
   return 0.5 * s.q_dot.dot(control::MassDiagonal(p).cwiseProduct(s.q_dot));
+}
+
+// What a config's Validate() says: the field its ConfigError names ("" when it accepts the
+// config), and that error's problem and what().
+struct Verdict {
+  std::string field, problem, what;
+};
+template <typename Config>
+Verdict Validated(const Config& config) {
+  try {
+    config.Validate();
+  } catch (const ConfigError& error) {
+    return {error.field(), error.problem(), error.what()};
+  }
+  return {};
 }
 
 }  // namespace convoy::physics::testing

@@ -13,12 +13,33 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "convoy/control/omni_model.hpp"
 #include "convoy/control/types.hpp"
 
 namespace convoy::physics {
+
+// A config struct's field outside its limits, thrown by the configs' Validate(). what() reads
+// "<Config>.<field>: expected X, got Y". field() ("tilt_rad", "platforms[2].tilt_rad") and
+// problem() ("expected X, got Y") let a loader report the error where the value was written.
+class ConfigError : public std::invalid_argument {
+ public:
+  ConfigError(const std::string& config, std::string field, std::string problem)
+      : std::invalid_argument(config + "." + field + ": " + problem),
+        field_(std::move(field)),
+        problem_(std::move(problem)) {}
+
+  const std::string& field() const { return field_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string field_;
+  std::string problem_;
+};
 
 // State of one robot in the world frame: q = (x_m, y_m, theta_rad), q_dot its time derivative.
 // theta is continuous (unwrapped): it does not jump by 2 pi when the robot turns.
@@ -80,12 +101,16 @@ class PlantBase : public Plant {
   double time_s_ = 0.0;
 };
 
+// Substeps per Step of either plant: 1 to kMaxSubsteps (a typo such as 1e7 would stall every
+// Step for seconds).
+inline constexpr int kMaxSubsteps = 100000;
+
 // Eq. 2, q'' = M^-1 B(theta) tau + psi, integrated with classical RK4 at `substeps` fixed steps
 // of dt_s / substeps per Step, torques and psi held (zero-order hold). No friction, no contacts.
 class ModelPlant final : public PlantBase {
  public:
   // Throws std::invalid_argument ("expected X, got Y") on invalid parameters, a size mismatch
-  // between robots and initial, a non-finite initial state or substeps < 1.
+  // between robots and initial, a non-finite initial state or substeps outside 1..kMaxSubsteps.
   ModelPlant(std::vector<control::OmniParams> robots, std::vector<RobotState> initial,
              int substeps);
 
@@ -96,8 +121,8 @@ class ModelPlant final : public PlantBase {
   int substeps_;
 };
 
-// Configuration of the Bullet world. A plain aggregate; Validate() throws std::invalid_argument
-// ("expected X, got Y").
+// Configuration of the Bullet world: a plain aggregate, validated once by Validate() (the
+// scenario loader calls it, BulletPlant's constructor too). substeps is ModelPlant's as well.
 struct BulletConfig {
   double gravity_mps2 = 9.81;  // only acts through platforms (see Platform)
   // Ground contact friction, translational (isotropic in the plane) and about z. Viscous:
@@ -105,7 +130,7 @@ struct BulletConfig {
   // the other forces stay below mu (stick), so there is no chatter and no smoothing parameter.
   double viscous_friction_n_s_per_m = 0.0, coulomb_friction_n = 0.0;
   double angular_viscous_friction_nm_s_per_rad = 0.0, angular_coulomb_friction_nm = 0.0;
-  int substeps = 10;  // fixed Bullet steps of dt_s / substeps per Step (forces re-evaluated)
+  int substeps = 10;  // fixed steps of dt_s / substeps per Step (forces re-evaluated)
   // A rectangular inclined region of the ground, seen from above. The plant stays planar: while a
   // robot's centre (x, y) is inside [x_min_m, x_max_m] x [y_min_m, y_max_m] it feels the slope's
   // gravity component m g sin(tilt_rad) downhill (m: the robot's mass_kg). The slope rises by
@@ -113,18 +138,32 @@ struct BulletConfig {
   // a negative tilt falls along that direction. Where platforms overlap, the first one listed
   // wins. Unmodelled by the controller: it is the disturbance of the paper's experiment 2.
   struct Platform {
+    // |tilt_rad| < pi/4 (45 deg). Planar, the plant leaves out what else a slope does: the
+    // wheels push along the surface (plan-view motion shorter by cos(tilt)), the normal force
+    // and with it the traction drop by cos(tilt), and a wheel holds on the slope only while
+    // tan(tilt) stays below its friction coefficient, which is rarely above 1. At the paper's
+    // 10 deg these are small (cos = 0.985, tan = 0.18); up to 45 deg (tan = 1) the plant is a
+    // rough picture of a robot that could stay on the slope; steeper, it would simulate a climb
+    // no wheeled robot makes. (pi/2, a wall, is merely where the pull formula breaks down.)
+    static constexpr double kMaxAbsTiltRad = 0.25 * control::kPi;
+
     double x_min_m = 0.0, x_max_m = 0.0, y_min_m = 0.0, y_max_m = 0.0;
-    double tilt_rad = 0.0;            // in (-pi/2, pi/2)
+    double tilt_rad = 0.0;            // |tilt_rad| < kMaxAbsTiltRad
     double uphill_heading_rad = 0.0;  // world-frame direction in which the slope rises
+
+    void Validate() const;  // throws ConfigError naming the field ("tilt_rad")
   };
   std::vector<Platform> platforms;
   // A static vertical cylinder the robots collide with.
   struct Obstacle {
-    double x_m = 0.0, y_m = 0.0, radius_m = 0.0;
+    double x_m = 0.0, y_m = 0.0, radius_m = 0.0;  // radius_m > 0
+
+    void Validate() const;  // throws ConfigError naming the field ("radius_m")
   };
   std::vector<Obstacle> obstacles;
   double robot_radius_m = 0.15, robot_height_m = 0.1;  // collision cylinder of each robot
 
+  // Throws ConfigError naming the field: "substeps", "platforms[1].tilt_rad", ...
   void Validate() const;
 };
 
@@ -168,12 +207,13 @@ class BulletPlant final : public PlantBase {
 
 // Pose sensor (motion capture): seeded Gaussian noise on x, y (same std) and theta, and a latency
 // of a whole number of plant ticks.
+// It measures once per plant tick: its rate is the plant's. A plain aggregate, validated once.
 struct SensorConfig {
-  double position_noise_stddev_m = 0.0, angle_noise_stddev_rad = 0.0;
-  double latency_s = 0.0;  // rounded to the nearest whole number of ticks of dt_s
+  double position_noise_stddev_m = 0.0, angle_noise_stddev_rad = 0.0;  // >= 0
+  double latency_s = 0.0;  // >= 0, rounded to the nearest whole number of ticks of dt_s
   std::uint64_t seed = 1;
 
-  void Validate() const;  // throws std::invalid_argument ("expected X, got Y")
+  void Validate() const;  // throws ConfigError naming the field ("latency_s")
 };
 
 class PoseSensor {
