@@ -127,7 +127,6 @@ TEST(ScenarioFiles, PaperSimIsSection51) {
   ExpectPaperObservers(s.controller);
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kLockstep);
   EXPECT_DOUBLE_EQ(s.sensor.position_noise_stddev_m, 0.0);
-  EXPECT_DOUBLE_EQ(s.sensor.rate_hz, 100.0);
   EXPECT_TRUE(s.platforms.empty());
   EXPECT_TRUE(s.faults.empty());
 }

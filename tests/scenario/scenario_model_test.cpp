@@ -178,7 +178,6 @@ TEST(ScenarioDefaults, AbsentBlocksAreThePapersValues) {
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kLockstep);
   EXPECT_DOUBLE_EQ(s.plant.gravity_mps2, 9.81);
   EXPECT_DOUBLE_EQ(s.plant.robot_radius_m, 0.15);
-  EXPECT_DOUBLE_EQ(s.sensor.rate_hz, 100.0) << "one pose per control step";
   EXPECT_EQ(s.sensor.seed, 1u);
   EXPECT_EQ(s.dds.domain_id, 0);
   EXPECT_EQ(s.dds.discovery, DdsConfig::Discovery::kAuto);
@@ -223,7 +222,7 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
            "  tilt_rad: 0.17453292519943295 uphill_heading_rad: 1.5707963267948966 }\n"
            "obstacle { x_m: 3 y_m: 4 radius_m: 0.2 }\n"
            "sensor { position_noise_stddev_m: 0.0005 angle_noise_stddev_rad: 0.001\n"
-           "  latency_s: 0.005 rate_hz: 200 seed: 42 }\n"
+           "  latency_s: 0.005 seed: 42 }\n"
            "dds { domain_id: 232 profile: \"udp_only\" discovery: SERVER\n"
            "  discovery_server: \"10.0.0.1:11811\" }\n"
            "fault { at_s: 2 kill_agent: 2 }\n"
@@ -246,7 +245,6 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
   EXPECT_DOUBLE_EQ(s.obstacles[0].radius_m, 0.2);
   EXPECT_DOUBLE_EQ(s.sensor.position_noise_stddev_m, 0.0005);
   EXPECT_DOUBLE_EQ(s.sensor.latency_s, 0.005);
-  EXPECT_DOUBLE_EQ(s.sensor.rate_hz, 200);
   EXPECT_EQ(s.sensor.seed, 42u);
   EXPECT_EQ(s.dds.domain_id, 232);
   EXPECT_EQ(s.dds.profile, "udp_only");

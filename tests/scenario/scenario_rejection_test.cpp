@@ -259,9 +259,9 @@ std::vector<RejectionCase> Cases() {
        "sensor.angle_noise_stddev_rad", "expected a standard deviation >= 0, got -1"},
       {"SensorLatencyNegative", Valid("sensor { @latency_s: -0.1 }\n"), "sensor.latency_s",
        "expected a latency >= 0, got -0.1"},
-      {"SensorRateZero", Valid("sensor { @rate_hz: 0 }\n"), "sensor.rate_hz",
-       "expected a rate > 0, got 0"},
-      {"SensorRateNegative", Valid("sensor { @rate_hz: -200 }\n"), "sensor.rate_hz", "got -200"},
+      // Deleted, reserved fields: an unknown field, as the text parser would not say it.
+      {"SensorRateRemoved", Valid("sensor {\n  latency_s: 0.01\n  @rate_hz: 200\n}\n"), "",
+       "Message type \"convoy.scenario.proto.Sensor\" has no field named \"rate_hz\""},
       {"DdsDomainTooLarge", Valid("dds { @domain_id: 233 }\n"), "dds.domain_id",
        "expected a DDS domain id in 0..232, got 233"},
       {"DdsDomainNegative", Valid("dds { @domain_id: -1 }\n"), "dds.domain_id", "got -1"},

@@ -2,6 +2,8 @@
 // Every error names the file, the 1-based line:column of the offending field (from the text
 // parser's ParseInfoTree) and the field path ("robot[2].model.mass_kg").
 #include <google/protobuf/descriptor.h>
+#include <google/protobuf/descriptor.pb.h>
+#include <google/protobuf/dynamic_message.h>
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/message.h>
 #include <google/protobuf/text_format.h>
@@ -11,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -660,7 +663,7 @@ std::vector<Obstacle> ResolveObstacles(const Node& root, const proto::Scenario& 
   return obstacles;
 }
 
-SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario, double step_s) {
+SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario) {
   const Node node = root.Child("sensor");
   const proto::Sensor& m = scenario.sensor();
   RequireNonNegative(node, "position_noise_stddev_m", m.position_noise_stddev_m(),
@@ -672,11 +675,6 @@ SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario, do
   sensor.position_noise_stddev_m = m.position_noise_stddev_m();
   sensor.angle_noise_stddev_rad = m.angle_noise_stddev_rad();
   sensor.latency_s = m.latency_s();
-  sensor.rate_hz = 1.0 / step_s;
-  if (m.has_rate_hz()) {
-    RequirePositive(node, "rate_hz", m.rate_hz(), "a rate");
-    sensor.rate_hz = m.rate_hz();
-  }
   if (m.has_seed()) sensor.seed = m.seed();
   return sensor;
 }
@@ -836,6 +834,49 @@ int ColumnOfReportedName(std::string_view text, int line, int column, const std:
   return at == std::string_view::npos ? column : static_cast<int>(at);
 }
 
+// Parses `text` into `message` (and the fields' locations into `tree`, when given); a syntax or
+// schema error becomes a ScenarioError at its line and column.
+void ParseText(std::string_view text, const std::string& source, pb::Message& message,
+               ParseInfoTree* tree) {
+  FirstErrorCollector errors;
+  pb::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&errors);
+  if (tree != nullptr) parser.WriteLocationsTo(tree);
+  if (parser.ParseFromString(std::string(text), &message)) return;
+  if (errors.has_error()) {
+    const int column = ColumnOfReportedName(text, errors.line(), errors.column(), errors.message());
+    throw ScenarioError(
+        source, errors.line() + 1, column + 1, "",
+        "expected a valid scenario text (scenario.proto), got: " + errors.message());
+  }
+  throw ScenarioError(source, 0, 0, "", "expected a valid scenario text, got a parse failure");
+}
+
+void ClearReservedNames(pb::DescriptorProto& message) {
+  message.clear_reserved_name();
+  for (pb::DescriptorProto& nested : *message.mutable_nested_type()) ClearReservedNames(nested);
+}
+
+// A prototype of the Scenario message whose schema reserves no field name. The text parser
+// skips a reserved name without a word (protobuf 3.21), so a file that still sets a deleted
+// field (sensor.rate_hz) would load as if that line were not there. Parsed against this copy,
+// the name is an unknown field, reported with its line and column like any other.
+const pb::Message& SchemaWithoutReservedNames() {
+  static pb::DescriptorPool pool;
+  static pb::DynamicMessageFactory factory;
+  static const pb::Message* const prototype = [] {
+    const pb::Descriptor& scenario = *proto::Scenario::descriptor();
+    pb::FileDescriptorProto file;
+    scenario.file()->CopyTo(&file);
+    for (pb::DescriptorProto& message : *file.mutable_message_type()) ClearReservedNames(message);
+    if (pool.BuildFile(file) == nullptr) {
+      throw std::logic_error("scenario loader: cannot rebuild " + scenario.file()->name());
+    }
+    return factory.GetPrototype(pool.FindMessageTypeByName(scenario.full_name()));
+  }();
+  return *prototype;
+}
+
 // Robots are cylinders of plant.robot_radius_m: none may start inside another or an obstacle.
 void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& robots,
                               const PlantConfig& plant, const std::vector<Obstacle>& obstacles) {
@@ -872,20 +913,10 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   const std::string source(source_name);
   proto::Scenario message;
   ParseInfoTree tree;
-  FirstErrorCollector errors;
-  pb::TextFormat::Parser parser;
-  parser.RecordErrorsTo(&errors);
-  parser.WriteLocationsTo(&tree);
-  if (!parser.ParseFromString(std::string(text), &message)) {
-    if (errors.has_error()) {
-      const int column =
-          ColumnOfReportedName(text, errors.line(), errors.column(), errors.message());
-      throw ScenarioError(
-          source, errors.line() + 1, column + 1, "",
-          "expected a valid scenario text (scenario.proto), got: " + errors.message());
-    }
-    throw ScenarioError(source, 0, 0, "", "expected a valid scenario text, got a parse failure");
-  }
+  ParseText(text, source, message, &tree);
+  // Once more for a field deleted from the schema, which the first parse skipped in silence.
+  std::unique_ptr<pb::Message> unreserved(SchemaWithoutReservedNames().New());
+  ParseText(text, source, *unreserved, nullptr);
 
   const Node root(message, &tree, "", Position{1, 1}, source);
   RequireFiniteNumbers(root);
@@ -928,7 +959,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   scenario.platforms = ResolvePlatforms(root, message);
   scenario.obstacles = ResolveObstacles(root, message);
   ValidateInitialClearance(root, scenario.robots, scenario.plant, scenario.obstacles);
-  scenario.sensor = ResolveSensor(root, message, scenario.step_s);
+  scenario.sensor = ResolveSensor(root, message);
   scenario.dds = ResolveDds(root, message);
   scenario.faults = ResolveFaults(root, message, scenario.robots, scenario.duration_s);
   return scenario;

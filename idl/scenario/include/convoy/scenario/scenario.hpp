@@ -104,7 +104,6 @@ struct SensorConfig {
   double position_noise_stddev_m = 0.0;
   double angle_noise_stddev_rad = 0.0;
   double latency_s = 0.0;
-  double rate_hz = 100.0;  // resolved at load: 1 / step_s unless the file sets it
   std::uint64_t seed = 1;
 };
 
