@@ -36,8 +36,9 @@ target_include_directories(convoy_scenario
   )
 # SYSTEM: protobuf's generated headers are not held to our warning flags.
 target_include_directories(convoy_scenario SYSTEM PRIVATE ${scenario_generated_dir})
+# PUBLIC physics: a scenario holds the plant's and the sensor's own config structs.
 target_link_libraries(convoy_scenario
-  PUBLIC convoy::control
+  PUBLIC convoy::control convoy::physics
   PRIVATE protobuf::libprotobuf)
 target_compile_features(convoy_scenario PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_scenario)

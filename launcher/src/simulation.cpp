@@ -86,7 +86,7 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
           {fault.at_s + fault.duration_s, scenario::Fault::Kind::kRestart, fault.robot_id});
     }
   }
-  physics::PoseSensor sensor(run::MakeSensorConfig(scenario), n, dt_s);
+  physics::PoseSensor sensor(scenario.sensor, n, dt_s);
   std::vector<Vec3> measured(n), tau(n), psi(n);
 
   auto last_progress = wall_start;

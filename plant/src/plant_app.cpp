@@ -562,7 +562,7 @@ int PlantApp::Run() {
     impl = std::make_unique<Impl>(config_);
     Impl& s = *impl;
     s.world = run::MakePlant(scenario, config_.plant);
-    s.sensor.emplace(run::MakeSensorConfig(scenario), n, dt_s);
+    s.sensor.emplace(scenario.sensor, n, dt_s);
     for (const scenario::RobotConfig& robot : scenario.robots) {
       s.metrics.emplace_back(robot.id, window_start_s);
     }

@@ -96,7 +96,7 @@ pb::Header MakeHeader(const scenario::Scenario& scenario, const std::string& pla
     info->set_role(robot.IsRoot() ? pb::ROLE_LEADER : pb::ROLE_FOLLOWER);
   }
   // The report lifts the paths onto the platforms (the plant itself stays planar).
-  for (const scenario::InclinedPlatform& platform : scenario.platforms) {
+  for (const physics::BulletConfig::Platform& platform : scenario.world.platforms) {
     pb::Platform* out = header.add_platforms();
     out->set_x_min_m(platform.x_min_m);
     out->set_x_max_m(platform.x_max_m);

@@ -128,7 +128,7 @@ TEST(RecordSim, HeaderHoldsTheScenariosPlatformsAndThePoseSource) {
   // exp2-incline's 10 degree platform, rising towards -x, for the report's 3D figure.
   const scenario::Scenario sc =
       scenario::LoadScenario(fs::path(CONVOY_SCENARIO_DIR) / "exp2-incline.pbtxt");
-  ASSERT_EQ(sc.platforms.size(), 1u);
+  ASSERT_EQ(sc.world.platforms.size(), 1u);
   const pb::Header h = MakeHeader(sc, "bullet", "lockstep", "measured");
   EXPECT_EQ(h.pose_source(), "measured");
   ASSERT_EQ(h.platforms_size(), 1);
@@ -137,9 +137,9 @@ TEST(RecordSim, HeaderHoldsTheScenariosPlatformsAndThePoseSource) {
   EXPECT_EQ(p.x_max_m(), 0.25);
   EXPECT_EQ(p.y_min_m(), -2.0);
   EXPECT_EQ(p.y_max_m(), 2.0);
-  EXPECT_EQ(p.tilt_rad(), sc.platforms[0].tilt_rad);
+  EXPECT_EQ(p.tilt_rad(), sc.world.platforms[0].tilt_rad);
   EXPECT_NEAR(p.tilt_rad(), 10.0 * control::kPi / 180.0, 1e-15);
-  EXPECT_EQ(p.uphill_heading_rad(), sc.platforms[0].uphill_heading_rad);
+  EXPECT_EQ(p.uphill_heading_rad(), sc.world.platforms[0].uphill_heading_rad);
   EXPECT_NEAR(p.uphill_heading_rad(), control::kPi, 1e-15);
 }
 

@@ -106,7 +106,7 @@ TEST(ScenarioFiles, PaperSimIsSection51) {
   EXPECT_DOUBLE_EQ(s.step_s, 0.01);
   EXPECT_DOUBLE_EQ(s.duration_s, 60.0);
   EXPECT_EQ(s.StepCount(), 6000);
-  EXPECT_EQ(s.plant_substeps, 10);
+  EXPECT_EQ(s.world.substeps, 10);
   ExpectPaperLissajous(s.leader_trajectory);
 
   ASSERT_EQ(s.robots.size(), 2u);
@@ -127,7 +127,7 @@ TEST(ScenarioFiles, PaperSimIsSection51) {
   ExpectPaperObservers(s.controller);
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kLockstep);
   EXPECT_DOUBLE_EQ(s.sensor.position_noise_stddev_m, 0.0);
-  EXPECT_TRUE(s.platforms.empty());
+  EXPECT_TRUE(s.world.platforms.empty());
   EXPECT_TRUE(s.faults.empty());
 }
 
@@ -209,8 +209,8 @@ TEST(ScenarioFiles, Convoy10IsAChainStartingInFormation) {
   for (const RobotConfig& robot : s.robots) {
     ExpectVec3Eq(robot.disturbance.Evaluate(3.0), Vec3::Zero());
   }
-  EXPECT_DOUBLE_EQ(s.plant.coulomb_friction_n, 1.0);
-  EXPECT_DOUBLE_EQ(s.plant.viscous_friction_n_s_per_m, 0.5);
+  EXPECT_DOUBLE_EQ(s.world.coulomb_friction_n, 1.0);
+  EXPECT_DOUBLE_EQ(s.world.viscous_friction_n_s_per_m, 0.5);
 }
 
 TEST(ScenarioFiles, Convoy32AndTheLossScenario) {
@@ -238,10 +238,10 @@ TEST(ScenarioFiles, Section52Experiments) {
   EXPECT_DOUBLE_EQ(std::get<control::Circle>(exp1.leader_trajectory).radius_m, 0.5);
   ExpectVec3Eq(exp1.Robot(1).initial_pose, Vec3(0.8794, 0.0253, 0.2061));
   ExpectVec3Eq(exp1.Robot(2).initial_pose, Vec3(0.6232, 0.6837, 0.0673));
-  EXPECT_TRUE(exp1.platforms.empty());
+  EXPECT_TRUE(exp1.world.platforms.empty());
   const Scenario exp2 = Load("exp2-incline.pbtxt");
-  ASSERT_EQ(exp2.platforms.size(), 1u);
-  EXPECT_NEAR(exp2.platforms[0].tilt_rad, 10.0 * kPi / 180.0, 1e-15);
+  ASSERT_EQ(exp2.world.platforms.size(), 1u);
+  EXPECT_NEAR(exp2.world.platforms[0].tilt_rad, 10.0 * kPi / 180.0, 1e-15);
 }
 
 }  // namespace

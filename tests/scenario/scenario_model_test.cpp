@@ -163,7 +163,7 @@ TEST(ScenarioDefaults, AbsentBlocksAreThePapersValues) {
   EXPECT_EQ(s.name, "minimal") << "name defaults to the file's stem";
   EXPECT_DOUBLE_EQ(s.step_s, 0.01);
   EXPECT_EQ(s.StepCount(), 1000);
-  EXPECT_EQ(s.plant_substeps, 10);
+  EXPECT_EQ(s.world.substeps, 10);
   const control::OmniParams paper;
   EXPECT_DOUBLE_EQ(s.Robot(1).model.mass_kg, paper.mass_kg);
   ExpectVec3Eq(s.Robot(1).initial_pose, Vec3(0.5, -0.5, 0.0));
@@ -176,8 +176,11 @@ TEST(ScenarioDefaults, AbsentBlocksAreThePapersValues) {
   ExpectVec3Eq(c.follower_observer.w, Vec3::Constant(60));
   ExpectVec3Eq(c.leader_observer.z, Vec3::Constant(2));
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kLockstep);
-  EXPECT_DOUBLE_EQ(s.plant.gravity_mps2, 9.81);
-  EXPECT_DOUBLE_EQ(s.plant.robot_radius_m, 0.15);
+  EXPECT_DOUBLE_EQ(s.world.gravity_mps2, 9.81);
+  EXPECT_DOUBLE_EQ(s.world.robot_radius_m, 0.15);
+  EXPECT_DOUBLE_EQ(s.world.robot_height_m, 0.1);
+  EXPECT_TRUE(s.world.platforms.empty());
+  EXPECT_TRUE(s.world.obstacles.empty());
   EXPECT_EQ(s.sensor.seed, 1u);
   EXPECT_EQ(s.dds.domain_id, 0);
   EXPECT_EQ(s.dds.discovery, DdsConfig::Discovery::kAuto);
@@ -217,7 +220,9 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
            "robot { id: 3 leader_id: 2 initial_pose { x_m: 2 } }\n",
            "plant { mode: REAL_TIME lockstep_deadline_ms: 20 viscous_friction_n_s_per_m: 0.5\n"
            "  coulomb_friction_n: 0.1 angular_viscous_friction_nm_s_per_rad: 0.01\n"
-           "  angular_coulomb_friction_nm: 0.002 gravity_mps2: 9.8 }\n"
+           "  angular_coulomb_friction_nm: 0.002 gravity_mps2: 9.8\n"
+           "  robot_radius_m: 0.12 robot_height_m: 0.2 }\n"
+           "plant_substeps: 7\n"
            "inclined_platform { x_min_m: -1 x_max_m: 1 y_min_m: 0.5 y_max_m: 2\n"
            "  tilt_rad: 0.17453292519943295 uphill_heading_rad: 1.5707963267948966 }\n"
            "obstacle { x_m: 3 y_m: 4 radius_m: 0.2 }\n"
@@ -231,19 +236,27 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
       "world.pbtxt");
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kRealTime);
   EXPECT_DOUBLE_EQ(s.plant.lockstep_deadline_ms, 20);
-  EXPECT_DOUBLE_EQ(s.plant.viscous_friction_n_s_per_m, 0.5);
-  EXPECT_DOUBLE_EQ(s.plant.coulomb_friction_n, 0.1);
-  EXPECT_DOUBLE_EQ(s.plant.angular_viscous_friction_nm_s_per_rad, 0.01);
-  EXPECT_DOUBLE_EQ(s.plant.angular_coulomb_friction_nm, 0.002);
-  EXPECT_DOUBLE_EQ(s.plant.gravity_mps2, 9.8);
-  ASSERT_EQ(s.platforms.size(), 1u);
-  EXPECT_DOUBLE_EQ(s.platforms[0].x_min_m, -1);
-  EXPECT_DOUBLE_EQ(s.platforms[0].y_max_m, 2);
-  EXPECT_DOUBLE_EQ(s.platforms[0].tilt_rad, 10 * kPi / 180);
-  EXPECT_DOUBLE_EQ(s.platforms[0].uphill_heading_rad, kPi / 2);
-  ASSERT_EQ(s.obstacles.size(), 1u);
-  EXPECT_DOUBLE_EQ(s.obstacles[0].radius_m, 0.2);
+  EXPECT_DOUBLE_EQ(s.world.viscous_friction_n_s_per_m, 0.5);
+  EXPECT_DOUBLE_EQ(s.world.coulomb_friction_n, 0.1);
+  EXPECT_DOUBLE_EQ(s.world.angular_viscous_friction_nm_s_per_rad, 0.01);
+  EXPECT_DOUBLE_EQ(s.world.angular_coulomb_friction_nm, 0.002);
+  EXPECT_DOUBLE_EQ(s.world.gravity_mps2, 9.8);
+  EXPECT_DOUBLE_EQ(s.world.robot_radius_m, 0.12);
+  EXPECT_DOUBLE_EQ(s.world.robot_height_m, 0.2);
+  EXPECT_EQ(s.world.substeps, 7) << "plant_substeps";
+  ASSERT_EQ(s.world.platforms.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.world.platforms[0].x_min_m, -1);
+  EXPECT_DOUBLE_EQ(s.world.platforms[0].x_max_m, 1);
+  EXPECT_DOUBLE_EQ(s.world.platforms[0].y_min_m, 0.5);
+  EXPECT_DOUBLE_EQ(s.world.platforms[0].y_max_m, 2);
+  EXPECT_DOUBLE_EQ(s.world.platforms[0].tilt_rad, 10 * kPi / 180);
+  EXPECT_DOUBLE_EQ(s.world.platforms[0].uphill_heading_rad, kPi / 2);
+  ASSERT_EQ(s.world.obstacles.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.world.obstacles[0].x_m, 3);
+  EXPECT_DOUBLE_EQ(s.world.obstacles[0].y_m, 4);
+  EXPECT_DOUBLE_EQ(s.world.obstacles[0].radius_m, 0.2);
   EXPECT_DOUBLE_EQ(s.sensor.position_noise_stddev_m, 0.0005);
+  EXPECT_DOUBLE_EQ(s.sensor.angle_noise_stddev_rad, 0.001);
   EXPECT_DOUBLE_EQ(s.sensor.latency_s, 0.005);
   EXPECT_EQ(s.sensor.seed, 42u);
   EXPECT_EQ(s.dds.domain_id, 232);

@@ -75,7 +75,9 @@ std::vector<RejectionCase> Cases() {
       {"DurationNotWholeSteps", "step_s: 0.01\n@duration_s: 1.005\n" + kTrajectory + kTwoRobots,
        "duration_s", "expected a whole number of steps of step_s = 0.01 s, got 1.005 s"},
       {"PlantSubstepsZero", "@plant_substeps: 0\n" + Valid(""), "plant_substeps",
-       "expected at least 1 substep per control step, got 0"},
+       "expected 1 to 100000 substeps per step, got 0"},
+      {"PlantSubstepsTooMany", Valid("@plant_substeps: 100001\n"), "plant_substeps",
+       "expected 1 to 100000 substeps per step, got 100001"},
 
       // Robot model (own block and robot_defaults).
       {"MassNegative", FollowerWith("model { @mass_kg: -1 }"), "robot[1].model.mass_kg",
@@ -103,7 +105,8 @@ std::vector<RejectionCase> Cases() {
       {"TorqueLimitNegative", FollowerWith("model { @torque_limit_nm: -1.4 }"),
        "robot[1].model.torque_limit_nm", "got -1.4"},
       {"WheelOffsetOutOfRange", FollowerWith("model { @wheel_offset_rad: 2 }"),
-       "robot[1].model.wheel_offset_rad", "expected pi/6 = 0.5235987755982988 rad (wheels 120 degrees apart), got 2"},
+       "robot[1].model.wheel_offset_rad",
+       "expected pi/6 = 0.5235987755982988 rad (wheels 120 degrees apart), got 2"},
 
       // Robot ids and topology.
       {"NoRobots", "@duration_s: 1\n" + kTrajectory, "robot",
@@ -234,8 +237,19 @@ std::vector<RejectionCase> Cases() {
        "plant.viscous_friction_n_s_per_m", "expected a friction coefficient >= 0, got -0.1"},
       {"PlantGravityNegative", Valid("plant { @gravity_mps2: -9.81 }\n"), "plant.gravity_mps2",
        "got -9.81"},
+      {"PlantCoulombFrictionNegative", Valid("plant { @coulomb_friction_n: -1 }\n"),
+       "plant.coulomb_friction_n", "expected a friction force >= 0, got -1"},
+      {"PlantAngularViscousFrictionNegative",
+       Valid("plant { @angular_viscous_friction_nm_s_per_rad: -0.01 }\n"),
+       "plant.angular_viscous_friction_nm_s_per_rad",
+       "expected a friction coefficient >= 0, got -0.01"},
+      {"PlantAngularCoulombFrictionNegative",
+       Valid("plant { @angular_coulomb_friction_nm: -0.5 }\n"), "plant.angular_coulomb_friction_nm",
+       "expected a friction torque >= 0, got -0.5"},
       {"PlantRobotRadiusZero", Valid("plant { @robot_radius_m: 0 }\n"), "plant.robot_radius_m",
        "expected a radius > 0, got 0"},
+      {"PlantRobotHeightNegative", Valid("plant { @robot_height_m: -0.1 }\n"),
+       "plant.robot_height_m", "expected a height > 0, got -0.1"},
       {"PlatformXMinNotBelowXMax",
        Valid("inclined_platform { x_min_m: 1 @x_max_m: 1 y_min_m: 0 y_max_m: 1 }\n"),
        "inclined_platform[0].x_max_m", "expected x_max_m > x_min_m = 1 m, got 1 m"},
@@ -246,6 +260,15 @@ std::vector<RejectionCase> Cases() {
       {"PlatformTiltTooSteep",
        Valid("inclined_platform { x_max_m: 1 y_max_m: 1 @tilt_rad: 0.7854 }\n"),
        "inclined_platform[0].tilt_rad", "expected |tilt_rad| < pi/4 (45 deg)"},
+      {"PlatformTiltAtTheLimit",
+       Valid("inclined_platform { x_max_m: 1 y_max_m: 1 @tilt_rad: 0.7853981633974483 }\n"),
+       "inclined_platform[0].tilt_rad",
+       "expected |tilt_rad| < pi/4 (45 deg), got 0.785398163397 rad (45 deg)"},
+      {"PlatformTiltTooSteepOnItsOwnLine",
+       Valid("inclined_platform { x_max_m: 1 y_max_m: 1 }\n"
+             "inclined_platform {\n  x_min_m: -1 x_max_m: 1\n  y_max_m: 1\n"
+             "  uphill_heading_rad: 3.14\n   @tilt_rad: 0.8\n}\n"),
+       "inclined_platform[1].tilt_rad", "got 0.8 rad (45.8366236105 deg)"},
       {"PlatformTiltTooSteepNegative",
        Valid("inclined_platform { x_max_m: 1 y_max_m: 1 @tilt_rad: -1 }\n"),
        "inclined_platform[0].tilt_rad", "got -1 rad"},
@@ -340,6 +363,19 @@ INSTANTIATE_TEST_SUITE_P(Table, ScenarioRejection, ::testing::ValuesIn(Cases()),
 TEST(ScenarioRejection, TheBaseTextIsValid) {
   EXPECT_NO_THROW(ParseScenario(Valid(""), "valid.pbtxt"));
   EXPECT_NO_THROW(ParseScenario(FollowerWith("model { mass_kg: 2 }"), "valid.pbtxt"));
+}
+
+// The other side of the plant's limits the table rejects: just inside them, a scenario loads.
+TEST(ScenarioRejection, ValuesJustInsideThePlantsLimitsLoad) {
+  const Scenario s = ParseScenario(
+      Valid("plant_substeps: 100000\n"
+            "inclined_platform { x_max_m: 1 y_max_m: 1 tilt_rad: -0.785398163397448 }\n"
+            "inclined_platform { x_max_m: 1 y_max_m: 1 tilt_rad: 0.785398163397448 }\n"),
+      "inside.pbtxt");
+  EXPECT_EQ(s.world.substeps, 100000);
+  ASSERT_EQ(s.world.platforms.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.world.platforms[0].tilt_rad, -0.785398163397448);
+  EXPECT_LT(s.world.platforms[1].tilt_rad, physics::BulletConfig::Platform::kMaxAbsTiltRad);
 }
 
 TEST(ScenarioRejection, MissingFileNamesThePath) {

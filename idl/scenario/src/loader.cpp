@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "convoy/control/angles.hpp"
+#include "convoy/physics/plant.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "scenario/scenario.pb.h"
 
@@ -173,6 +174,17 @@ void ValidateWithControl(const Node& node, ValidateFunction&& validate) {
     validate();
   } catch (const std::invalid_argument& error) {
     node.FailHere(error.what());
+  }
+}
+
+// Runs one of physics's Validate() functions on a config filled from `node`'s message, whose
+// fields have the config's names; its ConfigError becomes a ScenarioError at that field.
+template <class ValidateFunction>
+void ValidateWithPhysics(const Node& node, ValidateFunction&& validate) {
+  try {
+    validate();
+  } catch (const physics::ConfigError& error) {
+    node.Fail(error.field(), error.problem());
   }
 }
 
@@ -598,84 +610,56 @@ PlantConfig ResolvePlant(const Node& root, const proto::Scenario& scenario) {
     RequirePositive(node, "lockstep_deadline_ms", m.lockstep_deadline_ms(), "a deadline");
     plant.lockstep_deadline_ms = m.lockstep_deadline_ms();
   }
-  RequireNonNegative(node, "viscous_friction_n_s_per_m", m.viscous_friction_n_s_per_m(),
-                     "a friction coefficient");
-  RequireNonNegative(node, "coulomb_friction_n", m.coulomb_friction_n(), "a friction force");
-  RequireNonNegative(node, "angular_viscous_friction_nm_s_per_rad",
-                     m.angular_viscous_friction_nm_s_per_rad(), "a friction coefficient");
-  RequireNonNegative(node, "angular_coulomb_friction_nm", m.angular_coulomb_friction_nm(),
-                     "a friction torque");
-  plant.viscous_friction_n_s_per_m = m.viscous_friction_n_s_per_m();
-  plant.coulomb_friction_n = m.coulomb_friction_n();
-  plant.angular_viscous_friction_nm_s_per_rad = m.angular_viscous_friction_nm_s_per_rad();
-  plant.angular_coulomb_friction_nm = m.angular_coulomb_friction_nm();
-  if (m.has_gravity_mps2()) {
-    RequireNonNegative(node, "gravity_mps2", m.gravity_mps2(), "a gravity magnitude");
-    plant.gravity_mps2 = m.gravity_mps2();
-  }
-  if (m.has_robot_radius_m()) {
-    RequirePositive(node, "robot_radius_m", m.robot_radius_m(), "a radius");
-    plant.robot_radius_m = m.robot_radius_m();
-  }
-  if (m.has_robot_height_m()) {
-    RequirePositive(node, "robot_height_m", m.robot_height_m(), "a height");
-    plant.robot_height_m = m.robot_height_m();
-  }
   return plant;
 }
 
-std::vector<InclinedPlatform> ResolvePlatforms(const Node& root, const proto::Scenario& scenario) {
-  std::vector<InclinedPlatform> platforms;
+// The physics of the plant block, the platforms, the obstacles and plant_substeps, checked by
+// physics's own Validate() functions: their limits are the plant's.
+physics::BulletConfig ResolveWorld(const Node& root, const proto::Scenario& scenario) {
+  const Node plant = root.Child("plant");
+  const proto::Plant& m = scenario.plant();
+  physics::BulletConfig world;
+  if (scenario.has_plant_substeps()) world.substeps = scenario.plant_substeps();
+  world.viscous_friction_n_s_per_m = m.viscous_friction_n_s_per_m();
+  world.coulomb_friction_n = m.coulomb_friction_n();
+  world.angular_viscous_friction_nm_s_per_rad = m.angular_viscous_friction_nm_s_per_rad();
+  world.angular_coulomb_friction_nm = m.angular_coulomb_friction_nm();
+  if (m.has_gravity_mps2()) world.gravity_mps2 = m.gravity_mps2();
+  if (m.has_robot_radius_m()) world.robot_radius_m = m.robot_radius_m();
+  if (m.has_robot_height_m()) world.robot_height_m = m.robot_height_m();
   for (int i = 0; i < scenario.inclined_platform_size(); ++i) {
-    const proto::InclinedPlatform& m = scenario.inclined_platform(i);
-    const Node node = root.Child("inclined_platform", i);
-    if (!(m.x_max_m() > m.x_min_m())) {
-      node.Fail("x_max_m", "expected x_max_m > x_min_m = " + Number(m.x_min_m()) + " m, got " +
-                               Number(m.x_max_m()) + " m");
-    }
-    if (!(m.y_max_m() > m.y_min_m())) {
-      node.Fail("y_max_m", "expected y_max_m > y_min_m = " + Number(m.y_min_m()) + " m, got " +
-                               Number(m.y_max_m()) + " m");
-    }
-    if (!(std::abs(m.tilt_rad()) < kPi / 4.0)) {
-      node.Fail("tilt_rad", "expected |tilt_rad| < pi/4 (45 deg), got " + Number(m.tilt_rad()) +
-                                " rad (" + Number(m.tilt_rad() * 180.0 / kPi) + " deg)");
-    }
-    InclinedPlatform platform;
-    platform.x_min_m = m.x_min_m();
-    platform.x_max_m = m.x_max_m();
-    platform.y_min_m = m.y_min_m();
-    platform.y_max_m = m.y_max_m();
-    platform.tilt_rad = m.tilt_rad();
-    platform.uphill_heading_rad = m.uphill_heading_rad();
-    platforms.push_back(platform);
+    const proto::InclinedPlatform& p = scenario.inclined_platform(i);
+    const physics::BulletConfig::Platform platform{
+        p.x_min_m(), p.x_max_m(), p.y_min_m(), p.y_max_m(), p.tilt_rad(), p.uphill_heading_rad()};
+    ValidateWithPhysics(root.Child("inclined_platform", i), [&] { platform.Validate(); });
+    world.platforms.push_back(platform);
   }
-  return platforms;
-}
-
-std::vector<Obstacle> ResolveObstacles(const Node& root, const proto::Scenario& scenario) {
-  std::vector<Obstacle> obstacles;
   for (int i = 0; i < scenario.obstacle_size(); ++i) {
-    const proto::Obstacle& m = scenario.obstacle(i);
-    RequirePositive(root.Child("obstacle", i), "radius_m", m.radius_m(), "a radius");
-    obstacles.push_back({m.x_m(), m.y_m(), m.radius_m()});
+    const proto::Obstacle& o = scenario.obstacle(i);
+    const physics::BulletConfig::Obstacle obstacle{o.x_m(), o.y_m(), o.radius_m()};
+    ValidateWithPhysics(root.Child("obstacle", i), [&] { obstacle.Validate(); });
+    world.obstacles.push_back(obstacle);
   }
-  return obstacles;
+  // The parts are valid: what is left are the world's own fields, those of the plant block and
+  // substeps, which the file writes at the top level as plant_substeps.
+  try {
+    world.Validate();
+  } catch (const physics::ConfigError& error) {
+    if (error.field() == "substeps") root.Fail("plant_substeps", error.problem());
+    plant.Fail(error.field(), error.problem());
+  }
+  return world;
 }
 
-SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario) {
+physics::SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario) {
   const Node node = root.Child("sensor");
   const proto::Sensor& m = scenario.sensor();
-  RequireNonNegative(node, "position_noise_stddev_m", m.position_noise_stddev_m(),
-                     "a standard deviation");
-  RequireNonNegative(node, "angle_noise_stddev_rad", m.angle_noise_stddev_rad(),
-                     "a standard deviation");
-  RequireNonNegative(node, "latency_s", m.latency_s(), "a latency");
-  SensorConfig sensor;
+  physics::SensorConfig sensor;
   sensor.position_noise_stddev_m = m.position_noise_stddev_m();
   sensor.angle_noise_stddev_rad = m.angle_noise_stddev_rad();
   sensor.latency_s = m.latency_s();
   if (m.has_seed()) sensor.seed = m.seed();
+  ValidateWithPhysics(node, [&] { sensor.Validate(); });
   return sensor;
 }
 
@@ -879,8 +863,8 @@ const pb::Message& SchemaWithoutReservedNames() {
 
 // Robots are cylinders of plant.robot_radius_m: none may start inside another or an obstacle.
 void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& robots,
-                              const PlantConfig& plant, const std::vector<Obstacle>& obstacles) {
-  const double radius_m = plant.robot_radius_m;
+                              const physics::BulletConfig& world) {
+  const double radius_m = world.robot_radius_m;
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const Eigen::Vector2d p = robots[i].initial_pose.head<2>();
     for (std::size_t j = 0; j < i; ++j) {
@@ -893,8 +877,8 @@ void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& 
                       Number(distance_m) + " m");
       }
     }
-    for (std::size_t k = 0; k < obstacles.size(); ++k) {
-      const Obstacle& o = obstacles[k];
+    for (std::size_t k = 0; k < world.obstacles.size(); ++k) {
+      const physics::BulletConfig::Obstacle& o = world.obstacles[k];
       const double distance_m = (p - Eigen::Vector2d(o.x_m, o.y_m)).norm();
       if (distance_m < radius_m + o.radius_m) {
         root.Child("robot", static_cast<int>(i))
@@ -942,13 +926,6 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
                   " s, got " + Number(message.duration_s()) + " s (" + Number(steps) + " steps)");
   }
   scenario.duration_s = message.duration_s();
-  if (message.has_plant_substeps()) {
-    if (message.plant_substeps() < 1) {
-      root.Fail("plant_substeps", "expected at least 1 substep per control step, got " +
-                                      std::to_string(message.plant_substeps()));
-    }
-    scenario.plant_substeps = message.plant_substeps();
-  }
 
   scenario.leader_trajectory = ResolveTrajectory(root, message);
   const RobotDefaultsResolved defaults = ResolveRobotDefaults(root, message);
@@ -956,9 +933,8 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   ValidateTopology(root, scenario.robots);
   scenario.controller = ResolveController(root, message);
   scenario.plant = ResolvePlant(root, message);
-  scenario.platforms = ResolvePlatforms(root, message);
-  scenario.obstacles = ResolveObstacles(root, message);
-  ValidateInitialClearance(root, scenario.robots, scenario.plant, scenario.obstacles);
+  scenario.world = ResolveWorld(root, message);
+  ValidateInitialClearance(root, scenario.robots, scenario.world);
   scenario.sensor = ResolveSensor(root, message);
   scenario.dds = ResolveDds(root, message);
   scenario.faults = ResolveFaults(root, message, scenario.robots, scenario.duration_s);

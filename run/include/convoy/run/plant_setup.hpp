@@ -10,10 +10,9 @@ namespace convoy::run {
 enum class PlantKind { kModel, kBullet };
 const char* ToString(PlantKind kind);
 
-physics::BulletConfig MakeBulletConfig(const scenario::Scenario& scenario);
-physics::SensorConfig MakeSensorConfig(const scenario::Scenario& scenario);
+// The plant of the scenario's robots and world (the model plant takes only world.substeps).
 // Robots in scenario file order (index i = scenario.robots[i]). Throws std::invalid_argument
-// when the plant rejects the configuration.
+// when the plant rejects the configuration. The pose sensor's config is scenario.sensor.
 std::unique_ptr<physics::Plant> MakePlant(const scenario::Scenario& scenario, PlantKind kind);
 
 }  // namespace convoy::run

@@ -8,7 +8,6 @@
 // (1-based line and column of the offending field, e.g. "robot[2].model.mass_kg", robot index
 // 0-based in file order).
 #include <array>
-#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -22,6 +21,7 @@
 #include "convoy/control/omni_model.hpp"
 #include "convoy/control/trajectory.hpp"
 #include "convoy/control/types.hpp"
+#include "convoy/physics/plant.hpp"
 
 namespace convoy::scenario {
 
@@ -76,35 +76,11 @@ struct ControllerConfig {
   control::Discretisation discretisation = control::Discretisation::kExactZeroOrderHold;
 };
 
+// How the plant process steps the world (its physics is Scenario::world).
 struct PlantConfig {
   enum class Mode { kLockstep, kRealTime };
   Mode mode = Mode::kLockstep;
   double lockstep_deadline_ms = 100.0;
-  double viscous_friction_n_s_per_m = 0.0;
-  double coulomb_friction_n = 0.0;
-  double angular_viscous_friction_nm_s_per_rad = 0.0;
-  double angular_coulomb_friction_nm = 0.0;
-  double gravity_mps2 = 9.81;                          // magnitude, along -z
-  double robot_radius_m = 0.15, robot_height_m = 0.1;  // collision cylinder of each robot
-};
-
-// Rectangle [x_min, x_max] x [y_min, y_max] seen from above; the ground rises by tilt_rad in
-// the world-frame direction uphill_heading_rad (0: along +x).
-struct InclinedPlatform {
-  double x_min_m = 0.0, x_max_m = 0.0, y_min_m = 0.0, y_max_m = 0.0;
-  double tilt_rad = 0.0;  // |tilt_rad| < pi/4
-  double uphill_heading_rad = 0.0;
-};
-
-struct Obstacle {
-  double x_m = 0.0, y_m = 0.0, radius_m = 0.0;
-};
-
-struct SensorConfig {
-  double position_noise_stddev_m = 0.0;
-  double angle_noise_stddev_rad = 0.0;
-  double latency_s = 0.0;
-  std::uint64_t seed = 1;
 };
 
 struct DdsConfig {
@@ -127,14 +103,15 @@ struct Scenario {
   std::string name, description, source_path;
   double step_s = 0.01;
   double duration_s = 0.0;
-  int plant_substeps = 10;
   control::Trajectory leader_trajectory;
   std::vector<RobotConfig> robots;  // in file order
   ControllerConfig controller;
   PlantConfig plant;
-  std::vector<InclinedPlatform> platforms;
-  std::vector<Obstacle> obstacles;
-  SensorConfig sensor;
+  // The plant's physics, in the plant's own config: the plant block's friction, gravity and robot
+  // cylinder, inclined_platform, obstacle, and plant_substeps as world.substeps (the model plant
+  // uses only that one). Its limits are physics's own (BulletConfig::Validate()).
+  physics::BulletConfig world;
+  physics::SensorConfig sensor;  // the pose sensor's, validated by SensorConfig::Validate()
   DdsConfig dds;
   std::vector<Fault> faults;  // in file order
 
