@@ -909,7 +909,6 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   scenario.source_path = source;
   scenario.name =
       message.name().empty() ? std::filesystem::path(source).stem().string() : message.name();
-  scenario.description = message.description();
 
   if (message.has_step_s()) {
     RequirePositive(root, "step_s", message.step_s(), "a control step");

@@ -100,7 +100,7 @@ struct Fault {
 };
 
 struct Scenario {
-  std::string name, description, source_path;
+  std::string name, source_path;
   double step_s = 0.01;
   double duration_s = 0.0;
   control::Trajectory leader_trajectory;
