@@ -86,7 +86,7 @@ int PlantApp::Run() {
     impl = std::make_unique<Impl>(config_);
     Impl& s = *impl;
     s.world = run::MakePlant(scenario, config_.plant);
-    s.sensor.emplace(run::MakeSensorConfig(scenario), n, dt_s);
+    s.sensor.emplace(scenario.sensor, n, dt_s);
     s.poses.resize(n);
     s.answers.resize(n);
     s.tau.assign(n, Vec3::Zero());
