@@ -38,7 +38,7 @@ target_include_directories(convoy_scenario
 target_include_directories(convoy_scenario SYSTEM PRIVATE ${scenario_generated_dir})
 target_link_libraries(convoy_scenario
   PUBLIC convoy::control
-  PRIVATE protobuf::libprotobuf)
+  PRIVATE convoy::domain protobuf::libprotobuf)
 target_compile_features(convoy_scenario PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_scenario)
 install(TARGETS convoy_scenario EXPORT convoyTargets ARCHIVE DESTINATION lib)

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "convoy/control/angles.hpp"
+#include "convoy/domain/dds_address.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "scenario/scenario.pb.h"
 
@@ -686,10 +687,10 @@ DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario) {
   const proto::Dds& m = scenario.dds();
   DdsConfig dds;
   if (m.has_domain_id()) {
-    // Fast DDS maps a domain to UDP ports 7400 + 250 * domain: 232 is the last that fits.
-    if (m.domain_id() < 0 || m.domain_id() > 232) {
-      node.Fail("domain_id",
-                "expected a DDS domain id in 0..232, got " + std::to_string(m.domain_id()));
+    if (m.domain_id() < 0 || m.domain_id() > domain::kMaxDdsDomainId) {
+      node.Fail("domain_id", "expected a DDS domain id in 0.." +
+                                 std::to_string(domain::kMaxDdsDomainId) + ", got " +
+                                 std::to_string(m.domain_id()));
     }
     dds.domain_id = m.domain_id();
   }
@@ -710,16 +711,12 @@ DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario) {
   }
   if (m.has_discovery_server()) {
     const std::string& address = m.discovery_server();
-    const std::size_t colon = address.rfind(':');
-    const std::string port = colon == std::string::npos ? "" : address.substr(colon + 1);
-    const bool port_is_number = !port.empty() && port.size() <= 5 &&
-                                port.find_first_not_of("0123456789") == std::string::npos &&
-                                std::stoi(port) >= 1 && std::stoi(port) <= 65535;
-    if (colon == 0 || !port_is_number) {
+    if (!domain::ParseHostPort(address)) {
       node.Fail("discovery_server",
                 "expected \"host:port\" with a port in 1..65535, got \"" + address + "\"");
     }
     dds.discovery_server = address;
+    dds.discovery_server_given = true;
   }
   return dds;
 }

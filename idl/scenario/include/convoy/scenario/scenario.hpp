@@ -114,6 +114,9 @@ struct DdsConfig {
   std::string profile;  // empty: the default profile
   Discovery discovery = Discovery::kAuto;
   std::string discovery_server = "127.0.0.1:11811";
+  // The file sets discovery_server: a launch uses that server. Otherwise a launch that needs one
+  // starts its own on a port of its own (convoy/launcher/launch_plan.hpp).
+  bool discovery_server_given = false;
 };
 
 struct Fault {
