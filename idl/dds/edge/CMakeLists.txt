@@ -1,10 +1,12 @@
 # convoy::dds: the thin typed DDS edge over convoy::idl. Participant (RAII, XML profiles),
 # Writer<T> / Reader<T> (named QoS profiles, every ReturnCode checked, a latest-sample-per-robot
-# mailbox and callbacks so the control loop never blocks on DDS), WaitForMatched.
+# mailbox and callbacks so the control loop never blocks on DDS), WaitForMatched, and the DDS
+# options of every process's command line (DdsOptions).
 set(convoy_dds_profiles_source ${PROJECT_SOURCE_DIR}/deploy/dds/convoy_profiles.xml)
 set(convoy_dds_profiles_installed_dir share/convoy/dds)
 
 add_library(convoy_dds
+  src/dds_options.cpp
   src/domain_claim.cpp
   src/endpoint.cpp
   src/participant.cpp
@@ -16,7 +18,8 @@ add_library(convoy::dds ALIAS convoy_dds)
 target_include_directories(convoy_dds PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(convoy_dds PUBLIC convoy::idl fastrtps fastcdr)
+target_link_libraries(convoy_dds PUBLIC convoy::idl convoy::domain fastrtps fastcdr
+  PRIVATE CLI11::CLI11)
 target_compile_features(convoy_dds PUBLIC cxx_std_20)
 target_compile_definitions(convoy_dds PRIVATE
   CONVOY_DDS_SOURCE_PROFILES_FILE="${convoy_dds_profiles_source}"

@@ -7,10 +7,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "convoy/domain/dds_address.hpp"
+
 namespace convoy::dds {
 
 std::optional<DomainClaim> DomainClaim::TryClaim(std::uint32_t domain_id) {
-  if (domain_id > 232) return std::nullopt;
+  if (domain_id > static_cast<std::uint32_t>(domain::kMaxDdsDomainId)) return std::nullopt;
   const std::string path = "/tmp/convoy-dds-domain-" + std::to_string(domain_id) + ".lock";
   const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd < 0) return std::nullopt;
@@ -23,9 +25,10 @@ std::optional<DomainClaim> DomainClaim::TryClaim(std::uint32_t domain_id) {
 
 DomainClaim DomainClaim::ClaimFree(std::uint32_t first, std::uint32_t last,
                                    std::uint32_t start_offset) {
-  if (first > last || last > 232) {
-    throw std::invalid_argument("DDS domain range: expected first <= last <= 232, got " +
-                                std::to_string(first) + ".." + std::to_string(last));
+  if (first > last || last > static_cast<std::uint32_t>(domain::kMaxDdsDomainId)) {
+    throw std::invalid_argument(
+        "DDS domain range: expected first <= last <= " + std::to_string(domain::kMaxDdsDomainId) +
+        ", got " + std::to_string(first) + ".." + std::to_string(last));
   }
   const std::uint32_t size = last - first + 1;
   for (std::uint32_t i = 0; i < size; ++i) {

@@ -10,6 +10,7 @@
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 
 #include "convoy/dds/return_code.hpp"
 #include "convoy/dds/robot_id_filter.hpp"
@@ -76,6 +77,19 @@ Participant::Participant(const ParticipantConfig& config)
             (config.profiles_file.empty() ? std::string("<none>") : config.profiles_file) + "')");
   }
   if (!config.name.empty()) qos.name(config.name);
+  if (!config.discovery_server.empty()) {
+    // Server i of the list gets the GUID prefix of `fast-discovery-server -i i`, as Fast DDS
+    // does for $ROS_DISCOVERY_SERVER.
+    auto& discovery = qos.wire_protocol().builtin.discovery_config;
+    eprosima::fastdds::rtps::RemoteServerList_t servers;
+    if (!eprosima::fastdds::rtps::load_environment_server_info(config.discovery_server, servers)) {
+      throw ParticipantError(domain_id_, profile_,
+                             "discovery server '" + config.discovery_server +
+                                 "': expected host:port (an IPv4 address or a resolvable name)");
+    }
+    discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    discovery.m_DiscoveryServers = std::move(servers);
+  }
 
   participant_ = factory->create_participant(domain_id_, qos, nullptr, fdds::StatusMask::none());
   if (participant_ == nullptr) {

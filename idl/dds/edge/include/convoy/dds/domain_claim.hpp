@@ -10,7 +10,7 @@ namespace convoy::dds {
 
 class DomainClaim {
  public:
-  // Claims `domain_id` (0..232) if no other process holds it.
+  // Claims `domain_id` (0..domain::kMaxDdsDomainId) if no other process holds it.
   static std::optional<DomainClaim> TryClaim(std::uint32_t domain_id);
   // Claims the first free id of [first, last], starting the search at first + (start_offset
   // mod the range size) and wrapping around. Throws std::runtime_error when all are held.

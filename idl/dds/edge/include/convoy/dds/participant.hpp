@@ -28,7 +28,7 @@ std::string ResolveProfilesFile(std::string_view explicit_path = {});
 void LoadProfilesFile(const std::string& path);
 
 struct ParticipantConfig {
-  uint32_t domain_id = 0;  // 0..232 (UDP port arithmetic of RTPS)
+  uint32_t domain_id = 0;  // 0..domain::kMaxDdsDomainId (UDP port arithmetic of RTPS)
   // XML profiles file loaded before the participant is created; empty: none (Fast DDS still
   // loads DEFAULT_FASTRTPS_PROFILES.xml / $FASTRTPS_DEFAULT_PROFILES_FILE on its own).
   std::string profiles_file;
@@ -36,6 +36,11 @@ struct ParticipantConfig {
   std::string participant_profile;
   // Participant name seen by discovery and tools; empty: the profile's name.
   std::string name;
+  // "host:port" (several: separated by ';', as in $ROS_DISCOVERY_SERVER): the participant is a
+  // CLIENT of the discovery server(s) there, whatever discovery the profile sets (the
+  // environment variable only converts SIMPLE profiles, and the client profiles name a fixed
+  // 127.0.0.1:11811). Empty: the profile's discovery.
+  std::string discovery_server;
 };
 
 class Participant {

@@ -1,0 +1,58 @@
+#include "convoy/dds/dds_options.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include "convoy/dds/topics.hpp"
+#include "convoy/domain/dds_address.hpp"
+
+namespace convoy::dds {
+
+std::uint32_t DdsOptions::DomainOr(int fallback) const {
+  return domain_id.value_or(static_cast<std::uint32_t>(fallback));
+}
+
+std::string DdsOptions::ProfileOr(const std::string& fallback) const {
+  if (!participant_profile.empty()) return participant_profile;
+  return fallback.empty() ? std::string(kDefaultParticipantProfile) : fallback;
+}
+
+std::vector<std::string> DdsOptions::ToArgs() const {
+  std::vector<std::string> args;
+  if (domain_id) args.insert(args.end(), {"--domain", std::to_string(*domain_id)});
+  if (!profiles_file.empty()) args.insert(args.end(), {"--profiles-file", profiles_file});
+  if (!participant_profile.empty()) {
+    args.insert(args.end(), {"--participant-profile", participant_profile});
+  }
+  if (!discovery_server.empty()) {
+    args.insert(args.end(), {"--discovery-server", discovery_server});
+  }
+  return args;
+}
+
+void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& defaults) {
+  app.add_option("--domain", options.domain_id,
+                 "DDS domain id (0.." + std::to_string(domain::kMaxDdsDomainId) +
+                     "); default: " + defaults.domain)
+      ->check(CLI::Range(0, domain::kMaxDdsDomainId));
+  app.add_option("--profiles-file", options.profiles_file,
+                 "Fast DDS XML profiles; default: $CONVOY_DDS_PROFILES_FILE, else "
+                 "deploy/dds/convoy_profiles.xml of the source tree, else the installed copy");
+  app.add_option("--participant-profile", options.participant_profile,
+                 "participant profile of the profiles file (convoy_default, convoy_udp_only, "
+                 "convoy_discovery_client, ...); default: " +
+                     defaults.participant_profile);
+  const CLI::Validator host_port(
+      [](std::string& text) {
+        return domain::ParseHostPort(text)
+                   ? std::string()
+                   : "expected \"host:port\" with a port in 1..65535, got \"" + text + "\"";
+      },
+      "HOST:PORT");
+  app.add_option("--discovery-server", options.discovery_server,
+                 "be a client of the Fast DDS discovery server at HOST:PORT (server id 0, as "
+                 "`fast-discovery-server -i 0` starts it), whatever discovery the participant "
+                 "profile sets; default: the profile's discovery")
+      ->check(host_port);
+}
+
+}  // namespace convoy::dds
