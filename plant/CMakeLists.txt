@@ -1,15 +1,17 @@
 # convoy::plant_app: the plant process `convoy-plant` (DDS edge around convoy::physics): PlantApp
-# (lockstep and real-time loops, run figures as `convoy sim`) and its LockstepScheduler.
+# (lockstep and real-time loops, run figures as `convoy sim`), its LockstepScheduler and its
+# command line as `convoy launch` writes it (PlantCommandLine).
 add_library(convoy_plant_app
   src/lockstep_scheduler.cpp
   src/plant_app.cpp
+  src/plant_command_line.cpp
 )
 add_library(convoy::plant_app ALIAS convoy_plant_app)
 target_include_directories(convoy_plant_app PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(convoy_plant_app
-  PUBLIC convoy::physics convoy::run convoy::scenario
-  PRIVATE convoy::dds convoy::convert Threads::Threads)
+  PUBLIC convoy::physics convoy::run convoy::scenario convoy::dds
+  PRIVATE convoy::convert CLI11::CLI11 Threads::Threads)
 target_compile_features(convoy_plant_app PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_plant_app)
 

@@ -6,15 +6,17 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
-#include <map>
 #include <optional>
 #include <string>
 
+#include "convoy/domain/exit_code.hpp"
 #include "convoy/plant_app/plant_app.hpp"
+#include "convoy/plant_app/plant_command_line.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace {
 
+using convoy::domain::ExitCode;
 using convoy::plant_app::PlantApp;
 
 std::atomic<PlantApp*> g_app{nullptr};
@@ -62,85 +64,41 @@ int main(int argc, char** argv) {
       "Exit codes: 0 done; 1 run failed (DDS setup, startup timeout, output not written);\n"
       "2 bad scenario or command line; 130 / 143 on SIGINT / SIGTERM: it stops after the\n"
       "current tick and still writes the summary of the ticks done so far."};
-  std::string scenario_path;
-  std::optional<unsigned> domain;
-  std::string profiles_file;
-  std::optional<std::string> participant_profile;
-  std::string plant_name = "bullet";
-  std::optional<std::string> mode_name;
-  std::string out_dir;
-  std::string summary_mode = "launch";
-  double startup_timeout_s = 30.0;
+  convoy::plant_app::PlantCommandLine command_line;
   double retry_ms = 20.0;
-  double recorder_wait_s = 0.0;
   bool quiet = false;
-
-  cli.add_option("--scenario", scenario_path, "scenario file (protobuf text)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cli.add_option("--domain", domain, "DDS domain id (default: the scenario's dds.domain_id)")
-      ->check(CLI::Range(0u, 232u));
-  cli.add_option("--profiles-file", profiles_file,
-                 "Fast DDS XML profiles (default: $CONVOY_DDS_PROFILES_FILE, else the source "
-                 "tree's or the installed deploy/dds/convoy_profiles.xml)");
-  cli.add_option("--participant-profile", participant_profile,
-                 "participant profile name (default: the scenario's dds.profile if set, else "
-                 "convoy_default)");
-  cli.add_option("--plant", plant_name, "plant: bullet (rigid bodies) or model (Eq. 2, RK4)")
-      ->check(CLI::IsMember({"bullet", "model"}))
-      ->capture_default_str();
-  cli.add_option("--mode", mode_name, "lockstep or realtime (default: the scenario's plant.mode)")
-      ->check(CLI::IsMember({"lockstep", "realtime"}));
-  cli.add_option("--out", out_dir,
-                 "write summary.json, summary.txt and ticks.csv into this directory (created)");
-  cli.add_option("--summary-mode", summary_mode, "the \"mode\" field of summary.json")
-      ->capture_default_str();
-  cli.add_option("--startup-timeout-s", startup_timeout_s,
-                 "tick 0: how long to wait for every robot's first torques")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  convoy::plant_app::AddPlantCommandLine(cli, command_line);
   cli.add_option("--retry-ms", retry_ms,
                  "lockstep: re-publish the poses of robots still missing this often")
       ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cli.add_option("--recorder-wait-s", recorder_wait_s,
-                 "a run recorder (convoy-record) is expected: after the last tick, wait this long "
-                 "for its record summary (ticks written, gaps per robot) and put it into "
-                 "summary.json; 0: no recorder")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cli.add_flag("--quiet,-q", quiet, "no progress lines on stderr");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = cli.exit(e);
-    return code == 0 ? 0 : convoy::plant_app::kExitBadInput;
+    return code == 0 ? ExitCode::kOk : ExitCode::kBadInput;
   }
 
   convoy::plant_app::PlantAppConfig config;
   try {
-    config.scenario = convoy::scenario::LoadScenario(scenario_path);
+    config.scenario = convoy::scenario::LoadScenario(command_line.scenario_file);
   } catch (const std::exception& e) {
     std::cerr << "convoy-plant: " << e.what() << "\n";
-    return convoy::plant_app::kExitBadInput;
+    return ExitCode::kBadInput;
   }
   const convoy::scenario::Scenario& scenario = config.scenario;
-  config.plant = plant_name == "model" ? convoy::run::PlantKind::kModel
-                                       : convoy::run::PlantKind::kBullet;
-  config.mode = mode_name
-                    ? (*mode_name == "realtime" ? convoy::scenario::PlantConfig::Mode::kRealTime
-                                                : convoy::scenario::PlantConfig::Mode::kLockstep)
-                    : scenario.plant.mode;
-  config.domain_id = domain ? *domain : static_cast<std::uint32_t>(scenario.dds.domain_id);
-  config.profiles_file = profiles_file;
-  config.participant_profile = participant_profile             ? *participant_profile
-                               : !scenario.dds.profile.empty() ? scenario.dds.profile
-                                                               : std::string("convoy_default");
-  config.out_dir = out_dir;
-  config.summary_mode = summary_mode;
-  config.startup_timeout_s = startup_timeout_s;
+  config.plant = command_line.plant;
+  config.mode = command_line.mode.value_or(scenario.plant.mode);
+  config.domain_id = command_line.dds.DomainOr(scenario.dds.domain_id);
+  config.profiles_file = command_line.dds.profiles_file;
+  config.participant_profile = command_line.dds.ProfileOr(scenario.dds.profile);
+  config.discovery_server = command_line.dds.discovery_server;
+  config.out_dir = command_line.out_dir;
+  config.summary_mode = command_line.summary_mode;
+  config.startup_timeout_s = command_line.startup_timeout_s;
   config.retry_ms = retry_ms;
-  config.recorder_wait_s = recorder_wait_s;
+  config.recorder_wait_s = command_line.recorder_wait_s;
   config.quiet = quiet;
 
   std::optional<PlantApp> app;
@@ -148,15 +106,16 @@ int main(int argc, char** argv) {
     app.emplace(std::move(config));
   } catch (const std::exception& e) {
     std::cerr << "convoy-plant: " << e.what() << "\n";
-    return convoy::plant_app::kExitBadInput;
+    return ExitCode::kBadInput;
   }
   g_app.store(&*app);
   InstallSignalHandlers();
   const int code = app->Run();
   g_app.store(nullptr);
   if (!app->error().empty()) std::cerr << "convoy-plant: " << app->error() << "\n";
-  if (!quiet && !out_dir.empty() && code != convoy::plant_app::kExitRunFailed) {
-    std::cerr << "convoy-plant: wrote " << out_dir << "/summary.json, summary.txt, ticks.csv\n";
+  if (!quiet && !command_line.out_dir.empty() && code != ExitCode::kRunFailed) {
+    std::cerr << "convoy-plant: wrote " << command_line.out_dir
+              << "/summary.json, summary.txt, ticks.csv\n";
   }
   return code;
 }

@@ -23,6 +23,7 @@
 #include "convoy/control/types.hpp"
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/domain/dds_address.hpp"
 #include "convoy/run/metrics.hpp"
 #include "convoy/msg/convoy.h"
 #include "convoy/physics/plant.hpp"
@@ -143,8 +144,9 @@ void PlantAppConfig::Validate() const {
     throw std::invalid_argument("plant: expected step_s > 0, got " +
                                 std::to_string(scenario.step_s));
   }
-  if (domain_id > 232) {
-    throw std::invalid_argument("plant: expected a DDS domain id in 0..232, got " +
+  if (domain_id > static_cast<std::uint32_t>(domain::kMaxDdsDomainId)) {
+    throw std::invalid_argument("plant: expected a DDS domain id in 0.." +
+                                std::to_string(domain::kMaxDdsDomainId) + ", got " +
                                 std::to_string(domain_id));
   }
   if (!(startup_timeout_s > 0.0) || !std::isfinite(startup_timeout_s)) {
@@ -261,6 +263,7 @@ struct PlantApp::Impl {
     pc.profiles_file = dds::ResolveProfilesFile(config.profiles_file);
     pc.participant_profile = config.participant_profile;
     pc.name = config.participant_name;
+    pc.discovery_server = config.discovery_server;
     participant = std::make_unique<dds::Participant>(pc);
     pose_writer = std::make_unique<dds::Writer<msg::Pose>>(*participant);
     event_writer = std::make_unique<dds::Writer<msg::RunEvent>>(*participant);

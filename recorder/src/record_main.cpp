@@ -2,27 +2,18 @@
 // run events) into a run record file (see convoy/recorder/recorder_app.hpp).
 #include <CLI/CLI.hpp>
 #include <atomic>
-
-#include <cstdint>
 #include <exception>
 #include <iostream>
-#include <optional>
 #include <string>
 
 #include "convoy/dds/stop_signals.hpp"
-#include "convoy/dds/topics.hpp"
+#include "convoy/domain/exit_code.hpp"
 #include "convoy/recorder/recorder_app.hpp"
+#include "convoy/recorder/recorder_command_line.hpp"
 #include "convoy/scenario/scenario.hpp"
 
-namespace {
-
-constexpr int kExitOk = 0;
-constexpr int kExitFailed = 1;
-constexpr int kExitBadInput = 2;
-
-}  // namespace
-
 int main(int argc, char** argv) {
+  using convoy::domain::ExitCode;
   CLI::App app{
       "convoy-record: subscribes to a convoy run on DDS (every robot's poses and wheel torques\n"
       "with the controller telemetry, assignments, run events, plant status) and writes a run\n"
@@ -30,47 +21,30 @@ int main(int argc, char** argv) {
       "with the ticks written and the gaps per robot (ticks without torques while assigned).\n"
       "Stops when the plant reports the run finished, or on SIGINT/SIGTERM (footer written,\n"
       "exit 0). Prints the gaps at exit."};
-  std::string scenario_path;
-  std::optional<std::uint32_t> domain_id;
+  convoy::recorder::RecorderCommandLine command_line;
   convoy::recorder::RecorderOptions options;
-  std::string out_path;
-  app.add_option("--scenario", scenario_path, "scenario file (protobuf text)")->required();
-  app.add_option("--out", out_path, "the record file to write (e.g. DIR/run.record)")->required();
-  app.add_option("--domain", domain_id, "DDS domain id (default: the scenario's dds.domain_id)")
-      ->check(CLI::Range(0, 232));
-  app.add_option("--profiles-file", options.profiles_file,
-                 "Fast DDS XML profiles (default: $CONVOY_DDS_PROFILES_FILE, else the convoy "
-                 "profiles of the source tree or installation)");
-  app.add_option("--participant-profile", options.participant_profile,
-                 "participant profile name in the profiles file (default: the scenario's "
-                 "dds.profile if set, else convoy_default)")
-      ->default_str(convoy::dds::kDefaultParticipantProfile);
-  app.add_option("--plant", options.plant, "the plant of the run, for the header")
-      ->check(CLI::IsMember({"model", "bullet", "unknown"}))
-      ->default_str("unknown");
-  app.add_option("--ready-file", options.ready_file,
-                 "create this (empty) file once a torque writer per robot (every agent) is "
-                 "matched");
+  convoy::recorder::AddRecorderCommandLine(app, command_line);
   app.add_option("--finish-grace-s", options.finish_grace_s,
                  "after the plant reported the run finished, keep recording this long")
       ->default_str("0.5")
       ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
-  options.out_path = out_path;
+  const std::string& out_path = command_line.out_path;
 
   convoy::scenario::Scenario scenario;
   try {
-    scenario = convoy::scenario::LoadScenario(scenario_path);
+    scenario = convoy::scenario::LoadScenario(command_line.scenario_file);
   } catch (const std::exception& error) {
     std::cerr << "convoy-record: " << error.what() << "\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
-  options.domain_id = domain_id.value_or(static_cast<std::uint32_t>(scenario.dds.domain_id));
-  if (app.count("--participant-profile") == 0) {
-    options.participant_profile = scenario.dds.profile.empty()
-                                      ? std::string(convoy::dds::kDefaultParticipantProfile)
-                                      : scenario.dds.profile;
-  }
+  options.out_path = out_path;
+  options.plant = command_line.plant;
+  options.ready_file = command_line.ready_file;
+  options.domain_id = command_line.dds.DomainOr(scenario.dds.domain_id);
+  options.profiles_file = command_line.dds.profiles_file;
+  options.participant_profile = command_line.dds.ProfileOr(scenario.dds.profile);
+  options.discovery_server = command_line.dds.discovery_server;
 
   const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {
@@ -87,9 +61,9 @@ int main(int argc, char** argv) {
                       : "convoy-record: no plant acknowledged the record summary (summary.json "
                         "has no recording section unless a plant waited for it)")
               << std::endl;
-    return kExitOk;
+    return ExitCode::kOk;
   } catch (const std::exception& error) {
     std::cerr << "convoy-record: " << error.what() << "\n";
-    return kExitFailed;
+    return ExitCode::kRunFailed;
   }
 }

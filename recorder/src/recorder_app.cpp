@@ -119,6 +119,7 @@ struct RecorderApp::Impl {
                                      ? std::string(dds::kDefaultParticipantProfile)
                                      : options.participant_profile;
     config.name = "convoy-record";
+    config.discovery_server = options.discovery_server;
     participant = std::make_unique<dds::Participant>(config);
     assignment_reader = MakeReader<msg::Assignment>();
     event_reader = MakeReader<msg::RunEvent>();

@@ -1,10 +1,11 @@
 # convoy::supervisor_app: the supervisor process (SupervisorApp: DDS edge around the pure
-# HealthMonitor and FormationPlan) and the `convoy ctl` client functions; the executable
-# convoy-supervisor.
+# HealthMonitor and FormationPlan), the `convoy ctl` client functions, and the command line of
+# the executable convoy-supervisor as `convoy launch` writes it (SupervisorCommandLine).
 add_library(convoy_supervisor_app
   src/ctl.cpp
   src/health_monitor.cpp
   src/supervisor_app.cpp
+  src/supervisor_command_line.cpp
 )
 add_library(convoy::supervisor_app ALIAS convoy_supervisor_app)
 target_include_directories(convoy_supervisor_app PUBLIC

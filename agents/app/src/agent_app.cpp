@@ -12,6 +12,7 @@
 
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/domain/dds_address.hpp"
 #include "convoy/msg/convoy.h"
 
 namespace convoy::agents {
@@ -76,8 +77,10 @@ void AgentAppConfig::Validate() const {
                                 std::to_string(robot_id));
   }
   if (scenario_file.empty()) throw std::invalid_argument("--scenario: expected a file, got none");
-  if (domain_id && (*domain_id < 0 || *domain_id > 232)) {
-    throw std::invalid_argument("--domain: expected 0..232, got " + std::to_string(*domain_id));
+  if (domain_id && (*domain_id < 0 || *domain_id > domain::kMaxDdsDomainId)) {
+    throw std::invalid_argument("--domain: expected 0.." +
+                                std::to_string(domain::kMaxDdsDomainId) + ", got " +
+                                std::to_string(*domain_id));
   }
   if (stale_ms <= 0) {
     throw std::invalid_argument("--stale-ms: expected > 0, got " + std::to_string(stale_ms));
@@ -282,6 +285,7 @@ int AgentApp::Run() {
   participant_config.domain_id = static_cast<std::uint32_t>(domain_id_);
   participant_config.participant_profile = participant_profile_;
   participant_config.name = "convoy-agent-" + std::to_string(robot_id);
+  participant_config.discovery_server = config_.discovery_server;
   try {
     participant_config.profiles_file = dds::ResolveProfilesFile(config_.profiles_file);
     edge_ = std::make_unique<Edge>(*this, participant_config);

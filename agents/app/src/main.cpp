@@ -7,11 +7,15 @@
 #include <string>
 
 #include "convoy/agents/app/agent_app.hpp"
+#include "convoy/agents/app/agent_command_line.hpp"
 #include "convoy/dds/stop_signals.hpp"
+#include "convoy/domain/exit_code.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 int main(int argc, char** argv) {
+  using convoy::domain::ExitCode;
   convoy::agents::AgentAppConfig config;
+  convoy::agents::AgentCommandLine command_line;
   CLI::App cli{
       "convoy-agent: the agent of one robot of a convoy (Ramirez-Neria et al. 2023).\n"
       "Reads its pose and its leader's (DDS topic convoy/pose), runs the robot's GPIO observer\n"
@@ -22,20 +26,7 @@ int main(int argc, char** argv) {
       "than --stale-ms it brakes to standstill (MODE_SAFE_STOP in convoy/status).\n"
       "Exit codes: 0 after SIGINT/SIGTERM, 1 DDS setup failed, 2 bad command line or scenario.",
       "convoy-agent"};
-  cli.add_option("--robot-id", config.robot_id, "This robot's id in the scenario")->required();
-  cli.add_option("--scenario", config.scenario_file,
-                 "Scenario file (protobuf text, e.g. deploy/scenarios/paper-sim.pbtxt): this "
-                 "robot's model, controller type and gains, step size")
-      ->required();
-  cli.add_option("--domain", config.domain_id,
-                 "DDS domain id (0..232); default: the scenario's dds.domain_id");
-  cli.add_option("--profiles-file", config.profiles_file,
-                 "Fast DDS XML QoS profiles; default: $CONVOY_DDS_PROFILES_FILE, else "
-                 "deploy/dds/convoy_profiles.xml of the source tree, else the installed copy");
-  cli.add_option("--participant-profile", config.participant_profile,
-                 "Participant profile of the profiles file (convoy_default, convoy_udp_only, "
-                 "convoy_discovery_client, ...); default: the scenario's dds.profile if set, "
-                 "else convoy_default");
+  convoy::agents::AddAgentCommandLine(cli, command_line);
   cli.add_option("--stale-ms", config.stale_ms,
                  "Watchdog: an own or leader pose older than this (wall time) puts the agent "
                  "in safe stop")
@@ -48,18 +39,24 @@ int main(int argc, char** argv) {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = cli.exit(e);
-    return code == 0 ? 0 : 2;
+    return code == 0 ? ExitCode::kOk : ExitCode::kBadInput;
   }
+  config.robot_id = command_line.robot_id;
+  config.scenario_file = command_line.scenario_file;
+  if (command_line.dds.domain_id) config.domain_id = static_cast<int>(*command_line.dds.domain_id);
+  config.profiles_file = command_line.dds.profiles_file;
+  config.participant_profile = command_line.dds.participant_profile;
+  config.discovery_server = command_line.dds.discovery_server;
 
   std::optional<convoy::agents::AgentApp> app;
   try {
     app.emplace(config);
   } catch (const convoy::scenario::ScenarioError& e) {
     std::fprintf(stderr, "convoy-agent: bad scenario: %s\n", e.what());
-    return 2;
+    return ExitCode::kBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "convoy-agent: %s\n", e.what());
-    return 2;
+    return ExitCode::kBadInput;
   }
   app->WatchStopFlag(&convoy::dds::StopOnSignals());
   return app->Run();

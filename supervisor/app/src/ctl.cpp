@@ -17,7 +17,9 @@
 #include <vector>
 
 #include "convoy/convert/wire.hpp"
+#include "convoy/dds/dds_options.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/domain/exit_code.hpp"
 #include "convoy/msg/convoy.h"
 #include "convoy/scenario/scenario.hpp"
 #include "convoy/supervisor/health_monitor.hpp"
@@ -26,6 +28,7 @@ namespace convoy::supervisor {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using domain::ExitCode;
 using namespace std::chrono_literals;
 
 std::chrono::milliseconds Ms(double seconds) {
@@ -40,6 +43,7 @@ dds::ParticipantConfig ParticipantConfigOf(const CtlOptions& options) {
                                    ? std::string(dds::kDefaultParticipantProfile)
                                    : options.participant_profile;
   config.name = "convoy-ctl";
+  config.discovery_server = options.discovery_server;
   return config;
 }
 
@@ -122,7 +126,7 @@ int CtlListImpl(const CtlOptions& options, std::ostream& out) {
   if (ids.empty()) {
     out << "no agent status and no assignment seen on domain " << options.domain_id << " within "
         << options.listen_s << " s\n";
-    return 1;
+    return ExitCode::kRunFailed;
   }
   char line[256];
   std::snprintf(line, sizeof line, "%6s %-9s %6s %6s %-9s %-6s %10s %10s  %s\n", "robot", "role",
@@ -159,7 +163,7 @@ int CtlListImpl(const CtlOptions& options, std::ostream& out) {
                   error.c_str(), rejected.c_str());
     out << line;
   }
-  return 0;
+  return ExitCode::kOk;
 }
 
 std::uint64_t NewRequestId() {
@@ -192,7 +196,7 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
   if (!commands.WaitForMatched(1, timeout) || !events.WaitForMatched(1, timeout)) {
     out << "no supervisor found on domain " << options.domain_id << " within "
         << 4.0 * options.listen_s << " s\n";
-    return 1;
+    return ExitCode::kRunFailed;
   }
   auto get_answer = [&]() -> std::optional<msg::RunEvent> {
     std::lock_guard lock(answer_mutex);
@@ -206,26 +210,26 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
   while (!(reply = get_answer()) && Clock::now() < deadline) {
     if (!commands.Write(command)) {
       out << "Fast DDS refused to send the command\n";
-      return 1;
+      return ExitCode::kRunFailed;
     }
     const Clock::time_point resend = std::min(deadline, Clock::now() + 1s);
     while (!get_answer() && Clock::now() < resend) std::this_thread::sleep_for(5ms);
   }
   if (!reply) {
     out << "no answer from the supervisor within " << 4.0 * options.listen_s << " s\n";
-    return 1;
+    return ExitCode::kRunFailed;
   }
   const std::string detail = reply->detail().to_string();
   if (reply->kind().to_string() == kEventCommandRejected) {
     out << "rejected: " << detail << "\n";
-    return 1;
+    return ExitCode::kRunFailed;
   }
   out << "accepted: " << detail << "\n";
   const std::optional<std::uint64_t> epoch = DetailValue(detail, "epoch");
   const std::optional<std::uint64_t> changed = DetailValue(detail, "changed");
   if (!epoch || !changed || *changed == 0) {
     out << "no assignment changed\n";
-    return 0;
+    return ExitCode::kOk;
   }
   // The assignments of the new epoch (published before the answer, on another writer).
   auto changed_assignments = [&] {
@@ -247,9 +251,9 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
   if (found.size() < *changed) {
     out << "only " << found.size() << " of " << *changed << " assignments of epoch " << *epoch
         << " seen\n";
-    return 1;
+    return ExitCode::kRunFailed;
   }
-  return 0;
+  return ExitCode::kOk;
 }
 
 template <typename Fn>
@@ -258,7 +262,7 @@ int Guarded(std::ostream& out, Fn&& fn) {
     return fn();
   } catch (const std::exception& error) {
     out << "convoy ctl: " << error.what() << "\n";
-    return 1;
+    return ExitCode::kRunFailed;
   }
 }
 
@@ -299,6 +303,7 @@ int CtlReinsert(const CtlOptions& options, int robot_id, std::ostream& out) {
 CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
   struct State {
     CtlOptions options;
+    dds::DdsOptions dds;
     std::string scenario_path;
     int robot_id = 0;
     control::FormationReference formation;
@@ -312,20 +317,22 @@ CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
       "set a follower's formation reference.");
   ctl->require_subcommand(1);
   ctl->fallthrough();
-  ctl->add_option("--domain", state->options.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  dds::AddDdsOptions(*ctl, state->dds, {"0, or --scenario's dds.domain_id", "convoy_default"});
   ctl->add_option("--scenario", state->scenario_path,
                   "take the DDS domain from this scenario file (dds.domain_id)")
       ->excludes("--domain");
-  ctl->add_option("--profiles-file", state->options.profiles_file, "Fast DDS XML profiles");
-  ctl->add_option("--participant-profile", state->options.participant_profile,
-                  "participant profile name (default convoy_default)");
   ctl->add_option("--listen-s", state->options.listen_s,
                   "discovery/listen time; commands wait up to 4x this for an answer")
       ->default_str("1.5")
       ->check(CLI::PositiveNumber);
 
-  // Resolves --scenario into the domain id; false (exit code 2) if it cannot be loaded.
+  // The DDS options, with --scenario resolved into the domain id; false (exit code 2) if it
+  // cannot be loaded.
   auto resolve = [state, &exit_code]() {
+    state->options.domain_id = state->dds.DomainOr(0);
+    state->options.profiles_file = state->dds.profiles_file;
+    state->options.participant_profile = state->dds.participant_profile;
+    state->options.discovery_server = state->dds.discovery_server;
     if (state->scenario_path.empty()) return true;
     try {
       state->options.domain_id =
@@ -333,7 +340,7 @@ CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
       return true;
     } catch (const std::exception& error) {
       std::cerr << "convoy ctl: " << error.what() << "\n";
-      exit_code = 2;
+      exit_code = ExitCode::kBadInput;
       return false;
     }
   };

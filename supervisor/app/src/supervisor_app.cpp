@@ -57,6 +57,7 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
   config.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
   config.participant_profile = options_.participant_profile;
   config.name = options_.participant_name;
+  config.discovery_server = options_.discovery_server;
   participant_ = std::make_unique<dds::Participant>(config);
   assignment_writer_ = std::make_unique<dds::Writer<msg::Assignment>>(*participant_);
   event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "convoy/domain/exit_code.hpp"
 #include "convoy/run/plant_setup.hpp"
 #include "convoy/run/run_summary.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -25,10 +26,14 @@ class RecordSummary;
 
 namespace convoy::plant_app {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitRunFailed = 1;      // DDS setup, startup timeout, output not written
-inline constexpr int kExitBadInput = 2;       // bad scenario or command line
-inline constexpr int kExitInterrupted = 130;  // 128 + SIGINT (default code of Stop())
+// Run()'s and convoy-plant's exit codes: every process's (convoy/domain/exit_code.hpp), under
+// the names this library and its tests use. kRunFailed: DDS setup, startup timeout, output not
+// written; kBadInput: bad scenario or command line; kInterrupted (128 + SIGINT): Stop()'s
+// default.
+inline constexpr domain::ExitCode kExitOk = domain::ExitCode::kOk;
+inline constexpr domain::ExitCode kExitRunFailed = domain::ExitCode::kRunFailed;
+inline constexpr domain::ExitCode kExitBadInput = domain::ExitCode::kBadInput;
+inline constexpr domain::ExitCode kExitInterrupted = domain::ExitCode::kInterrupted;
 
 struct PlantAppConfig {
   scenario::Scenario scenario;  // validated at load (scenario::LoadScenario)
@@ -38,6 +43,7 @@ struct PlantAppConfig {
   std::string profiles_file;  // empty: convoy::dds::ResolveProfilesFile()
   std::string participant_profile = "convoy_default";
   std::string participant_name = "convoy-plant";
+  std::string discovery_server;         // "host:port": a discovery-server client
   std::filesystem::path out_dir;        // empty: write no files
   std::string summary_mode = "launch";  // RunSummary::mode
   double startup_timeout_s = 30.0;      // tick 0: wait this long for every robot that is not out

@@ -45,6 +45,7 @@ struct RecorderOptions {
   std::uint32_t domain_id = 0;
   std::string profiles_file;        // empty: dds::ResolveProfilesFile's default
   std::string participant_profile;  // empty: convoy_default
+  std::string discovery_server;     // "host:port": a discovery-server client; empty: the profile's
   std::string plant = "unknown";    // Header.plant: "model", "bullet" or "unknown"
   std::string mode = "launch";      // Header.mode
   // Non-empty: created (empty) once the torque reader has matched a writer per robot of the

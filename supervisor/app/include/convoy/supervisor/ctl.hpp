@@ -18,7 +18,8 @@
 //
 // Command line (AddCtlCommand):
 //   convoy ctl [--domain N | --scenario FILE] [--profiles-file PATH]
-//              [--participant-profile NAME] [--listen-s S] <command>
+//              [--participant-profile NAME] [--discovery-server HOST:PORT] [--listen-s S]
+//              <command>
 //     list
 //     remove ROBOT
 //     reinsert ROBOT
@@ -43,6 +44,7 @@ struct CtlOptions {
   std::uint32_t domain_id = 0;
   std::string profiles_file;        // empty: dds::ResolveProfilesFile()
   std::string participant_profile;  // empty: convoy_default
+  std::string discovery_server;     // "host:port": a discovery-server client; empty: the profile's
   double listen_s = 1.5;
 };
 

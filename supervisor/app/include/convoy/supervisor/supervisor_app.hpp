@@ -36,6 +36,7 @@ struct SupervisorOptions {
   std::string profiles_file;  // empty: dds::ResolveProfilesFile()
   std::string participant_profile = dds::kDefaultParticipantProfile;
   std::string participant_name = "convoy-supervisor";
+  std::string discovery_server;  // "host:port": a discovery-server client; empty: the profile's
   double startup_grace_s = 10.0;
   // A lost robot rejoins the formation once alive this long without being lost again; 0: at its
   // first sign of life. `convoy launch` sets one status liveliness lease above 16 robots, where

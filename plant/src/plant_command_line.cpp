@@ -1,0 +1,67 @@
+#include "convoy/plant_app/plant_command_line.hpp"
+
+#include <CLI/CLI.hpp>
+#include <map>
+
+#include "convoy/domain/exact_text.hpp"
+
+namespace convoy::plant_app {
+namespace {
+
+using Mode = scenario::PlantConfig::Mode;
+
+const char* ModeText(Mode mode) { return mode == Mode::kRealTime ? "realtime" : "lockstep"; }
+
+}  // namespace
+
+std::vector<std::string> PlantCommandLine::ToArgs() const {
+  std::vector<std::string> args{"--scenario",
+                                scenario_file,
+                                "--plant",
+                                run::ToString(plant),
+                                "--summary-mode",
+                                summary_mode,
+                                "--startup-timeout-s",
+                                domain::ExactText(startup_timeout_s),
+                                "--recorder-wait-s",
+                                domain::ExactText(recorder_wait_s)};
+  if (!out_dir.empty()) args.insert(args.end(), {"--out", out_dir});
+  if (mode) args.insert(args.end(), {"--mode", ModeText(*mode)});
+  const std::vector<std::string> dds_args = dds.ToArgs();
+  args.insert(args.end(), dds_args.begin(), dds_args.end());
+  return args;
+}
+
+void AddPlantCommandLine(CLI::App& app, PlantCommandLine& command_line) {
+  app.add_option("--scenario", command_line.scenario_file, "scenario file (protobuf text)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  dds::AddDdsOptions(app, command_line.dds);
+  const std::map<std::string, run::PlantKind> plants{{"bullet", run::PlantKind::kBullet},
+                                                     {"model", run::PlantKind::kModel}};
+  app.add_option("--plant", command_line.plant,
+                 "plant: bullet (rigid bodies) or model (Eq. 2, RK4)")
+      ->transform(CLI::CheckedTransformer(plants))
+      ->default_str(run::ToString(command_line.plant));
+  const std::map<std::string, Mode> modes{{"lockstep", Mode::kLockstep},
+                                          {"realtime", Mode::kRealTime}};
+  app.add_option("--mode", command_line.mode,
+                 "lockstep or realtime (default: the scenario's plant.mode)")
+      ->transform(CLI::CheckedTransformer(modes));
+  app.add_option("--out", command_line.out_dir,
+                 "write summary.json, summary.txt and ticks.csv into this directory (created)");
+  app.add_option("--summary-mode", command_line.summary_mode, "the \"mode\" field of summary.json")
+      ->capture_default_str();
+  app.add_option("--startup-timeout-s", command_line.startup_timeout_s,
+                 "tick 0: how long to wait for every robot's first torques")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--recorder-wait-s", command_line.recorder_wait_s,
+                 "a run recorder (convoy-record) is expected: after the last tick, wait this long "
+                 "for its record summary (ticks written, gaps per robot) and put it into "
+                 "summary.json; 0: no recorder")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
+}  // namespace convoy::plant_app

@@ -1,0 +1,29 @@
+#pragma once
+// The command line `convoy launch` gives convoy-supervisor, as a struct: the launcher writes it
+// with ToArgs(), the supervisor's main reads it with AddSupervisorCommandLine(), so the two
+// cannot drift (a round-trip test holds them together).
+#include <string>
+#include <vector>
+
+#include "convoy/dds/dds_options.hpp"
+
+namespace CLI {
+class App;
+}  // namespace CLI
+
+namespace convoy::supervisor {
+
+struct SupervisorCommandLine {
+  std::string scenario_file;      // --scenario
+  double startup_grace_s = 10.0;  // --startup-grace-s: a robot silent this long is lost
+  double rejoin_hold_s = 0.0;     // --rejoin-hold-s: alive this long before it rejoins
+  dds::DdsOptions dds;            // defaults: the scenario's dds.domain_id and dds.profile
+
+  std::vector<std::string> ToArgs() const;
+  bool operator==(const SupervisorCommandLine&) const = default;
+};
+
+// Registers the options above on `app`, bound to `command_line`, with their checks.
+void AddSupervisorCommandLine(CLI::App& app, SupervisorCommandLine& command_line);
+
+}  // namespace convoy::supervisor
