@@ -1,6 +1,7 @@
 # convoy::launcher: the `convoy` command line: `sim` (a scenario in one process), `launch` (a
 # scenario as processes), `ctl` and `report`.
 add_library(convoy_launcher
+  src/fault_schedule.cpp
   src/launch.cpp
   src/simulation.cpp
 )

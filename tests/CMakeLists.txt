@@ -4,6 +4,7 @@ include(GoogleTest)
 add_subdirectory(support)
 # One folder per area, in the layer order of the code they test.
 foreach(area layout purity control physics domain scenario record dds supervisor
-             plant_app agents_app supervisor_app recorder sim report integration bench)
+             plant_app agents_app supervisor_app recorder sim launcher report integration
+             bench)
   add_subdirectory(${area})
 endforeach()

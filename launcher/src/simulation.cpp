@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "convoy/agents/agent_core.hpp"
+#include "convoy/launcher/fault_schedule.hpp"
 #include "convoy/run/plant_setup.hpp"
 #include "convoy/supervisor/formation_plan.hpp"
 
@@ -73,35 +74,18 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario, const Simulati
     if (!changes.empty()) assign_all();
   };
   assign_all();
-  struct Scheduled {
-    double at_s;
-    scenario::Fault::Kind kind;  // kStop's end is scheduled as a kRestart
-    int robot_id;
-  };
-  std::vector<Scheduled> pending;
-  for (const scenario::Fault& fault : scenario.faults) {
-    pending.push_back({fault.at_s, fault.kind, fault.robot_id});
-    if (fault.kind == scenario::Fault::Kind::kStop) {
-      pending.push_back(
-          {fault.at_s + fault.duration_s, scenario::Fault::Kind::kRestart, fault.robot_id});
-    }
-  }
+  FaultSchedule faults(scenario.faults);
   physics::PoseSensor sensor(run::MakeSensorConfig(scenario), n, dt_s);
   std::vector<Vec3> measured(n), tau(n), psi(n);
 
   auto last_progress = wall_start;
   for (std::int64_t k = 0; k < ticks; ++k) {
     const double t_s = static_cast<double>(k) * dt_s;
-    for (auto it = pending.begin(); it != pending.end();) {
-      if (it->at_s > t_s) {
-        ++it;
-        continue;
-      }
-      const bool lost = it->kind != scenario::Fault::Kind::kRestart;
-      summary.events.push_back({t_s, lost ? "fault_lost" : "fault_rejoin", it->robot_id,
+    for (const FaultAction& fault : faults.Due(t_s)) {
+      const bool lost = fault.TakesRobotOut();
+      summary.events.push_back({t_s, lost ? "fault_lost" : "fault_rejoin", fault.robot_id,
                                 lost ? "scripted kill or stop" : "scripted restart or continue"});
-      record_changes(t_s, lost ? plan.MarkLost(it->robot_id) : plan.MarkPresent(it->robot_id));
-      it = pending.erase(it);
+      record_changes(t_s, lost ? plan.MarkLost(fault.robot_id) : plan.MarkPresent(fault.robot_id));
     }
     for (std::size_t i = 0; i < n; ++i) measured[i] = sensor.Measure(i, world->state(i));
     for (std::size_t i = 0; i < n; ++i) {

@@ -1,0 +1,94 @@
+// The fault schedule: the scenario's faults as time-ordered actions; a stop expands into a stop
+// and a continue; ties keep file order; Due() pops each action once.
+#include "convoy/launcher/fault_schedule.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::launcher {
+namespace {
+
+using Kind = FaultAction::Kind;
+using scenario::Fault;
+
+Fault MakeFault(Fault::Kind kind, double at_s, int robot_id, double duration_s = 0.0) {
+  Fault fault;
+  fault.kind = kind;
+  fault.at_s = at_s;
+  fault.robot_id = robot_id;
+  fault.duration_s = duration_s;
+  return fault;
+}
+
+std::vector<Kind> Kinds(const std::vector<FaultAction>& actions) {
+  std::vector<Kind> kinds;
+  for (const FaultAction& action : actions) kinds.push_back(action.kind);
+  return kinds;
+}
+
+TEST(FaultSchedule, OrdersByTimeAndExpandsAStopIntoStopAndContinue) {
+  // In file order: a restart written before the kill it undoes, and a stop of 3 s at 10 s.
+  const FaultSchedule schedule({MakeFault(Fault::Kind::kRestart, 40, 5),
+                                MakeFault(Fault::Kind::kKill, 20, 5),
+                                MakeFault(Fault::Kind::kStop, 10, 3, 3.0)});
+  const std::vector<FaultAction>& actions = schedule.actions();
+  ASSERT_EQ(actions.size(), 4u);
+  EXPECT_EQ(Kinds(actions),
+            (std::vector<Kind>{Kind::kStop, Kind::kContinue, Kind::kKill, Kind::kRestart}));
+  EXPECT_DOUBLE_EQ(actions[0].at_s, 10.0);
+  EXPECT_DOUBLE_EQ(actions[0].duration_s, 3.0);
+  EXPECT_EQ(actions[0].robot_id, 3);
+  // The continue: at the stop's end, tied to the stop's fault, reporting the stop's time.
+  EXPECT_DOUBLE_EQ(actions[1].at_s, 13.0);
+  EXPECT_DOUBLE_EQ(actions[1].fault_at_s, 10.0);
+  EXPECT_EQ(actions[1].fault_index, 2u);
+  EXPECT_EQ(actions[1].robot_id, 3);
+  EXPECT_DOUBLE_EQ(actions[2].at_s, 20.0);
+  EXPECT_EQ(actions[2].fault_index, 1u);
+  EXPECT_DOUBLE_EQ(actions[3].at_s, 40.0);
+  EXPECT_EQ(actions[3].fault_index, 0u);
+  EXPECT_TRUE(actions[0].TakesRobotOut());
+  EXPECT_FALSE(actions[1].TakesRobotOut());
+  EXPECT_TRUE(actions[2].TakesRobotOut());
+  EXPECT_FALSE(actions[3].TakesRobotOut());
+}
+
+TEST(FaultSchedule, TiesKeepFileOrder) {
+  // Three faults at 20 s and a stop ending at 20 s (its continue counts as written after it).
+  const FaultSchedule schedule(
+      {MakeFault(Fault::Kind::kKill, 20, 4), MakeFault(Fault::Kind::kStop, 15, 2, 5.0),
+       MakeFault(Fault::Kind::kRestart, 20, 7), MakeFault(Fault::Kind::kKill, 20, 1)});
+  const std::vector<FaultAction>& actions = schedule.actions();
+  ASSERT_EQ(actions.size(), 5u);
+  EXPECT_EQ(Kinds(actions), (std::vector<Kind>{Kind::kStop, Kind::kKill, Kind::kContinue,
+                                               Kind::kRestart, Kind::kKill}));
+  std::vector<int> robots;
+  for (const FaultAction& action : actions) robots.push_back(action.robot_id);
+  EXPECT_EQ(robots, (std::vector<int>{2, 4, 2, 7, 1}));
+}
+
+TEST(FaultSchedule, DuePopsWhatIsDueOnce) {
+  FaultSchedule schedule({MakeFault(Fault::Kind::kKill, 20, 5),
+                          MakeFault(Fault::Kind::kRestart, 40, 5),
+                          MakeFault(Fault::Kind::kStop, 20, 6, 0.5)});
+  EXPECT_TRUE(schedule.Due(19.99).empty());
+  const std::vector<FaultAction> at_20 = schedule.Due(20.0);  // at_s <= t is due
+  EXPECT_EQ(Kinds(at_20), (std::vector<Kind>{Kind::kKill, Kind::kStop}));
+  EXPECT_TRUE(schedule.Due(20.0).empty());
+  // A late poll gets everything it passed, in order.
+  EXPECT_EQ(Kinds(schedule.Due(45.0)), (std::vector<Kind>{Kind::kContinue, Kind::kRestart}));
+  EXPECT_TRUE(schedule.done());
+  EXPECT_TRUE(schedule.Due(1e9).empty());
+}
+
+TEST(FaultSchedule, NoFaultsIsAnEmptySchedule) {
+  FaultSchedule schedule({});
+  EXPECT_TRUE(schedule.done());
+  EXPECT_TRUE(schedule.Due(1e9).empty());
+}
+
+}  // namespace
+}  // namespace convoy::launcher
