@@ -3,6 +3,7 @@
 add_library(convoy_launcher
   src/fault_schedule.cpp
   src/launch.cpp
+  src/process_group.cpp
   src/simulation.cpp
 )
 add_library(convoy::launcher ALIAS convoy_launcher)
