@@ -1,15 +1,21 @@
 # convoy::launcher: the `convoy` command line: `sim` (a scenario in one process), `launch` (a
-# scenario as processes), `ctl` and `report`.
+# scenario as processes), `ctl` and `report`. A launch is a pure plan (launch_plan: which
+# processes with which typed command lines), a process group (process_group: spawn, reap, stop)
+# and a pure fault schedule (fault_schedule), put together by the run loop in launch.cpp.
 add_library(convoy_launcher
+  src/discovery_server.cpp
   src/fault_schedule.cpp
   src/launch.cpp
+  src/launch_plan.cpp
   src/process_group.cpp
   src/simulation.cpp
 )
 add_library(convoy::launcher ALIAS convoy_launcher)
 target_include_directories(convoy_launcher PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(convoy_launcher PUBLIC convoy::run convoy::agents convoy::supervisor convoy::dds)
+# The children's command lines (AgentCommandLine, ...) live with their programs.
+target_link_libraries(convoy_launcher PUBLIC convoy::run convoy::agents convoy::supervisor
+  convoy::dds convoy::agent_app convoy::plant_app convoy::supervisor_app convoy::recorder)
 convoy_strict_warnings(convoy_launcher)
 
 add_executable(convoy src/convoy_main.cpp)

@@ -18,10 +18,12 @@
 #include <string>
 #include <vector>
 
+#include "convoy/domain/dds_address.hpp"
+#include "convoy/domain/exit_code.hpp"
 #include "convoy/launcher/launch.hpp"
+#include "convoy/launcher/simulation.hpp"
 #include "convoy/run/record_sink.hpp"
 #include "convoy/run/run_summary.hpp"
-#include "convoy/launcher/simulation.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "convoy/supervisor/ctl.hpp"
 
@@ -30,8 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 using convoy::run::PlantKind;
 
-constexpr int kExitBadInput = 2;
-constexpr int kExitRunFailed = 1;
+using convoy::domain::ExitCode;
 // `convoy report` runs deploy/report/convoy_report.py with the system interpreter: it has the
 // Debian packages python3-matplotlib and python3-protobuf (a pyenv/venv python3 may not).
 constexpr const char* kReportPython = "/usr/bin/python3";
@@ -124,11 +125,19 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
   cmd->add_option("--mode", launch.mode, "lockstep or realtime (default: the scenario's)")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   cmd->add_option("--domain", launch.domain_id, "DDS domain id (default: a free one)")
-      ->check(CLI::Range(0, 232));
+      ->check(CLI::Range(0, convoy::domain::kMaxDdsDomainId));
   cmd->add_option("--profiles-file", launch.profiles_file,
                   "Fast DDS XML profiles (default: deploy/dds/convoy_profiles.xml)");
-  cmd->add_option("--discovery", launch.discovery,
-                  "auto (server above 16 robots), simple or server")
+  cmd->add_option(
+         "--discovery", launch.discovery,
+         "auto (as the scenario's dds.discovery says; AUTO: a server\n"
+         "above 16 robots), simple or server. The server: the scenario's\n"
+         "dds.discovery_server if set (started here if its host is 127.0.0.1\n"
+         "or localhost, else only connected to), else one started here on\n"
+         "127.0.0.1, port 11811 + the domain. Every process's participant\n"
+         "profile: the scenario's dds.profile if set (with a server, as its\n"
+         "client), else convoy_discovery_client with a server and\n"
+         "convoy_default without")
       ->check(CLI::IsMember({"auto", "simple", "server"}))
       ->default_str("auto");
   cmd->add_option("--timeout-s", launch.timeout_s,
@@ -147,12 +156,12 @@ int RunReport(const ReportCommand& report) {
     std::cerr << "convoy report: " << kReportPython
               << " not found: install the Debian packages python3, python3-matplotlib and "
                  "python3-protobuf (apt-get install python3-matplotlib python3-protobuf)\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
   const std::string script = CONVOY_REPORT_SCRIPT;
   if (!fs::is_regular_file(script)) {
     std::cerr << "convoy report: the report script " << script << " does not exist\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
   std::vector<std::string> args{kReportPython, script};
   args.insert(args.end(), report.run_dirs.begin(), report.run_dirs.end());
@@ -167,7 +176,7 @@ int RunReport(const ReportCommand& report) {
   const pid_t pid = fork();
   if (pid < 0) {
     std::perror("convoy report: fork");
-    return kExitRunFailed;
+    return ExitCode::kRunFailed;
   }
   if (pid == 0) {
     execv(kReportPython, argv.data());
@@ -178,7 +187,7 @@ int RunReport(const ReportCommand& report) {
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) {
       std::perror("convoy report: waitpid");
-      return kExitRunFailed;
+      return ExitCode::kRunFailed;
     }
   }
   if (WIFEXITED(status)) {
@@ -189,20 +198,20 @@ int RunReport(const ReportCommand& report) {
     return code;
   }
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return kExitRunFailed;
+  return ExitCode::kRunFailed;
 }
 
 int RunSim(const SimCommand& sim) {
   if (sim.report && !sim.write_record) {
     std::cerr << "convoy sim: --report needs the run record (drop --no-record)\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
   convoy::scenario::Scenario scenario;
   try {
     scenario = convoy::scenario::LoadScenario(sim.scenario_path);
   } catch (const std::exception& error) {
     std::cerr << "convoy sim: " << error.what() << "\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
   const fs::path out_dir(sim.out_dir);
   std::error_code ec;
@@ -210,7 +219,7 @@ int RunSim(const SimCommand& sim) {
   if (ec) {
     std::cerr << "convoy sim: cannot create output directory " << out_dir << ": " << ec.message()
               << "\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
   try {
     std::unique_ptr<convoy::run::TickCsvWriter> csv;
@@ -222,7 +231,7 @@ int RunSim(const SimCommand& sim) {
     }
     if (sim.write_record) {
       record = std::make_unique<convoy::run::RecordSink>(out_dir / "run.record", scenario,
-                                                            sim.plant, "sim");
+                                                         sim.plant, "sim");
     }
     if (csv || record) {
       options.on_sample = [&csv, &record](const convoy::run::TickSample& s) {
@@ -255,7 +264,7 @@ int RunSim(const SimCommand& sim) {
     }
   } catch (const std::exception& error) {
     std::cerr << "convoy sim: " << error.what() << "\n";
-    return kExitRunFailed;
+    return ExitCode::kRunFailed;
   }
   if (sim.report) {
     ReportCommand report;
@@ -263,7 +272,7 @@ int RunSim(const SimCommand& sim) {
     report.out_dir = (out_dir / "report").string();
     return RunReport(report);
   }
-  return 0;
+  return ExitCode::kOk;
 }
 
 }  // namespace
@@ -288,7 +297,7 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("launch")) {
     if (launch_report && !launch.record) {
       std::cerr << "convoy launch: --report needs the run record (drop --no-record)\n";
-      return kExitBadInput;
+      return ExitCode::kBadInput;
     }
     const int code = convoy::launcher::RunLaunch(launch);
     if (code != 0 || !launch_report) return code;
@@ -298,5 +307,5 @@ int main(int argc, char** argv) {
     return RunReport(report);
   }
   if (app.got_subcommand("report")) return RunReport(report);
-  return kExitBadInput;
+  return ExitCode::kBadInput;
 }

@@ -1,101 +1,44 @@
 #include "convoy/launcher/launch.hpp"
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "convoy/dds/edge.hpp"
 #include "convoy/dds/stop_signals.hpp"
+#include "convoy/domain/dds_address.hpp"
+#include "convoy/domain/exit_code.hpp"
+#include "convoy/launcher/fault_schedule.hpp"
+#include "convoy/launcher/launch_plan.hpp"
 #include "convoy/scenario/scenario.hpp"
+#include "process_group.hpp"
 
 namespace convoy::launcher {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using domain::ExitCode;
 
-constexpr int kExitOk = 0, kExitFailed = 1, kExitBadInput = 2, kExitInterrupted = 130;
-// Above this many robots the launch uses a discovery server ("auto"): SIMPLE discovery
-// matched only 2 of 100 readers within 20 s on a 2-core host (docs/architecture.md, "Measured facts").
-constexpr int kDiscoveryServerAboveRobots = 16;
-// After the last tick the plant waits this long for the recorder's account of run.record
-// (ticks, gaps per robot) for summary.json. The recorder gives it about 0.5 s after the end.
-constexpr int kRecorderSummaryWaitS = 10;
-
-struct Child {
-  enum class Kind { kDiscovery, kSupervisor, kAgent, kPlant, kRecorder };
-  Kind kind;
-  std::string name;  // "plant", "supervisor", "agent 5", "discovery server", "recorder"
-  int robot_id = 0;
-  std::vector<std::string> argv;
-  fs::path log;
-  pid_t pid = -1;
-  bool running = false;
-  bool stopped = false;          // SIGSTOP'd by a fault
-  bool killed_by_fault = false;  // a scripted kill: its death is expected
-  int last_status = 0;
-};
-
-std::string DescribeStatus(int status) {
-  if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) {
-    return std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
-           strsignal(WTERMSIG(status)) + ")";
-  }
-  return "status " + std::to_string(status);
-}
-
-// fork + exec: the child gets its own process group (a terminal Ctrl-C reaches the launcher
-// only, which then stops the children in order), dies with the launcher (PR_SET_PDEATHSIG),
-// and writes stdout and stderr to its log. Only async-signal-safe calls between fork and exec.
-bool Spawn(Child& child) {
-  std::vector<char*> argv;
-  for (std::string& arg : child.argv) argv.push_back(arg.data());
-  argv.push_back(nullptr);
-  const std::string log = child.log.string();
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) return false;
-  if (pid == 0) {
-    setpgid(0, 0);
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);
-    const int null_fd = open("/dev/null", O_RDONLY);
-    const int log_fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
-    if (log_fd >= 0) {
-      dup2(log_fd, STDOUT_FILENO);
-      dup2(log_fd, STDERR_FILENO);
-    }
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  child.pid = pid;
-  child.running = true;
-  child.stopped = false;
-  return true;
-}
+// How long a process may take to exit after SIGTERM before it is SIGKILLed.
+constexpr std::chrono::seconds kStopGrace{5};
+// A discovery server started by the launch binds its port within this (measured: ~100 ms).
+constexpr std::chrono::milliseconds kDiscoveryServerBind{300};
+constexpr std::chrono::milliseconds kPollPeriod{20};
 
 fs::path BinaryDir() {
   std::error_code ec;
@@ -106,37 +49,40 @@ fs::path BinaryDir() {
 class Launch {
  public:
   Launch(const LaunchOptions& options, scenario::Scenario scenario)
-      : options_(options), scenario_(std::move(scenario)) {}
+      : options_(options), scenario_(std::move(scenario)), faults_(scenario_.faults) {}
 
   int Run();
 
  private:
+  // One planned process and its place in the process group.
+  struct Child {
+    const PlannedProcess* planned;
+    ProcessGroup::Id id;
+    bool killed_by_fault = false;  // a scripted kill: its death is expected
+  };
+
   bool Prepare(std::string* error);
+  void Start(Child& child);
   void StartParticipant();
   void Publish(const std::string& kind, int robot_id, const std::string& detail);
   void Report(const std::string& line);
   void ReapChildren();
+  void OnExit(Child& child, int wait_status);
   void InjectFaults(double sim_time_s);
+  void Inject(const FaultAction& action, Child& agent);
   void ShowProgress(const msg::PlantStatus& status, bool force);
-  void StopAll();
-  fs::path RecorderReadyFile() const;
   void WaitForRecorder();
-  void StopKinds(std::initializer_list<Child::Kind> kinds);
+  void StopAll();
   Child* AgentChild(int robot_id);
 
   LaunchOptions options_;
   scenario::Scenario scenario_;
-  fs::path out_dir_, bin_dir_;
-  int domain_id_ = 0;
-  std::string participant_profile_ = "convoy_default";
+  LaunchPlan plan_;
   std::optional<dds::DomainClaim> domain_claim_;  // held for the launch's lifetime
-  std::vector<Child> children_;
-  std::vector<bool> fault_done_;
-  struct PendingContinue {
-    double at_s;
-    int robot_id;
-  };
-  std::vector<PendingContinue> pending_continues_;
+  ProcessGroup group_;
+  std::vector<Child> children_;  // in plan_.processes order
+  FaultSchedule faults_;
+  std::set<std::size_t> stops_done_;  // faults whose stop was injected: their continue is due
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::RunEvent>> events_;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_;
@@ -150,143 +96,85 @@ class Launch {
   Clock::time_point last_progress_{};
 };
 
-Child* Launch::AgentChild(int robot_id) {
+Launch::Child* Launch::AgentChild(int robot_id) {
   for (Child& c : children_) {
-    if (c.kind == Child::Kind::kAgent && c.robot_id == robot_id) return &c;
+    if (c.planned->kind == ProcessKind::kAgent && c.planned->robot_id == robot_id) return &c;
   }
   return nullptr;
 }
 
 bool Launch::Prepare(std::string* error) {
-  out_dir_ = options_.out_dir;
+  LaunchPaths paths;
+  paths.out_dir = options_.out_dir;
+  paths.absolute_out_dir = fs::absolute(paths.out_dir);
+  paths.scenario_file = fs::absolute(options_.scenario_path);
+  paths.bin_dir = BinaryDir();
   std::error_code ec;
-  fs::create_directories(out_dir_ / "logs", ec);
+  fs::create_directories(paths.out_dir / "logs", ec);
   if (ec) {
-    *error = "cannot create " + (out_dir_ / "logs").string() + ": " + ec.message();
+    *error = "cannot create " + (paths.out_dir / "logs").string() + ": " + ec.message();
     return false;
-  }
-  fs::remove(RecorderReadyFile(), ec);  // from an earlier run into the same directory
-  bin_dir_ = BinaryDir();
-  for (const char* tool : {"convoy-plant", "convoy-agent", "convoy-supervisor", "convoy-record"}) {
-    if (access((bin_dir_ / tool).c_str(), X_OK) != 0) {
-      *error = "expected the executable " + (bin_dir_ / tool).string() +
-               " beside convoy (build all targets: cmake --build --preset default)";
-      return false;
-    }
   }
   // Domain: as asked, else the scenario's if free, else the first free one.
   if (options_.domain_id) {
-    domain_id_ = *options_.domain_id;
-    if (domain_id_ < 0 || domain_id_ > 232) {
-      *error = "--domain: expected 0..232, got " + std::to_string(domain_id_);
-      return false;
-    }
-    domain_claim_ = dds::DomainClaim::TryClaim(static_cast<std::uint32_t>(domain_id_));
+    domain_claim_ = dds::DomainClaim::TryClaim(static_cast<std::uint32_t>(*options_.domain_id));
     if (!domain_claim_) {
-      *error = "DDS domain " + std::to_string(domain_id_) +
+      *error = "DDS domain " + std::to_string(*options_.domain_id) +
                " is held by another launch or test on this host";
       return false;
     }
   } else {
     try {
-      domain_claim_ =
-          dds::DomainClaim::ClaimFree(0, 232, static_cast<std::uint32_t>(scenario_.dds.domain_id));
+      domain_claim_ = dds::DomainClaim::ClaimFree(
+          0, domain::kMaxDdsDomainId, static_cast<std::uint32_t>(scenario_.dds.domain_id));
     } catch (const std::exception& e) {
       *error = e.what();
       return false;
     }
-    domain_id_ = static_cast<int>(domain_claim_->domain_id());
   }
-  options_.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
-
-  const int robots = static_cast<int>(scenario_.robots.size());
-  bool use_server = options_.discovery == "server";
-  if (options_.discovery == "auto") {
-    use_server = scenario_.dds.discovery == scenario::DdsConfig::Discovery::kServer ||
-                 (scenario_.dds.discovery == scenario::DdsConfig::Discovery::kAuto &&
-                  robots > kDiscoveryServerAboveRobots);
+  try {
+    paths.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
+    plan_ = MakeLaunchPlan(scenario_, options_, paths, domain_claim_->domain_id());
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return false;
   }
-  const std::string common_scenario = fs::absolute(options_.scenario_path).string();
-  auto dds_args = [&](std::vector<std::string> argv) {
-    for (std::string arg :
-         {std::string("--domain"), std::to_string(domain_id_), std::string("--profiles-file"),
-          options_.profiles_file, std::string("--participant-profile"), participant_profile_}) {
-      argv.push_back(std::move(arg));
+  fs::remove(plan_.recorder_ready_file, ec);  // from an earlier run into the same directory
+  for (const PlannedProcess& process : plan_.processes) {
+    if (process.executable.parent_path() != paths.bin_dir) continue;
+    if (access(process.executable.c_str(), X_OK) != 0) {
+      *error = "expected the executable " + process.executable.string() +
+               " beside convoy (build all targets: cmake --build --preset default)";
+      return false;
     }
-    return argv;
-  };
-  if (use_server) {
-    // One server per launch, on a port of its own; every participant (the launcher's too)
-    // finds it through ROS_DISCOVERY_SERVER.
-    const int port = 11811 + domain_id_;
-    const std::string server = "127.0.0.1:" + std::to_string(port);
-    setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
-    Child discovery{Child::Kind::kDiscovery,
-                    "discovery server",
-                    0,
-                    {"/usr/bin/fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p",
-                     std::to_string(port)},
-                    out_dir_ / "logs" / "discovery-server.log"};
-    children_.push_back(std::move(discovery));
-  } else {
-    unsetenv("ROS_DISCOVERY_SERVER");
   }
-  // Starting N processes on a small host takes time: the supervisor's grace before it declares
-  // a never-seen robot lost, and the plant's wait for tick 0, grow with N.
-  const std::string startup_grace_s = std::to_string(10 + robots / 2);
-  // Large convoys load the host enough for status liveliness to flap: a lost robot then rejoins
-  // only after one liveliness lease of life, instead of re-chaining its neighbours on every
-  // flap (a wall-clock hold: in a fast lockstep run it spans several seconds of sim time).
-  const std::string rejoin_hold_s =
-      robots > kDiscoveryServerAboveRobots
-          ? std::to_string(static_cast<double>(dds::kStatusLivelinessLeaseMs) / 1000.0)
-          : std::string("0");
-  const std::string startup_timeout_s = std::to_string(30 + robots);
-  children_.push_back(
-      {Child::Kind::kSupervisor, "supervisor", 0,
-       dds_args({(bin_dir_ / "convoy-supervisor").string(), "--scenario", common_scenario,
-                 "--startup-grace-s", startup_grace_s, "--rejoin-hold-s", rejoin_hold_s}),
-       out_dir_ / "logs" / "supervisor.log"});
-  // The recorder (DIR/run.record) starts before the plant, so that it sees tick 0, and stops
-  // last (StopAll), so that it has every answer of the last tick before it writes its footer.
-  if (options_.record) {
-    children_.push_back(
-        {Child::Kind::kRecorder, "recorder", 0,
-         dds_args({(bin_dir_ / "convoy-record").string(), "--scenario", common_scenario, "--out",
-                   (fs::absolute(out_dir_) / "run.record").string(), "--plant",
-                   run::ToString(options_.plant), "--ready-file", RecorderReadyFile().string()}),
-         out_dir_ / "logs" / "recorder.log"});
-  } else if (fs::remove(out_dir_ / "run.record", ec)) {
+  if (!plan_.record && fs::remove(paths.out_dir / "run.record", ec)) {
     // An earlier run's record beside this run's summary would be taken for this run's.
     std::cerr << "convoy launch: --no-record: removed the earlier run's "
-              << (out_dir_ / "run.record").string() << "\n";
+              << (paths.out_dir / "run.record").string() << "\n";
   }
-  for (const scenario::RobotConfig& robot : scenario_.robots) {
-    children_.push_back({Child::Kind::kAgent, "agent " + std::to_string(robot.id), robot.id,
-                         dds_args({(bin_dir_ / "convoy-agent").string(), "--robot-id",
-                                   std::to_string(robot.id), "--scenario", common_scenario}),
-                         out_dir_ / "logs" / ("agent-" + std::to_string(robot.id) + ".log")});
+  // Every participant gets its discovery server on its command line: one set in the
+  // environment would also turn the SIMPLE participants of a SIMPLE launch into clients.
+  unsetenv("ROS_DISCOVERY_SERVER");
+  for (const PlannedProcess& process : plan_.processes) {
+    children_.push_back({&process, group_.Add({process.name, process.Argv(), process.log_file})});
   }
-  std::vector<std::string> plant =
-      dds_args({(bin_dir_ / "convoy-plant").string(), "--scenario", common_scenario, "--plant",
-                run::ToString(options_.plant), "--out", fs::absolute(out_dir_).string(),
-                "--summary-mode", "launch", "--startup-timeout-s", startup_timeout_s,
-                "--recorder-wait-s", std::to_string(options_.record ? kRecorderSummaryWaitS : 0)});
-  if (options_.mode) {
-    plant.push_back("--mode");
-    plant.push_back(*options_.mode);
-  }
-  children_.push_back(
-      {Child::Kind::kPlant, "plant", 0, std::move(plant), out_dir_ / "logs" / "plant.log"});
-  fault_done_.assign(scenario_.faults.size(), false);
   return true;
+}
+
+void Launch::Start(Child& child) {
+  std::string error;
+  if (!group_.Start(child.id, &error)) {
+    throw std::runtime_error("cannot start " + child.planned->name + ": " + error);
+  }
 }
 
 void Launch::StartParticipant() {
   dds::ParticipantConfig config;
-  config.domain_id = static_cast<std::uint32_t>(domain_id_);
-  config.profiles_file = options_.profiles_file;
-  config.participant_profile = participant_profile_;
+  config.domain_id = plan_.domain_id;
+  config.profiles_file = plan_.dds.profiles_file;
+  config.participant_profile = plan_.dds.participant_profile;
+  config.discovery_server = plan_.dds.discovery_server;
   config.name = "convoy-launch";
   participant_ = std::make_unique<dds::Participant>(config);
   events_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
@@ -308,106 +196,95 @@ void Launch::Report(const std::string& line) {
 }
 
 void Launch::ReapChildren() {
-  for (Child& child : children_) {
-    if (!child.running) continue;
-    int status = 0;
-    const pid_t done = waitpid(child.pid, &status, WNOHANG);
-    if (done != child.pid) continue;
-    child.running = false;
-    child.last_status = status;
-    const std::string how = DescribeStatus(status);
-    switch (child.kind) {
-      case Child::Kind::kPlant:
-        if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-          plant_finished_ = true;
-        } else {
-          Report("the plant died (" + how + "): the run ends; see " + child.log.string());
-          run_failed_ = true;
-        }
-        break;
-      case Child::Kind::kSupervisor:
-      case Child::Kind::kDiscovery:
-        if (!plant_finished_) {
-          Report("the " + child.name + " died (" + how + "): the run ends; see " +
-                 child.log.string());
-          run_failed_ = true;
-        }
-        break;
-      case Child::Kind::kRecorder:
-        // A lost recorder costs the record, not the run: reported, and the run goes on (the
-        // launch's exit code does not change; run.record ends at its last whole entry). Exit 0:
-        // it saw the plant finish and wrote its footer.
-        if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-          Report("the recorder died (" + how + "): the run goes on without a complete " +
-                 (out_dir_ / "run.record").string() + "; see " + child.log.string());
-          Publish(dds::kEventRecorderDied, 0, "recorder " + how);
-          recorder_lost_ = true;
-        }
-        break;
-      case Child::Kind::kAgent:
-        if (child.killed_by_fault) break;  // scripted: reported when injected
-        Report(child.name + " died (" + how + "): robot " + std::to_string(child.robot_id) +
-               " is lost from the convoy; see " + child.log.string());
-        Publish("process_died", child.robot_id, child.name + " " + how);
-        unexpected_losses_.insert(child.robot_id);
-        break;
-    }
+  for (const ProcessGroup::Exit& exit : group_.Reap()) OnExit(children_[exit.id], exit.wait_status);
+}
+
+void Launch::OnExit(Child& child, int wait_status) {
+  const std::string how = DescribeExit(wait_status);
+  const std::string log = child.planned->log_file.string();
+  switch (child.planned->kind) {
+    case ProcessKind::kPlant:
+      if (ExitedCleanly(wait_status)) {
+        plant_finished_ = true;
+      } else {
+        Report("the plant died (" + how + "): the run ends; see " + log);
+        run_failed_ = true;
+      }
+      break;
+    case ProcessKind::kSupervisor:
+    case ProcessKind::kDiscoveryServer:
+      if (!plant_finished_) {
+        Report("the " + child.planned->name + " died (" + how + "): the run ends; see " + log);
+        run_failed_ = true;
+      }
+      break;
+    case ProcessKind::kRecorder:
+      // A lost recorder costs the record, not the run: reported, and the run goes on (the
+      // launch's exit code does not change; run.record ends at its last whole entry). Exit 0:
+      // it saw the plant finish and wrote its footer.
+      if (!ExitedCleanly(wait_status)) {
+        Report("the recorder died (" + how + "): the run goes on without a complete " +
+               (fs::path(options_.out_dir) / "run.record").string() + "; see " + log);
+        Publish(dds::kEventRecorderDied, 0, "recorder " + how);
+        recorder_lost_ = true;
+      }
+      break;
+    case ProcessKind::kAgent:
+      if (child.killed_by_fault) break;  // scripted: reported when injected
+      Report(child.planned->name + " died (" + how + "): robot " +
+             std::to_string(child.planned->robot_id) + " is lost from the convoy; see " + log);
+      Publish("process_died", child.planned->robot_id, child.planned->name + " " + how);
+      unexpected_losses_.insert(child.planned->robot_id);
+      break;
   }
 }
 
 void Launch::InjectFaults(double sim_time_s) {
-  for (std::size_t i = 0; i < scenario_.faults.size(); ++i) {
-    const scenario::Fault& fault = scenario_.faults[i];
-    if (fault_done_[i] || sim_time_s < fault.at_s) continue;
-    fault_done_[i] = true;
-    Child* agent = AgentChild(fault.robot_id);
-    if (agent == nullptr) continue;
-    std::ostringstream at;
-    at << "at t = " << fault.at_s << " s";
-    switch (fault.kind) {
-      case scenario::Fault::Kind::kKill:
-        if (agent->running) {
-          agent->killed_by_fault = true;
-          kill(agent->pid, SIGKILL);
-          Report("fault: killed " + agent->name + " " + at.str());
-          Publish("fault_kill", fault.robot_id, "scripted kill " + at.str());
-        }
-        break;
-      case scenario::Fault::Kind::kStop:
-        if (agent->running && !agent->stopped) {
-          kill(agent->pid, SIGSTOP);
-          agent->stopped = true;
-          pending_continues_.push_back({fault.at_s + fault.duration_s, fault.robot_id});
-          Report("fault: stopped " + agent->name + " " + at.str() + " for " +
-                 std::to_string(fault.duration_s) + " s");
-          Publish("fault_stop", fault.robot_id, "scripted stop " + at.str());
-        }
-        break;
-      case scenario::Fault::Kind::kRestart:
-        if (!agent->running) {
-          agent->killed_by_fault = false;
-          if (Spawn(*agent)) {
-            Report("fault: restarted " + agent->name + " " + at.str());
-            Publish("fault_restart", fault.robot_id, "scripted restart " + at.str());
-            unexpected_losses_.erase(fault.robot_id);
-          } else {
-            Report("could not restart " + agent->name + ": " + std::strerror(errno));
-            run_failed_ = true;
-          }
-        }
-        break;
-    }
+  for (const FaultAction& action : faults_.Due(sim_time_s)) {
+    if (Child* agent = AgentChild(action.robot_id)) Inject(action, *agent);
   }
-  for (auto it = pending_continues_.begin(); it != pending_continues_.end();) {
-    Child* agent = AgentChild(it->robot_id);
-    if (sim_time_s >= it->at_s && agent != nullptr) {
-      if (agent->running) kill(agent->pid, SIGCONT);
-      agent->stopped = false;
-      Report("fault: continued " + agent->name);
-      Publish("fault_continue", it->robot_id, "scripted continue");
-      it = pending_continues_.erase(it);
-    } else {
-      ++it;
+}
+
+void Launch::Inject(const FaultAction& action, Child& agent) {
+  const ProcessGroup::Id id = agent.id;
+  const std::string& name = agent.planned->name;
+  std::ostringstream at;
+  at << "at t = " << action.fault_at_s << " s";
+  switch (action.kind) {
+    case FaultAction::Kind::kKill:
+      if (!group_.running(id)) return;
+      agent.killed_by_fault = true;
+      group_.Kill(id);
+      Report("fault: killed " + name + " " + at.str());
+      Publish("fault_kill", action.robot_id, "scripted kill " + at.str());
+      return;
+    case FaultAction::Kind::kStop:
+      if (!group_.running(id) || group_.paused(id)) return;
+      group_.Pause(id);
+      stops_done_.insert(action.fault_index);
+      Report("fault: stopped " + name + " " + at.str() + " for " +
+             std::to_string(action.duration_s) + " s");
+      Publish("fault_stop", action.robot_id, "scripted stop " + at.str());
+      return;
+    case FaultAction::Kind::kContinue:
+      if (stops_done_.erase(action.fault_index) == 0) return;  // its stop was not injected
+      group_.Resume(id);
+      Report("fault: continued " + name);
+      Publish("fault_continue", action.robot_id, "scripted continue");
+      return;
+    case FaultAction::Kind::kRestart: {
+      if (group_.running(id)) return;
+      agent.killed_by_fault = false;
+      std::string error;
+      if (group_.Start(id, &error)) {
+        Report("fault: restarted " + name + " " + at.str());
+        Publish("fault_restart", action.robot_id, "scripted restart " + at.str());
+        unexpected_losses_.erase(action.robot_id);
+      } else {
+        Report("could not restart " + name + ": " + error);
+        run_failed_ = true;
+      }
+      return;
     }
   }
 }
@@ -424,71 +301,52 @@ void Launch::ShowProgress(const msg::PlantStatus& status, bool force) {
                tty_ ? "" : "\n");
 }
 
-fs::path Launch::RecorderReadyFile() const {
-  return fs::absolute(out_dir_) / "logs" / "recorder.ready";
-}
-
 // The plant starts once the recorder has matched every agent's torque writer (best-effort
 // samples sent before a match never reach it). A missed SPDP/EDP exchange at startup took the
 // recorder ~6 s to match an agent (5001 gaps in 6000 ticks) without this wait. Bounded: a
 // recorder that is not ready in time (or died) is reported and the run goes on.
 void Launch::WaitForRecorder() {
-  if (!options_.record) return;
+  if (!plan_.record) return;
   std::error_code ec;
   const auto deadline =
-      Clock::now() + std::chrono::seconds(10 + static_cast<int>(scenario_.robots.size()) / 2);
-  while (!fs::exists(RecorderReadyFile(), ec)) {
+      Clock::now() + std::chrono::duration<double>(plan_.recorder_ready_timeout_s);
+  while (!fs::exists(plan_.recorder_ready_file, ec)) {
     ReapChildren();
     if (recorder_lost_ || interrupted_.load()) return;
     if (Clock::now() > deadline) {
       Report("the recorder did not match every agent in time: starting the plant anyway (" +
-             (out_dir_ / "run.record").string() + " may have gaps at the start)");
+             (fs::path(options_.out_dir) / "run.record").string() + " may have gaps at the start)");
       return;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(kPollPeriod);
   }
 }
 
 void Launch::StopAll() {
   // Plant, agents and supervisor first; then the recorder (SIGTERM: it writes its footer once
   // everything it records has stopped); the discovery server last.
-  StopKinds({Child::Kind::kPlant, Child::Kind::kAgent, Child::Kind::kSupervisor});
-  StopKinds({Child::Kind::kRecorder});
-  StopKinds({Child::Kind::kDiscovery});
-}
-
-void Launch::StopKinds(std::initializer_list<Child::Kind> kinds) {
-  for (Child::Kind kind : kinds) {
-    for (Child& child : children_) {
-      if (child.kind != kind || !child.running) continue;
-      if (child.stopped) kill(child.pid, SIGCONT);
-      kill(child.pid, SIGTERM);
+  const std::initializer_list<std::initializer_list<ProcessKind>> stages{
+      {ProcessKind::kPlant, ProcessKind::kAgent, ProcessKind::kSupervisor},
+      {ProcessKind::kRecorder},
+      {ProcessKind::kDiscoveryServer}};
+  for (const std::initializer_list<ProcessKind>& stage : stages) {
+    std::vector<ProcessGroup::Id> ids;
+    for (ProcessKind kind : stage) {
+      for (const Child& child : children_) {
+        if (child.planned->kind == kind) ids.push_back(child.id);
+      }
     }
-  }
-  const auto deadline = Clock::now() + std::chrono::seconds(5);
-  for (Child& child : children_) {
-    if (std::find(kinds.begin(), kinds.end(), child.kind) == kinds.end()) continue;
-    while (child.running) {
-      int status = 0;
-      const pid_t done = waitpid(child.pid, &status, WNOHANG);
-      if (done == child.pid || (done < 0 && errno == ECHILD)) {
-        child.running = false;
-        if (done == child.pid && child.kind == Child::Kind::kRecorder && !recorder_lost_ &&
-            !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-          Report("the recorder ended with " + DescribeStatus(status) + ": " +
-                 (out_dir_ / "run.record").string() + " may be incomplete; see " +
-                 child.log.string());
-        }
-        break;
+    for (const ProcessGroup::Stopped& stopped : group_.Stop(ids, kStopGrace)) {
+      const Child& child = children_[stopped.id];
+      if (stopped.killed_after_grace) {
+        Report(child.planned->name + " did not stop within " + std::to_string(kStopGrace.count()) +
+               " s of SIGTERM: killed");
+      } else if (child.planned->kind == ProcessKind::kRecorder && !recorder_lost_ &&
+                 stopped.wait_status && !ExitedCleanly(*stopped.wait_status)) {
+        Report("the recorder ended with " + DescribeExit(*stopped.wait_status) + ": " +
+               (fs::path(options_.out_dir) / "run.record").string() + " may be incomplete; see " +
+               child.planned->log_file.string());
       }
-      if (Clock::now() > deadline) {
-        kill(child.pid, SIGKILL);
-        waitpid(child.pid, &status, 0);
-        Report(child.name + " did not stop within 5 s of SIGTERM: killed");
-        child.running = false;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
 }
@@ -498,53 +356,41 @@ int Launch::Run() {
   std::string error;
   if (!Prepare(&error)) {
     std::cerr << "convoy launch: " << error << "\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
   if (!options_.quiet) {
     std::cerr << "convoy launch: " << scenario_.name << ", " << scenario_.robots.size()
-              << " robots, DDS domain " << domain_id_
-              << (std::getenv("ROS_DISCOVERY_SERVER") ? ", discovery server "
-                                                      : ", SIMPLE discovery")
-              << (std::getenv("ROS_DISCOVERY_SERVER") ? std::getenv("ROS_DISCOVERY_SERVER") : "")
-              << "; logs in " << (out_dir_ / "logs").string() << "\n";
+              << " robots, DDS domain " << plan_.domain_id
+              << (plan_.discovery_server ? ", discovery server " + plan_.dds.discovery_server
+                                         : std::string(", SIMPLE discovery"))
+              << "; logs in " << plan_.logs_dir.string() << "\n";
   }
-  const double timeout_s =
-      options_.timeout_s > 0.0
-          ? options_.timeout_s
-          : 60.0 + static_cast<double>(scenario_.robots.size()) + 20.0 * scenario_.duration_s;
   const auto started = Clock::now();
-  int exit_code = kExitOk;
+  int exit_code = ExitCode::kOk;
   try {
+    // In plan order. The launcher's own participant (run events, plant status) joins before the
+    // agents, once a discovery server it starts has bound its port; the plant waits for the
+    // recorder to be ready.
     for (Child& child : children_) {
-      if (child.kind == Child::Kind::kDiscovery || child.kind == Child::Kind::kSupervisor ||
-          child.kind == Child::Kind::kRecorder) {
-        if (!Spawn(child)) throw std::runtime_error("cannot start " + child.name);
+      if (child.planned->kind == ProcessKind::kAgent ||
+          child.planned->kind == ProcessKind::kPlant) {
+        if (!participant_) {
+          if (plan_.start_discovery_server) std::this_thread::sleep_for(kDiscoveryServerBind);
+          StartParticipant();
+        }
       }
-    }
-    if (!children_.empty() && children_.front().kind == Child::Kind::kDiscovery) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the server bind
-    }
-    StartParticipant();
-    for (Child& child : children_) {
-      if (child.kind == Child::Kind::kAgent) {
-        if (!Spawn(child)) throw std::runtime_error("cannot start " + child.name);
-      }
-    }
-    WaitForRecorder();
-    for (Child& child : children_) {
-      if (child.kind == Child::Kind::kPlant) {
-        if (!Spawn(child)) throw std::runtime_error("cannot start " + child.name);
-      }
+      if (child.planned->kind == ProcessKind::kPlant) WaitForRecorder();
+      Start(child);
     }
     msg::PlantStatus status;
     while (!plant_finished_ && !run_failed_) {
       if (interrupted_.load()) {
         Report("interrupted: stopping every process");
-        exit_code = kExitInterrupted;
+        exit_code = ExitCode::kInterrupted;
         break;
       }
-      if (std::chrono::duration<double>(Clock::now() - started).count() > timeout_s) {
-        Report("timed out after " + std::to_string(static_cast<int>(timeout_s)) +
+      if (std::chrono::duration<double>(Clock::now() - started).count() > plan_.run_timeout_s) {
+        Report("timed out after " + std::to_string(static_cast<int>(plan_.run_timeout_s)) +
                " s of wall time: stopping every process");
         run_failed_ = true;
         break;
@@ -555,7 +401,7 @@ int Launch::Run() {
         InjectFaults(static_cast<double>(status.stamp_ns()) * 1e-9);
         ShowProgress(status, false);
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(kPollPeriod);
     }
     if (plant_finished_ && plant_status_->TryGetLatest(0, status)) ShowProgress(status, true);
     if (tty_ && !options_.quiet) std::fprintf(stderr, "\n");
@@ -568,46 +414,50 @@ int Launch::Run() {
   participant_.reset();
   StopAll();
   // Processes killed by faults (and on failures) leave shared-memory segments behind.
-  if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
+  if (!CleanDdsSharedMemory()) {
     Report("warning: 'fastdds shm clean' failed; stale segments may remain in /dev/shm");
   }
-  if (exit_code == kExitInterrupted) return exit_code;
-  if (run_failed_ || !plant_finished_) return kExitFailed;
-  std::ifstream table(out_dir_ / "summary.txt");
+  if (exit_code == ExitCode::kInterrupted) return exit_code;
+  if (run_failed_ || !plant_finished_) return ExitCode::kRunFailed;
+  const fs::path out_dir(options_.out_dir);
+  std::ifstream table(out_dir / "summary.txt");
   if (!options_.quiet && table) std::cout << table.rdbuf();
   if (!options_.quiet) {
-    std::cout << "wrote " << (out_dir_ / "summary.json").string() << " and "
-              << (out_dir_ / "ticks.csv").string() << "\n";
+    std::cout << "wrote " << (out_dir / "summary.json").string() << " and "
+              << (out_dir / "ticks.csv").string() << "\n";
   }
   if (!unexpected_losses_.empty()) {
     std::ostringstream lost;
     for (int id : unexpected_losses_) lost << " " << id;
     Report("robots lost that the scenario did not script:" + lost.str());
-    return kExitFailed;
+    return ExitCode::kRunFailed;
   }
-  return kExitOk;
+  return ExitCode::kOk;
 }
 
 }  // namespace
+
+void LaunchOptions::Validate() const {
+  if (mode && *mode != "lockstep" && *mode != "realtime") {
+    throw std::invalid_argument("--mode: expected lockstep or realtime, got " + *mode);
+  }
+  if (discovery != "auto" && discovery != "simple" && discovery != "server") {
+    throw std::invalid_argument("--discovery: expected auto, simple or server, got " + discovery);
+  }
+  if (domain_id && (*domain_id < 0 || *domain_id > domain::kMaxDdsDomainId)) {
+    throw std::invalid_argument("--domain: expected 0.." + std::to_string(domain::kMaxDdsDomainId) +
+                                ", got " + std::to_string(*domain_id));
+  }
+}
 
 int RunLaunch(const LaunchOptions& options) {
   scenario::Scenario scenario;
   try {
     scenario = scenario::LoadScenario(options.scenario_path);
+    options.Validate();
   } catch (const std::exception& error) {
     std::cerr << "convoy launch: " << error.what() << "\n";
-    return kExitBadInput;
-  }
-  if (options.mode && *options.mode != "lockstep" && *options.mode != "realtime") {
-    std::cerr << "convoy launch: --mode: expected lockstep or realtime, got " << *options.mode
-              << "\n";
-    return kExitBadInput;
-  }
-  if (options.discovery != "auto" && options.discovery != "simple" &&
-      options.discovery != "server") {
-    std::cerr << "convoy launch: --discovery: expected auto, simple or server, got "
-              << options.discovery << "\n";
-    return kExitBadInput;
+    return ExitCode::kBadInput;
   }
   Launch launch(options, std::move(scenario));
   return launch.Run();

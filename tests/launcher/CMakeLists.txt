@@ -1,6 +1,11 @@
-# convoy::launcher without processes (label unit): the fault schedule.
+# convoy::launcher without processes (label unit): the launch plan of the deploy scenarios
+# (which processes, with which command lines, discovery and profile decisions), the fault
+# schedule, and every child's command line: ToArgs() parsed back by the registering function
+# the child's main uses gives the same struct.
 add_executable(convoy_launcher_tests
+  command_line_test.cpp
   fault_schedule_test.cpp
+  launch_plan_test.cpp
 )
 target_link_libraries(convoy_launcher_tests PRIVATE convoy::launcher CLI11::CLI11
   GTest::gtest_main)

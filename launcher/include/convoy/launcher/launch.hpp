@@ -1,10 +1,11 @@
 #pragma once
 // `convoy launch`: a scenario as processes. One plant, one supervisor and one agent per robot
 // (each its own DDS participant), plus a discovery server for large convoys (SIMPLE discovery
-// fails near 100 participants per host, docs/architecture.md), and the recorder convoy-record. The plant
-// writes the run's summary.json and ticks.csv, the recorder run.record; the launcher shows
-// progress, injects the scenario's scripted faults, reports any process that dies, and stops
-// everything cleanly (also on Ctrl-C), leaving no stray process and no stale shared-memory segment.
+// fails near 100 participants per host, docs/architecture.md), and the recorder convoy-record.
+// The plant writes the run's summary.json and ticks.csv, the recorder run.record; the launcher
+// shows progress, injects the scenario's scripted faults, reports any process that dies, and
+// stops everything cleanly (also on Ctrl-C), leaving no stray process and no stale
+// shared-memory segment. What starts, with which command line: convoy/launcher/launch_plan.hpp.
 #include <optional>
 #include <string>
 
@@ -23,10 +24,14 @@ struct LaunchOptions {
   double timeout_s = 0.0;           // wall-clock limit; 0: 60 s + 1 s per robot + 20 x the duration
   bool quiet = false;
   bool record = true;  // start convoy-record (DIR/run.record); false: no record
+
+  // Throws std::invalid_argument ("--mode: expected lockstep or realtime, got x").
+  void Validate() const;
 };
 
-// Exit codes: 0 the run completed (no robot lost that the scenario did not script), 1 the run
-// failed or an agent died unexpectedly, 2 bad input, 130 interrupted.
+// Exit codes (convoy::domain::ExitCode): 0 the run completed (no robot lost that the scenario
+// did not script), 1 the run failed or an agent died unexpectedly, 2 bad input, 130
+// interrupted.
 int RunLaunch(const LaunchOptions& options);
 
 }  // namespace convoy::launcher

@@ -1,0 +1,95 @@
+#pragma once
+// What `convoy launch` starts, decided before anything starts: the processes in start order,
+// each with its typed command line, host and log file, and the run's DDS and discovery
+// decisions, the recorder, the timeouts. A pure function of the scenario, the options, the paths
+// and the claimed DDS domain: no fork, no DDS, no clock, so it is unit-tested.
+//
+// DDS: every participant of a launch (the children and the launcher's own) gets the same
+// domain, profiles file, participant profile and discovery server:
+//   discovery   --discovery decides: simple, server, or auto, which follows the scenario's
+//               dds.discovery (SIMPLE, SERVER, or AUTO: a server above 16 robots).
+//   server      the scenario's dds.discovery_server if the file sets it: started by the launch
+//               if its host is 127.0.0.1 or localhost, else only connected to. Otherwise a server
+//               of the launch's own on 127.0.0.1, port 11811 + domain (one per launch).
+//   profile     the scenario's dds.profile if set, else convoy_discovery_client with a server
+//               and convoy_default without. With a server every participant is its client
+//               whatever the profile says (--discovery-server overrides the profile's list).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "convoy/agents/app/agent_command_line.hpp"
+#include "convoy/dds/dds_options.hpp"
+#include "convoy/launcher/discovery_server.hpp"
+#include "convoy/launcher/launch.hpp"
+#include "convoy/plant_app/plant_command_line.hpp"
+#include "convoy/recorder/recorder_command_line.hpp"
+#include "convoy/scenario/scenario.hpp"
+#include "convoy/supervisor/supervisor_command_line.hpp"
+
+namespace convoy::launcher {
+
+// Above this many robots, "auto" discovery uses a discovery server: SIMPLE discovery matched
+// only 2 of 100 readers within 20 s on a 2-core host (docs/architecture.md, "Measured facts").
+// Convoys this large also load the host enough for liveliness to flap (see rejoin_hold_s).
+inline constexpr int kDiscoveryServerAboveRobots = 16;
+// A launch's own discovery server listens on this port + the domain id, so that concurrent
+// launches on one host (each on its own domain) never share a server.
+inline constexpr int kDiscoveryServerBasePort = 11811;
+// After the last tick the plant waits this long for the recorder's account of run.record
+// (ticks, gaps per robot) for summary.json. The recorder gives it about 0.5 s after the end.
+inline constexpr double kRecorderSummaryWaitS = 10.0;
+
+enum class ProcessKind { kDiscoveryServer, kSupervisor, kRecorder, kAgent, kPlant };
+
+using ProcessCommandLine =
+    std::variant<DiscoveryServerCommandLine, supervisor::SupervisorCommandLine,
+                 recorder::RecorderCommandLine, agents::AgentCommandLine,
+                 plant_app::PlantCommandLine>;
+
+struct PlannedProcess {
+  ProcessKind kind = ProcessKind::kAgent;
+  std::string name;            // "plant", "supervisor", "agent 5", "discovery server", "recorder"
+  int robot_id = 0;            // agents only
+  std::string host = "local";  // where it runs; a launch runs everything locally for now
+  std::filesystem::path executable;
+  ProcessCommandLine command_line;
+  std::filesystem::path log_file;  // its stdout and stderr
+
+  std::vector<std::string> Argv() const;  // the executable, then command_line's ToArgs()
+};
+
+struct LaunchPaths {
+  std::filesystem::path bin_dir;  // where convoy-plant, convoy-agent, ... are
+  // The run's directory as given (logs and messages use it) and absolute (the children's
+  // outputs: they may resolve a relative path differently).
+  std::filesystem::path out_dir, absolute_out_dir;
+  std::filesystem::path scenario_file;  // absolute
+  std::string profiles_file;            // resolved (dds::ResolveProfilesFile)
+};
+
+struct LaunchPlan {
+  std::uint32_t domain_id = 0;
+  // Every participant's DDS options; dds.discovery_server is empty under SIMPLE discovery.
+  dds::DdsOptions dds;
+  bool discovery_server = false;        // every participant is a client of dds.discovery_server
+  bool start_discovery_server = false;  // ... which this launch starts (its host is local)
+  bool record = true;                   // convoy-record writes record_file
+  std::filesystem::path record_file;
+  std::filesystem::path recorder_ready_file;  // the recorder creates it once it is ready
+  // The plant starts once recorder_ready_file exists, or after this long (reported).
+  double recorder_ready_timeout_s = 0.0;
+  double run_timeout_s = 0.0;  // wall clock, from the first start to the plant's end
+  std::filesystem::path logs_dir;
+  std::vector<PlannedProcess> processes;  // in start order
+};
+
+// The plan of `convoy launch` for a loaded scenario and validated options, on `domain_id` (the
+// launcher claims it host-wide first). Throws std::invalid_argument for a scenario given as a
+// struct whose dds.discovery_server is not "host:port" (LoadScenario never makes one).
+LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOptions& options,
+                          const LaunchPaths& paths, std::uint32_t domain_id);
+
+}  // namespace convoy::launcher

@@ -1,0 +1,144 @@
+#include "convoy/launcher/launch_plan.hpp"
+
+#include <stdexcept>
+#include <type_traits>
+
+#include "convoy/dds/topics.hpp"
+#include "convoy/domain/dds_address.hpp"
+
+namespace convoy::launcher {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool UsesDiscoveryServer(const scenario::Scenario& scenario, const LaunchOptions& options) {
+  if (options.discovery != "auto") return options.discovery == "server";
+  switch (scenario.dds.discovery) {
+    case scenario::DdsConfig::Discovery::kSimple:
+      return false;
+    case scenario::DdsConfig::Discovery::kServer:
+      return true;
+    case scenario::DdsConfig::Discovery::kAuto:
+      break;
+  }
+  return static_cast<int>(scenario.robots.size()) > kDiscoveryServerAboveRobots;
+}
+
+// Sets the plan's discovery server: the scenario's if it names one (started here if local),
+// else one of the launch's own.
+void PlanDiscoveryServer(const scenario::Scenario& scenario, LaunchPlan& plan,
+                         DiscoveryServerCommandLine& server) {
+  plan.discovery_server = true;
+  server.port = kDiscoveryServerBasePort + static_cast<int>(plan.domain_id);
+  plan.start_discovery_server = true;
+  if (scenario.dds.discovery_server_given) {
+    const std::optional<domain::HostPort> given =
+        domain::ParseHostPort(scenario.dds.discovery_server);
+    if (!given) {
+      throw std::invalid_argument("dds.discovery_server: expected \"host:port\", got \"" +
+                                  scenario.dds.discovery_server + "\"");
+    }
+    server.port = given->port;
+    plan.start_discovery_server = given->host == "127.0.0.1" || given->host == "localhost";
+    if (!plan.start_discovery_server) {
+      plan.dds.discovery_server = scenario.dds.discovery_server;
+      return;
+    }
+  }
+  plan.dds.discovery_server = server.listen_address + ":" + std::to_string(server.port);
+}
+
+}  // namespace
+
+std::vector<std::string> PlannedProcess::Argv() const {
+  std::vector<std::string> argv{executable.string()};
+  const std::vector<std::string> args =
+      std::visit([](const auto& options) { return options.ToArgs(); }, command_line);
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
+LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOptions& options,
+                          const LaunchPaths& paths, std::uint32_t domain_id) {
+  const int robots = static_cast<int>(scenario.robots.size());
+  LaunchPlan plan;
+  plan.domain_id = domain_id;
+  plan.logs_dir = paths.out_dir / "logs";
+  plan.dds.domain_id = domain_id;
+  plan.dds.profiles_file = paths.profiles_file;
+  DiscoveryServerCommandLine server;
+  if (UsesDiscoveryServer(scenario, options)) PlanDiscoveryServer(scenario, plan, server);
+  plan.dds.participant_profile = !scenario.dds.profile.empty() ? scenario.dds.profile
+                                 : plan.discovery_server ? dds::kDiscoveryClientParticipantProfile
+                                                         : dds::kDefaultParticipantProfile;
+  plan.record = options.record;
+  plan.record_file = paths.absolute_out_dir / "run.record";
+  plan.recorder_ready_file = paths.absolute_out_dir / "logs" / "recorder.ready";
+  // Starting N processes on a small host takes time: the recorder's matching of every agent,
+  // the supervisor's grace before it declares a never-seen robot lost, and the plant's wait for
+  // tick 0 grow with N.
+  plan.recorder_ready_timeout_s = 10 + robots / 2;
+  plan.run_timeout_s =
+      options.timeout_s > 0.0 ? options.timeout_s : 60.0 + robots + 20.0 * scenario.duration_s;
+  const std::string scenario_file = paths.scenario_file.string();
+  auto add = [&](ProcessKind kind, std::string name, int robot_id, fs::path executable,
+                 ProcessCommandLine command_line, const std::string& log_name) {
+    plan.processes.push_back({kind, std::move(name), robot_id, "local", std::move(executable),
+                              std::move(command_line), plan.logs_dir / (log_name + ".log")});
+  };
+
+  // The server first, so that every participant finds it.
+  if (plan.start_discovery_server) {
+    add(ProcessKind::kDiscoveryServer, "discovery server", 0, kDiscoveryServerExecutable, server,
+        "discovery-server");
+  }
+  supervisor::SupervisorCommandLine supervisor;
+  supervisor.scenario_file = scenario_file;
+  supervisor.startup_grace_s = 10 + robots / 2;
+  // Large convoys load the host enough for status liveliness to flap: a lost robot then rejoins
+  // only after one liveliness lease of life, instead of re-chaining its neighbours on every
+  // flap (a wall-clock hold: in a fast lockstep run it spans several seconds of sim time).
+  supervisor.rejoin_hold_s = robots > kDiscoveryServerAboveRobots
+                                 ? static_cast<double>(dds::kStatusLivelinessLeaseMs) / 1000.0
+                                 : 0.0;
+  supervisor.dds = plan.dds;
+  add(ProcessKind::kSupervisor, "supervisor", 0, paths.bin_dir / "convoy-supervisor", supervisor,
+      "supervisor");
+  // The recorder starts before the plant, so that it sees tick 0, and stops after everything it
+  // records, so that it has every answer of the last tick before it writes its footer.
+  if (plan.record) {
+    recorder::RecorderCommandLine recorder;
+    recorder.scenario_file = scenario_file;
+    recorder.out_path = plan.record_file.string();
+    recorder.plant = run::ToString(options.plant);
+    recorder.ready_file = plan.recorder_ready_file.string();
+    recorder.dds = plan.dds;
+    add(ProcessKind::kRecorder, "recorder", 0, paths.bin_dir / "convoy-record", recorder,
+        "recorder");
+  }
+  for (const scenario::RobotConfig& robot : scenario.robots) {
+    agents::AgentCommandLine agent;
+    agent.robot_id = robot.id;
+    agent.scenario_file = scenario_file;
+    agent.dds = plan.dds;
+    add(ProcessKind::kAgent, "agent " + std::to_string(robot.id), robot.id,
+        paths.bin_dir / "convoy-agent", agent, "agent-" + std::to_string(robot.id));
+  }
+  // The plant last: tick 0 goes out once everything that answers or records it is up.
+  plant_app::PlantCommandLine plant;
+  plant.scenario_file = scenario_file;
+  plant.plant = options.plant;
+  if (options.mode) {
+    plant.mode = *options.mode == "realtime" ? scenario::PlantConfig::Mode::kRealTime
+                                             : scenario::PlantConfig::Mode::kLockstep;
+  }
+  plant.out_dir = paths.absolute_out_dir.string();
+  plant.summary_mode = "launch";
+  plant.startup_timeout_s = 30 + robots;
+  plant.recorder_wait_s = plan.record ? kRecorderSummaryWaitS : 0.0;
+  plant.dds = plan.dds;
+  add(ProcessKind::kPlant, "plant", 0, paths.bin_dir / "convoy-plant", plant, "plant");
+  return plan;
+}
+
+}  // namespace convoy::launcher

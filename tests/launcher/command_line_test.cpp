@@ -1,0 +1,140 @@
+// Every child's command line as `convoy launch` writes it (ToArgs) and as the child's main reads
+// it (the Add...CommandLine function it registers): parsing ToArgs() back gives the same
+// struct, for values other than the defaults in every field, so the two cannot drift.
+#include <gtest/gtest.h>
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "convoy/agents/app/agent_command_line.hpp"
+#include "convoy/dds/dds_options.hpp"
+#include "convoy/launcher/discovery_server.hpp"
+#include "convoy/plant_app/plant_command_line.hpp"
+#include "convoy/recorder/recorder_command_line.hpp"
+#include "convoy/supervisor/supervisor_command_line.hpp"
+
+namespace convoy::launcher {
+namespace {
+
+const std::string kScenario = std::string(CONVOY_SCENARIO_DIR) + "/paper-sim.pbtxt";
+
+// Parses `args` with `add` registering a fresh CommandLine on a fresh app; CLI11's exceptions
+// go through (a test expecting a rejection catches CLI::ParseError).
+template <typename CommandLine, typename Add>
+CommandLine Parse(const std::vector<std::string>& args, Add add) {
+  CLI::App app{"test"};
+  CommandLine parsed;
+  add(app, parsed);
+  std::vector<const char*> argv{"program"};
+  for (const std::string& arg : args) argv.push_back(arg.c_str());
+  app.parse(static_cast<int>(argv.size()), argv.data());
+  return parsed;
+}
+
+template <typename CommandLine, typename Add>
+CommandLine RoundTrip(const CommandLine& original, Add add) {
+  return Parse<CommandLine>(original.ToArgs(), add);
+}
+
+// AddDdsOptions with the default help texts (a function pointer would lose the default).
+void AddDds(CLI::App& app, dds::DdsOptions& options) { dds::AddDdsOptions(app, options); }
+
+dds::DdsOptions SomeDds() {
+  dds::DdsOptions options;
+  options.domain_id = 217;
+  options.profiles_file = "/etc/convoy/profiles.xml";
+  options.participant_profile = "convoy_udp_only";
+  options.discovery_server = "10.0.0.7:12345";
+  return options;
+}
+
+TEST(CommandLine, DdsOptionsRoundTrip) {
+  const dds::DdsOptions options = SomeDds();
+  EXPECT_EQ(RoundTrip(options, AddDds), options);
+  // Unset options stay unset: the program's defaults (the scenario's) apply.
+  EXPECT_TRUE(dds::DdsOptions().ToArgs().empty());
+  EXPECT_EQ(RoundTrip(dds::DdsOptions(), AddDds), dds::DdsOptions());
+}
+
+TEST(CommandLine, DdsOptionsDefaultsComeFromTheScenarioThenConvoyDefault) {
+  dds::DdsOptions options;
+  EXPECT_EQ(options.DomainOr(7), 7u);
+  EXPECT_EQ(options.ProfileOr(""), "convoy_default");
+  EXPECT_EQ(options.ProfileOr("convoy_udp_only"), "convoy_udp_only");
+  options = SomeDds();
+  EXPECT_EQ(options.DomainOr(7), 217u);
+  EXPECT_EQ(options.ProfileOr("convoy_default"), "convoy_udp_only");
+}
+
+TEST(CommandLine, DdsOptionsRejectADomainAbove232AndAServerWithoutPort) {
+  auto parse = [](std::vector<std::string> args) { return Parse<dds::DdsOptions>(args, AddDds); };
+  EXPECT_EQ(parse({"--domain", "232"}).domain_id, 232u);
+  EXPECT_THROW(parse({"--domain", "233"}), CLI::ParseError);
+  EXPECT_EQ(parse({"--discovery-server", "localhost:11811"}).discovery_server, "localhost:11811");
+  EXPECT_THROW(parse({"--discovery-server", "localhost"}), CLI::ParseError);
+  EXPECT_THROW(parse({"--discovery-server", "host:65536"}), CLI::ParseError);
+  EXPECT_THROW(parse({"--discovery-server", ":11811"}), CLI::ParseError);
+}
+
+TEST(CommandLine, AgentRoundTrip) {
+  agents::AgentCommandLine agent;
+  agent.robot_id = 17;
+  agent.scenario_file = "/scenarios/convoy-32.pbtxt";
+  agent.dds = SomeDds();
+  EXPECT_EQ(RoundTrip(agent, agents::AddAgentCommandLine), agent);
+}
+
+TEST(CommandLine, PlantRoundTrip) {
+  plant_app::PlantCommandLine plant;
+  plant.scenario_file = kScenario;  // checked: an existing file
+  plant.plant = run::PlantKind::kModel;
+  plant.mode = scenario::PlantConfig::Mode::kRealTime;
+  plant.out_dir = "/tmp/out dir";
+  plant.summary_mode = "sim-check";
+  plant.startup_timeout_s = 62.25;
+  plant.recorder_wait_s = 1e-7;  // std::to_string would write 0.000000
+  plant.dds = SomeDds();
+  EXPECT_EQ(RoundTrip(plant, plant_app::AddPlantCommandLine), plant);
+  plant.mode = scenario::PlantConfig::Mode::kLockstep;
+  EXPECT_EQ(RoundTrip(plant, plant_app::AddPlantCommandLine), plant);
+  plant.mode.reset();
+  plant.out_dir.clear();
+  EXPECT_EQ(RoundTrip(plant, plant_app::AddPlantCommandLine), plant);
+}
+
+TEST(CommandLine, SupervisorRoundTrip) {
+  supervisor::SupervisorCommandLine supervisor;
+  supervisor.scenario_file = "/scenarios/convoy-10.pbtxt";
+  supervisor.startup_grace_s = 26;
+  supervisor.rejoin_hold_s = 0.1;
+  supervisor.dds = SomeDds();
+  EXPECT_EQ(RoundTrip(supervisor, supervisor::AddSupervisorCommandLine), supervisor);
+}
+
+TEST(CommandLine, RecorderRoundTrip) {
+  recorder::RecorderCommandLine recorder;
+  recorder.scenario_file = "/scenarios/paper-sim.pbtxt";
+  recorder.out_path = "/runs/a/run.record";
+  recorder.plant = "bullet";
+  recorder.ready_file = "/runs/a/logs/recorder.ready";
+  recorder.dds = SomeDds();
+  EXPECT_EQ(RoundTrip(recorder, recorder::AddRecorderCommandLine), recorder);
+  recorder.plant = "model";
+  recorder.ready_file.clear();
+  EXPECT_EQ(RoundTrip(recorder, recorder::AddRecorderCommandLine), recorder);
+}
+
+TEST(CommandLine, DiscoveryServerArgsAreFastDiscoveryServers) {
+  DiscoveryServerCommandLine server;
+  server.port = 11828;
+  EXPECT_EQ(server.ToArgs(),
+            (std::vector<std::string>{"-i", "0", "-l", "127.0.0.1", "-p", "11828"}));
+  server.server_id = 2;
+  server.listen_address = "192.168.1.5";
+  EXPECT_EQ(server.ToArgs(),
+            (std::vector<std::string>{"-i", "2", "-l", "192.168.1.5", "-p", "11828"}));
+}
+
+}  // namespace
+}  // namespace convoy::launcher
