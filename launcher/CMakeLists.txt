@@ -1,12 +1,15 @@
 # convoy::launcher: the `convoy` command line: `sim` (a scenario in one process), `launch` (a
 # scenario as processes), `ctl` and `report`. A launch is a pure plan (launch_plan: which
 # processes with which typed command lines), a process group (process_group: spawn, reap, stop)
-# and a pure fault schedule (fault_schedule), put together by the run loop in launch.cpp.
+# and a pure fault schedule (fault_schedule), put together by the run loop (launch_run,
+# launch_events).
 add_library(convoy_launcher
   src/discovery_server.cpp
   src/fault_schedule.cpp
   src/launch.cpp
+  src/launch_events.cpp
   src/launch_plan.cpp
+  src/launch_run.cpp
   src/process_group.cpp
   src/simulation.cpp
 )

@@ -1,0 +1,251 @@
+#include "launch_run.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "convoy/domain/dds_address.hpp"
+#include "convoy/domain/exit_code.hpp"
+
+namespace convoy::launcher {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using domain::ExitCode;
+
+// How long a process may take to exit after SIGTERM before it is SIGKILLed.
+constexpr std::chrono::seconds kStopGrace{5};
+// A discovery server started by the launch gets this long to bind its port before its first
+// clients start.
+constexpr std::chrono::milliseconds kDiscoveryServerBind{300};
+constexpr std::chrono::milliseconds kPollPeriod{20};
+
+fs::path BinaryDir() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : self.parent_path();
+}
+
+}  // namespace
+
+bool LaunchRun::Prepare(std::string* error) {
+  LaunchPaths paths;
+  paths.out_dir = options_.out_dir;
+  paths.absolute_out_dir = fs::absolute(paths.out_dir);
+  paths.scenario_file = fs::absolute(options_.scenario_path);
+  paths.bin_dir = BinaryDir();
+  std::error_code ec;
+  fs::create_directories(paths.out_dir / "logs", ec);
+  if (ec) {
+    *error = "cannot create " + (paths.out_dir / "logs").string() + ": " + ec.message();
+    return false;
+  }
+  // Domain: as asked, else the scenario's if free, else the first free one.
+  if (options_.domain_id) {
+    domain_claim_ = dds::DomainClaim::TryClaim(static_cast<std::uint32_t>(*options_.domain_id));
+    if (!domain_claim_) {
+      *error = "DDS domain " + std::to_string(*options_.domain_id) +
+               " is held by another launch or test on this host";
+      return false;
+    }
+  } else {
+    try {
+      domain_claim_ = dds::DomainClaim::ClaimFree(
+          0, domain::kMaxDdsDomainId, static_cast<std::uint32_t>(scenario_.dds.domain_id));
+    } catch (const std::exception& e) {
+      *error = e.what();
+      return false;
+    }
+  }
+  try {
+    paths.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
+    plan_ = MakeLaunchPlan(scenario_, options_, paths, domain_claim_->domain_id());
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return false;
+  }
+  fs::remove(plan_.recorder_ready_file, ec);  // from an earlier run into the same directory
+  for (const PlannedProcess& process : plan_.processes) {
+    if (process.executable.parent_path() != paths.bin_dir) continue;
+    if (access(process.executable.c_str(), X_OK) != 0) {
+      *error = "expected the executable " + process.executable.string() +
+               " beside convoy (build all targets: cmake --build --preset default)";
+      return false;
+    }
+  }
+  if (!plan_.record && fs::remove(paths.out_dir / "run.record", ec)) {
+    // An earlier run's record beside this run's summary would be taken for this run's.
+    std::cerr << "convoy launch: --no-record: removed the earlier run's "
+              << (paths.out_dir / "run.record").string() << "\n";
+  }
+  // Every participant gets its discovery server on its command line: one set in the
+  // environment would also turn the SIMPLE participants of a SIMPLE launch into clients.
+  unsetenv("ROS_DISCOVERY_SERVER");
+  for (const PlannedProcess& process : plan_.processes) {
+    children_.push_back({&process, group_.Add({process.name, process.Argv(), process.log_file})});
+  }
+  return true;
+}
+
+void LaunchRun::Start(Child& child) {
+  std::string error;
+  if (!group_.Start(child.id, &error)) {
+    throw std::runtime_error("cannot start " + child.planned->name + ": " + error);
+  }
+}
+
+void LaunchRun::StartParticipant() {
+  dds::ParticipantConfig config;
+  config.domain_id = plan_.domain_id;
+  config.profiles_file = plan_.dds.profiles_file;
+  config.participant_profile = plan_.dds.participant_profile;
+  config.discovery_server = plan_.dds.discovery_server;
+  config.name = "convoy-launch";
+  participant_ = std::make_unique<dds::Participant>(config);
+  events_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
+  plant_status_ = std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_);
+}
+
+// The plant starts once the recorder has matched every agent's torque writer (best-effort
+// samples sent before a match never reach it). A missed SPDP/EDP exchange at startup took the
+// recorder ~6 s to match an agent (5001 gaps in 6000 ticks) without this wait. Bounded: a
+// recorder that is not ready in time (or died) is reported and the run goes on.
+void LaunchRun::WaitForRecorder() {
+  if (!plan_.record) return;
+  std::error_code ec;
+  const auto deadline =
+      Clock::now() + std::chrono::duration<double>(plan_.recorder_ready_timeout_s);
+  while (!fs::exists(plan_.recorder_ready_file, ec)) {
+    ReapChildren();
+    if (recorder_lost_ || interrupted_.load()) return;
+    if (Clock::now() > deadline) {
+      Report("the recorder did not match every agent in time: starting the plant anyway (" +
+             (fs::path(options_.out_dir) / "run.record").string() + " may have gaps at the start)");
+      return;
+    }
+    std::this_thread::sleep_for(kPollPeriod);
+  }
+}
+
+void LaunchRun::StopAll() {
+  // Plant, agents and supervisor first; then the recorder (SIGTERM: it writes its footer once
+  // everything it records has stopped); the discovery server last.
+  const std::initializer_list<std::initializer_list<ProcessKind>> stages{
+      {ProcessKind::kPlant, ProcessKind::kAgent, ProcessKind::kSupervisor},
+      {ProcessKind::kRecorder},
+      {ProcessKind::kDiscoveryServer}};
+  for (const std::initializer_list<ProcessKind>& stage : stages) {
+    std::vector<ProcessGroup::Id> ids;
+    for (ProcessKind kind : stage) {
+      for (const Child& child : children_) {
+        if (child.planned->kind == kind) ids.push_back(child.id);
+      }
+    }
+    for (const ProcessGroup::Stopped& stopped : group_.Stop(ids, kStopGrace)) {
+      const Child& child = children_[stopped.id];
+      if (stopped.killed_after_grace) {
+        Report(child.planned->name + " did not stop within " + std::to_string(kStopGrace.count()) +
+               " s of SIGTERM: killed");
+      } else if (child.planned->kind == ProcessKind::kRecorder && !recorder_lost_ &&
+                 stopped.wait_status && !ExitedCleanly(*stopped.wait_status)) {
+        Report("the recorder ended with " + DescribeExit(*stopped.wait_status) + ": " +
+               (fs::path(options_.out_dir) / "run.record").string() + " may be incomplete; see " +
+               child.planned->log_file.string());
+      }
+    }
+  }
+}
+
+int LaunchRun::Run() {
+  tty_ = isatty(STDERR_FILENO) != 0;
+  std::string error;
+  if (!Prepare(&error)) {
+    std::cerr << "convoy launch: " << error << "\n";
+    return ExitCode::kBadInput;
+  }
+  if (!options_.quiet) {
+    std::cerr << "convoy launch: " << scenario_.name << ", " << scenario_.robots.size()
+              << " robots, DDS domain " << plan_.domain_id
+              << (plan_.discovery_server ? ", discovery server " + plan_.dds.discovery_server
+                                         : std::string(", SIMPLE discovery"))
+              << "; logs in " << plan_.logs_dir.string() << "\n";
+  }
+  const auto started = Clock::now();
+  int exit_code = ExitCode::kOk;
+  try {
+    // In plan order. The launcher's own participant (run events, plant status) joins before the
+    // agents, once a discovery server it starts has bound its port; the plant waits for the
+    // recorder to be ready.
+    for (Child& child : children_) {
+      if (child.planned->kind == ProcessKind::kAgent ||
+          child.planned->kind == ProcessKind::kPlant) {
+        if (!participant_) {
+          if (plan_.start_discovery_server) std::this_thread::sleep_for(kDiscoveryServerBind);
+          StartParticipant();
+        }
+      }
+      if (child.planned->kind == ProcessKind::kPlant) WaitForRecorder();
+      Start(child);
+    }
+    msg::PlantStatus status;
+    while (!plant_finished_ && !run_failed_) {
+      if (interrupted_.load()) {
+        Report("interrupted: stopping every process");
+        exit_code = ExitCode::kInterrupted;
+        break;
+      }
+      if (std::chrono::duration<double>(Clock::now() - started).count() > plan_.run_timeout_s) {
+        Report("timed out after " + std::to_string(static_cast<int>(plan_.run_timeout_s)) +
+               " s of wall time: stopping every process");
+        run_failed_ = true;
+        break;
+      }
+      ReapChildren();
+      if (plant_status_->TryGetLatest(0, status)) {
+        last_stamp_ns_ = status.stamp_ns();
+        InjectFaults(static_cast<double>(status.stamp_ns()) * 1e-9);
+        ShowProgress(status, false);
+      }
+      std::this_thread::sleep_for(kPollPeriod);
+    }
+    if (plant_finished_ && plant_status_->TryGetLatest(0, status)) ShowProgress(status, true);
+    if (tty_ && !options_.quiet) std::fprintf(stderr, "\n");
+  } catch (const std::exception& e) {
+    Report(e.what());
+    run_failed_ = true;
+  }
+  plant_status_.reset();
+  events_.reset();
+  participant_.reset();
+  StopAll();
+  // Processes killed by faults (and on failures) leave shared-memory segments behind.
+  if (!CleanDdsSharedMemory()) {
+    Report("warning: 'fastdds shm clean' failed; stale segments may remain in /dev/shm");
+  }
+  if (exit_code == ExitCode::kInterrupted) return exit_code;
+  if (run_failed_ || !plant_finished_) return ExitCode::kRunFailed;
+  const fs::path out_dir(options_.out_dir);
+  std::ifstream table(out_dir / "summary.txt");
+  if (!options_.quiet && table) std::cout << table.rdbuf();
+  if (!options_.quiet) {
+    std::cout << "wrote " << (out_dir / "summary.json").string() << " and "
+              << (out_dir / "ticks.csv").string() << "\n";
+  }
+  if (!unexpected_losses_.empty()) {
+    std::ostringstream lost;
+    for (int id : unexpected_losses_) lost << " " << id;
+    Report("robots lost that the scenario did not script:" + lost.str());
+    return ExitCode::kRunFailed;
+  }
+  return ExitCode::kOk;
+}
+
+}  // namespace convoy::launcher

@@ -1,0 +1,77 @@
+#pragma once
+// The run of one `convoy launch` (launch.cpp's RunLaunch makes one): its plan started through
+// the process group in plan order, then the loop that shows progress, injects the scripted
+// faults and reports the children that die, then every child stopped in order. Split over
+// launch_run.cpp (start, loop, stop) and launch_events.cpp (what the run does when a child
+// ends or a fault is due, and what it tells the user and the DDS event stream).
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "convoy/dds/edge.hpp"
+#include "convoy/dds/stop_signals.hpp"
+#include "convoy/launcher/fault_schedule.hpp"
+#include "convoy/launcher/launch.hpp"
+#include "convoy/launcher/launch_plan.hpp"
+#include "convoy/scenario/scenario.hpp"
+#include "process_group.hpp"
+
+namespace convoy::launcher {
+
+class LaunchRun {
+ public:
+  LaunchRun(const LaunchOptions& options, scenario::Scenario scenario)
+      : options_(options), scenario_(std::move(scenario)), faults_(scenario_.faults) {}
+
+  int Run();
+
+ private:
+  // One planned process and its place in the process group.
+  struct Child {
+    const PlannedProcess* planned;
+    ProcessGroup::Id id;
+    bool killed_by_fault = false;  // a scripted kill: its death is expected
+  };
+
+  bool Prepare(std::string* error);
+  void Start(Child& child);
+  void StartParticipant();
+  void Publish(const std::string& kind, int robot_id, const std::string& detail);
+  void Report(const std::string& line);
+  void ReapChildren();
+  void OnExit(Child& child, int wait_status);
+  void InjectFaults(double sim_time_s);
+  void Inject(const FaultAction& action, Child& agent);
+  void ShowProgress(const msg::PlantStatus& status, bool force);
+  void WaitForRecorder();
+  void StopAll();
+  Child* AgentChild(int robot_id);
+
+  LaunchOptions options_;
+  scenario::Scenario scenario_;
+  LaunchPlan plan_;
+  std::optional<dds::DomainClaim> domain_claim_;  // held for the launch's lifetime
+  ProcessGroup group_;
+  std::vector<Child> children_;  // in plan_.processes order
+  FaultSchedule faults_;
+  std::set<std::size_t> stops_done_;  // faults whose stop was injected: their continue is due
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::RunEvent>> events_;
+  std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_;
+  std::int64_t last_stamp_ns_ = -1;
+  bool tty_ = false;
+  const std::atomic<bool>& interrupted_ = dds::StopOnSignals();  // SIGINT or SIGTERM came
+  bool plant_finished_ = false;
+  bool run_failed_ = false;
+  bool recorder_lost_ = false;
+  std::set<int> unexpected_losses_;
+  std::chrono::steady_clock::time_point last_progress_{};
+};
+
+}  // namespace convoy::launcher
