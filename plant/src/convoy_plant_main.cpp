@@ -90,10 +90,7 @@ int main(int argc, char** argv) {
   const convoy::scenario::Scenario& scenario = config.scenario;
   config.plant = command_line.plant;
   config.mode = command_line.mode.value_or(scenario.plant.mode);
-  config.domain_id = command_line.dds.DomainOr(scenario.dds.domain_id);
-  config.profiles_file = command_line.dds.profiles_file;
-  config.participant_profile = command_line.dds.ProfileOr(scenario.dds.profile);
-  config.discovery_server = command_line.dds.discovery_server;
+  command_line.dds.Configure(config, scenario.dds.domain_id, scenario.dds.profile);
   config.out_dir = command_line.out_dir;
   config.summary_mode = command_line.summary_mode;
   config.startup_timeout_s = command_line.startup_timeout_s;

@@ -27,8 +27,7 @@ std::vector<std::string> PlantCommandLine::ToArgs() const {
                                 domain::ExactText(recorder_wait_s)};
   if (!out_dir.empty()) args.insert(args.end(), {"--out", out_dir});
   if (mode) args.insert(args.end(), {"--mode", ModeText(*mode)});
-  const std::vector<std::string> dds_args = dds.ToArgs();
-  args.insert(args.end(), dds_args.begin(), dds_args.end());
+  dds.AppendArgs(args);
   return args;
 }
 

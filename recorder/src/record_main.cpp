@@ -41,10 +41,7 @@ int main(int argc, char** argv) {
   options.out_path = out_path;
   options.plant = command_line.plant;
   options.ready_file = command_line.ready_file;
-  options.domain_id = command_line.dds.DomainOr(scenario.dds.domain_id);
-  options.profiles_file = command_line.dds.profiles_file;
-  options.participant_profile = command_line.dds.ProfileOr(scenario.dds.profile);
-  options.discovery_server = command_line.dds.discovery_server;
+  command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile);
 
   const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {

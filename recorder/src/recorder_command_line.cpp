@@ -7,8 +7,7 @@ namespace convoy::recorder {
 std::vector<std::string> RecorderCommandLine::ToArgs() const {
   std::vector<std::string> args{"--scenario", scenario_file, "--out", out_path, "--plant", plant};
   if (!ready_file.empty()) args.insert(args.end(), {"--ready-file", ready_file});
-  const std::vector<std::string> dds_args = dds.ToArgs();
-  args.insert(args.end(), dds_args.begin(), dds_args.end());
+  dds.AppendArgs(args);
   return args;
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,20 @@ TEST(CommandLine, DdsOptionsDefaultsComeFromTheScenarioThenConvoyDefault) {
   options = SomeDds();
   EXPECT_EQ(options.DomainOr(7), 217u);
   EXPECT_EQ(options.ProfileOr("convoy_default"), "convoy_udp_only");
+  // Configure fills a process's config the same way.
+  struct ProcessConfig {
+    std::uint32_t domain_id = 0;
+    std::string profiles_file, participant_profile, discovery_server;
+  } config;
+  dds::DdsOptions().Configure(config, 7, "convoy_udp_only");
+  EXPECT_EQ(config.domain_id, 7u);
+  EXPECT_EQ(config.participant_profile, "convoy_udp_only");
+  EXPECT_TRUE(config.profiles_file.empty() && config.discovery_server.empty());
+  options.Configure(config, 7, "");
+  EXPECT_EQ(config.domain_id, 217u);
+  EXPECT_EQ(config.profiles_file, "/etc/convoy/profiles.xml");
+  EXPECT_EQ(config.participant_profile, "convoy_udp_only");
+  EXPECT_EQ(config.discovery_server, "10.0.0.7:12345");
 }
 
 TEST(CommandLine, DdsOptionsRejectADomainAbove232AndAServerWithoutPort) {

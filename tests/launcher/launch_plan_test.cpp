@@ -275,11 +275,16 @@ TEST(LaunchPlan, DiscoveryForcedSimpleOrServer) {
   EXPECT_FALSE(Plan(paper, "paper-sim.pbtxt", simple).discovery_server);
 }
 
+// convoy-32 with dds.discovery_server set, as the loader leaves it.
+scenario::Scenario Convoy32WithServer(const std::string& address) {
+  scenario::Scenario scenario = Load("convoy-32.pbtxt");
+  scenario.dds.discovery_server = address;
+  scenario.dds.discovery_server_given = true;
+  return scenario;
+}
+
 TEST(LaunchPlan, TheScenariosLocalDiscoveryServerIsStartedOnItsPort) {
-  scenario::Scenario big = Load("convoy-32.pbtxt");
-  big.dds.discovery_server = "localhost:12000";
-  big.dds.discovery_server_given = true;
-  const LaunchPlan plan = Plan(big, "convoy-32.pbtxt");
+  const LaunchPlan plan = Plan(Convoy32WithServer("localhost:12000"), "convoy-32.pbtxt");
   EXPECT_TRUE(plan.start_discovery_server);
   EXPECT_EQ(plan.processes.front().Argv(),
             (std::vector<std::string>{kDiscoveryServerExecutable, "-i", "0", "-l", "127.0.0.1",
@@ -288,9 +293,7 @@ TEST(LaunchPlan, TheScenariosLocalDiscoveryServerIsStartedOnItsPort) {
 }
 
 TEST(LaunchPlan, TheScenariosRemoteDiscoveryServerIsOnlyConnectedTo) {
-  scenario::Scenario big = Load("convoy-32.pbtxt");
-  big.dds.discovery_server = "10.1.2.3:11811";
-  big.dds.discovery_server_given = true;
+  const scenario::Scenario big = Convoy32WithServer("10.1.2.3:11811");
   const LaunchPlan plan = Plan(big, "convoy-32.pbtxt");
   EXPECT_TRUE(plan.discovery_server);
   EXPECT_FALSE(plan.start_discovery_server);

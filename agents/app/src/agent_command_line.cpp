@@ -7,8 +7,7 @@ namespace convoy::agents {
 std::vector<std::string> AgentCommandLine::ToArgs() const {
   std::vector<std::string> args{"--robot-id", std::to_string(robot_id), "--scenario",
                                 scenario_file};
-  const std::vector<std::string> dds_args = dds.ToArgs();
-  args.insert(args.end(), dds_args.begin(), dds_args.end());
+  dds.AppendArgs(args);
   return args;
 }
 

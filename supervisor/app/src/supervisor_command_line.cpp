@@ -10,8 +10,7 @@ std::vector<std::string> SupervisorCommandLine::ToArgs() const {
   std::vector<std::string> args{"--scenario",        scenario_file,
                                 "--startup-grace-s", domain::ExactText(startup_grace_s),
                                 "--rejoin-hold-s",   domain::ExactText(rejoin_hold_s)};
-  const std::vector<std::string> dds_args = dds.ToArgs();
-  args.insert(args.end(), dds_args.begin(), dds_args.end());
+  dds.AppendArgs(args);
   return args;
 }
 

@@ -32,10 +32,7 @@ int main(int argc, char** argv) {
     return ExitCode::kBadInput;
   }
   convoy::supervisor::SupervisorOptions options;
-  options.domain_id = command_line.dds.DomainOr(scenario.dds.domain_id);
-  options.profiles_file = command_line.dds.profiles_file;
-  options.participant_profile = command_line.dds.ProfileOr(scenario.dds.profile);
-  options.discovery_server = command_line.dds.discovery_server;
+  command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile);
   options.startup_grace_s = command_line.startup_grace_s;
   options.rejoin_hold_s = command_line.rejoin_hold_s;
 

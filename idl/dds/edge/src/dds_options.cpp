@@ -18,6 +18,11 @@ std::string DdsOptions::ProfileOr(const std::string& fallback) const {
 
 std::vector<std::string> DdsOptions::ToArgs() const {
   std::vector<std::string> args;
+  AppendArgs(args);
+  return args;
+}
+
+void DdsOptions::AppendArgs(std::vector<std::string>& args) const {
   if (domain_id) args.insert(args.end(), {"--domain", std::to_string(*domain_id)});
   if (!profiles_file.empty()) args.insert(args.end(), {"--profiles-file", profiles_file});
   if (!participant_profile.empty()) {
@@ -26,7 +31,6 @@ std::vector<std::string> DdsOptions::ToArgs() const {
   if (!discovery_server.empty()) {
     args.insert(args.end(), {"--discovery-server", discovery_server});
   }
-  return args;
 }
 
 void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& defaults) {

@@ -36,6 +36,20 @@ struct DdsOptions {
 
   // The options that are set, as command-line arguments (AddDdsOptions parses them back).
   std::vector<std::string> ToArgs() const;
+  // The same, appended to a program's own arguments.
+  void AppendArgs(std::vector<std::string>& args) const;
+
+  // Fills a process's config (its domain_id, profiles_file, participant_profile and
+  // discovery_server) from these options, the scenario's dds.domain_id and dds.profile standing
+  // in for what they leave unset.
+  template <typename Config>
+  void Configure(Config& config, int scenario_domain_id,
+                 const std::string& scenario_profile) const {
+    config.domain_id = DomainOr(scenario_domain_id);
+    config.profiles_file = profiles_file;
+    config.participant_profile = ProfileOr(scenario_profile);
+    config.discovery_server = discovery_server;
+  }
 
   bool operator==(const DdsOptions&) const = default;
 };
