@@ -8,7 +8,7 @@
 namespace convoy::domain {
 
 // The largest DDS domain id. Fast DDS (the RTPS well-known port mapping) puts domain d on UDP
-// ports 7400 + 250 d and up: 232 is the last domain whose ports stay below 65536.
+// ports from 7400 + 250 d: domain 232 starts at 65400, the last start below 65536.
 inline constexpr int kMaxDdsDomainId = 232;
 
 struct HostPort {
