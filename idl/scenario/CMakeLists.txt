@@ -39,7 +39,7 @@ target_include_directories(convoy_scenario SYSTEM PRIVATE ${scenario_generated_d
 # PUBLIC physics: a scenario holds the plant's and the sensor's own config structs.
 target_link_libraries(convoy_scenario
   PUBLIC convoy::control convoy::physics
-  PRIVATE protobuf::libprotobuf)
+  PRIVATE convoy::domain protobuf::libprotobuf)
 target_compile_features(convoy_scenario PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_scenario)
 install(TARGETS convoy_scenario EXPORT convoyTargets ARCHIVE DESTINATION lib)

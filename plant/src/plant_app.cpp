@@ -10,6 +10,7 @@
 #include <thread>
 #include <utility>
 
+#include "convoy/domain/dds_address.hpp"
 #include "plant_loop.hpp"
 
 namespace convoy::plant_app {
@@ -37,8 +38,9 @@ void PlantAppConfig::Validate() const {
     throw std::invalid_argument("plant: expected step_s > 0, got " +
                                 std::to_string(scenario.step_s));
   }
-  if (domain_id > 232) {
-    throw std::invalid_argument("plant: expected a DDS domain id in 0..232, got " +
+  if (domain_id > static_cast<std::uint32_t>(domain::kMaxDdsDomainId)) {
+    throw std::invalid_argument("plant: expected a DDS domain id in 0.." +
+                                std::to_string(domain::kMaxDdsDomainId) + ", got " +
                                 std::to_string(domain_id));
   }
   if (!(startup_timeout_s > 0.0) || !std::isfinite(startup_timeout_s)) {

@@ -34,6 +34,7 @@ PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mai
   pc.profiles_file = dds::ResolveProfilesFile(config.profiles_file);
   pc.participant_profile = config.participant_profile;
   pc.name = config.participant_name;
+  pc.discovery_server = config.discovery_server;
   participant_ = std::make_unique<dds::Participant>(pc);
   pose_writer_ = std::make_unique<dds::Writer<msg::Pose>>(*participant_);
   event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
