@@ -113,31 +113,28 @@ DiscreteGpio FollowerObserver(const GpioPoles& poles, double dt_s, Discretisatio
   return Discretise(GainsFromPoles(poles), dt_s, {false, true, true}, method);
 }
 
+AdrcGains PaperLeaderAdrc() { return {Vec3(225, 225, 100), Vec3(90, 90, 60)}; }    // K_pL, K_dL
+AdrcGains PaperFollowerAdrc() { return {Vec3(144, 100, 100), Vec3(72, 60, 60)}; }  // K_pF, K_dF
+GpioPoles PaperLeaderPoles() {  // P_L = 120, Z_L = 2, W_L = 30
+  return {Vec3::Constant(120.0), Vec3::Constant(2.0), Vec3::Constant(30.0)};
+}
+GpioPoles PaperFollowerPoles() {  // P_eta = P_L = 120, Z_eta = 3, W_eta = 60
+  return {Vec3::Constant(120.0), Vec3::Constant(3.0), Vec3::Constant(60.0)};
+}
+
 ControllerParams PaperLeaderParams(const OmniParams& robot, ControllerKind kind, double dt_s) {
   ControllerParams params;
   params.robot = robot;
   params.kind = kind;
-  params.adrc.kp = Vec3(225, 225, 100);  // K_pL
-  params.adrc.kd = Vec3(90, 90, 60);     // K_dL
-  GpioPoles poles;                       // Z_L = 2, W_L = 30, P_L = 120
-  poles.p = Vec3::Constant(120.0);
-  poles.z = Vec3::Constant(2.0);
-  poles.w = Vec3::Constant(30.0);
-  params.observer = LeaderObserver(poles, dt_s);
+  params.adrc = PaperLeaderAdrc();
+  params.observer = LeaderObserver(PaperLeaderPoles(), dt_s);
   return params;
 }
 
 ControllerParams PaperFollowerParams(const OmniParams& robot, ControllerKind kind, double dt_s) {
-  ControllerParams params;
-  params.robot = robot;
-  params.kind = kind;
-  params.adrc.kp = Vec3(144, 100, 100);  // K_pF
-  params.adrc.kd = Vec3(72, 60, 60);     // K_dF
-  GpioPoles poles;                       // Z_eta = 3, W_eta = 60, P_eta = P_L = 120
-  poles.p = Vec3::Constant(120.0);
-  poles.z = Vec3::Constant(3.0);
-  poles.w = Vec3::Constant(60.0);
-  params.observer = FollowerObserver(poles, dt_s);
+  ControllerParams params = PaperLeaderParams(robot, kind, dt_s);
+  params.adrc = PaperFollowerAdrc();
+  params.observer = FollowerObserver(PaperFollowerPoles(), dt_s);
   return params;
 }
 

@@ -29,13 +29,8 @@ Mailbox::Mailbox(std::size_t robots, LockstepScheduler::Config scheduler_config)
 
 PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox)
     : robots_(robots), mailbox_(mailbox) {
-  dds::ParticipantConfig pc;
-  pc.domain_id = config.domain_id;
-  pc.profiles_file = dds::ResolveProfilesFile(config.profiles_file);
-  pc.participant_profile = config.participant_profile;
-  pc.name = config.participant_name;
-  pc.discovery_server = config.discovery_server;
-  participant_ = std::make_unique<dds::Participant>(pc);
+  participant_ = std::make_unique<dds::Participant>(
+      dds::ParticipantConfigFor(config, config.participant_name));
   pose_writer_ = std::make_unique<dds::Writer<msg::Pose>>(*participant_);
   event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
   status_writer_ = std::make_unique<dds::Writer<msg::PlantStatus>>(*participant_);

@@ -84,15 +84,8 @@ struct RecorderApp::Impl {
   }
 
   void SetUpDds() {
-    dds::ParticipantConfig config;
-    config.domain_id = options.domain_id;
-    config.profiles_file = dds::ResolveProfilesFile(options.profiles_file);
-    config.participant_profile = options.participant_profile.empty()
-                                     ? std::string(dds::kDefaultParticipantProfile)
-                                     : options.participant_profile;
-    config.name = "convoy-record";
-    config.discovery_server = options.discovery_server;
-    participant = std::make_unique<dds::Participant>(config);
+    participant =
+        std::make_unique<dds::Participant>(dds::ParticipantConfigFor(options, "convoy-record"));
     assignment_reader = MakeReader<msg::Assignment>();
     event_reader = MakeReader<msg::RunEvent>();
     status_reader = MakeReader<msg::PlantStatus>();

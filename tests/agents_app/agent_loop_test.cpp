@@ -12,6 +12,7 @@
 #include "convoy/control/omni_model.hpp"
 #include "convoy/control/trajectory.hpp"
 #include "convoy/scenario/scenario.hpp"
+#include "model_robot.hpp"
 
 namespace convoy::agents {
 
@@ -266,21 +267,7 @@ TEST(AgentLoopTest, OutGetsZeroTorqueWithoutAControllerStep) {
   EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
 }
 
-// Planar model of the robot (Eq. 2), semi-implicit Euler substeps.
-struct ModelRobot {
-  control::OmniParams params;
-  Vec3 q = Vec3::Zero();
-  Vec3 qd = Vec3::Zero();
-  void Step(const Vec3& tau_nm, double dt_s) {
-    constexpr int kSubsteps = 10;
-    const double h = dt_s / kSubsteps;
-    for (int i = 0; i < kSubsteps; ++i) {
-      qd += h * control::Acceleration(params, q.z(), tau_nm, Vec3::Zero());
-      q += h * qd;
-    }
-  }
-  double Speed() const { return qd.head<2>().norm(); }
-};
+using testing::ModelRobot;
 
 TEST(AgentLoopTest, StaleLeaderPutsTheFollowerInSafeStopWhichBrakesToStandstill) {
   const AgentParams params = ParamsOf(2);

@@ -27,6 +27,7 @@
 #include "convoy/dds/edge.hpp"
 #include "convoy/msg/convoy.h"
 #include "convoy/scenario/scenario.hpp"
+#include "model_robot.hpp"
 
 extern char** environ;
 
@@ -187,19 +188,7 @@ struct TestBus {
   dds::Reader<msg::RunEvent> events;
 };
 
-struct ModelRobot {
-  control::OmniParams params;
-  Vec3 q = Vec3::Zero();
-  Vec3 qd = Vec3::Zero();
-  void Step(const Vec3& tau_nm, double dt_s) {
-    constexpr int kSubsteps = 10;
-    const double h = dt_s / kSubsteps;
-    for (int i = 0; i < kSubsteps; ++i) {
-      qd += h * control::Acceleration(params, q.z(), tau_nm, Vec3::Zero());
-      q += h * qd;
-    }
-  }
-};
+using testing::ModelRobot;
 
 msg::Pose PoseMsg(std::uint64_t tick, std::int64_t stamp_ns, const Vec3& q,
                   int robot_id = kRobotId) {

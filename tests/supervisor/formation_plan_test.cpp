@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "chain_robots.hpp"
+
 namespace convoy::supervisor {
 namespace {
 
@@ -9,14 +11,7 @@ using domain::Role;
 
 // A chain 1 <- 2 <- 3 <- ... <- n.
 FormationPlan Chain(int n) {
-  std::vector<ConfiguredRobot> robots;
-  for (int id = 1; id <= n; ++id) {
-    ConfiguredRobot robot;
-    robot.id = id;
-    if (id > 1) robot.leader_id = id - 1;
-    robots.push_back(robot);
-  }
-  return FormationPlan(robots, control::Circle{});
+  return FormationPlan(testing::ChainRobots(n), control::Circle{});
 }
 
 TEST(FormationPlan, ChainStartsAsConfigured) {

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "chain_robots.hpp"
+
 namespace convoy::supervisor {
 namespace {
 
@@ -17,14 +19,8 @@ constexpr double kGraceS = 10.0;
 
 // A chain 1 <- 2 <- ... <- n.
 HealthMonitor Chain(int n, double rejoin_hold_s = 0.0) {
-  std::vector<ConfiguredRobot> robots;
-  for (int id = 1; id <= n; ++id) {
-    ConfiguredRobot robot;
-    robot.id = id;
-    if (id > 1) robot.leader_id = id - 1;
-    robots.push_back(robot);
-  }
-  return HealthMonitor(FormationPlan(robots, control::Circle{}), kGraceS, /*start_s=*/100.0,
+  return HealthMonitor(FormationPlan(testing::ChainRobots(n), control::Circle{}), kGraceS,
+                       /*start_s=*/100.0,
                        rejoin_hold_s);
 }
 

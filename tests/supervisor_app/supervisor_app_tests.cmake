@@ -11,8 +11,9 @@ target_link_libraries(convoy_supervisor_app_tests PRIVATE
   convoy::supervisor_app convoy::convert GTest::gtest_main Threads::Threads)
 target_compile_definitions(convoy_supervisor_app_tests PRIVATE
   CONVOY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# The DDS tests' helpers (participant config, WaitUntil).
-target_include_directories(convoy_supervisor_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds)
+# The DDS tests' helpers (participant config, WaitUntil) and the supervisor tests' chain.
+target_include_directories(convoy_supervisor_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds
+                           ${PROJECT_SOURCE_DIR}/tests/supervisor)
 convoy_strict_warnings(convoy_supervisor_app_tests)
 
 gtest_discover_tests(convoy_supervisor_app_tests

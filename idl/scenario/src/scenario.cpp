@@ -84,28 +84,36 @@ std::vector<int> Scenario::TopologicalOrder() const {
   return order;
 }
 
-control::ControllerParams LeaderParams(const Scenario& scenario, const RobotConfig& robot) {
-  const ControllerConfig& config = scenario.controller;
+namespace {
+
+// One robot's controller in one role: the scenario's controller kind and discretisation with
+// that role's gains and observer poles.
+control::ControllerParams RoleParams(const Scenario& scenario, const RobotConfig& robot,
+                                     const control::AdrcGains& adrc,
+                                     const control::SlidingModeGains& sliding_mode,
+                                     const control::DiscreteGpio& observer) {
   control::ControllerParams params;
   params.robot = robot.model;
-  params.kind = config.kind;
-  params.adrc = config.leader_adrc;
-  params.sliding_mode = config.leader_sliding_mode;
-  params.observer =
-      control::LeaderObserver(config.leader_observer, scenario.step_s, config.discretisation);
+  params.kind = scenario.controller.kind;
+  params.adrc = adrc;
+  params.sliding_mode = sliding_mode;
+  params.observer = observer;
   return params;
 }
 
+}  // namespace
+
+control::ControllerParams LeaderParams(const Scenario& scenario, const RobotConfig& robot) {
+  const ControllerConfig& c = scenario.controller;
+  return RoleParams(scenario, robot, c.leader_adrc, c.leader_sliding_mode,
+                    control::LeaderObserver(c.leader_observer, scenario.step_s, c.discretisation));
+}
+
 control::ControllerParams FollowerParams(const Scenario& scenario, const RobotConfig& robot) {
-  const ControllerConfig& config = scenario.controller;
-  control::ControllerParams params;
-  params.robot = robot.model;
-  params.kind = config.kind;
-  params.adrc = config.follower_adrc;
-  params.sliding_mode = config.follower_sliding_mode;
-  params.observer =
-      control::FollowerObserver(config.follower_observer, scenario.step_s, config.discretisation);
-  return params;
+  const ControllerConfig& c = scenario.controller;
+  return RoleParams(
+      scenario, robot, c.follower_adrc, c.follower_sliding_mode,
+      control::FollowerObserver(c.follower_observer, scenario.step_s, c.discretisation));
 }
 
 }  // namespace convoy::scenario

@@ -36,15 +36,7 @@ std::chrono::milliseconds Ms(double seconds) {
 }
 
 dds::ParticipantConfig ParticipantConfigOf(const CtlOptions& options) {
-  dds::ParticipantConfig config;
-  config.domain_id = options.domain_id;
-  config.profiles_file = dds::ResolveProfilesFile(options.profiles_file);
-  config.participant_profile = options.participant_profile.empty()
-                                   ? std::string(dds::kDefaultParticipantProfile)
-                                   : options.participant_profile;
-  config.name = "convoy-ctl";
-  config.discovery_server = options.discovery_server;
-  return config;
+  return dds::ParticipantConfigFor(options, "convoy-ctl");
 }
 
 // The text of a wire enum value, "?" for a value out of range (a corrupt or newer sender).

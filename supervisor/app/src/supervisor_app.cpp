@@ -52,13 +52,8 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
       monitor_(PlanFromScenario(scenario), options_.startup_grace_s, NowS(),
                options_.rejoin_hold_s) {
   epoch_ = monitor_.plan().epoch();
-  dds::ParticipantConfig config;
-  config.domain_id = options_.domain_id;
-  config.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
-  config.participant_profile = options_.participant_profile;
-  config.name = options_.participant_name;
-  config.discovery_server = options_.discovery_server;
-  participant_ = std::make_unique<dds::Participant>(config);
+  participant_ = std::make_unique<dds::Participant>(
+      dds::ParticipantConfigFor(options_, options_.participant_name));
   assignment_writer_ = std::make_unique<dds::Writer<msg::Assignment>>(*participant_);
   event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
 

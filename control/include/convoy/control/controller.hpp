@@ -32,7 +32,14 @@ struct ControllerParams {
   double min_distance_m = 1e-3;  // follower only: below this A_F is treated as singular
 };
 
-// The paper's Section 5.1 gains, discretised at dt_s.
+// The paper's Section 5.1 gains: ADRC K_pL = (225, 225, 100), K_dL = (90, 90, 60); K_pF =
+// (144, 100, 100), K_dF = (72, 60, 60); GPIO poles P = 120, Z_L = 2, W_L = 30, Z_eta = 3,
+// W_eta = 60 (the scenario's defaults, too).
+AdrcGains PaperLeaderAdrc();
+AdrcGains PaperFollowerAdrc();
+GpioPoles PaperLeaderPoles();
+GpioPoles PaperFollowerPoles();
+// The same, discretised at dt_s.
 ControllerParams PaperLeaderParams(const OmniParams& robot, ControllerKind kind, double dt_s);
 ControllerParams PaperFollowerParams(const OmniParams& robot, ControllerKind kind, double dt_s);
 // Builds the observer for a role: leader axes (x, y, theta) wrap theta; follower axes

@@ -65,14 +65,12 @@ struct RobotConfig {
 // Defaults are the paper's Section 5.1 gains.
 struct ControllerConfig {
   control::ControllerKind kind = control::ControllerKind::kAdrc;
-  control::AdrcGains leader_adrc{control::Vec3(225, 225, 100), control::Vec3(90, 90, 60)};
-  control::AdrcGains follower_adrc{control::Vec3(144, 100, 100), control::Vec3(72, 60, 60)};
+  control::AdrcGains leader_adrc = control::PaperLeaderAdrc();
+  control::AdrcGains follower_adrc = control::PaperFollowerAdrc();
   control::SlidingModeGains leader_sliding_mode;    // K = 30, K_bar = 0.01, beta = 6
   control::SlidingModeGains follower_sliding_mode;  // same
-  control::GpioPoles leader_observer{control::Vec3::Constant(120.0), control::Vec3::Constant(2.0),
-                                     control::Vec3::Constant(30.0)};
-  control::GpioPoles follower_observer{control::Vec3::Constant(120.0), control::Vec3::Constant(3.0),
-                                       control::Vec3::Constant(60.0)};
+  control::GpioPoles leader_observer = control::PaperLeaderPoles();
+  control::GpioPoles follower_observer = control::PaperFollowerPoles();
   control::Discretisation discretisation = control::Discretisation::kExactZeroOrderHold;
 };
 

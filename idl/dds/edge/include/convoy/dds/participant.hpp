@@ -8,11 +8,14 @@
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+
+#include "convoy/dds/topics.hpp"
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 namespace convoy::dds {
@@ -42,6 +45,23 @@ struct ParticipantConfig {
   // 127.0.0.1:11811). Empty: the profile's discovery.
   std::string discovery_server;
 };
+
+// The participant of a process called `name` from its own config's DDS fields (domain_id,
+// profiles_file, participant_profile, discovery_server): the profiles file resolved by
+// ResolveProfilesFile (which throws std::runtime_error for a named file that does not exist), an
+// empty profile standing for kDefaultParticipantProfile.
+template <typename Config>
+ParticipantConfig ParticipantConfigFor(const Config& config, std::string name) {
+  ParticipantConfig participant;
+  participant.domain_id = static_cast<uint32_t>(config.domain_id);
+  participant.profiles_file = ResolveProfilesFile(config.profiles_file);
+  participant.participant_profile = config.participant_profile.empty()
+                                        ? std::string(kDefaultParticipantProfile)
+                                        : std::string(config.participant_profile);
+  participant.name = std::move(name);
+  participant.discovery_server = config.discovery_server;
+  return participant;
+}
 
 class Participant {
  public:
