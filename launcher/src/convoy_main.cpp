@@ -18,14 +18,15 @@
 #include <string>
 #include <vector>
 
+#include "convoy/dds/dds_options.hpp"
 #include "convoy/domain/dds_address.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/launcher/launch.hpp"
 #include "convoy/launcher/simulation.hpp"
 #include "convoy/run/record_sink.hpp"
 #include "convoy/run/run_account.hpp"
-#include "convoy/run/tick_csv.hpp"
 #include "convoy/run/run_summary.hpp"
+#include "convoy/run/tick_csv.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "convoy/supervisor/ctl.hpp"
 
@@ -130,16 +131,15 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
       ->check(CLI::Range(0, convoy::domain::kMaxDdsDomainId));
   cmd->add_option("--profiles-file", launch.profiles_file,
                   "Fast DDS XML profiles (default: deploy/dds/convoy_profiles.xml)");
-  cmd->add_option(
-         "--discovery", launch.discovery,
-         "auto (as the scenario's dds.discovery says; AUTO: a server\n"
-         "above 16 robots), simple or server. The server: the scenario's\n"
-         "dds.discovery_server if set (started here if its host is 127.0.0.1\n"
-         "or localhost, else only connected to), else one started here on\n"
-         "127.0.0.1, port 11811 + the domain. Every process's participant\n"
-         "profile: the scenario's dds.profile if set (with a server, as its\n"
-         "client), else convoy_discovery_client with a server and\n"
-         "convoy_default without")
+  cmd->add_option("--discovery", launch.discovery,
+                  "auto (as the scenario's dds.discovery says; AUTO: a server\n"
+                  "above 16 robots), simple or server. The server: the scenario's\n"
+                  "dds.discovery_server if set (started here if its host is 127.0.0.1\n"
+                  "or localhost, else only connected to), else one started here on\n"
+                  "127.0.0.1, port 11811 + the domain. Every process's participant\n"
+                  "profile: the scenario's dds.profile if set (with a server, as its\n"
+                  "client), else convoy_discovery_client with a server and\n"
+                  "convoy_default without")
       ->check(CLI::IsMember({"auto", "simple", "server"}))
       ->default_str("auto");
   cmd->add_option("--timeout-s", launch.timeout_s,
@@ -280,7 +280,9 @@ int main(int argc, char** argv) {
   convoy::supervisor::AddCtlCommand(app, ctl_exit_code);
   ReportCommand report;
   AddReportCommand(app, report);
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
+  }
   if (app.got_subcommand("ctl")) return ctl_exit_code;
   if (app.got_subcommand("sim")) return RunSim(sim);
   if (app.got_subcommand("launch")) {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "convoy/dds/dds_options.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/plant_app/plant_app.hpp"
 #include "convoy/plant_app/plant_command_line.hpp"
@@ -73,11 +74,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cli.add_flag("--quiet,-q", quiet, "no progress lines on stderr");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = cli.exit(e);
-    return code == 0 ? ExitCode::kOk : ExitCode::kBadInput;
+  if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(cli, argc, argv)) {
+    return *exit_code;
   }
 
   convoy::plant_app::PlantAppConfig config;

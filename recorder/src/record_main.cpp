@@ -4,8 +4,10 @@
 #include <atomic>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <string>
 
+#include "convoy/dds/dds_options.hpp"
 #include "convoy/dds/stop_signals.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/recorder/recorder_app.hpp"
@@ -28,7 +30,9 @@ int main(int argc, char** argv) {
                  "after the plant reported the run finished, keep recording this long")
       ->default_str("0.5")
       ->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
+  }
   const std::string& out_path = command_line.out_path;
 
   convoy::scenario::Scenario scenario;

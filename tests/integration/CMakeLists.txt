@@ -9,6 +9,7 @@ set(convoy_launch_tests
   deadline_keeps_lockstep_going_while_an_agent_is_stopped
   unscripted_agent_death_fails_the_launch
   bad_scenario_is_rejected_before_anything_starts
+  bad_command_lines_exit_two_with_a_message
   no_record_launch_runs_without_a_recorder
   interrupt_stops_everything_cleanly
 )

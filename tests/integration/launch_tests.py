@@ -182,6 +182,27 @@ def test_bad_scenario_is_rejected_before_anything_starts():
     check(not (out / "logs" / "plant.log").exists(), "no process was started")
 
 
+def test_bad_command_lines_exit_two_with_a_message():
+    # Every program: an unknown flag and a malformed value are bad input (exit 2, the README's
+    # code, not CLI11's own 105-109) with CLI11's message on stderr; --help is 0.
+    paper = str(SCENARIOS / "paper-sim.pbtxt")
+    programs = {"convoy": ["ctl"], "convoy-plant": ["--scenario", paper],
+                "convoy-agent": ["--scenario", paper, "--robot-id", "1"],
+                "convoy-supervisor": ["--scenario", paper],
+                "convoy-record": ["--scenario", paper, "--out", "/nonexistent/run.record"]}
+    for program, required in programs.items():
+        exe = str(BIN / program)
+        for bad in (["--no-such-flag"], ["--domain", "not-a-number"]):
+            args = [*required, *bad] + (["list"] if program == "convoy" else [])
+            proc = subprocess.run([exe, *args], capture_output=True, text=True, timeout=30)
+            check(proc.returncode == 2, f"{program} {' '.join(args)}: exit {proc.returncode}, "
+                                        f"expected 2 ({proc.stderr!r})")
+            check(bad[0] in proc.stderr, f"{program} names {bad[0]}: {proc.stderr!r}")
+        proc = subprocess.run([exe, "--help"], capture_output=True, text=True, timeout=30)
+        check(proc.returncode == 0, f"{program} --help: exit {proc.returncode}")
+    print(f"  {len(programs)} programs: a bad flag and a bad value exit 2, --help exits 0")
+
+
 def test_no_record_launch_runs_without_a_recorder():
     short = Path(tempfile.mkdtemp()) / "paper-2s.pbtxt"
     short.write_text((SCENARIOS / "paper-sim.pbtxt").read_text().replace("duration_s: 60", "duration_s: 2"))

@@ -4,10 +4,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <string>
 
 #include "convoy/agents/app/agent_app.hpp"
 #include "convoy/agents/app/agent_command_line.hpp"
+#include "convoy/dds/dds_options.hpp"
 #include "convoy/dds/stop_signals.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -35,11 +37,8 @@ int main(int argc, char** argv) {
                  "Lockstep: how long a follower waits for its leader's pose of a tick before "
                  "it uses the leader's latest (fresh) pose")
       ->capture_default_str();
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = cli.exit(e);
-    return code == 0 ? ExitCode::kOk : ExitCode::kBadInput;
+  if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(cli, argc, argv)) {
+    return *exit_code;
   }
   config.robot_id = command_line.robot_id;
   config.scenario_file = command_line.scenario_file;

@@ -4,8 +4,10 @@
 #include <atomic>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <string>
 
+#include "convoy/dds/dds_options.hpp"
 #include "convoy/dds/stop_signals.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -22,7 +24,9 @@ int main(int argc, char** argv) {
       "SIGINT/SIGTERM: clean exit."};
   convoy::supervisor::SupervisorCommandLine command_line;
   convoy::supervisor::AddSupervisorCommandLine(app, command_line);
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
+  }
 
   convoy::scenario::Scenario scenario;
   try {

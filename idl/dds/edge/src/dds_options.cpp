@@ -4,6 +4,7 @@
 
 #include "convoy/dds/topics.hpp"
 #include "convoy/domain/dds_address.hpp"
+#include "convoy/domain/exit_code.hpp"
 
 namespace convoy::dds {
 
@@ -31,6 +32,16 @@ void DdsOptions::AppendArgs(std::vector<std::string>& args) const {
   if (!discovery_server.empty()) {
     args.insert(args.end(), {"--discovery-server", discovery_server});
   }
+}
+
+std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? domain::kOk : domain::kBadInput;
+  }
+  return std::nullopt;
 }
 
 void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& defaults) {

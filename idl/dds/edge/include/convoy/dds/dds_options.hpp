@@ -64,4 +64,9 @@ struct DdsOptionDefaults {
 // 0..kMaxDdsDomainId, --discovery-server against "host:port".
 void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& defaults = {});
 
+// Parses a program's command line. Empty when the program should go on; otherwise the exit
+// status it should return at once, after CLI11 printed the help (0) or the error with its
+// usage line (domain::kBadInput, 2: CLI11's own codes, 105-109, are not the convoy's).
+std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv);
+
 }  // namespace convoy::dds
