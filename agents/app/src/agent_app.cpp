@@ -142,10 +142,14 @@ class AgentApp::Edge {
  private:
   // The transient-local assignment may arrive while the reader is still being created, so
   // the callback uses only members constructed before it (pending_assignment_, app_).
+  // Other robots' assignments are dropped here, not by a content filter: with the writer-side
+  // robot-id filter, an agent restarted mid-run (convoy-10-loss, robot 5) once never received
+  // its transient-local assignment, nor the supervisor's next one, and waited for good. The
+  // topic carries a few samples per re-chaining, so filtering them here costs nothing.
   dds::Reader<msg::Assignment>::Options AssignmentOptions() {
     dds::Reader<msg::Assignment>::Options options;
-    options.only_robot_ids = {static_cast<dds::RobotId>(app_.config_.robot_id)};
     options.on_sample = [this](const msg::Assignment& sample, const dds::SampleMeta&) {
+      if (sample.robot_id() != static_cast<std::uint32_t>(app_.config_.robot_id)) return;
       {
         std::lock_guard lock(app_.mutex_);
         pending_assignment_ = sample;
