@@ -68,13 +68,13 @@ PlantApp::~PlantApp() = default;
 
 void PlantApp::Stop(int exit_code) noexcept {
   int expected = -1;
-  stop_code_.compare_exchange_strong(expected, exit_code < 0 ? kExitInterrupted : exit_code);
+  stop_code_.compare_exchange_strong(expected, exit_code < 0 ? domain::ExitCode::kInterrupted : exit_code);
 }
 
 int PlantApp::Run() {
   if (ran_) {
     error_ = "PlantApp::Run called twice";
-    return kExitRunFailed;
+    return domain::ExitCode::kRunFailed;
   }
   ran_ = true;
   const scenario::Scenario& scenario = config_.scenario;
@@ -115,14 +115,14 @@ int PlantApp::Run() {
     s.edge = std::make_unique<PlantEdge>(config_, s.robots, s.mailbox);
   } catch (const std::exception& e) {
     error_ = std::string("setting up: ") + e.what();
-    return kExitRunFailed;
+    return domain::ExitCode::kRunFailed;
   }
   Impl& s = *impl;
 
   const auto run_start = Clock::now();
   Clock::time_point first_step{};  // when tick 0 was answered (after discovery and startup)
   std::uint64_t k = 0;
-  int result = kExitOk;
+  int result = domain::ExitCode::kOk;
   auto last_status = run_start;
   const Clock::duration period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt_s));
@@ -141,7 +141,7 @@ int PlantApp::Run() {
                  " within the startup timeout of " + FormatSeconds(config_.startup_timeout_s) +
                  " (are their agents running on DDS domain " + std::to_string(config_.domain_id) +
                  "?)";
-        result = kExitRunFailed;
+        result = domain::ExitCode::kRunFailed;
         break;
       }
       if (k == 0) first_step = Clock::now();
@@ -177,7 +177,7 @@ int PlantApp::Run() {
   deadline_misses_ = s.misses().total();
   misses_per_robot_ = s.misses().deadline_misses();
   rejected_samples_ = s.mailbox.rejected_samples.load() + s.mailbox.unknown_samples.load();
-  if (result != kExitOk) return result;  // startup failure: no summary
+  if (result != domain::ExitCode::kOk) return result;  // startup failure: no summary
 
   const int stop_code = stop_code_.load();
   const std::int64_t end_stamp_ns = StampNs(static_cast<double>(k) * dt_s);
@@ -214,15 +214,15 @@ int PlantApp::Run() {
     }
   } catch (const std::exception& e) {
     error_ = std::string("writing the summary: ") + e.what();
-    result = kExitRunFailed;
+    result = domain::ExitCode::kRunFailed;
   }
   // The run is over (and the summary written): say so a few times, the status is best effort.
   for (int i = 0; i < 5; ++i) {
     s.PublishStatus(k, rtf, true);
     std::this_thread::sleep_for(std::chrono::milliseconds(60));
   }
-  if (result != kExitOk) return result;
-  return stop_code >= 0 ? stop_code : kExitOk;
+  if (result != domain::ExitCode::kOk) return result;
+  return stop_code >= 0 ? stop_code : domain::ExitCode::kOk;
 }
 
 }  // namespace convoy::plant_app

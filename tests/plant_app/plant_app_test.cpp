@@ -240,7 +240,7 @@ TEST(PlantApp, LockstepLaunchReproducesConvoySim) {
   int code = -1;
   std::thread runner([&] { code = app.Run(); });
   runner.join();
-  ASSERT_EQ(code, kExitOk) << app.error();
+  ASSERT_EQ(code, domain::ExitCode::kOk) << app.error();
   EXPECT_EQ(app.ticks_done(), 200u);
   EXPECT_EQ(app.deadline_misses(), 0u);
   EXPECT_EQ(app.rejected_samples(), 0u);
@@ -288,7 +288,7 @@ TEST(PlantApp, SilentRobotCountsDeadlineMissesAndTheRunFinishes) {
   TestAgents agents(scenario, TestDomainId(), /*silent_robot=*/2, /*silent_after=*/50);
   PlantApp app(AppConfig(scenario, out));
   const int code = app.Run();
-  ASSERT_EQ(code, kExitOk) << app.error();
+  ASSERT_EQ(code, domain::ExitCode::kOk) << app.error();
   EXPECT_EQ(app.ticks_done(), 200u);
   ASSERT_EQ(app.deadline_misses_per_robot().size(), 2u);
   EXPECT_EQ(app.deadline_misses_per_robot()[0], 0u);
@@ -315,7 +315,7 @@ TEST(PlantApp, PosesOfAnOutstandingTickAreKeptAliveForTheRobotsThatAnswered) {
   const scenario::Scenario scenario = PaperSim(0.53, /*deadline_ms=*/600.0);
   TestAgents agents(scenario, TestDomainId(), /*silent_robot=*/1, /*silent_after=*/50);
   PlantApp app(AppConfig(scenario, {}));
-  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
   EXPECT_EQ(app.deadline_misses_per_robot()[0], 2u);  // ticks 51 and 52
   // Tick 51: sent once, then re-sent every 100 ms of the 600 ms deadline.
   EXPECT_GE(agents.PosesReceived(2, 51), 4);
@@ -329,7 +329,7 @@ TEST(PlantApp, StartupTimeoutNamesTheRobotsThatNeverAnswered) {
   PlantAppConfig config = AppConfig(scenario, {});  // no agents on this domain
   config.startup_timeout_s = 0.5;
   PlantApp app(config);
-  EXPECT_EQ(app.Run(), kExitRunFailed);
+  EXPECT_EQ(app.Run(), domain::ExitCode::kRunFailed);
   EXPECT_NE(app.error().find("robot(s) 1, 2"), std::string::npos) << app.error();
   EXPECT_EQ(app.ticks_done(), 0u);
 }
@@ -360,7 +360,7 @@ TEST(PlantApp, RealTimeModeRunsOnTheWallClock) {
   config.mode = scenario::PlantConfig::Mode::kRealTime;
   PlantApp app(config);
   const auto start = std::chrono::steady_clock::now();
-  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(app.ticks_done(), 100u);
@@ -468,7 +468,7 @@ TEST(PlantApp, RecorderSummaryReachesSummaryJson) {
   PlantAppConfig config = AppConfig(scenario, out);
   config.recorder_wait_s = 10.0;
   PlantApp app(config);
-  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
   EXPECT_TRUE(recorder.published());
   ASSERT_TRUE(app.summary().recording);
   EXPECT_EQ(app.summary().recording->ticks_written, 100);
@@ -493,7 +493,7 @@ TEST(PlantApp, SilentRecorderIsAnEventAndTheSummaryIsStillWritten) {
   PlantAppConfig config = AppConfig(scenario, out);
   config.recorder_wait_s = 0.3;
   PlantApp app(config);
-  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
   EXPECT_FALSE(app.summary().recording);
   EXPECT_TRUE(HasEvent(app.summary(), "recording_unreported"));
   EXPECT_NE(ReadFile(out / "summary.json").find("\"recording\": null"), std::string::npos);
@@ -507,7 +507,7 @@ TEST(PlantApp, RecorderSummaryThatDoesNotFitIsRejected) {
   PlantAppConfig config = AppConfig(scenario, {});
   config.recorder_wait_s = 10.0;
   PlantApp app(config);
-  ASSERT_EQ(app.Run(), kExitOk) << app.error();
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
   EXPECT_FALSE(app.summary().recording);
   EXPECT_TRUE(HasEvent(app.summary(), "record_summary_rejected"));
 }

@@ -23,14 +23,9 @@
 
 namespace convoy::plant_app {
 
-// Run()'s and convoy-plant's exit codes: every process's (convoy/domain/exit_code.hpp), under
-// the names this library and its tests use. kRunFailed: DDS setup, startup timeout, output not
-// written; kBadInput: bad scenario or command line; kInterrupted (128 + SIGINT): Stop()'s
-// default.
-inline constexpr domain::ExitCode kExitOk = domain::ExitCode::kOk;
-inline constexpr domain::ExitCode kExitRunFailed = domain::ExitCode::kRunFailed;
-inline constexpr domain::ExitCode kExitBadInput = domain::ExitCode::kBadInput;
-inline constexpr domain::ExitCode kExitInterrupted = domain::ExitCode::kInterrupted;
+// Run()'s and convoy-plant's exit codes are every process's (domain::ExitCode,
+// convoy/domain/exit_code.hpp). kRunFailed: DDS setup, startup timeout, output not written;
+// kBadInput: bad scenario or command line; kInterrupted (128 + SIGINT): Stop()'s default.
 
 struct PlantAppConfig {
   scenario::Scenario scenario;  // validated at load (scenario::LoadScenario)
@@ -62,13 +57,13 @@ class PlantApp {
   PlantApp(const PlantApp&) = delete;
   PlantApp& operator=(const PlantApp&) = delete;
 
-  // Sets up DDS, runs the whole scenario, writes the outputs. Returns kExitOk, kExitRunFailed
+  // Sets up DDS, runs the whole scenario, writes the outputs. Returns domain::ExitCode::kOk, domain::ExitCode::kRunFailed
   // (see error()), or the code given to Stop() when stopped early (the summary then holds the
   // ticks done so far and is still written). Call once.
   int Run();
   // Asks Run() to stop after the current tick and return `exit_code`. Thread-safe and
   // async-signal-safe (stores into a lock-free atomic); Run() notices it within retry_ms.
-  void Stop(int exit_code = kExitInterrupted) noexcept;
+  void Stop(int exit_code = domain::ExitCode::kInterrupted) noexcept;
 
   // After Run():
   const run::RunSummary& summary() const { return summary_; }

@@ -54,7 +54,6 @@ class RunAccount {
   RunSummary Finish(std::int64_t ticks, double wall_s,
                     std::optional<domain::RecordingSummary> recording);
 
-  const std::vector<domain::RunEvent>& events() const { return events_; }
 
  private:
   const scenario::Scenario& scenario_;
