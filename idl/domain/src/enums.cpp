@@ -106,6 +106,28 @@ const char* ToString(EventKind kind) {
       return "fault_lost";
     case EventKind::kFaultRejoin:
       return "fault_rejoin";
+    case EventKind::kSupervisorStall:
+      return "supervisor_stall";
+    case EventKind::kSupervisorTakeover:
+      return "supervisor_takeover";
+    case EventKind::kDiverged:
+      return "diverged";
+    case EventKind::kPlantStall:
+      return "plant_stall";
+    case EventKind::kTorqueTimeout:
+      return "torque_timeout";
+    case EventKind::kIoError:
+      return "io_error";
+    case EventKind::kFaultPartition:
+      return "fault_partition";
+    case EventKind::kFaultHeal:
+      return "fault_heal";
+    case EventKind::kFaultLoss:
+      return "fault_loss";
+    case EventKind::kFaultHostDown:
+      return "fault_host_down";
+    case EventKind::kFaultHostUp:
+      return "fault_host_up";
   }
   return "unknown";
 }

@@ -43,14 +43,21 @@ enum class EventKind {
   kRechained,        // a robot's leader or role changed because another one left or came back
   kCommand,          // an operator command (convoy ctl) was applied
   kCommandRejected,  // an operator command was refused (detail: why)
+  kSupervisorStall,  // the supervisor found its own loop stalled; it waits a lease before judging
+  kSupervisorTakeover,  // a standby supervisor took over from a primary that went silent
   // agents
   kSafeStop,      // an agent brakes: its own or its leader's pose went stale
   kSafeStopLeft,  // ... and drives again
+  kDiverged,      // an agent's loop cannot hold (error past its bound, or wheels saturated
+                  // with a growing disturbance estimate): it brakes and says so
   // plant
   kDeadlineMiss,           // a lockstep or real-time deadline passed without the robot's torques
   kPlantStopped,           // the plant was stopped before the scenario's end
   kLockstepStats,          // the lockstep loop's figures at the end (ticks/s, round trip, ...)
   kRealtimeStats,          // the real-time loop's figures at the end (real-time factor, ...)
+  kPlantStall,             // the real-time plant's loop stalled; it resumed from now (detail: how long)
+  kTorqueTimeout,          // no torques for a robot within the board timeout: its wheels get zero
+  kIoError,                // a process could not write a run output (detail: file and errno text)
   kRecordingUnreported,    // no record summary from the recorder: summary.json has none
   kRecordSummaryRejected,  // the recorder's summary did not fit the scenario
   // launcher (convoy launch) and convoy sim
@@ -62,18 +69,29 @@ enum class EventKind {
   kFaultRestart,   // ... restarted a killed one
   kFaultLost,      // convoy sim: a scripted kill or stop took a robot out at once
   kFaultRejoin,    // convoy sim: a scripted restart or continue brought it back
+  kFaultPartition,  // a scripted network fault cut hosts off from the others
+  kFaultHeal,       // ... and healed it (also: packet loss ended)
+  kFaultLoss,       // a scripted network fault started dropping packets at hosts
+  kFaultHostDown,   // a scripted fault killed every process of a host
+  kFaultHostUp,     // ... and started them again
 };
 inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
                                               EventKind::kRobotRejoined,
                                               EventKind::kRechained,
                                               EventKind::kCommand,
                                               EventKind::kCommandRejected,
+                                              EventKind::kSupervisorStall,
+                                              EventKind::kSupervisorTakeover,
                                               EventKind::kSafeStop,
                                               EventKind::kSafeStopLeft,
+                                              EventKind::kDiverged,
                                               EventKind::kDeadlineMiss,
                                               EventKind::kPlantStopped,
                                               EventKind::kLockstepStats,
                                               EventKind::kRealtimeStats,
+                                              EventKind::kPlantStall,
+                                              EventKind::kTorqueTimeout,
+                                              EventKind::kIoError,
                                               EventKind::kRecordingUnreported,
                                               EventKind::kRecordSummaryRejected,
                                               EventKind::kProcessDied,
@@ -83,7 +101,12 @@ inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
                                               EventKind::kFaultContinue,
                                               EventKind::kFaultRestart,
                                               EventKind::kFaultLost,
-                                              EventKind::kFaultRejoin};
+                                              EventKind::kFaultRejoin,
+                                              EventKind::kFaultPartition,
+                                              EventKind::kFaultHeal,
+                                              EventKind::kFaultLoss,
+                                              EventKind::kFaultHostDown,
+                                              EventKind::kFaultHostUp};
 const char* ToString(EventKind kind);
 std::optional<EventKind> EventKindFromString(std::string_view text);
 
