@@ -10,6 +10,7 @@ add_library(convoy_launcher
   src/launch_events.cpp
   src/launch_plan.cpp
   src/launch_run.cpp
+  src/netns.cpp
   src/process_group.cpp
   src/simulation.cpp
 )

@@ -27,6 +27,7 @@ target_compile_options(convoy_scenario_proto PRIVATE -w)
 add_library(convoy_scenario
   src/loader.cpp
   src/loader_convoy.cpp
+  src/loader_hosts.cpp
   src/loader_world.cpp
   src/scenario.cpp
   $<TARGET_OBJECTS:convoy_scenario_proto>)

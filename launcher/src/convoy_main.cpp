@@ -22,6 +22,7 @@
 #include "convoy/domain/dds_address.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/launcher/launch.hpp"
+#include "convoy/launcher/netns.hpp"
 #include "convoy/launcher/simulation.hpp"
 #include "convoy/run/record_sink.hpp"
 #include "convoy/run/run_account.hpp"
@@ -29,6 +30,7 @@
 #include "convoy/run/tick_csv.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "convoy/supervisor/ctl.hpp"
+#include "process_group.hpp"
 
 namespace {
 
@@ -150,6 +152,35 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
                 "not)");
   cmd->add_flag("--report", launch_report,
                 "at the end, run `convoy report` on DIR into DIR/report (from DIR/run.record)");
+  cmd->add_option("--hosts", launch.hosts,
+                  "netns: run each of the scenario's hosts in its own network namespace on this\n"
+                  "machine (root only): veth links into one switch, UDP only, the discovery\n"
+                  "server on the base station; the network faults (partition, packet_loss,\n"
+                  "host_down) need it. Removed at the end (and by `convoy clean`)")
+      ->check(CLI::IsMember({"netns"}));
+  cmd->add_option("--host", launch.host,
+                  "run only this host's share of the scenario (a real multi-machine run: the\n"
+                  "same file on every machine; the base station's address from its host block\n"
+                  "or dds.discovery_server)");
+}
+
+void AddCleanCommand(CLI::App& app) {
+  app.add_subcommand("clean",
+                     "Remove what dead convoy launchers left: their network namespaces (and the\n"
+                     "processes still in them; `convoy launch --hosts netns` names them\n"
+                     "convoy-<launcher pid>-<host>) and Fast DDS shared-memory segments of dead\n"
+                     "participants. Never touches a live launch or a namespace not convoy's.");
+}
+
+int RunClean() {
+  const int removed = convoy::launcher::CleanStaleNetworks(std::cout);
+  std::cout << "convoy clean: removed " << removed << " network namespace"
+            << (removed == 1 ? "" : "s") << " of dead launchers\n";
+  if (!convoy::launcher::CleanDdsSharedMemory()) {
+    std::cerr << "convoy clean: 'fastdds shm clean' failed\n";
+    return ExitCode::kRunFailed;
+  }
+  return ExitCode::kOk;
 }
 
 // Runs report/run_report.py and returns its exit status (128 + signal if it was killed).
@@ -280,6 +311,7 @@ int main(int argc, char** argv) {
   convoy::supervisor::AddCtlCommand(app, ctl_exit_code);
   ReportCommand report;
   AddReportCommand(app, report);
+  AddCleanCommand(app);
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
@@ -298,5 +330,6 @@ int main(int argc, char** argv) {
     return RunReport(report);
   }
   if (app.got_subcommand("report")) return RunReport(report);
+  if (app.got_subcommand("clean")) return RunClean();
   return ExitCode::kBadInput;
 }

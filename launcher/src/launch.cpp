@@ -19,17 +19,57 @@ void LaunchOptions::Validate() const {
   if (discovery != "auto" && discovery != "simple" && discovery != "server") {
     throw std::invalid_argument("--discovery: expected auto, simple or server, got " + discovery);
   }
+  if (!hosts.empty() && hosts != "netns") {
+    throw std::invalid_argument("--hosts: expected netns, got " + hosts);
+  }
+  if (!hosts.empty() && !host.empty()) {
+    throw std::invalid_argument(
+        "--hosts netns runs every host here; --host NAME runs one: "
+        "expected one of them, got both");
+  }
   if (domain_id && (*domain_id < 0 || *domain_id > domain::kMaxDdsDomainId)) {
     throw std::invalid_argument("--domain: expected 0.." + std::to_string(domain::kMaxDdsDomainId) +
                                 ", got " + std::to_string(*domain_id));
   }
 }
 
+namespace {
+
+// The options that depend on the scenario: hosts, --host, network faults.
+void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scenario& scenario) {
+  const std::string file = options.scenario_path;
+  if ((!options.hosts.empty() || !options.host.empty()) && scenario.hosts.empty()) {
+    throw std::invalid_argument((options.host.empty() ? "--hosts netns" : "--host") +
+                                std::string(": expected a scenario with host blocks, got ") + file +
+                                " with none");
+  }
+  if (!options.host.empty()) {
+    bool known = false;
+    for (const scenario::HostConfig& host : scenario.hosts)
+      known = known || host.name == options.host;
+    if (!known) {
+      throw std::invalid_argument("--host: expected the name of a host in " + file + ", got \"" +
+                                  options.host + "\"");
+    }
+  }
+  for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
+    if (scenario.faults[i].IsNetwork() && options.hosts != "netns") {
+      throw std::invalid_argument(
+          file + ": fault[" + std::to_string(i) +
+          "] is a network fault (partition, packet_loss or host_down): it needs --hosts netns "
+          "(on real machines, inject it with your own network tools)");
+    }
+  }
+}
+
+}  // namespace
+
 int RunLaunch(const LaunchOptions& options) {
   scenario::Scenario scenario;
   try {
     scenario = scenario::LoadScenario(options.scenario_path);
     options.Validate();
+    ValidateAgainstScenario(options, scenario);
   } catch (const std::exception& error) {
     std::cerr << "convoy launch: " << error.what() << "\n";
     return domain::ExitCode::kBadInput;

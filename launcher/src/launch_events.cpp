@@ -48,6 +48,7 @@ void LaunchRun::OnExit(Child& child, int wait_status) {
       break;
     case ProcessKind::kSupervisor:
     case ProcessKind::kDiscoveryServer:
+      if (child.killed_by_fault) break;  // scripted: reported when injected
       if (!plant_finished_) {
         Report("the " + child.planned->name + " died (" + how + "): the run ends; see " + log);
         run_failed_ = true;
@@ -68,15 +69,158 @@ void LaunchRun::OnExit(Child& child, int wait_status) {
       if (child.killed_by_fault) break;  // scripted: reported when injected
       Report(child.planned->name + " died (" + how + "): robot " +
              std::to_string(child.planned->robot_id) + " is lost from the convoy; see " + log);
-      Publish(domain::EventKind::kProcessDied, child.planned->robot_id, child.planned->name + " " + how);
+      Publish(domain::EventKind::kProcessDied, child.planned->robot_id,
+              child.planned->name + " " + how);
       unexpected_losses_.insert(child.planned->robot_id);
       break;
   }
 }
 
 void LaunchRun::InjectFaults(double sim_time_s) {
-  for (const FaultAction& action : faults_.Due(sim_time_s)) {
-    if (Child* agent = AgentChild(action.robot_id)) Inject(action, *agent);
+  const double wall_s =
+      tick0_wall_
+          ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *tick0_wall_).count()
+          : -1.0;
+  for (const FaultAction& action : faults_.Due(sim_time_s, wall_s)) {
+    if (action.IsAgentAction()) {
+      if (Child* agent = AgentChild(action.robot_id)) Inject(action, *agent);
+    } else if (action.on_wall_clock) {
+      InjectNetworkFault(action);
+    } else {
+      InjectSupervisorFault(action);
+    }
+  }
+}
+
+void LaunchRun::InjectSupervisorFault(const FaultAction& action) {
+  Child* supervisor = nullptr;
+  for (Child& child : children_) {
+    // The primary: the first supervisor of the plan (a standby comes after it).
+    if (child.planned->kind == ProcessKind::kSupervisor) {
+      supervisor = &child;
+      break;
+    }
+  }
+  if (supervisor == nullptr) return;  // --host NAME of a robot host: it runs elsewhere
+  const ProcessGroup::Id id = supervisor->id;
+  std::ostringstream at;
+  at << "at t = " << action.fault_at_s << " s";
+  switch (action.kind) {
+    case FaultAction::Kind::kKillSupervisor:
+      if (!group_.running(id)) return;
+      supervisor->killed_by_fault = true;
+      group_.Kill(id);
+      Report("fault: killed the supervisor " + at.str());
+      Publish(domain::EventKind::kFaultKill, 0, "scripted kill of the supervisor " + at.str());
+      return;
+    case FaultAction::Kind::kStopSupervisor:
+      if (!group_.running(id) || group_.paused(id)) return;
+      group_.Pause(id);
+      stops_done_.insert(action.fault_index);
+      Report("fault: stopped the supervisor " + at.str() + " for " +
+             std::to_string(action.duration_s) + " s");
+      Publish(domain::EventKind::kFaultStop, 0, "scripted stop of the supervisor " + at.str());
+      return;
+    case FaultAction::Kind::kContinueSupervisor:
+      if (stops_done_.erase(action.fault_index) == 0) return;
+      group_.Resume(id);
+      Report("fault: continued the supervisor");
+      Publish(domain::EventKind::kFaultContinue, 0, "scripted continue of the supervisor");
+      return;
+    default:
+      return;
+  }
+}
+
+void LaunchRun::SetHostState(const std::vector<std::string>& hosts, const std::string& state) {
+  if (hosts.empty()) {
+    for (auto& [name, current] : host_state_) current = state;
+    return;
+  }
+  for (const std::string& name : hosts) host_state_[name] = state;
+}
+
+std::string LaunchRun::HostStates() const {
+  std::string text;
+  for (const auto& [name, state] : host_state_) {
+    if (state == "up") continue;
+    text += (text.empty() ? "" : ", ") + name + " " + state;
+  }
+  return text;
+}
+
+void LaunchRun::InjectNetworkFault(const FaultAction& action) {
+  std::ostringstream at;
+  at << "at " << action.fault_at_s << " s after tick 0";
+  std::string names;
+  for (const std::string& host : action.hosts) names += (names.empty() ? "" : ", ") + host;
+  if (names.empty()) names = "every host";
+  std::string error;
+  bool ok = true;
+  switch (action.kind) {
+    case FaultAction::Kind::kPartition:
+      ok = network_ && network_->Partition(action.hosts, &error);
+      SetHostState(action.hosts, "cut off");
+      Report("fault: cut off " + names + " " + at.str() + " for " +
+             std::to_string(action.duration_s) + " s");
+      Publish(domain::EventKind::kFaultPartition, 0, "partition of " + names + " " + at.str());
+      break;
+    case FaultAction::Kind::kHeal:
+      ok = network_ && network_->Heal(action.hosts, &error);
+      SetHostState(action.hosts, "up");
+      Report("fault: healed the partition of " + names);
+      Publish(domain::EventKind::kFaultHeal, 0, "partition of " + names + " healed");
+      break;
+    case FaultAction::Kind::kLoss: {
+      ok = network_ && network_->StartLoss(action.hosts, action.loss_percent, &error);
+      std::ostringstream percent;
+      percent << action.loss_percent << " %";
+      SetHostState(action.hosts, "lossy " + percent.str());
+      Report("fault: " + percent.str() + " packet loss at " + names + " " + at.str());
+      Publish(domain::EventKind::kFaultLoss, 0,
+              percent.str() + " loss at " + names + " " + at.str());
+      break;
+    }
+    case FaultAction::Kind::kLossEnd:
+      ok = network_ && network_->EndLoss(action.hosts, &error);
+      SetHostState(action.hosts, "up");
+      Report("fault: packet loss at " + names + " ended");
+      Publish(domain::EventKind::kFaultHeal, 0, "loss at " + names + " ended");
+      break;
+    case FaultAction::Kind::kHostDown:
+      for (Child& child : children_) {
+        if (child.planned->host != action.hosts.at(0) || !group_.running(child.id)) continue;
+        child.killed_by_fault = true;
+        group_.Kill(child.id);
+        Publish(domain::EventKind::kFaultHostDown, child.planned->robot_id,
+                "host " + names + " down: " + child.planned->name + " killed");
+      }
+      SetHostState(action.hosts, "down");
+      Report("fault: host " + names + " down " + at.str() + " (every process killed)");
+      break;
+    case FaultAction::Kind::kHostUp:
+      for (Child& child : children_) {
+        if (child.planned->host != action.hosts.at(0) || group_.running(child.id)) continue;
+        child.killed_by_fault = false;
+        if (!group_.Start(child.id, &error)) {
+          Report("could not restart " + child.planned->name + " on host " + names + ": " + error);
+          run_failed_ = true;
+          continue;
+        }
+        Publish(domain::EventKind::kFaultHostUp, child.planned->robot_id,
+                "host " + names + " up: " + child.planned->name + " started");
+        unexpected_losses_.erase(child.planned->robot_id);
+      }
+      SetHostState(action.hosts, "up");
+      Report("fault: host " + names + " up again (its processes started)");
+      break;
+    default:
+      break;
+  }
+  if (!ok) {
+    Report("could not inject the network fault on " + names + ": " +
+           (network_ ? error : std::string("no netns network")));
+    run_failed_ = true;
   }
 }
 
@@ -121,6 +265,8 @@ void LaunchRun::Inject(const FaultAction& action, Child& agent) {
       }
       return;
     }
+    default:  // not an agent's: InjectSupervisorFault, InjectNetworkFault
+      return;
   }
 }
 
@@ -130,10 +276,11 @@ void LaunchRun::ShowProgress(const msg::PlantStatus& status, bool force) {
   const auto period = tty_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(5000);
   if (!force && now - last_progress_ < period) return;
   last_progress_ = now;
-  std::fprintf(stderr, "%slaunch t = %6.1f / %.1f s  (%.1fx real time, %llu deadline misses)%s",
+  const std::string hosts = HostStates();
+  std::fprintf(stderr, "%slaunch t = %6.1f / %.1f s  (%.1fx real time, %llu deadline misses%s%s)%s",
                tty_ ? "\r" : "", static_cast<double>(status.stamp_ns()) * 1e-9, status.duration_s(),
                status.real_time_factor(), static_cast<unsigned long long>(status.deadline_misses()),
-               tty_ ? "" : "\n");
+               hosts.empty() ? "" : "; ", hosts.c_str(), tty_ ? "" : "\n");
 }
 
 }  // namespace convoy::launcher

@@ -59,7 +59,9 @@ std::vector<std::string> PlannedProcess::Argv() const {
 }
 
 LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOptions& options,
-                          const LaunchPaths& paths, std::uint32_t domain_id) {
+                          const LaunchPaths& paths, std::uint32_t domain_id,
+                          const HostNetwork& network) {
+  using Mode = HostNetwork::Mode;
   const int robots = static_cast<int>(scenario.robots.size());
   LaunchPlan plan;
   plan.domain_id = domain_id;
@@ -67,10 +69,49 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   plan.dds.domain_id = domain_id;
   plan.dds.profiles_file = paths.profiles_file;
   DiscoveryServerCommandLine server;
-  if (UsesDiscoveryServer(scenario, options)) PlanDiscoveryServer(scenario, plan, server);
-  plan.dds.participant_profile = !scenario.dds.profile.empty() ? scenario.dds.profile
-                                 : plan.discovery_server ? dds::kDiscoveryClientParticipantProfile
-                                                         : dds::kDefaultParticipantProfile;
+  const scenario::HostConfig* base = scenario.BaseStation();
+  if (network.mode == Mode::kNetns) {
+    // The launch's own server on the base station; UDP only between the namespaces.
+    plan.discovery_server = true;
+    plan.start_discovery_server = true;
+    server.listen_address = network.base_address;
+    server.port = kDiscoveryServerBasePort;
+    plan.dds.discovery_server = server.listen_address + ":" + std::to_string(server.port);
+    plan.dds.participant_profile = dds::kDiscoveryClientUdpOnlyParticipantProfile;
+  } else if (network.mode == Mode::kOneOfMany) {
+    plan.discovery_server = true;
+    const bool here = base != nullptr && base->name == network.only_host;
+    if (scenario.dds.discovery_server_given) {
+      plan.dds.discovery_server = scenario.dds.discovery_server;
+      const std::optional<domain::HostPort> given =
+          domain::ParseHostPort(scenario.dds.discovery_server);
+      if (!given) {
+        throw std::invalid_argument("dds.discovery_server: expected \"host:port\", got \"" +
+                                    scenario.dds.discovery_server + "\"");
+      }
+      server.listen_address = given->host;
+      server.port = given->port;
+    } else {
+      if (network.base_address.empty()) {
+        throw std::invalid_argument(
+            "the base station \"" + (base ? base->name : std::string("?")) +
+            "\" has no address: the other hosts cannot find its discovery server (set the "
+            "base station's host.address or dds.discovery_server in the scenario)");
+      }
+      server.listen_address = network.base_address;
+      server.port = kDiscoveryServerBasePort;
+      plan.dds.discovery_server = server.listen_address + ":" + std::to_string(server.port);
+    }
+    plan.start_discovery_server = here;
+    plan.dds.participant_profile = !scenario.dds.profile.empty()
+                                       ? scenario.dds.profile
+                                       : dds::kDiscoveryClientParticipantProfile;
+  } else {
+    if (UsesDiscoveryServer(scenario, options)) PlanDiscoveryServer(scenario, plan, server);
+    plan.dds.participant_profile = !scenario.dds.profile.empty() ? scenario.dds.profile
+                                   : plan.discovery_server ? dds::kDiscoveryClientParticipantProfile
+                                                           : dds::kDefaultParticipantProfile;
+  }
   plan.record = options.record;
   plan.record_file = paths.absolute_out_dir / "run.record";
   plan.recorder_ready_file = paths.absolute_out_dir / "logs" / "recorder.ready";
@@ -81,10 +122,21 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   plan.run_timeout_s =
       options.timeout_s > 0.0 ? options.timeout_s : 60.0 + robots + 20.0 * scenario.duration_s;
   const std::string scenario_file = paths.scenario_file.string();
+  // Every process but the agents runs on the base station.
+  auto host_of = [&](ProcessKind kind, int robot_id) -> std::string {
+    if (scenario.hosts.empty()) return "local";
+    if (kind == ProcessKind::kAgent) return scenario.HostOfRobot(robot_id)->name;
+    return base->name;
+  };
   auto add = [&](ProcessKind kind, std::string name, int robot_id, fs::path executable,
                  ProcessCommandLine command_line, const std::string& log_name) {
-    plan.processes.push_back({kind, std::move(name), robot_id, "local", std::move(executable),
-                              std::move(command_line), plan.logs_dir / (log_name + ".log")});
+    const std::string host = host_of(kind, robot_id);
+    if (network.mode == Mode::kOneOfMany && host != network.only_host) return;
+    std::string netns_path;
+    if (network.mode == Mode::kNetns) netns_path = network.netns_path.at(host);
+    plan.processes.push_back({kind, std::move(name), robot_id, host, std::move(netns_path),
+                              std::move(executable), std::move(command_line),
+                              plan.logs_dir / (log_name + ".log")});
   };
 
   // The server first, so that every participant finds it.

@@ -48,8 +48,16 @@ bool LaunchRun::Prepare(std::string* error) {
     *error = "cannot create " + (paths.out_dir / "logs").string() + ": " + ec.message();
     return false;
   }
-  // Domain: as asked, else the scenario's if free, else the first free one.
-  if (options_.domain_id) {
+  // Domain: as asked, else the scenario's if free, else the first free one. A --host share of a
+  // multi-machine run uses the scenario's: every machine must agree on it.
+  if (!options_.host.empty() && !options_.domain_id) {
+    domain_claim_ = dds::DomainClaim::TryClaim(static_cast<std::uint32_t>(scenario_.dds.domain_id));
+    if (!domain_claim_) {
+      *error = "DDS domain " + std::to_string(scenario_.dds.domain_id) +
+               " (the scenario's dds.domain_id) is held by another launch or test on this host";
+      return false;
+    }
+  } else if (options_.domain_id) {
     domain_claim_ = dds::DomainClaim::TryClaim(static_cast<std::uint32_t>(*options_.domain_id));
     if (!domain_claim_) {
       *error = "DDS domain " + std::to_string(*options_.domain_id) +
@@ -65,9 +73,11 @@ bool LaunchRun::Prepare(std::string* error) {
       return false;
     }
   }
+  HostNetwork network;
+  if (!PrepareHosts(domain_claim_->domain_id(), network, error)) return false;
   try {
     paths.profiles_file = dds::ResolveProfilesFile(options_.profiles_file);
-    plan_ = MakeLaunchPlan(scenario_, options_, paths, domain_claim_->domain_id());
+    plan_ = MakeLaunchPlan(scenario_, options_, paths, domain_claim_->domain_id(), network);
   } catch (const std::exception& e) {
     *error = e.what();
     return false;
@@ -90,7 +100,40 @@ bool LaunchRun::Prepare(std::string* error) {
   // environment would also turn the SIMPLE participants of a SIMPLE launch into clients.
   unsetenv("ROS_DISCOVERY_SERVER");
   for (const PlannedProcess& process : plan_.processes) {
-    children_.push_back({&process, group_.Add({process.name, process.Argv(), process.log_file})});
+    children_.push_back({&process, group_.Add({process.name, process.Argv(), process.log_file,
+                                               process.netns_path})});
+    if (process.kind == ProcessKind::kPlant) has_plant_ = true;
+  }
+  return true;
+}
+
+// --hosts netns: the namespaces, links and addresses (after removing what dead launchers left);
+// --host NAME: the base station's address.
+bool LaunchRun::PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std::string* error) {
+  if (!options_.host.empty()) {
+    network.mode = HostNetwork::Mode::kOneOfMany;
+    network.only_host = options_.host;
+    network.base_address = scenario_.BaseStation()->address;
+    has_plant_ = false;  // until the plan says this host runs it
+    return true;
+  }
+  if (options_.hosts != "netns") return true;
+  const std::string missing = NetnsPrerequisites();
+  if (!missing.empty()) {
+    *error = "--hosts netns needs " + missing;
+    return false;
+  }
+  CleanStaleNetworks(std::cerr);
+  network_ = std::make_unique<NetnsNetwork>(MakeNetnsLayout(getpid(), domain_id, scenario_.hosts));
+  if (!network_->Create(error)) {
+    *error = "could not build the hosts' network: " + *error;
+    return false;
+  }
+  network.mode = HostNetwork::Mode::kNetns;
+  network.base_address = network_->layout().BaseStation().address;
+  for (const NetnsHost& host : network_->layout().hosts) {
+    network.netns_path[host.name] = NetnsNetwork::NetnsPath(host.netns);
+    host_state_[host.name] = "up";
   }
   return true;
 }
@@ -173,7 +216,16 @@ int LaunchRun::Run() {
   }
   if (!options_.quiet) {
     std::cerr << "convoy launch: " << scenario_.name << ", " << scenario_.robots.size()
-              << " robots, DDS domain " << plan_.domain_id
+              << " robots";
+    if (network_) {
+      std::cerr << " on " << scenario_.hosts.size() << " hosts (network namespaces "
+                << network_->layout().switch_netns.substr(
+                       0, network_->layout().switch_netns.rfind('-'))
+                << "-*, subnet " << network_->layout().subnet << ")";
+    } else if (!options_.host.empty()) {
+      std::cerr << ", host " << options_.host << "'s share";
+    }
+    std::cerr << ", DDS domain " << plan_.domain_id
               << (plan_.discovery_server ? ", discovery server " + plan_.dds.discovery_server
                                          : std::string(", SIMPLE discovery"))
               << "; logs in " << plan_.logs_dir.string() << "\n";
@@ -210,10 +262,13 @@ int LaunchRun::Run() {
       }
       ReapChildren();
       if (plant_status_->TryGetLatest(0, status)) {
+        if (!tick0_wall_) tick0_wall_ = Clock::now();
         last_stamp_ns_ = status.stamp_ns();
-        InjectFaults(static_cast<double>(status.stamp_ns()) * 1e-9);
+        // A robot host's share ends when the plant (on the base station) says the run did.
+        if (!has_plant_ && status.finished()) plant_finished_ = true;
         ShowProgress(status, false);
       }
+      InjectFaults(static_cast<double>(last_stamp_ns_) * 1e-9);
       std::this_thread::sleep_for(kPollPeriod);
     }
     if (plant_finished_ && plant_status_->TryGetLatest(0, status)) ShowProgress(status, true);
@@ -226,12 +281,22 @@ int LaunchRun::Run() {
   events_.reset();
   participant_.reset();
   StopAll();
+  if (network_) network_->Destroy();
   // Processes killed by faults (and on failures) leave shared-memory segments behind.
   if (!CleanDdsSharedMemory()) {
     Report("warning: 'fastdds shm clean' failed; stale segments may remain in /dev/shm");
   }
   if (exit_code == ExitCode::kInterrupted) return exit_code;
   if (run_failed_ || !plant_finished_) return ExitCode::kRunFailed;
+  if (!has_plant_) {
+    // A robot host's share: the figures are on the base station.
+    if (!options_.quiet) {
+      Report(
+          "the run is over (the plant on the base station finished); its summary is in the "
+          "base station's output directory");
+    }
+    return unexpected_losses_.empty() ? ExitCode::kOk : ExitCode::kRunFailed;
+  }
   const fs::path out_dir(options_.out_dir);
   std::ifstream table(out_dir / "summary.txt");
   if (!options_.quiet && table) std::cout << table.rdbuf();

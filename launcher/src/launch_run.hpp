@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -15,11 +16,12 @@
 #include <vector>
 
 #include "convoy/dds/edge.hpp"
-#include "convoy/domain/enums.hpp"
 #include "convoy/dds/stop_signals.hpp"
+#include "convoy/domain/enums.hpp"
 #include "convoy/launcher/fault_schedule.hpp"
 #include "convoy/launcher/launch.hpp"
 #include "convoy/launcher/launch_plan.hpp"
+#include "convoy/launcher/netns.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "process_group.hpp"
 
@@ -41,6 +43,7 @@ class LaunchRun {
   };
 
   bool Prepare(std::string* error);
+  bool PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std::string* error);
   void Start(Child& child);
   void StartParticipant();
   void Publish(domain::EventKind kind, int robot_id, const std::string& detail);
@@ -49,6 +52,10 @@ class LaunchRun {
   void OnExit(Child& child, int wait_status);
   void InjectFaults(double sim_time_s);
   void Inject(const FaultAction& action, Child& agent);
+  void InjectSupervisorFault(const FaultAction& action);
+  void InjectNetworkFault(const FaultAction& action);
+  void SetHostState(const std::vector<std::string>& hosts, const std::string& state);
+  std::string HostStates() const;  // the hosts not "up", for the progress line
   void ShowProgress(const msg::PlantStatus& status, bool force);
   void WaitForRecorder();
   void StopAll();
@@ -61,7 +68,12 @@ class LaunchRun {
   ProcessGroup group_;
   std::vector<Child> children_;  // in plan_.processes order
   FaultSchedule faults_;
-  std::set<std::size_t> stops_done_;  // faults whose stop was injected: their continue is due
+  std::set<std::size_t> stops_done_;       // faults whose stop was injected: their continue is due
+  std::unique_ptr<NetnsNetwork> network_;  // --hosts netns
+  std::map<std::string, std::string> host_state_;  // --hosts netns: "up", "cut off", ...
+  // When the first plant status came (tick 0 is out): the network faults' clock.
+  std::optional<std::chrono::steady_clock::time_point> tick0_wall_;
+  bool has_plant_ = true;  // --host NAME of a robot host: the plant runs elsewhere
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::RunEvent>> events_;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_;

@@ -1,6 +1,7 @@
 #include "process_group.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -62,12 +63,23 @@ bool ProcessGroup::Start(Id id, std::string* error) {
     return false;
   }
   const int null_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
+  int netns_fd = -1;
+  if (!child.spec.netns_path.empty()) {
+    netns_fd = open(child.spec.netns_path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (netns_fd < 0) {
+      *error = ErrnoText(child.spec.netns_path, errno);
+      close(log_fd);
+      if (null_fd >= 0) close(null_fd);
+      return false;
+    }
+  }
   // The exec's errno comes back through this pipe; a successful exec closes it (O_CLOEXEC).
   int exec_errno_pipe[2];
   if (pipe2(exec_errno_pipe, O_CLOEXEC) != 0) {
     *error = ErrnoText("pipe", errno);
     close(log_fd);
     if (null_fd >= 0) close(null_fd);
+    if (netns_fd >= 0) close(netns_fd);
     return false;
   }
   const pid_t parent = getpid();
@@ -79,6 +91,12 @@ bool ProcessGroup::Start(Id id, std::string* error) {
     if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
     dup2(log_fd, STDOUT_FILENO);
     dup2(log_fd, STDERR_FILENO);
+    if (netns_fd >= 0 && setns(netns_fd, CLONE_NEWNET) != 0) {
+      const int setns_errno = errno;
+      [[maybe_unused]] const ssize_t written =
+          write(exec_errno_pipe[1], &setns_errno, sizeof setns_errno);
+      _exit(127);
+    }
     execv(argv[0], argv.data());
     const int exec_errno = errno;
     [[maybe_unused]] const ssize_t written =
@@ -89,6 +107,7 @@ bool ProcessGroup::Start(Id id, std::string* error) {
   close(exec_errno_pipe[1]);
   close(log_fd);
   if (null_fd >= 0) close(null_fd);
+  if (netns_fd >= 0) close(netns_fd);
   if (pid < 0) {
     close(exec_errno_pipe[0]);
     *error = ErrnoText("fork", fork_errno);

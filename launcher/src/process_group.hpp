@@ -28,6 +28,7 @@ class ProcessGroup {
     std::string name;                // for messages: "agent 5"
     std::vector<std::string> argv;   // argv[0]: the executable's path
     std::filesystem::path log_file;  // stdout and stderr, appended
+    std::string netns_path;          // non-empty: the network namespace it joins (setns)
   };
   struct Exit {
     Id id;
@@ -47,7 +48,8 @@ class ProcessGroup {
 
   // Registers a child, not started.
   Id Add(Spec spec);
-  // Starts (or restarts) child `id`: fork, then exec once its log is open. False, with *error
+  // Starts (or restarts) child `id`: fork, then (in its network namespace, if it has one) exec
+  // once its log is open. False, with *error
   // naming the file and the errno text ("DIR/logs/plant.log: Permission denied",
   // "/usr/bin/x: No such file or directory", "fork: Resource temporarily unavailable"), if the
   // log cannot be opened or the fork or the exec fails; nothing then runs.

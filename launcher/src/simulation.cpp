@@ -81,12 +81,41 @@ run::RunSummary RunSimulation(const scenario::Scenario& scenario,
 
   for (std::int64_t k = 0; k < ticks; ++k) {
     const double t_s = static_cast<double>(k) * dt_s;
-    for (const FaultAction& fault : faults.Due(t_s)) {
-      const bool lost = fault.TakesRobotOut();
-      account.AddEvent({t_s, lost ? domain::EventKind::kFaultLost : domain::EventKind::kFaultRejoin,
-                        fault.robot_id,
-                        lost ? "scripted kill or stop" : "scripted restart or continue"});
-      record_changes(t_s, lost ? plan.MarkLost(fault.robot_id) : plan.MarkPresent(fault.robot_id));
+    // In one process there is no network and no supervisor process: a partitioned or downed
+    // host's robots are taken out of the convoy (as its supervisor would once it noticed), and
+    // packet loss and supervisor faults are recorded as not simulated. Network faults are timed
+    // on the wall clock since tick 0, which is sim time here.
+    for (const FaultAction& fault : faults.Due(t_s, t_s)) {
+      if (fault.IsAgentAction()) {
+        const bool lost = fault.TakesRobotOut();
+        account.AddEvent(
+            {t_s, lost ? domain::EventKind::kFaultLost : domain::EventKind::kFaultRejoin,
+             fault.robot_id, lost ? "scripted kill or stop" : "scripted restart or continue"});
+        record_changes(t_s,
+                       lost ? plan.MarkLost(fault.robot_id) : plan.MarkPresent(fault.robot_id));
+        continue;
+      }
+      const bool out =
+          fault.kind == FaultAction::Kind::kPartition || fault.kind == FaultAction::Kind::kHostDown;
+      const bool back =
+          fault.kind == FaultAction::Kind::kHeal || fault.kind == FaultAction::Kind::kHostUp;
+      if (!out && !back) {
+        account.AddEvent({t_s, domain::EventKind::kFaultLoss, 0,
+                          "not simulated by convoy sim (packet loss and supervisor faults need "
+                          "convoy launch)"});
+        continue;
+      }
+      for (const std::string& host_name : fault.hosts) {
+        for (const scenario::HostConfig& host : scenario.hosts) {
+          if (host.name != host_name) continue;
+          for (int robot_id : host.robot_ids) {
+            account.AddEvent(
+                {t_s, out ? domain::EventKind::kFaultLost : domain::EventKind::kFaultRejoin,
+                 robot_id, "host " + host_name + (out ? " cut off or down" : " back")});
+            record_changes(t_s, out ? plan.MarkLost(robot_id) : plan.MarkPresent(robot_id));
+          }
+        }
+      }
     }
     for (std::size_t i = 0; i < n; ++i) measured[i] = sensor.Measure(i, world->state(i));
     for (std::size_t i = 0; i < n; ++i) {

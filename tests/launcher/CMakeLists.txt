@@ -6,9 +6,10 @@ add_executable(convoy_launcher_tests
   command_line_test.cpp
   fault_schedule_test.cpp
   launch_plan_test.cpp
+  netns_test.cpp
 )
 target_link_libraries(convoy_launcher_tests PRIVATE convoy::launcher CLI11::CLI11
-  GTest::gtest_main)
+  GTest::gmock GTest::gtest_main)
 target_compile_definitions(convoy_launcher_tests PRIVATE
   CONVOY_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios")
 convoy_strict_warnings(convoy_launcher_tests)

@@ -92,3 +92,62 @@ TEST(FaultSchedule, NoFaultsIsAnEmptySchedule) {
 
 }  // namespace
 }  // namespace convoy::launcher
+
+namespace convoy::launcher {
+namespace {
+
+// Network faults are due on the wall clock since tick 0, process faults on sim time: in a
+// lockstep run far ahead of (or behind) real time, each must wait for its own clock.
+TEST(FaultSchedule, NetworkFaultsFollowTheWallClockAndPairTheirEnds) {
+  scenario::Fault partition;
+  partition.kind = scenario::Fault::Kind::kPartition;
+  partition.at_s = 20;
+  partition.duration_s = 5;
+  partition.hosts = {"r5"};
+  scenario::Fault loss;
+  loss.kind = scenario::Fault::Kind::kPacketLoss;
+  loss.at_s = 10;
+  loss.loss_percent = 30;  // duration 0: to the end, so no end action
+  scenario::Fault down;
+  down.kind = scenario::Fault::Kind::kHostDown;
+  down.at_s = 30;
+  down.hosts = {"r7"};
+  down.restart_at_s = 40;
+  scenario::Fault stall;
+  stall.kind = scenario::Fault::Kind::kStopSupervisor;
+  stall.at_s = 15;
+  stall.duration_s = 3;
+  FaultSchedule schedule({partition, loss, down, stall});
+  using Kind = FaultAction::Kind;
+  EXPECT_EQ(schedule.actions().size(), 7u);
+  // Sim time far ahead, wall clock not started: only the supervisor's stop and continue.
+  std::vector<FaultAction> due = schedule.Due(100.0, -1.0);
+  ASSERT_EQ(due.size(), 2u);
+  EXPECT_EQ(due[0].kind, Kind::kStopSupervisor);
+  EXPECT_EQ(due[1].kind, Kind::kContinueSupervisor);
+  EXPECT_DOUBLE_EQ(due[1].at_s, 18.0);
+  EXPECT_TRUE(schedule.Due(100.0, 9.9).empty());
+  due = schedule.Due(100.0, 25.0);
+  ASSERT_EQ(due.size(), 3u);
+  EXPECT_EQ(due[0].kind, Kind::kLoss);
+  EXPECT_DOUBLE_EQ(due[0].loss_percent, 30.0);
+  EXPECT_TRUE(due[0].hosts.empty());
+  EXPECT_EQ(due[1].kind, Kind::kPartition);
+  EXPECT_EQ(due[1].hosts, std::vector<std::string>{"r5"});
+  EXPECT_EQ(due[2].kind, Kind::kHeal);
+  EXPECT_DOUBLE_EQ(due[2].fault_at_s, 20.0);
+  EXPECT_FALSE(schedule.done());
+  due = schedule.Due(0.0, 41.0);
+  ASSERT_EQ(due.size(), 2u);
+  EXPECT_EQ(due[0].kind, Kind::kHostDown);
+  EXPECT_EQ(due[1].kind, Kind::kHostUp);
+  EXPECT_DOUBLE_EQ(due[1].at_s, 40.0);
+  EXPECT_TRUE(schedule.done());
+  for (const FaultAction& action : schedule.actions()) {
+    EXPECT_FALSE(action.IsAgentAction());
+    EXPECT_FALSE(action.TakesRobotOut());
+  }
+}
+
+}  // namespace
+}  // namespace convoy::launcher

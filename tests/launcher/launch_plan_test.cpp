@@ -334,3 +334,59 @@ TEST(LaunchPlan, ModePlantAndTimeoutFromTheOptions) {
 
 }  // namespace
 }  // namespace convoy::launcher
+
+namespace convoy::launcher {
+namespace {
+
+// --hosts netns: every process in its host's namespace (agents on their robot computers, the
+// rest on the base station), all UDP-only clients of the discovery server on the base station.
+TEST(LaunchPlan, NetnsPlacesEveryProcessInItsHostsNamespaceOnUdpOnly) {
+  const scenario::Scenario scenario = Load("distributed-10.pbtxt");
+  HostNetwork network;
+  network.mode = HostNetwork::Mode::kNetns;
+  network.base_address = "10.213.17.1";
+  for (const scenario::HostConfig& host : scenario.hosts) {
+    network.netns_path[host.name] = "/run/netns/convoy-1-" + host.name;
+  }
+  const LaunchPlan plan =
+      MakeLaunchPlan(scenario, {}, Paths("distributed-10.pbtxt"), kDomain, network);
+  ASSERT_EQ(plan.processes.size(), 14u) << "server, supervisor, recorder, 10 agents, plant";
+  EXPECT_EQ(plan.processes.front().kind, ProcessKind::kDiscoveryServer);
+  EXPECT_EQ(plan.processes.front().Argv(),
+            (std::vector<std::string>{kDiscoveryServerExecutable, "-i", "0", "-l", "10.213.17.1",
+                                      "-p", "11811"}));
+  ExpectEveryChildDds(plan, Dds("convoy_discovery_client_udp_only", "10.213.17.1:11811"));
+  for (const PlannedProcess& process : plan.processes) {
+    const std::string host =
+        process.kind == ProcessKind::kAgent ? "r" + std::to_string(process.robot_id) : "base";
+    EXPECT_EQ(process.host, host) << process.name;
+    EXPECT_EQ(process.netns_path, "/run/netns/convoy-1-" + host) << process.name;
+  }
+}
+
+// --host NAME: only that host's processes; a robot host connects to the base station's server,
+// the base station starts it.
+TEST(LaunchPlan, OneHostsShareOfAMultiMachineRun) {
+  scenario::Scenario scenario = Load("distributed-10.pbtxt");
+  HostNetwork network;
+  network.mode = HostNetwork::Mode::kOneOfMany;
+  network.only_host = "r3";
+  EXPECT_THROW(MakeLaunchPlan(scenario, {}, Paths("distributed-10.pbtxt"), kDomain, network),
+               std::invalid_argument)
+      << "no base station address and no dds.discovery_server: nowhere to find the server";
+  network.base_address = "192.168.1.10";
+  LaunchPlan plan = MakeLaunchPlan(scenario, {}, Paths("distributed-10.pbtxt"), kDomain, network);
+  ASSERT_EQ(plan.processes.size(), 1u);
+  EXPECT_EQ(plan.processes[0].name, "agent 3");
+  EXPECT_FALSE(plan.start_discovery_server);
+  ExpectEveryChildDds(plan, Dds("convoy_discovery_client", "192.168.1.10:11811"));
+  network.only_host = "base";
+  plan = MakeLaunchPlan(scenario, {}, Paths("distributed-10.pbtxt"), kDomain, network);
+  ASSERT_EQ(plan.processes.size(), 4u) << "server, supervisor, recorder, plant";
+  EXPECT_TRUE(plan.start_discovery_server);
+  EXPECT_EQ(plan.processes.front().kind, ProcessKind::kDiscoveryServer);
+  EXPECT_EQ(plan.processes.back().kind, ProcessKind::kPlant);
+}
+
+}  // namespace
+}  // namespace convoy::launcher

@@ -230,6 +230,44 @@ TEST(ScenarioFiles, Convoy32AndTheLossScenario) {
   EXPECT_DOUBLE_EQ(loss.faults[1].at_s, 40.0);
 }
 
+// The distributed scenarios: convoy-10's chain with one host per robot and a base station, in
+// real time, and the faults their names say.
+TEST(ScenarioFiles, DistributedScenariosPlaceEveryRobotOnItsOwnHost) {
+  const Scenario c10 = Load("convoy-10.pbtxt");
+  for (const char* file :
+       {"distributed-10.pbtxt", "distributed-10-partition.pbtxt", "distributed-10-loss.pbtxt"}) {
+    SCOPED_TRACE(file);
+    const Scenario s = Load(file);
+    ASSERT_EQ(s.robots.size(), 10u);
+    ASSERT_EQ(s.hosts.size(), 11u);
+    EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kRealTime);
+    EXPECT_DOUBLE_EQ(s.duration_s, 60.0);
+    ASSERT_NE(s.BaseStation(), nullptr);
+    EXPECT_TRUE(s.BaseStation()->robot_ids.empty());
+    for (const RobotConfig& robot : s.robots) {
+      const HostConfig* host = s.HostOfRobot(robot.id);
+      ASSERT_NE(host, nullptr);
+      EXPECT_EQ(host->name, "r" + std::to_string(robot.id));
+      EXPECT_EQ(host->robot_ids.size(), 1u);
+      ExpectVec3Eq(robot.initial_pose, c10.Robot(robot.id).initial_pose, 0.0);
+    }
+  }
+  EXPECT_TRUE(Load("distributed-10.pbtxt").faults.empty());
+  const Scenario partition = Load("distributed-10-partition.pbtxt");
+  ASSERT_EQ(partition.faults.size(), 1u);
+  EXPECT_EQ(partition.faults[0].kind, Fault::Kind::kPartition);
+  EXPECT_EQ(partition.faults[0].hosts, std::vector<std::string>{"r5"});
+  EXPECT_DOUBLE_EQ(partition.faults[0].at_s, 20.0);
+  EXPECT_DOUBLE_EQ(partition.faults[0].duration_s, 5.0);
+  EXPECT_TRUE(partition.HasNetworkFaults());
+  const Scenario loss = Load("distributed-10-loss.pbtxt");
+  ASSERT_EQ(loss.faults.size(), 1u);
+  EXPECT_EQ(loss.faults[0].kind, Fault::Kind::kPacketLoss);
+  EXPECT_TRUE(loss.faults[0].hosts.empty()) << "every host";
+  EXPECT_DOUBLE_EQ(loss.faults[0].loss_percent, 10.0);
+  EXPECT_DOUBLE_EQ(loss.faults[0].duration_s, 0.0) << "to the end";
+}
+
 TEST(ScenarioFiles, Section52Experiments) {
   const Scenario exp1 = Load("exp1-circle.pbtxt");
   EXPECT_DOUBLE_EQ(exp1.step_s, 0.005);  // 200 Hz motion capture

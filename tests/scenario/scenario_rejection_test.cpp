@@ -30,6 +30,11 @@ const std::string kTwoRobots =
     "robot { id: 1 initial_pose { x_m: 1 } }\n"
     "robot { id: 2 leader_id: 1 initial_pose { x_m: 0.6 } }\n";
 
+// Two hosts: a base station with robot 1's agent, and robot 2's computer.
+const std::string kHosts =
+    "host { name: \"base\" base_station: true robot: 1 }\n"
+    "host { name: \"r2\" robot: 2 }\n";
+
 // A valid scenario plus `extra` at the end.
 std::string Valid(const std::string& extra) {
   return "duration_s: 1\n" + kTrajectory + kTwoRobots + extra;
@@ -310,7 +315,55 @@ std::vector<RejectionCase> Cases() {
        Valid("fault { at_s: 0.5 stop_agent { robot_id: 2 @duration_s: 0 } }\n"),
        "fault[0].stop_agent.duration_s", "expected a duration > 0, got 0"},
       {"FaultWithoutAction", Valid("@fault { at_s: 0.5 }\n"), "fault[0]",
-       "expected one of kill_agent, stop_agent or restart_agent, got none"},
+       "expected one of kill_agent, stop_agent, restart_agent, kill_supervisor, stop_supervisor, "
+       "partition, packet_loss or host_down, got none"},
+      {"FaultKillSupervisorFalse", Valid("fault { at_s: 0.5 @kill_supervisor: false }\n"),
+       "fault[0].kill_supervisor", "expected true, got false"},
+      {"FaultStopSupervisorDurationZero",
+       Valid("fault { at_s: 0.5 stop_supervisor { @duration_s: 0 } }\n"),
+       "fault[0].stop_supervisor.duration_s", "expected a duration > 0, got 0"},
+
+      // Hosts.
+      {"HostBadName", Valid(kHosts + "host { @name: \"Robot_3\" }\n"), "host[2].name",
+       "expected 1..12 of [a-z0-9-] starting with a letter, got \"Robot_3\""},
+      {"HostNameTwice", Valid(kHosts + "host { @name: \"r2\" }\n"), "host[2].name",
+       "expected a name no other host has, got \"r2\" twice"},
+      {"HostBadAddress",
+       Valid("host { name: \"base\" base_station: true @address: \"10.0.0.300\" robot: 1 robot: 2 "
+             "}\n"),
+       "host[0].address", "expected an IPv4 address (a.b.c.d), got \"10.0.0.300\""},
+      {"HostUnknownRobot", Valid(kHosts + "host { name: \"r3\" @robot: 3 }\n"), "host[2].robot[0]",
+       "expected the id of a robot in this scenario, got 3"},
+      {"HostRobotTwice", Valid(kHosts + "host { name: \"r3\" @robot: 2 }\n"), "host[2].robot[0]",
+       "expected each robot on one host, got robot 2 on \"r2\" and \"r3\""},
+      {"HostNoBaseStation", "@" + Valid("host { name: \"r1\" robot: 1 robot: 2 }\n"), "host",
+       "expected exactly one host with base_station: true"},
+      {"HostRobotUnplaced", "@" + Valid("host { name: \"base\" base_station: true robot: 1 }\n"),
+       "host", "expected every robot placed on a host, got robot 2 on none"},
+
+      // Network faults.
+      {"PartitionWithoutHosts",
+       Valid("fault { at_s: 0.5 @partition { host: \"r2\" duration_s: 1 } }\n"),
+       "fault[0].partition", "a network fault needs hosts"},
+      {"PartitionUnknownHost",
+       Valid(kHosts + "fault { at_s: 0.5 partition { @host: \"r9\" duration_s: 1 } }\n"),
+       "fault[0].partition.host[0]", "expected the name of a host in this scenario, got \"r9\""},
+      {"PartitionOfEveryHost",
+       Valid(kHosts +
+             "fault { at_s: 0.5 @partition { host: \"r2\" host: \"base\" duration_s: 1 } }\n"),
+       "fault[0].partition.host", "expected a proper subset of the hosts"},
+      {"PartitionDurationZero",
+       Valid(kHosts + "fault { at_s: 0.5 partition { host: \"r2\" @duration_s: 0 } }\n"),
+       "fault[0].partition.duration_s", "expected a duration > 0, got 0"},
+      {"LossPercentAbove100", Valid(kHosts + "fault { at_s: 0.5 packet_loss { @percent: 101 } }\n"),
+       "fault[0].packet_loss.percent", "expected a percentage in (0, 100], got 101"},
+      {"HostDownOfBaseStation",
+       Valid(kHosts + "fault { at_s: 0.5 host_down { @host: \"base\" } }\n"),
+       "fault[0].host_down.host", "expected a robot host (the base station runs the plant)"},
+      {"HostDownRestartBeforeDown",
+       Valid(kHosts + "fault { at_s: 0.5 host_down { host: \"r2\" @restart_at_s: 0.2 } }\n"),
+       "fault[0].host_down.restart_at_s",
+       "expected a time in (at_s = 0.5, duration_s = 1] s, got 0.2 s"},
   };
 }
 

@@ -150,7 +150,10 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   ValidateInitialClearance(root, scenario.robots, scenario.world);
   scenario.sensor = ResolveSensor(root, message);
   scenario.dds = ResolveDds(root, message);
-  scenario.faults = ResolveFaults(root, message, scenario.robots, scenario.duration_s);
+  scenario.hosts = ResolveHosts(root, message, scenario.robots);
+  scenario.supervisor = ResolveSupervisor(message);
+  scenario.faults =
+      ResolveFaults(root, message, scenario.robots, scenario.hosts, scenario.duration_s);
   return scenario;
 }
 

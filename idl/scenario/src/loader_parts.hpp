@@ -217,7 +217,12 @@ void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& 
                               const physics::BulletConfig& world);
 physics::SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario);
 DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario);
+// loader_hosts.cpp
+std::vector<HostConfig> ResolveHosts(const Node& root, const proto::Scenario& scenario,
+                                     const std::vector<RobotConfig>& robots);
+SupervisorConfig ResolveSupervisor(const proto::Scenario& scenario);
 std::vector<Fault> ResolveFaults(const Node& root, const proto::Scenario& scenario,
-                                 const std::vector<RobotConfig>& robots, double duration_s);
+                                 const std::vector<RobotConfig>& robots,
+                                 const std::vector<HostConfig>& hosts, double duration_s);
 
 }  // namespace convoy::scenario::loader

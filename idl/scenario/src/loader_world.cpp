@@ -1,12 +1,12 @@
 // The world's blocks of a scenario, each resolved from its protobuf message and checked at its
 // position in the text: the plant process, the world (physics, checked by physics's own
-// Validate()), the robots' initial clearance, the sensor, DDS and the scripted faults.
+// Validate()), the robots' initial clearance, the sensor and DDS (the hosts and faults: loader_hosts.cpp).
 #include "loader_parts.hpp"
 
 namespace convoy::scenario::loader {
 
 // ---------------------------------------------------------------------------------------------
-// Plant, world, sensor, DDS, faults
+// Plant, world, sensor, DDS
 
 PlantConfig ResolvePlant(const Node& root, const proto::Scenario& scenario) {
   const Node node = root.Child("plant");
@@ -118,65 +118,6 @@ DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario) {
   return dds;
 }
 
-std::vector<Fault> ResolveFaults(const Node& root, const proto::Scenario& scenario,
-                                 const std::vector<RobotConfig>& robots, double duration_s) {
-  auto known = [&](int id) {
-    for (const RobotConfig& robot : robots) {
-      if (robot.id == id) return true;
-    }
-    return false;
-  };
-  int root_id = 0;
-  for (const RobotConfig& robot : robots) {
-    if (robot.IsRoot()) root_id = robot.id;
-  }
-  std::vector<Fault> faults;
-  for (int i = 0; i < scenario.fault_size(); ++i) {
-    const proto::Fault& m = scenario.fault(i);
-    const Node node = root.Child("fault", i);
-    if (!(m.at_s() >= 0.0 && m.at_s() <= duration_s)) {
-      node.Fail("at_s", "expected a time in [0, duration_s = " + Number(duration_s) + "] s, got " +
-                            Number(m.at_s()) + " s");
-    }
-    Fault fault;
-    fault.at_s = m.at_s();
-    auto require_known = [&](const Node& where, std::string_view field, int id) {
-      if (!known(id)) {
-        where.Fail(field, "expected the id of a robot in this scenario, got " + std::to_string(id));
-      }
-    };
-    switch (m.action_case()) {
-      case proto::Fault::kKillAgent:
-        require_known(node, "kill_agent", m.kill_agent());
-        if (m.kill_agent() == root_id) {
-          node.Fail("kill_agent", "killing the root leader (robot " + std::to_string(root_id) +
-                                      ") is not supported yet: expected a follower's id, got " +
-                                      std::to_string(root_id));
-        }
-        fault.kind = Fault::Kind::kKill;
-        fault.robot_id = m.kill_agent();
-        break;
-      case proto::Fault::kStopAgent: {
-        const Node stop = node.Child("stop_agent");
-        require_known(stop, "robot_id", m.stop_agent().robot_id());
-        RequirePositive(stop, "duration_s", m.stop_agent().duration_s(), "a duration");
-        fault.kind = Fault::Kind::kStop;
-        fault.robot_id = m.stop_agent().robot_id();
-        fault.duration_s = m.stop_agent().duration_s();
-        break;
-      }
-      case proto::Fault::kRestartAgent:
-        require_known(node, "restart_agent", m.restart_agent());
-        fault.kind = Fault::Kind::kRestart;
-        fault.robot_id = m.restart_agent();
-        break;
-      case proto::Fault::ACTION_NOT_SET:
-        node.FailHere("expected one of kill_agent, stop_agent or restart_agent, got none");
-    }
-    faults.push_back(fault);
-  }
-  return faults;
-}
 
 // Robots are cylinders of plant.robot_radius_m: none may start inside another or an obstacle.
 void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& robots,

@@ -117,3 +117,30 @@ control::ControllerParams FollowerParams(const Scenario& scenario, const RobotCo
 }
 
 }  // namespace convoy::scenario
+
+namespace convoy::scenario {
+
+const HostConfig* Scenario::HostOfRobot(int robot_id) const {
+  for (const HostConfig& host : hosts) {
+    for (int id : host.robot_ids) {
+      if (id == robot_id) return &host;
+    }
+  }
+  return nullptr;
+}
+
+const HostConfig* Scenario::BaseStation() const {
+  for (const HostConfig& host : hosts) {
+    if (host.base_station) return &host;
+  }
+  return nullptr;
+}
+
+bool Scenario::HasNetworkFaults() const {
+  for (const Fault& fault : faults) {
+    if (fault.IsNetwork()) return true;
+  }
+  return false;
+}
+
+}  // namespace convoy::scenario

@@ -1,9 +1,13 @@
 #pragma once
-// The scenario's scripted faults (kill_agent, stop_agent for a duration, restart_agent) as a
-// time-ordered list of actions on agents, due at sim times. Pure: no process, no clock. Used by
-// `convoy launch` (which signals the agent processes) and `convoy sim` (which marks the robots
-// lost and present in its formation plan).
+// The scenario's scripted faults as a time-ordered list of actions. Pure: no process, no
+// network, no clock. Used by `convoy launch` (which signals processes and sets network rules)
+// and `convoy sim` (which marks robots lost and present in its formation plan).
+//
+// Two clocks: process faults (agents, the supervisor) are due at sim times; network faults
+// (partition, packet_loss, host_down) at the launcher's wall clock since tick 0, because a
+// partitioned plant may not be able to tell the launcher its sim time (scenario.proto, Fault).
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "convoy/scenario/scenario.hpp"
@@ -11,34 +15,54 @@
 namespace convoy::launcher {
 
 struct FaultAction {
-  // kStop and kContinue come in pairs: a stop_agent of duration D is a kStop at at_s and a
-  // kContinue at at_s + D.
-  enum class Kind { kKill, kStop, kContinue, kRestart };
+  // Paired kinds: a fault with a duration is its start at at_s and its end at at_s + duration_s
+  // (kStop/kContinue, kStopSupervisor/kContinueSupervisor, kPartition/kHeal, kLoss/kLossEnd,
+  // kHostDown/kHostUp when it restarts).
+  enum class Kind {
+    kKill,
+    kStop,
+    kContinue,
+    kRestart,  // an agent
+    kKillSupervisor,
+    kStopSupervisor,
+    kContinueSupervisor,  // the primary supervisor
+    kPartition,
+    kHeal,
+    kLoss,
+    kLossEnd,
+    kHostDown,
+    kHostUp,  // hosts
+  };
   Kind kind = Kind::kKill;
-  int robot_id = 0;
-  double at_s = 0.0;            // sim time it is due at
-  double fault_at_s = 0.0;      // the scripted fault's at_s (for a kContinue: its stop's)
-  double duration_s = 0.0;      // kStop, kContinue: how long the stop lasts; 0 otherwise
-  std::size_t fault_index = 0;  // the fault's position in the scenario (a kContinue: its stop's)
+  int robot_id = 0;                // agent kinds
+  std::vector<std::string> hosts;  // host kinds (kLoss, kLossEnd: empty = every host)
+  double loss_percent = 0.0;       // kLoss
+  double at_s = 0.0;               // due at: sim time, or wall time since tick 0 (on_wall_clock)
+  bool on_wall_clock = false;      // a network fault's action
+  double fault_at_s = 0.0;         // the scripted fault's at_s (for an end: its start's)
+  double duration_s = 0.0;         // paired kinds: how long the fault lasts; 0 otherwise
+  std::size_t fault_index = 0;     // the fault's position in the scenario
 
   // A kill or a stop takes the robot out of the convoy; a restart or a continue brings it back.
   bool TakesRobotOut() const { return kind == Kind::kKill || kind == Kind::kStop; }
+  bool IsAgentAction() const { return kind <= Kind::kRestart; }
 };
 
 class FaultSchedule {
  public:
   explicit FaultSchedule(const std::vector<scenario::Fault>& faults);
 
-  // Pops every action due by `sim_time_s` (at_s <= sim_time_s), in schedule order: by time,
-  // ties in file order (a stop's continue counts as written right after its stop).
-  std::vector<FaultAction> Due(double sim_time_s);
+  // Pops every action due (at_s <= the time of its clock) in schedule order: by time, ties in
+  // file order (a fault's end counts as written right after its start). wall_s < 0: the wall
+  // clock has not started (no tick 0 yet), so no network action is due.
+  std::vector<FaultAction> Due(double sim_time_s, double wall_s = -1.0);
 
   const std::vector<FaultAction>& actions() const { return actions_; }  // the whole schedule
-  bool done() const { return next_ == actions_.size(); }
+  bool done() const;
 
  private:
   std::vector<FaultAction> actions_;
-  std::size_t next_ = 0;
+  std::vector<bool> popped_;
 };
 
 }  // namespace convoy::launcher

@@ -24,6 +24,12 @@ struct LaunchOptions {
   double timeout_s = 0.0;           // wall-clock limit; 0: 60 s + 1 s per robot + 20 x the duration
   bool quiet = false;
   bool record = true;  // start convoy-record (DIR/run.record); false: no record
+  // Where the scenario's hosts run. "": everything on this host, as one (the hosts are only
+  // names). "netns": each host in its own network namespace on this machine (root only).
+  std::string hosts;
+  // Run only this host's share of the scenario (a real multi-machine run: the same file on
+  // every machine). Empty: every host's.
+  std::string host;
 
   // Throws std::invalid_argument ("--mode: expected lockstep or realtime, got x").
   void Validate() const;

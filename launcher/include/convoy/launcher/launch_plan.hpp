@@ -16,6 +16,7 @@
 //               whatever the profile says (--discovery-server overrides the profile's list).
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <variant>
 #include <vector>
@@ -49,11 +50,26 @@ using ProcessCommandLine =
                  recorder::RecorderCommandLine, agents::AgentCommandLine,
                  plant_app::PlantCommandLine>;
 
+// Where the scenario's hosts are (LaunchOptions hosts and host).
+struct HostNetwork {
+  enum class Mode {
+    kOneHost,    // every process here, as one host (host blocks are only names)
+    kNetns,      // every host here, each in its network namespace (convoy/launcher/netns.hpp)
+    kOneOfMany,  // only one host's processes here (--host NAME), the others on other machines
+  };
+  Mode mode = Mode::kOneHost;
+  // kNetns, kOneOfMany: the base station's address, where the discovery server listens.
+  std::string base_address;
+  std::map<std::string, std::string> netns_path;  // kNetns: host name -> /run/netns/...
+  std::string only_host;                          // kOneOfMany
+};
+
 struct PlannedProcess {
   ProcessKind kind = ProcessKind::kAgent;
   std::string name;            // "plant", "supervisor", "agent 5", "discovery server", "recorder"
   int robot_id = 0;            // agents only
-  std::string host = "local";  // where it runs; a launch runs everything locally for now
+  std::string host = "local";  // the scenario's host it runs on; "local" without hosts
+  std::string netns_path;      // --hosts netns: the namespace it joins before its exec
   std::filesystem::path executable;
   ProcessCommandLine command_line;
   std::filesystem::path log_file;  // its stdout and stderr
@@ -89,7 +105,15 @@ struct LaunchPlan {
 // The plan of `convoy launch` for a loaded scenario and validated options, on `domain_id` (the
 // launcher claims it host-wide first). Throws std::invalid_argument for a scenario given as a
 // struct whose dds.discovery_server is not "host:port" (LoadScenario never makes one).
+//
+// Hosts (`network`): kNetns always uses a discovery server of the launch's own on the base
+// station's address, port 11811, and the UDP-only client profile (shared memory would cross
+// the namespaces); kOneOfMany uses the scenario's dds.discovery_server, else one at the base
+// station's address (port 11811) that the base station's launch starts, and starts only
+// network.only_host's processes. Throws std::invalid_argument if kOneOfMany has no address to
+// find the server at.
 LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOptions& options,
-                          const LaunchPaths& paths, std::uint32_t domain_id);
+                          const LaunchPaths& paths, std::uint32_t domain_id,
+                          const HostNetwork& network = {});
 
 }  // namespace convoy::launcher

@@ -93,11 +93,43 @@ struct DdsConfig {
 };
 
 struct Fault {
-  enum class Kind { kKill, kStop, kRestart };
+  enum class Kind {
+    kKill,
+    kStop,
+    kRestart,  // an agent (robot_id)
+    kKillSupervisor,
+    kStopSupervisor,  // the (primary) supervisor
+    kPartition,
+    kPacketLoss,
+    kHostDown,  // network faults: hosts, need --hosts netns
+  };
   Kind kind = Kind::kKill;
+  // Sim time for the process faults; for the network faults (IsNetwork()) the launcher's wall
+  // clock since tick 0.
   double at_s = 0.0;
-  int robot_id = 0;
-  double duration_s = 0.0;  // kStop only
+  int robot_id = 0;         // kKill, kStop, kRestart
+  double duration_s = 0.0;  // kStop, kStopSupervisor, kPartition; kPacketLoss: 0 = to the end
+  std::vector<std::string> hosts;      // kPartition; kPacketLoss (empty: all); kHostDown (one)
+  double loss_percent = 0.0;           // kPacketLoss, in (0, 100]
+  std::optional<double> restart_at_s;  // kHostDown: when its processes start again
+
+  bool IsNetwork() const {
+    return kind == Kind::kPartition || kind == Kind::kPacketLoss || kind == Kind::kHostDown;
+  }
+};
+
+// A host of a distributed launch (scenario.proto, Host). Its name is at most this long (it is
+// part of network-namespace and interface names).
+inline constexpr std::size_t kMaxHostNameLength = 12;
+struct HostConfig {
+  std::string name;
+  std::vector<int> robot_ids;  // the agents placed here
+  bool base_station = false;   // plant, supervisors, recorder, discovery server
+  std::string address;         // IPv4 on a real network; empty if the file gives none
+};
+
+struct SupervisorConfig {
+  bool standby = false;  // run a standby supervisor beside the primary
 };
 
 struct Scenario {
@@ -115,6 +147,14 @@ struct Scenario {
   physics::SensorConfig sensor;  // the pose sensor's, validated by SensorConfig::Validate()
   DdsConfig dds;
   std::vector<Fault> faults;  // in file order
+  // Empty: everything on one host. Otherwise one base station and every robot placed once.
+  std::vector<HostConfig> hosts;
+  SupervisorConfig supervisor;
+
+  // The host a robot's agent runs on, and the base station; nullptr without hosts.
+  const HostConfig* HostOfRobot(int robot_id) const;
+  const HostConfig* BaseStation() const;
+  bool HasNetworkFaults() const;
 
   // The number of control steps, duration_s / step_s rounded.
   long StepCount() const;
