@@ -1,10 +1,11 @@
 # Tests: one subfolder per area, each owning its CMakeLists.txt. Labels: unit, property,
-# integration (multi-process, own DDS domain, hard timeout), bench (not run by default).
+# integration (multi-process, own DDS domain, hard timeout), distributed (--hosts netns: root,
+# network namespaces and faults), bench (not run by default).
 include(GoogleTest)
 add_subdirectory(support)
 # One folder per area, in the layer order of the code they test.
 foreach(area layout purity control physics domain scenario record dds supervisor
-             plant_app agents_app supervisor_app recorder sim launcher report integration
+             plant_app agents_app supervisor_app recorder sim launcher report integration distributed
              bench)
   add_subdirectory(${area})
 endforeach()

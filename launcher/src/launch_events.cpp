@@ -36,7 +36,9 @@ void LaunchRun::ReapChildren() {
 
 void LaunchRun::OnExit(Child& child, int wait_status) {
   const std::string how = DescribeExit(wait_status);
-  const std::string log = child.planned->log_file.string();
+  // "see LOG", and what the child said last if it failed: the cause, not only an exit status.
+  const std::string log = child.planned->log_file.string() +
+                          (ExitedCleanly(wait_status) ? "" : LogTail(child.planned->log_file));
   switch (child.planned->kind) {
     case ProcessKind::kPlant:
       if (ExitedCleanly(wait_status)) {

@@ -201,7 +201,7 @@ void LaunchRun::StopAll() {
                  stopped.wait_status && !ExitedCleanly(*stopped.wait_status)) {
         Report("the recorder ended with " + DescribeExit(*stopped.wait_status) + ": " +
                (fs::path(options_.out_dir) / "run.record").string() + " may be incomplete; see " +
-               child.planned->log_file.string());
+               child.planned->log_file.string() + LogTail(child.planned->log_file));
       }
     }
   }

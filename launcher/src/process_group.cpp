@@ -10,6 +10,8 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
+#include <fstream>
 #include <thread>
 
 namespace convoy::launcher {
@@ -30,6 +32,21 @@ std::string DescribeExit(int wait_status) {
            strsignal(WTERMSIG(wait_status)) + ")";
   }
   return "status " + std::to_string(wait_status);
+}
+
+// The last `count` non-empty lines of a child's log (its stderr: the cause of its death, e.g.
+// "cannot write DIR/ticks.csv: No space left on device"), indented for a report; "" if none.
+std::string LogTail(const std::filesystem::path& log_file, std::size_t count) {
+  std::ifstream log(log_file);
+  std::deque<std::string> lines;
+  for (std::string line; std::getline(log, line);) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    lines.push_back(line);
+    if (lines.size() > count) lines.pop_front();
+  }
+  std::string tail;
+  for (const std::string& line : lines) tail += "\n    " + line;
+  return tail.empty() ? tail : "; its log ends:" + tail;
 }
 
 bool ExitedCleanly(int wait_status) {

@@ -17,6 +17,10 @@ namespace convoy::launcher {
 
 // How a child ended, in words: "exit status 1", "killed by signal 9 (Killed)".
 std::string DescribeExit(int wait_status);
+// The last `count` non-empty lines of a child's log (its stderr: the cause of its death, e.g.
+// "cannot write DIR/ticks.csv: No space left on device") as "; its log ends:" and the lines
+// indented; "" for an empty log.
+std::string LogTail(const std::filesystem::path& log_file, std::size_t count = 3);
 // It exited by itself with status 0.
 bool ExitedCleanly(int wait_status);
 
