@@ -176,6 +176,8 @@ TEST(ScenarioDefaults, AbsentBlocksAreThePapersValues) {
   ExpectVec3Eq(c.follower_observer.w, Vec3::Constant(60));
   ExpectVec3Eq(c.leader_observer.z, Vec3::Constant(2));
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kLockstep);
+  EXPECT_DOUBLE_EQ(s.plant.lockstep_deadline_ms, 100);
+  EXPECT_DOUBLE_EQ(s.plant.torque_timeout_ms, 100);
   EXPECT_DOUBLE_EQ(s.world.gravity_mps2, 9.81);
   EXPECT_DOUBLE_EQ(s.world.robot_radius_m, 0.15);
   EXPECT_DOUBLE_EQ(s.world.robot_height_m, 0.1);
@@ -218,7 +220,8 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
       Text("robot { id: 1 initial_pose {} }\n"
            "robot { id: 2 leader_id: 1 initial_pose { x_m: 1 } }\n"
            "robot { id: 3 leader_id: 2 initial_pose { x_m: 2 } }\n",
-           "plant { mode: REAL_TIME lockstep_deadline_ms: 20 viscous_friction_n_s_per_m: 0.5\n"
+           "plant { mode: REAL_TIME lockstep_deadline_ms: 20 torque_timeout_ms: 250\n"
+           "  viscous_friction_n_s_per_m: 0.5\n"
            "  coulomb_friction_n: 0.1 angular_viscous_friction_nm_s_per_rad: 0.01\n"
            "  angular_coulomb_friction_nm: 0.002 gravity_mps2: 9.8\n"
            "  robot_radius_m: 0.12 robot_height_m: 0.2 }\n"
@@ -236,6 +239,7 @@ TEST(ScenarioWorld, PlantPlatformsObstaclesSensorDdsAndFaultsLoad) {
       "world.pbtxt");
   EXPECT_EQ(s.plant.mode, PlantConfig::Mode::kRealTime);
   EXPECT_DOUBLE_EQ(s.plant.lockstep_deadline_ms, 20);
+  EXPECT_DOUBLE_EQ(s.plant.torque_timeout_ms, 250);
   EXPECT_DOUBLE_EQ(s.world.viscous_friction_n_s_per_m, 0.5);
   EXPECT_DOUBLE_EQ(s.world.coulomb_friction_n, 0.1);
   EXPECT_DOUBLE_EQ(s.world.angular_viscous_friction_nm_s_per_rad, 0.01);

@@ -233,6 +233,10 @@ std::vector<RejectionCase> Cases() {
       // Plant, world, sensor, DDS.
       {"PlantDeadlineZero", Valid("plant { @lockstep_deadline_ms: 0 }\n"),
        "plant.lockstep_deadline_ms", "expected a deadline > 0, got 0"},
+      {"PlantTorqueTimeoutZero", Valid("plant { @torque_timeout_ms: 0 }\n"),
+       "plant.torque_timeout_ms", "expected a torque timeout > 0, got 0"},
+      {"PlantTorqueTimeoutNegative", Valid("plant {\n  @torque_timeout_ms: -5 }\n"),
+       "plant.torque_timeout_ms", "expected a torque timeout > 0, got -5"},
       {"PlantFrictionNegative", Valid("plant { @viscous_friction_n_s_per_m: -0.1 }\n"),
        "plant.viscous_friction_n_s_per_m", "expected a friction coefficient >= 0, got -0.1"},
       {"PlantGravityNegative", Valid("plant { @gravity_mps2: -9.81 }\n"), "plant.gravity_mps2",

@@ -26,6 +26,10 @@ PlantConfig ResolvePlant(const Node& root, const proto::Scenario& scenario) {
     RequirePositive(node, "lockstep_deadline_ms", m.lockstep_deadline_ms(), "a deadline");
     plant.lockstep_deadline_ms = m.lockstep_deadline_ms();
   }
+  if (m.has_torque_timeout_ms()) {
+    RequirePositive(node, "torque_timeout_ms", m.torque_timeout_ms(), "a torque timeout");
+    plant.torque_timeout_ms = m.torque_timeout_ms();
+  }
   return plant;
 }
 

@@ -79,6 +79,8 @@ struct PlantConfig {
   enum class Mode { kLockstep, kRealTime };
   Mode mode = Mode::kLockstep;
   double lockstep_deadline_ms = 100.0;
+  // Real time: a robot whose latest torque answer is older than this gets zero wheel torque.
+  double torque_timeout_ms = 100.0;
 };
 
 struct DdsConfig {
