@@ -4,6 +4,7 @@
 # plant of a scenario.
 add_library(convoy_run
   src/metrics.cpp
+  src/output_file.cpp
   src/plant_setup.cpp
   src/record_sink.cpp
   src/run_account.cpp

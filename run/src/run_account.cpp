@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <utility>
 
 namespace convoy::run {
@@ -69,7 +70,8 @@ void RunAccount::EndTick(double t_end_s) {
 }
 
 RunSummary RunAccount::Finish(std::int64_t ticks, double wall_s,
-                              std::optional<domain::RecordingSummary> recording) {
+                              std::optional<domain::RecordingSummary> recording,
+                              std::vector<std::string>* sink_errors) {
   RunSummary summary;
   summary.scenario = scenario_.name;
   summary.mode = mode_;
@@ -81,7 +83,17 @@ RunSummary RunAccount::Finish(std::int64_t ticks, double wall_s,
   summary.wall_s = wall_s;
   for (const RobotMetrics& m : metrics_) summary.per_robot.push_back(m.Summary());
   summary.events = events_;
-  for (RunSink* sink : sinks_) sink->OnFinish(summary);
+  for (RunSink* sink : sinks_) {
+    if (sink_errors == nullptr) {
+      sink->OnFinish(summary);
+      continue;
+    }
+    try {
+      sink->OnFinish(summary);
+    } catch (const std::exception& e) {
+      sink_errors->push_back(e.what());
+    }
+  }
   summary.recording = std::move(recording);
   return summary;
 }

@@ -2,12 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+
+#include "convoy/run/output_file.hpp"
 
 namespace convoy::run {
 namespace {
@@ -122,10 +123,13 @@ std::string SummaryJson(const RunSummary& summary) {
 }
 
 void WriteSummaryJson(const RunSummary& summary, const std::filesystem::path& path) {
-  std::ofstream out(path);
-  out << SummaryJson(summary);
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  WriteTextFile(path, SummaryJson(summary));
+}
+
+void WriteSummaryTable(const RunSummary& summary, const std::filesystem::path& path) {
+  std::ostringstream table;
+  PrintSummaryTable(summary, table);
+  WriteTextFile(path, table.str());
 }
 
 void PrintSummaryTable(const RunSummary& summary, std::ostream& out) {

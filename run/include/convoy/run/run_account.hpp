@@ -50,10 +50,12 @@ class RunAccount {
   void EndTick(double t_end_s);
 
   // Finishes the sinks and returns the summary (recording as given: the caller knows who
-  // recorded the run). Call once.
+  // recorded the run). Call once. A sink that cannot write what it holds throws
+  // std::runtime_error, which Finish lets through; with `sink_errors`, each such message is
+  // appended there instead, every sink is finished and the summary is still returned.
   RunSummary Finish(std::int64_t ticks, double wall_s,
-                    std::optional<domain::RecordingSummary> recording);
-
+                    std::optional<domain::RecordingSummary> recording,
+                    std::vector<std::string>* sink_errors = nullptr);
 
  private:
   const scenario::Scenario& scenario_;

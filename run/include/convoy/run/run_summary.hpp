@@ -33,9 +33,11 @@ struct RunSummary {
 };
 
 // Writes summary.json (numbers with 17 significant digits, null where a figure does not apply).
-// Throws std::runtime_error naming the path when it cannot be written.
+// Throws std::runtime_error naming the path and the cause (errno text) when it cannot be written.
 void WriteSummaryJson(const RunSummary& summary, const std::filesystem::path& path);
 std::string SummaryJson(const RunSummary& summary);
 void PrintSummaryTable(const RunSummary& summary, std::ostream& out);
+// PrintSummaryTable into `path` (summary.txt); throws as WriteSummaryJson.
+void WriteSummaryTable(const RunSummary& summary, const std::filesystem::path& path);
 
 }  // namespace convoy::run
