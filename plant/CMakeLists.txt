@@ -7,6 +7,8 @@ add_library(convoy_plant_app
   src/plant_command_line.cpp
   src/plant_edge.cpp
   src/plant_loop.cpp
+  src/plant_realtime.cpp
+  src/realtime_pacer.cpp
 )
 add_library(convoy::plant_app ALIAS convoy_plant_app)
 target_include_directories(convoy_plant_app PUBLIC

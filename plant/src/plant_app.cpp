@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -51,6 +50,11 @@ void PlantAppConfig::Validate() const {
     throw std::invalid_argument("plant: expected a retry period > 0 ms, got " +
                                 std::to_string(retry_ms));
   }
+  if (!(scenario.plant.torque_timeout_ms > 0.0) ||
+      !std::isfinite(scenario.plant.torque_timeout_ms)) {
+    throw std::invalid_argument("plant: expected plant.torque_timeout_ms > 0, got " +
+                                std::to_string(scenario.plant.torque_timeout_ms));
+  }
   if (!(scenario.plant.lockstep_deadline_ms > 0.0)) {
     throw std::invalid_argument("plant: expected plant.lockstep_deadline_ms > 0, got " +
                                 std::to_string(scenario.plant.lockstep_deadline_ms));
@@ -68,7 +72,8 @@ PlantApp::~PlantApp() = default;
 
 void PlantApp::Stop(int exit_code) noexcept {
   int expected = -1;
-  stop_code_.compare_exchange_strong(expected, exit_code < 0 ? domain::ExitCode::kInterrupted : exit_code);
+  stop_code_.compare_exchange_strong(expected,
+                                     exit_code < 0 ? domain::ExitCode::kInterrupted : exit_code);
 }
 
 int PlantApp::Run() {
@@ -102,11 +107,6 @@ int PlantApp::Run() {
     } else {
       s.round_trips_us.reserve(ticks);
     }
-    if (!config_.out_dir.empty()) {
-      std::filesystem::create_directories(config_.out_dir);
-      s.csv = std::make_unique<run::TickCsvWriter>(config_.out_dir / "ticks.csv");
-      s.account.AddSink(*s.csv);
-    }
     if (!config_.quiet) {
       s.progress = std::make_unique<run::ProgressLine>("convoy-plant:", scenario.duration_s,
                                                        [&s] { return s.misses().total(); });
@@ -118,15 +118,26 @@ int PlantApp::Run() {
     return domain::ExitCode::kRunFailed;
   }
   Impl& s = *impl;
+  // The outputs after the edge: a file that cannot be created is also an io_error event.
+  if (!config_.out_dir.empty()) {
+    try {
+      std::filesystem::create_directories(config_.out_dir);
+      s.csv = std::make_unique<run::TickCsvWriter>(config_.out_dir / "ticks.csv");
+      s.account.AddSink(*s.csv);
+    } catch (const std::exception& e) {
+      s.IoError(0, e.what());
+      error_ = s.io_error;
+      s.edge->DeliverEvents(std::chrono::seconds(1));
+      return domain::ExitCode::kRunFailed;
+    }
+  }
 
   const auto run_start = Clock::now();
   Clock::time_point first_step{};  // when tick 0 was answered (after discovery and startup)
   std::uint64_t k = 0;
   int result = domain::ExitCode::kOk;
   auto last_status = run_start;
-  const Clock::duration period =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt_s));
-  Clock::time_point rt_origin{}, previous_start{};
+  Clock::time_point previous_start{};
 
   for (; k < ticks; ++k) {
     if (stop_code_.load() >= 0) break;
@@ -146,19 +157,26 @@ int PlantApp::Run() {
       }
       if (k == 0) first_step = Clock::now();
       if (s.realtime) {
-        rt_origin = Clock::now();
-        previous_start = rt_origin;
+        previous_start = Clock::now();
+        s.StartRealtime(previous_start);
       }
     } else {
-      std::this_thread::sleep_until(rt_origin + static_cast<std::int64_t>(k) * period);
-      const auto start = Clock::now();
-      s.periods_ms.push_back(
-          std::chrono::duration<double, std::milli>(start - previous_start).count());
+      const std::uint64_t stalls = s.pacer->stalls();
+      const auto start = s.AwaitRealtimeTick(k, stamp_ns);
+      if (s.pacer->stalls() == stalls) {  // a stalled tick's period is the stall, counted apart
+        s.periods_ms.push_back(
+            std::chrono::duration<double, std::milli>(start - previous_start).count());
+      }
       previous_start = start;
-      s.RealtimeTick(k, t_s, stamp_ns);
+      s.RealtimeTick(k, t_s, stamp_ns, start);
     }
     s.AccountReceivedEvents();
     s.account.EndTick(t_s + dt_s);
+    if (s.csv && !s.csv->ok()) {  // ticks.csv cannot be written (e.g. the disk is full): stop
+      s.IoError(StampNs(t_s + dt_s), s.csv->error());
+      ++k;  // this tick was stepped
+      break;
+    }
 
     const auto now = Clock::now();
     const double wall_s = std::chrono::duration<double>(now - first_step).count();
@@ -181,7 +199,12 @@ int PlantApp::Run() {
 
   const int stop_code = stop_code_.load();
   const std::int64_t end_stamp_ns = StampNs(static_cast<double>(k) * dt_s);
-  if (stop_code >= 0 && k < ticks) {
+  if (s.realtime) s.EndTorqueTimeouts(end_stamp_ns);
+  if (!s.io_error.empty()) {
+    s.Event(end_stamp_ns, EventKind::kPlantStopped, 0,
+            "stopped after " + std::to_string(k) + " of " + std::to_string(ticks) +
+                " ticks: " + s.io_error);
+  } else if (stop_code >= 0 && k < ticks) {
     s.Event(end_stamp_ns, EventKind::kPlantStopped, 0,
             "stopped after " + std::to_string(k) + " of " + std::to_string(ticks) + " ticks");
   }
@@ -202,18 +225,26 @@ int PlantApp::Run() {
   }
   s.AccountReceivedEvents();
 
-  try {
-    summary_ = s.account.Finish(static_cast<std::int64_t>(k), wall_s, std::move(recording));
-    if (!config_.out_dir.empty()) {
+  // Every output is tried (summary.json may still be written when ticks.csv was not); each
+  // failure is an io_error event with its cause.
+  std::vector<std::string> sink_errors;  // ticks.csv could not write what it held
+  summary_ =
+      s.account.Finish(static_cast<std::int64_t>(k), wall_s, std::move(recording), &sink_errors);
+  for (const std::string& cause : sink_errors) s.IoError(end_stamp_ns, cause);
+  if (!config_.out_dir.empty()) {
+    try {
       run::WriteSummaryJson(summary_, config_.out_dir / "summary.json");
-      const std::filesystem::path txt = config_.out_dir / "summary.txt";
-      std::ofstream table(txt);
-      run::PrintSummaryTable(summary_, table);
-      table.flush();
-      if (!table) throw std::runtime_error("cannot write " + txt.string());
+    } catch (const std::exception& e) {
+      s.IoError(end_stamp_ns, e.what());
     }
-  } catch (const std::exception& e) {
-    error_ = std::string("writing the summary: ") + e.what();
+    try {
+      run::WriteSummaryTable(summary_, config_.out_dir / "summary.txt");
+    } catch (const std::exception& e) {
+      s.IoError(end_stamp_ns, e.what());
+    }
+  }
+  if (!s.io_error.empty()) {
+    error_ = s.io_error;
     result = domain::ExitCode::kRunFailed;
   }
   // The run is over (and the summary written): say so a few times, the status is best effort.

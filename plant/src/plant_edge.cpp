@@ -24,6 +24,7 @@ Mailbox::Mailbox(std::size_t robots, LockstepScheduler::Config scheduler_config)
       answer(robots),
       latest(robots),
       has_latest(robots, 0),
+      latest_at(robots),
       assigned_epoch(robots, -1),
       retry_leader(robots, kNoRobot) {}
 
@@ -81,8 +82,12 @@ void PlantEdge::OnTorques(const msg::WheelTorques& sample) {
   bool complete = false;
   {
     std::lock_guard lock(mailbox_.mutex);
-    mailbox_.latest[i] = *answer;
-    mailbox_.has_latest[i] = 1;
+    // The newest tick's answer is the one in force (a reordered older one does not replace it).
+    if (mailbox_.has_latest[i] == 0 || answer->tick >= mailbox_.latest[i].tick) {
+      mailbox_.latest[i] = *answer;
+      mailbox_.has_latest[i] = 1;
+      mailbox_.latest_at[i] = std::chrono::steady_clock::now();
+    }
     if (mailbox_.scheduler.OnAnswer(i, answer->tick)) {
       mailbox_.answer[i] = *answer;
       complete = mailbox_.scheduler.Complete();
@@ -130,6 +135,11 @@ void PlantEdge::WriteEvent(const domain::RunEvent& event) {
 
 void PlantEdge::WriteStatus(const msg::PlantStatus& status) {
   status_writer_->Write(status);  // best effort: the next one supersedes a refused one
+}
+
+void PlantEdge::DeliverEvents(std::chrono::milliseconds timeout) {
+  event_writer_->WaitForMatched(1, timeout);
+  event_writer_->WaitForAcknowledgments(timeout);
 }
 
 bool PlantEdge::TakeRecordSummary(msg::RecordSummary& out) {

@@ -5,6 +5,7 @@
 // (convoy::convert) and copy it into the Mailbox under its mutex; the loop (plant_app.cpp)
 // reads the Mailbox and never waits on DDS.
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -44,8 +45,10 @@ struct Mailbox {
   std::condition_variable cv;  // notified when a tick completes or an assignment changes
   LockstepScheduler scheduler;
   std::vector<domain::TorqueAnswer> answer;  // answers of the current lockstep tick
-  std::vector<domain::TorqueAnswer> latest;  // latest valid answer, any tick (real time)
+  std::vector<domain::TorqueAnswer> latest;  // latest valid answer, newest tick (real time)
   std::vector<char> has_latest;
+  // When `latest` arrived (real time: the board-side torque timeout).
+  std::vector<std::chrono::steady_clock::time_point> latest_at;
   std::vector<std::int64_t> assigned_epoch;  // -1: none yet
   std::vector<std::size_t> retry_leader;     // whose pose to re-publish with robot i's
   std::vector<domain::RunEvent> events;      // other processes' events, not yet accounted for
@@ -66,6 +69,9 @@ class PlantEdge {
   void WritePose(const msg::Pose& pose);
   void WriteEvent(const domain::RunEvent& event);
   void WriteStatus(const msg::PlantStatus& status);
+  // Before exiting on a failure: gives the events written so far a chance to reach their
+  // readers (waits up to `timeout` for a matched reader, then as long for acknowledgments).
+  void DeliverEvents(std::chrono::milliseconds timeout);
   // The recorder's summary, once it arrived.
   bool TakeRecordSummary(msg::RecordSummary& out);
 

@@ -77,6 +77,13 @@ void PlantApp::Impl::Event(std::int64_t stamp_ns, EventKind kind, int robot_id,
   account.AddEvent(event);
 }
 
+void PlantApp::Impl::IoError(std::int64_t stamp_ns, const std::string& cause) {
+  if (std::find(io_errors.begin(), io_errors.end(), cause) != io_errors.end()) return;  // again
+  io_errors.push_back(cause);
+  if (io_error.empty()) io_error = cause;
+  if (edge) Event(stamp_ns, EventKind::kIoError, 0, cause);
+}
+
 void PlantApp::Impl::AccountReceivedEvents() {
   {
     std::lock_guard lock(mailbox.mutex);
@@ -218,30 +225,6 @@ PlantApp::Impl::WaitResult PlantApp::Impl::LockstepTick(std::uint64_t k, double 
   return WaitResult::kDone;
 }
 
-void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns) {
-  MeasureAndPublish(k, stamp_ns);
-  WritePoses();
-  {
-    std::lock_guard lock(mailbox.mutex);
-    for (std::size_t i = 0; i < n; ++i) {
-      answered[i] = mailbox.has_latest[i];
-      if (answered[i]) answers[i] = mailbox.latest[i];
-      out[i] = mailbox.scheduler.out(i) ? 1 : 0;
-    }
-  }
-  ApplyActive();
-  realtime_misses.BeginTick();
-  for (std::size_t i = 0; i < n; ++i) {
-    const bool late = !answered[i] || answers[i].tick + 1 < k;  // older than k - 1
-    realtime_misses.Count(i, out[i] == 0 && late);
-    tau[i] = answered[i] ? answers[i].tau_nm : Vec3::Zero();
-    psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
-    if (answered[i]) Account(i, t_s, answers[i]);
-  }
-  world->Step(tau, psi, scenario.step_s);
-  MissEvents(k, stamp_ns);
-}
-
 std::optional<domain::RecordingSummary> PlantApp::Impl::AwaitRecording(
     std::uint64_t ticks_done, double rtf, std::int64_t stamp_ns,
     const std::atomic<int>& stop_code) {
@@ -288,11 +271,16 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
   detail << "; retries " << mailbox.scheduler.retries() << "; rejected_nonfinite "
          << mailbox.rejected_samples.load() << "; unknown_robot " << mailbox.unknown_samples.load()
          << "; plant_nonfinite_inputs " << world->nonfinite_input_count();
-  char buffer[200];
+  char buffer[320];
   if (realtime) {
+    // The stalls are counted apart: the period of a stalled tick is not in the percentiles.
     std::snprintf(buffer, sizeof buffer,
-                  "real_time_factor %.4f; tick period p50 %.3f ms, p99 %.3f ms; ", rtf,
-                  Percentile(periods_ms, 0.50), Percentile(periods_ms, 0.99));
+                  "real_time_factor %.4f; tick period p50 %.3f ms, p99 %.3f ms; stalls %llu "
+                  "(%.3f s of wall time lost); torque_timeouts %llu; ",
+                  rtf, Percentile(periods_ms, 0.50), Percentile(periods_ms, 0.99),
+                  static_cast<unsigned long long>(pacer ? pacer->stalls() : 0),
+                  pacer ? std::chrono::duration<double>(pacer->stalled()).count() : 0.0,
+                  static_cast<unsigned long long>(torque_timeouts));
   } else {
     std::snprintf(buffer, sizeof buffer,
                   "ticks_per_s %.1f; round_trip p50 %.1f us, p99 %.1f us; startup_s %.3f; ",

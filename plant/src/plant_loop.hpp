@@ -13,6 +13,7 @@
 #include "convoy/physics/plant.hpp"
 #include "convoy/plant_app/miss_counter.hpp"
 #include "convoy/plant_app/plant_app.hpp"
+#include "convoy/plant_app/realtime_pacer.hpp"
 #include "convoy/run/run_account.hpp"
 #include "convoy/run/tick_csv.hpp"
 #include "plant_edge.hpp"
@@ -37,7 +38,12 @@ struct PlantApp::Impl {
         mailbox(n, SchedulerConfig(config_in)),
         account(scenario, config_in.summary_mode, run::ToString(config_in.plant)),
         lockstep_misses(n),
-        realtime_misses(n) {
+        realtime_misses(n),
+        torque_timeout(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double, std::milli>(scenario.plant.torque_timeout_ms))),
+        answer_at(n),
+        unpowered(n, 0),
+        unpowered_from_s(n, 0.0) {
     for (std::size_t i = 0; i < n; ++i) {
       if (scenario.robots[i].leader_id) {
         mailbox.retry_leader[i] = robots.Of(*scenario.robots[i].leader_id);
@@ -83,9 +89,24 @@ struct PlantApp::Impl {
   WaitResult LockstepTick(std::uint64_t k, double t_s, std::int64_t stamp_ns,
                           const std::atomic<int>& stop_code);
 
-  // A real-time tick: on the wall clock, the latest torques (zero-order hold); a robot whose
-  // latest answer is older than tick k - 1 (or that never answered) missed the tick.
-  void RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns);
+  // Real time (plant_realtime.cpp). After the startup tick: tick 1 is due a period after
+  // `origin`.
+  void StartRealtime(Clock::time_point origin);
+  // Sleeps until tick k is due (absolute clock) and returns when it began. A wake-up later than
+  // the pacer's stall threshold is a stall of the plant's own: one plant_stall event, the
+  // schedule restarts from now (no fast-forward) and the torque ages do not count the stall.
+  Clock::time_point AwaitRealtimeTick(std::uint64_t k, std::int64_t stamp_ns);
+  // A real-time tick begun at `now`: the latest torques (zero-order hold); a robot whose latest
+  // answer is older than tick k - 1 (or that never answered) missed the tick. A robot whose
+  // latest answer arrived longer than plant.torque_timeout_ms ago gets zero torque (its motor
+  // board timed out) until a new one arrives: one torque_timeout event per episode, at its end.
+  void RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns, Clock::time_point now);
+  // The run ends: the torque timeouts still in force are reported.
+  void EndTorqueTimeouts(std::int64_t stamp_ns);
+
+  // A run output could not be written: the cause as an io_error event (the first cause is kept
+  // in io_error: PlantApp::error(), which convoy-plant prints on stderr).
+  void IoError(std::int64_t stamp_ns, const std::string& cause);
 
   // After the last tick: says "finished" (the recorder then writes its footer) until the
   // recorder's RecordSummary arrives, at most config.recorder_wait_s or until stopped.
@@ -123,6 +144,17 @@ struct PlantApp::Impl {
   std::vector<double> periods_ms;      // real time: wall time between consecutive tick starts
   std::vector<double> round_trips_us;  // lockstep: poses written -> every answer, tick 0 excluded
   std::uint64_t unknown_leader_ticks = 0;
+
+  // Real time: the wall-clock schedule, the board-side torque timeout and its episodes.
+  std::optional<RealtimePacer> pacer;
+  const Clock::duration torque_timeout;
+  std::vector<Clock::time_point> answer_at;  // when answers[i] arrived (mailbox.latest_at)
+  std::vector<char> unpowered;               // robot i's torque timeout is in force
+  std::vector<double> unpowered_from_s;      // since this tick time
+  std::uint64_t torque_timeouts = 0;         // episodes
+
+  std::string io_error;                // the first I/O failure's cause; empty: none
+  std::vector<std::string> io_errors;  // every cause reported (each once)
 
   std::unique_ptr<PlantEdge> edge;  // last: destroyed first
 };

@@ -5,6 +5,15 @@
 // for the run from the true state and the agents' answers with run::RunAccount, as `convoy sim`
 // does. Writes summary.json, summary.txt and ticks.csv.
 //
+// Real time under faults: the board-side torque timeout (scenario plant.torque_timeout_ms: a
+// robot without fresh torques coasts on zero torque; one torque_timeout event per episode) and
+// the plant's own stalls (RealtimePacer: it resumes from now; one plant_stall event). Lockstep
+// waits for every robot that is not ROLE_OUT per its latest assignment: a robot the supervisor
+// declared lost is waited for at most until that assignment arrives (each tick at most the
+// deadline before), and again from the assignment that brings it back.
+// An output that cannot be written ends the run with kRunFailed: error() names the file and the
+// errno text, which is also an io_error event (summary.json is still tried).
+//
 // Thin DDS edge (src/plant_edge.hpp): DDS callbacks only validate samples and copy them into a
 // mailbox under a mutex and notify a condition variable; the loop waits on that condition
 // variable with a timeout, never on DDS.
@@ -57,9 +66,9 @@ class PlantApp {
   PlantApp(const PlantApp&) = delete;
   PlantApp& operator=(const PlantApp&) = delete;
 
-  // Sets up DDS, runs the whole scenario, writes the outputs. Returns domain::ExitCode::kOk, domain::ExitCode::kRunFailed
-  // (see error()), or the code given to Stop() when stopped early (the summary then holds the
-  // ticks done so far and is still written). Call once.
+  // Sets up DDS, runs the whole scenario, writes the outputs. Returns domain::ExitCode::kOk,
+  // domain::ExitCode::kRunFailed (see error()), or the code given to Stop() when stopped early (the
+  // summary then holds the ticks done so far and is still written). Call once.
   int Run();
   // Asks Run() to stop after the current tick and return `exit_code`. Thread-safe and
   // async-signal-safe (stores into a lock-free atomic); Run() notices it within retry_ms.

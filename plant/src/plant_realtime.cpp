@@ -1,0 +1,125 @@
+// The real-time plant's ticks (PlantApp::Impl, plant_loop.hpp): the absolute wall-clock
+// schedule with its stall rule (RealtimePacer), the zero-order hold of the latest torques, and
+// the board-side torque timeout.
+#include <time.h>
+
+#include <cerrno>
+#include <cstdio>
+
+#include "plant_loop.hpp"
+
+namespace convoy::plant_app {
+
+namespace {
+
+using control::Vec3;
+using domain::EventKind;
+
+// Sleeps until `t` on the monotonic clock (std::chrono::steady_clock), as an absolute time: a
+// late wake-up does not shift the next one.
+void SleepUntil(Clock::time_point t) {
+  const auto ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  if (ns <= 0) return;
+  timespec at{};
+  at.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  at.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR) {
+  }
+}
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+}  // namespace
+
+void PlantApp::Impl::StartRealtime(Clock::time_point origin) {
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(scenario.step_s));
+  pacer.emplace(RealtimePacer::ForPeriod(period));
+  pacer->Start(0, origin);  // tick 0 "due" at origin: tick 1 a period later
+}
+
+Clock::time_point PlantApp::Impl::AwaitRealtimeTick(std::uint64_t k, std::int64_t stamp_ns) {
+  SleepUntil(pacer->Due(k));
+  const Clock::time_point now = Clock::now();
+  const Clock::duration lost = pacer->Begin(k, now);
+  if (lost == Clock::duration::zero()) return now;
+  // The agents could not answer while the plant was stopped: their answers are as old as they
+  // were when it stopped, not older (the stall is the plant's, not a torque timeout).
+  {
+    std::lock_guard lock(mailbox.mutex);
+    for (Clock::time_point& at : mailbox.latest_at) at += lost;
+  }
+  char detail[200];
+  std::snprintf(detail, sizeof detail,
+                "woke %.3f s late at tick %llu: resumed from now (%.3f s of wall time lost, not "
+                "simulated); stall threshold %.3f s",
+                Seconds(lost), static_cast<unsigned long long>(k), Seconds(lost),
+                Seconds(pacer->config().stall_threshold));
+  Event(stamp_ns, EventKind::kPlantStall, 0, detail);
+  if (!config.quiet) std::fprintf(stderr, "convoy-plant: stalled: %s\n", detail);
+  return now;
+}
+
+void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns,
+                                  Clock::time_point now) {
+  MeasureAndPublish(k, stamp_ns);
+  WritePoses();
+  {
+    std::lock_guard lock(mailbox.mutex);
+    for (std::size_t i = 0; i < n; ++i) {
+      answered[i] = mailbox.has_latest[i];
+      if (answered[i]) {
+        answers[i] = mailbox.latest[i];
+        answer_at[i] = mailbox.latest_at[i];
+      }
+      out[i] = mailbox.scheduler.out(i) ? 1 : 0;
+    }
+  }
+  ApplyActive();
+  realtime_misses.BeginTick();
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool late = !answered[i] || answers[i].tick + 1 < k;  // older than k - 1
+    realtime_misses.Count(i, out[i] == 0 && late);
+    const bool timed_out = answered[i] && now - answer_at[i] > torque_timeout;
+    if (timed_out && !unpowered[i]) {
+      unpowered[i] = 1;
+      unpowered_from_s[i] = t_s;
+      ++torque_timeouts;
+      if (!config.quiet) {
+        std::fprintf(stderr,
+                     "convoy-plant: robot %d: no torques for %.0f ms at t = %.2f s: wheels "
+                     "unpowered until answers resume\n",
+                     scenario.robots[i].id, scenario.plant.torque_timeout_ms, t_s);
+      }
+    } else if (!timed_out && unpowered[i]) {
+      unpowered[i] = 0;
+      char detail[160];
+      std::snprintf(detail, sizeof detail,
+                    "no torques for %.0f ms: wheels unpowered from t = %.2f s until answers "
+                    "resumed at t = %.2f s",
+                    scenario.plant.torque_timeout_ms, unpowered_from_s[i], t_s);
+      Event(stamp_ns, EventKind::kTorqueTimeout, scenario.robots[i].id, detail);
+    }
+    tau[i] = answered[i] && !timed_out ? answers[i].tau_nm : Vec3::Zero();
+    psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
+    if (answered[i]) Account(i, t_s, answers[i]);
+  }
+  world->Step(tau, psi, scenario.step_s);
+  MissEvents(k, stamp_ns);
+}
+
+void PlantApp::Impl::EndTorqueTimeouts(std::int64_t stamp_ns) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!unpowered[i]) continue;
+    unpowered[i] = 0;
+    char detail[160];
+    std::snprintf(detail, sizeof detail,
+                  "no torques for %.0f ms: wheels unpowered from t = %.2f s until the end of the "
+                  "run",
+                  scenario.plant.torque_timeout_ms, unpowered_from_s[i]);
+    Event(stamp_ns, EventKind::kTorqueTimeout, scenario.robots[i].id, detail);
+  }
+}
+
+}  // namespace convoy::plant_app
