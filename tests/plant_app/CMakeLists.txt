@@ -3,6 +3,9 @@
 add_executable(convoy_plant_app_tests
   lockstep_scheduler_test.cpp
   plant_app_test.cpp
+  plant_faults_test.cpp
+  plant_process_faults_test.cpp
+  realtime_pacer_test.cpp
 )
 target_link_libraries(convoy_plant_app_tests PRIVATE
   convoy::plant_app convoy::dds convoy::convert convoy::launcher GTest::gtest_main
@@ -13,7 +16,7 @@ target_compile_definitions(convoy_plant_app_tests PRIVATE
 add_dependencies(convoy_plant_app_tests convoy-plant)
 convoy_strict_warnings(convoy_plant_app_tests)
 gtest_discover_tests(convoy_plant_app_tests
-  TEST_FILTER "LockstepScheduler*:RecordingFromMessage*"
+  TEST_FILTER "LockstepScheduler*:RecordingFromMessage*:RealtimePacer*:RunOutputFile*"
   PROPERTIES LABELS unit TIMEOUT 30
   DISCOVERY_TIMEOUT 30)
 gtest_discover_tests(convoy_plant_app_tests
