@@ -1,10 +1,10 @@
 #include "convoy/recorder/recorder_app.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <fstream>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -21,6 +21,7 @@
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/record/record_io.hpp"
+#include "convoy/run/output_file.hpp"
 #include "convoy/run/record_sink.hpp"
 #include "convoy/run/run_account.hpp"
 
@@ -36,6 +37,13 @@ constexpr std::int64_t kMaxPendingTicks = 256;
 
 using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
 
+// A run output the recorder could not write (the record, the ready file): the message names the
+// file and the errno text.
+class IoFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // What arrived of one tick.
 struct PendingTick {
   // Robot id -> ROLE_OUT when the tick's first sample arrived: a robot is expected (and its
@@ -47,19 +55,53 @@ struct PendingTick {
 }  // namespace
 
 struct RecorderApp::Impl {
-  Impl(const scenario::Scenario& sc, const RecorderOptions& opts)
-      : scenario(sc), options(opts), writer(opts.out_path) {
+  // The participant and the event writer first: a record that cannot be created is also an
+  // io_error event.
+  Impl(const scenario::Scenario& sc, const RecorderOptions& opts) : scenario(sc), options(opts) {
     for (const scenario::RobotConfig& robot : scenario.robots) {
       out[robot.id] = false;
       result.gaps_per_robot[robot.id] = 0;
     }
-    WriteHeader();
+    participant =
+        std::make_unique<dds::Participant>(dds::ParticipantConfigFor(options, "convoy-record"));
+    event_writer = std::make_unique<dds::Writer<msg::RunEvent>>(*participant);
+    try {
+      IoStep([&] { writer.emplace(options.out_path); });
+      pb::Record record;
+      *record.mutable_header() = run::MakeHeader(scenario, options.plant, options.mode, "measured");
+      Write(record);
+    } catch (const IoFailure& failure) {
+      ReportIoFailure(failure.what());
+      throw;
+    }
   }
 
-  void WriteHeader() {
-    pb::Record record;
-    *record.mutable_header() = run::MakeHeader(scenario, options.plant, options.mode, "measured");
-    writer.Write(record);
+  // Runs `step`, an operation on a run output; its std::runtime_error becomes an IoFailure.
+  template <typename Step>
+  static void IoStep(Step&& step) {
+    try {
+      step();
+    } catch (const IoFailure&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw IoFailure(e.what());
+    }
+  }
+
+  void Write(const pb::Record& record) {
+    IoStep([&] { writer->Write(record); });
+  }
+
+  // The cause as an io_error event (the launcher, the plant's summary.json and `convoy ctl` see
+  // it), given a moment to reach its readers before the process exits.
+  void ReportIoFailure(const std::string& cause) {
+    if (!event_writer) return;
+    const domain::RunEvent event{
+        static_cast<double>(std::max<std::int64_t>(max_tick_seen, 0)) * scenario.step_s,
+        domain::EventKind::kIoError, 0, "convoy-record: " + cause};
+    event_writer->Write(convert::ToMsg(event));
+    event_writer->WaitForMatched(1, std::chrono::seconds(1));
+    event_writer->WaitForAcknowledgments(std::chrono::seconds(1));
   }
 
   // ---- DDS threads: copy into the inbox, nothing else ----
@@ -84,8 +126,6 @@ struct RecorderApp::Impl {
   }
 
   void SetUpDds() {
-    participant =
-        std::make_unique<dds::Participant>(dds::ParticipantConfigFor(options, "convoy-record"));
     assignment_reader = MakeReader<msg::Assignment>();
     event_reader = MakeReader<msg::RunEvent>();
     status_reader = MakeReader<msg::PlantStatus>();
@@ -104,6 +144,7 @@ struct RecorderApp::Impl {
   void TearDownDds() {
     StopReading();
     summary_writer.reset();
+    event_writer.reset();
     participant.reset();
   }
 
@@ -171,7 +212,7 @@ struct RecorderApp::Impl {
     }
     pb::Record record;
     convert::ToProto(*event, record.mutable_event());
-    writer.Write(record);
+    Write(record);
     ++result.events_written;
   }
 
@@ -236,7 +277,7 @@ struct RecorderApp::Impl {
       convert::ToProto(run::RobotTickOf(t_s, answer, answer.pose, answer.leader_pose),
                        out_tick->add_robots());
     }
-    writer.Write(record);
+    Write(record);
     ++result.ticks_written;
   }
 
@@ -252,13 +293,50 @@ struct RecorderApp::Impl {
       g->set_robot_id(id);
       g->set_gaps(gaps);
     }
-    writer.Write(record);
-    writer.Close();
+    Write(record);
+    IoStep([&] { writer->Close(); });
+  }
+
+  // Run(): records until *stop or the plant's end, then the footer. Throws IoFailure when a
+  // run output cannot be written, std::runtime_error on a DDS failure.
+  RecorderResult Record(const std::atomic<bool>* stop) {
+    const auto started = Clock::now();
+    SetUpDds();
+    std::vector<Item> batch;
+    const auto grace = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(options.finish_grace_s));
+    bool ready = options.ready_file.empty();
+    while (!(stop != nullptr && stop->load())) {
+      if (!ready && torque_reader->MatchedCount() >= static_cast<int>(scenario.robots.size())) {
+        ready = true;
+        IoStep([&] { run::WriteTextFile(options.ready_file, ""); });
+      }
+      if (result.plant_finished && Clock::now() - finished_at >= grace) break;
+      {
+        std::unique_lock lock(inbox_mutex);
+        inbox_cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !inbox.empty(); });
+        batch.swap(inbox);
+      }
+      for (const Item& item : batch) {
+        std::visit([&](const auto& sample) { Handle(sample); }, item);
+      }
+      batch.clear();
+    }
+    StopReading();  // no more callbacks: drain what is left
+    for (const Item& item : inbox) {
+      std::visit([&](const auto& sample) { Handle(sample); }, item);
+    }
+    inbox.clear();
+    result.inbox_dropped = inbox_dropped.load();
+    Finish(std::chrono::duration<double>(Clock::now() - started).count());
+    result.summary_acknowledged = PublishSummary();
+    TearDownDds();
+    return result;
   }
 
   const scenario::Scenario& scenario;
   RecorderOptions options;
-  record::RecordWriter writer;
+  std::optional<record::RecordWriter> writer;
   RecorderResult result;
 
   std::mutex inbox_mutex;
@@ -272,6 +350,7 @@ struct RecorderApp::Impl {
   std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> status_reader;
   std::unique_ptr<dds::Writer<msg::RecordSummary>> summary_writer;
+  std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer;
 
   std::map<int, bool> out;  // robot id -> ROLE_OUT per its latest assignment
   std::map<int, std::int64_t> epochs;
@@ -291,38 +370,13 @@ RecorderApp::~RecorderApp() {
 
 RecorderResult RecorderApp::Run(const std::atomic<bool>* stop) {
   Impl& s = *impl_;
-  const auto started = Clock::now();
-  s.SetUpDds();
-  std::vector<Item> batch;
-  const auto grace = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(s.options.finish_grace_s));
-  bool ready = s.options.ready_file.empty();
-  while (!(stop != nullptr && stop->load())) {
-    if (!ready && s.torque_reader->MatchedCount() >= static_cast<int>(s.scenario.robots.size())) {
-      ready = true;
-      std::ofstream(s.options.ready_file).flush();
-    }
-    if (s.result.plant_finished && Clock::now() - s.finished_at >= grace) break;
-    {
-      std::unique_lock lock(s.inbox_mutex);
-      s.inbox_cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !s.inbox.empty(); });
-      batch.swap(s.inbox);
-    }
-    for (const Item& item : batch) {
-      std::visit([&](const auto& sample) { s.Handle(sample); }, item);
-    }
-    batch.clear();
+  try {
+    return s.Record(stop);
+  } catch (const IoFailure& failure) {
+    s.ReportIoFailure(failure.what());
+    s.TearDownDds();
+    throw;
   }
-  s.StopReading();  // no more callbacks: drain what is left
-  for (const Item& item : s.inbox) {
-    std::visit([&](const auto& sample) { s.Handle(sample); }, item);
-  }
-  s.inbox.clear();
-  s.result.inbox_dropped = s.inbox_dropped.load();
-  s.Finish(std::chrono::duration<double>(Clock::now() - started).count());
-  s.result.summary_acknowledged = s.PublishSummary();
-  s.TearDownDds();
-  return s.result;
 }
 
 std::string FormatGaps(const std::map<int, std::int64_t>& gaps_per_robot) {

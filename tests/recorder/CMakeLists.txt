@@ -15,3 +15,17 @@ add_dependencies(convoy_recorder_tests convoy convoy-record convoy-plant convoy-
 gtest_discover_tests(convoy_recorder_tests
   PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE
   DISCOVERY_TIMEOUT 30)
+
+# convoy-record on a full disk (its record a symlink to /dev/full): the cause on stderr and as an
+# io_error run event, exit 1. One process, its own DDS domain.
+add_executable(convoy_recorder_io_tests recorder_io_test.cpp)
+target_link_libraries(convoy_recorder_io_tests PRIVATE
+  convoy::dds convoy::convert convoy::domain GTest::gtest_main Threads::Threads)
+target_compile_definitions(convoy_recorder_io_tests PRIVATE
+  CONVOY_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  CONVOY_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios")
+convoy_strict_warnings(convoy_recorder_io_tests)
+add_dependencies(convoy_recorder_io_tests convoy-record)
+gtest_discover_tests(convoy_recorder_io_tests
+  PROPERTIES LABELS integration TIMEOUT 60
+  DISCOVERY_TIMEOUT 30)

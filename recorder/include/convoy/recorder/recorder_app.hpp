@@ -72,7 +72,10 @@ struct RecorderResult {
 
 class RecorderApp {
  public:
-  // Throws std::runtime_error if the record file cannot be created.
+  // Joins the DDS domain, creates the record file and writes its Header. Throws
+  // std::runtime_error if DDS cannot be set up or the file cannot be written (the message names
+  // the file and the errno text, e.g. "No space left on device"; that cause is also published as
+  // an io_error run event).
   RecorderApp(const scenario::Scenario& scenario, const RecorderOptions& options);
   ~RecorderApp();
   RecorderApp(const RecorderApp&) = delete;
@@ -80,7 +83,9 @@ class RecorderApp {
 
   // Records until *stop is set or the plant reported the run finished (plus the grace), then
   // writes the pending ticks and the Footer and closes the file. Throws std::runtime_error on a
-  // DDS setup or write error (the file then ends without a Footer).
+  // DDS setup or write error (the file then ends without a Footer). A write error (the record,
+  // the ready file; flushes and the close included) names the file and the errno text and is
+  // also published as an io_error run event before Run throws.
   RecorderResult Run(const std::atomic<bool>* stop);
 
  private:
