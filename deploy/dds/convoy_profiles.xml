@@ -32,6 +32,18 @@
                                      missing answer as a deadline miss and holds the torque.
     convoy_assignment_writer / _reader  reliable, transient-local, keep-last 1 per robot: a
                                      late or restarted agent receives its current assignment.
+                                     EXCLUSIVE ownership: of the supervisors (a primary and a
+                                     --standby one), readers take each robot's assignment from
+                                     the alive writer of highest strength (set in code:
+                                     primary 100, standby 50). Writer and reader MANUAL_BY_TOPIC
+                                     liveliness with a 500 ms lease (the supervisor asserts it
+                                     every loop, <= 50 ms): a dead primary's writer loses
+                                     liveliness, so its ownership, within 500 ms, where the
+                                     participant lease (20 s) would keep a killed one the owner.
+                                     (A reader requesting the default AUTOMATIC/infinite lease
+                                     does not track the writer's: measured, no hand-over in 5 s.)
+    convoy_record_summary_writer / _reader  the recorder's RecordSummary: reliable,
+                                     transient-local, keep-last 1, shared ownership (one writer).
     convoy_status_writer / _reader   reliable, keep-last 4 per robot, MANUAL_BY_TOPIC
                                      liveliness with a 500 ms lease (the agent calls
                                      assert_liveliness, at least every ~150 ms, writing a
@@ -214,10 +226,78 @@
         <durability>
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
+        <ownership>
+          <kind>EXCLUSIVE</kind>
+        </ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+        </liveliness>
       </qos>
     </data_writer>
 
     <data_reader profile_name="convoy_assignment_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <ownership>
+          <kind>EXCLUSIVE</kind>
+        </ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+
+    <!-- ======================== record summary ======================== -->
+
+    <!-- The recorder's RecordSummary (not keyed): reliable, transient-local, keep-last 1, shared
+         ownership: what the assignment profiles were before they became exclusive. -->
+    <data_writer profile_name="convoy_record_summary_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="convoy_record_summary_reader">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>

@@ -1,10 +1,12 @@
 # convoy::dds tests: the XML profiles load and carry the QoS they document (unit), every
 # message type round-trips between two participants, transient-local assignments reach a late
-# reader, MANUAL_BY_TOPIC liveliness reports exactly the silent agent (integration).
+# reader, MANUAL_BY_TOPIC liveliness reports exactly the silent agent, the stronger alive
+# assignment writer owns a robot until its liveliness lapses (integration).
 # Each test runs in its own process (gtest_discover_tests) on its own DDS domain (150..229,
 # from the process id) with a hard timeout.
 add_executable(convoy_dds_tests
   dds_liveliness_test.cpp
+  dds_ownership_test.cpp
   dds_profiles_test.cpp
   dds_roundtrip_test.cpp
   dds_transient_local_test.cpp
@@ -24,7 +26,7 @@ gtest_discover_tests(convoy_dds_tests
 # The same integration tests with Fast DDS intraprocess delivery off, so the two participants
 # of the test process talk over the real SHM/UDP transports as separate processes would.
 add_test(NAME DdsOverTransport.IntegrationTestsWithoutIntraprocessDelivery
-  COMMAND convoy_dds_tests --gtest_filter=DdsRoundTrip.*:DdsTransientLocal.*:DdsLiveliness.*)
+  COMMAND convoy_dds_tests --gtest_filter=DdsRoundTrip.*:DdsTransientLocal.*:DdsLiveliness.*:DdsOwnership.*)
 set_tests_properties(DdsOverTransport.IntegrationTestsWithoutIntraprocessDelivery PROPERTIES
   ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${CMAKE_CURRENT_SOURCE_DIR}/no_intraprocess.xml"
   LABELS integration TIMEOUT 120)

@@ -148,6 +148,27 @@ TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {
   EXPECT_EQ(writer.history().depth, 1);
   EXPECT_EQ(reader.history().depth, 1);
   EXPECT_LE(writer.resource_limits().max_instances, 0);
+  // A primary and a standby supervisor: the stronger alive writer owns each robot's
+  // assignment, and a dead writer loses liveliness (so ownership) within the lease.
+  EXPECT_EQ(writer.ownership().kind, fdds::EXCLUSIVE_OWNERSHIP_QOS);
+  EXPECT_EQ(reader.ownership().kind, fdds::EXCLUSIVE_OWNERSHIP_QOS);
+  EXPECT_EQ(writer.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
+  EXPECT_DOUBLE_EQ(Seconds(writer.liveliness().lease_duration),
+                   kAssignmentLivelinessLeaseMs * 1e-3);
+  EXPECT_EQ(reader.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
+  EXPECT_DOUBLE_EQ(Seconds(reader.liveliness().lease_duration),
+                   kAssignmentLivelinessLeaseMs * 1e-3);
+  EXPECT_GT(kPrimaryAssignmentStrength, kStandbyAssignmentStrength);
+}
+
+TEST_F(DdsProfilesEndpoints, RecordSummaryIsReliableTransientLocalShared) {
+  const fdds::DataWriterQos writer = WriterQos(kRecordSummaryWriterProfile);
+  const fdds::DataReaderQos reader = ReaderQos(kRecordSummaryReaderProfile);
+  EXPECT_EQ(writer.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(reader.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(writer.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(writer.ownership().kind, fdds::SHARED_OWNERSHIP_QOS);
+  EXPECT_EQ(reader.ownership().kind, fdds::SHARED_OWNERSHIP_QOS);
 }
 
 TEST_F(DdsProfilesEndpoints, StatusHasManualByTopicLivelinessAndDeadline) {

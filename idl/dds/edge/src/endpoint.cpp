@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
@@ -27,13 +28,22 @@ std::string EndpointContext(const char* kind, const std::string& topic_name,
 }  // namespace
 
 fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
-                                   const std::string& qos_profile) {
+                                   const std::string& qos_profile,
+                                   std::optional<std::uint32_t> ownership_strength) {
   const std::string context = EndpointContext("writer", topic.get_name(), qos_profile);
   fdds::DataWriterQos qos;
   if (participant.publisher().get_datawriter_qos_from_profile(qos_profile, qos) !=
       ReturnCode::RETCODE_OK) {
     throw std::runtime_error(context +
                              ": no such data_writer profile (was the profiles file loaded?)");
+  }
+  if (ownership_strength) {
+    if (qos.ownership().kind != fdds::EXCLUSIVE_OWNERSHIP_QOS) {
+      throw std::runtime_error(context + ": an ownership strength (" +
+                               std::to_string(*ownership_strength) +
+                               ") needs EXCLUSIVE ownership, the profile has SHARED");
+    }
+    qos.ownership_strength().value = *ownership_strength;
   }
   fdds::DataWriter* writer =
       participant.publisher().create_datawriter(&topic, qos, nullptr, fdds::StatusMask::none());

@@ -31,10 +31,19 @@ inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
 // Pose and wheel torques: best effort, volatile, keep-last 1 per robot.
 inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
 inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
-// Assignments: reliable, transient-local, keep-last 1 per robot. The recorder's RecordSummary
-// (not keyed: keep-last 1) uses them too: a plant that matches late still gets it.
+// Assignments: reliable, transient-local, keep-last 1 per robot, EXCLUSIVE ownership (the
+// writer's strength is set in code: kPrimaryAssignmentStrength, kStandbyAssignmentStrength) and
+// MANUAL_BY_TOPIC writer liveliness with lease kAssignmentLivelinessLeaseMs (the supervisor
+// asserts it): a dead supervisor's writer loses ownership of every robot within the lease.
 inline constexpr char kAssignmentWriterProfile[] = "convoy_assignment_writer";
 inline constexpr char kAssignmentReaderProfile[] = "convoy_assignment_reader";
+inline constexpr int kAssignmentLivelinessLeaseMs = 500;
+inline constexpr unsigned kPrimaryAssignmentStrength = 100;
+inline constexpr unsigned kStandbyAssignmentStrength = 50;
+// The recorder's RecordSummary (not keyed: keep-last 1): reliable, transient-local, shared
+// ownership, so that a plant that matches late still gets it.
+inline constexpr char kRecordSummaryWriterProfile[] = "convoy_record_summary_writer";
+inline constexpr char kRecordSummaryReaderProfile[] = "convoy_record_summary_reader";
 // Agent status: reliable, keep-last 4 per robot, MANUAL_BY_TOPIC liveliness (lease
 // kStatusLivelinessLeaseMs), deadline kStatusDeadlineMs per robot.
 inline constexpr char kStatusWriterProfile[] = "convoy_status_writer";

@@ -1,6 +1,8 @@
 #pragma once
 // The untyped part of Writer<T> / Reader<T>: creation from a named QoS profile with every
 // ReturnCode checked, deletion, matched counts. Used by writer.hpp and reader.hpp.
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,10 +19,11 @@ namespace convoy::dds {
 
 namespace detail {
 
-// Throws std::runtime_error("creating writer for topic X with profile Y: ...").
-eprosima::fastdds::dds::DataWriter* CreateDataWriter(Participant& participant,
-                                                     eprosima::fastdds::dds::Topic& topic,
-                                                     const std::string& qos_profile);
+// Throws std::runtime_error("creating writer for topic X with profile Y: ..."), also when an
+// `ownership_strength` is given for a profile without EXCLUSIVE ownership.
+eprosima::fastdds::dds::DataWriter* CreateDataWriter(
+    Participant& participant, eprosima::fastdds::dds::Topic& topic, const std::string& qos_profile,
+    std::optional<std::uint32_t> ownership_strength = std::nullopt);
 // Logs (never throws): used from destructors.
 void DeleteDataWriter(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
 

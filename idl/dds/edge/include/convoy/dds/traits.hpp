@@ -86,14 +86,14 @@ struct TopicTraits<msg::PlantStatus> {
   static RobotId KeyOf(const msg::PlantStatus&) { return 0; }
 };
 
-// The recorder's account of its record: reliable and transient-local (the assignment profiles;
-// not keyed, so keep-last 1 overall).
+// The recorder's account of its record: reliable and transient-local (not keyed, so keep-last
+// 1 overall), shared ownership.
 template <>
 struct TopicTraits<msg::RecordSummary> {
   using PubSubType = msg::RecordSummaryPubSubType;
   static constexpr const char* kTopic = kRecordSummaryTopic;
-  static constexpr const char* kWriterProfile = kAssignmentWriterProfile;
-  static constexpr const char* kReaderProfile = kAssignmentReaderProfile;
+  static constexpr const char* kWriterProfile = kRecordSummaryWriterProfile;
+  static constexpr const char* kReaderProfile = kRecordSummaryReaderProfile;
   static constexpr bool kKeyed = false;
   static RobotId KeyOf(const msg::RecordSummary&) { return 0; }
 };

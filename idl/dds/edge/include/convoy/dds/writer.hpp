@@ -4,6 +4,7 @@
 // hot-path safe: no throw, no allocation of their own, a bool result.
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <fastdds/dds/common/InstanceHandle.hpp>
@@ -17,6 +18,13 @@
 
 namespace convoy::dds {
 
+// What a writer sets in code on top of its profile.
+struct WriterOptions {
+  // EXCLUSIVE ownership (the profile must say so, else construction throws): this writer's
+  // strength; of the alive writers of an instance, readers take the strongest one's samples.
+  std::optional<std::uint32_t> ownership_strength;
+};
+
 template <typename T>
 class Writer {
  public:
@@ -25,12 +33,16 @@ class Writer {
   // The topic and profile of TopicTraits<T> (e.g. "convoy/pose", "convoy_control_writer").
   explicit Writer(Participant& participant)
       : Writer(participant, Traits::kTopic, Traits::kWriterProfile) {}
+  Writer(Participant& participant, const WriterOptions& options)
+      : Writer(participant, Traits::kTopic, Traits::kWriterProfile, options) {}
 
-  Writer(Participant& participant, const std::string& topic_name, const std::string& qos_profile)
+  Writer(Participant& participant, const std::string& topic_name, const std::string& qos_profile,
+         const WriterOptions& options = {})
       : participant_(participant), topic_name_(topic_name), qos_profile_(qos_profile) {
     eprosima::fastdds::dds::Topic& topic = participant_.TopicFor(
         topic_name_, eprosima::fastdds::dds::TypeSupport(new typename Traits::PubSubType()));
-    writer_ = detail::CreateDataWriter(participant_, topic, qos_profile_);
+    writer_ =
+        detail::CreateDataWriter(participant_, topic, qos_profile_, options.ownership_strength);
     participant_.AttachEndpoint();
   }
 
