@@ -6,6 +6,7 @@ add_library(convoy_supervisor_app
   src/health_monitor.cpp
   src/supervisor_app.cpp
   src/supervisor_command_line.cpp
+  src/supervisor_roles.cpp
 )
 add_library(convoy::supervisor_app ALIAS convoy_supervisor_app)
 target_include_directories(convoy_supervisor_app PUBLIC

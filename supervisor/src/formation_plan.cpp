@@ -1,5 +1,6 @@
 #include "convoy/supervisor/formation_plan.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace convoy::supervisor {
@@ -64,6 +65,33 @@ std::vector<AssignmentChange> FormationPlan::SetFormation(int robot_id,
   slot->config.formation = ref;
   ++epoch_;  // the reference is part of the assignment: agents must see a new epoch
   return {AssignmentChange{robot_id, slot->role, slot->role, slot->leader_id, slot->leader_id}};
+}
+
+std::vector<int> FormationPlan::Adopt(const std::vector<KnownAssignment>& known) {
+  std::uint32_t max_epoch = epoch_;
+  for (const KnownAssignment& robot : known) {
+    Slot* slot = Find(robot.robot_id);
+    if (slot == nullptr) continue;
+    max_epoch = std::max(max_epoch, robot.assignment.epoch);
+    slot->present = robot.assignment.role != domain::Role::kOut;
+    if (robot.formation_known && robot.assignment.role == domain::Role::kFollower) {
+      slot->config.formation = robot.assignment.formation;
+    }
+  }
+  Recompute();
+  epoch_ = max_epoch;
+  std::vector<int> differing;
+  for (const Slot& slot : slots_) {
+    const auto it = std::find_if(known.begin(), known.end(), [&](const KnownAssignment& robot) {
+      return robot.robot_id == slot.config.id;
+    });
+    const bool same =
+        it != known.end() && it->assignment.role == slot.role &&
+        (slot.role != domain::Role::kFollower || it->assignment.leader_id == slot.leader_id);
+    if (!same) differing.push_back(slot.config.id);
+  }
+  if (!differing.empty()) ++epoch_;
+  return differing;
 }
 
 std::vector<AssignmentChange> FormationPlan::Recompute() {

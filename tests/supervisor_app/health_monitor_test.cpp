@@ -20,8 +20,7 @@ constexpr double kGraceS = 10.0;
 // A chain 1 <- 2 <- ... <- n.
 HealthMonitor Chain(int n, double rejoin_hold_s = 0.0) {
   return HealthMonitor(FormationPlan(testing::ChainRobots(n), control::Circle{}), kGraceS,
-                       /*start_s=*/100.0,
-                       rejoin_hold_s);
+                       /*start_s=*/100.0, rejoin_hold_s);
 }
 
 void AllAlive(HealthMonitor& monitor, int n) {

@@ -17,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "supervisor_process.hpp"
 #include "supervisor_test_support.hpp"
 
 extern char** environ;
@@ -27,7 +28,11 @@ namespace {
 using namespace std::chrono_literals;
 using testing::FakeAgents;
 using testing::Observer;
+using testing::ReadFile;
+using testing::Spawn;
 using testing::SupervisorThread;
+using testing::TempPath;
+using testing::WaitExit;
 using testing::WaitUntil;
 
 TEST(SupervisorApp, PlanFromScenarioIsTheConfiguredChain) {
@@ -134,42 +139,6 @@ TEST(SupervisorApp, RobotSilentThroughTheStartupGraceIsLost) {
 }
 
 // ---- the executable ----
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-// Starts convoy-supervisor with `args`, stdout and stderr into files.
-pid_t Spawn(const std::vector<std::string>& args, const std::string& out_path,
-            const std::string& err_path) {
-  std::vector<char*> argv;
-  std::string binary = CONVOY_SUPERVISOR_BINARY;
-  argv.push_back(binary.data());
-  std::vector<std::string> copy = args;
-  for (std::string& arg : copy) argv.push_back(arg.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, binary.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-int WaitExit(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "convoy_supervisor_" + std::to_string(getpid()) + "_" + name;
-}
 
 TEST(SupervisorExecutable, BadScenarioExitsTwoWithPosition) {
   const std::string scenario = TempPath("bad.pbtxt");

@@ -4,8 +4,10 @@
 set(convoy_supervisor_app_tests_dir ${PROJECT_SOURCE_DIR}/tests/supervisor_app)
 add_executable(convoy_supervisor_app_tests
   ${convoy_supervisor_app_tests_dir}/ctl_test.cpp
+  ${convoy_supervisor_app_tests_dir}/health_monitor_network_test.cpp
   ${convoy_supervisor_app_tests_dir}/health_monitor_test.cpp
   ${convoy_supervisor_app_tests_dir}/supervisor_app_test.cpp
+  ${convoy_supervisor_app_tests_dir}/supervisor_network_test.cpp
 )
 target_link_libraries(convoy_supervisor_app_tests PRIVATE
   convoy::supervisor_app convoy::convert GTest::gtest_main Threads::Threads)
@@ -33,7 +35,7 @@ target_compile_definitions(convoy_supervisor_app_tests PRIVATE
 # The same integration tests with Fast DDS intraprocess delivery off, so the supervisor, the
 # fake agents and ctl of the test process talk over the real SHM/UDP transports.
 add_test(NAME SupervisorAppOverTransport.IntegrationTestsWithoutIntraprocessDelivery
-  COMMAND convoy_supervisor_app_tests --gtest_filter=SupervisorApp.*:CtlTest.*)
+  COMMAND convoy_supervisor_app_tests --gtest_filter=SupervisorApp.*:CtlTest.*:SupervisorNetwork.*)
 set_tests_properties(SupervisorAppOverTransport.IntegrationTestsWithoutIntraprocessDelivery
   PROPERTIES
   ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/tests/dds/no_intraprocess.xml"

@@ -46,11 +46,12 @@ inline scenario::Scenario Convoy10() {
 }
 
 // The status side of N agents: one participant, one status writer per robot (liveliness is
-// per writer).
+// per writer). Each reports the assignment in force as an agent does: the latest it read,
+// unless older than the one it has (role, leader, epoch in its status).
 class FakeAgents {
  public:
   FakeAgents(std::uint32_t domain_id, int robot_count)
-      : participant_(TestParticipantConfig(domain_id, "fake_agents")) {
+      : participant_(TestParticipantConfig(domain_id, "fake_agents")), assignments_(participant_) {
     for (int id = 1; id <= robot_count; ++id) {
       agents_.push_back(std::make_unique<Agent>(id, participant_));
     }
@@ -79,6 +80,7 @@ class FakeAgents {
     int robot_id;
     dds::Writer<msg::AgentStatus> writer;
     std::atomic<bool> alive = true;
+    std::optional<msg::Assignment> in_force;
   };
   void Run() {
     for (std::uint64_t tick = 0; !stop_; ++tick) {
@@ -86,12 +88,25 @@ class FakeAgents {
       for (auto& agent : agents_) {
         if (!agent || !agent->alive) continue;
         agent->writer.AssertLiveliness();
+        const std::optional<msg::Assignment> latest =
+            assignments_.Latest(static_cast<dds::RobotId>(agent->robot_id));
+        if (latest && (!agent->in_force || latest->epoch() >= agent->in_force->epoch())) {
+          agent->in_force = latest;
+        }
         if (tick % 3 == 0) {
           msg::AgentStatus status;
+          if (agent->in_force) {
+            status.role(agent->in_force->role());
+            status.leader_id(agent->in_force->leader_id());
+            status.assignment_epoch(agent->in_force->epoch());
+          } else {
+            status.role(msg::ROLE_OUT);
+            status.mode(msg::MODE_WAITING_ASSIGNMENT);
+          }
           status.robot_id(static_cast<std::uint32_t>(agent->robot_id));
           status.tick(tick);
           status.stamp_ns(static_cast<std::int64_t>(tick) * 100'000'000);
-          status.mode(msg::MODE_RUNNING);
+          if (agent->in_force) status.mode(msg::MODE_RUNNING);
           status.e({0.003, -0.004, 0.0});
           agent->writer.Write(status);
         }
@@ -102,6 +117,7 @@ class FakeAgents {
   }
 
   dds::Participant participant_;
+  dds::Reader<msg::Assignment> assignments_;
   std::mutex mutex_;
   std::vector<std::unique_ptr<Agent>> agents_;  // guarded by mutex_ (Restart) but SetAlive
   std::atomic<bool> stop_ = false;
@@ -113,8 +129,49 @@ class Observer {
  public:
   explicit Observer(std::uint32_t domain_id)
       : participant_(TestParticipantConfig(domain_id, "observer")),
-        assignments_(participant_),
+        assignments_(participant_, AssignmentOptions()),
         events_(participant_, EventOptions()) {}
+
+  // Every assignment sample taken, in order, with its arrival on the steady clock.
+  struct Seen {
+    int robot_id;
+    std::uint32_t epoch;
+    msg::RobotRole role;
+    std::uint32_t leader_id;
+    std::chrono::steady_clock::time_point at;
+  };
+  std::vector<Seen> History() const {
+    std::lock_guard lock(mutex_);
+    return history_;
+  }
+  // Per robot, epochs never go back and one epoch never carries two different assignments.
+  // Returns the first violation, or empty.
+  std::string EpochProblem() const {
+    std::map<int, Seen> last;
+    for (const Seen& seen : History()) {
+      auto it = last.find(seen.robot_id);
+      if (it != last.end()) {
+        const Seen& before = it->second;
+        std::ostringstream problem;
+        problem << "robot " << seen.robot_id << ": epoch " << before.epoch << " then "
+                << seen.epoch;
+        if (seen.epoch < before.epoch) return problem.str() + " (went back)";
+        if (seen.epoch == before.epoch &&
+            (seen.role != before.role || seen.leader_id != before.leader_id)) {
+          return problem.str() + " with another assignment";
+        }
+      }
+      last[seen.robot_id] = seen;
+    }
+    return {};
+  }
+  // Whether every robot 1..n has an assignment of at least `epoch`.
+  bool AllAtLeast(int n, std::uint32_t epoch) const {
+    for (int id = 1; id <= n; ++id) {
+      if (Epoch(id) < epoch) return false;
+    }
+    return true;
+  }
 
   std::optional<msg::Assignment> Assignment(int robot_id) const {
     return assignments_.Latest(static_cast<dds::RobotId>(robot_id));
@@ -144,6 +201,15 @@ class Observer {
   }
 
  private:
+  dds::Reader<msg::Assignment>::Options AssignmentOptions() {
+    dds::Reader<msg::Assignment>::Options options;
+    options.on_sample = [this](const msg::Assignment& a, const dds::SampleMeta&) {
+      std::lock_guard lock(mutex_);
+      history_.push_back(Seen{static_cast<int>(a.robot_id()), a.epoch(), a.role(), a.leader_id(),
+                              std::chrono::steady_clock::now()});
+    };
+    return options;
+  }
   dds::Reader<msg::RunEvent>::Options EventOptions() {
     dds::Reader<msg::RunEvent>::Options options;
     options.on_sample = [this](const msg::RunEvent& event, const dds::SampleMeta&) {
@@ -154,10 +220,11 @@ class Observer {
   }
 
   dds::Participant participant_;
-  dds::Reader<msg::Assignment> assignments_;
   mutable std::mutex mutex_;
+  std::vector<Seen> history_;
   std::vector<msg::RunEvent> events_seen_;
-  dds::Reader<msg::RunEvent> events_;  // last: its callback uses the members above
+  dds::Reader<msg::Assignment> assignments_;  // after the members their callbacks use
+  dds::Reader<msg::RunEvent> events_;
 };
 
 // SupervisorApp on a thread, stopped and joined on destruction.
@@ -165,8 +232,9 @@ class SupervisorThread {
  public:
   SupervisorThread(const scenario::Scenario& scenario, std::uint32_t domain_id,
                    double startup_grace_s = 30.0)
-      : app_(scenario, Options(domain_id, startup_grace_s), log_),
-        thread_([this] { exit_code_ = app_.Run(); }) {}
+      : SupervisorThread(scenario, Options(domain_id, startup_grace_s)) {}
+  SupervisorThread(const scenario::Scenario& scenario, const SupervisorOptions& options)
+      : app_(scenario, options, log_), thread_([this] { exit_code_ = app_.Run(); }) {}
   ~SupervisorThread() { Join(); }
   void Join() {
     if (!thread_.joinable()) return;
@@ -179,12 +247,15 @@ class SupervisorThread {
   SupervisorApp& app() { return app_; }
 
  private:
+ public:
   static SupervisorOptions Options(std::uint32_t domain_id, double startup_grace_s) {
     SupervisorOptions options;
     options.domain_id = domain_id;
     options.startup_grace_s = startup_grace_s;
     return options;
   }
+
+ private:
   std::ostringstream log_;
   SupervisorApp app_;
   int exit_code_ = -1;

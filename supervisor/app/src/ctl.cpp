@@ -159,7 +159,8 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
   std::optional<msg::RunEvent> answer;
   dds::Reader<msg::RunEvent>::Options event_options;
   event_options.on_sample = [&](const msg::RunEvent& event, const dds::SampleMeta&) {
-    const std::optional<domain::EventKind> kind = domain::EventKindFromString(event.kind().to_string());
+    const std::optional<domain::EventKind> kind =
+        domain::EventKindFromString(event.kind().to_string());
     if (kind != domain::EventKind::kCommand && kind != domain::EventKind::kCommandRejected) return;
     if (event.detail().to_string().rfind(prefix, 0) != 0) return;
     std::lock_guard lock(answer_mutex);

@@ -4,7 +4,9 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 namespace convoy::supervisor {
@@ -19,6 +21,17 @@ std::string UnknownRobot(const FormationPlan& plan) {
   std::string reason = "unknown robot (the scenario has robots";
   for (int id : plan.robot_ids()) reason.append(" ").append(std::to_string(id));
   return reason.append(")");
+}
+
+// Appends `from` to `into`, publishing each robot once.
+void MergeInto(HealthOutcome from, HealthOutcome& into) {
+  for (int id : from.publish) {
+    if (std::find(into.publish.begin(), into.publish.end(), id) == into.publish.end()) {
+      into.publish.push_back(id);
+    }
+  }
+  for (SupervisorEvent& event : from.events) into.events.push_back(std::move(event));
+  for (AssignmentChange& change : from.changes) into.changes.push_back(std::move(change));
 }
 
 }  // namespace
@@ -80,18 +93,37 @@ std::optional<std::string> FormationProblem(const control::FormationReference& r
   return std::nullopt;
 }
 
-HealthMonitor::HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s,
-                             double rejoin_hold_s)
-    : plan_(std::move(plan)),
-      startup_grace_s_(startup_grace_s),
-      start_s_(start_s),
-      rejoin_hold_s_(rejoin_hold_s) {
+void HealthConfig::Validate() const {
+  auto check = [](const char* field, double value, bool positive) {
+    if (std::isfinite(value) && (positive ? value > 0.0 : value >= 0.0)) return;
+    std::ostringstream message;
+    message << "health: " << field << ": expected a finite number " << (positive ? "> 0" : ">= 0")
+            << ", got " << value;
+    throw std::invalid_argument(message.str());
+  };
+  check("startup_grace_s", startup_grace_s, false);
+  check("rejoin_hold_s", rejoin_hold_s, false);
+  check("lease_s", lease_s, true);
+  check("stall_threshold_s", stall_threshold_s, true);
+  check("recovered_grace_s", recovered_grace_s, true);
+}
+
+HealthMonitor::HealthMonitor(FormationPlan plan, const HealthConfig& config, double start_s)
+    : plan_(std::move(plan)), config_(config), start_s_(start_s) {
+  config_.Validate();
   for (int id : plan_.robot_ids()) {
     Robot robot;
     robot.id = id;
     robots_.push_back(robot);
   }
 }
+
+HealthMonitor::HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s,
+                             double rejoin_hold_s)
+    : HealthMonitor(
+          std::move(plan),
+          HealthConfig{.startup_grace_s = startup_grace_s, .rejoin_hold_s = rejoin_hold_s},
+          start_s) {}
 
 HealthMonitor::Robot* HealthMonitor::Find(int robot_id) {
   for (Robot& robot : robots_) {
@@ -137,15 +169,18 @@ void HealthMonitor::Sync(const Robot& robot, HealthOutcome& outcome) {
 HealthOutcome HealthMonitor::OnAlive(int robot_id, double now_s) {
   HealthOutcome outcome;
   Robot* robot = Find(robot_id);
-  if (robot == nullptr || robot->health == RobotHealth::kAlive) return outcome;
+  if (robot == nullptr) return outcome;
+  robot->suspect.reset();  // a sign of life after the stall: the loss report was stale
+  if (robot->health == RobotHealth::kAlive) return outcome;
   if (robot->health == RobotHealth::kAwaited) {
+    robot->await_until_s.reset();
     robot->health = RobotHealth::kAlive;
     Sync(*robot, outcome);
     return outcome;
   }
   if (!robot->alive_since_s) robot->alive_since_s = now_s;
   const double alive_for_s = now_s - *robot->alive_since_s;
-  if (alive_for_s >= rejoin_hold_s_) Rejoin(*robot, alive_for_s, outcome);
+  if (alive_for_s >= config_.rejoin_hold_s) Rejoin(*robot, alive_for_s, outcome);
   return outcome;
 }
 
@@ -154,43 +189,134 @@ void HealthMonitor::Rejoin(Robot& robot, double alive_for_s, HealthOutcome& outc
   robot.alive_since_s.reset();
   std::ostringstream detail;
   detail << "alive again";
-  if (rejoin_hold_s_ > 0.0) detail << " for " << alive_for_s << " s";
+  if (config_.rejoin_hold_s > 0.0) detail << " for " << alive_for_s << " s";
   if (robot.removed) detail << "; stays out: removed by an operator";
-  outcome.events.push_back(SupervisorEvent{domain::EventKind::kRobotRejoined, robot.id, detail.str()});
+  outcome.events.push_back(
+      SupervisorEvent{domain::EventKind::kRobotRejoined, robot.id, detail.str()});
   Sync(robot, outcome);
 }
 
-HealthOutcome HealthMonitor::OnLost(int robot_id, double /*now_s*/, std::string_view why) {
+HealthOutcome HealthMonitor::MarkLost(Robot& robot, std::string_view why) {
   HealthOutcome outcome;
+  robot.health = RobotHealth::kLost;
+  robot.await_until_s.reset();
+  robot.suspect.reset();
+  outcome.events.push_back(
+      SupervisorEvent{domain::EventKind::kRobotLost, robot.id, std::string(why)});
+  Sync(robot, outcome);
+  return outcome;
+}
+
+HealthOutcome HealthMonitor::OnLost(int robot_id, double /*now_s*/, std::string_view why) {
   Robot* robot = Find(robot_id);
-  if (robot == nullptr) return outcome;
+  if (robot == nullptr) return {};
   if (robot->health == RobotHealth::kLost) {
     robot->alive_since_s.reset();  // flapped within its rejoin hold: the hold starts over
-    return outcome;
+    return {};
   }
-  robot->health = RobotHealth::kLost;
-  outcome.events.push_back(SupervisorEvent{domain::EventKind::kRobotLost, robot_id, std::string(why)});
-  Sync(*robot, outcome);
+  if (suspended_until_s_) {  // right after a stall of ours: judged once the lease is over
+    if (!robot->suspect) robot->suspect = std::string(why);
+    return {};
+  }
+  return MarkLost(*robot, why);
+}
+
+HealthOutcome HealthMonitor::OnLoopWake(double now_s) {
+  HealthOutcome outcome;
+  const std::optional<double> previous_s = last_wake_s_;
+  last_wake_s_ = now_s;
+  if (!previous_s || now_s - *previous_s <= config_.stall_threshold_s) return outcome;
+  const double stall_s = now_s - *previous_s;
+  suspended_until_s_ = now_s + config_.lease_s;
+  std::ostringstream detail;
+  detail << std::fixed << std::setprecision(3) << "loop stalled " << stall_s << " s (threshold "
+         << config_.stall_threshold_s << " s): liveliness judged again " << config_.lease_s
+         << " s after the resume";
+  outcome.events.push_back(SupervisorEvent{domain::EventKind::kSupervisorStall, 0, detail.str()});
   return outcome;
+}
+
+void HealthMonitor::EndSuspension(double now_s, HealthOutcome& outcome) {
+  if (!suspended_until_s_ || now_s < *suspended_until_s_) return;
+  suspended_until_s_.reset();
+  for (Robot& robot : robots_) {
+    if (!robot.suspect || robot.health == RobotHealth::kLost) continue;
+    const std::string why =
+        *robot.suspect + " (and no sign of life within a lease after the supervisor's stall)";
+    MergeInto(MarkLost(robot, why), outcome);
+  }
 }
 
 HealthOutcome HealthMonitor::Tick(double now_s) {
   HealthOutcome outcome;
+  EndSuspension(now_s, outcome);
+  if (suspended_until_s_) return outcome;  // no verdicts on silence during the suspension
   for (Robot& robot : robots_) {
     if (robot.health == RobotHealth::kLost && robot.alive_since_s &&
-        now_s - *robot.alive_since_s >= rejoin_hold_s_) {
+        now_s - *robot.alive_since_s >= config_.rejoin_hold_s) {
       Rejoin(robot, now_s - *robot.alive_since_s, outcome);
     }
   }
-  if (grace_over_ || now_s - start_s_ < startup_grace_s_) return outcome;
+  for (Robot& robot : robots_) {  // awaited after Recover
+    if (robot.health != RobotHealth::kAwaited || !robot.await_until_s ||
+        now_s < *robot.await_until_s) {
+      continue;
+    }
+    std::ostringstream why;
+    why << "no status within " << config_.recovered_grace_s
+        << " s of taking over the formation found on the bus";
+    MergeInto(MarkLost(robot, why.str()), outcome);
+  }
+  if (grace_over_ || now_s - start_s_ < config_.startup_grace_s) return outcome;
   grace_over_ = true;
   std::ostringstream why;
-  why << "no status within the startup grace of " << startup_grace_s_ << " s";
+  why << "no status within the startup grace of " << config_.startup_grace_s << " s";
   for (Robot& robot : robots_) {
     if (robot.health != RobotHealth::kAwaited) continue;
-    robot.health = RobotHealth::kLost;
-    outcome.events.push_back(SupervisorEvent{domain::EventKind::kRobotLost, robot.id, why.str()});
-    Sync(robot, outcome);
+    MergeInto(MarkLost(robot, why.str()), outcome);
+  }
+  return outcome;
+}
+
+HealthOutcome HealthMonitor::Recover(const std::vector<KnownAssignment>& known, double now_s) {
+  HealthOutcome outcome;
+  std::uint32_t max_epoch = 0;
+  for (const KnownAssignment& robot : known)
+    max_epoch = std::max(max_epoch, robot.assignment.epoch);
+  if (max_epoch == 0) return outcome;
+  // A robot nothing was heard of while recovering (no status, no assignment) is lost: it
+  // rejoins when alive, and nobody follows it meanwhile.
+  std::vector<KnownAssignment> all = known;
+  std::vector<int> unheard;
+  for (int id : plan_.robot_ids()) {
+    const bool heard = std::any_of(known.begin(), known.end(), [&](const KnownAssignment& robot) {
+      return robot.robot_id == id;
+    });
+    if (heard) continue;
+    unheard.push_back(id);
+    KnownAssignment out;
+    out.robot_id = id;
+    all.push_back(out);  // role out, epoch 0
+  }
+  // Every robot at an epoch above all seen: one bump if Adopt found no difference to re-chain.
+  if (plan_.Adopt(all).empty()) plan_.BumpEpoch();
+  outcome.publish = plan_.robot_ids();
+  grace_over_ = true;
+  for (int id : unheard) {
+    outcome.events.push_back(SupervisorEvent{
+        domain::EventKind::kRobotLost, id,
+        "no status or assignment of it found on the bus while recovering the formation"});
+  }
+  for (Robot& robot : robots_) {
+    if (plan_.IsPresent(robot.id)) {
+      if (robot.health != RobotHealth::kAlive) {
+        robot.health = RobotHealth::kAwaited;
+        robot.await_until_s = now_s + config_.recovered_grace_s;
+      }
+    } else if (!robot.removed) {
+      robot.health = RobotHealth::kLost;  // out in the recovered formation: rejoins when alive
+      robot.alive_since_s.reset();
+    }
   }
   return outcome;
 }

@@ -6,6 +6,7 @@
 #include <exception>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include "convoy/convert/wire.hpp"
@@ -45,17 +46,42 @@ FormationPlan PlanFromScenario(const scenario::Scenario& scenario) {
   return FormationPlan(std::move(robots), scenario.leader_trajectory);
 }
 
+namespace {
+
+HealthConfig HealthConfigOf(const SupervisorOptions& options) {
+  HealthConfig config;
+  config.startup_grace_s = options.startup_grace_s;
+  config.rejoin_hold_s = options.rejoin_hold_s;
+  config.lease_s = dds::kStatusLivelinessLeaseMs * 1e-3;
+  config.stall_threshold_s = options.stall_threshold_s;
+  config.recovered_grace_s = options.recovered_grace_s;
+  return config;
+}
+
+}  // namespace
+
 SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptions options,
                              std::ostream& log)
     : options_(std::move(options)),
       log_(log),
-      monitor_(PlanFromScenario(scenario), options_.startup_grace_s, NowS(),
-               options_.rejoin_hold_s) {
+      monitor_(PlanFromScenario(scenario), HealthConfigOf(options_), NowS()) {
+  if (!(options_.recovery_window_s >= 0.0) || !(options_.idle_period_s > 0.0)) {
+    throw std::invalid_argument("supervisor: recovery_window_s: expected >= 0, got " +
+                                std::to_string(options_.recovery_window_s) +
+                                "; idle_period_s: expected > 0, got " +
+                                std::to_string(options_.idle_period_s));
+  }
   epoch_ = monitor_.plan().epoch();
   participant_ = std::make_unique<dds::Participant>(
       dds::ParticipantConfigFor(options_, options_.participant_name));
-  assignment_writer_ = std::make_unique<dds::Writer<msg::Assignment>>(*participant_);
+  dds::WriterOptions assignment_options;
+  assignment_options.ownership_strength =
+      options_.standby ? dds::kStandbyAssignmentStrength : dds::kPrimaryAssignmentStrength;
+  assignment_writer_ =
+      std::make_unique<dds::Writer<msg::Assignment>>(*participant_, assignment_options);
   event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
+  const Handle_t own_assignments = assignment_writer_->handle();
+  const Handle_t own_events = event_writer_->handle();
 
   dds::Reader<msg::PlantStatus>::Options plant_options;
   plant_options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
@@ -73,7 +99,9 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
 
   dds::Reader<msg::AgentStatus>::Options status_options;
   status_options.on_sample = [this](const msg::AgentStatus& status, const dds::SampleMeta&) {
-    Push(StatusSeen{status.robot_id()});
+    const std::optional<domain::Role> role = convert::FromMsg(status.role());
+    Push(StatusSeen{status.robot_id(), role.value_or(domain::Role::kOut),
+                    static_cast<int>(status.leader_id()), role ? status.assignment_epoch() : 0});
   };
   status_options.on_liveliness_changed = [this](const dds::LivelinessChange& change) {
     if (change.robot_ids.empty()) return;  // a writer that never published a status
@@ -84,10 +112,46 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
   };
   status_reader_ =
       std::make_unique<dds::Reader<msg::AgentStatus>>(*participant_, std::move(status_options));
+
+  // Other supervisors' assignments (a restart's recovery, a standby's following) and the
+  // liveliness of their writers (a standby's cue to take over).
+  dds::Reader<msg::Assignment>::Options assignment_reader_options;
+  assignment_reader_options.on_sample = [this, own_assignments](const msg::Assignment& sample,
+                                                                const dds::SampleMeta& meta) {
+    if (meta.publication_handle == own_assignments) return;
+    std::string why;
+    if (std::optional<domain::Assignment> assignment = convert::FromMsg(sample, &why)) {
+      Push(AssignmentSeen{sample.robot_id(), std::move(*assignment), meta.publication_handle});
+    }
+  };
+  assignment_reader_options.on_liveliness_changed =
+      [this, own_assignments](const dds::LivelinessChange& change) {
+        if (change.writer != own_assignments) {
+          Push(AssignmentWriterLiveliness{change.writer, change.alive});
+        }
+      };
+  assignment_reader_ = std::make_unique<dds::Reader<msg::Assignment>>(
+      *participant_, std::move(assignment_reader_options));
+
+  dds::Reader<msg::RunEvent>::Options event_reader_options;
+  event_reader_options.on_sample = [this, own_events](const msg::RunEvent& event,
+                                                      const dds::SampleMeta& meta) {
+    if (meta.publication_handle == own_events ||
+        event.kind().to_string() != domain::ToString(domain::EventKind::kSupervisorTakeover)) {
+      return;
+    }
+    const std::string detail = event.detail().to_string();
+    const std::optional<std::uint64_t> epoch = DetailValue(detail, "epoch");
+    if (epoch) Push(TakeoverSeen{static_cast<std::uint32_t>(*epoch), detail});
+  };
+  event_reader_ =
+      std::make_unique<dds::Reader<msg::RunEvent>>(*participant_, std::move(event_reader_options));
 }
 
 SupervisorApp::~SupervisorApp() {
   // Readers first: their callbacks push into the queue.
+  event_reader_.reset();
+  assignment_reader_.reset();
   status_reader_.reset();
   command_reader_.reset();
   plant_status_reader_.reset();
@@ -139,13 +203,15 @@ void SupervisorApp::PublishEvent(const SupervisorEvent& event) {
   sample.kind(domain::ToString(event.kind));
   sample.robot_id(static_cast<std::uint32_t>(event.robot_id));
   sample.detail(event.detail);
-  if (!event_writer_->Write(sample)) LogLine(std::string("error: Fast DDS refused the event ") + domain::ToString(event.kind));
+  if (!event_writer_->Write(sample))
+    LogLine(std::string("error: Fast DDS refused the event ") + domain::ToString(event.kind));
   std::ostringstream line;
   if (event.kind == domain::EventKind::kCommandRejected) line << "error: ";
   line << domain::ToString(event.kind);
   if (event.robot_id != 0) line << " robot " << event.robot_id;
   line << ": " << event.detail;
-  if (event.kind == domain::EventKind::kRechained) line << " (epoch " << monitor_.plan().epoch() << ")";
+  if (event.kind == domain::EventKind::kRechained)
+    line << " (epoch " << monitor_.plan().epoch() << ")";
   LogLine(line.str());
 }
 
@@ -156,10 +222,32 @@ void SupervisorApp::Apply(const HealthOutcome& outcome) {
   for (const SupervisorEvent& event : outcome.events) PublishEvent(event);
 }
 
+void SupervisorApp::Know(const KnownAssignment& known) {
+  auto [it, inserted] = known_.try_emplace(known.robot_id, known);
+  if (inserted) return;
+  const std::uint32_t have = it->second.assignment.epoch;
+  // The newest epoch wins; at the same epoch an Assignment sample (formation known) does.
+  if (known.assignment.epoch > have ||
+      (known.assignment.epoch == have && known.formation_known && !it->second.formation_known)) {
+    it->second = known;
+  }
+}
+
 void SupervisorApp::Handle(const Input& input, double now_s) {
+  const bool active = mode_.load() == Mode::kActive;
   if (const auto* seen = std::get_if<StatusSeen>(&input)) {
-    Apply(monitor_.OnAlive(static_cast<int>(seen->robot_id), now_s));
+    const int id = static_cast<int>(seen->robot_id);
+    last_status_s_[id] = now_s;
+    if (seen->epoch > 0 && monitor_.plan().Knows(id)) {
+      domain::Assignment assignment;
+      assignment.role = seen->role;
+      assignment.leader_id = seen->role == domain::Role::kFollower ? seen->leader_id : 0;
+      assignment.epoch = seen->epoch;
+      Know(KnownAssignment{id, assignment, /*formation_known=*/false});
+    }
+    if (active) Apply(monitor_.OnAlive(id, now_s));
   } else if (const auto* liveliness = std::get_if<LivelinessInput>(&input)) {
+    if (!active) return;  // a recovering or standby supervisor judges nobody
     for (dds::RobotId robot_id : liveliness->robot_ids) {
       const int id = static_cast<int>(robot_id);
       Apply(liveliness->alive ? monitor_.OnAlive(id, now_s)
@@ -167,83 +255,77 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
     }
   } else if (const auto* deadline = std::get_if<DeadlineInput>(&input)) {
     const int id = static_cast<int>(deadline->robot_id);
-    if (monitor_.health(id) == RobotHealth::kAlive) {
+    if (active && monitor_.health(id) == RobotHealth::kAlive) {
       Apply(monitor_.OnLost(id, now_s, "status deadline missed"));
     }
   } else if (const auto* command = std::get_if<msg::Command>(&input)) {
-    const int id = static_cast<int>(command->target_robot_id());
-    const std::uint64_t request_id = command->request_id();
-    // convoy ctl repeats a request until it is answered: execute each request id once.
-    if (std::find(recent_requests_.begin(), recent_requests_.end(), request_id) !=
-        recent_requests_.end()) {
-      return;
+    if (active) HandleCommand(*command);  // the active supervisor answers
+  } else if (const auto* assignment = std::get_if<AssignmentSeen>(&input)) {
+    const int id = static_cast<int>(assignment->robot_id);
+    if (!monitor_.plan().Knows(id)) return;
+    Know(KnownAssignment{id, assignment->assignment, /*formation_known=*/true});
+    if (followed_writer_ != assignment->writer) {
+      followed_writer_ = assignment->writer;
+      followed_writer_lost_ = false;
     }
-    recent_requests_.push_back(request_id);
-    if (recent_requests_.size() > kRecentRequests) recent_requests_.pop_front();
-    switch (command->kind()) {
-      case msg::COMMAND_SET_FORMATION: {
-        std::string why;
-        const std::optional<control::FormationReference> reference =
-            convert::FromMsg(command->formation(), &why);
-        if (!reference) {
-          Apply(HealthOutcome{
-              {},
-              {SupervisorEvent{domain::EventKind::kCommandRejected, id,
-                               CommandRejectedDetail(
-                                   request_id, "set-formation robot " + std::to_string(id), why)}},
-              {}});
-        } else {
-          Apply(monitor_.SetFormation(id, *reference, request_id));
-        }
-        break;
-      }
-      case msg::COMMAND_REMOVE_ROBOT:
-        Apply(monitor_.Remove(id, request_id));
-        break;
-      case msg::COMMAND_REINSERT_ROBOT:
-        Apply(monitor_.Reinsert(id, request_id));
-        break;
-      default:
-        Apply(HealthOutcome{
-            {},
-            {SupervisorEvent{
-                domain::EventKind::kCommandRejected, id,
-                CommandRejectedDetail(request_id, CommandName(command->kind()),
-                                      "unknown command kind " + std::to_string(command->kind()))}},
-            {}});
-        break;
+    if (active && assignment->assignment.epoch > monitor_.plan().epoch()) {
+      StepDown(now_s, "another supervisor's assignment of robot " + std::to_string(id) +
+                          " has epoch " + std::to_string(assignment->assignment.epoch) +
+                          ", above ours (" + std::to_string(monitor_.plan().epoch()) + ")");
+    }
+  } else if (const auto* writer = std::get_if<AssignmentWriterLiveliness>(&input)) {
+    if (followed_writer_ == writer->writer) followed_writer_lost_ = !writer->alive;
+  } else if (const auto* takeover = std::get_if<TakeoverSeen>(&input)) {
+    if (active && takeover->epoch > monitor_.plan().epoch()) {
+      StepDown(now_s, "another supervisor took over: " + takeover->detail);
     }
   }
 }
 
-int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
-  const FormationPlan& plan = monitor_.plan();
-  for (int robot_id : plan.robot_ids()) PublishAssignment(robot_id);
-  epoch_ = plan.epoch();
-  {
-    std::ostringstream line;
-    line << "supervisor: domain " << participant_->domain_id() << ", " << plan.robot_ids().size()
-         << " robots, assignments published (epoch " << plan.epoch() << "), startup grace "
-         << options_.startup_grace_s << " s";
-    LogLine(line.str());
+void SupervisorApp::HandleCommand(const msg::Command& command_sample) {
+  const msg::Command* command = &command_sample;
+  const int id = static_cast<int>(command->target_robot_id());
+  const std::uint64_t request_id = command->request_id();
+  // convoy ctl repeats a request until it is answered: execute each request id once.
+  if (std::find(recent_requests_.begin(), recent_requests_.end(), request_id) !=
+      recent_requests_.end()) {
+    return;
   }
-  const auto idle = std::chrono::duration<double>(options_.idle_period_s);
-  auto stopping = [&] {
-    return stop_.load() || (external_stop != nullptr && external_stop->load());
-  };
-  std::deque<Input> batch;
-  while (!stopping()) {
-    {
-      std::unique_lock lock(queue_mutex_);
-      queue_cv_.wait_for(lock, idle, [&] { return !queue_.empty() || stop_.load(); });
-      batch.swap(queue_);
+  recent_requests_.push_back(request_id);
+  if (recent_requests_.size() > kRecentRequests) recent_requests_.pop_front();
+  switch (command->kind()) {
+    case msg::COMMAND_SET_FORMATION: {
+      std::string why;
+      const std::optional<control::FormationReference> reference =
+          convert::FromMsg(command->formation(), &why);
+      if (!reference) {
+        Apply(HealthOutcome{
+            {},
+            {SupervisorEvent{domain::EventKind::kCommandRejected, id,
+                             CommandRejectedDetail(
+                                 request_id, "set-formation robot " + std::to_string(id), why)}},
+            {}});
+      } else {
+        Apply(monitor_.SetFormation(id, *reference, request_id));
+      }
+      break;
     }
-    for (const Input& input : batch) Handle(input, NowS());
-    batch.clear();
-    Apply(monitor_.Tick(NowS()));
+    case msg::COMMAND_REMOVE_ROBOT:
+      Apply(monitor_.Remove(id, request_id));
+      break;
+    case msg::COMMAND_REINSERT_ROBOT:
+      Apply(monitor_.Reinsert(id, request_id));
+      break;
+    default:
+      Apply(HealthOutcome{
+          {},
+          {SupervisorEvent{
+              domain::EventKind::kCommandRejected, id,
+              CommandRejectedDetail(request_id, CommandName(command->kind()),
+                                    "unknown command kind " + std::to_string(command->kind()))}},
+          {}});
+      break;
   }
-  LogLine("supervisor: stopping");
-  return 0;
 }
 
 }  // namespace convoy::supervisor

@@ -7,9 +7,12 @@
 namespace convoy::supervisor {
 
 std::vector<std::string> SupervisorCommandLine::ToArgs() const {
-  std::vector<std::string> args{"--scenario",        scenario_file,
-                                "--startup-grace-s", domain::ExactText(startup_grace_s),
-                                "--rejoin-hold-s",   domain::ExactText(rejoin_hold_s)};
+  std::vector<std::string> args{"--scenario",          scenario_file,
+                                "--startup-grace-s",   domain::ExactText(startup_grace_s),
+                                "--rejoin-hold-s",     domain::ExactText(rejoin_hold_s),
+                                "--recovery-window-s", domain::ExactText(recovery_window_s),
+                                "--recovered-grace-s", domain::ExactText(recovered_grace_s)};
+  if (standby) args.push_back("--standby");
   dds.AppendArgs(args);
   return args;
 }
@@ -27,6 +30,23 @@ void AddSupervisorCommandLine(CLI::App& app, SupervisorCommandLine& command_line
                  "again (0: at its first sign of life)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_flag("--standby", command_line.standby,
+               "run as the standby supervisor: follow the active (primary) supervisor's "
+               "assignments without publishing anything; when its assignment writer loses "
+               "liveliness (500 ms lease), take over within a second: a supervisor_takeover "
+               "event, every robot's assignment at an epoch above any seen, then health, "
+               "re-chaining and ctl commands. Assignment ownership strength 50 (primary 100)");
+  app.add_option("--recovery-window-s", command_line.recovery_window_s,
+                 "a primary first listens this long (less once every robot's status arrived) "
+                 "for the formation already on the bus (assignments, the agents' status) and "
+                 "continues from it at the next epoch; 0: publish the scenario's at once")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--recovered-grace-s", command_line.recovered_grace_s,
+                 "after a recovery or a takeover, a robot of the formation with no status "
+                 "within this time is lost")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 }
 
 }  // namespace convoy::supervisor

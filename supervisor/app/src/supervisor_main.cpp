@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
       "with which reference), watches the agents' status liveliness (MANUAL_BY_TOPIC) and\n"
       "deadlines, re-chains the convoy when a robot is lost or comes back, and executes\n"
       "`convoy ctl` commands. Logs one line per change on stdout, stamped with the sim time.\n"
+      "A restarted supervisor continues from the formation on the bus (its epoch + 1); with\n"
+      "--standby it stands by and takes over when the primary's assignments lose liveliness.\n"
       "SIGINT/SIGTERM: clean exit."};
   convoy::supervisor::SupervisorCommandLine command_line;
   convoy::supervisor::AddSupervisorCommandLine(app, command_line);
@@ -39,6 +41,9 @@ int main(int argc, char** argv) {
   command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile);
   options.startup_grace_s = command_line.startup_grace_s;
   options.rejoin_hold_s = command_line.rejoin_hold_s;
+  options.standby = command_line.standby;
+  options.recovery_window_s = command_line.recovery_window_s;
+  options.recovered_grace_s = command_line.recovered_grace_s;
 
   const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {

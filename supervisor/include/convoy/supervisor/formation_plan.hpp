@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "convoy/domain/assignment.hpp"
 #include "convoy/control/trajectory.hpp"
+#include "convoy/domain/assignment.hpp"
 
 namespace convoy::supervisor {
 
@@ -18,6 +18,15 @@ struct ConfiguredRobot {
   int id = 0;
   std::optional<int> leader_id;           // empty for the root
   control::FormationReference formation;  // eta* to its leader
+};
+
+// A robot's assignment as found on the bus by a supervisor that (re)starts or takes over: from
+// an Assignment sample (formation known) or from the robot's status (role, leader and epoch
+// only).
+struct KnownAssignment {
+  int robot_id = 0;
+  domain::Assignment assignment;
+  bool formation_known = false;
 };
 
 struct AssignmentChange {
@@ -38,6 +47,15 @@ class FormationPlan {
   std::vector<AssignmentChange> MarkLost(int robot_id);
   std::vector<AssignmentChange> MarkPresent(int robot_id);
   std::vector<AssignmentChange> SetFormation(int robot_id, const control::FormationReference& ref);
+
+  // Continues from a formation found on the bus instead of the configured one: a known robot
+  // whose role is out is missing, any other present; known formations replace the configured
+  // ones; the epoch becomes the highest known one (epochs never go back). Returns the robots
+  // whose effective assignment differs from the known one or is unknown (they must be
+  // re-published), after one more epoch bump if there are any. Unknown ids are ignored.
+  std::vector<int> Adopt(const std::vector<KnownAssignment>& known);
+  // One more epoch with nothing changed (a supervisor taking over re-publishes everything).
+  void BumpEpoch() { ++epoch_; }
 
   bool Knows(int robot_id) const { return Find(robot_id) != nullptr; }
   bool IsPresent(int robot_id) const;

@@ -10,6 +10,14 @@
 // sign of life within the startup grace is marked lost. A lost robot rejoins once it has been
 // alive for the rejoin hold without being lost again: a robot whose liveliness flaps (an
 // overloaded host) stays out rather than re-chaining its neighbours on every flap.
+//
+// A stall of the supervisor's own loop (OnLoopWake: woke more than stall_threshold_s after the
+// previous wake, e.g. SIGSTOP) suspends the judgement for one lease: the liveliness-lost and
+// deadline notifications Fast DDS delivers right after the resume are suspect (its timers were
+// stopped too), so a robot reported lost then is lost only if it shows no sign of life before
+// the lease is over. A supervisor that restarts or takes over continues from the formation
+// found on the bus (Recover): its robots are judged with recovered_grace_s, not the startup
+// grace.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -54,12 +62,35 @@ std::optional<std::uint64_t> DetailValue(std::string_view detail, std::string_vi
 // Returns the reason it is invalid, or empty.
 std::optional<std::string> FormationProblem(const control::FormationReference& reference);
 
+struct HealthConfig {
+  double startup_grace_s = 10.0;   // a robot silent this long after start is lost
+  double rejoin_hold_s = 0.0;      // a lost robot rejoins once alive this long (0: at once)
+  double lease_s = 0.5;            // the status liveliness lease (kStatusLivelinessLeaseMs)
+  double stall_threshold_s = 1.0;  // a loop wake this much later than the previous: a stall
+  double recovered_grace_s = 1.0;  // after Recover: a robot silent this long is lost
+  // Throws std::invalid_argument ("health: <field>: expected ..., got ...").
+  void Validate() const;
+};
+
 class HealthMonitor {
  public:
-  // `start_s`: the monotonic time the grace starts from. `rejoin_hold_s` >= 0 (0: a lost robot
-  // rejoins at its first sign of life).
+  // `start_s`: the monotonic time (seconds) the grace starts from; `config` validated here.
+  HealthMonitor(FormationPlan plan, const HealthConfig& config, double start_s);
   HealthMonitor(FormationPlan plan, double startup_grace_s, double start_s,
                 double rejoin_hold_s = 0.0);
+
+  // The loop woke at `now_s`, before it hands over what arrived. After a stall it returns a
+  // supervisor_stall event (detail: the stall length) and suspends the judgement for a lease.
+  HealthOutcome OnLoopWake(double now_s);
+  // Continues from the formation found on the bus (see FormationPlan::Adopt) at `now_s`, at
+  // an epoch above every known one: publish lists every robot. The startup grace ends; every
+  // present robot not alive yet must show a sign of life within recovered_grace_s; robots out
+  // in that formation, and robots not in `known` at all (robot_lost events), are lost: they
+  // rejoin when alive. With no known epoch above 0 (nothing on the bus) it changes nothing and
+  // returns empty.
+  HealthOutcome Recover(const std::vector<KnownAssignment>& known, double now_s);
+  // True while the judgement is suspended after a stall of the loop.
+  bool judgement_suspended() const { return suspended_until_s_.has_value(); }
 
   // A sign of life of a robot: a status sample, or its status writer's liveliness regained.
   // A lost robot rejoins (unless removed by an operator) once alive for the rejoin hold: at
@@ -91,7 +122,12 @@ class HealthMonitor {
     RobotHealth health = RobotHealth::kAwaited;
     bool removed = false;
     std::optional<double> alive_since_s;  // lost, but alive since then (the rejoin hold)
+    std::optional<double> await_until_s;  // awaited after Recover: lost if silent until then
+    std::optional<std::string> suspect;   // reported lost while the judgement was suspended
   };
+  HealthOutcome MarkLost(Robot& robot, std::string_view why);
+  // Ends the suspension once the lease after a stall is over: suspects are lost.
+  void EndSuspension(double now_s, HealthOutcome& outcome);
   Robot* Find(int robot_id);
   const Robot* Find(int robot_id) const;
   // Brings the plan's presence of `robot` in line with its health and removal, appending the
@@ -107,10 +143,11 @@ class HealthMonitor {
 
   FormationPlan plan_;
   std::vector<Robot> robots_;  // plan order
-  double startup_grace_s_;
+  HealthConfig config_;
   double start_s_;
-  double rejoin_hold_s_;
   bool grace_over_ = false;
+  std::optional<double> last_wake_s_;
+  std::optional<double> suspended_until_s_;
 };
 
 }  // namespace convoy::supervisor

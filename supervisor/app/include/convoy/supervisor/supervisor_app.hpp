@@ -6,14 +6,31 @@
 // DDS edge: Writer<msg::Assignment> (reliable, transient-local, keep-last 1 per robot),
 // Writer<msg::RunEvent> (convoy/event), Reader<msg::AgentStatus> (MANUAL_BY_TOPIC liveliness,
 // deadline per robot), Reader<msg::Command>, Reader<msg::PlantStatus> (sim time for the event
-// stamps). The DDS callbacks only queue inputs; Run()'s loop hands them to a HealthMonitor and
-// publishes what it says, so all bookkeeping happens on one thread.
+// stamps), Reader<msg::Assignment> (other supervisors' assignments), Reader<msg::RunEvent>
+// (other supervisors' takeovers). The DDS callbacks only queue inputs; Run()'s loop hands them
+// to a HealthMonitor and publishes what it says, so all bookkeeping happens on one thread.
+//
+// Roles (the assignment topic has EXCLUSIVE ownership: readers take each robot's assignment
+// from the strongest alive writer; the writer's MANUAL_BY_TOPIC liveliness is asserted every
+// loop, so a dead supervisor's writer loses it within kAssignmentLivelinessLeaseMs):
+//   - recovering (a primary, at start, up to recovery_window_s): collects the assignments on
+//     the bus and the agents' statuses (role, leader, epoch in force). Nothing known: the
+//     scenario's formation at epoch 1. Another supervisor's assignment writer alive: standby.
+//     Else it continues from the formation found, at the highest epoch seen + 1.
+//   - standby (--standby, strength kStandbyAssignmentStrength): follows the active one's
+//     assignments and publishes nothing; when that writer loses liveliness (or none appeared
+//     within the startup grace) it takes over: a supervisor_takeover event and every robot's
+//     assignment at an epoch above any it saw, re-published once more a lease later.
+//   - active: health, re-chaining, commands. Seeing another supervisor's takeover (or
+//     assignment) with a newer epoch than its own, it steps down to standby.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <variant>
@@ -38,6 +55,15 @@ struct SupervisorOptions {
   std::string participant_name = "convoy-supervisor";
   std::string discovery_server;  // "host:port": a discovery-server client; empty: the profile's
   double startup_grace_s = 10.0;
+  // Start as the standby supervisor (see Roles above); else a primary.
+  bool standby = false;
+  // A primary first listens this long (less once every robot's status arrived) for the
+  // formation on the bus; 0: publish the scenario's formation at once.
+  double recovery_window_s = 1.0;
+  // After a recovery or a takeover, a robot of the formation silent this long is lost.
+  double recovered_grace_s = 1.0;
+  // A loop wake this much later than the previous one is a stall of the supervisor.
+  double stall_threshold_s = 1.0;
   // A lost robot rejoins the formation once alive this long without being lost again; 0: at its
   // first sign of life. `convoy launch` sets one status liveliness lease above 16 robots, where
   // a host is loaded enough for liveliness to flap (a 100-robot launch on 2 cores re-chained
@@ -65,10 +91,29 @@ class SupervisorApp {
 
   // The plan's epoch as last published (any thread).
   std::uint32_t epoch() const { return epoch_.load(); }
+  enum class Mode { kRecovering, kStandby, kActive };
+  Mode mode() const { return mode_.load(); }
 
  private:
+  using Handle_t = eprosima::fastdds::dds::InstanceHandle_t;
   struct StatusSeen {
     dds::RobotId robot_id;
+    domain::Role role;
+    int leader_id;
+    std::uint32_t epoch;
+  };
+  struct AssignmentSeen {
+    dds::RobotId robot_id;
+    domain::Assignment assignment;
+    Handle_t writer;
+  };
+  struct AssignmentWriterLiveliness {
+    Handle_t writer;
+    bool alive;
+  };
+  struct TakeoverSeen {
+    std::uint32_t epoch;
+    std::string detail;
   };
   struct LivelinessInput {
     bool alive;
@@ -77,10 +122,19 @@ class SupervisorApp {
   struct DeadlineInput {
     dds::RobotId robot_id;
   };
-  using Input = std::variant<StatusSeen, LivelinessInput, DeadlineInput, msg::Command>;
+  using Input = std::variant<StatusSeen, LivelinessInput, DeadlineInput, msg::Command,
+                             AssignmentSeen, AssignmentWriterLiveliness, TakeoverSeen>;
 
   void Push(Input input) noexcept;
   void Handle(const Input& input, double now_s);
+  void HandleCommand(const msg::Command& command);
+  void Know(const KnownAssignment& known);
+  // The loop's role-specific step after the inputs (supervisor_roles.cpp).
+  void Step(double now_s);
+  void FinishRecovery(double now_s);
+  // Continues from `known_` at an epoch above all seen, publishes every robot's assignment.
+  void TakeOver(double now_s, const std::string& why, bool takeover_event);
+  void StepDown(double now_s, const std::string& why);
   void Apply(const HealthOutcome& outcome);
   void PublishAssignment(int robot_id);
   void PublishEvent(const SupervisorEvent& event);
@@ -94,6 +148,13 @@ class SupervisorApp {
   std::atomic<std::int64_t> sim_time_ns_ = -1;
   std::atomic<bool> stop_ = false;
   std::deque<std::uint64_t> recent_requests_;  // command request ids already executed
+  std::atomic<Mode> mode_ = Mode::kRecovering;
+  double mode_since_s_ = 0.0;
+  std::map<int, KnownAssignment> known_;     // the formation on the bus, per robot
+  std::map<int, double> last_status_s_;      // per robot: when its last status arrived
+  std::optional<Handle_t> followed_writer_;  // the active supervisor's assignment writer
+  bool followed_writer_lost_ = false;
+  std::optional<double> republish_at_s_;  // after a takeover: once more, a lease later
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
@@ -106,6 +167,8 @@ class SupervisorApp {
   std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_reader_;
   std::unique_ptr<dds::Reader<msg::Command>> command_reader_;
   std::unique_ptr<dds::Reader<msg::AgentStatus>> status_reader_;
+  std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader_;
+  std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader_;
 };
 
 }  // namespace convoy::supervisor

@@ -14,10 +14,13 @@ class App;
 namespace convoy::supervisor {
 
 struct SupervisorCommandLine {
-  std::string scenario_file;      // --scenario
-  double startup_grace_s = 10.0;  // --startup-grace-s: a robot silent this long is lost
-  double rejoin_hold_s = 0.0;     // --rejoin-hold-s: alive this long before it rejoins
-  dds::DdsOptions dds;            // defaults: the scenario's dds.domain_id and dds.profile
+  std::string scenario_file;       // --scenario
+  double startup_grace_s = 10.0;   // --startup-grace-s: a robot silent this long is lost
+  double rejoin_hold_s = 0.0;      // --rejoin-hold-s: alive this long before it rejoins
+  bool standby = false;            // --standby: the standby supervisor (takes over on death)
+  double recovery_window_s = 1.0;  // --recovery-window-s: listen for the formation on the bus
+  double recovered_grace_s = 1.0;  // --recovered-grace-s: after recovery/takeover, silence -> lost
+  dds::DdsOptions dds;             // defaults: the scenario's dds.domain_id and dds.profile
 
   std::vector<std::string> ToArgs() const;
   bool operator==(const SupervisorCommandLine&) const = default;
