@@ -42,6 +42,10 @@
                                      participant lease (20 s) would keep a killed one the owner.
                                      (A reader requesting the default AUTOMATIC/infinite lease
                                      does not track the writer's: measured, no hand-over in 5 s.)
+                                     Heartbeat period 100 ms: with the MANUAL_BY_TOPIC writer a
+                                     late reader (a restarted agent, convoy ctl) got its
+                                     transient-local samples only at the next heartbeat, 3.4 s
+                                     with the 3 s default; 0.5 s with 100 ms.
     convoy_record_summary_writer / _reader  the recorder's RecordSummary: reliable,
                                      transient-local, keep-last 1, shared ownership (one writer).
     convoy_status_writer / _reader   reliable, keep-last 4 per robot, MANUAL_BY_TOPIC
@@ -237,6 +241,12 @@
           </lease_duration>
         </liveliness>
       </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <data_reader profile_name="convoy_assignment_reader">

@@ -95,3 +95,46 @@ TEST(DdsOwnership, StrengthNeedsAnExclusiveProfile) {
 
 }  // namespace
 }  // namespace convoy::dds
+
+namespace convoy::dds {
+namespace {
+
+// A late or restarted agent gets its current assignment from the owner's history
+// (transient-local), whether or not the owner asserted liveliness since.
+TEST(DdsOwnership, LateReaderGetsTheOwnersTransientLocalSamples) {
+  const uint32_t domain = TestDomainId();
+  Participant primary_participant(TestParticipantConfig(domain, "primary"));
+  Writer<msg::Assignment> primary(primary_participant, Strength(kPrimaryAssignmentStrength));
+  for (int index = 1; index <= 3; ++index) {
+    ASSERT_TRUE(primary.Write(testing::MakeAssignment(TestRobotId(index), 7)));
+  }
+  std::atomic<bool> stop = false;
+  std::thread asserting([&] {
+    while (!stop) {
+      primary.AssertLiveliness();
+      std::this_thread::sleep_for(50ms);
+    }
+  });
+  std::this_thread::sleep_for(300ms);
+  const auto joined = Clock::now();
+  Participant late_participant(TestParticipantConfig(domain, "late_agent"));
+  Reader<msg::Assignment> late(late_participant);
+  const bool all = WaitUntil(
+      [&] {
+        for (int index = 1; index <= 3; ++index) {
+          if (!late.Latest(TestRobotId(index))) return false;
+        }
+        return true;
+      },
+      5s);
+  const double late_s = std::chrono::duration<double>(Clock::now() - joined).count();
+  stop = true;
+  asserting.join();
+  std::printf("late reader: the owner's 3 transient-local samples %.3f s after joining\n", late_s);
+  EXPECT_TRUE(all) << "received " << late.ReceivedCount() << " of 3";
+  // convoy ctl listens 1.5 s; with the 3 s default heartbeat period this took 3.4 s.
+  EXPECT_LT(late_s, 1.5);
+}
+
+}  // namespace
+}  // namespace convoy::dds

@@ -159,6 +159,8 @@ TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {
   EXPECT_DOUBLE_EQ(Seconds(reader.liveliness().lease_duration),
                    kAssignmentLivelinessLeaseMs * 1e-3);
   EXPECT_GT(kPrimaryAssignmentStrength, kStandbyAssignmentStrength);
+  // A late reader of a MANUAL_BY_TOPIC writer gets the history at the next heartbeat.
+  EXPECT_LE(Seconds(writer.reliable_writer_qos().times.heartbeatPeriod), 0.1);
 }
 
 TEST_F(DdsProfilesEndpoints, RecordSummaryIsReliableTransientLocalShared) {
