@@ -10,13 +10,16 @@
 #include <signal.h>
 
 #include <gtest/gtest.h>
+#include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <thread>
 
+#include "convoy/supervisor/supervisor_command_line.hpp"
 #include "supervisor_process.hpp"
 #include "supervisor_test_support.hpp"
 
@@ -162,6 +165,31 @@ TEST(SupervisorNetwork, StandbyTakesOverWithinASecondOfThePrimarysSilence) {
   primary.reset();
   standby.Join();
   EXPECT_NE(standby.log().find("supervisor_takeover"), std::string::npos) << standby.log();
+}
+
+}  // namespace
+}  // namespace convoy::supervisor
+
+namespace convoy::supervisor {
+namespace {
+
+// What `convoy launch` writes for a standby (ToArgs) is what convoy-supervisor reads back.
+TEST(SupervisorCommandLine, StandbyAndRecoveryFlagsRoundTrip) {
+  for (const bool standby : {false, true}) {
+    SupervisorCommandLine written;
+    written.scenario_file = "/scenarios/convoy-10.pbtxt";
+    written.standby = standby;
+    written.recovery_window_s = 0.25;
+    written.recovered_grace_s = 1.5;
+    const std::vector<std::string> args = written.ToArgs();
+    EXPECT_EQ(std::count(args.begin(), args.end(), "--standby"), standby ? 1 : 0);
+    CLI::App app;
+    SupervisorCommandLine read;
+    AddSupervisorCommandLine(app, read);
+    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them reversed
+    app.parse(reversed);
+    EXPECT_EQ(read, written) << standby;
+  }
 }
 
 }  // namespace
