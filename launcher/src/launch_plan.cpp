@@ -156,6 +156,13 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   supervisor.dds = plan.dds;
   add(ProcessKind::kSupervisor, "supervisor", 0, paths.bin_dir / "convoy-supervisor", supervisor,
       "supervisor");
+  // The standby: the primary's command line and --standby (a weaker assignment writer that
+  // follows the primary's and takes over within a lease of its death).
+  if (scenario.supervisor.standby) {
+    supervisor.standby = true;
+    add(ProcessKind::kSupervisor, "standby supervisor", 0, paths.bin_dir / "convoy-supervisor",
+        supervisor, "supervisor-standby");
+  }
   // The recorder starts before the plant, so that it sees tick 0, and stops after everything it
   // records, so that it has every answer of the last tick before it writes its footer.
   if (plan.record) {

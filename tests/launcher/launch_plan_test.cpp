@@ -390,3 +390,30 @@ TEST(LaunchPlan, OneHostsShareOfAMultiMachineRun) {
 
 }  // namespace
 }  // namespace convoy::launcher
+
+namespace convoy::launcher {
+namespace {
+
+// supervisor { standby: true }: a second supervisor right after the primary, with the primary's
+// command line and --standby; the scripted supervisor faults act on the primary (the first).
+TEST(LaunchPlan, AStandbySupervisorFollowsThePrimary) {
+  const std::string file = "../../tests/distributed/scenarios/d5-supervisor-dies.pbtxt";
+  const LaunchPlan plan = Plan(file);
+  std::vector<const PlannedProcess*> supervisors;
+  for (const PlannedProcess& process : plan.processes) {
+    if (process.kind == ProcessKind::kSupervisor) supervisors.push_back(&process);
+  }
+  ASSERT_EQ(supervisors.size(), 2u);
+  EXPECT_EQ(supervisors[0]->name, "supervisor");
+  EXPECT_EQ(supervisors[1]->name, "standby supervisor");
+  EXPECT_EQ(supervisors[1]->log_file, fs::path("out/run/logs/supervisor-standby.log"));
+  auto primary = std::get<supervisor::SupervisorCommandLine>(supervisors[0]->command_line);
+  auto standby = std::get<supervisor::SupervisorCommandLine>(supervisors[1]->command_line);
+  EXPECT_FALSE(primary.standby);
+  EXPECT_TRUE(standby.standby);
+  standby.standby = false;
+  EXPECT_EQ(standby, primary) << "the standby runs the primary's command line";
+}
+
+}  // namespace
+}  // namespace convoy::launcher
