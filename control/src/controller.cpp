@@ -90,7 +90,8 @@ ControlOutput Actuate(const ControllerParams& params, ControllerState& committed
   // was absurd enough for K e or |s|^1/2 to overflow.
   if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);
   output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
-  StepGpio(params.observer, state.observer, e, input_map.Apply(output.tau_nm));
+  state.u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
+  StepGpio(params.observer, state.observer, e, state.u_applied);
   const GpioState& next = state.observer;
   if (!(next.e_hat1.allFinite() && next.e_hat2.allFinite() && next.z_hat.allFinite())) {
     return Rejected(StepStatus::kInvalidMeasurement);  // an absurd (if finite) error
@@ -136,6 +137,10 @@ ControllerParams PaperFollowerParams(const OmniParams& robot, ControllerKind kin
   params.adrc = PaperFollowerAdrc();
   params.observer = FollowerObserver(PaperFollowerPoles(), dt_s);
   return params;
+}
+
+void PredictStep(const ControllerParams& params, ControllerState& state, int steps) {
+  for (int i = 0; i < steps; ++i) PredictGpio(params.observer, state.observer, state.u_applied);
 }
 
 ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,

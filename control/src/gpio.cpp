@@ -52,6 +52,18 @@ DiscreteGpio Discretise(const GpioGains& gains, double dt_s, std::array<bool, 3>
         -gains.lambda0[axis], 0.0, 0.0;
     const Eigen::Vector3d g_e(gains.lambda2[axis], gains.lambda1[axis], gains.lambda0[axis]);
     const Eigen::Vector3d g_u(0.0, 1.0, 0.0);
+    // Without a measurement: A_0 (A with the gains set to zero), g_u as above.
+    if (method == Discretisation::kForwardEuler) {
+      gpio.phi_open[axis] << 1.0, dt_s, 0.0,  //
+          0.0, 1.0, dt_s,                     //
+          0.0, 0.0, 1.0;
+      gpio.gamma_u_open[axis] = g_u * dt_s;
+    } else {  // exp(A_0 dt) is a finite series: A_0 is nilpotent (A_0^3 = 0)
+      gpio.phi_open[axis] << 1.0, dt_s, 0.5 * dt_s * dt_s,  //
+          0.0, 1.0, dt_s,                                   //
+          0.0, 0.0, 1.0;
+      gpio.gamma_u_open[axis] = Eigen::Vector3d(0.5 * dt_s * dt_s, dt_s, 0.0);
+    }
     if (method == Discretisation::kForwardEuler) {
       gpio.phi[axis] = Eigen::Matrix3d::Identity() + a * dt_s;
       gpio.gamma_e[axis] = g_e * dt_s;
@@ -87,6 +99,17 @@ void StepGpio(const DiscreteGpio& gpio, GpioState& state, const Vec3& e, const V
     const Eigen::Vector3d x(state.e_hat1[axis], state.e_hat2[axis], state.z_hat[axis]);
     const Eigen::Vector3d next =
         gpio.phi[axis] * x + gpio.gamma_e[axis] * e_held + gpio.gamma_u[axis] * u[axis];
+    state.e_hat1[axis] = gpio.angular_axis[axis] ? WrapAngle(next[0]) : next[0];
+    state.e_hat2[axis] = next[1];
+    state.z_hat[axis] = next[2];
+  }
+}
+
+void PredictGpio(const DiscreteGpio& gpio, GpioState& state, const Vec3& u) {
+  if (!state.initialised) return;
+  for (int axis = 0; axis < 3; ++axis) {
+    const Eigen::Vector3d x(state.e_hat1[axis], state.e_hat2[axis], state.z_hat[axis]);
+    const Eigen::Vector3d next = gpio.phi_open[axis] * x + gpio.gamma_u_open[axis] * u[axis];
     state.e_hat1[axis] = gpio.angular_axis[axis] ? WrapAngle(next[0]) : next[0];
     state.e_hat2[axis] = next[1];
     state.z_hat[axis] = next[2];

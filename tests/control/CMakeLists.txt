@@ -5,6 +5,7 @@ add_executable(convoy_control_tests
   closed_loop_test.cpp
   controller_test.cpp
   formation_test.cpp
+  gap_test.cpp
   gpio_test.cpp
   omni_model_test.cpp
   trajectory_test.cpp

@@ -52,6 +52,9 @@ DiscreteGpio FollowerObserver(const GpioPoles& poles, double dt_s,
 struct ControllerState {
   GpioState observer;
   Vec3 sm_nu = Vec3::Zero();  // super-twisting integral term nu
+  // The input the observer saw on the last step: u = G tau_sat (Eq. 12 / 19), the torque
+  // actually applied after saturation mapped into the error dynamics. PredictStep holds it.
+  Vec3 u_applied = Vec3::Zero();
 };
 
 struct ControlOutput {
@@ -66,6 +69,13 @@ struct ControlOutput {
 // Leader, Eq. 9-14: tracks q*(t). q_measured and q_reference are (x_m, y_m, theta_rad).
 ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
                          const Vec3& q_measured, const Vec3& q_reference, double dt_s);
+
+// Advances the observer over `steps` control steps whose measurements were lost (the samples
+// never came): PredictGpio with the last applied input u_applied held (a zero-order-hold
+// actuator keeps the last torque it got). The next LeaderStep / FollowerStep then corrects it
+// with the new measurement. steps <= 0 or an uninitialised observer: nothing. The controller's
+// other state (sliding mode nu) is held. No allocation, no throw.
+void PredictStep(const ControllerParams& params, ControllerState& state, int steps);
 
 // Follower, Eq. 16-21: keeps eta*(t) to its leader. Both poses are measured.
 ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,

@@ -37,6 +37,12 @@ struct DiscreteGpio {
   std::array<Eigen::Matrix3d, 3> phi;
   std::array<Eigen::Vector3d, 3> gamma_e;
   std::array<Eigen::Vector3d, 3> gamma_u;
+  // Per axis, without a measurement (the innovation terms of Eq. 10-12 / 17-19 dropped: the
+  // observer's own model e_hat1' = e_hat2, e_hat2' = u + z_hat, z_hat' = 0 over one step):
+  // x_{k+1} = phi_open x_k + gamma_u_open u_k. Exact: phi_open = [[1, dt, dt^2/2], [0, 1, dt],
+  // [0, 0, 1]], gamma_u_open = (dt^2/2, dt, 0); forward Euler: I + A_0 dt and (0, dt, 0).
+  std::array<Eigen::Matrix3d, 3> phi_open;
+  std::array<Eigen::Vector3d, 3> gamma_u_open;
 };
 DiscreteGpio Discretise(const GpioGains& gains, double dt_s, std::array<bool, 3> angular_axis,
                         Discretisation method = Discretisation::kExactZeroOrderHold);
@@ -53,5 +59,11 @@ void ResetGpio(GpioState& state, const Vec3& e);
 
 // One step from k to k+1 with the error e_k and the known input u_k held over the step.
 void StepGpio(const DiscreteGpio& gpio, GpioState& state, const Vec3& e, const Vec3& u);
+
+// One step from k to k+1 WITHOUT a measurement (the sample of tick k was lost): the observer's
+// model alone, with the known input u_k held over the step. e_hat1 advances by e_hat2 (and
+// u + z_hat), z_hat is held. A state that was never initialised is left as it is (there is
+// nothing to propagate). No allocation, no throw.
+void PredictGpio(const DiscreteGpio& gpio, GpioState& state, const Vec3& u);
 
 }  // namespace convoy::control
