@@ -5,6 +5,9 @@ add_library(convoy_agent_app
   src/agent_app.cpp
   src/agent_command_line.cpp
   src/agent_loop.cpp
+  src/agent_loop_config.cpp
+  src/agent_loop_loss.cpp
+  src/divergence_watchdog.cpp
 )
 add_library(convoy::agent_app ALIAS convoy_agent_app)
 target_include_directories(convoy_agent_app PUBLIC

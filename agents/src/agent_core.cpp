@@ -36,6 +36,19 @@ AgentStep AgentCore::Step(double t_s, const control::Vec3& own_pose,
   return step;
 }
 
+void AgentCore::Predict(int steps) {
+  switch (assignment_.role) {
+    case domain::Role::kLeader:
+      control::PredictStep(params_.leader, state_, steps);
+      break;
+    case domain::Role::kFollower:
+      control::PredictStep(params_.follower, state_, steps);
+      break;
+    case domain::Role::kOut:
+      break;
+  }
+}
+
 control::Vec3 AgentCore::ReferenceAt(double t_s) const {
   switch (assignment_.role) {
     case domain::Role::kLeader:

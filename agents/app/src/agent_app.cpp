@@ -62,9 +62,8 @@ void AgentAppConfig::Validate() const {
   }
   if (scenario_file.empty()) throw std::invalid_argument("--scenario: expected a file, got none");
   if (domain_id && (*domain_id < 0 || *domain_id > domain::kMaxDdsDomainId)) {
-    throw std::invalid_argument("--domain: expected 0.." +
-                                std::to_string(domain::kMaxDdsDomainId) + ", got " +
-                                std::to_string(*domain_id));
+    throw std::invalid_argument("--domain: expected 0.." + std::to_string(domain::kMaxDdsDomainId) +
+                                ", got " + std::to_string(*domain_id));
   }
   if (stale_ms <= 0) {
     throw std::invalid_argument("--stale-ms: expected > 0, got " + std::to_string(stale_ms));
@@ -127,6 +126,10 @@ class AgentApp::Edge {
     m.rejected_inf_count(s.rejected.inf);
     m.rejected_out_of_range_count(s.rejected.out_of_range);
     m.rejected_stale_count(s.rejected.stale);
+    m.diverged(s.diverged);
+    m.divergence_cause(ToString(s.divergence.cause));
+    m.predicted_tick_count(s.predicted_ticks);
+    m.late_leader_pose_count(s.leader_late);
     return status_.Write(m);
   }
 
@@ -215,6 +218,9 @@ AgentApp::AgentApp(AgentAppConfig config) : config_(std::move(config)) {
   loop_config.step_s = scenario_.step_s;
   loop_config.stale_ns = static_cast<std::int64_t>(config_.stale_ms) * kMsNs;
   loop_config.leader_wait_ns = static_cast<std::int64_t>(config_.leader_wait_ms) * kMsNs;
+  // In real time the plant does not wait for answers: a follower must not wait long for a
+  // leader pose that may be lost (AgentLoopConfig::EffectiveLeaderWaitNs).
+  loop_config.real_time = scenario_.plant.mode == scenario::PlantConfig::Mode::kRealTime;
   loop_ = std::make_unique<AgentLoop>(std::move(params), loop_config);
 }
 
@@ -281,6 +287,7 @@ int AgentApp::Run() {
   std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
   domain::AgentMode logged_mode = loop.status().mode;
   bool safe_stop_reported = false;  // the current safe stop's event was published
+  bool diverged_reported = false;   // the current divergence's event was published
 
   const auto publish_status = [&](std::int64_t now_ns, std::int64_t loop_time_ns) {
     if (!edge_->WriteStatus(loop.status(), loop_time_ns) && LogWorthy(++status_write_failures)) {
@@ -386,12 +393,29 @@ int AgentApp::Run() {
     publish(loop.Poll(now_ns));
 
     const LoopStatus& status = loop.status();
+    if (status.diverged != diverged_reported) {
+      diverged_reported = status.diverged;
+      if (status.diverged) {
+        // A loop that cannot hold is an event of the run (summary.json, the record), as safe
+        // stop is; the launch must not pass a run whose convoy came apart.
+        const std::string why = Describe(status.divergence);
+        spdlog::error("agent {}: diverged at tick {}: {}; braking to standstill", robot_id,
+                      status.tick, why);
+        if (!edge_->WriteEvent(status.stamp_ns, domain::EventKind::kDiverged, why)) {
+          spdlog::warn("agent {}: the diverged event was refused", robot_id);
+        }
+      } else {
+        spdlog::info("agent {}: divergence cleared by the assignment of epoch {}", robot_id,
+                     status.epoch);
+      }
+    }
     if (status.mode != logged_mode) {
       spdlog::log(
           status.mode == domain::AgentMode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
-          "agent {}: mode {} -> {}{}{}", robot_id, ToString(logged_mode), ToString(status.mode),
+          "agent {}: mode {} -> {}{}{}{}", robot_id, ToString(logged_mode), ToString(status.mode),
           status.own_pose_stale ? " (own pose stale)" : "",
-          status.leader_pose_stale ? " (leader pose stale)" : "");
+          status.leader_pose_stale ? " (leader pose stale)" : "",
+          status.diverged ? " (diverged)" : "");
       // Safe stop is an event of the run (summary.json and the record): entered, with why,
       // and left. Stamped with the sim time of the last pose tick the loop saw. Not before the
       // first controller step: an agent assigned before the plant's first tick brakes while it
@@ -403,6 +427,7 @@ int AgentApp::Run() {
         std::string why = entered ? "braking to standstill:" : "running again";
         if (entered && status.own_pose_stale) why += " own pose stale";
         if (entered && status.leader_pose_stale) why += " leader pose stale";
+        if (entered && status.diverged) why += " diverged";
         if (!edge_->WriteEvent(
                 status.stamp_ns,
                 entered ? domain::EventKind::kSafeStop : domain::EventKind::kSafeStopLeft, why)) {
@@ -420,12 +445,18 @@ int AgentApp::Run() {
       last_assert_ns = now_ns;
     }
   }
+  const LoopStatus& end = loop.status();
   spdlog::info(
-      "agent {}: stopping ({} steps, {} duplicates answered, rejected poses: nan {}, "
-      "inf {}, out_of_range {}, stale {})",
-      robot_id, loop.status().steps, loop.status().duplicates_answered, loop.status().rejected.nan,
-      loop.status().rejected.inf, loop.status().rejected.out_of_range,
-      loop.status().rejected.stale);
+      "agent {}: stopping ({} steps, {} duplicates answered, {} while pending; rejected poses: "
+      "nan {}, inf {}, out_of_range {}, stale {}; gaps {} ({} ticks predicted, {} restarts); "
+      "late leader poses {} ({} extrapolated, mean age {:.2f} ticks){})",
+      robot_id, end.steps, end.duplicates_answered, end.duplicates_pending, end.rejected.nan,
+      end.rejected.inf, end.rejected.out_of_range, end.rejected.stale, end.gaps,
+      end.predicted_ticks, end.observer_restarts, end.leader_late, end.leader_extrapolated,
+      end.leader_late > 0
+          ? static_cast<double>(end.leader_age_ticks) / static_cast<double>(end.leader_late)
+          : 0.0,
+      end.diverged ? "; diverged" : "");
   edge_.reset();
   return 0;
 }

@@ -18,57 +18,24 @@ std::string Str(T value) {
 
 }  // namespace
 
-void AgentLoopConfig::Validate() const {
-  if (robot_id <= 0) {
-    throw std::invalid_argument("agent loop: robot_id: expected > 0, got " + Str(robot_id));
-  }
-  if (!(step_s > 0.0) || !std::isfinite(step_s)) {
-    throw std::invalid_argument("agent loop: step_s: expected a finite value > 0, got " +
-                                Str(step_s));
-  }
-  if (stale_ns <= 0) {
-    throw std::invalid_argument("agent loop: stale_ns: expected > 0, got " + Str(stale_ns));
-  }
-  if (leader_wait_ns < 0 || leader_wait_ns >= stale_ns) {
-    throw std::invalid_argument("agent loop: leader_wait_ns: expected 0 <= wait < stale (" +
-                                Str(stale_ns) + " ns), got " + Str(leader_wait_ns));
-  }
-  if (!(max_abs_position_m > 0.0) || !(max_abs_angle_rad > 0.0)) {
-    throw std::invalid_argument("agent loop: max_abs_position_m, max_abs_angle_rad: expected > 0");
-  }
-}
-
-const char* ToString(PoseVerdict verdict) {
-  switch (verdict) {
-    case PoseVerdict::kAccepted:
-      return "accepted";
-    case PoseVerdict::kIgnored:
-      return "ignored";
-    case PoseVerdict::kNan:
-      return "nan";
-    case PoseVerdict::kInf:
-      return "inf";
-    case PoseVerdict::kOutOfRange:
-      return "out_of_range";
-    case PoseVerdict::kStale:
-      return "stale";
-  }
-  return "unknown";
-}
-
 AgentLoop::AgentLoop(AgentParams params, AgentLoopConfig config)
-    : config_(std::move(config)), core_(params), brake_(std::move(params)) {
-  config_.Validate();
+    : config_((config.Validate(), std::move(config))),
+      core_(params),
+      brake_(std::move(params)),
+      leader_wait_ns_(config_.EffectiveLeaderWaitNs()),
+      watchdog_(config_.divergence, config_.step_s) {
   if (core_.params().robot_id != config_.robot_id) {
     throw std::invalid_argument("agent loop: params.robot_id " + Str(core_.params().robot_id) +
                                 " differs from config.robot_id " + Str(config_.robot_id));
   }
 }
 
-bool AgentLoop::Watched() const { return has_assignment_ && core_.assignment().role != domain::Role::kOut; }
+bool AgentLoop::Watched() const {
+  return has_assignment_ && core_.assignment().role != domain::Role::kOut;
+}
 
-AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment, std::int64_t time_origin_ns,
-                                          std::int64_t now_ns) {
+AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment,
+                                          std::int64_t time_origin_ns, std::int64_t now_ns) {
   if (has_assignment_ && assignment.epoch < core_.assignment().epoch) {
     ++status_.assignments_older_epoch;
     return AssignResult::kOlderEpoch;
@@ -76,8 +43,13 @@ AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment, 
   const bool was_watched = Watched();
   const bool was_following = has_assignment_ && core_.assignment().role == domain::Role::kFollower;
   const int previous_leader = core_.assignment().leader_id;
+  const bool new_epoch = !has_assignment_ || assignment.epoch > core_.assignment().epoch;
+  const bool same_loop =
+      has_assignment_ && assignment.role == core_.assignment().role &&
+      (assignment.role != domain::Role::kFollower || assignment.leader_id == previous_leader);
 
-  core_.Assign(assignment);  // resets the controller when the role or the leader changes
+  core_.Assign(assignment);           // resets the controller when the role or the leader changes
+  if (!same_loop) watchdog_.Reset();  // a new error signal
   has_assignment_ = true;
   time_origin_ns_ = time_origin_ns;
 
@@ -86,9 +58,20 @@ AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment, 
   }
   if (assignment.role == domain::Role::kFollower &&
       (!was_following || previous_leader != assignment.leader_id)) {
-    leader_ = Latest{};  // another robot's pose: nothing to reuse
+    leader_ = leader_prev_ = Latest{};  // another robot's pose: nothing to reuse
     leader_ref_wall_ns_ = now_ns;
     leader_gone_ = false;
+  }
+  if (status_.diverged && new_epoch) {
+    // Divergence latches for its epoch: a new assignment (the supervisor re-chained, or took
+    // the robot out and back) is a fresh start; the controller restarts from a reset state.
+    status_.diverged = false;
+    status_.divergence = DivergenceTrip{};
+    watchdog_.Reset();
+    if (status_.mode == domain::AgentMode::kSafeStop && !status_.own_pose_stale &&
+        !status_.leader_pose_stale) {
+      LeaveSafeStop();
+    }
   }
   if (!Watched() || status_.mode == domain::AgentMode::kWaitingAssignment) {
     status_.mode = domain::AgentMode::kRunning;
@@ -123,7 +106,8 @@ PoseVerdict AgentLoop::Check(const PoseSample& sample) const {
 
 PoseVerdict AgentLoop::OnPose(const PoseSample& sample, std::int64_t now_ns) {
   const bool own = sample.robot_id == config_.robot_id;
-  const bool leader = !own && has_assignment_ && core_.assignment().role == domain::Role::kFollower &&
+  const bool leader = !own && has_assignment_ &&
+                      core_.assignment().role == domain::Role::kFollower &&
                       sample.robot_id == core_.assignment().leader_id;
   if (!own && !leader) return PoseVerdict::kIgnored;
 
@@ -139,6 +123,7 @@ PoseVerdict AgentLoop::OnPose(const PoseSample& sample, std::int64_t now_ns) {
       }
       if (pending_ && sample.tick == own_.tick) {
         own_.wall_ns = now_ns;  // re-sent while its answer is still being decided
+        ++status_.duplicates_pending;
         return PoseVerdict::kAccepted;
       }
       if ((answered_any_ && sample.tick < answered_tick_) ||
@@ -155,6 +140,8 @@ PoseVerdict AgentLoop::OnPose(const PoseSample& sample, std::int64_t now_ns) {
       if (leader_.has && sample.tick < leader_.tick) {
         verdict = PoseVerdict::kStale;
       } else {
+        // The two latest distinct ticks give the leader's velocity for extrapolation.
+        if (leader_.has && sample.tick > leader_.tick) leader_prev_ = leader_;
         leader_ = Latest{true, sample.tick, sample.stamp_ns, sample.q, now_ns};
         leader_gone_ = false;
         return PoseVerdict::kAccepted;
@@ -206,9 +193,14 @@ void AgentLoop::LeaveSafeStop() {
   status_.own_pose_stale = status_.leader_pose_stale = false;
   brake_assigned_ = false;
   // A fresh controller: the estimates from before the outage describe another motion.
+  RestartController();
+}
+
+void AgentLoop::RestartController() {
   const domain::Assignment assignment = core_.assignment();
   core_.Assign(domain::Assignment{});  // role out: the next Assign is a role change, which resets
   core_.Assign(assignment);
+  watchdog_.Reset();
 }
 
 void AgentLoop::Record(const AgentStep& step, const LoopOutput& output) {
@@ -234,10 +226,10 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     if (role == domain::Role::kFollower) {
       if (leader_.has && leader_.tick >= own_.tick) {
         leader_q = leader_.q;  // the leader's pose of this tick
-      } else if (!leader_gone_ && now_ns - pending_since_ns_ < config_.leader_wait_ns) {
+      } else if (!leader_gone_ && now_ns - pending_since_ns_ < leader_wait_ns_) {
         return out;  // wait for it (the plant publishes all poses of a tick back to back)
       } else if (leader_.has && now_ns - leader_.wall_ns <= config_.stale_ns) {
-        leader_q = leader_.q;  // this tick's did not come: the latest, still fresh
+        leader_q = LeaderPoseFor(own_.tick);  // this tick's did not come: from the latest
       } else if (!leader_.has && now_ns - leader_ref_wall_ns_ <= config_.stale_ns) {
         return out;  // a new leader whose first pose has not come yet: wait (NextWakeNs)
       } else {
@@ -247,12 +239,23 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     }
     if (!leader_ok) {
       EnterSafeStop(false, true);
-    } else if (status_.mode == domain::AgentMode::kSafeStop) {
+    } else if (status_.mode == domain::AgentMode::kSafeStop && !status_.diverged) {
       LeaveSafeStop();
     }
     status_.own_pose_stale = false;  // an own pose just came
+    BridgeGap();
 
     const double t_s = static_cast<double>(own_.stamp_ns - time_origin_ns_) * 1e-9;
+    if (status_.mode != domain::AgentMode::kSafeStop) {
+      step = core_.Step(t_s, own_.q, leader_q, config_.step_s);
+      if (step.control.status == control::StepStatus::kOk &&
+          watchdog_.Update(role, step.control.error, step.control.z_hat, step.control.saturated)) {
+        // The loop cannot hold: brake from this tick on, latched for the epoch.
+        status_.diverged = true;
+        status_.divergence = watchdog_.trip();
+        EnterSafeStop(false, false);
+      }
+    }
     if (status_.mode == domain::AgentMode::kSafeStop) {
       if (!brake_assigned_) {
         // Hold the pose where braking began: the leader law towards a constant reference.
@@ -265,8 +268,6 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
         brake_assigned_ = true;
       }
       step = brake_.Step(t_s, own_.q, own_.q, config_.step_s);
-    } else {
-      step = core_.Step(t_s, own_.q, leader_q, config_.step_s);
     }
     ++status_.steps;
     out.stepped = true;
@@ -323,6 +324,7 @@ LoopOutput AgentLoop::Poll(std::int64_t now_ns) {
       if (leader_.has) {
         leader_ref_wall_ns_ = std::max(leader_ref_wall_ns_, leader_.wall_ns);
         leader_.has = false;  // its tick count may restart too
+        leader_prev_.has = false;
       }
     }
   }
@@ -353,7 +355,7 @@ std::optional<std::int64_t> AgentLoop::NextWakeNs(std::int64_t now_ns) const {
   if (!has_assignment_) return wake;
   const bool following = core_.assignment().role == domain::Role::kFollower;
   if (pending_ && following) {
-    if (!leader_gone_) consider(pending_since_ns_ + config_.leader_wait_ns);
+    if (!leader_gone_) consider(pending_since_ns_ + leader_wait_ns_);
     consider(leader_ref_wall_ns_ + config_.stale_ns + 1);
   }
   if (Watched()) {

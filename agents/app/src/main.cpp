@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
       "(convoy/torques). Its role (leader, follower, out), its leader and its references come\n"
       "only from the supervisor's assignment (convoy/assignment) at run time; the scenario file\n"
       "gives the robot's physical parameters and gains. If its own or its leader's pose is older\n"
-      "than --stale-ms it brakes to standstill (MODE_SAFE_STOP in convoy/status).\n"
+      "than --stale-ms it brakes to standstill (MODE_SAFE_STOP in convoy/status); so it does,\n"
+      "with status diverged and a run event `diverged`, if its error passes 1 m or its wheels\n"
+      "stay saturated while its disturbance estimate grows (latched until a newer epoch).\n"
       "Exit codes: 0 after SIGINT/SIGTERM, 1 DDS setup failed, 2 bad command line or scenario.",
       "convoy-agent"};
   convoy::agents::AddAgentCommandLine(cli, command_line);
@@ -34,8 +36,9 @@ int main(int argc, char** argv) {
                  "in safe stop")
       ->capture_default_str();
   cli.add_option("--leader-wait-ms", config.leader_wait_ms,
-                 "Lockstep: how long a follower waits for its leader's pose of a tick before "
-                 "it uses the leader's latest (fresh) pose")
+                 "How long a follower waits for its leader's pose of a tick before it uses the "
+                 "leader's latest (fresh) pose, extrapolated to the tick (real-time plant: at "
+                 "most a fifth of a step)")
       ->capture_default_str();
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(cli, argc, argv)) {
     return *exit_code;

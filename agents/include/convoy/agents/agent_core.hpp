@@ -39,6 +39,11 @@ class AgentCore {
   // A robot that is out of the convoy gets zero torque. No allocation, no throw.
   AgentStep Step(double t_s, const control::Vec3& own_pose, const control::Vec3& leader_pose,
                  double dt_s);
+  // `steps` control steps whose measurements were lost: the observer of the role in force is
+  // predicted across them with the torque last applied held (control::PredictStep). Out, or
+  // before the first step: nothing. No allocation, no throw.
+  void Predict(int steps);
+  const control::ControllerState& state() const { return state_; }
   // The assignment's reference at t_s, without a step: q*(t) for a leader, eta*(t) for a
   // follower, zero when out.
   control::Vec3 ReferenceAt(double t_s) const;

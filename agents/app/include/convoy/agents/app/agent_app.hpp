@@ -32,8 +32,8 @@ struct AgentAppConfig {
   // Empty: the scenario's dds.profile if it sets one, else "convoy_default".
   std::string participant_profile;
   std::string discovery_server;  // "host:port": a discovery-server client; empty: the profile's
-  int stale_ms = 500;       // watchdog: own/leader pose older than this -> safe stop
-  int leader_wait_ms = 50;  // a follower waits this long for its leader's pose of a tick
+  int stale_ms = 500;            // watchdog: own/leader pose older than this -> safe stop
+  int leader_wait_ms = 50;       // a follower waits this long for its leader's pose of a tick
 
   // Throws std::invalid_argument ("--stale-ms: expected > 0, got -3").
   void Validate() const;

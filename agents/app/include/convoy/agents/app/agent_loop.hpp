@@ -23,13 +23,42 @@
 // reset state.
 // ROLE_OUT: zero torque, no controller step. No throw and no allocation per tick (assignments
 // copy their trajectory, rarely).
+//
+// Under loss (docs/architecture.md, "The agent under loss"). A sample carries its tick; time is
+// counted in ticks, never taken from arrival:
+//   - Gap: a new own tick k after the last answered tick j with k - j > 1 means k - j control
+//     steps passed with the last torque held (the plant's zero-order hold). The last step already
+//     advanced the observer to j + 1; the k - j - 1 missing steps are predicted without a
+//     measurement (control::PredictStep: the GPIO's model, Eq. 10-12 / 17-19 without the
+//     innovation, with the applied input u = G tau_sat held), then the step of tick k corrects
+//     with the new pose. More than max_gap_ticks lost: the controller restarts on the new pose.
+//     Counted: gaps, predicted_ticks, observer_restarts.
+//   - Late leader pose: a follower whose leader pose is of tick i < k (its own tick) after the
+//     wait extrapolates it over k - i ticks at the leader's velocity from its two latest poses
+//     (at most max_leader_extrapolation_ticks; older, or no velocity yet: held as it is).
+//     Counted: leader_late, leader_extrapolated, leader_age_ticks. The wait itself is
+//     leader_wait_ns in lockstep (the plant waits for every answer), and at most
+//     real_time_leader_wait_fraction of a step in real time (a lost pose never comes, and the
+//     plant does not wait): EffectiveLeaderWaitNs().
+//   - Duplicated own ticks are answered from the cache (duplicates_answered) or absorbed while
+//     pending (duplicates_pending); older ticks are rejected (rejected.stale). Never two steps
+//     on one tick, and an old pose is never taken for a fresh one.
+//   - Saturation: the observer sees the torque applied after saturation (ControllerState::
+//     u_applied), so its disturbance estimate does not wind up while the wheels saturate.
+//   - Divergence watchdog (divergence_watchdog.hpp), fed each normal step: an error past its
+//     bound, or wheels saturated on most of a window while |z_hat| grows, trips it. The agent
+//     then brakes with the safe-stop law at once (mode kSafeStop, status diverged and
+//     divergence say why; the edge publishes a kDiverged run event). It LATCHES for the
+//     assignment epoch: fresh poses do not end it; an assignment of a newer epoch clears it
+//     (the controller restarts), as does nothing else.
 #include <cstdint>
 #include <optional>
 #include <vector>
 
 #include "convoy/agents/agent_core.hpp"
-#include "convoy/domain/torque_answer.hpp"
+#include "convoy/agents/app/divergence_watchdog.hpp"
 #include "convoy/control/types.hpp"
+#include "convoy/domain/torque_answer.hpp"
 
 namespace convoy::agents {
 
@@ -40,9 +69,24 @@ struct AgentLoopConfig {
   std::int64_t leader_wait_ns = 50'000'000;
   double max_abs_position_m = 1e4;  // |x|, |y| beyond this: out of range
   double max_abs_angle_rad = 1e4;   // |theta| beyond this: out of range
+  // The plant steps on the wall clock (real time), not in lockstep: a follower waits at most
+  // real_time_leader_wait_fraction of a step (and at most leader_wait_ns) for its leader's pose
+  // of a tick, since a lost sample never comes and the plant does not wait for the answer.
+  bool real_time = false;
+  double real_time_leader_wait_fraction = 0.2;  // in [0, 1)
+  // Gap: at most this many lost own-pose ticks are bridged by predicting the observer; a longer
+  // gap restarts the controller from the new measurement (counted in observer_restarts).
+  int max_gap_ticks = 50;
+  // A follower extrapolates a leader pose up to this many ticks older than its own pose with
+  // the leader's estimated velocity; an older one (still fresh in wall time) is held.
+  int max_leader_extrapolation_ticks = 10;
+  DivergenceConfig divergence;
 
   // Throws std::invalid_argument ("expected X, got Y").
   void Validate() const;
+  // How long a follower waits for its leader's pose of a tick: leader_wait_ns in lockstep,
+  // at most real_time_leader_wait_fraction of a step in real time.
+  std::int64_t EffectiveLeaderWaitNs() const;
 };
 
 // A measured pose as it came off the wire.
@@ -102,6 +146,16 @@ struct LoopStatus {
   std::uint64_t assignments_rejected = 0;     // invalid assignments (RejectAssignment)
   std::uint64_t assignments_older_epoch = 0;  // ignored: epoch older than the one in force
   std::uint64_t safe_stop_entries = 0;
+  // Under loss (see the header comment).
+  bool diverged = false;                  // the divergence watchdog tripped (latched for the epoch)
+  DivergenceTrip divergence;              // why (cause kNone while not diverged)
+  std::uint64_t gaps = 0;                 // new own ticks after lost ones
+  std::uint64_t predicted_ticks = 0;      // observer steps predicted without a measurement
+  std::uint64_t observer_restarts = 0;    // gaps longer than max_gap_ticks
+  std::uint64_t leader_late = 0;          // steps with a leader pose older than the own one
+  std::uint64_t leader_extrapolated = 0;  // ... of them, extrapolated (else held)
+  std::uint64_t leader_age_ticks = 0;     // sum of their ages in ticks
+  std::uint64_t duplicates_pending = 0;   // re-sent own ticks while their answer was pending
 };
 
 class AgentLoop {
@@ -155,18 +209,27 @@ class AgentLoop {
   bool Watched() const;  // an assignment that needs poses (leader or follower)
   void EnterSafeStop(bool own_stale, bool leader_stale);
   void LeaveSafeStop();
+  void RestartController();  // the controller from a reset state, the watchdog too
+  // The leader's pose for own tick `tick` when the latest one is older: extrapolated or held.
+  control::Vec3 LeaderPoseFor(std::uint64_t tick);
+  // Before the step of a new own tick: predicts the observer across the ticks lost since the
+  // last answer.
+  void BridgeGap();
   LoopOutput AnswerPending(std::int64_t now_ns);
   void Record(const AgentStep& step, const LoopOutput& output);
 
   AgentLoopConfig config_;
   AgentCore core_;
-  AgentCore brake_;  // safe stop: the leader law holding brake_pose_
+  AgentCore brake_;                  // safe stop: the leader law holding brake_pose_
+  std::int64_t leader_wait_ns_ = 0;  // config_.EffectiveLeaderWaitNs()
+  DivergenceWatchdog watchdog_;
   bool brake_assigned_ = false;
   bool has_assignment_ = false;
   std::int64_t time_origin_ns_ = 0;
 
   Latest own_;
   Latest leader_;
+  Latest leader_prev_;  // the leader pose of the tick before leader_'s (velocity estimate)
   std::int64_t own_ref_wall_ns_ = 0;     // own staleness counts from the latest of this and own_
   std::int64_t leader_ref_wall_ns_ = 0;  // likewise, reset when the leader changes
   bool leader_gone_ = false;  // a leader wait ended with a stale leader: stop waiting for it
