@@ -155,6 +155,13 @@ void LaunchRun::StartParticipant() {
   participant_ = std::make_unique<dds::Participant>(config);
   events_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
   plant_status_ = std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_);
+  dds::Reader<msg::RunEvent>::Options events;
+  events.on_sample = [this](const msg::RunEvent& event, const dds::SampleMeta&) {
+    if (event.kind().to_string() != domain::ToString(domain::EventKind::kDiverged)) return;
+    std::lock_guard lock(diverged_mutex_);
+    diverged_.insert(static_cast<int>(event.robot_id()));
+  };
+  run_events_ = std::make_unique<dds::Reader<msg::RunEvent>>(*participant_, std::move(events));
 }
 
 // The plant starts once the recorder has matched every agent's torque writer (best-effort
@@ -277,6 +284,7 @@ int LaunchRun::Run() {
     Report(e.what());
     run_failed_ = true;
   }
+  run_events_.reset();  // no more callbacks into diverged_
   plant_status_.reset();
   events_.reset();
   participant_.reset();
@@ -303,6 +311,13 @@ int LaunchRun::Run() {
   if (!options_.quiet) {
     std::cout << "wrote " << (out_dir / "summary.json").string() << " and "
               << (out_dir / "ticks.csv").string() << "\n";
+  }
+  if (!diverged_.empty()) {
+    std::ostringstream robots;
+    for (int id : diverged_) robots << " " << id;
+    Report("the convoy came apart: the divergence watchdog braked robots" + robots.str() +
+           " (their loops could not hold; see the diverged events in summary.json)");
+    return ExitCode::kRunFailed;
   }
   if (!unexpected_losses_.empty()) {
     std::ostringstream lost;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -77,6 +78,10 @@ class LaunchRun {
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::RunEvent>> events_;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_;
+  // Run events from every process: an agent's "diverged" fails the run (its convoy came apart).
+  std::unique_ptr<dds::Reader<msg::RunEvent>> run_events_;
+  std::mutex diverged_mutex_;
+  std::set<int> diverged_;  // robots whose agents reported a divergence
   std::int64_t last_stamp_ns_ = -1;
   bool tty_ = false;
   const std::atomic<bool>& interrupted_ = dds::StopOnSignals();  // SIGINT or SIGTERM came

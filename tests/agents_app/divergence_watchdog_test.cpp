@@ -66,8 +66,18 @@ TEST(DivergenceWatchdog, NanErrorTrips) {
                        Vec3::Zero(), false));
 }
 
+// The saturation test's mechanism on small numbers: a 1 s window (100 steps), > 50 %, a growth
+// of > 10 (the defaults are stricter; see DivergenceConfig).
+DivergenceConfig SmallSaturationWindow() {
+  DivergenceConfig config;
+  config.saturation_window_s = 1.0;
+  config.max_saturated_fraction = 0.5;
+  config.min_z_hat_growth = 10.0;
+  return config;
+}
+
 TEST(DivergenceWatchdog, SaturationNeedsAFullWindowAndAGrowingEstimate) {
-  DivergenceConfig config;  // 1 s = 100 steps, > 50 %, growth > 10
+  DivergenceConfig config = SmallSaturationWindow();
   config.saturation_arm_s = 0.0;
   DivergenceWatchdog saturated_flat(config, kStep);
   DivergenceWatchdog saturated_growing(config, kStep);
@@ -90,7 +100,7 @@ TEST(DivergenceWatchdog, SaturationNeedsAFullWindowAndAGrowingEstimate) {
 }
 
 TEST(DivergenceWatchdog, SaturationIsArmedOnlyAfterTheStart) {
-  DivergenceConfig config;
+  DivergenceConfig config = SmallSaturationWindow();
   config.saturation_arm_s = 2.0;  // 200 steps after a (re)start
   DivergenceWatchdog w(config, kStep);
   int tripped_at = -1;
@@ -105,7 +115,7 @@ TEST(DivergenceWatchdog, SaturationIsArmedOnlyAfterTheStart) {
 TEST(DivergenceWatchdog, TheWindowSlides) {
   // Saturated for 1 s at a flat estimate, then unsaturated while the estimate grows: the
   // fraction falls as the old steps leave the window, so it never trips.
-  DivergenceConfig config;
+  DivergenceConfig config = SmallSaturationWindow();
   config.saturation_arm_s = 0.0;
   DivergenceWatchdog w(config, kStep);
   for (int k = 0; k < 100; ++k) w.Update(Role::kFollower, Vec3::Zero(), Vec3::Zero(), true);

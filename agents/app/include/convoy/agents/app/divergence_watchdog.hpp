@@ -26,12 +26,17 @@ namespace convoy::agents {
 
 struct DivergenceConfig {
   bool enabled = true;
-  double max_error_m = 1.0;             // |e_d| (follower) or |(e_x, e_y)| (leader) bound ...
-  double max_error_duration_s = 10.0;   // ... for longer than this
-  double hard_error_m = 20.0;           // at once past this (>= max_error_m)
-  double saturation_window_s = 1.0;     // the window of steps the saturation test looks at
-  double max_saturated_fraction = 0.5;  // in (0, 1]: more saturated steps than this ...
-  double min_z_hat_growth = 10.0;       // ... while |z_hat| grew by more than this (> 0)
+  double max_error_m = 1.0;            // |e_d| (follower) or |(e_x, e_y)| (leader) bound ...
+  double max_error_duration_s = 10.0;  // ... for longer than this
+  double hard_error_m = 20.0;          // at once past this (>= max_error_m)
+  // The wheels must STAY saturated: over the network a re-chain (a follower handed a leader
+  // 0.8 m further on) saturates the tail of the chain on about half of its steps for a second
+  // or two while |z_hat| grows 2 -> 60 (up to 236 for the rejoining robot), and converges
+  // (measured: distributed-10-partition with a 1 s window, a 50 % bound and a growth of 10
+  // tripped 5-6 of 10 healthy robots in each of 5 runs).
+  double saturation_window_s = 3.0;     // the window of steps the saturation test looks at
+  double max_saturated_fraction = 0.9;  // in (0, 1]: more saturated steps than this ...
+  double min_z_hat_growth = 50.0;       // ... while |z_hat| grew by more than this (> 0)
   // The saturation test is armed this long after the loop (re)started: a start from rest, or
   // a restart after safe stop, saturates the wheels and swings z_hat while the observer and
   // the chain converge. Measured on clean runs: convoy-32's tail saturates on 93-100 % of its
