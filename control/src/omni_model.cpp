@@ -97,6 +97,14 @@ Vec3 Acceleration(const OmniParams& p, double theta_rad, const Vec3& tau_nm, con
   return (InputMatrix(p, theta_rad) * tau_nm).cwiseQuotient(MassDiagonal(p)) + psi;
 }
 
+Vec3 StoppingTorque(const OmniParams& p, double theta_rad, const Vec3& q_dot, double dt_s) {
+  const Vec3 wanted_acceleration = -q_dot / dt_s;
+  Vec3 tau_nm =
+      InputMatrixInverse(p, theta_rad) * MassDiagonal(p).cwiseProduct(wanted_acceleration);
+  SaturateTorques(tau_nm, p.torque_limit_nm);
+  return tau_nm;
+}
+
 bool SaturateTorques(Vec3& tau_nm, double limit_nm) {
   bool clamped = false;
   for (int i = 0; i < 3; ++i) {

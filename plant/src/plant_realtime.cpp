@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 
+#include "convoy/control/omni_model.hpp"
 #include "plant_loop.hpp"
 
 namespace convoy::plant_app {
@@ -88,20 +89,26 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
       ++torque_timeouts;
       if (!config.quiet) {
         std::fprintf(stderr,
-                     "convoy-plant: robot %d: no torques for %.0f ms at t = %.2f s: wheels "
-                     "unpowered until answers resume\n",
+                     "convoy-plant: robot %d: no torques for %.0f ms at t = %.2f s: its board "
+                     "brakes the wheels until answers resume\n",
                      scenario.robots[i].id, scenario.plant.torque_timeout_ms, t_s);
       }
     } else if (!timed_out && unpowered[i]) {
       unpowered[i] = 0;
       char detail[160];
       std::snprintf(detail, sizeof detail,
-                    "no torques for %.0f ms: wheels unpowered from t = %.2f s until answers "
+                    "no torques for %.0f ms: wheels braked from t = %.2f s until answers "
                     "resumed at t = %.2f s",
                     scenario.plant.torque_timeout_ms, unpowered_from_s[i], t_s);
       Event(stamp_ns, EventKind::kTorqueTimeout, scenario.robots[i].id, detail);
     }
-    tau[i] = answered[i] && !timed_out ? answers[i].tau_nm : Vec3::Zero();
+    // A timed-out board brakes its wheels at up to full torque (control::StoppingTorque, Eq. 2):
+    // a robot cut off from its agent stops within a fraction of a second instead of driving on
+    // a held torque, or coasting on its friction for seconds.
+    tau[i] = !answered[i] ? Vec3::Zero()
+             : timed_out  ? control::StoppingTorque(scenario.robots[i].model, world->state(i).q[2],
+                                                    world->state(i).q_dot, scenario.step_s)
+                          : answers[i].tau_nm;
     psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
     if (answered[i]) Account(i, t_s, answers[i]);
   }
@@ -115,7 +122,7 @@ void PlantApp::Impl::EndTorqueTimeouts(std::int64_t stamp_ns) {
     unpowered[i] = 0;
     char detail[160];
     std::snprintf(detail, sizeof detail,
-                  "no torques for %.0f ms: wheels unpowered from t = %.2f s until the end of the "
+                  "no torques for %.0f ms: wheels braked from t = %.2f s until the end of the "
                   "run",
                   scenario.plant.torque_timeout_ms, unpowered_from_s[i]);
     Event(stamp_ns, EventKind::kTorqueTimeout, scenario.robots[i].id, detail);

@@ -234,5 +234,33 @@ TEST(ClosedFormInverses, InputMatrixAndFollowerCouplingInverses) {
   }
 }
 
+// A board braking at full torque: a slow robot is at rest after one Euler step of Eq. 2 with the
+// stopping torque; a fast one is decelerated at the saturation, along -q_dot in every axis.
+TEST(StoppingTorque, StopsASlowRobotInOneStepAndSaturatesForAFastOne) {
+  std::mt19937 rng(kSeed);
+  constexpr double kDt = 0.01;
+  for (int trial = 0; trial < 200; ++trial) {
+    const OmniParams p = RandomRobot(rng);
+    const double theta = Uniform(rng, -kPi, kPi);
+    const Vec3 slow = UniformVec3(rng, -1e-3, 1e-3);
+    const Vec3 tau = StoppingTorque(p, theta, slow, kDt);
+    EXPECT_LE(tau.cwiseAbs().maxCoeff(), p.torque_limit_nm + 1e-12);
+    const Vec3 after = slow + kDt * Acceleration(p, theta, tau, Vec3::Zero());
+    EXPECT_LT(after.norm(), 1e-12 + 1e-9 * slow.norm()) << "trial " << trial;
+    const Vec3 fast = UniformVec3(rng, -3.0, 3.0);
+    const Vec3 braking = StoppingTorque(p, theta, fast, kDt);
+    const Vec3 unlimited = InputMatrixInverse(p, theta) * MassDiagonal(p).cwiseProduct(-fast / kDt);
+    if (unlimited.cwiseAbs().maxCoeff() > p.torque_limit_nm) {
+      EXPECT_NEAR(braking.cwiseAbs().maxCoeff(), p.torque_limit_nm, 1e-12) << "saturated";
+    } else {
+      EXPECT_LT((fast + kDt * Acceleration(p, theta, braking, Vec3::Zero())).norm(), 1e-9);
+    }
+    const Vec3 slower = fast + kDt * Acceleration(p, theta, braking, Vec3::Zero());
+    const Vec3 sqrt_m = MassDiagonal(p).cwiseSqrt();
+    EXPECT_LT(slower.cwiseProduct(sqrt_m).norm(), fast.cwiseProduct(sqrt_m).norm())
+        << "the kinetic energy falls";
+  }
+}
+
 }  // namespace
 }  // namespace convoy::control

@@ -13,12 +13,14 @@ set(convoy_distributed_tests
   supervisor_dies_and_the_standby_takes_over
   robot_host_down_is_rechained_and_rejoins
   lockstep_partition_stops_waiting_and_recovers
+  interrupt_and_sigkill_leave_no_namespace
 )
 foreach(name IN LISTS convoy_distributed_tests)
   add_test(NAME Distributed.${name}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/distributed_tests.py
             ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/deploy/scenarios ${name})
   # The partition test runs its scenario five times.
+  # Skipped (exit 77) when not run as root.
   set_tests_properties(Distributed.${name} PROPERTIES LABELS distributed TIMEOUT 900
-    RUN_SERIAL TRUE)
+    RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endforeach()

@@ -13,6 +13,8 @@ Usage: distributed_tests.py BIN_DIR SCENARIO_DIR TEST_NAME
 import csv
 import json
 import math
+import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -100,15 +102,12 @@ def speeds(out_dir, robot_id):
 
 
 def standstill_time(out_dir, robot_id, from_s, until_s, limit_mps=0.01):
-    """The first time after from_s from which the robot stays below limit_mps until until_s."""
-    samples = [(t, v) for t, v in speeds(out_dir, robot_id) if from_s <= t <= until_s]
-    still = None
-    for t, v in samples:
-        if v >= limit_mps:
-            still = None
-        elif still is None:
-            still = t
-    return still
+    """The first time in [from_s, until_s] at which the robot's speed is below limit_mps (it
+    braked to standstill; a later push by a neighbour is a collision, not driving)."""
+    for t, v in speeds(out_dir, robot_id):
+        if from_s <= t <= until_s and v < limit_mps:
+            return t
+    return None
 
 
 def no_loss_reference():
@@ -244,9 +243,57 @@ def test_lockstep_partition_stops_waiting_and_recovers():
     followers_converged(s, 5e-3, "after the heal")
 
 
+def start_launch(scenario):
+    out = Path(tempfile.mkdtemp(prefix="convoy-dist-kill-"))
+    proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(scenario), "--out", str(out),
+                             "--hosts", "netns", "--quiet"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and not (out / "logs" / "plant.log").exists():
+        time.sleep(0.2)
+    time.sleep(2)
+    return proc, out
+
+
+def pids_in(namespace):
+    out = subprocess.run(["ip", "netns", "pids", namespace], capture_output=True, text=True).stdout
+    return out.split()
+
+
+def test_interrupt_and_sigkill_leave_no_namespace():
+    # Ctrl-C (SIGINT): the launcher stops everything and removes its network.
+    proc, _ = start_launch(TEST_SCENARIOS / "d5-supervisor-stall.pbtxt")
+    ours = [n for n in convoy_namespaces() if n.startswith(f"convoy-{proc.pid}-")]
+    check(len(ours) == 7, f"5 robot hosts, the base station and the switch: {ours}")
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    print(f"  SIGINT: exit {proc.returncode}; namespaces left: {convoy_namespaces()}")
+    check(proc.returncode == 130, f"exit 130 on interrupt, got {proc.returncode}")
+    check(not convoy_namespaces(), f"namespaces left after SIGINT: {convoy_namespaces()}")
+    # SIGKILL: nothing can clean up at once; `convoy clean` removes what the dead launcher left,
+    # processes in them included, and nothing else.
+    proc, _ = start_launch(TEST_SCENARIOS / "d5-supervisor-stall.pbtxt")
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.communicate(timeout=30)
+    left = convoy_namespaces()
+    print(f"  SIGKILL: namespaces left behind: {len(left)}")
+    check(left, "expected the dead launcher's namespaces until convoy clean")
+    clean = subprocess.run([str(BIN / "convoy"), "clean"], capture_output=True, text=True, timeout=60)
+    print("  convoy clean: " + clean.stdout.strip().replace("\n", "\n    "))
+    check(clean.returncode == 0, f"convoy clean exited {clean.returncode}: {clean.stderr}")
+    check(not convoy_namespaces(), f"namespaces left after convoy clean: {convoy_namespaces()}")
+    time.sleep(1)
+    stray = subprocess.run(["pgrep", "-f", "convoy-(agent|plant|supervisor|record)"],
+                           capture_output=True, text=True).stdout.split()
+    check(not stray, f"processes of the killed launch still running: {stray}")
+
+
 def main():
     global BIN, SCENARIOS
     BIN, SCENARIOS, name = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+    if os.geteuid() != 0:
+        print("SKIPPED: --hosts netns needs root (network namespaces and nft rules)")
+        return 77
     test = globals().get("test_" + name)
     if test is None:
         print(f"unknown test {name}", file=sys.stderr)

@@ -115,7 +115,7 @@ TEST(PlantAppFaults, TorqueTimeoutUnpowersASilentRobotUntilItsAnswersResume) {
   EXPECT_NE(timeouts[0].detail.find("until answers resumed at t = 1.5"), std::string::npos)
       << timeouts[0].detail;
   // It tripped 100 ms (10 ticks, give or take the scheduler) after the last answer (tick 50).
-  EXPECT_NE(timeouts[0].detail.find("unpowered from t = 0.6"), std::string::npos)
+  EXPECT_NE(timeouts[0].detail.find("braked from t = 0.6"), std::string::npos)
       << timeouts[0].detail;
 
   const auto track = Track(out / "ticks.csv", 2);

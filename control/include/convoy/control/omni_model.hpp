@@ -43,5 +43,9 @@ Vec3 Acceleration(const OmniParams& p, double theta_rad, const Vec3& tau_nm, con
 
 // Clamps each wheel torque to +-limit. Returns true when any wheel was clamped.
 bool SaturateTorques(Vec3& tau_nm, double limit_nm);
+// The wheel torques that would bring a robot moving at q_dot to rest within one step dt_s of
+// Eq. 2 (psi = 0): tau = B(theta)^-1 (m .* (-q_dot / dt_s)), saturated at p.torque_limit_nm.
+// What a motor board braking at full torque does (the plant's board timeout).
+Vec3 StoppingTorque(const OmniParams& p, double theta_rad, const Vec3& q_dot, double dt_s);
 
 }  // namespace convoy::control
