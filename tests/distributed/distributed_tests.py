@@ -282,10 +282,24 @@ def test_interrupt_and_sigkill_leave_no_namespace():
     print("  convoy clean: " + clean.stdout.strip().replace("\n", "\n    "))
     check(clean.returncode == 0, f"convoy clean exited {clean.returncode}: {clean.stderr}")
     check(not convoy_namespaces(), f"namespaces left after convoy clean: {convoy_namespaces()}")
-    time.sleep(1)
-    stray = subprocess.run(["pgrep", "-f", "convoy-(agent|plant|supervisor|record)"],
-                           capture_output=True, text=True).stdout.split()
-    check(not stray, f"processes of the killed launch still running: {stray}")
+    # Killed (SIGKILL) by convoy clean; they may take a moment to be gone (zombies of a dead
+    # parent do not count: they run nothing).
+    def running():
+        pids = subprocess.run(["pgrep", "-f", "convoy-(agent|plant|supervisor|record)"],
+                              capture_output=True, text=True).stdout.split()
+        alive = []
+        for pid in pids:
+            try:
+                state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+            except (OSError, IndexError):
+                continue
+            if state != "Z":
+                alive.append(pid)
+        return alive
+    deadline = time.monotonic() + 10
+    while running() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    check(not running(), f"processes of the killed launch still running: {running()}")
 
 
 def main():
