@@ -190,6 +190,7 @@ TEST(AgentLoopLoss, DivergenceBrakesLatchesAndANewEpochClearsIt) {
   AgentLoopConfig config = LoopConfig(2);
   config.divergence.max_error_m = 0.5;
   config.divergence.max_error_duration_s = 0.05;  // 5 steps
+  config.divergence.min_error_growth_m = 0.0;     // any growth from the start counts
   AgentLoop loop(ParamsOf(2), config);
   loop.Assign(FollowerAssignment(1), 0, 0);
   // The leader runs away from a follower that does not move (its wheels do nothing): e_d grows.

@@ -18,6 +18,7 @@ TEST(DivergenceWatchdog, TripsOnASustainedFollowerDistanceErrorAndLatches) {
   DivergenceConfig config;
   config.max_error_m = 0.8;
   config.max_error_duration_s = 0.5;  // 50 steps
+  config.min_error_growth_m = 0.0;    // the duration alone (growth: below)
   DivergenceWatchdog w(config, kStep);
   // Follower: only e_d (axis 0) counts; large angle errors do not.
   EXPECT_FALSE(w.Update(Role::kFollower, Vec3(0.79, 3.0, -3.0), Vec3::Zero(), false));
@@ -46,6 +47,7 @@ TEST(DivergenceWatchdog, TripsOnASustainedFollowerDistanceErrorAndLatches) {
 
 TEST(DivergenceWatchdog, TripsAtOncePastTheHardBound) {
   DivergenceWatchdog w(DivergenceConfig{}, kStep);  // 1 m for 10 s, 20 m at once
+  EXPECT_FALSE(w.Update(Role::kFollower, Vec3(0.1, 0, 0), Vec3::Zero(), false));
   EXPECT_FALSE(w.Update(Role::kFollower, Vec3(19.9, 0, 0), Vec3::Zero(), false));
   EXPECT_TRUE(w.Update(Role::kFollower, Vec3(20.1, 0, 0), Vec3::Zero(), false));
   EXPECT_DOUBLE_EQ(w.trip().bound, 20.0);
@@ -56,8 +58,27 @@ TEST(DivergenceWatchdog, LeaderPositionErrorIsTheNormOfXY) {
   DivergenceConfig config;
   config.max_error_duration_s = 0.0;  // at the first step past 1 m
   DivergenceWatchdog w(config, kStep);
+  EXPECT_FALSE(w.Update(Role::kLeader, Vec3::Zero(), Vec3::Zero(), false));
   EXPECT_FALSE(w.Update(Role::kLeader, Vec3(0.7, 0.7, 2.0), Vec3::Zero(), false));   // 0.99
   EXPECT_TRUE(w.Update(Role::kLeader, Vec3(0.71, 0.71, 0.0), Vec3::Zero(), false));  // 1.004
+}
+
+// An error that only shrinks is not a divergence, however large: a follower resuming 71 m from
+// its leader and closing in at 2 m/s for 30 s trips neither bound; the same error growing back
+// past 20 m from its best does.
+TEST(DivergenceWatchdog, ALargeErrorThatShrinksDoesNotTripAndOneThatGrowsDoes) {
+  DivergenceWatchdog w(DivergenceConfig{}, kStep);
+  for (int k = 0; k < 3000; ++k) {
+    ASSERT_FALSE(w.Update(Role::kFollower, Vec3(71.0 - 0.02 * k, 0, 0), Vec3::Zero(), false)) << k;
+  }
+  int tripped_at = -1;
+  for (int k = 0; k < 2000 && tripped_at < 0; ++k) {  // from 11 m back up
+    if (w.Update(Role::kFollower, Vec3(11.0 + 0.02 * k, 0, 0), Vec3::Zero(), false)) {
+      tripped_at = k;
+    }
+  }
+  EXPECT_EQ(tripped_at, 451) << "the first step past 20 m: 11 + 0.02 k > 20";
+  EXPECT_DOUBLE_EQ(w.trip().bound, 20.0);
 }
 
 TEST(DivergenceWatchdog, NanErrorTrips) {

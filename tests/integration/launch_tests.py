@@ -138,7 +138,15 @@ def test_convoy10_loss_rechains_and_reinserts():
 
 
 def test_deadline_keeps_lockstep_going_while_an_agent_is_stopped():
-    _, s, _ = launch(TEST_SCENARIOS / "paper-stop-agent.pbtxt")
+    # While agent 2 is paused the lockstep plant goes on without it and its robot drifts under
+    # the paper's psi (tens of metres): its divergence watchdog may then brake it, which makes
+    # the run fail (exit 1) with a diverged event for robot 2, and for no other reason.
+    proc, s, _ = launch(TEST_SCENARIOS / "paper-stop-agent.pbtxt", expect_rc=None)
+    check(s is not None, f"no summary.json (exit {proc.returncode})")
+    diverged = sorted({e["robot_id"] for e in events(s, "diverged")})
+    print(f"  exit {proc.returncode}; robots whose watchdog tripped: {diverged}")
+    check((proc.returncode, diverged) in [(0, []), (1, [2])],
+          f"exit {proc.returncode} with diverged robots {diverged}: expected 0 with none or 1 with robot 2")
     check(s["ticks"] == 2000, f"the run finished all its ticks: {s['ticks']}")
     check(events(s, "deadline_miss"), "the stopped agent's ticks were counted as deadline misses")
     check(events(s, "robot_lost") and events(s, "robot_rejoined"),

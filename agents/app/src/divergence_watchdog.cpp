@@ -26,6 +26,11 @@ void DivergenceConfig::Validate(double step_s) const {
         "divergence: hard_error_m: expected a finite value >= max_error_m (" + Str(max_error_m) +
         "), got " + Str(hard_error_m));
   }
+  if (!(std::isfinite(min_error_growth_m) && min_error_growth_m >= 0.0)) {
+    throw std::invalid_argument(
+        "divergence: min_error_growth_m: expected a finite value >= 0, got " +
+        Str(min_error_growth_m));
+  }
   if (!(std::isfinite(max_error_duration_s) && max_error_duration_s >= 0.0)) {
     throw std::invalid_argument(
         "divergence: max_error_duration_s: expected a finite value >= 0, got " +
@@ -86,6 +91,7 @@ DivergenceWatchdog::DivergenceWatchdog(const DivergenceConfig& config, double st
 void DivergenceWatchdog::Reset() {
   head_ = count_ = saturated_count_ = steps_since_reset_ = 0;
   steps_over_ = 0;
+  has_min_error_ = false;
   trip_ = DivergenceTrip{};
 }
 
@@ -98,8 +104,14 @@ bool DivergenceWatchdog::Update(domain::Role role, const control::Vec3& error,
   if (!config_.enabled || tripped() || role == domain::Role::kOut) return false;
   const double error_m =
       role == domain::Role::kFollower ? std::abs(error[0]) : error.head<2>().norm();
-  steps_over_ = error_m > config_.max_error_m ? steps_over_ + 1 : 0;
-  if (std::isnan(error_m) || error_m > config_.hard_error_m || steps_over_ > error_steps_) {
+  if (!std::isnan(error_m) && (!has_min_error_ || error_m < min_error_m_)) {
+    min_error_m_ = error_m;
+    has_min_error_ = true;
+  }
+  const bool grew = error_m > min_error_m_ + config_.min_error_growth_m;
+  steps_over_ = error_m > config_.max_error_m && grew ? steps_over_ + 1 : 0;
+  if (std::isnan(error_m) || (grew && error_m > config_.hard_error_m) ||
+      steps_over_ > error_steps_) {
     const double bound =
         error_m > config_.hard_error_m ? config_.hard_error_m : config_.max_error_m;
     trip_ = DivergenceTrip{DivergenceTrip::Cause::kError, error_m, bound};

@@ -29,6 +29,11 @@ struct DivergenceConfig {
   double max_error_m = 1.0;            // |e_d| (follower) or |(e_x, e_y)| (leader) bound ...
   double max_error_duration_s = 10.0;  // ... for longer than this
   double hard_error_m = 20.0;          // at once past this (>= max_error_m)
+  // Both error bounds trip only on an error that GREW: more than this above the smallest error
+  // since the last (re)start. A follower that resumes far from its leader (paused 3 s under the
+  // paper's psi while the lockstep plant went on without it: 71 m) and closes in is not
+  // diverging.
+  double min_error_growth_m = 0.5;
   // The wheels must STAY saturated: over the network a re-chain (a follower handed a leader
   // 0.8 m further on) saturates the tail of the chain on about half of its steps for a second
   // or two while |z_hat| grows 2 -> 60 (up to 236 for the rejoining robot), and converges
@@ -89,6 +94,8 @@ class DivergenceWatchdog {
   std::size_t steps_since_reset_ = 0;
   std::size_t error_steps_ = 0;  // max_error_duration_s in steps
   std::size_t steps_over_ = 0;   // consecutive steps past max_error_m
+  double min_error_m_ = 0.0;     // the smallest error since the last reset
+  bool has_min_error_ = false;
   DivergenceTrip trip_;
 };
 
