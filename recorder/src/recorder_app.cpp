@@ -100,8 +100,10 @@ struct RecorderApp::Impl {
         static_cast<double>(std::max<std::int64_t>(max_tick_seen, 0)) * scenario.step_s,
         domain::EventKind::kIoError, 0, "convoy-record: " + cause};
     event_writer->Write(convert::ToMsg(event));
-    event_writer->WaitForMatched(1, std::chrono::seconds(1));
-    event_writer->WaitForAcknowledgments(std::chrono::seconds(1));
+    // Bounded, and only on this failure path: on a loaded 2-core host (ctest -j2) matching took
+    // longer than 1 s once and the event was lost with the process.
+    event_writer->WaitForMatched(1, std::chrono::seconds(5));
+    event_writer->WaitForAcknowledgments(std::chrono::seconds(3));
   }
 
   // ---- DDS threads: copy into the inbox, nothing else ----

@@ -112,7 +112,8 @@ TEST(RecordIo, RecordOnAFullDiskIsReportedOnStderrAndAsAnEventAndExitsOne) {
   EXPECT_NE(stderr_text.find("convoy-record: "), std::string::npos) << stderr_text;
   EXPECT_NE(stderr_text.find(cause), std::string::npos) << stderr_text;
 
-  // The event, published before the exit (reliable, acknowledged or 1 s).
+  // The event, published before the exit (reliable: acknowledged, or given up after 5 s to
+  // match and 3 s to be acknowledged).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
   std::vector<domain::RunEvent> io_errors;
   while (io_errors.empty() && std::chrono::steady_clock::now() < deadline) {
