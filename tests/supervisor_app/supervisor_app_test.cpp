@@ -118,7 +118,8 @@ TEST(SupervisorApp, RestartedAgentIsANewWriterAndRejoins) {
   EXPECT_TRUE(WaitUntil([&] { return observer.Follows(8, 6); }, 5s));
   EXPECT_TRUE(WaitUntil([&] { return observer.HasEvent("robot_lost", 7); }, 2s));
   restart.join();
-  EXPECT_TRUE(WaitUntil([&] { return observer.Follows(7, 6) && observer.Follows(8, 7); }, 5s));
+  // Bounded, not a timing target: under ctest -j2 on 2 cores the rejoin once took over 5 s.
+  EXPECT_TRUE(WaitUntil([&] { return observer.Follows(7, 6) && observer.Follows(8, 7); }, 15s));
   EXPECT_TRUE(observer.HasEvent("robot_rejoined", 7));
 }
 
