@@ -9,15 +9,6 @@
 #include "convoy/control/trajectory.hpp"
 
 namespace convoy::agents {
-namespace {
-
-template <typename T>
-std::string Str(T value) {
-  return std::to_string(value);
-}
-
-}  // namespace
-
 AgentLoop::AgentLoop(AgentParams params, AgentLoopConfig config)
     : config_((config.Validate(), std::move(config))),
       core_(params),
@@ -25,8 +16,9 @@ AgentLoop::AgentLoop(AgentParams params, AgentLoopConfig config)
       leader_wait_ns_(config_.EffectiveLeaderWaitNs()),
       watchdog_(config_.divergence, config_.step_s) {
   if (core_.params().robot_id != config_.robot_id) {
-    throw std::invalid_argument("agent loop: params.robot_id " + Str(core_.params().robot_id) +
-                                " differs from config.robot_id " + Str(config_.robot_id));
+    throw std::invalid_argument(
+        "agent loop: params.robot_id " + std::to_string(core_.params().robot_id) +
+        " differs from config.robot_id " + std::to_string(config_.robot_id));
   }
 }
 
