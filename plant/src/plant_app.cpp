@@ -161,8 +161,11 @@ int PlantApp::Run() {
         s.StartRealtime(previous_start);
       }
     } else {
+      // The world is at t_k: pose k goes out at once, and its answers have until tick k + 1 is
+      // due to arrive; then the step over [t_k, t_k+1] applies them (as lockstep does).
+      s.PublishRealtimePoses(k, stamp_ns);
       const std::uint64_t stalls = s.pacer->stalls();
-      const auto start = s.AwaitRealtimeTick(k, stamp_ns);
+      const auto start = s.AwaitRealtimeTick(k + 1, StampNs(t_s + dt_s));
       if (s.pacer->stalls() == stalls) {  // a stalled tick's period is the stall, counted apart
         s.periods_ms.push_back(
             std::chrono::duration<double, std::milli>(start - previous_start).count());

@@ -115,6 +115,9 @@ void PlantApp::Impl::MeasureAndPublish(std::uint64_t k, std::int64_t stamp_ns) {
     pose.y_m(m[1]);
     pose.theta_rad(m[2]);
     pose.valid(true);
+    // tau holds what the last step applied (nothing before tick 0's step).
+    pose.applied_tau_known(k > 0);
+    pose.applied_tau_nm({tau[i][0], tau[i][1], tau[i][2]});
   }
 }
 

@@ -89,15 +89,18 @@ struct PlantApp::Impl {
   WaitResult LockstepTick(std::uint64_t k, double t_s, std::int64_t stamp_ns,
                           const std::atomic<int>& stop_code);
 
-  // Real time (plant_realtime.cpp). After the startup tick: tick 1 is due a period after
-  // `origin`.
+  // Real time (plant_realtime.cpp). After the startup tick: pose 1 goes out at `origin`, and
+  // tick k + 1 is due k periods after it (when the answers to pose k are applied).
   void StartRealtime(Clock::time_point origin);
+  // Measures and publishes pose k (the world is at t_k).
+  void PublishRealtimePoses(std::uint64_t k, std::int64_t stamp_ns);
   // Sleeps until tick k is due (absolute clock) and returns when it began. A wake-up later than
   // the pacer's stall threshold is a stall of the plant's own: one plant_stall event, the
   // schedule restarts from now (no fast-forward) and the torque ages do not count the stall.
   Clock::time_point AwaitRealtimeTick(std::uint64_t k, std::int64_t stamp_ns);
-  // A real-time tick begun at `now`: the latest torques (zero-order hold); a robot whose latest
-  // answer is older than tick k - 1 (or that never answered) missed the tick. A robot whose
+  // The step of real-time tick k at `now` (tick k + 1 due): the latest torques (zero-order
+  // hold); a robot whose latest answer is not the one to pose k (or that never answered)
+  // missed the tick. A robot whose
   // latest answer arrived longer than plant.torque_timeout_ms ago has its wheels braked (its
   // motor board timed out: control::StoppingTorque) until a new one arrives: one torque_timeout
   // event per episode, at its end.

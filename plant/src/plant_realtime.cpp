@@ -1,6 +1,10 @@
 // The real-time plant's ticks (PlantApp::Impl, plant_loop.hpp): the absolute wall-clock
 // schedule with its stall rule (RealtimePacer), the zero-order hold of the latest torques, and
-// the board-side torque timeout.
+// the board-side torque timeout. Tick k publishes pose k when it is due and steps the world over
+// [t_k, t_k+1] one period later with the answers to pose k that arrived meanwhile: the
+// agents' torques act over the interval they were computed for, as in lockstep and as the
+// agents' observers assume. (Stepping at once with the answers to pose k - 1 put a one-tick
+// delay into every loop, which packet loss then excited into errors that grew down the chain.)
 #include <time.h>
 
 #include <cerrno>
@@ -37,7 +41,7 @@ void PlantApp::Impl::StartRealtime(Clock::time_point origin) {
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(scenario.step_s));
   pacer.emplace(RealtimePacer::ForPeriod(period));
-  pacer->Start(0, origin);  // tick 0 "due" at origin: tick 1 a period later
+  pacer->Start(1, origin);  // pose 1 goes out at origin, its answers are due a period later
 }
 
 Clock::time_point PlantApp::Impl::AwaitRealtimeTick(std::uint64_t k, std::int64_t stamp_ns) {
@@ -62,10 +66,13 @@ Clock::time_point PlantApp::Impl::AwaitRealtimeTick(std::uint64_t k, std::int64_
   return now;
 }
 
-void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns,
-                                  Clock::time_point now) {
+void PlantApp::Impl::PublishRealtimePoses(std::uint64_t k, std::int64_t stamp_ns) {
   MeasureAndPublish(k, stamp_ns);
   WritePoses();
+}
+
+void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns,
+                                  Clock::time_point now) {
   {
     std::lock_guard lock(mailbox.mutex);
     for (std::size_t i = 0; i < n; ++i) {
@@ -80,7 +87,7 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
   ApplyActive();
   realtime_misses.BeginTick();
   for (std::size_t i = 0; i < n; ++i) {
-    const bool late = !answered[i] || answers[i].tick + 1 < k;  // older than k - 1
+    const bool late = !answered[i] || answers[i].tick < k;  // not the answer to pose k
     realtime_misses.Count(i, out[i] == 0 && late);
     const bool timed_out = answered[i] && now - answer_at[i] > torque_timeout;
     if (timed_out && !unpowered[i]) {

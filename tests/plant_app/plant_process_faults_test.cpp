@@ -1,6 +1,7 @@
-// convoy-plant as a child process under faults of its own: stopped (SIGSTOP) in real time, and
-// run outputs on a full disk (a symlink to /dev/full: every write fails with ENOSPC). Also the
-// run outputs' own error reporting (convoy::run::OutputFile, TickCsvWriter, summary.json).
+// convoy-plant as a child process: the real-time tick order (which answer each step applies),
+// and faults of its own: stopped (SIGSTOP) in real time, and run outputs on a full disk (a
+// symlink to /dev/full: every write fails with ENOSPC). Also the run outputs' own error
+// reporting (convoy::run::OutputFile, TickCsvWriter, summary.json).
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -96,6 +97,41 @@ double NumberAfter(const std::string& text, const std::string& key) {
   std::smatch m;
   if (!std::regex_search(text, m, std::regex(key + "\\s*([-0-9.eE+]+)"))) return -1.0;
   return std::stod(m[1]);
+}
+
+// Pose k goes out when tick k is due; the step over [t_k, t_k+1] waits a period and applies
+// the answer to pose k (as lockstep does, and as the agents' observers assume), and pose k + 1
+// reports it. Stepping at once with the answer to k - 1 put a one-tick delay into every loop.
+// (A child process: in one process DDS delivers intraprocess, synchronously inside the plant's
+// write, so any order would see the answer in time.)
+TEST(PlantAppProcess, RealTimeStepsEachTickWithTheAnswerToItsOwnPose) {
+  const auto dir = TempDir("tick_order");
+  const auto scenario_path = WriteScenario(dir, 1.0, "REAL_TIME");
+  const scenario::Scenario scenario = scenario::LoadScenario(scenario_path);
+  TestAgents agents(scenario, TestDomainId());
+  const pid_t pid = Spawn(PlantArgs(scenario_path, dir / "out"), dir / "plant.stderr");
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(WaitExit(pid), 0) << ReadFile(dir / "plant.stderr");
+  const int robot = scenario.robots.front().id;
+  EXPECT_FALSE(agents.ReportedApplied(robot, 0).has_value());  // nothing applied before tick 0
+  int compared = 0, same = 0, one_tick_late = 0;
+  for (std::uint64_t k = 1; k + 1 < 100; ++k) {
+    const std::optional<control::Vec3> answer = agents.Answered(robot, k);
+    const std::optional<control::Vec3> previous = agents.Answered(robot, k - 1);
+    const std::optional<control::Vec3> applied = agents.ReportedApplied(robot, k + 1);
+    if (!answer || !previous || !applied || *answer == *previous) continue;
+    ++compared;
+    same += *applied == *answer ? 1 : 0;
+    one_tick_late += *applied == *previous ? 1 : 0;
+  }
+  std::printf(
+      "real time, robot %d: %d ticks compared; applied the answer to its own pose on %d, "
+      "the previous answer on %d\n",
+      robot, compared, same, one_tick_late);
+  EXPECT_GT(compared, 80);
+  // An answer takes well under a millisecond of a 10 ms period: hardly any misses its step.
+  EXPECT_GE(same, compared - 10);
+  std::filesystem::remove_all(dir);
 }
 
 // Real time, 3 s: the plant is stopped for 1.5 s a second into the run. It resumes from now

@@ -142,6 +142,20 @@ class TestAgents {
     std::lock_guard lock(mutex_);
     return latest_tick_;
   }
+  // The torques robot_id answered `tick` with, and the torques robot_id's pose of `tick`
+  // reported as applied over the interval before it (nullopt: not known, or never received).
+  std::optional<Vec3> Answered(int robot_id, std::uint64_t tick) {
+    std::lock_guard lock(mutex_);
+    const auto it = answered_tau_.find({robot_id, tick});
+    if (it == answered_tau_.end()) return std::nullopt;
+    return it->second;
+  }
+  std::optional<Vec3> ReportedApplied(int robot_id, std::uint64_t tick) {
+    std::lock_guard lock(mutex_);
+    const auto it = reported_applied_.find({robot_id, tick});
+    if (it == reported_applied_.end()) return std::nullopt;
+    return it->second;
+  }
   // How often the plant sent robot_id's pose of `tick`.
   int PosesReceived(int robot_id, std::uint64_t tick) {
     std::lock_guard lock(mutex_);
@@ -165,6 +179,11 @@ class TestAgents {
       latest_[static_cast<int>(pose.robot_id())] = pose;
       ++poses_received_[{static_cast<int>(pose.robot_id()), pose.tick()}];
       first_pose_at_.try_emplace(pose.tick(), std::chrono::steady_clock::now());
+      if (pose.applied_tau_known()) {
+        const auto& a = pose.applied_tau_nm();
+        reported_applied_.try_emplace({static_cast<int>(pose.robot_id()), pose.tick()},
+                                      Vec3(a[0], a[1], a[2]));
+      }
       latest_tick_ = std::max<std::uint64_t>(latest_tick_, pose.tick());
       for (Agent& agent : agents_) {
         const auto own = latest_.find(agent.id);
@@ -207,6 +226,7 @@ class TestAgents {
         t.e_hat2({step.control.e_hat2[0], step.control.e_hat2[1], step.control.e_hat2[2]});
         agent.answered_tick = k;
         agent.cached = t;
+        answered_tau_[{agent.id, k}] = step.control.tau_nm;
         to_send.push_back(t);
         ++answers_;
       }
@@ -227,6 +247,7 @@ class TestAgents {
   std::unordered_map<int, msg::Pose> latest_;
   std::map<std::pair<int, std::uint64_t>, int> poses_received_;
   std::map<std::uint64_t, std::chrono::steady_clock::time_point> first_pose_at_;
+  std::map<std::pair<int, std::uint64_t>, Vec3> answered_tau_, reported_applied_;
   std::uint64_t latest_tick_ = 0;
   std::chrono::microseconds answer_delay_{};
   std::uint64_t answers_ = 0;
