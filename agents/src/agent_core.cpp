@@ -49,6 +49,19 @@ void AgentCore::Predict(int steps) {
   }
 }
 
+void AgentCore::CorrectAppliedTorque(const control::Vec3& tau_nm) {
+  switch (assignment_.role) {
+    case domain::Role::kLeader:
+      control::CorrectAppliedTorque(params_.leader, state_, tau_nm);
+      break;
+    case domain::Role::kFollower:
+      control::CorrectAppliedTorque(params_.follower, state_, tau_nm);
+      break;
+    case domain::Role::kOut:
+      break;
+  }
+}
+
 control::Vec3 AgentCore::ReferenceAt(double t_s) const {
   switch (assignment_.role) {
     case domain::Role::kLeader:

@@ -71,6 +71,10 @@ struct InputMap {
     const Vec3 a = (b * tau).cwiseQuotient(mass);
     return follower ? Vec3(a_f * a) : a;
   }
+  Mat3 Gain() const {  // G as a matrix
+    const Mat3 m_inverse_b = mass.cwiseInverse().asDiagonal() * b;
+    return follower ? Mat3(a_f * m_inverse_b) : m_inverse_b;
+  }
 };
 
 // Applies tau = G^-1 v, saturates, and advances the observer with the torque that was actually
@@ -91,6 +95,8 @@ ControlOutput Actuate(const ControllerParams& params, ControllerState& committed
   if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);
   output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
   state.u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
+  state.tau_applied_nm = output.tau_nm;
+  state.input_gain = input_map.Gain();
   StepGpio(params.observer, state.observer, e, state.u_applied);
   const GpioState& next = state.observer;
   if (!(next.e_hat1.allFinite() && next.e_hat2.allFinite() && next.z_hat.allFinite())) {
@@ -141,6 +147,23 @@ ControllerParams PaperFollowerParams(const OmniParams& robot, ControllerKind kin
 
 void PredictStep(const ControllerParams& params, ControllerState& state, int steps) {
   for (int i = 0; i < steps; ++i) PredictGpio(params.observer, state.observer, state.u_applied);
+}
+
+void CorrectAppliedTorque(const ControllerParams& params, ControllerState& state,
+                          const Vec3& tau_nm) {
+  if (!state.observer.initialised || tau_nm == state.tau_applied_nm) return;
+  const Vec3 u = state.input_gain * tau_nm;
+  const Vec3 du = u - state.u_applied;
+  GpioState& x = state.observer;
+  for (int axis = 0; axis < 3; ++axis) {
+    const Eigen::Vector3d dx = params.observer.gamma_u[axis] * du[axis];
+    x.e_hat1[axis] += dx[0];
+    if (params.observer.angular_axis[axis]) x.e_hat1[axis] = WrapAngle(x.e_hat1[axis]);
+    x.e_hat2[axis] += dx[1];
+    x.z_hat[axis] += dx[2];
+  }
+  state.u_applied = u;
+  state.tau_applied_nm = tau_nm;
 }
 
 ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,

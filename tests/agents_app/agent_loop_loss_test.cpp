@@ -104,6 +104,52 @@ TEST(AgentLoopLoss, AGapIsPredictedAcrossNotTakenForOneStep) {
   EXPECT_EQ(loop.status().observer_restarts, 0u);
 }
 
+TEST(AgentLoopLoss, TheTorqueThePlantReportsCorrectsTheObserverBeforeAGapIsPredicted) {
+  // Ticks 0..4 answered; the answer to 4 was lost, so the board held the answer to 3 over
+  // [t4, t5] and (pose 5 lost) over [t5, t6]; pose 6 says so. The loop must equal a core
+  // corrected with the held torque, then predicted 1 step, then stepped at 6.
+  AgentLoop loop(ParamsOf(1), LoopConfig(1));
+  AgentCore reference(ParamsOf(1)), uncorrected(ParamsOf(1));
+  loop.Assign(LeaderAssignment(), 0, 0);
+  reference.Assign(LeaderAssignment());
+  uncorrected.Assign(LeaderAssignment());
+  const auto q = [](std::uint64_t k) -> Vec3 { return LeaderAt(k) + Vec3(0.2, 0.1, 0.05); };
+  Vec3 sent_at_3 = Vec3::Zero(), sent_last = Vec3::Zero();
+  for (const std::uint64_t k : {0u, 1u, 2u, 3u, 4u, 6u}) {
+    const std::int64_t now = static_cast<std::int64_t>(k) * kTickNs;
+    PoseSample pose = Pose(1, k, q(k));
+    if (k > 0) pose.applied_tau_nm = k == 6 ? sent_at_3 : sent_last;  // 6: the held answer
+    ASSERT_EQ(loop.OnPose(pose, now), PoseVerdict::kAccepted);
+    const LoopOutput out = loop.Poll(now);
+    ASSERT_TRUE(out.publish);
+    const double t = static_cast<double>(k) * 0.01;
+    if (k == 6) {
+      reference.CorrectAppliedTorque(sent_at_3);
+      reference.Predict(1);
+      uncorrected.Predict(1);
+    }
+    const AgentStep r = reference.Step(t, q(k), Vec3::Zero(), 0.01);
+    const AgentStep u = uncorrected.Step(t, q(k), Vec3::Zero(), 0.01);
+    EXPECT_EQ(out.torques.tau_nm, r.control.tau_nm) << k;
+    if (k == 6) {
+      EXPECT_GT((r.control.z_hat - u.control.z_hat).norm(), 1e-6);
+    }
+    sent_last = out.torques.tau_nm;
+    if (k == 3) sent_at_3 = sent_last;
+  }
+  EXPECT_EQ(loop.status().applied_corrections, 1u);
+  EXPECT_EQ(loop.status().applied_rejected, 0u);
+  // A reported torque that no board applies (NaN, past the limit) is ignored and counted.
+  for (const double bad : {std::nan(""), 100.0}) {
+    PoseSample pose = Pose(1, 7 + (std::isnan(bad) ? 0 : 1), q(7));
+    pose.applied_tau_nm = Vec3(bad, 0.0, 0.0);
+    loop.OnPose(pose, static_cast<std::int64_t>(pose.tick) * kTickNs);
+    ASSERT_TRUE(loop.Poll(static_cast<std::int64_t>(pose.tick) * kTickNs).publish);
+  }
+  EXPECT_EQ(loop.status().applied_rejected, 2u);
+  EXPECT_EQ(loop.status().applied_corrections, 1u);
+}
+
 TEST(AgentLoopLoss, AGapLongerThanTheLimitRestartsTheController) {
   AgentLoopConfig config = LoopConfig(1);
   config.max_gap_ticks = 5;

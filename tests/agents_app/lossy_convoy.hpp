@@ -3,7 +3,8 @@
 // clock, with a lossy network between them: as a real-time plant at step_s, each pose sample
 // to each agent and each torque answer to the plant is dropped with probability p (seeded), the
 // survivors arrive after a random 50-500 us. The plant applies the latest answer that arrived
-// before its step and holds the last one otherwise (zero-order hold). No DDS.
+// before its step and holds the last one otherwise (zero-order hold), and reports the torque it
+// applied in the robot's next pose. No DDS.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -24,11 +25,15 @@ namespace convoy::agents::testing {
 struct LossOptions {
   double pose_loss = 0.0;    // probability that one pose sample to one agent is lost
   double torque_loss = 0.0;  // probability that one torque answer to the plant is lost
+  double loss_from_s = 0.0;  // no loss before (the distributed scenarios' loss starts late)
   unsigned seed = 1;
   run::PlantKind plant = run::PlantKind::kModel;
   double duration_s = 0.0;  // 0: the scenario's
   bool real_time = true;    // the agents' AgentLoopConfig::real_time
   bool divergence_watchdog = true;
+  // Own poses carry the torque the plant applied over the step before (PoseSample::
+  // applied_tau_nm), as the plant process reports it.
+  bool report_applied_torque = true;
 };
 
 struct LossRun {
@@ -108,6 +113,7 @@ inline LossRun RunLossyConvoy(const scenario::Scenario& scenario, const LossOpti
   for (std::int64_t k = 0; k < ticks; ++k) {
     const std::int64_t tick_ns = k * step_ns;
     const double t_s = static_cast<double>(k) * dt_s;
+    const bool lossy = t_s >= options.loss_from_s;
     for (std::size_t i = 0; i < n; ++i) measured[i] = sensor.Measure(i, plant->state(i));
     for (std::size_t i = 0; i < n; ++i) {
       AgentLoop& loop = *loops[i];
@@ -115,12 +121,13 @@ inline LossRun RunLossyConvoy(const scenario::Scenario& scenario, const LossOpti
       const bool follower = scenario.robots[i].leader_id.has_value();
       for (int which = 0; which < (follower ? 2 : 1); ++which) {
         const std::size_t source = which == 0 ? i : leader_of[i];
-        if (unit(rng) < options.pose_loss) continue;
+        if (unit(rng) < (lossy ? options.pose_loss : 0.0)) continue;
         PoseSample s;
         s.robot_id = scenario.robots[source].id;
         s.tick = static_cast<std::uint64_t>(k);
         s.stamp_ns = tick_ns;
         s.q = measured[source];
+        if (source == i && k > 0 && options.report_applied_torque) s.applied_tau_nm = tau[i];
         deliveries.push_back({tick_ns + latency(rng), s});
       }
       std::sort(deliveries.begin(), deliveries.end(),
@@ -129,7 +136,7 @@ inline LossRun RunLossyConvoy(const scenario::Scenario& scenario, const LossOpti
         if (!out.publish) return;
         ++answers[i];
         saturated[i] += out.torques.saturated ? 1 : 0;
-        if (unit(rng) >= options.torque_loss) tau[i] = out.torques.tau_nm;
+        if (unit(rng) >= (lossy ? options.torque_loss : 0.0)) tau[i] = out.torques.tau_nm;
       };
       std::int64_t now = tick_ns;
       for (const Delivery& d : deliveries) {

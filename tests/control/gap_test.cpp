@@ -159,6 +159,64 @@ TEST(PredictStep, HoldsTheAppliedInputAndCorrectsOnTheNextStep) {
   EXPECT_EQ(none.observer.e_hat1, state.observer.e_hat1);
 }
 
+TEST(CorrectAppliedTorque, EqualsTheStepTakenWithTheTorqueTheBoardApplied) {
+  // A lost answer: the board held an older torque over the interval the last step assumed its
+  // own for. The observer is linear in u, so correcting after the fact must equal stepping the
+  // observer with the held torque in the first place (Eq. 10-12, u = M^-1 B(theta) tau).
+  const OmniParams robot;
+  const ControllerParams params = PaperLeaderParams(robot, ControllerKind::kAdrc, kDt);
+  std::mt19937 rng(kSeed + 91);
+  for (int trial = 0; trial < 20; ++trial) {
+    ControllerState state;
+    const Vec3 reference = Vec3::Zero();
+    const Vec3 q0(Uniform(rng, -0.5, 0.5), Uniform(rng, -0.5, 0.5), Uniform(rng, -0.3, 0.3));
+    ASSERT_EQ(LeaderStep(params, state, q0, reference, kDt).status, StepStatus::kOk);
+    const ControllerState before = state;
+    const Vec3 q1 = q0 + UniformVec3(rng, -0.01, 0.01);
+    const ControlOutput step = LeaderStep(params, state, q1, reference, kDt);
+    ASSERT_EQ(step.status, StepStatus::kOk);
+    const Vec3 held = UniformVec3(rng, -robot.torque_limit_nm, robot.torque_limit_nm);
+    CorrectAppliedTorque(params, state, held);
+
+    GpioState manual = before.observer;
+    const Vec3 u_held = Acceleration(robot, q1.z(), held, Vec3::Zero());
+    StepGpio(params.observer, manual, step.error, u_held);
+    EXPECT_LT((state.observer.e_hat1 - manual.e_hat1).norm(), 1e-12) << trial;
+    EXPECT_LT((state.observer.e_hat2 - manual.e_hat2).norm(), 1e-12) << trial;
+    EXPECT_LT((state.observer.z_hat - manual.z_hat).norm(), 1e-9) << trial;
+    EXPECT_LT((state.u_applied - u_held).norm(), 1e-12) << trial;  // what PredictStep holds
+    EXPECT_EQ(state.tau_applied_nm, held);
+  }
+}
+
+TEST(CorrectAppliedTorque, TheTorqueTheStepSentOrNoStepChangesNothing) {
+  const OmniParams robot;
+  const ControllerParams params = PaperFollowerParams(robot, ControllerKind::kAdrc, kDt);
+  ControllerState fresh;
+  CorrectAppliedTorque(params, fresh, Vec3(1.0, -1.0, 0.5));  // no step yet
+  EXPECT_FALSE(fresh.observer.initialised);
+  EXPECT_EQ(fresh.u_applied, Vec3::Zero());
+  ControllerState state;
+  const Vec3 leader(1.0, 0.0, 0.0), own(0.7, 0.3, 0.05), eta_ref(0.4, 0.785, 0.0);
+  const ControlOutput step = FollowerStep(params, state, leader, own, eta_ref, kDt);
+  ASSERT_EQ(step.status, StepStatus::kOk);
+  const ControllerState stepped = state;
+  CorrectAppliedTorque(params, state, step.tau_nm);
+  EXPECT_EQ(state.observer.e_hat1, stepped.observer.e_hat1);
+  EXPECT_EQ(state.observer.e_hat2, stepped.observer.e_hat2);
+  EXPECT_EQ(state.observer.z_hat, stepped.observer.z_hat);
+  EXPECT_EQ(state.u_applied, stepped.u_applied);
+  // A follower's input map is A_F M^-1 B (Eq. 21): a zero torque (a braked board with the robot
+  // at rest) moves the estimate by gamma_u times minus the step's own input.
+  CorrectAppliedTorque(params, state, Vec3::Zero());
+  EXPECT_EQ(state.u_applied, Vec3::Zero());
+  for (int axis = 0; axis < 3; ++axis) {
+    const Eigen::Vector3d dx = params.observer.gamma_u[axis] * -stepped.u_applied[axis];
+    EXPECT_NEAR(state.observer.e_hat2[axis], stepped.observer.e_hat2[axis] + dx[1], 1e-12);
+    EXPECT_NEAR(state.observer.z_hat[axis], stepped.observer.z_hat[axis] + dx[2], 1e-9);
+  }
+}
+
 TEST(AntiWindup, TheObserverSeesTheSaturatedTorque) {
   // A large error demands far more than the limit: the observer must be stepped with the
   // torque applied, G tau_sat, and not with the demand.

@@ -172,6 +172,10 @@ class AgentApp::Edge {
       pose.tick = sample.tick();
       pose.stamp_ns = sample.stamp_ns();
       pose.q = control::Vec3(sample.x_m(), sample.y_m(), sample.theta_rad());
+      if (sample.applied_tau_known()) {
+        const auto& tau = sample.applied_tau_nm();
+        pose.applied_tau_nm = control::Vec3(tau[0], tau[1], tau[2]);
+      }
       pose.valid = sample.valid();
       app.OnPoseSample(pose);
     };

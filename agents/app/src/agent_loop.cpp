@@ -122,7 +122,7 @@ PoseVerdict AgentLoop::OnPose(const PoseSample& sample, std::int64_t now_ns) {
           (own_.has && sample.tick < own_.tick)) {
         verdict = PoseVerdict::kStale;
       } else {
-        own_ = Latest{true, sample.tick, sample.stamp_ns, sample.q, now_ns};
+        own_ = Latest{true, sample.tick, sample.stamp_ns, sample.q, now_ns, sample.applied_tau_nm};
         pending_ = true;
         pending_since_ns_ = now_ns;
         republish_ = false;
@@ -134,7 +134,7 @@ PoseVerdict AgentLoop::OnPose(const PoseSample& sample, std::int64_t now_ns) {
       } else {
         // The two latest distinct ticks give the leader's velocity for extrapolation.
         if (leader_.has && sample.tick > leader_.tick) leader_prev_ = leader_;
-        leader_ = Latest{true, sample.tick, sample.stamp_ns, sample.q, now_ns};
+        leader_ = Latest{true, sample.tick, sample.stamp_ns, sample.q, now_ns, std::nullopt};
         leader_gone_ = false;
         return PoseVerdict::kAccepted;
       }
@@ -235,6 +235,7 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
       LeaveSafeStop();
     }
     status_.own_pose_stale = false;  // an own pose just came
+    CorrectAppliedTorque();
     BridgeGap();
 
     const double t_s = static_cast<double>(own_.stamp_ns - time_origin_ns_) * 1e-9;

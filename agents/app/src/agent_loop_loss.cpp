@@ -24,6 +24,23 @@ control::Vec3 AgentLoop::LeaderPoseFor(std::uint64_t tick) {
          delta * (static_cast<double>(age) / static_cast<double>(leader_.tick - leader_prev_.tick));
 }
 
+void AgentLoop::CorrectAppliedTorque() {
+  if (!own_.applied_tau_nm || !answered_any_ || own_.tick <= answered_tick_) return;
+  const bool braking = status_.mode == domain::AgentMode::kSafeStop;
+  if (braking && !brake_assigned_) return;  // the brake starts afresh anyway
+  AgentCore& core = braking ? brake_ : core_;
+  const control::Vec3& tau = *own_.applied_tau_nm;
+  // The board never applies more than the limit (its brake included); anything else is not a
+  // torque this robot's plant applied.
+  const double limit_nm = core.params().follower.robot.torque_limit_nm;
+  if (!tau.allFinite() || tau.cwiseAbs().maxCoeff() > limit_nm * (1.0 + 1e-9)) {
+    ++status_.applied_rejected;
+    return;
+  }
+  if (tau != core.state().tau_applied_nm) ++status_.applied_corrections;
+  core.CorrectAppliedTorque(tau);
+}
+
 void AgentLoop::BridgeGap() {
   if (!answered_any_ || own_.tick <= answered_tick_ + 1) return;
   // Samples of ticks answered_tick_ + 1 .. own_.tick - 1 were lost: that many control steps

@@ -43,6 +43,9 @@ class AgentCore {
   // predicted across them with the torque last applied held (control::PredictStep). Out, or
   // before the first step: nothing. No allocation, no throw.
   void Predict(int steps);
+  // The torque the plant applied over the interval after the last step, when it differs from
+  // the one that step sent (control::CorrectAppliedTorque). Out: nothing. No allocation.
+  void CorrectAppliedTorque(const control::Vec3& tau_nm);
   const control::ControllerState& state() const { return state_; }
   // The assignment's reference at t_s, without a step: q*(t) for a leader, eta*(t) for a
   // follower, zero when out.

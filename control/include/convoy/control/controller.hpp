@@ -55,6 +55,10 @@ struct ControllerState {
   // The input the observer saw on the last step: u = G tau_sat (Eq. 12 / 19), the torque
   // actually applied after saturation mapped into the error dynamics. PredictStep holds it.
   Vec3 u_applied = Vec3::Zero();
+  // The saturated torque behind u_applied and the input map of that step (u = G tau, G = M^-1 B
+  // or A_F M^-1 B): what CorrectAppliedTorque needs to re-map a torque the plant reports.
+  Vec3 tau_applied_nm = Vec3::Zero();
+  Mat3 input_gain = Mat3::Zero();
 };
 
 struct ControlOutput {
@@ -76,6 +80,15 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
 // with the new measurement. steps <= 0 or an uninitialised observer: nothing. The controller's
 // other state (sliding mode nu) is held. No allocation, no throw.
 void PredictStep(const ControllerParams& params, ControllerState& state, int steps);
+
+// The actuator reports the torque it actually applied over the interval after the last step:
+// a lost answer left the board holding an older torque, a timed-out board braked. The last
+// observer update (StepGpio) assumed tau_applied_nm; the observer is linear in u, so replacing
+// u there is exact: x += gamma_u (G tau_nm - u_applied), per axis. u_applied then holds the
+// reported torque for the predictions (PredictStep) that follow. The same torque as assumed, or
+// an uninitialised observer: nothing. No allocation, no throw.
+void CorrectAppliedTorque(const ControllerParams& params, ControllerState& state,
+                          const Vec3& tau_nm);
 
 // Follower, Eq. 16-21: keeps eta*(t) to its leader. Both poses are measured.
 ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,

@@ -45,6 +45,12 @@
 //     on one tick, and an old pose is never taken for a fresh one.
 //   - Saturation: the observer sees the torque applied after saturation (ControllerState::
 //     u_applied), so its disturbance estimate does not wind up while the wheels saturate.
+//   - Lost answers: an own pose that carries the torque the plant applied over the interval
+//     before it (PoseSample::applied_tau_nm) corrects the last observer update with it
+//     (control::CorrectAppliedTorque) before any gap is predicted: a lost answer made the
+//     board hold an older torque, a timed-out board braked. Counted: applied_corrections.
+//     A non-finite reported torque, or one past the torque limit, is ignored
+//     (applied_rejected).
 //   - Divergence watchdog (divergence_watchdog.hpp), fed each normal step: an error past its
 //     bound, or wheels saturated on most of a window while |z_hat| grows, trips it. The agent
 //     then brakes with the safe-stop law at once (mode kSafeStop, status diverged and
@@ -96,6 +102,9 @@ struct PoseSample {
   std::int64_t stamp_ns = 0;  // sim time of the measurement
   control::Vec3 q = control::Vec3::Zero();
   bool valid = true;
+  // Own poses: the torque the plant applied over the interval that ended at this tick (its
+  // zero-order hold or its brake), when the pose source knows it.
+  std::optional<control::Vec3> applied_tau_nm;
 };
 
 enum class PoseVerdict {
@@ -152,6 +161,9 @@ struct LoopStatus {
   std::uint64_t gaps = 0;                 // new own ticks after lost ones
   std::uint64_t predicted_ticks = 0;      // observer steps predicted without a measurement
   std::uint64_t observer_restarts = 0;    // gaps longer than max_gap_ticks
+  std::uint64_t applied_corrections = 0;  // steps whose assumed torque the plant contradicted
+  std::uint64_t applied_rejected = 0;     // reported applied torques ignored (not finite, or
+                                          // past the torque limit)
   std::uint64_t leader_late = 0;          // steps with a leader pose older than the own one
   std::uint64_t leader_extrapolated = 0;  // ... of them, extrapolated (else held)
   std::uint64_t leader_age_ticks = 0;     // sum of their ages in ticks
@@ -200,7 +212,8 @@ class AgentLoop {
     std::uint64_t tick = 0;
     std::int64_t stamp_ns = 0;
     control::Vec3 q = control::Vec3::Zero();
-    std::int64_t wall_ns = 0;  // when it arrived
+    std::int64_t wall_ns = 0;                     // when it arrived
+    std::optional<control::Vec3> applied_tau_nm;  // own poses only
   };
 
   PoseVerdict Check(const PoseSample& sample) const;
@@ -215,6 +228,8 @@ class AgentLoop {
   // Before the step of a new own tick: predicts the observer across the ticks lost since the
   // last answer.
   void BridgeGap();
+  // Before BridgeGap: the torque the plant reports it applied since the last answered step.
+  void CorrectAppliedTorque();
   LoopOutput AnswerPending(std::int64_t now_ns);
   void Record(const AgentStep& step, const LoopOutput& output);
 
