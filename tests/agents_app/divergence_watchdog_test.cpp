@@ -81,6 +81,36 @@ TEST(DivergenceWatchdog, ALargeErrorThatShrinksDoesNotTripAndOneThatGrowsDoes) {
   EXPECT_DOUBLE_EQ(w.trip().bound, 20.0);
 }
 
+TEST(DivergenceWatchdog, ALoopThatHeldTripsOnASmallerErrorSoonerButAStartTransientDoesNot) {
+  DivergenceConfig config;  // settled: < 5 cm for 2 s, then > 25 cm for 2 s trips
+  DivergenceWatchdog start(config, kStep);
+  // A start transient at 0.5 m for 8 s (never settled, never past 1 m): no trip.
+  for (int k = 0; k < 800; ++k) {
+    EXPECT_FALSE(start.Update(Role::kFollower, Vec3(0.5, 0, 0), Vec3::Zero(), false)) << k;
+  }
+  DivergenceWatchdog held(config, kStep);
+  for (int k = 0; k < 201; ++k) held.Update(Role::kFollower, Vec3(0.01, 0, 0), Vec3::Zero(), false);
+  // Then 0.3 m: 200 steps (2 s) are allowed, the 201st trips.
+  int tripped_at = -1;
+  for (int k = 0; k < 300 && tripped_at < 0; ++k) {
+    if (held.Update(Role::kFollower, Vec3(0.3, 0, 0), Vec3::Zero(), false)) tripped_at = k;
+  }
+  EXPECT_EQ(tripped_at, 200);
+  EXPECT_EQ(held.trip().cause, DivergenceTrip::Cause::kError);
+  EXPECT_DOUBLE_EQ(held.trip().bound, 0.25);
+  // Settling needs the full 2 s below 5 cm; Reset forgets it.
+  DivergenceWatchdog brief(config, kStep);
+  for (int k = 0; k < 150; ++k)
+    brief.Update(Role::kFollower, Vec3(0.01, 0, 0), Vec3::Zero(), false);
+  for (int k = 0; k < 400; ++k) {
+    EXPECT_FALSE(brief.Update(Role::kFollower, Vec3(0.3, 0, 0), Vec3::Zero(), false)) << k;
+  }
+  held.Reset();
+  for (int k = 0; k < 400; ++k) {
+    EXPECT_FALSE(held.Update(Role::kFollower, Vec3(0.3, 0, 0), Vec3::Zero(), false)) << k;
+  }
+}
+
 TEST(DivergenceWatchdog, NanErrorTrips) {
   DivergenceWatchdog w(DivergenceConfig{}, kStep);
   EXPECT_TRUE(w.Update(Role::kFollower, Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0),
@@ -182,6 +212,12 @@ TEST(DivergenceWatchdog, ValidateNamesTheField) {
   c = {};
   c.max_error_duration_s = -1.0;
   EXPECT_NE(message(c).find("max_error_duration_s: expected"), std::string::npos) << message(c);
+  c = {};
+  c.settled_max_error_m = 0.01;  // below settled_error_m
+  EXPECT_NE(message(c).find("settled_max_error_m: expected"), std::string::npos) << message(c);
+  c = {};
+  c.settled_duration_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(message(c).find("settled_duration_s: expected"), std::string::npos) << message(c);
   c = {};
   c.saturation_arm_s = -1.0;
   EXPECT_NE(message(c).find("saturation_arm_s: expected"), std::string::npos) << message(c);

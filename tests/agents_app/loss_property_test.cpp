@@ -1,12 +1,14 @@
 // The agent under loss (in process, no DDS): a convoy of AgentLoops on a scenario's plant with
-// each pose sample and each torque answer dropped with probability p (seeded), real-time
-// semantics (lossy_convoy.hpp). Properties: at 10 % loss the worst follower rms e_d over the last
-// 10 s stays within 2x of the loss-free run (or within 5 mm); at 30 % no follower drifts past
-// the watchdog's error bound (1 m) unless it, or a robot ahead of it, tripped the divergence
-// watchdog and braked (never a silent divergence). NOT met at 30 %, and printed: followers
-// between 5 cm and 1 m rms that nothing reports (the issue asks for < 5 cm or a report; a
-// tighter watchdog tripped healthy robots re-chained after a partition). And the watchdog never
-// trips in a clean run of the shipped scenarios.
+// each pose sample and each torque answer dropped with probability p (seeded) from t = 10 s,
+// real-time semantics (lossy_convoy.hpp: the plant reports the torque it applied in the next
+// pose). Properties: at 10 % loss the worst follower rms e_d over the last 10 s stays within 2x
+// of the loss-free run on the Bullet plant (the scenario's; on the frictionless model plant,
+// whose clean run holds 0.05 mm, within 1 mm); at 30 % no follower drifts past the watchdog's
+// error bound (1 m) unless it, or a robot ahead of it, tripped the divergence watchdog and
+// braked (never a silent divergence). NOT met at 30 % for the tail of a 10-robot chain, and
+// printed: followers between 5 cm and 1 m rms that nothing reports (the issue asks for < 5 cm or
+// a report, for a 5-robot chain). And the watchdog never trips in a clean run of the shipped
+// scenarios.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -31,7 +33,8 @@ LossRun RunAt(const scenario::Scenario& s, double p, unsigned seed, run::PlantKi
   options.pose_loss = options.torque_loss = p;
   options.seed = seed;
   options.plant = plant;
-  options.duration_s = 30.0;
+  options.loss_from_s = 10.0;  // as the distributed scenarios: a converged convoy, then loss
+  options.duration_s = 40.0;
   const LossRun r = RunLossyConvoy(s, options);
   std::printf(
       "%s p=%.2f seed %u: worst follower rms e_d (last 10 s) %.6f m (robot %d), max |e_d| "
@@ -54,7 +57,9 @@ TEST(AgentLoopUnderLoss, ConvoyHoldsAtTenPercentAndNeverDivergesSilentlyAtThirty
       EXPECT_EQ(clean.diverged, 0);
       EXPECT_LT(clean.worst_rms_e_d_m, 0.005);
       EXPECT_EQ(ten.diverged, 0);
-      EXPECT_LT(ten.worst_rms_e_d_m, std::max(2.0 * clean.worst_rms_e_d_m, 0.005));
+      EXPECT_LT(ten.worst_rms_e_d_m, plant == run::PlantKind::kBullet
+                                         ? 2.0 * clean.worst_rms_e_d_m
+                                         : std::max(2.0 * clean.worst_rms_e_d_m, 0.001));
       const double bound_m = DivergenceConfig{}.max_error_m;
       for (std::size_t i = 0; i < s.robots.size(); ++i) {
         if (!s.robots[i].leader_id) continue;

@@ -36,6 +36,25 @@ void DivergenceConfig::Validate(double step_s) const {
         "divergence: max_error_duration_s: expected a finite value >= 0, got " +
         Str(max_error_duration_s));
   }
+  if (!(std::isfinite(settled_error_m) && settled_error_m >= 0.0)) {
+    throw std::invalid_argument("divergence: settled_error_m: expected a finite value >= 0, got " +
+                                Str(settled_error_m));
+  }
+  if (!(std::isfinite(settled_max_error_m) && settled_max_error_m > settled_error_m)) {
+    throw std::invalid_argument(
+        "divergence: settled_max_error_m: expected a finite value > settled_error_m (" +
+        Str(settled_error_m) + "), got " + Str(settled_max_error_m));
+  }
+  if (!(std::isfinite(settled_duration_s) && settled_duration_s >= 0.0)) {
+    throw std::invalid_argument(
+        "divergence: settled_duration_s: expected a finite value >= 0, got " +
+        Str(settled_duration_s));
+  }
+  if (!(std::isfinite(settled_max_error_duration_s) && settled_max_error_duration_s >= 0.0)) {
+    throw std::invalid_argument(
+        "divergence: settled_max_error_duration_s: expected a finite value >= 0, got " +
+        Str(settled_max_error_duration_s));
+  }
   if (!(std::isfinite(saturation_window_s) && saturation_window_s > 0.0) || !(step_s > 0.0) ||
       WindowSteps(*this, step_s) < 2 || WindowSteps(*this, step_s) > 1'000'000) {
     throw std::invalid_argument(
@@ -86,11 +105,15 @@ DivergenceWatchdog::DivergenceWatchdog(const DivergenceConfig& config, double st
     : config_(config),
       window_(WindowSteps(config, step_s)),
       arm_steps_(static_cast<std::size_t>(std::llround(config.saturation_arm_s / step_s))),
-      error_steps_(static_cast<std::size_t>(std::llround(config.max_error_duration_s / step_s))) {}
+      error_steps_(static_cast<std::size_t>(std::llround(config.max_error_duration_s / step_s))),
+      settled_steps_(static_cast<std::size_t>(std::llround(config.settled_duration_s / step_s))),
+      settled_error_steps_(
+          static_cast<std::size_t>(std::llround(config.settled_max_error_duration_s / step_s))) {}
 
 void DivergenceWatchdog::Reset() {
   head_ = count_ = saturated_count_ = steps_since_reset_ = 0;
-  steps_over_ = 0;
+  steps_over_ = steps_below_settled_ = steps_over_settled_ = 0;
+  settled_ = false;
   has_min_error_ = false;
   trip_ = DivergenceTrip{};
 }
@@ -110,10 +133,16 @@ bool DivergenceWatchdog::Update(domain::Role role, const control::Vec3& error,
   }
   const bool grew = error_m > min_error_m_ + config_.min_error_growth_m;
   steps_over_ = error_m > config_.max_error_m && grew ? steps_over_ + 1 : 0;
+  steps_below_settled_ = error_m < config_.settled_error_m ? steps_below_settled_ + 1 : 0;
+  if (steps_below_settled_ > settled_steps_) settled_ = true;
+  steps_over_settled_ =
+      settled_ && error_m > config_.settled_max_error_m ? steps_over_settled_ + 1 : 0;
+  const bool settled_trip = steps_over_settled_ > settled_error_steps_;
   if (std::isnan(error_m) || (grew && error_m > config_.hard_error_m) ||
-      steps_over_ > error_steps_) {
-    const double bound =
-        error_m > config_.hard_error_m ? config_.hard_error_m : config_.max_error_m;
+      steps_over_ > error_steps_ || settled_trip) {
+    const double bound = error_m > config_.hard_error_m ? config_.hard_error_m
+                         : steps_over_ > error_steps_   ? config_.max_error_m
+                                                        : config_.settled_max_error_m;
     trip_ = DivergenceTrip{DivergenceTrip::Cause::kError, error_m, bound};
     return true;
   }

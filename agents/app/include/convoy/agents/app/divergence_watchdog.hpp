@@ -11,7 +11,9 @@
 //     saturation_window_s of steps (a full window, and at least saturation_arm_s after a
 //     (re)start) while |z_hat| (the GPIO's total disturbance estimate, Eq. 12 / 19) grew by
 //     more than min_z_hat_growth over that window: the observer explains the unmet demand as
-//     an ever larger disturbance.
+//     an ever larger disturbance; or
+//   - a loop that settled (|error| below settled_error_m for settled_duration_s) lets the error
+//     stay above settled_max_error_m for longer than settled_max_error_duration_s.
 // Once tripped it stays tripped (latched) until Reset(); AgentLoop resets it when a new
 // assignment epoch comes and when its controller restarts. No allocation and no throw per step
 // (the window is allocated at construction).
@@ -34,6 +36,15 @@ struct DivergenceConfig {
   // paper's psi while the lockstep plant went on without it: 71 m) and closes in is not
   // diverging.
   double min_error_growth_m = 0.5;
+  // A loop that has HELD loses that allowance: once |error| stayed below settled_error_m for
+  // settled_duration_s since the last (re)start, an error above settled_max_error_m for longer
+  // than settled_max_error_duration_s trips it (no growth needed). Under 30 % loss a settled
+  // follower of convoy-10 swung past 1 m for up to 5.8 s at a time, never 10 s in a row, and
+  // nothing reported it; its start transient (above) never settled first.
+  double settled_error_m = 0.05;
+  double settled_duration_s = 2.0;
+  double settled_max_error_m = 0.25;
+  double settled_max_error_duration_s = 2.0;
   // The wheels must STAY saturated: over the network a re-chain (a follower handed a leader
   // 0.8 m further on) saturates the tail of the chain on about half of its steps for a second
   // or two while |z_hat| grows 2 -> 60 (up to 236 for the rejoining robot), and converges
@@ -92,9 +103,14 @@ class DivergenceWatchdog {
   std::size_t head_ = 0, count_ = 0, saturated_count_ = 0;
   std::size_t arm_steps_ = 0;  // saturation_arm_s in steps
   std::size_t steps_since_reset_ = 0;
-  std::size_t error_steps_ = 0;  // max_error_duration_s in steps
-  std::size_t steps_over_ = 0;   // consecutive steps past max_error_m
-  double min_error_m_ = 0.0;     // the smallest error since the last reset
+  std::size_t error_steps_ = 0;          // max_error_duration_s in steps
+  std::size_t steps_over_ = 0;           // consecutive steps past max_error_m
+  std::size_t settled_steps_ = 0;        // settled_duration_s in steps
+  std::size_t settled_error_steps_ = 0;  // settled_max_error_duration_s in steps
+  std::size_t steps_below_settled_ = 0;  // consecutive steps below settled_error_m
+  std::size_t steps_over_settled_ = 0;   // consecutive steps past settled_max_error_m
+  bool settled_ = false;                 // held once since the last reset
+  double min_error_m_ = 0.0;             // the smallest error since the last reset
   bool has_min_error_ = false;
   DivergenceTrip trip_;
 };
