@@ -100,10 +100,9 @@ struct PlantApp::Impl {
   Clock::time_point AwaitRealtimeTick(std::uint64_t k, std::int64_t stamp_ns);
   // The step of real-time tick k at `now` (tick k + 1 due): the latest torques (zero-order
   // hold); a robot whose latest answer is not the one to pose k (or that never answered)
-  // missed the tick. A robot whose
-  // latest answer arrived longer than plant.torque_timeout_ms ago has its wheels braked (its
-  // motor board timed out: control::StoppingTorque) until a new one arrives: one torque_timeout
-  // event per episode, at its end.
+  // missed the tick. A robot whose latest answer arrived longer than plant.torque_timeout_ms
+  // ago has its wheels braked (its motor board timed out: control::StoppingTorque) until a new
+  // one arrives: one torque_timeout event per episode, at its end.
   void RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns, Clock::time_point now);
   // The run ends: the torque timeouts still in force are reported.
   void EndTorqueTimeouts(std::int64_t stamp_ns);
