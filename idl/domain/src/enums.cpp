@@ -110,6 +110,8 @@ const char* ToString(EventKind kind) {
       return "supervisor_stall";
     case EventKind::kSupervisorTakeover:
       return "supervisor_takeover";
+    case EventKind::kAssignmentResent:
+      return "assignment_resent";
     case EventKind::kDiverged:
       return "diverged";
     case EventKind::kPlantStall:

@@ -45,6 +45,7 @@ enum class EventKind {
   kCommandRejected,  // an operator command was refused (detail: why)
   kSupervisorStall,  // the supervisor found its own loop stalled; it waits a lease before judging
   kSupervisorTakeover,  // a standby supervisor took over from a primary that went silent
+  kAssignmentResent,    // a robot's status lagged its assignment past a grace: written again
   // agents
   kSafeStop,      // an agent brakes: its own or its leader's pose went stale
   kSafeStopLeft,  // ... and drives again
@@ -82,6 +83,7 @@ inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
                                               EventKind::kCommandRejected,
                                               EventKind::kSupervisorStall,
                                               EventKind::kSupervisorTakeover,
+                                              EventKind::kAssignmentResent,
                                               EventKind::kSafeStop,
                                               EventKind::kSafeStopLeft,
                                               EventKind::kDiverged,
