@@ -1,5 +1,7 @@
-# convoy::supervisor: formation assignment and re-chaining (pure), and the supervisor process.
+# convoy::supervisor: formation assignment and re-chaining, and when to re-send an assignment
+# (pure), and the supervisor process.
 add_library(convoy_supervisor
+  src/assignment_resender.cpp
   src/formation_plan.cpp
 )
 add_library(convoy::supervisor ALIAS convoy_supervisor)

@@ -1,4 +1,4 @@
-add_executable(convoy_supervisor_tests formation_plan_test.cpp)
+add_executable(convoy_supervisor_tests assignment_resender_test.cpp formation_plan_test.cpp)
 target_link_libraries(convoy_supervisor_tests PRIVATE convoy::supervisor GTest::gtest_main)
 convoy_strict_warnings(convoy_supervisor_tests)
 gtest_discover_tests(convoy_supervisor_tests PROPERTIES LABELS unit)
