@@ -1,7 +1,8 @@
 // SupervisorApp on DDS with 10 fake agents (convoy-10): every robot gets its assignment; a
 // silent agent is re-chained around within ~2 s (robot_lost + rechained events, new epoch) and
-// put back when it asserts again. And the convoy-supervisor executable: bad scenario -> exit 2
-// with file:line:col, SIGTERM -> exit 0.
+// put back when it asserts again; an alive agent that keeps waiting for its assignment gets the
+// same sample again (assignment_resent), about twice a second, and no more once it has it. And
+// the convoy-supervisor executable: bad scenario -> exit 2 with file:line:col, SIGTERM -> exit 0.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -121,6 +122,73 @@ TEST(SupervisorApp, RestartedAgentIsANewWriterAndRejoins) {
   // Bounded, not a timing target: under ctest -j2 on 2 cores the rejoin once took over 5 s.
   EXPECT_TRUE(WaitUntil([&] { return observer.Follows(7, 6) && observer.Follows(8, 7); }, 15s));
   EXPECT_TRUE(observer.HasEvent("robot_rejoined", 7));
+}
+
+int CountEvents(const Observer& observer, const std::string& kind, int robot_id) {
+  int count = 0;
+  for (const msg::RunEvent& event : observer.Events()) {
+    count +=
+        event.kind().to_string() == kind && event.robot_id() == static_cast<std::uint32_t>(robot_id)
+            ? 1
+            : 0;
+  }
+  return count;
+}
+
+int CountSamples(const Observer& observer, int robot_id) {
+  int count = 0;
+  for (const Observer::Seen& seen : observer.History()) count += seen.robot_id == robot_id ? 1 : 0;
+  return count;
+}
+
+TEST(SupervisorApp, ResendsTheAssignmentOfAnAgentThatKeepsWaiting) {
+  const std::uint32_t domain_id = testing::TestDomainId();
+  Observer observer(domain_id);
+  SupervisorThread supervisor(testing::Convoy10(), domain_id);
+  FakeAgents agents(domain_id, 10);
+  ASSERT_TRUE(WaitUntil([&] { return observer.AllAtLeast(10, 1); }, 20s));
+  std::this_thread::sleep_for(1500ms);  // every robot alive and on epoch 1
+  EXPECT_EQ(CountEvents(observer, "assignment_resent", 3), 0) << "nobody lags yet";
+  const int samples_before = CountSamples(observer, 3);
+
+  // Agent 3 stops receiving its assignment (alive, waiting): written again, same epoch.
+  const auto deaf_at = std::chrono::steady_clock::now();
+  agents.SetDeaf(3, true);
+  ASSERT_TRUE(WaitUntil([&] { return observer.HasEvent("assignment_resent", 3); }, 5s));
+  const double first_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - deaf_at).count();
+  std::this_thread::sleep_for(2s);
+  agents.SetDeaf(3, false);
+  std::this_thread::sleep_for(1s);  // its next statuses report epoch 1 again
+  const int resent = CountEvents(observer, "assignment_resent", 3);
+  const int samples = CountSamples(observer, 3) - samples_before;
+  std::printf(
+      "deaf agent 3: first re-send %.2f s after it stopped listening; %d re-sends (%d "
+      "samples) in ~%.1f s deaf\n",
+      first_s, resent, samples, first_s + 2.0);
+  // One per 0.5 s at most, while deaf (plus the one its last lagging status may still cause).
+  EXPECT_GE(resent, 3);
+  EXPECT_LE(resent, static_cast<int>((first_s + 3.0) / 0.5) + 1);
+  EXPECT_GE(samples, resent);
+  EXPECT_EQ(observer.Epoch(3), 1u) << "the same epoch, not a re-chain";
+  EXPECT_TRUE(observer.Follows(3, 2));
+  EXPECT_EQ(observer.EpochProblem(), "");
+  EXPECT_EQ(supervisor.app().epoch(), 1u);
+  for (int id = 1; id <= 10; ++id) {
+    EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
+    EXPECT_FALSE(observer.HasEvent("rechained", id)) << id;
+    if (id != 3) {
+      EXPECT_EQ(CountEvents(observer, "assignment_resent", id), 0) << id;
+    }
+  }
+  // In line again: nothing more.
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_EQ(CountEvents(observer, "assignment_resent", 3), resent);
+  supervisor.Join();
+  EXPECT_NE(supervisor.log().find("assignment_resent robot 3: epoch=1 again: status "
+                                  "waiting_assignment (epoch 0)"),
+            std::string::npos)
+      << supervisor.log();
 }
 
 TEST(SupervisorApp, RobotSilentThroughTheStartupGraceIsLost) {

@@ -1,7 +1,8 @@
 #pragma once
 // A supervisor under test: SupervisorApp on its own thread and DDS domain with the convoy-10
 // scenario, 10 fake agents (one status writer each, asserting liveliness every 100 ms and
-// writing a status every 300 ms while "alive"), and an observer of the assignments and events.
+// writing a status every 300 ms while "alive"; a "deaf" one ignores its assignments), and an
+// observer of the assignments and events.
 #include <unistd.h>
 
 #include <atomic>
@@ -62,6 +63,9 @@ class FakeAgents {
     thread_.join();
   }
   void SetAlive(int robot_id, bool alive) { agents_.at(robot_id - 1)->alive = alive; }
+  // A deaf agent receives no assignment (as a restarted agent whose reader the writes never
+  // reach): it drops the one in force and reports waiting_assignment, alive, until undeafened.
+  void SetDeaf(int robot_id, bool deaf) { agents_.at(robot_id - 1)->deaf = deaf; }
   // A restarted agent: its status writer is deleted, then a new one (a new writer for the
   // supervisor) starts after `down`.
   void Restart(int robot_id, std::chrono::milliseconds down) {
@@ -80,6 +84,7 @@ class FakeAgents {
     int robot_id;
     dds::Writer<msg::AgentStatus> writer;
     std::atomic<bool> alive = true;
+    std::atomic<bool> deaf = false;
     std::optional<msg::Assignment> in_force;
   };
   void Run() {
@@ -89,7 +94,9 @@ class FakeAgents {
         if (!agent || !agent->alive) continue;
         agent->writer.AssertLiveliness();
         const std::optional<msg::Assignment> latest =
-            assignments_.Latest(static_cast<dds::RobotId>(agent->robot_id));
+            agent->deaf ? std::nullopt
+                        : assignments_.Latest(static_cast<dds::RobotId>(agent->robot_id));
+        if (agent->deaf) agent->in_force.reset();
         if (latest && (!agent->in_force || latest->epoch() >= agent->in_force->epoch())) {
           agent->in_force = latest;
         }

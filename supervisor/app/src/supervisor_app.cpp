@@ -58,13 +58,21 @@ HealthConfig HealthConfigOf(const SupervisorOptions& options) {
   return config;
 }
 
+ResendConfig ResendConfigOf(const SupervisorOptions& options) {
+  ResendConfig config;
+  config.grace_s = options.resend_grace_s;
+  config.interval_s = options.resend_interval_s;
+  return config;
+}
+
 }  // namespace
 
 SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptions options,
                              std::ostream& log)
     : options_(std::move(options)),
       log_(log),
-      monitor_(PlanFromScenario(scenario), HealthConfigOf(options_), NowS()) {
+      monitor_(PlanFromScenario(scenario), HealthConfigOf(options_), NowS()),
+      resender_(ResendConfigOf(options_)) {
   if (!(options_.recovery_window_s >= 0.0) || !(options_.idle_period_s > 0.0)) {
     throw std::invalid_argument("supervisor: recovery_window_s: expected >= 0, got " +
                                 std::to_string(options_.recovery_window_s) +
@@ -100,8 +108,10 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
   dds::Reader<msg::AgentStatus>::Options status_options;
   status_options.on_sample = [this](const msg::AgentStatus& status, const dds::SampleMeta&) {
     const std::optional<domain::Role> role = convert::FromMsg(status.role());
+    const std::optional<domain::AgentMode> mode = convert::FromMsg(status.mode());
     Push(StatusSeen{status.robot_id(), role.value_or(domain::Role::kOut),
-                    static_cast<int>(status.leader_id()), role ? status.assignment_epoch() : 0});
+                    static_cast<int>(status.leader_id()), role ? status.assignment_epoch() : 0,
+                    role ? mode : std::nullopt});
   };
   status_options.on_liveliness_changed = [this](const dds::LivelinessChange& change) {
     if (change.robot_ids.empty()) return;  // a writer that never published a status
@@ -194,6 +204,25 @@ void SupervisorApp::PublishAssignment(int robot_id) {
   }
   if (!assignment_writer_->Write(sample)) {
     LogLine("error: robot " + std::to_string(robot_id) + ": Fast DDS refused the assignment");
+    return;
+  }
+  resender_.OnPublished(robot_id, sample.epoch());
+  last_written_[robot_id] = std::move(sample);
+}
+
+void SupervisorApp::ResendLagging(double now_s) {
+  for (const Resend& resend : resender_.Due(now_s)) {
+    // The very sample written before (same epoch, same time origin): re-writing the keyed
+    // sample is new data for Fast DDS, and equal content for the agent.
+    const auto it = last_written_.find(resend.robot_id);
+    if (it == last_written_.end() || it->second.epoch() != resend.epoch) continue;
+    if (!assignment_writer_->Write(it->second)) {
+      LogLine("error: robot " + std::to_string(resend.robot_id) +
+              ": Fast DDS refused the assignment re-send");
+      continue;
+    }
+    PublishEvent(
+        SupervisorEvent{domain::EventKind::kAssignmentResent, resend.robot_id, resend.Describe()});
   }
 }
 
@@ -238,6 +267,9 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
   if (const auto* seen = std::get_if<StatusSeen>(&input)) {
     const int id = static_cast<int>(seen->robot_id);
     last_status_s_[id] = now_s;
+    if (seen->mode && monitor_.plan().Knows(id)) {
+      resender_.OnStatus(id, *seen->mode, seen->epoch, now_s);
+    }
     if (seen->epoch > 0 && monitor_.plan().Knows(id)) {
       domain::Assignment assignment;
       assignment.role = seen->role;
@@ -247,6 +279,11 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
     }
     if (active) Apply(monitor_.OnAlive(id, now_s));
   } else if (const auto* liveliness = std::get_if<LivelinessInput>(&input)) {
+    if (!liveliness->alive) {
+      for (dds::RobotId robot_id : liveliness->robot_ids) {
+        resender_.OnSilent(static_cast<int>(robot_id));
+      }
+    }
     if (!active) return;  // a recovering or standby supervisor judges nobody
     for (dds::RobotId robot_id : liveliness->robot_ids) {
       const int id = static_cast<int>(robot_id);
@@ -255,6 +292,7 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
     }
   } else if (const auto* deadline = std::get_if<DeadlineInput>(&input)) {
     const int id = static_cast<int>(deadline->robot_id);
+    resender_.OnSilent(id);
     if (active && monitor_.health(id) == RobotHealth::kAlive) {
       Apply(monitor_.OnLost(id, now_s, "status deadline missed"));
     }

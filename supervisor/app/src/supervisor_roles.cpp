@@ -107,6 +107,7 @@ void SupervisorApp::Step(double now_s) {
         republish_at_s_.reset();
         for (int robot_id : monitor_.plan().robot_ids()) PublishAssignment(robot_id);
       }
+      ResendLagging(now_s);
       assignment_writer_->AssertLiveliness();  // our ownership of the assignments
       break;
   }
@@ -172,6 +173,8 @@ void SupervisorApp::StepDown(double now_s, const std::string& why) {
   mode_since_s_ = now_s;
   republish_at_s_.reset();
   followed_writer_lost_ = false;
+  resender_.Clear();  // the other supervisor's writes are the ones in force now
+  last_written_.clear();
   LogLine("supervisor: stepping down to standby: " + why);
 }
 

@@ -22,7 +22,11 @@
 //     within the startup grace) it takes over: a supervisor_takeover event and every robot's
 //     assignment at an epoch above any it saw, re-published once more a lease later.
 //   - active: health, re-chaining, commands. Seeing another supervisor's takeover (or
-//     assignment) with a newer epoch than its own, it steps down to standby.
+//     assignment) with a newer epoch than its own, it steps down to standby. A robot whose
+//     statuses keep saying it waits for an assignment, or holds an older epoch than the one
+//     last written for it (an undelivered write), gets that same sample written again
+//     (AssignmentResender: after resend_grace_s, at most once per resend_interval_s, with an
+//     assignment_resent event).
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -39,6 +43,7 @@
 #include "convoy/dds/edge.hpp"
 #include "convoy/msg/convoy.h"
 #include "convoy/scenario/scenario.hpp"
+#include "convoy/supervisor/assignment_resender.hpp"
 #include "convoy/supervisor/formation_plan.hpp"
 #include "convoy/supervisor/health_monitor.hpp"
 
@@ -71,6 +76,11 @@ struct SupervisorOptions {
   double rejoin_hold_s = 0.0;
   // Period of the loop when no input arrives (startup grace, stop requests).
   double idle_period_s = 0.05;
+  // A robot whose statuses lag the assignment last written for it this long gets it again, at
+  // most once per resend_interval_s (see AssignmentResender). Agents send a status at least
+  // every 100 ms, so 0.5 s is several statuses that all missed the write.
+  double resend_grace_s = 0.5;
+  double resend_interval_s = 0.5;
 };
 
 class SupervisorApp {
@@ -101,6 +111,7 @@ class SupervisorApp {
     domain::Role role;
     int leader_id;
     std::uint32_t epoch;
+    std::optional<domain::AgentMode> mode;  // empty: a mode (or role) this build does not know
   };
   struct AssignmentSeen {
     dds::RobotId robot_id;
@@ -137,6 +148,8 @@ class SupervisorApp {
   void StepDown(double now_s, const std::string& why);
   void Apply(const HealthOutcome& outcome);
   void PublishAssignment(int robot_id);
+  // Writes the robots' last written samples again (AssignmentResender::Due).
+  void ResendLagging(double now_s);
   void PublishEvent(const SupervisorEvent& event);
   void LogLine(const std::string& line);
   double NowS() const;
@@ -144,6 +157,8 @@ class SupervisorApp {
   SupervisorOptions options_;
   std::ostream& log_;
   HealthMonitor monitor_;
+  AssignmentResender resender_;
+  std::map<int, msg::Assignment> last_written_;  // per robot: the sample last written
   std::atomic<std::uint32_t> epoch_ = 0;
   std::atomic<std::int64_t> sim_time_ns_ = -1;
   std::atomic<bool> stop_ = false;
