@@ -121,7 +121,9 @@ TEST(SupervisorApp, RestartedAgentIsANewWriterAndRejoins) {
   restart.join();
   // Bounded, not a timing target: under ctest -j2 on 2 cores the rejoin once took over 5 s.
   EXPECT_TRUE(WaitUntil([&] { return observer.Follows(7, 6) && observer.Follows(8, 7); }, 15s));
-  EXPECT_TRUE(observer.HasEvent("robot_rejoined", 7));
+  // The supervisor writes the assignments before the event, on another writer: the event may
+  // arrive a little after them (it once had not, over the transports).
+  EXPECT_TRUE(WaitUntil([&] { return observer.HasEvent("robot_rejoined", 7); }, 2s));
 }
 
 int CountEvents(const Observer& observer, const std::string& kind, int robot_id) {
