@@ -21,16 +21,6 @@ foreach(name IN LISTS convoy_distributed_tests)
             ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/deploy/scenarios ${name})
   # The partition test runs its scenario five times.
   # Skipped (exit 77) when not run as root.
-  set(disabled FALSE)
-  if(name MATCHES "^loss")
-    # NOT MET yet, so not run by default (run them by hand: distributed_tests.py BIN_DIR
-    # SCENARIO_DIR NAME). On the real network 10 % loss at every host grows the error down the
-    # chain (robot 2: 0.3 mm ... robot 9: 55 mm rms) and robot 10's watchdog trips, against 2 mm
-    # without loss; at 30 % a follower at 11 cm goes unreported. The in-process loss model
-    # (tests/agents_app/loss_property_test.cpp) holds 1 mm at 10 %: the difference is not
-    # understood yet.
-    set(disabled TRUE)
-  endif()
   set_tests_properties(Distributed.${name} PROPERTIES LABELS distributed TIMEOUT 900
-    RUN_SERIAL TRUE SKIP_RETURN_CODE 77 DISABLED ${disabled})
+    RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endforeach()
