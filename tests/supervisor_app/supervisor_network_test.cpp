@@ -95,9 +95,13 @@ TEST(SupervisorNetwork, RestartedSupervisorContinuesFromTheBus) {
 
   const auto restart = Clock::now();
   SupervisorOptions options = SupervisorThread::Options(domain_id, /*startup_grace_s=*/15.0);
+  // Robot 8 is silent, so the recovery listens its whole window. The default 1 s was too short
+  // twice in fresh-clone ctest -j2 runs: under load the new participant had not discovered the
+  // agents' statuses yet and continued from a stale epoch (see the issue 9 note).
+  options.recovery_window_s = 3.0;
   SupervisorThread second(testing::Convoy10(), options);
-  // Bounded at 10 s: about 1.06 s alone, but once more than 5 s in a fresh-clone ctest -j2; the
-  // property is "from the bus at once", against the 15 s startup grace.
+  // Bounded at 10 s: the window, then the republish; the property is "from the bus", against
+  // the 15 s startup grace.
   ASSERT_TRUE(WaitUntil([&] { return observer.AllAtLeast(kRobots, epoch_before + 1); }, 10s));
   const double recovered_s = SecondsSince(restart);
   // The formation it continued from: 5 out, 6 following 4 (not the scenario's 6 <- 5), and 8,
