@@ -36,29 +36,27 @@ AgentStep AgentCore::Step(double t_s, const control::Vec3& own_pose,
   return step;
 }
 
-void AgentCore::Predict(int steps) {
+const control::ControllerParams* AgentCore::ParamsInForce() const {
   switch (assignment_.role) {
     case domain::Role::kLeader:
-      control::PredictStep(params_.leader, state_, steps);
-      break;
+      return &params_.leader;
     case domain::Role::kFollower:
-      control::PredictStep(params_.follower, state_, steps);
-      break;
+      return &params_.follower;
     case domain::Role::kOut:
       break;
+  }
+  return nullptr;
+}
+
+void AgentCore::Predict(int steps) {
+  if (const control::ControllerParams* params = ParamsInForce()) {
+    control::PredictStep(*params, state_, steps);
   }
 }
 
 void AgentCore::CorrectAppliedTorque(const control::Vec3& tau_nm) {
-  switch (assignment_.role) {
-    case domain::Role::kLeader:
-      control::CorrectAppliedTorque(params_.leader, state_, tau_nm);
-      break;
-    case domain::Role::kFollower:
-      control::CorrectAppliedTorque(params_.follower, state_, tau_nm);
-      break;
-    case domain::Role::kOut:
-      break;
+  if (const control::ControllerParams* params = ParamsInForce()) {
+    control::CorrectAppliedTorque(*params, state_, tau_nm);
   }
 }
 

@@ -71,17 +71,19 @@ struct InputMap {
     const Vec3 a = (b * tau).cwiseQuotient(mass);
     return follower ? Vec3(a_f * a) : a;
   }
-  Mat3 Gain() const {  // G as a matrix
-    const Mat3 m_inverse_b = mass.cwiseInverse().asDiagonal() * b;
-    return follower ? Mat3(a_f * m_inverse_b) : m_inverse_b;
-  }
 };
+
+InputMap MapOf(const OmniParams& robot, const InputGeometry& g) {
+  return g.follower ? InputMap(robot, g.theta_rad, g.d_m, g.cos_beta, g.sin_beta)
+                    : InputMap(robot, g.theta_rad);
+}
 
 // Applies tau = G^-1 v, saturates, and advances the observer with the torque that was actually
 // applied, u = G tau_sat (so saturation does not wind the observer up). Works on a copy of the
 // state and commits it only when the step succeeds.
 ControlOutput Actuate(const ControllerParams& params, ControllerState& committed_state,
-                      const Vec3& e, const InputMap& input_map, double dt_s) {
+                      const Vec3& e, const InputGeometry& geometry, double dt_s) {
+  const InputMap input_map = MapOf(params.robot, geometry);
   ControllerState state = committed_state;
   if (!state.observer.initialised) ResetGpio(state.observer, e);
   ControlOutput output;
@@ -96,7 +98,7 @@ ControlOutput Actuate(const ControllerParams& params, ControllerState& committed
   output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
   state.u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
   state.tau_applied_nm = output.tau_nm;
-  state.input_gain = input_map.Gain();
+  state.input_geometry = geometry;
   StepGpio(params.observer, state.observer, e, state.u_applied);
   const GpioState& next = state.observer;
   if (!(next.e_hat1.allFinite() && next.e_hat2.allFinite() && next.z_hat.allFinite())) {
@@ -152,7 +154,7 @@ void PredictStep(const ControllerParams& params, ControllerState& state, int ste
 void CorrectAppliedTorque(const ControllerParams& params, ControllerState& state,
                           const Vec3& tau_nm) {
   if (!state.observer.initialised || tau_nm == state.tau_applied_nm) return;
-  const Vec3 u = state.input_gain * tau_nm;
+  const Vec3 u = MapOf(params.robot, state.input_geometry).Apply(tau_nm);
   const Vec3 du = u - state.u_applied;
   GpioState& x = state.observer;
   for (int axis = 0; axis < 3; ++axis) {
@@ -176,7 +178,7 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e'' = M^-1 B tau + Psi_L: the input map of Eq. 14 is M^-1 B(theta_L).
-  return Actuate(params, state, e, InputMap(params.robot, q_measured[2]), dt_s);
+  return Actuate(params, state, e, InputGeometry{q_measured[2]}, dt_s);
 }
 
 ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,
@@ -196,8 +198,7 @@ ControlOutput FollowerStep(const ControllerParams& params, ControllerState& stat
   // beta = atan2(dy, dx): its cosine and sine are dx / d and dy / d, no trigonometry needed.
   const double cos_beta = (q_leader_measured.x() - q_measured.x()) / eta[0];
   const double sin_beta = (q_leader_measured.y() - q_measured.y()) / eta[0];
-  return Actuate(params, state, e, InputMap(params.robot, eta[2], eta[0], cos_beta, sin_beta),
-                 dt_s);
+  return Actuate(params, state, e, InputGeometry{eta[2], true, eta[0], cos_beta, sin_beta}, dt_s);
 }
 
 }  // namespace convoy::control

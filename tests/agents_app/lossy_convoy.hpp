@@ -31,9 +31,6 @@ struct LossOptions {
   double duration_s = 0.0;  // 0: the scenario's
   bool real_time = true;    // the agents' AgentLoopConfig::real_time
   bool divergence_watchdog = true;
-  // Own poses carry the torque the plant applied over the step before (PoseSample::
-  // applied_tau_nm), as the plant process reports it.
-  bool report_applied_torque = true;
 };
 
 struct LossRun {
@@ -127,7 +124,7 @@ inline LossRun RunLossyConvoy(const scenario::Scenario& scenario, const LossOpti
         s.tick = static_cast<std::uint64_t>(k);
         s.stamp_ns = tick_ns;
         s.q = measured[source];
-        if (source == i && k > 0 && options.report_applied_torque) s.applied_tau_nm = tau[i];
+        if (source == i && k > 0) s.applied_tau_nm = tau[i];  // as the plant process reports it
         deliveries.push_back({tick_ns + latency(rng), s});
       }
       std::sort(deliveries.begin(), deliveries.end(),

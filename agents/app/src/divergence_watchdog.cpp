@@ -14,6 +14,13 @@ std::size_t WindowSteps(const DivergenceConfig& config, double step_s) {
   return static_cast<std::size_t>(std::llround(config.saturation_window_s / step_s));
 }
 
+void RequireFiniteNonNegative(const char* field, double value) {
+  if (!(std::isfinite(value) && value >= 0.0)) {
+    throw std::invalid_argument(std::string("divergence: ") + field +
+                                ": expected a finite value >= 0, got " + Str(value));
+  }
+}
+
 }  // namespace
 
 void DivergenceConfig::Validate(double step_s) const {
@@ -26,35 +33,16 @@ void DivergenceConfig::Validate(double step_s) const {
         "divergence: hard_error_m: expected a finite value >= max_error_m (" + Str(max_error_m) +
         "), got " + Str(hard_error_m));
   }
-  if (!(std::isfinite(min_error_growth_m) && min_error_growth_m >= 0.0)) {
-    throw std::invalid_argument(
-        "divergence: min_error_growth_m: expected a finite value >= 0, got " +
-        Str(min_error_growth_m));
-  }
-  if (!(std::isfinite(max_error_duration_s) && max_error_duration_s >= 0.0)) {
-    throw std::invalid_argument(
-        "divergence: max_error_duration_s: expected a finite value >= 0, got " +
-        Str(max_error_duration_s));
-  }
-  if (!(std::isfinite(settled_error_m) && settled_error_m >= 0.0)) {
-    throw std::invalid_argument("divergence: settled_error_m: expected a finite value >= 0, got " +
-                                Str(settled_error_m));
-  }
+  RequireFiniteNonNegative("min_error_growth_m", min_error_growth_m);
+  RequireFiniteNonNegative("max_error_duration_s", max_error_duration_s);
+  RequireFiniteNonNegative("settled_error_m", settled_error_m);
   if (!(std::isfinite(settled_max_error_m) && settled_max_error_m > settled_error_m)) {
     throw std::invalid_argument(
         "divergence: settled_max_error_m: expected a finite value > settled_error_m (" +
         Str(settled_error_m) + "), got " + Str(settled_max_error_m));
   }
-  if (!(std::isfinite(settled_duration_s) && settled_duration_s >= 0.0)) {
-    throw std::invalid_argument(
-        "divergence: settled_duration_s: expected a finite value >= 0, got " +
-        Str(settled_duration_s));
-  }
-  if (!(std::isfinite(settled_max_error_duration_s) && settled_max_error_duration_s >= 0.0)) {
-    throw std::invalid_argument(
-        "divergence: settled_max_error_duration_s: expected a finite value >= 0, got " +
-        Str(settled_max_error_duration_s));
-  }
+  RequireFiniteNonNegative("settled_duration_s", settled_duration_s);
+  RequireFiniteNonNegative("settled_max_error_duration_s", settled_max_error_duration_s);
   if (!(std::isfinite(saturation_window_s) && saturation_window_s > 0.0) || !(step_s > 0.0) ||
       WindowSteps(*this, step_s) < 2 || WindowSteps(*this, step_s) > 1'000'000) {
     throw std::invalid_argument(
@@ -65,10 +53,7 @@ void DivergenceConfig::Validate(double step_s) const {
     throw std::invalid_argument("divergence: max_saturated_fraction: expected (0, 1], got " +
                                 Str(max_saturated_fraction));
   }
-  if (!(std::isfinite(saturation_arm_s) && saturation_arm_s >= 0.0)) {
-    throw std::invalid_argument("divergence: saturation_arm_s: expected a finite value >= 0, got " +
-                                Str(saturation_arm_s));
-  }
+  RequireFiniteNonNegative("saturation_arm_s", saturation_arm_s);
   if (!(std::isfinite(min_z_hat_growth) && min_z_hat_growth > 0.0)) {
     throw std::invalid_argument("divergence: min_z_hat_growth: expected a finite value > 0, got " +
                                 Str(min_z_hat_growth));

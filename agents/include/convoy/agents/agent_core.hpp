@@ -57,6 +57,9 @@ class AgentCore {
   domain::TorqueAnswer Answer(std::uint64_t tick, const AgentStep* step) const;
 
  private:
+  // The controller parameters of the role in force (nullptr when out).
+  const control::ControllerParams* ParamsInForce() const;
+
   AgentParams params_;
   domain::Assignment assignment_;
   control::ControllerState state_;

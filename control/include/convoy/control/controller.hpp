@@ -49,16 +49,25 @@ DiscreteGpio LeaderObserver(const GpioPoles& poles, double dt_s,
 DiscreteGpio FollowerObserver(const GpioPoles& poles, double dt_s,
                               Discretisation method = Discretisation::kExactZeroOrderHold);
 
+// What the input map of a step (u = G tau: G = M^-1 B(theta) for a leader, A_F M^-1 B(theta)
+// for a follower, Eq. 9 / 16) was built from: kept so that CorrectAppliedTorque maps a reported
+// torque exactly as that step did, without building G on every step.
+struct InputGeometry {
+  double theta_rad = 0.0;
+  bool follower = false;
+  double d_m = 0.0, cos_beta = 1.0, sin_beta = 0.0;  // follower only: leader distance, bearing
+};
+
 struct ControllerState {
   GpioState observer;
   Vec3 sm_nu = Vec3::Zero();  // super-twisting integral term nu
   // The input the observer saw on the last step: u = G tau_sat (Eq. 12 / 19), the torque
   // actually applied after saturation mapped into the error dynamics. PredictStep holds it.
   Vec3 u_applied = Vec3::Zero();
-  // The saturated torque behind u_applied and the input map of that step (u = G tau, G = M^-1 B
-  // or A_F M^-1 B): what CorrectAppliedTorque needs to re-map a torque the plant reports.
+  // The saturated torque behind u_applied and the geometry of its input map: what
+  // CorrectAppliedTorque needs to re-map a torque the plant reports.
   Vec3 tau_applied_nm = Vec3::Zero();
-  Mat3 input_gain = Mat3::Zero();
+  InputGeometry input_geometry;
 };
 
 struct ControlOutput {
