@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -99,11 +100,23 @@ struct RecorderApp::Impl {
     const domain::RunEvent event{
         static_cast<double>(std::max<std::int64_t>(max_tick_seen, 0)) * scenario.step_s,
         domain::EventKind::kIoError, 0, "convoy-record: " + cause};
+    // Bounded, and only on this failure path. The recorder may fail at once, before discovery
+    // is done: the event is written once a reader of another participant has matched (once
+    // recording, the recorder's own event reader is matched at once), and then acknowledged.
+    // Written before the match, it was lost about 1 run in 8 under ctest -j2 although the
+    // writer reported it acknowledged.
+    const int own_readers = event_reader ? 1 : 0;
+    const bool matched = event_writer->WaitForMatched(own_readers + 1, std::chrono::seconds(5));
     event_writer->Write(convert::ToMsg(event));
-    // Bounded, and only on this failure path: on a loaded 2-core host (ctest -j2) matching took
-    // longer than 1 s once and the event was lost with the process.
-    event_writer->WaitForMatched(1, std::chrono::seconds(5));
-    event_writer->WaitForAcknowledgments(std::chrono::seconds(3));
+    if (!matched) {
+      std::fprintf(stderr,
+                   "convoy-record: no reader of run events matched within 5 s: the "
+                   "io_error event may be lost\n");
+    } else if (!event_writer->WaitForAcknowledgments(std::chrono::seconds(3))) {
+      std::fprintf(stderr,
+                   "convoy-record: the io_error event was not acknowledged within 3 s: "
+                   "it may be lost\n");
+    }
   }
 
   // ---- DDS threads: copy into the inbox, nothing else ----

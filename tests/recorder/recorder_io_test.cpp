@@ -122,7 +122,7 @@ TEST(RecordIo, RecordOnAFullDiskIsReportedOnStderrAndAsAnEventAndExitsOne) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  ASSERT_EQ(io_errors.size(), 1u);
+  ASSERT_EQ(io_errors.size(), 1u) << stderr_text;
   EXPECT_NE(io_errors[0].detail.find("convoy-record: "), std::string::npos) << io_errors[0].detail;
   EXPECT_NE(io_errors[0].detail.find(cause), std::string::npos) << io_errors[0].detail;
   fs::remove_all(dir);
