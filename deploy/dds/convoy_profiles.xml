@@ -332,7 +332,11 @@
     <!-- ======================== run events ======================== -->
 
     <!-- Reliable, transient-local, keep-last 4096 (not keyed, so one history for all events):
-         the plant, which writes the run's summary, receives every event even if it joins late. -->
+         the plant, which writes the run's summary, receives every event even if it joins late.
+         Heartbeat period 100 ms: a reader that matched the writer after its sample went out
+         (discovery is not symmetric) gets it at the next heartbeat; with the 3 s default, the
+         io_error event of a recorder that fails at once and exits after waiting 3 s for its
+         acknowledgement was lost about 1 run in 5 under ctest -j2. -->
     <data_writer profile_name="convoy_event_writer">
       <topic>
         <historyQos>
@@ -353,6 +357,12 @@
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
     </data_writer>
 
     <data_reader profile_name="convoy_event_reader">

@@ -163,6 +163,19 @@ TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {
   EXPECT_LE(Seconds(writer.reliable_writer_qos().times.heartbeatPeriod), 0.1);
 }
 
+// Run events: every one reaches the plant's summary, also from a process that writes one and
+// exits (a recorder failing at once): reliable, transient-local, and repaired within 100 ms for
+// a reader that matched after the sample went out.
+TEST_F(DdsProfilesEndpoints, EventsAreReliableTransientLocalWithAFastHeartbeat) {
+  const fdds::DataWriterQos writer = WriterQos(kEventWriterProfile);
+  const fdds::DataReaderQos reader = ReaderQos(kEventReaderProfile);
+  EXPECT_EQ(writer.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(reader.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(writer.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(reader.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_LE(Seconds(writer.reliable_writer_qos().times.heartbeatPeriod), 0.1);
+}
+
 TEST_F(DdsProfilesEndpoints, RecordSummaryIsReliableTransientLocalShared) {
   const fdds::DataWriterQos writer = WriterQos(kRecordSummaryWriterProfile);
   const fdds::DataReaderQos reader = ReaderQos(kRecordSummaryReaderProfile);
