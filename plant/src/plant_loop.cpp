@@ -279,11 +279,12 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
     // The stalls are counted apart: the period of a stalled tick is not in the percentiles.
     std::snprintf(buffer, sizeof buffer,
                   "real_time_factor %.4f; tick period p50 %.3f ms, p99 %.3f ms; stalls %llu "
-                  "(%.3f s of wall time lost); torque_timeouts %llu; ",
+                  "(%.3f s of wall time lost); torque_timeouts %llu; pose_resends %llu; ",
                   rtf, Percentile(periods_ms, 0.50), Percentile(periods_ms, 0.99),
                   static_cast<unsigned long long>(pacer ? pacer->stalls() : 0),
                   pacer ? std::chrono::duration<double>(pacer->stalled()).count() : 0.0,
-                  static_cast<unsigned long long>(torque_timeouts));
+                  static_cast<unsigned long long>(torque_timeouts),
+                  static_cast<unsigned long long>(pose_resends));
   } else {
     std::snprintf(buffer, sizeof buffer,
                   "ticks_per_s %.1f; round_trip p50 %.1f us, p99 %.1f us; startup_s %.3f; ",

@@ -94,6 +94,12 @@ struct PlantApp::Impl {
   void StartRealtime(Clock::time_point origin);
   // Measures and publishes pose k (the world is at t_k).
   void PublishRealtimePoses(std::uint64_t k, std::int64_t stamp_ns);
+  // Until tick k is due: at each of kRealtimeResends evenly spaced instants of the period
+  // after pose k - 1 went out, re-publishes the poses of the robots whose answer to it has
+  // not come (and their leaders'), as lockstep's retries do: on a lossy link a lost pose or a
+  // lost answer (the agent answers a re-sent pose from its cache) is recovered within the
+  // tick instead of costing it.
+  void ResendUnansweredPoses(std::uint64_t k);
   // Sleeps until tick k is due (absolute clock) and returns when it began. A wake-up later than
   // the pacer's stall threshold is a stall of the plant's own: one plant_stall event, the
   // schedule restarts from now (no fast-forward) and the torque ages do not count the stall.
@@ -155,6 +161,7 @@ struct PlantApp::Impl {
   std::vector<char> unpowered;               // robot i's torque timeout is in force
   std::vector<double> unpowered_from_s;      // since this tick time
   std::uint64_t torque_timeouts = 0;         // episodes
+  std::uint64_t pose_resends = 0;            // real time: poses re-published within a tick
 
   std::string io_error;                // the first I/O failure's cause; empty: none
   std::vector<std::string> io_errors;  // every cause reported (each once)

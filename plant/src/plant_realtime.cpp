@@ -7,6 +7,7 @@
 // delay into every loop, which packet loss then excited into errors that grew down the chain.)
 #include <time.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 
@@ -35,6 +36,13 @@ void SleepUntil(Clock::time_point t) {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
+// Re-publications of an unanswered pose per period (at 1/4, 2/4 and 3/4 of it). A netns or
+// LAN round trip takes well under a quarter of the 10 ms period, and a follower waits at most
+// a fifth of a step for its leader's pose, so an answer to the last re-sent pose still comes
+// before the tick is due. Measured on distributed-10-loss (10 % loss at every host, so a
+// round trip is lost about a third of the time): see docs/architecture.md.
+constexpr int kRealtimeResends = 3;
+
 }  // namespace
 
 void PlantApp::Impl::StartRealtime(Clock::time_point origin) {
@@ -44,7 +52,40 @@ void PlantApp::Impl::StartRealtime(Clock::time_point origin) {
   pacer->Start(1, origin);  // pose 1 goes out at origin, its answers are due a period later
 }
 
+void PlantApp::Impl::ResendUnansweredPoses(std::uint64_t k) {
+  const Clock::duration period = pacer->Due(k + 1) - pacer->Due(k);
+  for (int r = 1; r <= kRealtimeResends; ++r) {
+    const Clock::time_point at = pacer->Due(k) + period * r / (kRealtimeResends + 1);
+    if (Clock::now() >= at) continue;  // woke late: the remaining re-sends still get their turn
+    SleepUntil(at);
+    retry_list.clear();
+    {
+      std::lock_guard lock(mailbox.mutex);
+      const auto add = [this](std::size_t j) {
+        if (j != kNoRobot &&
+            std::find(retry_list.begin(), retry_list.end(), j) == retry_list.end()) {
+          retry_list.push_back(j);
+        }
+      };
+      for (std::size_t i = 0; i < n; ++i) {
+        if (mailbox.scheduler.out(i)) continue;
+        // The first re-send is of every pose: a follower that got its own pose but lost its
+        // leader's is still waiting for it (a fraction of a step) and has not answered yet,
+        // or has answered and then answers again from its cache (a second chance for a lost
+        // answer). The later ones are of the poses still unanswered.
+        if (r > 1 && mailbox.has_latest[i] && mailbox.latest[i].tick >= k) continue;
+        add(i);
+        add(mailbox.retry_leader[i]);  // the follower may have lost its leader's pose
+      }
+    }
+    // Never hold the mutex while in DDS (intraprocess delivery calls back).
+    for (std::size_t j : retry_list) edge->WritePose(poses[j]);
+    pose_resends += retry_list.size();
+  }
+}
+
 Clock::time_point PlantApp::Impl::AwaitRealtimeTick(std::uint64_t k, std::int64_t stamp_ns) {
+  ResendUnansweredPoses(k - 1);
   SleepUntil(pacer->Due(k));
   const Clock::time_point now = Clock::now();
   const Clock::duration lost = pacer->Begin(k, now);

@@ -201,7 +201,9 @@ TEST(AgentLoopLoss, ALateLeaderPoseIsExtrapolatedAndCounted) {
 TEST(AgentLoopLoss, RealTimeWaitsAFractionOfAStepForTheLeader) {
   AgentLoopConfig config = LoopConfig(2);
   config.real_time = true;
-  EXPECT_EQ(config.EffectiveLeaderWaitNs(), 2 * kMs);  // 0.2 of 10 ms < 50 ms
+  // 0.35 of 10 ms < 50 ms: past the plant's re-send of every pose a quarter step in.
+  const std::int64_t wait_ns = 35 * kMs / 10;
+  EXPECT_EQ(config.EffectiveLeaderWaitNs(), wait_ns);
   AgentLoop loop(ParamsOf(2), config);
   loop.Assign(FollowerAssignment(), 0, 0);
   loop.OnPose(Pose(1, 0, LeaderAt(0)), 0);
@@ -209,8 +211,9 @@ TEST(AgentLoopLoss, RealTimeWaitsAFractionOfAStepForTheLeader) {
   ASSERT_TRUE(loop.Poll(0).publish);
   loop.OnPose(Pose(2, 1, FollowerAt(1)), kTickNs);
   EXPECT_FALSE(loop.Poll(kTickNs).publish);
-  EXPECT_EQ(loop.NextWakeNs(kTickNs), kTickNs + 2 * kMs);
-  EXPECT_TRUE(loop.Poll(kTickNs + 2 * kMs).publish);
+  EXPECT_EQ(loop.NextWakeNs(kTickNs), kTickNs + wait_ns);
+  EXPECT_FALSE(loop.Poll(kTickNs + wait_ns - 1).publish);
+  EXPECT_TRUE(loop.Poll(kTickNs + wait_ns).publish);
   // Bad fractions are refused.
   config.real_time_leader_wait_fraction = 1.0;
   EXPECT_THROW(config.Validate(), std::invalid_argument);

@@ -134,6 +134,40 @@ TEST(PlantAppProcess, RealTimeStepsEachTickWithTheAnswerToItsOwnPose) {
   std::filesystem::remove_all(dir);
 }
 
+// Real time, a lossy link: robot 1's agent never sees the first delivery of its pose. The
+// plant re-sends a pose whose answer has not come within the period (a quarter of it in), so
+// the answer still arrives before the tick is due and the step applies it: hardly a miss.
+// (Without the re-sends every tick of robot 1 would miss and its pose reports would lag.)
+TEST(PlantAppProcess, RealTimeResendsAnUnansweredPoseWithinTheTick) {
+  const auto dir = TempDir("resend");
+  const auto scenario_path = WriteScenario(dir, 1.0, "REAL_TIME");
+  const scenario::Scenario scenario = scenario::LoadScenario(scenario_path);
+  TestAgents agents(scenario, TestDomainId());
+  const int robot = scenario.robots.front().id;
+  agents.LoseFirstDelivery(robot);
+  const pid_t pid = Spawn(PlantArgs(scenario_path, dir / "out"), dir / "plant.stderr");
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(WaitExit(pid), 0) << ReadFile(dir / "plant.stderr");
+  int compared = 0, applied_in_time = 0;
+  for (std::uint64_t k = 1; k + 1 < 100; ++k) {
+    const std::optional<control::Vec3> answer = agents.Answered(robot, k);
+    const std::optional<control::Vec3> applied = agents.ReportedApplied(robot, k + 1);
+    if (!answer || !applied) continue;
+    ++compared;
+    applied_in_time += *applied == *answer ? 1 : 0;
+  }
+  const std::string json = ReadFile(dir / "out" / "summary.json");
+  const double resends = NumberAfter(json, "pose_resends");
+  const double misses = NumberAfter(json, "deadline_misses");
+  std::printf("robot %d: %d ticks compared, %d applied in time; pose_resends %.0f, misses %.0f\n",
+              robot, compared, applied_in_time, resends, misses);
+  EXPECT_GT(compared, 80);
+  EXPECT_GE(applied_in_time, compared - 10);
+  EXPECT_GE(resends, 98.0);  // at least one re-send of every tick's pose
+  EXPECT_LT(misses, 10.0);
+  std::filesystem::remove_all(dir);
+}
+
 // Real time, 3 s: the plant is stopped for 1.5 s a second into the run. It resumes from now
 // (no fast-forward through the lost time with held torques): one plant_stall event, wall_s is
 // the real wall time, the real-time factor shows the stall, and the stall is not a streak of

@@ -16,6 +16,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -156,6 +157,12 @@ class TestAgents {
     if (it == reported_applied_.end()) return std::nullopt;
     return it->second;
   }
+  // Robot robot_id's agent does not see the first delivery of each of its poses (a pose lost
+  // on the way): it answers a tick only when the plant re-sends its pose.
+  void LoseFirstDelivery(int robot_id) {
+    std::lock_guard lock(mutex_);
+    lose_first_delivery_.insert(robot_id);
+  }
   // How often the plant sent robot_id's pose of `tick`.
   int PosesReceived(int robot_id, std::uint64_t tick) {
     std::lock_guard lock(mutex_);
@@ -190,6 +197,9 @@ class TestAgents {
         if (own == latest_.end()) continue;
         const std::uint64_t k = own->second.tick();
         if (silent_(agent.id, k)) continue;
+        if (lose_first_delivery_.count(agent.id) != 0 && poses_received_[{agent.id, k}] < 2) {
+          continue;
+        }
         if (agent.answered_tick == k) {
           if (static_cast<int>(pose.robot_id()) == agent.id) to_send.push_back(agent.cached);
           continue;
@@ -246,6 +256,7 @@ class TestAgents {
   std::vector<Agent> agents_;
   std::unordered_map<int, msg::Pose> latest_;
   std::map<std::pair<int, std::uint64_t>, int> poses_received_;
+  std::set<int> lose_first_delivery_;
   std::map<std::uint64_t, std::chrono::steady_clock::time_point> first_pose_at_;
   std::map<std::pair<int, std::uint64_t>, Vec3> answered_tau_, reported_applied_;
   std::uint64_t latest_tick_ = 0;

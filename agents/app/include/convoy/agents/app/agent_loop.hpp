@@ -78,8 +78,10 @@ struct AgentLoopConfig {
   // The plant steps on the wall clock (real time), not in lockstep: a follower waits at most
   // real_time_leader_wait_fraction of a step (and at most leader_wait_ns) for its leader's pose
   // of a tick, since a lost sample never comes and the plant does not wait for the answer.
+  // The real-time plant re-sends every pose a quarter of a step after it (plant_realtime.cpp):
+  // a wait past that gives a lost leader pose its second chance.
   bool real_time = false;
-  double real_time_leader_wait_fraction = 0.2;  // in [0, 1)
+  double real_time_leader_wait_fraction = 0.35;  // in [0, 1)
   // Gap: at most this many lost own-pose ticks are bridged by predicting the observer; a longer
   // gap restarts the controller from the new measurement (counted in observer_restarts).
   int max_gap_ticks = 50;
