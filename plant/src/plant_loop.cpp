@@ -121,6 +121,16 @@ void PlantApp::Impl::MeasureAndPublish(std::uint64_t k, std::int64_t stamp_ns) {
   }
 }
 
+void PlantApp::Impl::AddRetry(std::size_t i) {
+  const auto add = [this](std::size_t j) {
+    if (j != kNoRobot && std::find(retry_list.begin(), retry_list.end(), j) == retry_list.end()) {
+      retry_list.push_back(j);
+    }
+  };
+  add(i);
+  add(mailbox.retry_leader[i]);  // the follower may have lost its leader's pose
+}
+
 void PlantApp::Impl::WritePoses() {
   for (const msg::Pose& pose : poses) edge->WritePose(pose);
 }
@@ -142,16 +152,8 @@ PlantApp::Impl::WaitResult PlantApp::Impl::WaitForAnswers(const std::atomic<int>
     if (stop_code.load() >= 0) return WaitResult::kStopped;
     if (action == LockstepScheduler::Action::kRetry) {
       retry_list.clear();
-      auto add = [this](std::size_t j) {
-        if (j != kNoRobot &&
-            std::find(retry_list.begin(), retry_list.end(), j) == retry_list.end()) {
-          retry_list.push_back(j);
-        }
-      };
       for (std::size_t i = 0; i < n; ++i) {
-        if (!scheduler.missing(i)) continue;
-        add(i);
-        add(mailbox.retry_leader[i]);  // the follower may have lost its leader's pose
+        if (scheduler.missing(i)) AddRetry(i);
       }
       lock.unlock();  // never hold the mutex while in DDS (intraprocess delivery calls back)
       for (std::size_t j : retry_list) edge->WritePose(poses[j]);

@@ -71,6 +71,10 @@ struct PlantApp::Impl {
 
   void WritePoses();
 
+  // Adds robot i and its leader (whose pose a follower may have lost) to retry_list, once each.
+  // Called with the mailbox locked.
+  void AddRetry(std::size_t i);
+
   enum class WaitResult { kDone, kStartupTimeout, kStopped };
 
   // Waits for the answers of the current tick (scheduler.BeginTick done, poses published),

@@ -36,11 +36,12 @@ void SleepUntil(Clock::time_point t) {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-// Re-publications of an unanswered pose per period (at 1/4, 2/4 and 3/4 of it). A netns or
-// LAN round trip takes well under a quarter of the 10 ms period, and a follower waits at most
-// a fifth of a step for its leader's pose, so an answer to the last re-sent pose still comes
-// before the tick is due. Measured on distributed-10-loss (10 % loss at every host, so a
-// round trip is lost about a third of the time): see docs/architecture.md.
+// Re-sends of the poses within a period, at 1/4, 2/4 and 3/4 of it (ResendUnansweredPoses).
+// A netns or LAN round trip takes well under a quarter of the 10 ms period, and a follower
+// waits up to 0.35 of a step for its leader's pose (AgentLoopConfig::
+// real_time_leader_wait_fraction), so an answer to a re-sent pose still comes before the tick
+// is due. Measured on distributed-10-loss (10 % loss at every host, so a pose or its answer is
+// lost about a third of the time): see docs/architecture.md.
 constexpr int kRealtimeResends = 3;
 
 }  // namespace
@@ -61,12 +62,6 @@ void PlantApp::Impl::ResendUnansweredPoses(std::uint64_t k) {
     retry_list.clear();
     {
       std::lock_guard lock(mailbox.mutex);
-      const auto add = [this](std::size_t j) {
-        if (j != kNoRobot &&
-            std::find(retry_list.begin(), retry_list.end(), j) == retry_list.end()) {
-          retry_list.push_back(j);
-        }
-      };
       for (std::size_t i = 0; i < n; ++i) {
         if (mailbox.scheduler.out(i)) continue;
         // The first re-send is of every pose: a follower that got its own pose but lost its
@@ -74,8 +69,7 @@ void PlantApp::Impl::ResendUnansweredPoses(std::uint64_t k) {
         // or has answered and then answers again from its cache (a second chance for a lost
         // answer). The later ones are of the poses still unanswered.
         if (r > 1 && mailbox.has_latest[i] && mailbox.latest[i].tick >= k) continue;
-        add(i);
-        add(mailbox.retry_leader[i]);  // the follower may have lost its leader's pose
+        AddRetry(i);
       }
     }
     // Never hold the mutex while in DDS (intraprocess delivery calls back).
