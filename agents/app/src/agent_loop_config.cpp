@@ -52,7 +52,8 @@ void AgentLoopConfig::Validate() const {
 
 std::int64_t AgentLoopConfig::EffectiveLeaderWaitNs() const {
   if (!real_time) return leader_wait_ns;
-  const auto fraction_ns = static_cast<std::int64_t>(real_time_leader_wait_fraction * step_s * 1e9);
+  // Rounded, not truncated: 0.35 * 0.01 s * 1e9 is 3499999.99... in binary.
+  const std::int64_t fraction_ns = std::llround(real_time_leader_wait_fraction * step_s * 1e9);
   return std::min(leader_wait_ns, fraction_ns);
 }
 
