@@ -165,7 +165,8 @@ void BulletPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, 
   CONVOY_PLANT_CHECK(tau_nm.size() == n, "BulletPlant::Step");
   CONVOY_PLANT_CHECK(psi.size() == n, "BulletPlant::Step");
   CONVOY_PLANT_CHECK(std::isfinite(dt_s) && dt_s > 0.0, "BulletPlant::Step");
-  for (std::size_t i = 0; i < n; ++i) HeldInputs(i, tau_nm[i], psi[i], tau_held_[i], psi_held_[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    HeldInputs(i, tau_nm[i], psi[i], dt_s, tau_held_[i], psi_held_[i]);
 
   const double h = dt_s / config_.substeps;
   const double c = config_.viscous_friction_n_s_per_m;

@@ -24,7 +24,7 @@ void ModelPlant::Step(std::span<const Vec3> tau_nm, std::span<const Vec3> psi, d
   const double h = dt_s / substeps_;
   for (std::size_t i = 0; i < states_.size(); ++i) {
     Vec3 tau, disturbance;
-    HeldInputs(i, tau_nm[i], psi[i], tau, disturbance);
+    HeldInputs(i, tau_nm[i], psi[i], dt_s, tau, disturbance);
     const control::OmniParams& p = robots_[i];
     // Eq. 2: q'' = M^-1 B(theta) tau + psi depends on q only through theta.
     const auto accel = [&](const Vec3& q) {

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "check.hpp"
+#include "convoy/control/omni_model.hpp"
 #include "convoy/physics/plant.hpp"
 
 namespace convoy::physics {
@@ -57,9 +58,13 @@ bool PlantBase::active(std::size_t index) const {
   return active_[index] != 0;
 }
 
-void PlantBase::HeldInputs(std::size_t i, const Vec3& tau_nm, const Vec3& psi, Vec3& tau_held,
-                           Vec3& psi_held) {
-  tau_held = active_[i] ? tau_nm : Vec3::Zero();
+void PlantBase::HeldInputs(std::size_t i, const Vec3& tau_nm, const Vec3& psi, double dt_s,
+                           Vec3& tau_held, Vec3& psi_held) {
+  // Inactive (out of the convoy): its board brakes at up to full torque (Eq. 2), whatever it is
+  // sent, so that it comes to rest and holds instead of drifting under psi.
+  tau_held = active_[i]
+                 ? tau_nm
+                 : control::StoppingTorque(robots_[i], states_[i].q[2], states_[i].q_dot, dt_s);
   psi_held = psi;
   nonfinite_inputs_ += static_cast<std::uint64_t>(Sanitise(tau_held) + Sanitise(psi_held));
 }

@@ -61,8 +61,10 @@ class Plant {
   // nonfinite_input_count). No allocation.
   virtual void Step(std::span<const control::Vec3> tau_nm, std::span<const control::Vec3> psi,
                     double dt_s) = 0;
-  // An inactive robot gets zero wheel torque whatever Step is given; it stays a body (psi,
-  // friction, slopes and contacts still act on it). All robots start active.
+  // An inactive robot (out of the convoy) is braked whatever Step is given: at the start of each
+  // step its wheels get the torque that would stop it within the step (control::StoppingTorque,
+  // saturated), as its motor board would; it stays a body (psi, friction, slopes and contacts
+  // still act on it, so under psi it creeps at about |psi| dt). All robots start active.
   virtual void SetActive(std::size_t index, bool active) = 0;
   virtual bool active(std::size_t index) const = 0;
   // Number of non-finite torque/psi entries replaced by zero since construction.
@@ -89,9 +91,9 @@ class PlantBase : public Plant {
   PlantBase(const char* plant_name, std::vector<control::OmniParams> robots,
             std::vector<RobotState> initial);
 
-  // Robot i's inputs as Step applies them (Plant::Step): zero torque when inactive, non-finite
-  // entries replaced by zero and counted. No allocation.
-  void HeldInputs(std::size_t i, const control::Vec3& tau_nm, const control::Vec3& psi,
+  // Robot i's inputs as Step applies them over dt_s (Plant::Step): the braking torque when
+  // inactive, non-finite entries replaced by zero and counted. No allocation.
+  void HeldInputs(std::size_t i, const control::Vec3& tau_nm, const control::Vec3& psi, double dt_s,
                   control::Vec3& tau_held, control::Vec3& psi_held);
 
   std::vector<control::OmniParams> robots_;
