@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   convoy::plant_app::AddPlantCommandLine(cli, command_line);
   cli.add_option("--retry-ms", retry_ms,
                  "lockstep: re-publish the poses of robots still missing this often")
-      ->check(CLI::PositiveNumber)
+      ->check(convoy::dds::FinitePositiveNumber())
       ->capture_default_str();
   cli.add_flag("--quiet,-q", quiet, "no progress lines on stderr");
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(cli, argc, argv)) {

@@ -53,13 +53,13 @@ void AddPlantCommandLine(CLI::App& app, PlantCommandLine& command_line) {
       ->capture_default_str();
   app.add_option("--startup-timeout-s", command_line.startup_timeout_s,
                  "tick 0: how long to wait for every robot's first torques")
-      ->check(CLI::PositiveNumber)
+      ->check(convoy::dds::FinitePositiveNumber())
       ->capture_default_str();
   app.add_option("--recorder-wait-s", command_line.recorder_wait_s,
                  "a run recorder (convoy-record) is expected: after the last tick, wait this long "
                  "for its record summary (ticks written, gaps per robot) and put it into "
                  "summary.json; 0: no recorder")
-      ->check(CLI::NonNegativeNumber)
+      ->check(convoy::dds::FiniteNonNegativeNumber())
       ->capture_default_str();
 }
 

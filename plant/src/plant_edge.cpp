@@ -79,6 +79,10 @@ void PlantEdge::OnTorques(const msg::WheelTorques& sample) {
     mailbox_.rejected_samples.fetch_add(1, std::memory_order_relaxed);
     return;
   }
+  if (answer->tick > mailbox_.published_tick.load(std::memory_order_acquire)) {
+    mailbox_.future_answers.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   bool complete = false;
   {
     std::lock_guard lock(mailbox_.mutex);

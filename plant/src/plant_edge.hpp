@@ -53,6 +53,10 @@ struct Mailbox {
   std::vector<std::size_t> retry_leader;     // whose pose to re-publish with robot i's
   std::vector<domain::RunEvent> events;      // other processes' events, not yet accounted for
   std::atomic<std::uint64_t> rejected_samples{0}, unknown_samples{0}, rejected_events{0};
+  // The newest tick whose poses went out: an answer to a later one answers no pose of this
+  // plant (forged, or from another run) and is refused, counted in future_answers; kept, it
+  // would stay the newest answer and be applied in real time in place of every real one.
+  std::atomic<std::uint64_t> published_tick{0}, future_answers{0};
   std::atomic<bool> recorder_died{false};  // the launcher said so (EventKind::kRecorderDied)
 };
 

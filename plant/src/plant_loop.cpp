@@ -105,6 +105,7 @@ void PlantApp::Impl::PublishStatus(std::uint64_t ticks_done, double rtf, bool fi
 }
 
 void PlantApp::Impl::MeasureAndPublish(std::uint64_t k, std::int64_t stamp_ns) {
+  mailbox.published_tick.store(k, std::memory_order_release);  // before any pose k goes out
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 m = sensor->Measure(i, world->state(i));
     msg::Pose& pose = poses[i];
@@ -119,6 +120,13 @@ void PlantApp::Impl::MeasureAndPublish(std::uint64_t k, std::int64_t stamp_ns) {
     pose.applied_tau_known(k > 0);
     pose.applied_tau_nm({tau[i][0], tau[i][1], tau[i][2]});
   }
+}
+
+control::Vec3 PlantApp::Impl::WithinTorqueLimit(std::size_t i, control::Vec3 tau_nm) {
+  if (control::SaturateTorques(tau_nm, scenario.robots[i].model.torque_limit_nm)) {
+    ++torque_clamped[i];
+  }
+  return tau_nm;
 }
 
 void PlantApp::Impl::AddRetry(std::size_t i) {
@@ -217,7 +225,7 @@ PlantApp::Impl::WaitResult PlantApp::Impl::LockstepTick(std::uint64_t k, double 
   ApplyActive();
   for (std::size_t i = 0; i < n; ++i) {
     if (answered[i]) {
-      tau[i] = answers[i].tau_nm;
+      tau[i] = WithinTorqueLimit(i, answers[i].tau_nm);
       held_tau[i] = tau[i];
       Account(i, t_s, answers[i]);
     } else {
@@ -273,9 +281,18 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
       detail << "; robot " << scenario.robots[i].id << ": " << counter.deadline_misses(i);
     }
   }
+  std::uint64_t clamped = 0;
+  for (std::uint64_t c : torque_clamped) clamped += c;
+  detail << "; torque_clamped " << clamped;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (torque_clamped[i] > 0) {
+      detail << "; robot " << scenario.robots[i].id << ": " << torque_clamped[i];
+    }
+  }
   detail << "; retries " << mailbox.scheduler.retries() << "; rejected_nonfinite "
          << mailbox.rejected_samples.load() << "; unknown_robot " << mailbox.unknown_samples.load()
-         << "; plant_nonfinite_inputs " << world->nonfinite_input_count();
+         << "; future_answers " << mailbox.future_answers.load() << "; plant_nonfinite_inputs "
+         << world->nonfinite_input_count();
   char buffer[320];
   if (realtime) {
     // The stalls are counted apart: the period of a stalled tick is not in the percentiles.

@@ -43,7 +43,8 @@ struct PlantApp::Impl {
             std::chrono::duration<double, std::milli>(scenario.plant.torque_timeout_ms))),
         answer_at(n),
         unpowered(n, 0),
-        unpowered_from_s(n, 0.0) {
+        unpowered_from_s(n, 0.0),
+        torque_clamped(n, 0) {
     for (std::size_t i = 0; i < n; ++i) {
       if (scenario.robots[i].leader_id) {
         mailbox.retry_leader[i] = robots.Of(*scenario.robots[i].leader_id);
@@ -70,6 +71,11 @@ struct PlantApp::Impl {
   void MeasureAndPublish(std::uint64_t k, std::int64_t stamp_ns);
 
   void WritePoses();
+
+  // Robot i's answered torques as its motors can apply them: each wheel clamped to the robot's
+  // torque_limit_nm (an agent's controller saturates there already; a torque past it is a
+  // faulty or forged answer), counted in torque_clamped.
+  control::Vec3 WithinTorqueLimit(std::size_t i, control::Vec3 tau_nm);
 
   // Adds robot i and its leader (whose pose a follower may have lost) to retry_list, once each.
   // Called with the mailbox locked.
@@ -161,11 +167,12 @@ struct PlantApp::Impl {
   // Real time: the wall-clock schedule, the board-side torque timeout and its episodes.
   std::optional<RealtimePacer> pacer;
   const Clock::duration torque_timeout;
-  std::vector<Clock::time_point> answer_at;  // when answers[i] arrived (mailbox.latest_at)
-  std::vector<char> unpowered;               // robot i's torque timeout is in force
-  std::vector<double> unpowered_from_s;      // since this tick time
-  std::uint64_t torque_timeouts = 0;         // episodes
-  std::uint64_t pose_resends = 0;            // real time: poses re-published within a tick
+  std::vector<Clock::time_point> answer_at;   // when answers[i] arrived (mailbox.latest_at)
+  std::vector<char> unpowered;                // robot i's torque timeout is in force
+  std::vector<double> unpowered_from_s;       // since this tick time
+  std::uint64_t torque_timeouts = 0;          // episodes
+  std::uint64_t pose_resends = 0;             // real time: poses re-published within a tick
+  std::vector<std::uint64_t> torque_clamped;  // answers past the torque limit, per robot
 
   std::string io_error;                // the first I/O failure's cause; empty: none
   std::vector<std::string> io_errors;  // every cause reported (each once)

@@ -150,7 +150,7 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
     tau[i] = !answered[i] ? Vec3::Zero()
              : timed_out  ? control::StoppingTorque(scenario.robots[i].model, world->state(i).q[2],
                                                     world->state(i).q_dot, scenario.step_s)
-                          : answers[i].tau_nm;
+                          : WithinTorqueLimit(i, answers[i].tau_nm);
     psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
     if (answered[i]) Account(i, t_s, answers[i]);
   }

@@ -168,6 +168,83 @@ TEST(PlantAppProcess, RealTimeResendsAnUnansweredPoseWithinTheTick) {
   std::filesystem::remove_all(dir);
 }
 
+// A motor cannot exceed its limit: robot 1's agent answers 50 N m on every wheel (faulty, or
+// forged by anyone on the network), and the plant applies each wheel clamped to the robot's
+// torque_limit_nm (1.4 N m), reports that as applied, and counts every clamped answer.
+TEST(PlantAppProcess, TorquesPastTheLimitAreClampedAndCounted) {
+  const auto dir = TempDir("clamp");
+  const auto scenario_path = WriteScenario(dir, 1.0, "LOCKSTEP");
+  const scenario::Scenario scenario = scenario::LoadScenario(scenario_path);
+  TestAgents agents(scenario, TestDomainId());
+  const int robot = scenario.robots.front().id;
+  const double limit_nm = scenario.robots.front().model.torque_limit_nm;
+  agents.ForgeTorques(robot, control::Vec3(50.0, -1e300, 0.5));
+  const pid_t pid = Spawn(PlantArgs(scenario_path, dir / "out"), dir / "plant.stderr");
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(WaitExit(pid), 0) << ReadFile(dir / "plant.stderr");
+  int checked = 0;
+  for (std::uint64_t k = 1; k < 100; ++k) {
+    const std::optional<control::Vec3> applied = agents.ReportedApplied(robot, k);
+    if (!applied) continue;
+    ++checked;
+    EXPECT_EQ(*applied, control::Vec3(limit_nm, -limit_nm, 0.5)) << "tick " << k;
+  }
+  EXPECT_GT(checked, 90);
+  const std::string json = ReadFile(dir / "out" / "summary.json");
+  const double clamped = NumberAfter(json, "torque_clamped");
+  std::printf("robot %d: %d applied torques checked; torque_clamped %.0f\n", robot, checked,
+              clamped);
+  EXPECT_GE(clamped, 99.0);  // every answered tick (100 in all)
+  EXPECT_LE(clamped, 100.0);
+  std::filesystem::remove_all(dir);
+}
+
+// An answer to a tick the plant has not published (forged: tick 10^9) is refused and counted.
+// Kept, it would be the newest answer for good: in real time the plant applied it in place of
+// every real answer after it, without counting a miss.
+TEST(PlantAppProcess, AnAnswerToAFutureTickIsRefusedAndCounted) {
+  const auto dir = TempDir("future");
+  const auto scenario_path = WriteScenario(dir, 1.0, "REAL_TIME");
+  const scenario::Scenario scenario = scenario::LoadScenario(scenario_path);
+  TestAgents agents(scenario, TestDomainId());
+  const int robot = scenario.robots.front().id;
+  const pid_t pid = Spawn(PlantArgs(scenario_path, dir / "out"), dir / "plant.stderr");
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (agents.LatestTick() < 20 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  msg::WheelTorques forged;
+  forged.robot_id(static_cast<std::uint32_t>(robot));
+  forged.tick(1'000'000'000);
+  forged.tau1_nm(1.0);
+  forged.tau2_nm(-1.0);
+  forged.tau3_nm(1.0);
+  forged.step_status(msg::STEP_OK);
+  const std::uint64_t forged_at = agents.LatestTick();
+  for (int i = 0; i < 5; ++i) agents.Inject(forged);
+  ASSERT_EQ(WaitExit(pid), 0) << ReadFile(dir / "plant.stderr");
+  int compared = 0, applied_real = 0;
+  for (std::uint64_t k = forged_at + 2; k + 1 < 100; ++k) {
+    const std::optional<control::Vec3> answer = agents.Answered(robot, k);
+    const std::optional<control::Vec3> applied = agents.ReportedApplied(robot, k + 1);
+    if (!answer || !applied) continue;
+    ++compared;
+    applied_real += *applied == *answer ? 1 : 0;
+  }
+  const std::string json = ReadFile(dir / "out" / "summary.json");
+  const double future = NumberAfter(json, "future_answers");
+  std::printf(
+      "forged at tick %llu; after it %d of %d ticks applied the real answer; "
+      "future_answers %.0f\n",
+      static_cast<unsigned long long>(forged_at), applied_real, compared, future);
+  EXPECT_GT(compared, 50);
+  EXPECT_GE(applied_real, compared - 10);
+  EXPECT_GE(future, 1.0);  // keep-last 1: a burst may be taken as fewer samples
+  EXPECT_LE(future, 5.0);
+  std::filesystem::remove_all(dir);
+}
+
 // Real time, 3 s: the plant is stopped for 1.5 s a second into the run. It resumes from now
 // (no fast-forward through the lost time with held torques): one plant_stall event, wall_s is
 // the real wall time, the real-time factor shows the stall, and the stall is not a streak of

@@ -163,6 +163,14 @@ class TestAgents {
     std::lock_guard lock(mutex_);
     lose_first_delivery_.insert(robot_id);
   }
+  // Robot robot_id's agent answers every tick with `tau_nm` instead of its controller's torques
+  // (a faulty or forged answer; the controller still steps).
+  void ForgeTorques(int robot_id, const Vec3& tau_nm) {
+    std::lock_guard lock(mutex_);
+    forged_tau_[robot_id] = tau_nm;
+  }
+  // Writes `torques` as they are, from the agents' participant (a forged answer).
+  void Inject(const msg::WheelTorques& torques) { writer_->Write(torques); }
   // How often the plant sent robot_id's pose of `tick`.
   int PosesReceived(int robot_id, std::uint64_t tick) {
     std::lock_guard lock(mutex_);
@@ -220,12 +228,14 @@ class TestAgents {
         const double t_s = static_cast<double>(k) * scenario_.step_s;
         const agents::AgentStep step =
             agent.core.Step(t_s, own_pose, leader_pose, scenario_.step_s);
+        const auto forged = forged_tau_.find(agent.id);
+        const Vec3 tau_nm = forged == forged_tau_.end() ? step.control.tau_nm : forged->second;
         msg::WheelTorques t;
         t.robot_id(static_cast<std::uint32_t>(agent.id));
         t.tick(k);
-        t.tau1_nm(step.control.tau_nm[0]);
-        t.tau2_nm(step.control.tau_nm[1]);
-        t.tau3_nm(step.control.tau_nm[2]);
+        t.tau1_nm(tau_nm[0]);
+        t.tau2_nm(tau_nm[1]);
+        t.tau3_nm(tau_nm[2]);
         t.role(convert::ToMsg(step.role));
         t.leader_id(static_cast<std::uint32_t>(agent.leader_id));
         t.assignment_epoch(0);
@@ -236,7 +246,7 @@ class TestAgents {
         t.e_hat2({step.control.e_hat2[0], step.control.e_hat2[1], step.control.e_hat2[2]});
         agent.answered_tick = k;
         agent.cached = t;
-        answered_tau_[{agent.id, k}] = step.control.tau_nm;
+        answered_tau_[{agent.id, k}] = tau_nm;
         to_send.push_back(t);
         ++answers_;
       }
@@ -257,6 +267,7 @@ class TestAgents {
   std::unordered_map<int, msg::Pose> latest_;
   std::map<std::pair<int, std::uint64_t>, int> poses_received_;
   std::set<int> lose_first_delivery_;
+  std::map<int, Vec3> forged_tau_;
   std::map<std::uint64_t, std::chrono::steady_clock::time_point> first_pose_at_;
   std::map<std::pair<int, std::uint64_t>, Vec3> answered_tau_, reported_applied_;
   std::uint64_t latest_tick_ = 0;
