@@ -55,6 +55,28 @@ std::string FollowerWith(const std::string& block) {
       block + "\n}\n");
 }
 
+// `count` robots in a chain, 1 m apart; '@' marks robot[marked].
+std::string ChainOf(int count, int marked) {
+  std::string robots;
+  for (int i = 0; i < count; ++i) {
+    robots += i == marked ? "@robot" : "robot";
+    robots += " { id: " + std::to_string(i + 1) +
+              (i > 0 ? " leader_id: " + std::to_string(i) : std::string()) +
+              " initial_pose { x_m: " + std::to_string(i) + " } }\n";
+  }
+  return robots;
+}
+
+// `count` waypoints a second apart; '@' marks point[marked].
+std::string WaypointsOf(int count, int marked) {
+  std::string points = "leader_trajectory { waypoints {\n";
+  for (int i = 0; i < count; ++i) {
+    points += std::string(i == marked ? "@point" : "point") + " { t_s: " + std::to_string(i) +
+              " x_m: " + std::to_string(i) + " }\n";
+  }
+  return points + "} }\n";
+}
+
 std::vector<RejectionCase> Cases() {
   return {
       // Syntax and schema errors, reported by the text parser.
@@ -72,6 +94,20 @@ std::vector<RejectionCase> Cases() {
       {"StepNegative", "@step_s: -0.01\n" + Valid(""), "step_s", "got -0.01"},
       {"StepNan", "@step_s: nan\n" + Valid(""), "step_s", "expected a finite number, got nan"},
       {"StepInf", "@step_s: inf\n" + Valid(""), "step_s", "expected a finite number, got inf"},
+      {"NameNotUtf8", "@name: \"convoy-\\xff\"\n" + Valid(""), "name",
+       "expected valid UTF-8, got other bytes"},
+      {"NameOverlongUtf8", "@name: \"\\xc0\\xaf\"\n" + Valid(""), "name",
+       "expected valid UTF-8, got other bytes"},
+      {"NameSurrogateUtf8", "@name: \"\\xed\\xa0\\x80\"\n" + Valid(""), "name",
+       "expected valid UTF-8, got other bytes"},
+      {"StepDenormal", "@step_s: 1e-320\n" + Valid(""), "step_s",
+       "expected a control step in [0.0001, 1] s, got"},
+      {"StepAboveOneSecond", "@step_s: 2\n" + Valid(""), "step_s",
+       "expected a control step in [0.0001, 1] s, got 2 s"},
+      {"DurationUnderOneStep", "step_s: 0.01\n@duration_s: 1e-9\n" + kTrajectory + kTwoRobots,
+       "duration_s", "expected 1 to 10000000 steps of step_s = 0.01 s, got 0"},
+      {"DurationTooManySteps", "step_s: 0.0001\n@duration_s: 10000\n" + kTrajectory + kTwoRobots,
+       "duration_s", "expected 1 to 10000000 steps of step_s = 0.0001 s, got 100000000"},
       {"DurationMissing", "@" + kTrajectory + kTwoRobots, "duration_s",
        "expected a duration > 0 s, got none"},
       {"DurationZero", "@duration_s: 0\n" + kTrajectory + kTwoRobots, "duration_s",
@@ -204,6 +240,11 @@ std::vector<RejectionCase> Cases() {
        "leader_trajectory.circle.radius_m", "expected a radius > 0 m, got 0 m"},
       {"CircleRadiusNegative", WithTrajectory("leader_trajectory { circle { @radius_m: -1 } }\n"),
        "leader_trajectory.circle.radius_m", "got -1 m"},
+      {"TooManyRobots", WithRobots(ChainOf(kMaxRobots + 1, kMaxRobots)), "robot[1024]",
+       "expected at most 1024 robots, got 1025"},
+      {"TooManyWaypoints", WithTrajectory(WaypointsOf(kMaxWaypoints + 1, kMaxWaypoints)),
+       "leader_trajectory.waypoints.point[64]",
+       "expected at most 64 points (what the wire carries), got 65"},
       {"WaypointsEmpty", WithTrajectory("leader_trajectory { @waypoints {} }\n"),
        "leader_trajectory.waypoints", "expected at least one point, got none"},
       {"WaypointTimesNotIncreasing",
@@ -433,6 +474,38 @@ TEST(ScenarioRejection, ValuesJustInsideThePlantsLimitsLoad) {
   ASSERT_EQ(s.world.platforms.size(), 2u);
   EXPECT_DOUBLE_EQ(s.world.platforms[0].tilt_rad, -0.785398163397448);
   EXPECT_LT(s.world.platforms[1].tilt_rad, physics::BulletConfig::Platform::kMaxAbsTiltRad);
+}
+
+// The other side of the resource limits: the most robots and waypoints, the smallest and the
+// largest step load.
+TEST(ScenarioRejection, ValuesAtTheResourceLimitsLoad) {
+  std::string chain = WithRobots(ChainOf(kMaxRobots, -1));
+  EXPECT_EQ(ParseScenario(chain, "chain.pbtxt").robots.size(),
+            static_cast<std::size_t>(kMaxRobots));
+  std::string waypoints = WithTrajectory(WaypointsOf(kMaxWaypoints, -1));
+  EXPECT_NO_THROW(ParseScenario(waypoints, "waypoints.pbtxt"));
+  EXPECT_EQ(ParseScenario("step_s: 0.0001\n" + Valid(""), "fast.pbtxt").StepCount(), 10000);
+  EXPECT_EQ(ParseScenario("step_s: 1\n" + Valid(""), "slow.pbtxt").StepCount(), 1);
+  EXPECT_EQ(ParseScenario("name: \"convoy-\u00f1-\U0001F916\"\n" + Valid(""), "utf8.pbtxt").name,
+            "convoy-\u00f1-\U0001F916");
+}
+
+// A file past 1 MiB is refused before it is parsed, and a device that never ends (/dev/zero)
+// is read no further than that.
+TEST(ScenarioRejection, AFileLargerThanTheLimitIsRefusedUnread) {
+  const std::string big = Valid("") + "#" + std::string(kMaxScenarioFileBytes, 'x') + "\n";
+  try {
+    ParseScenario(big, "big.pbtxt");
+    FAIL() << "accepted a " << big.size() << "-byte scenario";
+  } catch (const ScenarioError& error) {
+    EXPECT_THAT(error.what(), HasSubstr("big.pbtxt: expected a scenario of at most 1048576 bytes"));
+  }
+  try {
+    LoadScenario("/dev/zero");
+    FAIL() << "loaded /dev/zero";
+  } catch (const ScenarioError& error) {
+    EXPECT_THAT(error.what(), HasSubstr("/dev/zero: expected a scenario of at most 1048576 bytes"));
+  }
 }
 
 TEST(ScenarioRejection, MissingFileNamesThePath) {

@@ -2,6 +2,10 @@
 // Every error names the file, the 1-based line:column of the offending field (from the text
 // parser's ParseInfoTree) and the field path ("robot[2].model.mass_kg"). The blocks of the
 // file are resolved in loader_convoy.cpp and loader_world.cpp, with loader_parts.hpp.
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+
 #include "loader_parts.hpp"
 
 namespace convoy::scenario {
@@ -105,10 +109,53 @@ const pb::Message& SchemaWithoutReservedNames() {
   return *prototype;
 }
 
+// True when `text` is well-formed UTF-8 (no overlong forms, surrogates or code points past
+// U+10FFFF): the scenario's name goes into summary.json, run records and DDS strings.
+bool IsUtf8(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned char lead = byte(i);
+    std::size_t length = 0;
+    std::uint32_t code = 0;
+    if (lead < 0x80) {
+      ++i;
+      continue;
+    } else if ((lead & 0xE0) == 0xC0) {
+      length = 2;
+      code = lead & 0x1Fu;
+    } else if ((lead & 0xF0) == 0xE0) {
+      length = 3;
+      code = lead & 0x0Fu;
+    } else if ((lead & 0xF8) == 0xF0) {
+      length = 4;
+      code = lead & 0x07u;
+    } else {
+      return false;
+    }
+    if (i + length > text.size()) return false;
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((byte(i + k) & 0xC0) != 0x80) return false;
+      code = (code << 6) | (byte(i + k) & 0x3Fu);
+    }
+    static constexpr std::uint32_t kSmallest[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < kSmallest[length] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) {
+      return false;
+    }
+    i += length;
+  }
+  return true;
+}
+
 }  // namespace
 
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   const std::string source(source_name);
+  if (text.size() > kMaxScenarioFileBytes) {
+    throw ScenarioError(source, 0, 0, "",
+                        "expected a scenario of at most " + std::to_string(kMaxScenarioFileBytes) +
+                            " bytes, got more");
+  }
   proto::Scenario message;
   ParseInfoTree tree;
   ParseText(text, source, message, &tree);
@@ -123,9 +170,21 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   scenario.source_path = source;
   scenario.name =
       message.name().empty() ? std::filesystem::path(source).stem().string() : message.name();
+  if (!IsUtf8(scenario.name)) {
+    if (message.name().empty()) {
+      throw ScenarioError(source, 0, 0, "",
+                          "expected a file name of valid UTF-8 (it names the run), got other "
+                          "bytes; give the scenario a name");
+    }
+    root.Fail("name", "expected valid UTF-8, got other bytes");
+  }
 
   if (message.has_step_s()) {
     RequirePositive(root, "step_s", message.step_s(), "a control step");
+    if (message.step_s() < kMinStepS || message.step_s() > kMaxStepS) {
+      root.Fail("step_s", "expected a control step in [" + Number(kMinStepS) + ", " +
+                              Number(kMaxStepS) + "] s, got " + Number(message.step_s()) + " s");
+    }
     scenario.step_s = message.step_s();
   }
   if (!message.has_duration_s()) {
@@ -137,6 +196,10 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     root.Fail("duration_s",
               "expected a whole number of steps of step_s = " + Number(scenario.step_s) +
                   " s, got " + Number(message.duration_s()) + " s (" + Number(steps) + " steps)");
+  }
+  if (std::round(steps) < 1.0 || std::round(steps) > static_cast<double>(kMaxSteps)) {
+    root.Fail("duration_s", "expected 1 to " + std::to_string(kMaxSteps) + " steps of step_s = " +
+                                Number(scenario.step_s) + " s, got " + Number(std::round(steps)));
   }
   scenario.duration_s = message.duration_s();
 
@@ -171,12 +234,16 @@ Scenario LoadScenario(const std::filesystem::path& path) {
     throw ScenarioError(source, 0, 0, "",
                         "expected a readable scenario file, got one that cannot be opened");
   }
-  std::ostringstream text;
-  text << file.rdbuf();
+  // Read at most one byte past the limit (a device such as /dev/zero never ends).
+  std::string text(kMaxScenarioFileBytes + 1, '\0');
+  file.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (file.bad()) {
-    throw ScenarioError(source, 0, 0, "", "expected a readable scenario file, got a read error");
+    throw ScenarioError(source, 0, 0, "",
+                        "expected a readable scenario file, got a read error: " +
+                            std::string(std::strerror(errno)));
   }
-  return ParseScenario(text.str(), source);
+  text.resize(static_cast<std::size_t>(file.gcount()));
+  return ParseScenario(text, source);
 }
 
 }  // namespace convoy::scenario

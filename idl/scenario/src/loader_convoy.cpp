@@ -115,6 +115,12 @@ std::vector<RobotConfig> ResolveRobots(const Node& root, const proto::Scenario& 
   if (scenario.robot_size() == 0) {
     root.Fail("robot", "expected at least one robot, got none");
   }
+  if (scenario.robot_size() > kMaxRobots) {
+    root.Fail("robot",
+              "expected at most " + std::to_string(kMaxRobots) + " robots, got " +
+                  std::to_string(scenario.robot_size()),
+              kMaxRobots);
+  }
   std::vector<RobotConfig> robots;
   std::map<int, int> index_of_id;
   for (int i = 0; i < scenario.robot_size(); ++i) {
@@ -275,6 +281,12 @@ control::Trajectory ResolveTrajectory(const Node& root, const proto::Scenario& s
       const Node waypoints = node.Child("waypoints");
       if (m.point_size() == 0) {
         waypoints.FailHere("expected at least one point, got none");
+      }
+      if (m.point_size() > kMaxWaypoints) {
+        waypoints.Fail("point",
+                       "expected at most " + std::to_string(kMaxWaypoints) +
+                           " points (what the wire carries), got " + std::to_string(m.point_size()),
+                       kMaxWaypoints);
       }
       control::Waypoints w;
       for (int i = 0; i < m.point_size(); ++i) {

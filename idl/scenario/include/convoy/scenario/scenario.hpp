@@ -8,6 +8,7 @@
 // (1-based line and column of the offending field, e.g. "robot[2].model.mass_kg", robot index
 // 0-based in file order).
 #include <array>
+#include <cstddef>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -129,6 +130,16 @@ struct HostConfig {
   bool base_station = false;   // plant, supervisors, recorder, discovery server
   std::string address;         // IPv4 on a real network; empty if the file gives none
 };
+
+// Resource limits of a scenario, checked at load with the file's line and field: what is past
+// them is refused before anything starts (a 100 000-robot file used to start spawning agents,
+// a tiny step_s made the plant abort on bad_alloc, /dev/zero was read without end).
+inline constexpr std::size_t kMaxScenarioFileBytes = std::size_t{1} << 20;  // 1 MiB
+inline constexpr int kMaxRobots = 1024;        // MAX_RECORDED_ROBOTS of the wire (convoy.idl)
+inline constexpr int kMaxWaypoints = 64;       // MAX_WAYPOINTS of the wire (convoy.idl)
+inline constexpr double kMinStepS = 1e-4;      // 10 kHz
+inline constexpr double kMaxStepS = 1.0;       // 1 Hz
+inline constexpr long kMaxSteps = 10'000'000;  // 27.8 h at 100 Hz
 
 struct SupervisorConfig {
   bool standby = false;  // run a standby supervisor beside the primary
