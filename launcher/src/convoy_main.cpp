@@ -145,7 +145,8 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
       ->check(CLI::IsMember({"auto", "simple", "server"}))
       ->default_str("auto");
   cmd->add_option("--timeout-s", launch.timeout_s,
-                  "wall-clock limit of the run (default 60 s + 1 s per robot + 20 x the duration)");
+                  "wall-clock limit of the run (default 60 s + 1 s per robot + 20 x the duration)")
+      ->check(convoy::dds::FinitePositiveNumber());
   cmd->add_flag("--quiet,-q", launch.quiet, "print no progress and no table");
   cmd->add_flag("--record,!--no-record", launch.record,
                 "start the recorder convoy-record for DIR/run.record (default; --no-record: do "

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("--finish-grace-s", options.finish_grace_s,
                  "after the plant reported the run finished, keep recording this long")
       ->default_str("0.5")
-      ->check(CLI::NonNegativeNumber);
+      ->check(convoy::dds::FiniteNonNegativeNumber());
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }

@@ -200,7 +200,8 @@ def test_bad_command_lines_exit_two_with_a_message():
                 "convoy-record": ["--scenario", paper, "--out", "/nonexistent/run.record"]}
     for program, required in programs.items():
         exe = str(BIN / program)
-        for bad in (["--no-such-flag"], ["--domain", "not-a-number"]):
+        for bad in (["--no-such-flag"], ["--domain", "not-a-number"],
+                    ["--profiles-file", "/nonexistent.xml"]):
             args = [*required, *bad] + (["list"] if program == "convoy" else [])
             proc = subprocess.run([exe, *args], capture_output=True, text=True, timeout=30)
             check(proc.returncode == 2, f"{program} {' '.join(args)}: exit {proc.returncode}, "
@@ -208,7 +209,23 @@ def test_bad_command_lines_exit_two_with_a_message():
             check(bad[0] in proc.stderr, f"{program} names {bad[0]}: {proc.stderr!r}")
         proc = subprocess.run([exe, "--help"], capture_output=True, text=True, timeout=30)
         check(proc.returncode == 0, f"{program} --help: exit {proc.returncode}")
-    print(f"  {len(programs)} programs: a bad flag and a bad value exit 2, --help exits 0")
+    # Numbers that CLI11's own checks let through: nan, inf, and a negative time limit.
+    numbers = [("convoy-supervisor", ["--scenario", paper], "--startup-grace-s", ["nan", "-1"]),
+               ("convoy-record", ["--scenario", paper, "--out", "/nonexistent/run.record"],
+                "--finish-grace-s", ["nan", "inf"]),
+               ("convoy", ["ctl", "list"], "--listen-s", ["nan", "0"]),
+               ("convoy", ["launch", paper, "--out", "/nonexistent/out"], "--timeout-s",
+                ["-1", "nan", "0"])]
+    for program, required, flag, values in numbers:
+        for value in values:
+            args = [*required[:2], flag, value, *required[2:]] if program == "convoy" \
+                else [*required, flag, value]
+            proc = subprocess.run([str(BIN / program), *args], capture_output=True, text=True,
+                                  timeout=30)
+            check(proc.returncode == 2 and flag in proc.stderr and "expected a finite number" in proc.stderr,
+                  f"{program} {' '.join(args)}: exit {proc.returncode}, expected 2 naming {flag} ({proc.stderr!r})")
+    print(f"  {len(programs)} programs: a bad flag, a bad value and a missing profiles file exit 2, "
+          f"--help exits 0; nan, inf and out-of-range numbers exit 2 naming the option")
 
 
 def test_no_record_launch_runs_without_a_recorder():

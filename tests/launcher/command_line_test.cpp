@@ -10,6 +10,7 @@
 
 #include "convoy/agents/app/agent_command_line.hpp"
 #include "convoy/dds/dds_options.hpp"
+#include "convoy/dds/participant.hpp"
 #include "convoy/launcher/discovery_server.hpp"
 #include "convoy/plant_app/plant_command_line.hpp"
 #include "convoy/recorder/recorder_command_line.hpp"
@@ -41,10 +42,16 @@ CommandLine RoundTrip(const CommandLine& original, Add add) {
 // AddDdsOptions with the default help texts (a function pointer would lose the default).
 void AddDds(CLI::App& app, dds::DdsOptions& options) { dds::AddDdsOptions(app, options); }
 
+// A profiles file that exists (--profiles-file is checked at parse).
+const std::string& SomeProfilesFile() {
+  static const std::string path = dds::ResolveProfilesFile();
+  return path;
+}
+
 dds::DdsOptions SomeDds() {
   dds::DdsOptions options;
   options.domain_id = 217;
-  options.profiles_file = "/etc/convoy/profiles.xml";
+  options.profiles_file = SomeProfilesFile();
   options.participant_profile = "convoy_udp_only";
   options.discovery_server = "10.0.0.7:12345";
   return options;
@@ -77,7 +84,7 @@ TEST(CommandLine, DdsOptionsDefaultsComeFromTheScenarioThenConvoyDefault) {
   EXPECT_TRUE(config.profiles_file.empty() && config.discovery_server.empty());
   options.Configure(config, 7, "");
   EXPECT_EQ(config.domain_id, 217u);
-  EXPECT_EQ(config.profiles_file, "/etc/convoy/profiles.xml");
+  EXPECT_EQ(config.profiles_file, SomeProfilesFile());
   EXPECT_EQ(config.participant_profile, "convoy_udp_only");
   EXPECT_EQ(config.discovery_server, "10.0.0.7:12345");
 }
@@ -90,6 +97,26 @@ TEST(CommandLine, DdsOptionsRejectADomainAbove232AndAServerWithoutPort) {
   EXPECT_THROW(parse({"--discovery-server", "localhost"}), CLI::ParseError);
   EXPECT_THROW(parse({"--discovery-server", "host:65536"}), CLI::ParseError);
   EXPECT_THROW(parse({"--discovery-server", ":11811"}), CLI::ParseError);
+  // A profiles file that does not exist is bad input at parse (it used to abort later).
+  EXPECT_THROW(parse({"--profiles-file", "/nonexistent.xml"}), CLI::ParseError);
+}
+
+// CLI::NonNegativeNumber and CLI::PositiveNumber let nan (and inf) through; the convoy's
+// number checks do not.
+TEST(CommandLine, FiniteNumberChecksRefuseNanInfAndTheWrongSign) {
+  const auto accepts = [](const CLI::Validator& check, std::string text) {
+    return check(text).empty();
+  };
+  const CLI::Validator non_negative = dds::FiniteNonNegativeNumber();
+  const CLI::Validator positive = dds::FinitePositiveNumber();
+  for (const char* good : {"0", "2.5", "1e3"}) EXPECT_TRUE(accepts(non_negative, good)) << good;
+  for (const char* bad : {"nan", "inf", "-inf", "-1", "-0.5", "abc", "1.5s", ""}) {
+    EXPECT_FALSE(accepts(non_negative, bad)) << bad;
+    EXPECT_FALSE(accepts(positive, bad)) << bad;
+  }
+  EXPECT_FALSE(accepts(positive, "0"));
+  EXPECT_TRUE(accepts(positive, "0.001"));
+  EXPECT_EQ(non_negative(std::string("nan")), "expected a finite number >= 0, got \"nan\"");
 }
 
 TEST(CommandLine, AgentRoundTrip) {

@@ -301,7 +301,7 @@ CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
   ctl->add_option("--listen-s", state->options.listen_s,
                   "discovery/listen time; commands wait up to 4x this for an answer")
       ->default_str("1.5")
-      ->check(CLI::PositiveNumber);
+      ->check(convoy::dds::FinitePositiveNumber());
 
   // The DDS options, with --scenario resolved into the domain id; false (exit code 2) if it
   // cannot be loaded.

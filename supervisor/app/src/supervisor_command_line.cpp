@@ -24,12 +24,12 @@ void AddSupervisorCommandLine(CLI::App& app, SupervisorCommandLine& command_line
   app.add_option("--startup-grace-s", command_line.startup_grace_s,
                  "a robot with no status within this time of start is marked lost")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(convoy::dds::FiniteNonNegativeNumber());
   app.add_option("--rejoin-hold-s", command_line.rejoin_hold_s,
                  "a lost robot rejoins the formation once alive this long without being lost "
                  "again (0: at its first sign of life)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(convoy::dds::FiniteNonNegativeNumber());
   app.add_flag("--standby", command_line.standby,
                "run as the standby supervisor: follow the active (primary) supervisor's "
                "assignments without publishing anything; when its assignment writer loses "
@@ -41,12 +41,12 @@ void AddSupervisorCommandLine(CLI::App& app, SupervisorCommandLine& command_line
                  "for the formation already on the bus (assignments, the agents' status) and "
                  "continues from it at the next epoch; 0: publish the scenario's at once")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(convoy::dds::FiniteNonNegativeNumber());
   app.add_option("--recovered-grace-s", command_line.recovered_grace_s,
                  "after a recovery or a takeover, a robot of the formation with no status "
                  "within this time is lost")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(convoy::dds::FinitePositiveNumber());
 }
 
 }  // namespace convoy::supervisor

@@ -1,6 +1,9 @@
 #include "convoy/dds/dds_options.hpp"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <exception>
+#include <string>
 
 #include "convoy/dds/topics.hpp"
 #include "convoy/domain/dds_address.hpp"
@@ -34,6 +37,36 @@ void DdsOptions::AppendArgs(std::vector<std::string>& args) const {
   }
 }
 
+namespace {
+
+CLI::Validator FiniteNumber(const char* what, bool (*accept)(double)) {
+  return CLI::Validator(
+      [what, accept](std::string& text) {
+        double value = 0.0;
+        std::size_t used = 0;
+        try {
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != text.size() || used == 0 || !std::isfinite(value) || !accept(value)) {
+          return "expected a finite number " + std::string(what) + ", got \"" + text + "\"";
+        }
+        return std::string();
+      },
+      std::string("NUMBER ") + what);
+}
+
+}  // namespace
+
+CLI::Validator FiniteNonNegativeNumber() {
+  return FiniteNumber(">= 0", [](double v) { return v >= 0.0; });
+}
+
+CLI::Validator FinitePositiveNumber() {
+  return FiniteNumber("> 0", [](double v) { return v > 0.0; });
+}
+
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
@@ -51,7 +84,8 @@ void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& 
       ->check(CLI::Range(0, domain::kMaxDdsDomainId));
   app.add_option("--profiles-file", options.profiles_file,
                  "Fast DDS XML profiles; default: $CONVOY_DDS_PROFILES_FILE, else "
-                 "deploy/dds/convoy_profiles.xml of the source tree, else the installed copy");
+                 "deploy/dds/convoy_profiles.xml of the source tree, else the installed copy")
+      ->check(CLI::ExistingFile);
   app.add_option("--participant-profile", options.participant_profile,
                  "participant profile of the profiles file (convoy_default, convoy_udp_only, "
                  "convoy_discovery_client, ...); default: " +

@@ -10,6 +10,7 @@
 
 namespace CLI {
 class App;
+class Validator;
 }  // namespace CLI
 
 namespace convoy::dds {
@@ -63,6 +64,11 @@ struct DdsOptionDefaults {
 // Registers the four options on `app`, bound to `options`: --domain is checked against
 // 0..kMaxDdsDomainId, --discovery-server against "host:port".
 void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& defaults = {});
+
+// Number checks for command-line options that, unlike CLI::NonNegativeNumber and
+// CLI::PositiveNumber, also refuse nan and inf ("expected a finite number >= 0, got nan").
+CLI::Validator FiniteNonNegativeNumber();
+CLI::Validator FinitePositiveNumber();
 
 // Parses a program's command line. Empty when the program should go on; otherwise the exit
 // status it should return at once, after CLI11 printed the help (0) or the error with its
