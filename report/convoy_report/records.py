@@ -96,6 +96,11 @@ class Run:
         return [i for i, r in sorted(self.robots.items()) if (r.role == role).any()]
 
 
+# The most robots a scenario may have (kMaxRobots, idl/scenario/include/convoy/scenario/
+# scenario.hpp): a record that lists more is refused before its series are allocated.
+MAX_ROBOTS = 1024
+
+
 def read_run(directory, label, reader, pb2, scenario_pb2):
     """The Run of directory; ReportError on bad input, a warning for a cut-off or damaged
     record tail (the entries before it are used) or a missing or unreadable summary.json.
@@ -129,12 +134,18 @@ def read_run(directory, label, reader, pb2, scenario_pb2):
         raise ReportError(f"{path}: the record has no ticks")
     n = len(run.ticks)
     run.t = np.array([tick.t_s for tick in run.ticks])
+    if len(run.header.robots) > MAX_ROBOTS:
+        raise ReportError(f"{path}: the header lists {len(run.header.robots)} robots, more than "
+                          f"the {MAX_ROBOTS} a scenario may have")
     for info in run.header.robots:
         run.robots[info.id] = RobotSeries(info.id, n)
     for k, tick in enumerate(run.ticks):
         for r in tick.robots:
             series = run.robots.get(r.robot_id)
             if series is None:
+                if len(run.robots) >= MAX_ROBOTS:
+                    raise ReportError(f"{path}: tick {k} names robot {r.robot_id}, past the "
+                                      f"{MAX_ROBOTS} robots a scenario may have")
                 series = run.robots[r.robot_id] = RobotSeries(r.robot_id, n)
             series.role[k] = r.role
             series.leader[k] = r.leader_id

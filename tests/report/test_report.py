@@ -99,9 +99,11 @@ def write_incline_scenario(source, directory):
     return path
 
 
-def rewrite_record(source_dir, target_dir, reader, pb2, pose_source, keep_footer):
+def rewrite_record(source_dir, target_dir, reader, pb2, pose_source, keep_footer,
+                   edit_header=None):
     """A copy of a run directory whose record's header has pose_source (and, without
-    keep_footer, no footer: as a recorder that was killed). Framing as in record_io.hpp."""
+    keep_footer, no footer: as a recorder that was killed; edit_header(header) changes it
+    further). Framing as in record_io.hpp."""
     shutil.copytree(source_dir, target_dir)
     shutil.rmtree(os.path.join(target_dir, "report"), ignore_errors=True)
     path = os.path.join(target_dir, "run.record")
@@ -112,6 +114,8 @@ def rewrite_record(source_dir, target_dir, reader, pb2, pose_source, keep_footer
         for record in result.records:
             if record.HasField("header"):
                 record.header.pose_source = pose_source
+                if edit_header is not None:
+                    edit_header(record.header)
             elif record.HasField("footer") and not keep_footer:
                 continue
             payload = record.SerializeToString()
@@ -374,6 +378,20 @@ def main():
                    expect=2, check=c)
         c.check(os.path.join(empty, "run.record") in proc.stderr,
                 f"missing record: stderr does not name {empty}/run.record: {proc.stderr!r}")
+
+        # A hostile header listing 200 000 robots: refused with a clear error, not a MemoryError.
+        def many_robots(header):
+            template = header.robots[0]
+            for i in range(200_000):
+                robot = header.robots.add()
+                robot.CopyFrom(template)
+                robot.id = 1_000_000 + i
+        crowded = os.path.join(work, "runs", "crowded")
+        rewrite_record(adrc, crowded, reader, pb2, "", keep_footer=True, edit_header=many_robots)
+        proc = run([args.convoy, "report", crowded, "--out", os.path.join(work, "crowded-report")],
+                   expect=2, check=c)
+        c.check("robots, more than the 1024 a scenario may have" in proc.stderr,
+                f"crowded record: stderr does not refuse the robot count: {proc.stderr!r}")
 
         # A cut-off tail: a warning, the report is still written.
         cut = os.path.join(work, "runs", "cut")
