@@ -109,7 +109,7 @@ struct PlantApp::Impl {
   // not come (and their leaders'), as lockstep's retries do: on a lossy link a lost pose or a
   // lost answer (the agent answers a re-sent pose from its cache) is recovered within the
   // tick instead of costing it.
-  void ResendUnansweredPoses(std::uint64_t k);
+  void ResendPosesWithinTheTick(std::uint64_t k);
   // Sleeps until tick k is due (absolute clock) and returns when it began. A wake-up later than
   // the pacer's stall threshold is a stall of the plant's own: one plant_stall event, the
   // schedule restarts from now (no fast-forward) and the torque ages do not count the stall.

@@ -7,7 +7,6 @@
 // delay into every loop, which packet loss then excited into errors that grew down the chain.)
 #include <time.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 
@@ -36,7 +35,7 @@ void SleepUntil(Clock::time_point t) {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-// Re-sends of the poses within a period, at 1/4, 2/4 and 3/4 of it (ResendUnansweredPoses).
+// Re-sends of the poses within a period, at 1/4, 2/4 and 3/4 of it (ResendPosesWithinTheTick).
 // A netns or LAN round trip takes well under a quarter of the 10 ms period, and a follower
 // waits up to 0.35 of a step for its leader's pose (AgentLoopConfig::
 // real_time_leader_wait_fraction), so an answer to a re-sent pose still comes before the tick
@@ -53,7 +52,7 @@ void PlantApp::Impl::StartRealtime(Clock::time_point origin) {
   pacer->Start(1, origin);  // pose 1 goes out at origin, its answers are due a period later
 }
 
-void PlantApp::Impl::ResendUnansweredPoses(std::uint64_t k) {
+void PlantApp::Impl::ResendPosesWithinTheTick(std::uint64_t k) {
   const Clock::duration period = pacer->Due(k + 1) - pacer->Due(k);
   for (int r = 1; r <= kRealtimeResends; ++r) {
     const Clock::time_point at = pacer->Due(k) + period * r / (kRealtimeResends + 1);
@@ -79,7 +78,7 @@ void PlantApp::Impl::ResendUnansweredPoses(std::uint64_t k) {
 }
 
 Clock::time_point PlantApp::Impl::AwaitRealtimeTick(std::uint64_t k, std::int64_t stamp_ns) {
-  ResendUnansweredPoses(k - 1);
+  ResendPosesWithinTheTick(k - 1);
   SleepUntil(pacer->Due(k));
   const Clock::time_point now = Clock::now();
   const Clock::duration lost = pacer->Begin(k, now);
