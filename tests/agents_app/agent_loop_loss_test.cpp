@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
 #include "convoy/agents/agent_core.hpp"
@@ -217,6 +218,40 @@ TEST(AgentLoopLoss, RealTimeWaitsAFractionOfAStepForTheLeader) {
   // Bad fractions are refused.
   config.real_time_leader_wait_fraction = 1.0;
   EXPECT_THROW(config.Validate(), std::invalid_argument);
+}
+
+// One pose with a far-future tick (forged, or from another run) is taken, and the real poses
+// after it are stale by their ticks. The agent is not disabled for good: once no pose it
+// accepts has come for stale_ns it brakes (safe stop) and then takes any tick again, so the
+// real sequence is answered again within about stale_ns.
+TEST(AgentLoopLoss, AFutureTickPoseCostsAtMostTheStaleTimeNotTheRobot) {
+  const AgentLoopConfig config = LoopConfig(1);
+  AgentLoop loop(ParamsOf(1), config);
+  loop.Assign(LeaderAssignment(), 0, 0);
+  std::int64_t now_ns = 0;
+  std::uint64_t k = 0;
+  for (; k < 10; ++k, now_ns += kTickNs) {
+    loop.OnPose(Pose(1, k, LeaderAt(k)), now_ns);
+    ASSERT_TRUE(loop.Poll(now_ns).publish);
+  }
+  loop.OnPose(Pose(1, 1'000'000'000, LeaderAt(k)), now_ns);  // the forgery
+  loop.Poll(now_ns);
+  std::int64_t answered_again_ns = -1;
+  for (; k < 200 && answered_again_ns < 0; ++k) {
+    now_ns += kTickNs;
+    const PoseVerdict verdict = loop.OnPose(Pose(1, k, LeaderAt(k)), now_ns);
+    const LoopOutput out = loop.Poll(now_ns);
+    if (verdict == PoseVerdict::kAccepted && out.publish && out.torques.tick == k) {
+      answered_again_ns = now_ns;
+    }
+  }
+  const std::int64_t forged_at_ns = 10 * kTickNs;
+  std::printf("real ticks answered again %.0f ms after the forged pose; safe-stop entries %llu\n",
+              static_cast<double>(answered_again_ns - forged_at_ns) / kMs,
+              static_cast<unsigned long long>(loop.status().safe_stop_entries));
+  ASSERT_GE(answered_again_ns, 0) << "the real poses were never answered again";
+  EXPECT_LE(answered_again_ns - forged_at_ns, config.stale_ns + 2 * kTickNs);
+  EXPECT_GE(loop.status().rejected.stale, 1u);
 }
 
 TEST(AgentLoopLoss, ReSentAndReorderedSamplesNeverStepTwice) {
