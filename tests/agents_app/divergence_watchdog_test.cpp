@@ -82,7 +82,9 @@ TEST(DivergenceWatchdog, ALargeErrorThatShrinksDoesNotTripAndOneThatGrowsDoes) {
 }
 
 TEST(DivergenceWatchdog, ALoopThatHeldTripsOnASmallerErrorSoonerButAStartTransientDoesNot) {
-  DivergenceConfig config;  // settled: < 5 cm for 2 s, then > 25 cm for 2 s trips
+  DivergenceConfig config;               // settled: < 5 cm for 2 s, then > 25 cm for 2 s trips
+  EXPECT_FALSE(config.settled_enabled);  // off by default (a re-insertion trips it)
+  config.settled_enabled = true;
   DivergenceWatchdog start(config, kStep);
   // A start transient at 0.5 m for 8 s (never settled, never past 1 m): no trip.
   for (int k = 0; k < 800; ++k) {

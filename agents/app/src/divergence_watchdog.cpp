@@ -122,7 +122,7 @@ bool DivergenceWatchdog::Update(domain::Role role, const control::Vec3& error,
   if (steps_below_settled_ > settled_steps_) settled_ = true;
   steps_over_settled_ =
       settled_ && error_m > config_.settled_max_error_m ? steps_over_settled_ + 1 : 0;
-  const bool settled_trip = steps_over_settled_ > settled_error_steps_;
+  const bool settled_trip = config_.settled_enabled && steps_over_settled_ > settled_error_steps_;
   if (std::isnan(error_m) || (grew && error_m > config_.hard_error_m) ||
       steps_over_ > error_steps_ || settled_trip) {
     const double bound = error_m > config_.hard_error_m ? config_.hard_error_m

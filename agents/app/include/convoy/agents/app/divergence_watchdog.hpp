@@ -41,6 +41,12 @@ struct DivergenceConfig {
   // than settled_max_error_duration_s trips it (no growth needed). Under 30 % loss a settled
   // follower of convoy-10 swung past 1 m for up to 5.8 s at a time, never 10 s in a row, and
   // nothing reported it; its start transient (above) never settled first.
+  // Off by default: it also trips healthy followers behind a re-inserted robot. In a
+  // convoy-10-loss launch robot 5 rejoined metres from its slot after 26 s out, and robots
+  // 8-10 swung 5.8-10.9 m off for over 2 s on the way back: the run exited 1. The loss rows it
+  // was made for now hold without it (the real-time plant's re-sends: 30 % loss at every host
+  // 0.21 mm; in process, 30 % loss without re-sends stays within its 1 m bound).
+  bool settled_enabled = false;
   double settled_error_m = 0.05;
   double settled_duration_s = 2.0;
   double settled_max_error_m = 0.25;
