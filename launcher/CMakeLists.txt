@@ -28,6 +28,7 @@ convoy_strict_warnings(convoy)
 # `convoy report` runs the report script from the source tree with record_pb2.py from this build.
 target_compile_definitions(convoy PRIVATE
   CONVOY_REPORT_SCRIPT="${CMAKE_SOURCE_DIR}/report/run_report.py"
+  CONVOY_SECURITY_SCRIPT="${CMAKE_SOURCE_DIR}/security/convoy_security.py"
   CONVOY_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
 add_dependencies(convoy convoy_record_python convoy_scenario_python)
 install(TARGETS convoy RUNTIME DESTINATION bin)

@@ -159,6 +159,11 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
                   "server on the base station; the network faults (partition, packet_loss,\n"
                   "host_down) need it. Removed at the end (and by `convoy clean`)")
       ->check(CLI::IsMember({"netns"}));
+  cmd->add_option("--secure", launch.keystore,
+                  "run the convoy secured with DDS Security (authenticated, access-controlled,\n"
+                  "encrypted): every process joins with its own identity of the keystore\n"
+                  "KEYSTORE (`convoy security init KEYSTORE --robots N`); plain DDS without")
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--host", launch.host,
                   "run only this host's share of the scenario (a real multi-machine run: the\n"
                   "same file on every machine; the base station's address from its host block\n"
@@ -184,55 +189,73 @@ int RunClean() {
   return ExitCode::kOk;
 }
 
-// Runs report/run_report.py and returns its exit status (128 + signal if it was killed).
-int RunReport(const ReportCommand& report) {
+// Runs the Python script `script` of `command` ("convoy report") with `script_args` and
+// returns its exit status (128 + signal if it was killed).
+int RunPythonScript(const std::string& command, const std::string& script,
+                    const std::vector<std::string>& script_args) {
   if (access(kReportPython, X_OK) != 0) {
-    std::cerr << "convoy report: " << kReportPython
+    std::cerr << command << ": " << kReportPython
               << " not found: install the Debian packages python3, python3-matplotlib and "
                  "python3-protobuf (apt-get install python3-matplotlib python3-protobuf)\n";
     return ExitCode::kBadInput;
   }
-  const std::string script = CONVOY_REPORT_SCRIPT;
   if (!fs::is_regular_file(script)) {
-    std::cerr << "convoy report: the report script " << script << " does not exist\n";
+    std::cerr << command << ": its script " << script << " does not exist\n";
     return ExitCode::kBadInput;
   }
   std::vector<std::string> args{kReportPython, script};
-  args.insert(args.end(), report.run_dirs.begin(), report.run_dirs.end());
-  const std::vector<std::string> options{"--out", report.out_dir, "--python-dir",
-                                         CONVOY_PYTHON_DIR};
-  args.insert(args.end(), options.begin(), options.end());
-  if (report.write_csv) args.emplace_back("--csv");
+  args.insert(args.end(), script_args.begin(), script_args.end());
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
   argv.push_back(nullptr);
   std::cout.flush();
   const pid_t pid = fork();
   if (pid < 0) {
-    std::perror("convoy report: fork");
+    std::perror((command + ": fork").c_str());
     return ExitCode::kRunFailed;
   }
   if (pid == 0) {
     execv(kReportPython, argv.data());
-    std::perror("convoy report: exec /usr/bin/python3");
+    std::perror((command + ": exec /usr/bin/python3").c_str());
     _exit(127);
   }
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) {
-      std::perror("convoy report: waitpid");
+      std::perror((command + ": waitpid").c_str());
       return ExitCode::kRunFailed;
     }
   }
   if (WIFEXITED(status)) {
     const int code = WEXITSTATUS(status);
-    // The script reports a missing matplotlib itself; this covers an interpreter that fails
+    // The script reports a missing module itself; this covers an interpreter that fails
     // before it runs.
-    if (code == 127) std::cerr << "convoy report: could not run " << kReportPython << "\n";
+    if (code == 127) std::cerr << command << ": could not run " << kReportPython << "\n";
     return code;
   }
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return ExitCode::kRunFailed;
+}
+
+int RunReport(const ReportCommand& report) {
+  std::vector<std::string> args = report.run_dirs;
+  args.insert(args.end(), {"--out", report.out_dir, "--python-dir", CONVOY_PYTHON_DIR});
+  if (report.write_csv) args.emplace_back("--csv");
+  return RunPythonScript("convoy report", CONVOY_REPORT_SCRIPT, args);
+}
+
+// `convoy security ...`: everything after "security" goes to security/convoy_security.py
+// (its own --help).
+CLI::App* AddSecurityCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "security",
+      "DDS Security keystores: `convoy security init DIR --robots N` (an identity CA, a\n"
+      "separate permissions CA, signed governance, a certificate, key and signed permissions\n"
+      "per participant), `add-robot DIR ID`, `status DIR`. `convoy security --help` for more.\n"
+      "Runs security/convoy_security.py with /usr/bin/python3 (and the openssl command).");
+  cmd->prefix_command();
+  cmd->set_help_flag();
+  return cmd;
 }
 
 int RunSim(const SimCommand& sim) {
@@ -313,11 +336,15 @@ int main(int argc, char** argv) {
   ReportCommand report;
   AddReportCommand(app, report);
   AddCleanCommand(app);
+  CLI::App* security = AddSecurityCommand(app);
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
   if (app.got_subcommand("ctl")) return ctl_exit_code;
   if (app.got_subcommand("sim")) return RunSim(sim);
+  if (app.got_subcommand("security")) {
+    return RunPythonScript("convoy security", CONVOY_SECURITY_SCRIPT, security->remaining());
+  }
   if (app.got_subcommand("launch")) {
     if (launch_report && !launch.record) {
       std::cerr << "convoy launch: --report needs the run record (drop --no-record)\n";

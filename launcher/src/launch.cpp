@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "convoy/dds/participant.hpp"
 #include "convoy/domain/dds_address.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/scenario/scenario.hpp"
@@ -50,6 +51,23 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
     if (!known) {
       throw std::invalid_argument("--host: expected the name of a host in " + file + ", got \"" +
                                   options.host + "\"");
+    }
+  }
+  if (!options.keystore.empty()) {
+    // Every identity the launch needs, checked before anything starts (no half-started
+    // convoy); each process checks its files again when it creates its participant.
+    std::vector<std::string> names = {"convoy-launch", "convoy-plant", "convoy-supervisor"};
+    if (scenario.supervisor.standby) names.emplace_back("convoy-supervisor-standby");
+    if (options.record) names.emplace_back("convoy-record");
+    for (const scenario::RobotConfig& robot : scenario.robots) {
+      names.push_back("convoy-agent-" + std::to_string(robot.id));
+    }
+    for (const std::string& name : names) {
+      try {
+        dds::SecurityProperties(options.keystore, name);
+      } catch (const std::runtime_error& error) {
+        throw std::invalid_argument(std::string("--secure: ") + error.what());
+      }
     }
   }
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) {

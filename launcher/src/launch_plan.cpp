@@ -112,6 +112,7 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
                                    : plan.discovery_server ? dds::kDiscoveryClientParticipantProfile
                                                            : dds::kDefaultParticipantProfile;
   }
+  if (!options.keystore.empty()) plan.dds.keystore = fs::absolute(options.keystore).string();
   plan.record = options.record;
   plan.record_file = paths.absolute_out_dir / "run.record";
   plan.recorder_ready_file = paths.absolute_out_dir / "logs" / "recorder.ready";

@@ -151,6 +151,7 @@ void LaunchRun::StartParticipant() {
   config.profiles_file = plan_.dds.profiles_file;
   config.participant_profile = plan_.dds.participant_profile;
   config.discovery_server = plan_.dds.discovery_server;
+  config.keystore = plan_.dds.keystore;
   config.name = "convoy-launch";
   participant_ = std::make_unique<dds::Participant>(config);
   events_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);

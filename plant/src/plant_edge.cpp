@@ -10,6 +10,7 @@ namespace convoy::plant_app {
 RobotIndex::RobotIndex(const scenario::Scenario& scenario) {
   for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
     index_of_[static_cast<std::uint32_t>(scenario.robots[i].id)] = i;
+    ids_.push_back(static_cast<dds::RobotId>(scenario.robots[i].id));
   }
 }
 
@@ -41,6 +42,7 @@ PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mai
   torque_options.on_sample = [this](const msg::WheelTorques& s, const dds::SampleMeta&) {
     OnTorques(s);
   };
+  torque_options.robot_ids = robots_.ids();  // each robot's torques from its partition only
   torque_reader_ =
       std::make_unique<dds::Reader<msg::WheelTorques>>(*participant_, std::move(torque_options));
   dds::Reader<msg::Assignment>::Options assignment_options;

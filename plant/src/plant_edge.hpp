@@ -32,9 +32,12 @@ class RobotIndex {
   explicit RobotIndex(const scenario::Scenario& scenario);
   // kNoRobot for an id the scenario does not have (or outside 0..2^32-1).
   std::size_t Of(long long id) const;
+  // The scenario's robot ids, in its order.
+  const std::vector<dds::RobotId>& ids() const { return ids_; }
 
  private:
   std::unordered_map<std::uint32_t, std::size_t> index_of_;
+  std::vector<dds::RobotId> ids_;
 };
 
 // What the DDS callbacks hand to the loop. Everything but the atomics is guarded by `mutex`.
@@ -78,6 +81,9 @@ class PlantEdge {
   void DeliverEvents(std::chrono::milliseconds timeout);
   // The recorder's summary, once it arrived.
   bool TakeRecordSummary(msg::RecordSummary& out);
+  // Torques refused because their writer is not in their robot's partition (another robot's
+  // agent writing for this one: dds::Reader::RefusedForeignRobotCount).
+  std::uint64_t RefusedForeignTorques() const { return torque_reader_->RefusedForeignRobotCount(); }
 
   std::uint64_t pose_write_failures() const { return pose_write_failures_; }
   std::uint64_t event_write_failures() const { return event_write_failures_; }

@@ -291,7 +291,8 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
   }
   detail << "; retries " << mailbox.scheduler.retries() << "; rejected_nonfinite "
          << mailbox.rejected_samples.load() << "; unknown_robot " << mailbox.unknown_samples.load()
-         << "; future_answers " << mailbox.future_answers.load() << "; plant_nonfinite_inputs "
+         << "; future_answers " << mailbox.future_answers.load() << "; foreign_robot "
+         << (edge ? edge->RefusedForeignTorques() : 0) << "; plant_nonfinite_inputs "
          << world->nonfinite_input_count();
   char buffer[320];
   if (realtime) {

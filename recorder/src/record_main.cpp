@@ -55,7 +55,8 @@ int main(int argc, char** argv) {
               << result.events_written << " events"
               << (result.plant_finished ? "" : " (the plant did not report the end)") << "; "
               << result.duplicates_dropped << " duplicates and " << result.late_dropped
-              << " late samples dropped\n"
+              << " late samples dropped; " << result.foreign_robot_refused
+              << " refused as another robot's\n"
               << convoy::recorder::FormatGaps(result.gaps_per_robot) << "\n"
               << (result.summary_acknowledged
                       ? "convoy-record: the plant acknowledged the record summary"

@@ -35,6 +35,9 @@ using Clock = std::chrono::steady_clock;
 // A tick still incomplete this many ticks after a later one arrived is written with what it has
 // (its missing torques are gaps): bounds memory, and what a killed recorder loses.
 constexpr std::int64_t kMaxPendingTicks = 256;
+// Secure runs: how long past matching every agent's torque writer the recorder waits before it
+// reports ready (see Record()).
+constexpr std::chrono::milliseconds kSecureMatchSettle{500};
 
 using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
 
@@ -137,6 +140,12 @@ struct RecorderApp::Impl {
   std::unique_ptr<dds::Reader<T>> MakeReader() {
     typename dds::Reader<T>::Options reader_options;
     reader_options.on_sample = [this](const T& sample, const dds::SampleMeta&) { Enqueue(sample); };
+    if constexpr (dds::TopicTraits<T>::kRobotPartitioned) {
+      // Each robot's samples from its partition only.
+      for (const scenario::RobotConfig& robot : scenario.robots) {
+        reader_options.robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
+      }
+    }
     return std::make_unique<dds::Reader<T>>(*participant, std::move(reader_options));
   }
 
@@ -321,8 +330,19 @@ struct RecorderApp::Impl {
     const auto grace = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(options.finish_grace_s));
     bool ready = options.ready_file.empty();
+    std::optional<Clock::time_point> matched_at;
     while (!(stop != nullptr && stop->load())) {
-      if (!ready && torque_reader->MatchedCount() >= static_cast<int>(scenario.robots.size())) {
+      if (!ready && !matched_at &&
+          torque_reader->MatchedCount() >= static_cast<int>(scenario.robots.size())) {
+        matched_at = Clock::now();
+      }
+      // With DDS Security an agent's torque writer matches this reader only once it has this
+      // reader's crypto tokens, a moment after this reader matched the writer (which it can
+      // see); best-effort torques written in between never reach the record. That moment is
+      // not observable here: wait kSecureMatchSettle past the match (5-90 ms measured).
+      const Clock::duration settle =
+          options.keystore.empty() ? Clock::duration::zero() : kSecureMatchSettle;
+      if (!ready && matched_at && Clock::now() - *matched_at >= settle) {
         ready = true;
         IoStep([&] { run::WriteTextFile(options.ready_file, ""); });
       }
@@ -337,6 +357,7 @@ struct RecorderApp::Impl {
       }
       batch.clear();
     }
+    result.foreign_robot_refused = torque_reader ? torque_reader->RefusedForeignRobotCount() : 0;
     StopReading();  // no more callbacks: drain what is left
     for (const Item& item : inbox) {
       std::visit([&](const auto& sample) { Handle(sample); }, item);

@@ -66,7 +66,7 @@ int RunPong(const Options& options) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   Participant participant(MakeParticipantConfig(options, "pingpong_pong"));
-  Writer<msg::WheelTorques> torques_writer(participant);
+  Writer<msg::WheelTorques> torques_writer(participant, convoy::dds::ForRobots({kRobotId}));
   msg::WheelTorques answer;
   Reader<msg::Pose>::Options reader_options;
   reader_options.on_sample = [&](const msg::Pose& pose, const convoy::dds::SampleMeta&) {

@@ -7,6 +7,7 @@
 add_executable(convoy_dds_tests
   dds_liveliness_test.cpp
   dds_ownership_test.cpp
+  dds_partition_test.cpp
   dds_profiles_test.cpp
   dds_roundtrip_test.cpp
   dds_transient_local_test.cpp
@@ -26,7 +27,7 @@ gtest_discover_tests(convoy_dds_tests
 # The same integration tests with Fast DDS intraprocess delivery off, so the two participants
 # of the test process talk over the real SHM/UDP transports as separate processes would.
 add_test(NAME DdsOverTransport.IntegrationTestsWithoutIntraprocessDelivery
-  COMMAND convoy_dds_tests --gtest_filter=DdsRoundTrip.*:DdsTransientLocal.*:DdsLiveliness.*:DdsOwnership.*)
+  COMMAND convoy_dds_tests --gtest_filter=DdsRoundTrip.*:DdsTransientLocal.*:DdsLiveliness.*:DdsOwnership.*:DdsPartition.*)
 set_tests_properties(DdsOverTransport.IntegrationTestsWithoutIntraprocessDelivery PROPERTIES
   ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${CMAKE_CURRENT_SOURCE_DIR}/no_intraprocess.xml"
   LABELS integration TIMEOUT 120)

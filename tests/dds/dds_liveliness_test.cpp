@@ -29,7 +29,7 @@ class FakeAgent {
   FakeAgent(uint32_t domain_id, RobotId robot_id, const char* name)
       : robot_id_(robot_id),
         participant_(TestParticipantConfig(domain_id, name)),
-        writer_(participant_),
+        writer_(participant_, ForRobots({robot_id})),
         thread_([this] { Run(); }) {}
   ~FakeAgent() {
     stop_ = true;

@@ -64,7 +64,7 @@ TEST_F(DdsRoundTrip, PoseArrivesWithAllFields) {
 }
 
 TEST_F(DdsRoundTrip, WheelTorquesArriveWithAllFields) {
-  Writer<msg::WheelTorques> writer(sender_);
+  Writer<msg::WheelTorques> writer(sender_, ForRobots({TestRobotId(2)}));
   Reader<msg::WheelTorques> reader(receiver_);
   const msg::WheelTorques sent = testing::MakeTorques(TestRobotId(2), 43);
   const msg::WheelTorques received = SendUntilReceived(sent, writer, reader);
@@ -124,7 +124,7 @@ TEST_F(DdsRoundTrip, AssignmentArrivesWithAllFields) {
 }
 
 TEST_F(DdsRoundTrip, AgentStatusArrivesWithAllFields) {
-  Writer<msg::AgentStatus> writer(sender_);
+  Writer<msg::AgentStatus> writer(sender_, ForRobots({TestRobotId(4)}));
   Reader<msg::AgentStatus> reader(receiver_);
   const msg::AgentStatus sent = testing::MakeStatus(TestRobotId(4), 44);
   const msg::AgentStatus received = SendUntilReceived(sent, writer, reader);

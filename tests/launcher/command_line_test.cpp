@@ -76,7 +76,7 @@ TEST(CommandLine, DdsOptionsDefaultsComeFromTheScenarioThenConvoyDefault) {
   // Configure fills a process's config the same way.
   struct ProcessConfig {
     std::uint32_t domain_id = 0;
-    std::string profiles_file, participant_profile, discovery_server;
+    std::string profiles_file, participant_profile, discovery_server, keystore;
   } config;
   dds::DdsOptions().Configure(config, 7, "convoy_udp_only");
   EXPECT_EQ(config.domain_id, 7u);

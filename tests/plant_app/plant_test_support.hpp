@@ -112,7 +112,10 @@ class TestAgents {
     config.participant_profile = dds::kDefaultParticipantProfile;
     config.name = "test-agents";
     participant_ = std::make_unique<dds::Participant>(config);
-    writer_ = std::make_unique<dds::Writer<msg::WheelTorques>>(*participant_);
+    std::vector<dds::RobotId> robot_ids;
+    for (const Agent& agent : agents_) robot_ids.push_back(static_cast<dds::RobotId>(agent.id));
+    writer_ =
+        std::make_unique<dds::Writer<msg::WheelTorques>>(*participant_, dds::ForRobots(robot_ids));
     dds::Reader<msg::Pose>::Options options;
     options.on_sample = [this](const msg::Pose& pose, const dds::SampleMeta&) { OnPose(pose); };
     reader_ = std::make_unique<dds::Reader<msg::Pose>>(*participant_, std::move(options));

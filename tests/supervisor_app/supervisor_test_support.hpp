@@ -80,7 +80,8 @@ class FakeAgents {
 
  private:
   struct Agent {
-    Agent(int id, dds::Participant& participant) : robot_id(id), writer(participant) {}
+    Agent(int id, dds::Participant& participant)
+        : robot_id(id), writer(participant, dds::ForRobots({static_cast<dds::RobotId>(id)})) {}
     int robot_id;
     dds::Writer<msg::AgentStatus> writer;
     std::atomic<bool> alive = true;

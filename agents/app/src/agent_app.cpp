@@ -81,8 +81,8 @@ class AgentApp::Edge {
   Edge(AgentApp& app, const dds::ParticipantConfig& participant_config)
       : app_(app),
         participant_(participant_config),
-        torques_(participant_),
-        status_(participant_),
+        torques_(participant_, OwnRobotOnly(app)),
+        status_(participant_, OwnRobotOnly(app)),
         events_(participant_),
         assignments_(participant_, AssignmentOptions()),
         poses_(participant_, PoseOptions(app)) {}
@@ -97,6 +97,7 @@ class AgentApp::Edge {
   }
 
   bool SetPoseRobots(const std::vector<int>& ids) {
+    if (!FilterPosesAtTheWriter(app_)) return true;  // every pose comes; the loop picks
     std::vector<dds::RobotId> robot_ids(ids.begin(), ids.end());
     return poses_.SetOnlyRobotIds(robot_ids);
   }
@@ -163,9 +164,23 @@ class AgentApp::Edge {
     return options;
   }
 
+  // Torques and status go out in this robot's partition only (topics.hpp).
+  static dds::WriterOptions OwnRobotOnly(const AgentApp& app) {
+    return dds::ForRobots({static_cast<dds::RobotId>(app.config_.robot_id)});
+  }
+
+  // Plain DDS: the plant's writer sends this agent only its own and its leader's poses (a
+  // content filter whose robots follow re-chains). Secured, Fast DDS 2.9.1 did not apply a
+  // changed filter parameter in a writer that had matched the reader before the change: in 4 of
+  // 6 secured paper launches the follower never got its leader's pose and braked for the whole
+  // run. Secured agents take every pose and the loop keeps what it needs.
+  static bool FilterPosesAtTheWriter(const AgentApp& app) { return app.config_.keystore.empty(); }
+
   static dds::Reader<msg::Pose>::Options PoseOptions(AgentApp& app) {
     dds::Reader<msg::Pose>::Options options;
-    options.only_robot_ids = {static_cast<dds::RobotId>(app.config_.robot_id)};
+    if (FilterPosesAtTheWriter(app)) {
+      options.only_robot_ids = {static_cast<dds::RobotId>(app.config_.robot_id)};
+    }
     options.on_sample = [&app](const msg::Pose& sample, const dds::SampleMeta&) {
       PoseSample pose;
       pose.robot_id = static_cast<int>(sample.robot_id());
@@ -266,6 +281,7 @@ int AgentApp::Run() {
   participant_config.participant_profile = participant_profile_;
   participant_config.name = "convoy-agent-" + std::to_string(robot_id);
   participant_config.discovery_server = config_.discovery_server;
+  participant_config.keystore = config_.keystore;
   try {
     participant_config.profiles_file = dds::ResolveProfilesFile(config_.profiles_file);
     edge_ = std::make_unique<Edge>(*this, participant_config);

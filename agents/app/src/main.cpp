@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   config.profiles_file = command_line.dds.profiles_file;
   config.participant_profile = command_line.dds.participant_profile;
   config.discovery_server = command_line.dds.discovery_server;
+  config.keystore = command_line.dds.keystore;
 
   std::optional<convoy::agents::AgentApp> app;
   try {

@@ -12,14 +12,16 @@ add_library(convoy_dds
   src/participant.cpp
   src/return_code.cpp
   src/robot_id_filter.cpp
+  src/security_diagnosis.cpp
   src/stop_signals.cpp
 )
 add_library(convoy::dds ALIAS convoy_dds)
 target_include_directories(convoy_dds PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+find_package(OpenSSL REQUIRED)
 target_link_libraries(convoy_dds PUBLIC convoy::idl convoy::domain fastrtps fastcdr
-  PRIVATE CLI11::CLI11)
+  PRIVATE CLI11::CLI11 OpenSSL::Crypto)
 target_compile_features(convoy_dds PUBLIC cxx_std_20)
 target_compile_definitions(convoy_dds PRIVATE
   CONVOY_DDS_SOURCE_PROFILES_FILE="${convoy_dds_profiles_source}"

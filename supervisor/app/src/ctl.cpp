@@ -310,6 +310,7 @@ CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
     state->options.profiles_file = state->dds.profiles_file;
     state->options.participant_profile = state->dds.participant_profile;
     state->options.discovery_server = state->dds.discovery_server;
+    state->options.keystore = state->dds.keystore;
     if (state->scenario_path.empty()) return true;
     try {
       state->options.domain_id =

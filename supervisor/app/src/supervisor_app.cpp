@@ -120,6 +120,9 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
   status_options.on_deadline_missed = [this](const dds::DeadlineMiss& miss) {
     if (miss.robot_id) Push(DeadlineInput{*miss.robot_id});
   };
+  for (const scenario::RobotConfig& robot : scenario.robots) {  // each from its partition only
+    status_options.robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
+  }
   status_reader_ =
       std::make_unique<dds::Reader<msg::AgentStatus>>(*participant_, std::move(status_options));
 

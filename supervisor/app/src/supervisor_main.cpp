@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   options.startup_grace_s = command_line.startup_grace_s;
   options.rejoin_hold_s = command_line.rejoin_hold_s;
   options.standby = command_line.standby;
+  // The standby has an identity of its own (a keystore grants each supervisor separately).
+  if (options.standby) options.participant_name = "convoy-supervisor-standby";
   options.recovery_window_s = command_line.recovery_window_s;
   options.recovered_grace_s = command_line.recovered_grace_s;
 

@@ -35,6 +35,7 @@ void DdsOptions::AppendArgs(std::vector<std::string>& args) const {
   if (!discovery_server.empty()) {
     args.insert(args.end(), {"--discovery-server", discovery_server});
   }
+  if (!keystore.empty()) args.insert(args.end(), {"--keystore", keystore});
 }
 
 namespace {
@@ -102,6 +103,11 @@ void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& 
                  "`fast-discovery-server -i 0` starts it), whatever discovery the participant "
                  "profile sets; default: the profile's discovery")
       ->check(host_port);
+  app.add_option("--keystore", options.keystore,
+                 "join secured (DDS Security: authenticated, access-controlled, encrypted) with "
+                 "this process's identity of the keystore DIR (`convoy security init DIR`); "
+                 "default: plain DDS")
+      ->check(CLI::ExistingDirectory);
 }
 
 }  // namespace convoy::dds

@@ -29,11 +29,17 @@ std::string EndpointContext(const char* kind, const std::string& topic_name,
 
 fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
                                    const std::string& qos_profile,
-                                   std::optional<std::uint32_t> ownership_strength) {
+                                   std::optional<std::uint32_t> ownership_strength,
+                                   const std::vector<std::string>& partitions) {
   const std::string context = EndpointContext("writer", topic.get_name(), qos_profile);
   fdds::DataWriterQos qos;
-  if (participant.publisher().get_datawriter_qos_from_profile(qos_profile, qos) !=
-      ReturnCode::RETCODE_OK) {
+  fdds::Publisher* publisher = nullptr;
+  try {
+    publisher = &participant.PublisherFor(partitions);
+  } catch (const std::runtime_error& error) {
+    throw std::runtime_error(context + ": " + error.what());
+  }
+  if (publisher->get_datawriter_qos_from_profile(qos_profile, qos) != ReturnCode::RETCODE_OK) {
     throw std::runtime_error(context +
                              ": no such data_writer profile (was the profiles file loaded?)");
   }
@@ -46,18 +52,20 @@ fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
     qos.ownership_strength().value = *ownership_strength;
   }
   fdds::DataWriter* writer =
-      participant.publisher().create_datawriter(&topic, qos, nullptr, fdds::StatusMask::none());
+      publisher->create_datawriter(&topic, qos, nullptr, fdds::StatusMask::none());
   if (writer == nullptr) {
     throw std::runtime_error(context +
                              ": Fast DDS refused the QoS (inconsistent policies or "
-                             "resource limits; see its log)");
+                             "resource limits; with DDS Security: the permissions do not grant "
+                             "publishing it; see its log)");
   }
   return writer;
 }
 
-void DeleteDataWriter(Participant& participant, fdds::DataWriter* writer) {
+void DeleteDataWriter(Participant& /*participant*/, fdds::DataWriter* writer) {
   if (writer == nullptr) return;
-  const ReturnCode code = participant.publisher().delete_datawriter(writer);
+  const ReturnCode code =
+      const_cast<fdds::Publisher*>(writer->get_publisher())->delete_datawriter(writer);
   if (code != ReturnCode::RETCODE_OK) {
     std::fprintf(stderr, "convoy::dds: deleting writer of topic '%s': %s\n",
                  writer->get_topic()->get_name().c_str(), ToString(code));
@@ -92,31 +100,38 @@ void DeleteFilteredTopic(Participant& participant, fdds::ContentFilteredTopic* f
 
 fdds::DataReader* CreateDataReader(Participant& participant, fdds::TopicDescription& topic,
                                    const std::string& qos_profile,
-                                   fdds::DataReaderListener* listener) {
+                                   fdds::DataReaderListener* listener,
+                                   const std::vector<std::string>& partitions) {
   const std::string context = EndpointContext("reader", topic.get_name(), qos_profile);
   fdds::DataReaderQos qos;
-  if (participant.subscriber().get_datareader_qos_from_profile(qos_profile, qos) !=
-      ReturnCode::RETCODE_OK) {
+  fdds::Subscriber* subscriber = nullptr;
+  try {
+    subscriber = &participant.SubscriberFor(partitions);
+  } catch (const std::runtime_error& error) {
+    throw std::runtime_error(context + ": " + error.what());
+  }
+  if (subscriber->get_datareader_qos_from_profile(qos_profile, qos) != ReturnCode::RETCODE_OK) {
     throw std::runtime_error(context +
                              ": no such data_reader profile (was the profiles file loaded?)");
   }
   fdds::StatusMask mask = fdds::StatusMask::data_available();
   mask << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::requested_deadline_missed();
-  fdds::DataReader* reader =
-      participant.subscriber().create_datareader(&topic, qos, listener, mask);
+  fdds::DataReader* reader = subscriber->create_datareader(&topic, qos, listener, mask);
   if (reader == nullptr) {
     throw std::runtime_error(context +
                              ": Fast DDS refused the QoS (inconsistent policies or "
-                             "resource limits; see its log)");
+                             "resource limits; with DDS Security: the permissions do not grant "
+                             "subscribing to it; see its log)");
   }
   return reader;
 }
 
-void DeleteDataReader(Participant& participant, fdds::DataReader* reader) {
+void DeleteDataReader(Participant& /*participant*/, fdds::DataReader* reader) {
   if (reader == nullptr) return;
   // No more callbacks into an owner that is being destroyed.
   const ReturnCode listener_code = reader->set_listener(nullptr);
-  const ReturnCode delete_code = participant.subscriber().delete_datareader(reader);
+  const ReturnCode delete_code =
+      const_cast<fdds::Subscriber*>(reader->get_subscriber())->delete_datareader(reader);
   if (listener_code != ReturnCode::RETCODE_OK || delete_code != ReturnCode::RETCODE_OK) {
     std::fprintf(stderr, "convoy::dds: deleting a reader: set_listener %s, delete %s\n",
                  ToString(listener_code), ToString(delete_code));

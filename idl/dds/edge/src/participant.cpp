@@ -3,14 +3,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
 
 #include "convoy/dds/return_code.hpp"
 #include "convoy/dds/robot_id_filter.hpp"
@@ -28,7 +31,82 @@ std::runtime_error ParticipantError(uint32_t domain_id, const std::string& profi
                             "': " + what);
 }
 
+// Socket buffers of a secured participant (see the constructor).
+constexpr std::uint32_t kSecureSocketBufferBytes = 4u << 20;
+
 }  // namespace
+
+// Remembers the partitions of every remote writer this participant discovers, for
+// WriterInPartition (readers of per-robot streams check a sample's writer with it).
+class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(fdds::DomainParticipant* /*participant*/,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+    fdds::InstanceHandle_t handle;
+    handle = info.info.guid();
+    std::lock_guard lock(mutex_);
+    if (info.status == Status::REMOVED_WRITER) {
+      partitions_.erase(handle);
+    } else {
+      partitions_[handle] = info.info.m_qos.m_partition.names();
+    }
+  }
+
+  bool WriterInPartition(const fdds::InstanceHandle_t& writer, const std::string& partition) const {
+    std::lock_guard lock(mutex_);
+    const auto it = partitions_.find(writer);
+    if (it == partitions_.end()) return false;
+    for (const std::string& name : it->second) {
+      if (name == partition) return true;
+    }
+    return false;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<fdds::InstanceHandle_t, std::vector<std::string>> partitions_;
+};
+
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const std::string& keystore,
+                                                                    const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path store = fs::absolute(keystore);
+  const fs::path identity = store / "participants" / name;
+  const std::string context = "DDS Security keystore '" + store.string() + "'";
+  if (!fs::is_directory(store)) {
+    throw std::runtime_error(context + ": no such directory (make one with `convoy security init " +
+                             keystore + " --robots N`)");
+  }
+  if (name.empty()) throw std::runtime_error(context + ": the participant has no name");
+  const auto uri_of = [&](const fs::path& file) {
+    std::ifstream probe(file);
+    if (!probe) {
+      const std::string cause = fs::exists(file) ? "not readable" : "missing";
+      std::string fix;
+      if (name.rfind("convoy-agent-", 0) == 0) {
+        fix = " (`convoy security add-robot " + keystore + " " + name.substr(13) +
+              "` adds a robot's identities)";
+      }
+      throw std::runtime_error(context + ": " + file.string() + " is " + cause +
+                               ", needed by participant '" + name + "'" + fix);
+    }
+    return "file://" + file.string();
+  };
+  const std::string pki = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {pki + "identity_ca", uri_of(store / "identity_ca.pem")},
+      {pki + "identity_certificate", uri_of(identity / "cert.pem")},
+      {pki + "private_key", uri_of(identity / "key.pem")},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {access + "permissions_ca", uri_of(store / "permissions_ca.pem")},
+      {access + "governance", uri_of(store / "governance.p7s")},
+      {access + "permissions", uri_of(identity / "permissions.p7s")},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+}
 
 std::string ResolveProfilesFile(std::string_view explicit_path) {
   std::string chosen;
@@ -64,7 +142,9 @@ void LoadProfilesFile(const std::string& path) {
 }
 
 Participant::Participant(const ParticipantConfig& config)
-    : domain_id_(config.domain_id), profile_(config.participant_profile) {
+    : domain_id_(config.domain_id),
+      profile_(config.participant_profile),
+      discovery_listener_(std::make_unique<DiscoveryListener>()) {
   if (!config.profiles_file.empty()) LoadProfilesFile(config.profiles_file);
 
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
@@ -91,11 +171,47 @@ Participant::Participant(const ParticipantConfig& config)
     discovery.m_DiscoveryServers = std::move(servers);
   }
 
-  participant_ = factory->create_participant(domain_id_, qos, nullptr, fdds::StatusMask::none());
+  if (!config.keystore.empty()) {
+    try {
+      for (auto& [property, value] : SecurityProperties(config.keystore, config.name)) {
+        qos.properties().properties().emplace_back(property, value);
+      }
+      // Secured, Fast DDS 2.9.1 carries this host's user data over UDP too, not only shared
+      // memory: the recorder's socket, which takes every agent's torques, overflowed the
+      // default 208 KiB buffer in bursts (100-140 ticks lost per run, counted in
+      // /proc/net/udp). The kernel caps the size at net.core.rmem_max / wmem_max.
+      if (qos.transport().listen_socket_buffer_size < kSecureSocketBufferBytes) {
+        qos.transport().listen_socket_buffer_size = kSecureSocketBufferBytes;
+      }
+      if (qos.transport().send_socket_buffer_size < kSecureSocketBufferBytes) {
+        qos.transport().send_socket_buffer_size = kSecureSocketBufferBytes;
+      }
+    } catch (const std::runtime_error& error) {
+      throw ParticipantError(domain_id_, profile_, error.what());
+    }
+  }
+
+  // The status mask leaves the listener only the discovery callbacks (they have no mask).
+  participant_ = factory->create_participant(domain_id_, qos, discovery_listener_.get(),
+                                             fdds::StatusMask::none());
   if (participant_ == nullptr) {
-    throw ParticipantError(domain_id_, profile_,
-                           "Fast DDS refused (domain id out of range, ports exhausted or an "
-                           "inconsistent QoS; see its log)");
+    // Fast DDS logs asynchronously: its own account of the refusal (which file, which check)
+    // must be out before the caller reports ours and exits.
+    fdds::Log::Flush();
+    if (config.keystore.empty()) {
+      throw ParticipantError(domain_id_, profile_,
+                             "Fast DDS refused (domain id out of range, ports exhausted or an "
+                             "inconsistent QoS; see its log)");
+    }
+    const std::string cause = DiagnoseSecureParticipant(config.keystore, config.name);
+    throw ParticipantError(
+        domain_id_, profile_,
+        "Fast DDS refused the secure participant '" + config.name + "' of keystore '" +
+            config.keystore + "': " +
+            (cause.empty() ? std::string("its certificates and signatures check out; see its log "
+                                         "above (permissions that do not name this identity or "
+                                         "this domain, or are not valid now?)")
+                           : cause));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT, nullptr,
                                               fdds::StatusMask::none());
@@ -137,6 +253,49 @@ Participant::~Participant() {
                  "participant: %s\n",
                  domain_id_, ToString(contained_code), ToString(delete_code));
   }
+}
+
+fdds::Publisher& Participant::PublisherFor(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return *publisher_;
+  std::lock_guard lock(partitioned_mutex_);
+  fdds::Publisher*& publisher = partitioned_publishers_[partitions];
+  if (publisher == nullptr) {
+    fdds::PublisherQos qos = participant_->get_default_publisher_qos();
+    for (const std::string& partition : partitions) qos.partition().push_back(partition.c_str());
+    publisher = participant_->create_publisher(qos, nullptr, fdds::StatusMask::none());
+    if (publisher == nullptr) {
+      partitioned_publishers_.erase(partitions);
+      throw std::runtime_error("creating a publisher in partition '" + partitions.front() +
+                               "' (of " + std::to_string(partitions.size()) +
+                               "): Fast DDS refused (with DDS Security: the permissions do not "
+                               "grant that partition)");
+    }
+  }
+  return *publisher;
+}
+
+fdds::Subscriber& Participant::SubscriberFor(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return *subscriber_;
+  std::lock_guard lock(partitioned_mutex_);
+  fdds::Subscriber*& subscriber = partitioned_subscribers_[partitions];
+  if (subscriber == nullptr) {
+    fdds::SubscriberQos qos = participant_->get_default_subscriber_qos();
+    for (const std::string& partition : partitions) qos.partition().push_back(partition.c_str());
+    subscriber = participant_->create_subscriber(qos, nullptr, fdds::StatusMask::none());
+    if (subscriber == nullptr) {
+      partitioned_subscribers_.erase(partitions);
+      throw std::runtime_error("creating a subscriber in partition '" + partitions.front() +
+                               "' (of " + std::to_string(partitions.size()) +
+                               "): Fast DDS refused (with DDS Security: the permissions do not "
+                               "grant that partition)");
+    }
+  }
+  return *subscriber;
+}
+
+bool Participant::WriterInPartition(const fdds::InstanceHandle_t& writer,
+                                    const std::string& partition) const {
+  return discovery_listener_->WriterInPartition(writer, partition);
 }
 
 fdds::Topic& Participant::TopicFor(const std::string& topic_name, fdds::TypeSupport type) {

@@ -30,6 +30,9 @@ struct LaunchOptions {
   // Run only this host's share of the scenario (a real multi-machine run: the same file on
   // every machine). Empty: every host's.
   std::string host;
+  // A DDS Security keystore (`convoy security init`): every process of the launch joins secured
+  // with its own identity of it. Empty: the scenario's security.keystore, else plain DDS.
+  std::string keystore;
 
   // Throws std::invalid_argument ("--mode: expected lockstep or realtime, got x").
   void Validate() const;

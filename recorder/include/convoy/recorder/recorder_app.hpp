@@ -45,8 +45,9 @@ struct RecorderOptions {
   std::string profiles_file;        // empty: dds::ResolveProfilesFile's default
   std::string participant_profile;  // empty: convoy_default
   std::string discovery_server;     // "host:port": a discovery-server client; empty: the profile's
-  std::string plant = "unknown";    // Header.plant: "model", "bullet" or "unknown"
-  std::string mode = "launch";      // Header.mode
+  std::string keystore;  // DDS Security keystore (`convoy security init`); empty: plain DDS
+  std::string plant = "unknown";  // Header.plant: "model", "bullet" or "unknown"
+  std::string mode = "launch";    // Header.mode
   // Non-empty: created (empty) once the torque reader has matched a writer per robot of the
   // scenario (every agent), so that a launcher can start the plant only then: a best-effort
   // sample sent before the match is lost to the recorder (a gap).
@@ -63,6 +64,8 @@ struct RecorderResult {
   std::int64_t late_dropped = 0;        // samples of a tick already written
   std::int64_t inbox_dropped = 0;       // samples a callback could not queue (out of memory)
   std::int64_t rejected = 0;  // samples that failed validation (non-finite, unknown kind/role)
+  // Torques refused because their writer is not in their robot's partition.
+  std::uint64_t foreign_robot_refused = 0;
   std::map<int, std::int64_t> gaps_per_robot;
   bool plant_finished = false;
   // The plant acknowledged the msg::RecordSummary published after the footer (it waits for one

@@ -16,6 +16,16 @@ inline constexpr char kPlantStatusTopic[] = "convoy/plant_status";  // convoy::m
 inline constexpr char kRecordSummaryTopic[] =
     "convoy/record_summary";  // convoy::msg::RecordSummary
 
+// ---- Per-robot partitions ----
+// The per-robot streams an agent publishes (WheelTorques, AgentStatus) go out in the partition
+// of their robot, "robot_<id>" (RobotPartition in traits.hpp); their readers subscribe to
+// kAnyRobotPartition and accept a robot's sample only from a writer in that robot's partition.
+// DDS Security permissions act on topics and partitions: a permissions document that lets agent
+// N publish torques and status only in "robot_N" is what makes robot N's stream its agent's
+// alone (security/convoy_security.py writes them).
+inline constexpr char kRobotPartitionPrefix[] = "robot_";
+inline constexpr char kAnyRobotPartition[] = "robot_*";
+
 // ---- Participant profiles ----
 // SIMPLE discovery, built-in transports (SHM + UDPv4).
 inline constexpr char kDefaultParticipantProfile[] = "convoy_default";

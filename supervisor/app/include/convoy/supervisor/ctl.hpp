@@ -45,6 +45,7 @@ struct CtlOptions {
   std::string profiles_file;        // empty: dds::ResolveProfilesFile()
   std::string participant_profile;  // empty: convoy_default
   std::string discovery_server;     // "host:port": a discovery-server client; empty: the profile's
+  std::string keystore;  // DDS Security keystore (`convoy security init`); empty: plain DDS
   double listen_s = 1.5;
 };
 

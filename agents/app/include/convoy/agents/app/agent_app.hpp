@@ -32,6 +32,7 @@ struct AgentAppConfig {
   // Empty: the scenario's dds.profile if it sets one, else "convoy_default".
   std::string participant_profile;
   std::string discovery_server;  // "host:port": a discovery-server client; empty: the profile's
+  std::string keystore;          // DDS Security keystore (`convoy security init`); empty: plain DDS
   int stale_ms = 500;            // watchdog: own/leader pose older than this -> safe stop
   int leader_wait_ms = 50;       // a follower waits this long for its leader's pose of a tick
 

@@ -1,7 +1,7 @@
 #pragma once
 // The DDS options of every convoy process's command line: --domain, --profiles-file,
-// --participant-profile and --discovery-server. One struct, one function that registers the
-// options (with their checks) on a CLI11 app, and one ToArgs() that writes them back: the
+// --participant-profile, --discovery-server and --keystore. One struct, one function that registers
+// the options (with their checks) on a CLI11 app, and one ToArgs() that writes them back: the
 // launcher passes a child exactly what the child's main parses.
 #include <cstdint>
 #include <optional>
@@ -28,6 +28,9 @@ struct DdsOptions {
   // profile's discovery (Fast DDS itself turns a SIMPLE one into a client of
   // $ROS_DISCOVERY_SERVER if that is set).
   std::string discovery_server;
+  // A DDS Security keystore (`convoy security init`): the process joins secured with its own
+  // identity of that keystore. Empty: plain DDS.
+  std::string keystore;
 
   // The option's domain, else `fallback` (the scenario's dds.domain_id).
   std::uint32_t DomainOr(int fallback) const;
@@ -50,6 +53,7 @@ struct DdsOptions {
     config.profiles_file = profiles_file;
     config.participant_profile = ProfileOr(scenario_profile);
     config.discovery_server = discovery_server;
+    config.keystore = keystore;
   }
 
   bool operator==(const DdsOptions&) const = default;
@@ -61,8 +65,8 @@ struct DdsOptionDefaults {
   std::string participant_profile = "the scenario's dds.profile if set, else convoy_default";
 };
 
-// Registers the four options on `app`, bound to `options`: --domain is checked against
-// 0..kMaxDdsDomainId, --discovery-server against "host:port".
+// Registers the five options on `app`, bound to `options`: --domain is checked against
+// 0..kMaxDdsDomainId, --discovery-server against "host:port", --keystore must be a directory.
 void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& defaults = {});
 
 // Number checks for command-line options that, unlike CLI::NonNegativeNumber and

@@ -20,10 +20,12 @@ namespace convoy::dds {
 namespace detail {
 
 // Throws std::runtime_error("creating writer for topic X with profile Y: ..."), also when an
-// `ownership_strength` is given for a profile without EXCLUSIVE ownership.
+// `ownership_strength` is given for a profile without EXCLUSIVE ownership. A non-empty
+// `partitions` puts the writer on the participant's publisher of those partitions.
 eprosima::fastdds::dds::DataWriter* CreateDataWriter(
     Participant& participant, eprosima::fastdds::dds::Topic& topic, const std::string& qos_profile,
-    std::optional<std::uint32_t> ownership_strength = std::nullopt);
+    std::optional<std::uint32_t> ownership_strength = std::nullopt,
+    const std::vector<std::string>& partitions = {});
 // Logs (never throws): used from destructors.
 void DeleteDataWriter(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
 
@@ -35,10 +37,12 @@ eprosima::fastdds::dds::ContentFilteredTopic* CreateRobotIdFilteredTopic(
 void DeleteFilteredTopic(Participant& participant,
                          eprosima::fastdds::dds::ContentFilteredTopic* filtered_topic);
 
-// Throws std::runtime_error("creating reader for topic X with profile Y: ...").
+// Throws std::runtime_error("creating reader for topic X with profile Y: ..."). A non-empty
+// `partitions` puts the reader on the participant's subscriber of those partitions.
 eprosima::fastdds::dds::DataReader* CreateDataReader(
     Participant& participant, eprosima::fastdds::dds::TopicDescription& topic,
-    const std::string& qos_profile, eprosima::fastdds::dds::DataReaderListener* listener);
+    const std::string& qos_profile, eprosima::fastdds::dds::DataReaderListener* listener,
+    const std::vector<std::string>& partitions = {});
 void DeleteDataReader(Participant& participant, eprosima::fastdds::dds::DataReader* reader);
 
 // Current matched counts; -1 if Fast DDS refuses to tell.

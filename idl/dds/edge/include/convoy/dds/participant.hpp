@@ -5,18 +5,21 @@
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
+#include <fastdds/dds/common/InstanceHandle.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
-#include "convoy/dds/topics.hpp"
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include "convoy/dds/topics.hpp"
 
 namespace convoy::dds {
 
@@ -44,7 +47,23 @@ struct ParticipantConfig {
   // environment variable only converts SIMPLE profiles, and the client profiles name a fixed
   // 127.0.0.1:11811). Empty: the profile's discovery.
   std::string discovery_server;
+  // A keystore made by `convoy security init` (security/convoy_security.py): non-empty turns on
+  // DDS Security (PKI-DH authentication, signed governance and permissions, AES-GCM-GMAC) with
+  // the identity `name` of that keystore (KEYSTORE/participants/<name>/). Empty: plain DDS.
+  std::string keystore;
 };
+
+// The DDS Security properties of participant `name` with `keystore` (see
+// ParticipantConfig::keystore), as name/value pairs. Throws std::runtime_error naming the first
+// file of the keystore that is missing or unreadable, and what to run to make it.
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const std::string& keystore,
+                                                                    const std::string& name);
+
+// Why participant `name` of `keystore` cannot join secured, as the builtin plugins check it
+// (the identity certificate issued by the identity CA, valid now, matching its key; governance
+// and permissions signed by the permissions CA): the first problem, naming its file; empty if
+// these checks pass. Fast DDS logs some of them only as "initialization error".
+std::string DiagnoseSecureParticipant(const std::string& keystore, const std::string& name);
 
 // The participant of a process called `name` from its own config's DDS fields (domain_id,
 // profiles_file, participant_profile, discovery_server): the profiles file resolved by
@@ -60,6 +79,7 @@ ParticipantConfig ParticipantConfigFor(const Config& config, std::string name) {
                                         : std::string(config.participant_profile);
   participant.name = std::move(name);
   participant.discovery_server = config.discovery_server;
+  participant.keystore = config.keystore;
   return participant;
 }
 
@@ -85,21 +105,40 @@ class Participant {
                                           eprosima::fastdds::dds::TypeSupport type);
 
   eprosima::fastdds::dds::DomainParticipant& native() { return *participant_; }
+  // The default-partition publisher and subscriber.
   eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
   eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+  // A publisher (subscriber) in exactly these partitions, made the first time and shared by
+  // every writer (reader) that asks for the same list; an empty list is the default one.
+  // Throws std::runtime_error if Fast DDS refuses it.
+  eprosima::fastdds::dds::Publisher& PublisherFor(const std::vector<std::string>& partitions);
+  eprosima::fastdds::dds::Subscriber& SubscriberFor(const std::vector<std::string>& partitions);
+
+  // Whether the remote writer `writer` (SampleInfo::publication_handle) was discovered in
+  // `partition` (the exact name: a writer whose partition is a pattern such as "robot_*" is not
+  // in "robot_5"). False for a writer this participant has not discovered (yet).
+  bool WriterInPartition(const eprosima::fastdds::dds::InstanceHandle_t& writer,
+                         const std::string& partition) const;
 
   // Bookkeeping of the Writers/Readers that live on this participant (see ~Participant).
   void AttachEndpoint() { ++endpoint_count_; }
   void DetachEndpoint() { --endpoint_count_; }
 
  private:
+  class DiscoveryListener;
+
   uint32_t domain_id_;
   std::string profile_;
+  // Declared before participant_: it outlives the DomainParticipant that calls it.
+  std::unique_ptr<DiscoveryListener> discovery_listener_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::mutex topics_mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::mutex partitioned_mutex_;
+  std::map<std::vector<std::string>, eprosima::fastdds::dds::Publisher*> partitioned_publishers_;
+  std::map<std::vector<std::string>, eprosima::fastdds::dds::Subscriber*> partitioned_subscribers_;
   std::atomic<int> endpoint_count_ = 0;
 };
 

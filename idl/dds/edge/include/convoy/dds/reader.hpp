@@ -6,10 +6,17 @@
 //   - optional callbacks (Options), run on Fast DDS's thread: keep them short, never block.
 // Liveliness and deadline events are reported per writer and per robot: the reader remembers
 // which writer and which instance each robot's latest sample came from.
+// Per-robot streams (TopicTraits<T>::kRobotPartitioned: torques, status) accept a robot's
+// samples only from its partition "robot_<id>" (topics.hpp): with Options::robot_ids, one
+// DataReader per robot in that robot's partition, which takes only that robot's samples (a
+// writer in another robot's partition never shares its history, so it cannot flood a robot's
+// samples out of it); without, one DataReader on every robot's partition that checks each
+// sample's writer's partition (monitoring tools that do not know the robots).
 // Construction throws std::runtime_error with context.
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -70,8 +77,12 @@ class Reader {
     std::function<void(const LivelinessChange& change)> on_liveliness_changed;
     std::function<void(const DeadlineMiss& miss)> on_deadline_missed;
     // Non-empty: deliver only these robots' samples (e.g. an agent's own pose and its
-    // leader's), filtered by the writer where it can (robot_id_filter.hpp). Keyed types only.
+    // leader's), filtered by the writer where it can (robot_id_filter.hpp). Keyed types only,
+    // not per-robot streams (use robot_ids).
     std::vector<RobotId> only_robot_ids;
+    // Per-robot streams: the robots to read, one DataReader each in its partition (see the
+    // top of this file). Empty: every robot, through one DataReader on kAnyRobotPartition.
+    std::vector<RobotId> robot_ids;
   };
 
   // The topic and profile of TopicTraits<T> (e.g. "convoy/pose", "convoy_control_reader").
@@ -83,13 +94,17 @@ class Reader {
       : participant_(participant),
         topic_name_(topic_name),
         qos_profile_(qos_profile),
-        options_(std::move(options)),
-        listener_(*this) {
+        options_(std::move(options)) {
     eprosima::fastdds::dds::Topic& topic = participant_.TopicFor(
         topic_name_, eprosima::fastdds::dds::TypeSupport(new typename Traits::PubSubType()));
-    if (!options_.only_robot_ids.empty() && !Traits::kKeyed) {
-      throw std::runtime_error("reader for topic '" + topic_name_ +
-                               "': only_robot_ids needs a type keyed on robot_id");
+    const std::string context = "reader for topic '" + topic_name_ + "'";
+    if (!options_.only_robot_ids.empty() && (!Traits::kKeyed || Traits::kRobotPartitioned)) {
+      throw std::runtime_error(context +
+                               ": only_robot_ids needs a type keyed on robot_id that is not a "
+                               "per-robot stream (those take robot_ids)");
+    }
+    if (!options_.robot_ids.empty() && !Traits::kRobotPartitioned) {
+      throw std::runtime_error(context + ": robot_ids apply only to per-robot streams");
     }
     filtered_topic_ =
         detail::CreateRobotIdFilteredTopic(participant_, topic, options_.only_robot_ids);
@@ -98,8 +113,17 @@ class Reader {
             ? static_cast<eprosima::fastdds::dds::TopicDescription&>(*filtered_topic_)
             : static_cast<eprosima::fastdds::dds::TopicDescription&>(topic);
     try {
-      reader_ = detail::CreateDataReader(participant_, description, qos_profile_, &listener_);
+      if (!Traits::kRobotPartitioned) {
+        AddDataReader(description, {}, std::nullopt);
+      } else if (options_.robot_ids.empty()) {
+        AddDataReader(description, {kAnyRobotPartition}, std::nullopt);
+      } else {
+        for (const RobotId id : options_.robot_ids) {
+          AddDataReader(description, {RobotPartition(id)}, id);
+        }
+      }
     } catch (...) {
+      DeleteDataReaders();
       detail::DeleteFilteredTopic(participant_, filtered_topic_);
       throw;
     }
@@ -107,8 +131,7 @@ class Reader {
   }
 
   ~Reader() {
-    // Deleting the DataReader first stops the callbacks into this object.
-    detail::DeleteDataReader(participant_, reader_);
+    DeleteDataReaders();
     detail::DeleteFilteredTopic(participant_, filtered_topic_);
     participant_.DetachEndpoint();
   }
@@ -146,6 +169,13 @@ class Reader {
     std::lock_guard lock(mailbox_mutex_);
     return received_count_;
   }
+  // Per-robot streams: samples refused because their writer is not in their robot's partition
+  // (another robot's agent writing for this one, or a writer not discovered yet). Never in the
+  // mailbox, never passed to on_sample.
+  uint64_t RefusedForeignRobotCount() const {
+    std::lock_guard lock(mailbox_mutex_);
+    return refused_foreign_robot_count_;
+  }
 
   // A new robot set for the filter of Options::only_robot_ids, e.g. after a re-chain changed
   // this robot's leader (the mailbox keeps what it already has). False if the reader was made
@@ -156,14 +186,24 @@ class Reader {
            ReturnCode::RETCODE_OK;
   }
 
-  int MatchedCount() const { return detail::MatchedWriterCount(*reader_); }
+  // Writers matched, over every DataReader; -1 if Fast DDS refuses to tell.
+  int MatchedCount() const {
+    int total = 0;
+    for (const auto& part : parts_) {
+      const int count = detail::MatchedWriterCount(*part->reader);
+      if (count < 0) return -1;
+      total += count;
+    }
+    return total;
+  }
   bool WaitForMatched(int writer_count, std::chrono::milliseconds timeout) const {
     return dds::WaitForMatched(*this, writer_count, timeout);
   }
 
   const std::string& topic_name() const { return topic_name_; }
   const std::string& qos_profile() const { return qos_profile_; }
-  eprosima::fastdds::dds::DataReader& native() { return *reader_; }
+  // The (first) DataReader.
+  eprosima::fastdds::dds::DataReader& native() { return *parts_.front()->reader; }
 
  private:
   struct Slot {
@@ -171,16 +211,19 @@ class Reader {
     SampleMeta meta;
   };
 
+  // One DataReader and its listener. `robot`: the one robot its partition carries; empty: it
+  // reads every robot's (or the type is not a per-robot stream).
+  struct Part;
   class Listener : public eprosima::fastdds::dds::DataReaderListener {
    public:
-    explicit Listener(Reader& owner) : owner_(owner) {}
+    Listener(Reader& owner, Part& part) : owner_(owner), part_(part) {}
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
-      owner_.TakeAvailable(*reader);
+      owner_.TakeAvailable(*reader, part_.robot);
     }
     void on_liveliness_changed(
         eprosima::fastdds::dds::DataReader* /*reader*/,
         const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
-      owner_.ReportLiveliness(status);
+      owner_.ReportLiveliness(part_, status);
     }
     void on_requested_deadline_missed(
         eprosima::fastdds::dds::DataReader* /*reader*/,
@@ -190,13 +233,55 @@ class Reader {
 
    private:
     Reader& owner_;
+    Part& part_;
+  };
+  struct Part {
+    Part(Reader& owner, std::optional<RobotId> robot_id)
+        : robot(robot_id), listener(owner, *this) {}
+    std::optional<RobotId> robot;
+    Listener listener;
+    eprosima::fastdds::dds::DataReader* reader = nullptr;
+    // This DataReader's last liveliness counts (guarded by mailbox_mutex_), summed over the
+    // parts into LivelinessChange.
+    int alive_count = 0;
+    int not_alive_count = 0;
   };
 
-  void TakeAvailable(eprosima::fastdds::dds::DataReader& reader) {
+  void AddDataReader(eprosima::fastdds::dds::TopicDescription& description,
+                     const std::vector<std::string>& partitions, std::optional<RobotId> robot) {
+    auto part = std::make_unique<Part>(*this, robot);
+    part->reader = detail::CreateDataReader(participant_, description, qos_profile_,
+                                            &part->listener, partitions);
+    // The earlier parts' callbacks may already run (ReportLiveliness walks parts_).
+    std::lock_guard lock(mailbox_mutex_);
+    parts_.push_back(std::move(part));
+  }
+
+  void DeleteDataReaders() {
+    // Deleting a DataReader first stops the callbacks into this object.
+    for (auto& part : parts_) detail::DeleteDataReader(participant_, part->reader);
+    std::lock_guard lock(mailbox_mutex_);
+    parts_.clear();
+  }
+
+  void TakeAvailable(eprosima::fastdds::dds::DataReader& reader, std::optional<RobotId> robot) {
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader.take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
       if (!info.valid_data) continue;  // instance state change only (disposed, no writers)
+      if constexpr (Traits::kRobotPartitioned) {
+        // A robot's DataReader takes only its robot's samples; the all-robots one checks the
+        // writer's partition.
+        const bool own_partition =
+            robot ? Traits::KeyOf(sample) == *robot
+                  : participant_.WriterInPartition(info.publication_handle,
+                                                   RobotPartition(Traits::KeyOf(sample)));
+        if (!own_partition) {
+          std::lock_guard lock(mailbox_mutex_);
+          ++refused_foreign_robot_count_;
+          continue;
+        }
+      }
       SampleMeta meta;
       meta.source_timestamp_ns = info.source_timestamp.to_ns();
       meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
@@ -214,15 +299,19 @@ class Reader {
     }
   }
 
-  void ReportLiveliness(const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
+  void ReportLiveliness(Part& part, const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
     if (!options_.on_liveliness_changed) return;
     LivelinessChange change;
     change.writer = status.last_publication_handle;
     change.alive = status.alive_count_change > 0;
-    change.alive_writer_count = status.alive_count;
-    change.not_alive_writer_count = status.not_alive_count;
     {
       std::lock_guard lock(mailbox_mutex_);
+      part.alive_count = status.alive_count;
+      part.not_alive_count = status.not_alive_count;
+      for (const auto& each : parts_) {
+        change.alive_writer_count += each->alive_count;
+        change.not_alive_writer_count += each->not_alive_count;
+      }
       for (const auto& [key, slot] : mailbox_) {
         if (slot.meta.publication_handle == change.writer) change.robot_ids.push_back(key);
       }
@@ -251,13 +340,13 @@ class Reader {
   std::string topic_name_;
   std::string qos_profile_;
   Options options_;
-  Listener listener_;
   eprosima::fastdds::dds::ContentFilteredTopic* filtered_topic_ = nullptr;
-  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::vector<std::unique_ptr<Part>> parts_;  // the DataReaders (one unless per robot)
 
   mutable std::mutex mailbox_mutex_;
   std::unordered_map<RobotId, Slot> mailbox_;
   uint64_t received_count_ = 0;
+  uint64_t refused_foreign_robot_count_ = 0;
 };
 
 }  // namespace convoy::dds

@@ -2,6 +2,7 @@
 // Per message type: the generated TopicDataType, its topic and its QoS profiles, and how to
 // read its key. Writer<T> and Reader<T> use these defaults unless told otherwise.
 #include <cstdint>
+#include <string>
 
 #include "convoy/dds/topics.hpp"
 #include "convoy/msg/convoyPubSubTypes.h"
@@ -11,6 +12,11 @@ namespace convoy::dds {
 // The key of the per-robot mailbox (Reader<T>::TryGetLatest): a robot id.
 using RobotId = uint32_t;
 
+// "robot_<id>": the partition of robot `id`'s torques and status (topics.hpp).
+inline std::string RobotPartition(RobotId id) { return kRobotPartitionPrefix + std::to_string(id); }
+
+// kRobotPartitioned: the type's writers publish in their robots' partitions (WriterOptions::
+// robot_ids) and its readers accept a robot's sample only from a writer in its partition.
 template <typename T>
 struct TopicTraits;  // specialised below for every convoy message type
 
@@ -21,6 +27,7 @@ struct TopicTraits<msg::Pose> {
   static constexpr const char* kWriterProfile = kControlWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
   static constexpr bool kKeyed = true;
+  static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::Pose& sample) { return sample.robot_id(); }
 };
 
@@ -31,6 +38,7 @@ struct TopicTraits<msg::WheelTorques> {
   static constexpr const char* kWriterProfile = kControlWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
   static constexpr bool kKeyed = true;
+  static constexpr bool kRobotPartitioned = true;
   static RobotId KeyOf(const msg::WheelTorques& sample) { return sample.robot_id(); }
 };
 
@@ -41,6 +49,7 @@ struct TopicTraits<msg::Assignment> {
   static constexpr const char* kWriterProfile = kAssignmentWriterProfile;
   static constexpr const char* kReaderProfile = kAssignmentReaderProfile;
   static constexpr bool kKeyed = true;
+  static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::Assignment& sample) { return sample.robot_id(); }
 };
 
@@ -51,6 +60,7 @@ struct TopicTraits<msg::AgentStatus> {
   static constexpr const char* kWriterProfile = kStatusWriterProfile;
   static constexpr const char* kReaderProfile = kStatusReaderProfile;
   static constexpr bool kKeyed = true;
+  static constexpr bool kRobotPartitioned = true;
   static RobotId KeyOf(const msg::AgentStatus& sample) { return sample.robot_id(); }
 };
 
@@ -62,6 +72,7 @@ struct TopicTraits<msg::Command> {
   static constexpr const char* kWriterProfile = kCommandWriterProfile;
   static constexpr const char* kReaderProfile = kCommandReaderProfile;
   static constexpr bool kKeyed = false;
+  static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::Command& sample) { return sample.target_robot_id(); }
 };
 
@@ -72,6 +83,7 @@ struct TopicTraits<msg::RunEvent> {
   static constexpr const char* kWriterProfile = kEventWriterProfile;
   static constexpr const char* kReaderProfile = kEventReaderProfile;
   static constexpr bool kKeyed = false;
+  static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::RunEvent& sample) { return sample.robot_id(); }
 };
 
@@ -83,6 +95,7 @@ struct TopicTraits<msg::PlantStatus> {
   static constexpr const char* kWriterProfile = kControlWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
   static constexpr bool kKeyed = false;
+  static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::PlantStatus&) { return 0; }
 };
 
@@ -95,6 +108,7 @@ struct TopicTraits<msg::RecordSummary> {
   static constexpr const char* kWriterProfile = kRecordSummaryWriterProfile;
   static constexpr const char* kReaderProfile = kRecordSummaryReaderProfile;
   static constexpr bool kKeyed = false;
+  static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::RecordSummary&) { return 0; }
 };
 

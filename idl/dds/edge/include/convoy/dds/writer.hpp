@@ -5,7 +5,10 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fastdds/dds/common/InstanceHandle.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -23,7 +26,39 @@ struct WriterOptions {
   // EXCLUSIVE ownership (the profile must say so, else construction throws): this writer's
   // strength; of the alive writers of an instance, readers take the strongest one's samples.
   std::optional<std::uint32_t> ownership_strength;
+  // Types with per-robot partitions (TopicTraits<T>::kRobotPartitioned: torques, status): the
+  // robots this writer publishes for (an agent: its own), required; its samples go out in their
+  // partitions and readers refuse its samples of any other robot. Other types: must be empty.
+  std::vector<RobotId> robot_ids;
 };
+
+// The options of a writer of a per-robot stream for `robot_ids`.
+inline WriterOptions ForRobots(std::vector<RobotId> robot_ids) {
+  WriterOptions options;
+  options.robot_ids = std::move(robot_ids);
+  return options;
+}
+
+namespace detail {
+// The partitions of `options.robot_ids` for a writer of `topic_name`. Throws
+// std::runtime_error if a partitioned type has no robot ids or another type has some.
+inline std::vector<std::string> WriterPartitions(bool robot_partitioned,
+                                                 const std::string& topic_name,
+                                                 const WriterOptions& options) {
+  if (robot_partitioned && options.robot_ids.empty()) {
+    throw std::runtime_error("creating writer for topic '" + topic_name +
+                             "': it publishes per-robot samples, give the robots it writes "
+                             "for (WriterOptions::robot_ids)");
+  }
+  if (!robot_partitioned && !options.robot_ids.empty()) {
+    throw std::runtime_error("creating writer for topic '" + topic_name +
+                             "': robot_ids apply only to per-robot topics (torques, status)");
+  }
+  std::vector<std::string> partitions;
+  for (const RobotId id : options.robot_ids) partitions.push_back(RobotPartition(id));
+  return partitions;
+}
+}  // namespace detail
 
 template <typename T>
 class Writer {
@@ -41,8 +76,9 @@ class Writer {
       : participant_(participant), topic_name_(topic_name), qos_profile_(qos_profile) {
     eprosima::fastdds::dds::Topic& topic = participant_.TopicFor(
         topic_name_, eprosima::fastdds::dds::TypeSupport(new typename Traits::PubSubType()));
-    writer_ =
-        detail::CreateDataWriter(participant_, topic, qos_profile_, options.ownership_strength);
+    writer_ = detail::CreateDataWriter(
+        participant_, topic, qos_profile_, options.ownership_strength,
+        detail::WriterPartitions(Traits::kRobotPartitioned, topic_name_, options));
     participant_.AttachEndpoint();
   }
 
