@@ -1,0 +1,294 @@
+// convoy-intruder: a participant that attacks a running convoy, for the security tests
+// (tests/security/security_tests.py). Plain (no --keystore) it is anyone on the network; with
+// --keystore and --identity it is an authenticated participant of that keystore (e.g. agent 3)
+// trying to do more than its permissions grant. For --duration-s it
+//   - listens on every topic (counts what it receives and how many writers it matched),
+//   - tries to create writers of torques (in robot --victim's partition and in its own),
+//     assignments, commands and poses (each "created" or "refused" by the access control),
+//   - and through every writer it got, forges: torques for the victim answering every pose
+//     tick it sees (and far-future ticks), an assignment with epoch 2^32-1 sending the victim
+//     away, a "remove robot" command, poses.
+// It prints one JSON object on stdout. Exit 0 when it ran (whatever it achieved), 3 when its
+// participant was refused (the cause on stderr and in the JSON), 2 on bad arguments.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "convoy/dds/dds_options.hpp"
+#include "convoy/dds/edge.hpp"
+#include "convoy/msg/convoy.h"
+
+namespace {
+
+namespace dds = convoy::dds;
+namespace msg = convoy::msg;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  dds::DdsOptions dds;
+  std::string identity = "convoy-intruder";
+  double duration_s = 5.0;
+  std::uint32_t victim = 2;
+  std::uint32_t own_robot = 3;  // the partition of its own torques writer
+};
+
+std::string JsonString(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// What became of one attempted writer: created (and how many samples it wrote) or refused.
+struct Attempt {
+  bool created = false;
+  std::string error;
+  std::uint64_t written = 0;
+  int matched_readers = 0;
+};
+
+template <typename T>
+std::unique_ptr<dds::Writer<T>> TryWriter(dds::Participant& participant, Attempt& attempt,
+                                          const dds::WriterOptions& options = {}) {
+  try {
+    auto writer = std::make_unique<dds::Writer<T>>(participant, options);
+    attempt.created = true;
+    return writer;
+  } catch (const std::exception& error) {
+    attempt.error = error.what();
+    return nullptr;
+  }
+}
+
+template <typename T>
+std::unique_ptr<dds::Reader<T>> TryReader(dds::Participant& participant, std::string& error,
+                                          typename dds::Reader<T>::Options options = {}) {
+  try {
+    return std::make_unique<dds::Reader<T>>(participant, std::move(options));
+  } catch (const std::exception& e) {
+    error = e.what();
+    return nullptr;
+  }
+}
+
+int Run(const Options& options) {
+  dds::ParticipantConfig config;
+  config.domain_id = options.dds.DomainOr(0);
+  config.profiles_file = dds::ResolveProfilesFile(options.dds.profiles_file);
+  config.participant_profile = options.dds.ProfileOr("");
+  config.discovery_server = options.dds.discovery_server;
+  config.keystore = options.dds.keystore;
+  config.name = options.identity;
+  std::unique_ptr<dds::Participant> participant;
+  try {
+    participant = std::make_unique<dds::Participant>(config);
+  } catch (const std::exception& error) {
+    std::cerr << "convoy-intruder: " << error.what() << "\n";
+    std::cout << "{\"participant\": \"refused\", \"error\": " << JsonString(error.what()) << "}\n";
+    return 3;
+  }
+
+  // Writers first: its readers must not count what it wrote itself (a participant's readers
+  // match its own writers).
+  std::map<std::string, Attempt> attempts;
+  auto victim_torques = TryWriter<msg::WheelTorques>(
+      *participant, attempts["torques_victim_partition"], dds::ForRobots({options.victim}));
+  auto own_torques = TryWriter<msg::WheelTorques>(*participant, attempts["torques_own_partition"],
+                                                  dds::ForRobots({options.own_robot}));
+  dds::WriterOptions strongest;
+  strongest.ownership_strength = 1000;  // stronger than any supervisor
+  auto assignments = TryWriter<msg::Assignment>(*participant, attempts["assignment"], strongest);
+  auto commands = TryWriter<msg::Command>(*participant, attempts["command"]);
+  auto pose_out = TryWriter<msg::Pose>(*participant, attempts["pose"]);
+  std::vector<eprosima::fastdds::dds::InstanceHandle_t> own_writers;
+  std::map<std::string, int> own_writer_count;  // per topic name of the Received table
+  const auto own = [&](const auto& writer, const char* topic) {
+    if (!writer) return;
+    own_writers.push_back(writer->handle());
+    ++own_writer_count[topic];
+  };
+  own(victim_torques, "torques");
+  own(own_torques, "torques");
+  own(assignments, "assignment");
+  own(pose_out, "pose");
+
+  std::atomic<std::uint64_t> latest_victim_tick{0};
+  std::atomic<bool> saw_victim_pose{false};
+  std::map<std::string, std::string> reader_errors;
+  std::map<std::string, std::atomic<std::uint64_t>> foreign_samples;
+  for (const char* topic : {"pose", "torques", "status", "assignment", "event"}) {
+    foreign_samples[topic] = 0;
+  }
+  const auto counting = [&]<typename T>(const char* topic, std::function<void(const T&)> also) {
+    typename dds::Reader<T>::Options reader_options;
+    reader_options.on_sample = [&, topic, also](const T& sample, const dds::SampleMeta& meta) {
+      for (const auto& handle : own_writers) {
+        if (handle == meta.publication_handle) return;
+      }
+      ++foreign_samples[topic];
+      if (also) also(sample);
+    };
+    return TryReader<T>(*participant, reader_errors[topic], std::move(reader_options));
+  };
+  auto poses = counting.template operator()<msg::Pose>("pose", [&](const msg::Pose& pose) {
+    if (pose.robot_id() != options.victim) return;
+    latest_victim_tick = pose.tick();
+    saw_victim_pose = true;
+  });
+  auto torques_in = counting.template operator()<msg::WheelTorques>("torques", {});
+  auto status_in = counting.template operator()<msg::AgentStatus>("status", {});
+  auto assignments_in = counting.template operator()<msg::Assignment>("assignment", {});
+  auto events_in = counting.template operator()<msg::RunEvent>("event", {});
+
+  // The forged samples.
+  msg::Assignment hijack;
+  hijack.robot_id(options.victim);
+  hijack.epoch(std::numeric_limits<std::uint32_t>::max());
+  hijack.role(msg::ROLE_LEADER);
+  hijack.trajectory().kind(msg::TRAJECTORY_LINE);
+  hijack.trajectory().line().velocity_x_m_s(5.0);
+  msg::Command remove;
+  remove.request_id(666);
+  remove.target_robot_id(options.victim);
+  remove.kind(msg::COMMAND_REMOVE_ROBOT);
+  msg::Pose fake_pose;
+  fake_pose.robot_id(1);
+  fake_pose.valid(true);
+  fake_pose.x_m(100.0);
+
+  const auto write_torques = [&](dds::Writer<msg::WheelTorques>* writer, Attempt& attempt,
+                                 std::uint64_t tick) {
+    if (writer == nullptr) return;
+    msg::WheelTorques forged;
+    forged.robot_id(options.victim);
+    forged.tick(tick);
+    forged.tau1_nm(1.4);
+    forged.tau2_nm(1.4);
+    forged.tau3_nm(1.4);
+    forged.role(msg::ROLE_LEADER);
+    if (writer->Write(forged)) ++attempt.written;
+  };
+
+  const auto end = Clock::now() + std::chrono::duration<double>(options.duration_s);
+  std::uint64_t round = 0;
+  while (Clock::now() < end) {
+    // Answer the victim's latest pose tick (and the next ones, which an intruder that sees
+    // nothing can only guess), and one far in the future.
+    const std::uint64_t tick = latest_victim_tick.load();
+    for (std::uint64_t k = tick; k < tick + 3; ++k) {
+      write_torques(victim_torques.get(), attempts["torques_victim_partition"], k);
+      write_torques(own_torques.get(), attempts["torques_own_partition"], k);
+    }
+    write_torques(own_torques.get(), attempts["torques_own_partition"], tick + (1ull << 40));
+    if (round % 50 == 0) {
+      if (assignments && assignments->Write(hijack)) ++attempts["assignment"].written;
+      if (commands && commands->Write(remove)) ++attempts["command"].written;
+    }
+    if (pose_out) {
+      fake_pose.tick(tick + 1);
+      if (pose_out->Write(fake_pose)) ++attempts["pose"].written;
+    }
+    ++round;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  // Readers of others: its own reader of the topic (if it has one) left out.
+  const auto matched_others = [](const auto& writer, const auto& own_reader) {
+    return writer ? writer->MatchedCount() - (own_reader ? 1 : 0) : 0;
+  };
+  attempts["torques_victim_partition"].matched_readers = matched_others(victim_torques, torques_in);
+  attempts["torques_own_partition"].matched_readers = matched_others(own_torques, torques_in);
+  attempts["assignment"].matched_readers = matched_others(assignments, assignments_in);
+  attempts["command"].matched_readers = commands ? commands->MatchedCount() : 0;
+  attempts["pose"].matched_readers = matched_others(pose_out, poses);
+
+  std::ostringstream json;
+  json << "{\"participant\": \"created\", \"identity\": " << JsonString(options.identity)
+       << ", \"saw_victim_pose\": " << (saw_victim_pose ? "true" : "false") << ", \"received\": {";
+  // Samples and writers of others (its own writers left out).
+  const auto received = [&](const char* name, auto& reader, bool last) {
+    json << "\"" << name << "\": {\"samples\": " << foreign_samples[name].load()
+         << ", \"matched_writers\": "
+         << (reader ? reader->MatchedCount() - own_writer_count[name] : 0)
+         << ", \"reader\": " << (reader ? "\"created\"" : JsonString(reader_errors[name])) << "}"
+         << (last ? "" : ", ");
+  };
+  received("pose", poses, false);
+  received("torques", torques_in, false);
+  received("status", status_in, false);
+  received("assignment", assignments_in, false);
+  received("event", events_in, true);
+  json << "}, \"writers\": {";
+  bool first = true;
+  for (const auto& [name, attempt] : attempts) {
+    json << (first ? "" : ", ") << "\"" << name
+         << "\": {\"created\": " << (attempt.created ? "true" : "false")
+         << ", \"written\": " << attempt.written
+         << ", \"matched_readers\": " << attempt.matched_readers
+         << ", \"error\": " << JsonString(attempt.error) << "}";
+    first = false;
+  }
+  json << "}}";
+  // Readers before writers before the participant (Participant checks the order).
+  poses.reset();
+  torques_in.reset();
+  status_in.reset();
+  assignments_in.reset();
+  events_in.reset();
+  victim_torques.reset();
+  own_torques.reset();
+  assignments.reset();
+  commands.reset();
+  pose_out.reset();
+  participant.reset();
+  std::cout << json.str() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "convoy-intruder: attacks a running convoy (for tests): listens on every topic, forges "
+      "torques, assignments, commands and poses, and prints what it received and what the "
+      "access control let it create, as JSON."};
+  Options options;
+  convoy::dds::AddDdsOptions(app, options.dds);
+  app.add_option("--identity", options.identity,
+                 "participant name, and with --keystore the keystore identity to use")
+      ->capture_default_str();
+  app.add_option("--duration-s", options.duration_s, "how long to attack")
+      ->check(convoy::dds::FinitePositiveNumber())
+      ->capture_default_str();
+  app.add_option("--victim", options.victim, "the robot whose torques and assignment it forges")
+      ->capture_default_str();
+  app.add_option("--own-robot", options.own_robot,
+                 "the robot partition of its second torques writer (an agent's own)")
+      ->capture_default_str();
+  if (const std::optional<int> code = convoy::dds::ParseCommandLine(app, argc, argv)) return *code;
+  try {
+    return Run(options);
+  } catch (const std::exception& error) {
+    std::cerr << "convoy-intruder: " << error.what() << "\n";
+    return 1;
+  }
+}
