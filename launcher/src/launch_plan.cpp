@@ -21,6 +21,9 @@ bool UsesDiscoveryServer(const scenario::Scenario& scenario, const LaunchOptions
     case scenario::DdsConfig::Discovery::kAuto:
       break;
   }
+  // Secured convoys use SIMPLE discovery: Fast DDS 2.9.1 cannot secure a discovery server
+  // (LaunchOptions::keystore; launch.cpp refuses an explicit server).
+  if (!options.keystore.empty()) return false;
   return static_cast<int>(scenario.robots.size()) > kDiscoveryServerAboveRobots;
 }
 

@@ -130,6 +130,17 @@ def equals_sim(launched, simulated):
 
 def test_secured_launch_converges_like_the_plain_one():
     store = keystore()
+    # Refused before anything starts: a discovery server (Fast DDS 2.9.1 cannot secure one), and
+    # a keystore without an identity the scenario needs (here robot 2's agent).
+    out = Path(tempfile.mkdtemp(prefix="convoy-sec-bad-"))
+    proc = run(launch_cmd(out, "--secure", store, "--discovery", "server"), expect_rc=2)
+    check("cannot use a discovery server" in proc.stderr, f"no reason given: {proc.stderr}")
+    partial = Path(shutil.copytree(store, store.parent / "partial"))
+    shutil.rmtree(partial / "participants" / "convoy-agent-2")
+    proc = run(launch_cmd(out, "--secure", partial), expect_rc=2)
+    check("convoy-agent-2/cert.pem is missing" in proc.stderr and "add-robot" in proc.stderr,
+          f"no reason given: {proc.stderr}")
+    check(not (out / "logs").exists(), "a refused launch started processes")
     simulated = sim_summary()
     plain, _, _, plain_stats = launch()
     secured, out, _, secured_stats = launch("--secure", store)
