@@ -1,7 +1,8 @@
 #pragma once
-// RAII owner of one Fast DDS DomainParticipant with one Publisher and one Subscriber, and of
-// the topics its writers and readers share. Setup throws std::runtime_error with context;
-// nothing here is meant for the control loop.
+// RAII owner of one Fast DDS DomainParticipant with its Publishers and Subscribers (the
+// default-partition pair, and one per partition list the per-robot streams ask for), and of the
+// topics its writers and readers share; optionally secured (ParticipantConfig::keystore).
+// Setup throws std::runtime_error with context; nothing here is meant for the control loop.
 #include <atomic>
 #include <cstdint>
 #include <map>
