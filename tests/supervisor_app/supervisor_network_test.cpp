@@ -151,9 +151,12 @@ TEST(SupervisorNetwork, StandbyTakesOverWithinASecondOfThePrimarysSilence) {
   }
   EXPECT_EQ(lost_5, 1);
 
-  // The primary's loop stops (a hung or killed primary: its writer stops asserting).
-  const auto silent = Clock::now();
+  // The primary's loop stops (a hung or killed primary: its writer stops asserting). Its silence
+  // starts once the loop has exited: until then an iteration in progress may still assert. (A
+  // clock started before Join(), which also counts the time the loop takes to stop, read
+  // 1.025 s in one fresh-clone ctest -j2; 0.50 s either way on an idle host.)
   primary->Join();
+  const auto silent = Clock::now();
   // Bounded at 10 s: about 1.06 s alone, but once more than 5 s in a fresh-clone ctest -j2; the
   // property is "from the bus at once", against the 15 s startup grace.
   ASSERT_TRUE(WaitUntil([&] { return observer.AllAtLeast(kRobots, epoch_before + 1); }, 10s));
