@@ -339,7 +339,8 @@ struct RecorderApp::Impl {
       // With DDS Security an agent's torque writer matches this reader only once it has this
       // reader's crypto tokens, a moment after this reader matched the writer (which it can
       // see); best-effort torques written in between never reach the record. That moment is
-      // not observable here: wait kSecureMatchSettle past the match (5-90 ms measured).
+      // not observable here: wait kSecureMatchSettle past the match (4-71 ticks were missed at
+      // about 750 ticks/s without it, i.e. 5-90 ms).
       const Clock::duration settle =
           options.keystore.empty() ? Clock::duration::zero() : kSecureMatchSettle;
       if (!ready && matched_at && Clock::now() - *matched_at >= settle) {

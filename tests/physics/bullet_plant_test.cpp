@@ -294,25 +294,10 @@ TEST(BulletPlant, InactiveRobotAtRestGetsNoTorque) {
 // at 0.5 m/s under a constant disturbance psi comes to rest and then creeps at about
 // |psi| dt, while a robot given zero torque (what an inactive one used to get) coasts and drifts.
 TEST(BulletPlant, InactiveRobotBrakesToStandstillAndHoldsUnderPsi) {
-  const OmniParams p;
-  RobotState moving = At(0, 0);
-  moving.q_dot = Vec3(0.5, -0.3, 0.2);
-  RobotState coasting = At(5, 0);
-  coasting.q_dot = moving.q_dot;
-  BulletPlant plant({p, p}, {moving, coasting}, BulletConfig{});
-  plant.SetActive(0, false);
-  const std::vector<Vec3> tau(2, Vec3::Zero()), psi(2, Vec3(0.2, 0.1, 0.0));
-  const double dt_s = 0.01;
-  for (int k = 0; k < 100; ++k) plant.Step(tau, psi, dt_s);  // 1 s
-  const Vec3 braked_at = plant.state(0).q;
-  const Vec3 coasting_at = plant.state(1).q;
-  EXPECT_LT(plant.state(0).q_dot.head<2>().norm(), 0.01);
-  for (int k = 0; k < 900; ++k) plant.Step(tau, psi, dt_s);  // 9 s more
-  const double held_m = (plant.state(0).q - braked_at).head<2>().norm();
-  const double drifted_m = (plant.state(1).q - coasting_at).head<2>().norm();
-  std::printf("braked robot moved %.4f m in 9 s, the unbraked one %.2f m\n", held_m, drifted_m);
-  EXPECT_LT(held_m, 0.05);
-  EXPECT_GT(drifted_m, 2.0);
+  testing::ExpectInactiveRobotBrakesToStandstillAndHolds(
+      [](std::vector<OmniParams> params, std::vector<RobotState> states) {
+        return BulletPlant(params, states, BulletConfig{});
+      });
 }
 
 TEST(BulletPlant, NonFiniteInputsAreZeroedAndCounted) {

@@ -255,42 +255,51 @@ Participant::~Participant() {
   }
 }
 
-fdds::Publisher& Participant::PublisherFor(const std::vector<std::string>& partitions) {
-  if (partitions.empty()) return *publisher_;
-  std::lock_guard lock(partitioned_mutex_);
-  fdds::Publisher*& publisher = partitioned_publishers_[partitions];
-  if (publisher == nullptr) {
-    fdds::PublisherQos qos = participant_->get_default_publisher_qos();
+namespace {
+
+// The entity of `cache` for `partitions`, made by `create(qos)` with `qos` in those partitions
+// the first time. `kind` names it in the error.
+template <typename Entity, typename Qos, typename Create>
+Entity& PartitionedEntity(std::map<std::vector<std::string>, Entity*>& cache,
+                          const std::vector<std::string>& partitions, Qos qos, Create create,
+                          const char* kind) {
+  Entity*& entity = cache[partitions];
+  if (entity == nullptr) {
     for (const std::string& partition : partitions) qos.partition().push_back(partition.c_str());
-    publisher = participant_->create_publisher(qos, nullptr, fdds::StatusMask::none());
-    if (publisher == nullptr) {
-      partitioned_publishers_.erase(partitions);
-      throw std::runtime_error("creating a publisher in partition '" + partitions.front() +
-                               "' (of " + std::to_string(partitions.size()) +
+    entity = create(qos);
+    if (entity == nullptr) {
+      cache.erase(partitions);
+      throw std::runtime_error(std::string("creating a ") + kind + " in partition '" +
+                               partitions.front() + "' (of " + std::to_string(partitions.size()) +
                                "): Fast DDS refused (with DDS Security: the permissions do not "
                                "grant that partition)");
     }
   }
-  return *publisher;
+  return *entity;
+}
+
+}  // namespace
+
+fdds::Publisher& Participant::PublisherFor(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return *publisher_;
+  std::lock_guard lock(partitioned_mutex_);
+  return PartitionedEntity(
+      partitioned_publishers_, partitions, participant_->get_default_publisher_qos(),
+      [this](const fdds::PublisherQos& qos) {
+        return participant_->create_publisher(qos, nullptr, fdds::StatusMask::none());
+      },
+      "publisher");
 }
 
 fdds::Subscriber& Participant::SubscriberFor(const std::vector<std::string>& partitions) {
   if (partitions.empty()) return *subscriber_;
   std::lock_guard lock(partitioned_mutex_);
-  fdds::Subscriber*& subscriber = partitioned_subscribers_[partitions];
-  if (subscriber == nullptr) {
-    fdds::SubscriberQos qos = participant_->get_default_subscriber_qos();
-    for (const std::string& partition : partitions) qos.partition().push_back(partition.c_str());
-    subscriber = participant_->create_subscriber(qos, nullptr, fdds::StatusMask::none());
-    if (subscriber == nullptr) {
-      partitioned_subscribers_.erase(partitions);
-      throw std::runtime_error("creating a subscriber in partition '" + partitions.front() +
-                               "' (of " + std::to_string(partitions.size()) +
-                               "): Fast DDS refused (with DDS Security: the permissions do not "
-                               "grant that partition)");
-    }
-  }
-  return *subscriber;
+  return PartitionedEntity(
+      partitioned_subscribers_, partitions, participant_->get_default_subscriber_qos(),
+      [this](const fdds::SubscriberQos& qos) {
+        return participant_->create_subscriber(qos, nullptr, fdds::StatusMask::none());
+      },
+      "subscriber");
 }
 
 bool Participant::WriterInPartition(const fdds::InstanceHandle_t& writer,
