@@ -38,7 +38,8 @@ class DdsPartition : public ::testing::Test {
 };
 
 // Writes A's genuine sample (tick 1) and B's forged sample for A (tick 999) until the reader
-// holds A's genuine sample, then a while longer; returns what the reader holds for A.
+// holds A's genuine sample, then forged ones until the reader has refused 100; returns what
+// the reader holds for A.
 template <typename T, typename Make>
 T ForgeWhileGenuineFlows(Writer<T>& genuine, Writer<T>& forger, Reader<T>& reader, RobotId a,
                          Make make) {
@@ -53,8 +54,15 @@ T ForgeWhileGenuineFlows(Writer<T>& genuine, Writer<T>& forger, Reader<T>& reade
         return WaitUntil([&] { return reader.TryGetLatest(a, held) && held == real; }, 20ms);
       },
       10s));
-  for (int i = 0; i < 200; ++i) EXPECT_TRUE(forger.Write(forged));  // the flood goes on
-  EXPECT_TRUE(WaitUntil([&] { return reader.RefusedForeignRobotCount() >= 100; }, 5s));
+  // The flood goes on until the reader has refused 100 forged samples. The torques are best
+  // effort, so a burst written faster than the reader takes it loses samples on the way; the
+  // count, not the number written, proves that the forgeries reached the reader.
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        for (int i = 0; i < 20; ++i) EXPECT_TRUE(forger.Write(forged));
+        return reader.RefusedForeignRobotCount() >= 100;
+      },
+      10s));
   EXPECT_TRUE(reader.TryGetLatest(a, held));
   return held;
 }
