@@ -118,6 +118,22 @@ TEST(Convert, RejectsBadSamplesWithAReason) {
   EXPECT_NE(why.find("increasing"), std::string::npos) << why;
 }
 
+TEST(Convert, AssignmentEpochsAboveAnySupervisorsAreRefused) {
+  // An epoch of 2^32 - 1 would pin its robot for good: no supervisor's could exceed it.
+  std::string why;
+  msg::Assignment highest = ToMsg(2, Follower(), 0);
+  highest.epoch(domain::kMaxAssignmentEpoch);
+  ASSERT_TRUE(FromMsg(highest, &why)) << why;
+  msg::Assignment above = highest;
+  above.epoch(domain::kMaxAssignmentEpoch + 1);
+  EXPECT_FALSE(FromMsg(above, &why));
+  msg::Assignment last = highest;
+  last.epoch(std::numeric_limits<std::uint32_t>::max());
+  why.clear();
+  EXPECT_FALSE(FromMsg(last, &why));
+  EXPECT_NE(why.find("epoch: 4294967295 is above 2147483647"), std::string::npos) << why;
+}
+
 TEST(Convert, OutAssignmentNeedsNoReferences) {
   domain::Assignment out;
   out.role = domain::Role::kOut;

@@ -1,6 +1,7 @@
 // convoy ctl against a SupervisorApp with 10 fake agents (convoy-10): remove robot 3 -> robot 4
 // follows 2; reinsert restores; list shows the robots; an invalid formation (d = 0) and an
-// unknown robot are rejected; a valid formation is applied.
+// unknown robot are rejected; a valid formation is applied; a robot that reports another epoch
+// than the command's fails it, one that reports nothing cannot confirm it.
 #include "convoy/supervisor/ctl.hpp"
 
 #include <gtest/gtest.h>
@@ -102,6 +103,30 @@ TEST_F(CtlTest, InvalidFormationAndUnknownRobotAreRejected) {
   ASSERT_TRUE(WaitUntil([&] { return observer_.Epoch(4) > epoch; }, 2s));
   EXPECT_DOUBLE_EQ(observer_.Assignment(4)->formation().d_m(), 0.6);
   EXPECT_DOUBLE_EQ(observer_.Assignment(4)->formation().alpha_rad(), 0.5);
+}
+
+TEST_F(CtlTest, ARobotThatDoesNotApplyTheCommandFailsIt) {
+  // Robot 3 holds an assignment of epoch 5000 the supervisor did not issue: the supervisor
+  // accepts the removal, but robot 3 never reports the new epoch in force.
+  agents_.Pin(3, 5000);
+  std::ostringstream removed;
+  EXPECT_EQ(CtlRemove(options_, 3, removed), 1) << removed.str();
+  EXPECT_NE(removed.str().find("accepted"), std::string::npos) << removed.str();
+  EXPECT_NE(removed.str().find("robot 3: NOT applied: its status reports epoch 5000"),
+            std::string::npos)
+      << removed.str();
+  EXPECT_NE(removed.str().find("robot 4: applied"), std::string::npos) << removed.str();
+  EXPECT_NE(removed.str().find("1 robot(s) did not apply"), std::string::npos) << removed.str();
+}
+
+TEST_F(CtlTest, ARobotWhoseAgentIsSilentCannotConfirmButIsRemoved) {
+  agents_.SetAlive(3, false);
+  std::ostringstream removed;
+  EXPECT_EQ(CtlRemove(options_, 3, removed), 0) << removed.str();
+  EXPECT_NE(removed.str().find("robot 3: no status heard from its agent: cannot confirm"),
+            std::string::npos)
+      << removed.str();
+  EXPECT_NE(removed.str().find("robot 4: applied"), std::string::npos) << removed.str();
 }
 
 TEST(Ctl, NoSupervisorIsReported) {

@@ -66,6 +66,9 @@ class FakeAgents {
   // A deaf agent receives no assignment (as a restarted agent whose reader the writes never
   // reach): it drops the one in force and reports waiting_assignment, alive, until undeafened.
   void SetDeaf(int robot_id, bool deaf) { agents_.at(robot_id - 1)->deaf = deaf; }
+  // A hijacked agent: it holds an assignment of `epoch` that the supervisor did not issue (as
+  // one forged by another participant on plain DDS), ignores the supervisor's and reports it.
+  void Pin(int robot_id, std::uint32_t epoch) { agents_.at(robot_id - 1)->pinned_epoch = epoch; }
   // A restarted agent: its status writer is deleted, then a new one (a new writer for the
   // supervisor) starts after `down`.
   void Restart(int robot_id, std::chrono::milliseconds down) {
@@ -86,6 +89,7 @@ class FakeAgents {
     dds::Writer<msg::AgentStatus> writer;
     std::atomic<bool> alive = true;
     std::atomic<bool> deaf = false;
+    std::atomic<std::uint32_t> pinned_epoch = 0;  // 0: not pinned
     std::optional<msg::Assignment> in_force;
   };
   void Run() {
@@ -100,6 +104,9 @@ class FakeAgents {
         if (agent->deaf) agent->in_force.reset();
         if (latest && (!agent->in_force || latest->epoch() >= agent->in_force->epoch())) {
           agent->in_force = latest;
+        }
+        if (agent->pinned_epoch != 0 && agent->in_force) {
+          agent->in_force->epoch(agent->pinned_epoch);
         }
         if (tick % 3 == 0) {
           msg::AgentStatus status;

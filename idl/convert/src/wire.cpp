@@ -275,6 +275,12 @@ std::optional<domain::Assignment> FromMsg(const msg::Assignment& m, std::string*
     return std::nullopt;
   }
   a.role = *role;
+  if (m.epoch() > domain::kMaxAssignmentEpoch) {
+    Fail(why, "assignment epoch: " + std::to_string(m.epoch()) + " is above " +
+                  std::to_string(domain::kMaxAssignmentEpoch) +
+                  ", the highest a supervisor assigns (a forged or corrupt sample)");
+    return std::nullopt;
+  }
   a.epoch = m.epoch();
   if (a.role == domain::Role::kFollower) {
     if (m.leader_id() == 0 || m.leader_id() == m.robot_id()) {

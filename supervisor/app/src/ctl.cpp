@@ -148,6 +148,66 @@ std::uint64_t NewRequestId() {
   return rng() >> 1;  // positive as a signed 64-bit number too
 }
 
+// What the supervisor assigned is not yet what the robots do: each robot's own status says
+// which epoch is in force. Waits until every assigned robot reports its new epoch (or one
+// after it that the supervisor assigned too), or after `listen` until only silent robots are
+// left, at most `timeout`, and prints one line per robot. A robot that reports another epoch did not apply it (exit 1): on plain DDS that
+// is how an assignment forged by another participant shows. A robot that reports nothing
+// (its agent not running) cannot confirm, which is said but is no failure: removing a dead
+// robot is what the command is for.
+int ConfirmApplied(const std::vector<msg::Assignment>& assigned,
+                   dds::Reader<msg::Assignment>& assignments,
+                   dds::Reader<msg::AgentStatus>& statuses, Clock::duration listen,
+                   Clock::duration timeout, std::ostream& out) {
+  enum class Outcome { kApplied, kSilent, kOther };
+  auto outcome_of = [&](const msg::Assignment& assignment, std::uint32_t& reported) {
+    const std::optional<msg::AgentStatus> status = statuses.Latest(assignment.robot_id());
+    if (!status) return Outcome::kSilent;
+    reported = status->assignment_epoch();
+    if (reported == assignment.epoch()) return Outcome::kApplied;
+    const std::optional<msg::Assignment> later = assignments.Latest(assignment.robot_id());
+    const bool assigned_later = reported > assignment.epoch() && later && later->epoch() == reported;
+    return assigned_later ? Outcome::kApplied : Outcome::kOther;
+  };
+  auto done = [&](bool silent_is_done) {
+    std::uint32_t reported = 0;
+    return std::all_of(assigned.begin(), assigned.end(), [&](const msg::Assignment& assignment) {
+      const Outcome outcome = outcome_of(assignment, reported);
+      return outcome == Outcome::kApplied || (silent_is_done && outcome == Outcome::kSilent);
+    });
+  };
+  const Clock::time_point start = Clock::now();
+  while (!done(Clock::now() - start >= listen) && Clock::now() - start < timeout) {
+    std::this_thread::sleep_for(5ms);
+  }
+  int not_applied = 0;
+  for (const msg::Assignment& assignment : assigned) {
+    std::uint32_t reported = 0;
+    const Outcome outcome = outcome_of(assignment, reported);
+    out << "  robot " << assignment.robot_id() << ": ";
+    if (outcome == Outcome::kApplied) {
+      out << "applied (its status reports epoch " << reported << ")\n";
+    } else if (outcome == Outcome::kSilent) {
+      out << "no status heard from its agent: cannot confirm that it applied epoch "
+          << assignment.epoch() << "\n";
+    } else {
+      ++not_applied;
+      out << "NOT applied: its status reports epoch " << reported << ", not "
+          << assignment.epoch();
+      if (reported > assignment.epoch()) {
+        out << " (an assignment the supervisor did not issue is in force: on plain DDS any "
+               "participant can write one; a --secure convoy refuses it)";
+      }
+      out << "\n";
+    }
+  }
+  if (not_applied > 0) {
+    out << not_applied << " robot(s) did not apply the supervisor's assignment\n";
+    return ExitCode::kRunFailed;
+  }
+  return ExitCode::kOk;
+}
+
 // Sends one command and waits for the supervisor's answer (see ctl.hpp).
 int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& out) {
   command.request_id(NewRequestId());
@@ -167,6 +227,7 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
     if (!answer) answer = event;
   };
   dds::Reader<msg::Assignment> assignments(participant);
+  dds::Reader<msg::AgentStatus> statuses(participant);
   dds::Reader<msg::RunEvent> events(participant, std::move(event_options));
   dds::Writer<msg::Command> commands(participant);
   if (!commands.WaitForMatched(1, timeout) || !events.WaitForMatched(1, timeout)) {
@@ -230,7 +291,7 @@ int SendCommand(const CtlOptions& options, msg::Command command, std::ostream& o
         << " seen\n";
     return ExitCode::kRunFailed;
   }
-  return ExitCode::kOk;
+  return ConfirmApplied(found, assignments, statuses, Ms(options.listen_s), timeout, out);
 }
 
 template <typename Fn>

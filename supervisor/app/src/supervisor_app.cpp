@@ -109,9 +109,12 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
   status_options.on_sample = [this](const msg::AgentStatus& status, const dds::SampleMeta&) {
     const std::optional<domain::Role> role = convert::FromMsg(status.role());
     const std::optional<domain::AgentMode> mode = convert::FromMsg(status.mode());
+    // An epoch no supervisor assigns (domain::kMaxAssignmentEpoch) is not adopted: the
+    // formation on the bus must never leave the supervisors without an epoch above it.
+    const bool epoch_known = role && status.assignment_epoch() <= domain::kMaxAssignmentEpoch;
     Push(StatusSeen{status.robot_id(), role.value_or(domain::Role::kOut),
-                    static_cast<int>(status.leader_id()), role ? status.assignment_epoch() : 0,
-                    role ? mode : std::nullopt});
+                    static_cast<int>(status.leader_id()),
+                    epoch_known ? status.assignment_epoch() : 0, role ? mode : std::nullopt});
   };
   status_options.on_liveliness_changed = [this](const dds::LivelinessChange& change) {
     if (change.robot_ids.empty()) return;  // a writer that never published a status

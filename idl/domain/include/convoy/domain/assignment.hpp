@@ -8,6 +8,14 @@
 
 namespace convoy::domain {
 
+// The highest epoch a supervisor ever assigns. Epochs start at 1 and bump by one per
+// re-chaining, so 2^31 - 1 of them are beyond any run (seven years at ten re-chainings a
+// second). An assignment above it is a forgery or corruption and is refused on the way in
+// (convert::FromMsg): without the bound, one assignment of epoch 2^32 - 1 would pin its robot
+// for good, as no supervisor's epoch could ever exceed it. Plain DDS authenticates nobody, so a
+// forger who stays below the bound is still obeyed: that takes DDS Security (--secure).
+inline constexpr std::uint32_t kMaxAssignmentEpoch = 0x7fff'ffffu;
+
 // Remark 1 of the paper: every follower may lead the next robot of the chain.
 struct Assignment {
   Role role = Role::kOut;

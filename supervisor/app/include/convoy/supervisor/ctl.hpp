@@ -13,8 +13,11 @@
 //   CtlReinsert      COMMAND_REINSERT_ROBOT:
 //                    each waits (up to 4 * listen_s, for discovery and again for the answer) for
 //                    the supervisor's "command" or "command_rejected" event of its request, then
-//                    for the resulting assignment epoch, and prints the changed assignments.
-//                    0 if accepted, 1 if rejected or no answer.
+//                    for the resulting assignment epoch, and prints the changed assignments;
+//                    then for each changed robot's status to report that epoch in force.
+//                    0 if accepted and applied (a robot whose agent reports nothing cannot
+//                    confirm: said, not failed), 1 if rejected, no answer, or a robot reports
+//                    another epoch (e.g. one forged by another participant on plain DDS).
 //
 // Command line (AddCtlCommand):
 //   convoy ctl [--domain N | --scenario FILE] [--profiles-file PATH]
