@@ -35,6 +35,12 @@ using Clock = std::chrono::steady_clock;
 // A tick still incomplete this many ticks after a later one arrived is written with what it has
 // (its missing torques are gaps): bounds memory, and what a killed recorder loses.
 constexpr std::int64_t kMaxPendingTicks = 256;
+// Torques of a tick this far ahead of the plant's progress (its status, or the newest tick
+// written) are refused: the plant publishes the poses of tick k before any answer to them, and
+// its status at least every 100 ms (10 to 20 ticks), so no agent is that far ahead. Without the
+// bound, one forged answer far in the future made the recorder write every tick up to it as
+// gaps (the record lost, and at 2^62 a walk that never ended).
+constexpr std::int64_t kMaxTicksAheadOfThePlant = 1024;
 // Secure runs: how long past matching every agent's torque writer the recorder waits before it
 // reports ready (see Record()).
 constexpr std::chrono::milliseconds kSecureMatchSettle{500};
@@ -199,8 +205,10 @@ struct RecorderApp::Impl {
     }
     const int id = torques->robot_id;
     if (!Known(id)) return;
-    if (torques->tick > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
-      ++result.rejected;
+    if (torques->tick >= static_cast<std::uint64_t>(run_ticks) ||
+        static_cast<std::int64_t>(torques->tick) >
+            std::max(plant_ticks, next_tick) + kMaxTicksAheadOfThePlant) {
+      ++result.beyond_the_plant_refused;  // a tick the plant has not published (or never will)
       return;
     }
     const auto k = static_cast<std::int64_t>(torques->tick);
@@ -241,6 +249,10 @@ struct RecorderApp::Impl {
   }
 
   void Handle(const msg::PlantStatus& status) {
+    if (status.tick() > static_cast<std::uint64_t>(run_ticks)) {  // no plant of this run's
+      ++result.rejected;
+      return;
+    }
     plant_ticks = std::max(plant_ticks, static_cast<std::int64_t>(status.tick()));
     if (status.finished() && !result.plant_finished) {
       result.plant_finished = true;
@@ -395,6 +407,7 @@ struct RecorderApp::Impl {
   std::int64_t next_tick = 0;  // the next tick to write
   std::int64_t max_tick_seen = -1;
   std::int64_t plant_ticks = 0;  // ticks the plant completed (PlantStatus.tick)
+  const std::int64_t run_ticks = scenario.StepCount();  // the plant's ticks are 0 .. run_ticks - 1
   Clock::time_point finished_at{};
 };
 

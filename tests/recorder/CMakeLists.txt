@@ -29,3 +29,16 @@ add_dependencies(convoy_recorder_io_tests convoy-record)
 gtest_discover_tests(convoy_recorder_io_tests
   PROPERTIES LABELS integration TIMEOUT 60
   DISCOVERY_TIMEOUT 30)
+
+# convoy-record (in process, its own DDS domain) against forged samples: torques of ticks the
+# plant has not published and a plant status beyond the run are refused and counted, and the
+# genuine ticks are recorded without the forgeries' gaps.
+add_executable(convoy_recorder_hostile_tests recorder_hostile_test.cpp)
+target_link_libraries(convoy_recorder_hostile_tests PRIVATE
+  convoy::recorder convoy::scenario convoy::dds GTest::gtest_main Threads::Threads)
+target_compile_definitions(convoy_recorder_hostile_tests PRIVATE
+  CONVOY_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/deploy/scenarios")
+convoy_strict_warnings(convoy_recorder_hostile_tests)
+gtest_discover_tests(convoy_recorder_hostile_tests
+  PROPERTIES LABELS integration TIMEOUT 60
+  DISCOVERY_TIMEOUT 30)

@@ -1,0 +1,121 @@
+// The recorder (in process, its own DDS domain) against samples no plant or agent of the run
+// sends: torques answering ticks the plant has not published (2^62, the run's last tick while
+// the plant is at tick 200, one past the run) and a plant status far beyond the run. They are
+// refused and counted, the genuine ticks are all recorded, no robot gets the forged ticks' gaps,
+// and the recorder ends when the plant's status says the run is over. Before the bound, the
+// answer of tick 2^62 sent the recorder on a walk over the tick gap that never ended.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <future>
+#include <thread>
+
+#include "convoy/dds/edge.hpp"
+#include "convoy/recorder/recorder_app.hpp"
+#include "convoy/scenario/scenario.hpp"
+
+namespace convoy::recorder {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+std::uint32_t TestDomainId() {
+  static const dds::DomainClaim claim =
+      dds::DomainClaim::ClaimFree(150, 229, static_cast<std::uint32_t>(getpid()));
+  return claim.domain_id();
+}
+
+msg::WheelTorques Answer(std::uint32_t robot_id, std::uint64_t tick) {
+  msg::WheelTorques torques;
+  torques.robot_id(robot_id);
+  torques.tick(tick);
+  torques.role(robot_id == 1 ? msg::ROLE_LEADER : msg::ROLE_FOLLOWER);
+  torques.leader_id(robot_id == 1 ? 0 : 1);
+  torques.tau1_nm(0.1);
+  torques.tau2_nm(-0.2);
+  torques.tau3_nm(0.3);
+  return torques;
+}
+
+msg::PlantStatus Status(std::uint64_t ticks_done, bool finished) {
+  msg::PlantStatus status;
+  status.tick(ticks_done);
+  status.finished(finished);
+  return status;
+}
+
+TEST(RecordHostile, AnswersToTicksThePlantHasNotPublishedAreRefused) {
+  const scenario::Scenario scenario =
+      scenario::LoadScenario(fs::path(CONVOY_SCENARIO_DIR) / "paper-sim.pbtxt");
+  const auto run_ticks = static_cast<std::uint64_t>(scenario.StepCount());
+  const fs::path dir = fs::temp_directory_path() / ("convoy_record_hostile_" +
+                                                    std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+
+  RecorderOptions options;
+  options.out_path = dir / "run.record";
+  options.domain_id = TestDomainId();
+  options.finish_grace_s = 0.2;
+  RecorderApp recorder(scenario, options);
+  std::atomic<bool> stop = false;
+  std::future<RecorderResult> recording =
+      std::async(std::launch::async, [&] { return recorder.Run(&stop); });
+
+  dds::ParticipantConfig config;
+  config.domain_id = options.domain_id;
+  config.profiles_file = dds::ResolveProfilesFile();
+  config.participant_profile = dds::kDefaultParticipantProfile;
+  config.name = "test-plant-and-agents";
+  dds::Participant participant(config);
+  dds::Writer<msg::WheelTorques> torques(participant, dds::ForRobots({1, 2}));
+  dds::Writer<msg::PlantStatus> status(participant);
+  ASSERT_TRUE(torques.WaitForMatched(2, 10s)) << "one torque reader per robot";
+  ASSERT_TRUE(status.WaitForMatched(1, 10s));
+  std::this_thread::sleep_for(200ms);  // the recorder's readers match it too
+
+  constexpr std::uint64_t kTicks = 200;
+  int forged = 0;
+  for (std::uint64_t k = 0; k < kTicks; ++k) {
+    ASSERT_TRUE(torques.Write(Answer(1, k)));
+    ASSERT_TRUE(torques.Write(Answer(2, k)));
+    ASSERT_TRUE(status.Write(Status(k + 1, false)));
+    if (k % 20 == 10) {
+      for (std::uint64_t future : {std::uint64_t{1} << 62, run_ticks - 1, run_ticks + 7}) {
+        ASSERT_TRUE(torques.Write(Answer(2, future)));
+        ++forged;
+      }
+      ASSERT_TRUE(status.Write(Status(std::uint64_t{1} << 40, false)));
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (recording.wait_for(20ms) != std::future_status::ready) {
+    ASSERT_TRUE(status.Write(Status(kTicks, true)));
+    if (std::chrono::steady_clock::now() > deadline) {
+      stop = true;  // the ctest timeout is the hard one, should Run not return even now
+      ADD_FAILURE() << "the recorder did not end within 20 s of the plant's last status";
+      break;
+    }
+  }
+  const RecorderResult result = recording.get();
+  EXPECT_TRUE(result.plant_finished);
+  // Best effort on one host: a few of the forgeries may be lost, none may get through.
+  EXPECT_GE(result.beyond_the_plant_refused, forged * 9 / 10) << "of " << forged;
+  EXPECT_LE(result.beyond_the_plant_refused, forged);
+  EXPECT_GE(result.rejected, 1) << "the plant status of tick 2^40";
+  EXPECT_GE(result.ticks_written, static_cast<std::int64_t>(kTicks) * 9 / 10);
+  EXPECT_LE(result.ticks_written, static_cast<std::int64_t>(kTicks));
+  for (const auto& [id, gaps] : result.gaps_per_robot) {
+    EXPECT_LE(gaps, static_cast<std::int64_t>(kTicks) / 10) << "robot " << id;
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace convoy::recorder
