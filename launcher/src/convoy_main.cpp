@@ -162,7 +162,8 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
   cmd->add_option("--secure", launch.keystore,
                   "run the convoy secured with DDS Security (authenticated, access-controlled,\n"
                   "encrypted): every process joins with its own identity of the keystore\n"
-                  "KEYSTORE (`convoy security init KEYSTORE --robots N`); plain DDS without")
+                  "KEYSTORE (`convoy security init KEYSTORE --robots N`); without it, the\n"
+                  "scenario's security.keystore, and plain DDS without either")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--host", launch.host,
                   "run only this host's share of the scenario (a real multi-machine run: the\n"

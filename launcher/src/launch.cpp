@@ -53,12 +53,17 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
                                   options.host + "\"");
     }
   }
+  // Where the keystore came from, for the errors: --secure, or the scenario's security block.
+  const std::string secure = !scenario.security.keystore.empty() &&
+                                     options.keystore == scenario.security.keystore
+                                 ? file + ": security.keystore"
+                                 : "--secure";
   if (!options.keystore.empty() &&
       (!options.hosts.empty() || !options.host.empty() || options.discovery == "server" ||
        (options.discovery == "auto" &&
         scenario.dds.discovery == scenario::DdsConfig::Discovery::kServer))) {
     throw std::invalid_argument(
-        "--secure: a secured convoy cannot use a discovery server (--hosts, --host, --discovery "
+        secure + ": a secured convoy cannot use a discovery server (--hosts, --host, --discovery "
         "server or the scenario's dds.discovery SERVER), and those need one: with DDS Security "
         "Fast DDS 2.9.1 gives the server a GUID prefix of its certificate's, not the one its "
         "clients expect, and clients told the real one still fail to pair with its secure "
@@ -78,7 +83,7 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
       try {
         dds::SecurityProperties(options.keystore, name);
       } catch (const std::runtime_error& error) {
-        throw std::invalid_argument(std::string("--secure: ") + error.what());
+        throw std::invalid_argument(secure + ": " + error.what());
       }
     }
   }
@@ -94,10 +99,13 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
 
 }  // namespace
 
-int RunLaunch(const LaunchOptions& options) {
+int RunLaunch(const LaunchOptions& command_line) {
   scenario::Scenario scenario;
+  LaunchOptions options = command_line;
   try {
     scenario = scenario::LoadScenario(options.scenario_path);
+    // --secure, else the scenario's security block.
+    if (options.keystore.empty()) options.keystore = scenario.security.keystore;
     options.Validate();
     ValidateAgainstScenario(options, scenario);
   } catch (const std::exception& error) {

@@ -97,7 +97,8 @@ int main(int argc, char** argv) {
   const convoy::scenario::Scenario& scenario = config.scenario;
   config.plant = command_line.plant;
   config.mode = command_line.mode.value_or(scenario.plant.mode);
-  command_line.dds.Configure(config, scenario.dds.domain_id, scenario.dds.profile);
+  command_line.dds.Configure(config, scenario.dds.domain_id, scenario.dds.profile,
+                             scenario.security.keystore);
   config.out_dir = command_line.out_dir;
   config.summary_mode = command_line.summary_mode;
   config.startup_timeout_s = command_line.startup_timeout_s;

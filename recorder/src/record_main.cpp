@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
   options.out_path = out_path;
   options.plant = command_line.plant;
   options.ready_file = command_line.ready_file;
-  command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile);
+  command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile,
+                             scenario.security.keystore);
 
   const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {

@@ -78,11 +78,14 @@ TEST(CommandLine, DdsOptionsDefaultsComeFromTheScenarioThenConvoyDefault) {
     std::uint32_t domain_id = 0;
     std::string profiles_file, participant_profile, discovery_server, keystore;
   } config;
-  dds::DdsOptions().Configure(config, 7, "convoy_udp_only");
+  dds::DdsOptions().Configure(config, 7, "convoy_udp_only", "/scenario/keystore");
   EXPECT_EQ(config.domain_id, 7u);
   EXPECT_EQ(config.participant_profile, "convoy_udp_only");
   EXPECT_TRUE(config.profiles_file.empty() && config.discovery_server.empty());
-  options.Configure(config, 7, "");
+  EXPECT_EQ(config.keystore, "/scenario/keystore");  // the scenario's security.keystore
+  options.keystore = "/command/line/keystore";
+  options.Configure(config, 7, "", "/scenario/keystore");
+  EXPECT_EQ(config.keystore, "/command/line/keystore");  // --keystore first
   EXPECT_EQ(config.domain_id, 217u);
   EXPECT_EQ(config.profiles_file, SomeProfilesFile());
   EXPECT_EQ(config.participant_profile, "convoy_udp_only");

@@ -409,6 +409,8 @@ std::vector<RejectionCase> Cases() {
        Valid(kHosts + "fault { at_s: 0.5 host_down { host: \"r2\" @restart_at_s: 0.2 } }\n"),
        "fault[0].host_down.restart_at_s",
        "expected a time in (at_s = 0.5, duration_s = 1] s, got 0.2 s"},
+      {"SecurityWithoutKeystore", Valid("@security { }\n"), "security.keystore",
+       "expected a keystore directory (`convoy security init DIR`), got none"},
   };
 }
 
@@ -520,6 +522,19 @@ TEST(ScenarioRejection, MissingFileNamesThePath) {
     EXPECT_THAT(error.what(), HasSubstr("no such file"));
     EXPECT_EQ(error.line(), 0);
   }
+}
+
+// The security block's keystore is a path relative to the scenario file's folder.
+TEST(ScenarioRejection, TheKeystoreIsResolvedAgainstTheScenariosFolder) {
+  EXPECT_TRUE(ParseScenario(Valid(""), "/srv/convoy/plain.pbtxt").security.keystore.empty());
+  EXPECT_EQ(ParseScenario(Valid("security { keystore: \"../keys/lab\" }\n"),
+                          "/srv/convoy/scenarios/secure.pbtxt")
+                .security.keystore,
+            "/srv/convoy/keys/lab");
+  EXPECT_EQ(ParseScenario(Valid("security { keystore: \"/etc/convoy/keystore\" }\n"),
+                          "/srv/convoy/secure.pbtxt")
+                .security.keystore,
+            "/etc/convoy/keystore");
 }
 
 TEST(ScenarioRejection, DirectoryIsNotAScenario) {

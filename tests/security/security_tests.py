@@ -50,16 +50,17 @@ def run(cmd, expect_rc=0, timeout_s=120):
     return proc
 
 
-def launch_cmd(out, *args):
-    return [BIN / "convoy", "launch", SCENARIOS / SCENARIO, "--out", out, "--quiet", "--plant", "model",
+def launch_cmd(out, *args, scenario=None):
+    return [BIN / "convoy", "launch", scenario or SCENARIOS / SCENARIO, "--out", out, "--quiet", "--plant", "model",
             "--mode", "lockstep", "--domain", DOMAIN, *args]
 
 
-def launch(*args, intruders=(), timeout_s=300):
-    """Runs a launch; each intruder (a list of convoy-intruder arguments) starts once the plant
-    runs. Returns (summary, out_dir, [intruder JSON], plant stats line)."""
+def launch(*args, intruders=(), scenario=None, timeout_s=300):
+    """Runs a launch (of `scenario`, default the paper's); each intruder (a list of
+    convoy-intruder arguments) starts once the plant runs. Returns (summary, out_dir,
+    [intruder JSON], plant stats line)."""
     out = Path(tempfile.mkdtemp(prefix="convoy-sec-run-"))
-    cmd = launch_cmd(out, *args)
+    cmd = launch_cmd(out, *args, scenario=scenario)
     started = time.monotonic()
     proc = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
@@ -167,12 +168,20 @@ def nothing_received(report, who):
         check(w["matched_readers"] == 0, f"{who}'s {name} writer matched {w['matched_readers']} readers")
 
 
+def secured_scenario(store):
+    """The paper's scenario with a security block naming `store` (relative to the file)."""
+    path = store.parent / "paper-secure.pbtxt"
+    path.write_text((SCENARIOS / SCENARIO).read_text() + f'\nsecurity {{ keystore: "{store.name}" }}\n')
+    return path
+
+
 def test_unauthenticated_participant_gets_nothing_and_changes_nothing():
+    """Secured by the scenario's security block (no --secure)."""
     store = keystore()
     foreign = keystore(name="foreign")  # a consistent keystore of another CA
     simulated = sim_summary()
     summary, _, reports, stats = launch(
-        "--secure", store,
+        scenario=secured_scenario(store),
         intruders=[["--duration-s", "5"],
                    # Robot 2's agent, as a keystore of another CA would have it.
                    ["--duration-s", "5", "--keystore", foreign, "--identity", "convoy-agent-2",

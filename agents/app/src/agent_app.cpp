@@ -216,6 +216,7 @@ class AgentApp::Edge {
 AgentApp::AgentApp(AgentAppConfig config) : config_(std::move(config)) {
   config_.Validate();
   scenario_ = scenario::LoadScenario(config_.scenario_file);
+  if (config_.keystore.empty()) config_.keystore = scenario_.security.keystore;
   const auto robot =
       std::find_if(scenario_.robots.begin(), scenario_.robots.end(),
                    [this](const scenario::RobotConfig& r) { return r.id == config_.robot_id; });

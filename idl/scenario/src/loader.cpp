@@ -213,6 +213,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   ValidateInitialClearance(root, scenario.robots, scenario.world);
   scenario.sensor = ResolveSensor(root, message);
   scenario.dds = ResolveDds(root, message);
+  scenario.security = ResolveSecurity(root, message, source_name);
   scenario.hosts = ResolveHosts(root, message, scenario.robots);
   scenario.supervisor = ResolveSupervisor(message);
   scenario.faults =

@@ -217,6 +217,9 @@ void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& 
                               const physics::BulletConfig& world);
 physics::SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario);
 DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario);
+// The keystore resolved against the folder of `source_name` (the scenario file).
+SecurityConfig ResolveSecurity(const Node& root, const proto::Scenario& scenario,
+                               std::string_view source_name);
 // loader_hosts.cpp
 std::vector<HostConfig> ResolveHosts(const Node& root, const proto::Scenario& scenario,
                                      const std::vector<RobotConfig>& robots);

@@ -1,6 +1,8 @@
 // The world's blocks of a scenario, each resolved from its protobuf message and checked at its
 // position in the text: the plant process, the world (physics, checked by physics's own
 // Validate()), the robots' initial clearance, the sensor and DDS (the hosts and faults: loader_hosts.cpp).
+#include <filesystem>
+
 #include "loader_parts.hpp"
 
 namespace convoy::scenario::loader {
@@ -120,6 +122,26 @@ DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario) {
     dds.discovery_server_given = true;
   }
   return dds;
+}
+
+SecurityConfig ResolveSecurity(const Node& root, const proto::Scenario& scenario,
+                               std::string_view source_name) {
+  SecurityConfig security;
+  if (!scenario.has_security()) return security;
+  const std::string& keystore = scenario.security().keystore();
+  if (keystore.empty()) {
+    root.Child("security").Fail("keystore",
+                                "expected a keystore directory (`convoy security init DIR`), got "
+                                "none: remove the security block for plain DDS");
+  }
+  const std::filesystem::path path(keystore);
+  security.keystore =
+      path.is_absolute()
+          ? keystore
+          : (std::filesystem::path(source_name).parent_path() / path).lexically_normal().string();
+  // The keystore's files are checked by whoever joins with them (convoy launch checks every
+  // identity before anything starts; each participant when it is created).
+  return security;
 }
 
 

@@ -357,7 +357,8 @@ CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
   ctl->fallthrough();
   dds::AddDdsOptions(*ctl, state->dds, {"0, or --scenario's dds.domain_id", "convoy_default"});
   ctl->add_option("--scenario", state->scenario_path,
-                  "take the DDS domain from this scenario file (dds.domain_id)")
+                  "take the DDS domain (dds.domain_id) and, without --keystore, the keystore "
+                  "(security.keystore) from this scenario file")
       ->excludes("--domain");
   ctl->add_option("--listen-s", state->options.listen_s,
                   "discovery/listen time; commands wait up to 4x this for an answer")
@@ -374,8 +375,9 @@ CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
     state->options.keystore = state->dds.keystore;
     if (state->scenario_path.empty()) return true;
     try {
-      state->options.domain_id =
-          static_cast<std::uint32_t>(scenario::LoadScenario(state->scenario_path).dds.domain_id);
+      const scenario::Scenario scenario = scenario::LoadScenario(state->scenario_path);
+      state->options.domain_id = static_cast<std::uint32_t>(scenario.dds.domain_id);
+      if (state->options.keystore.empty()) state->options.keystore = scenario.security.keystore;
       return true;
     } catch (const std::exception& error) {
       std::cerr << "convoy ctl: " << error.what() << "\n";

@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
     return ExitCode::kBadInput;
   }
   convoy::supervisor::SupervisorOptions options;
-  command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile);
+  command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile,
+                             scenario.security.keystore);
   options.startup_grace_s = command_line.startup_grace_s;
   options.rejoin_hold_s = command_line.rejoin_hold_s;
   options.standby = command_line.standby;

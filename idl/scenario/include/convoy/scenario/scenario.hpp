@@ -95,6 +95,12 @@ struct DdsConfig {
   bool discovery_server_given = false;
 };
 
+// The scenario's security block: absent, plain DDS.
+struct SecurityConfig {
+  // The keystore directory, resolved against the scenario file's folder; empty: none.
+  std::string keystore;
+};
+
 struct Fault {
   enum class Kind {
     kKill,
@@ -159,6 +165,7 @@ struct Scenario {
   physics::BulletConfig world;
   physics::SensorConfig sensor;  // the pose sensor's, validated by SensorConfig::Validate()
   DdsConfig dds;
+  SecurityConfig security;
   std::vector<Fault> faults;  // in file order
   // Empty: everything on one host. Otherwise one base station and every robot placed once.
   std::vector<HostConfig> hosts;

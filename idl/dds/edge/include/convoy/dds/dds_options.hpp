@@ -44,16 +44,16 @@ struct DdsOptions {
   void AppendArgs(std::vector<std::string>& args) const;
 
   // Fills a process's config (its domain_id, profiles_file, participant_profile and
-  // discovery_server) from these options, the scenario's dds.domain_id and dds.profile standing
-  // in for what they leave unset.
+  // discovery_server, keystore) from these options, the scenario's dds.domain_id, dds.profile
+  // and security.keystore standing in for what they leave unset.
   template <typename Config>
-  void Configure(Config& config, int scenario_domain_id,
-                 const std::string& scenario_profile) const {
+  void Configure(Config& config, int scenario_domain_id, const std::string& scenario_profile,
+                 const std::string& scenario_keystore) const {
     config.domain_id = DomainOr(scenario_domain_id);
     config.profiles_file = profiles_file;
     config.participant_profile = ProfileOr(scenario_profile);
     config.discovery_server = discovery_server;
-    config.keystore = keystore;
+    config.keystore = keystore.empty() ? scenario_keystore : keystore;
   }
 
   bool operator==(const DdsOptions&) const = default;
