@@ -58,8 +58,11 @@
                                      live ones in Fast DDS 2.9.1; MANUAL_BY_TOPIC does.
     convoy_command_writer / _reader  reliable, volatile, keep-last 32 (Command is not keyed,
                                      so the depth covers a burst of commands).
-  Resource limits: max_instances 0 (unlimited; the Fast DDS default is 10 instances, too few
-  for a convoy of more than 10 robots on one keyed topic).
+  Resource limits: writers max_instances 0 (unlimited; the Fast DDS default is 10 instances,
+  too few for a convoy of more than 10 robots on one keyed topic). Keyed readers 1024 (the
+  scenario's robot limit, MAX_RECORDED_ROBOTS): a flood of made-up robot ids cannot grow their
+  history without bound; when it is full, Fast DDS makes room by dropping an instance with no
+  sample held, which every convoy reader's is (it takes each sample at once).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -194,7 +197,7 @@
         </historyQos>
         <resourceLimitsQos>
           <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
+          <max_instances>1024</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
@@ -257,7 +260,7 @@
         </historyQos>
         <resourceLimitsQos>
           <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
+          <max_instances>1024</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
@@ -436,7 +439,7 @@
         </historyQos>
         <resourceLimitsQos>
           <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
+          <max_instances>1024</max_instances>
           <max_samples_per_instance>4</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>

@@ -133,9 +133,10 @@ TEST_F(DdsProfilesEndpoints, ControlStreamsAreBestEffortKeepLastOnePerRobot) {
   EXPECT_EQ(reader.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(reader.history().depth, 1);
   EXPECT_EQ(writer.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
-  // Unlimited instances: the Fast DDS default of 10 would cap a convoy at 10 robots.
+  // Writers: unlimited instances (the Fast DDS default of 10 would cap a convoy at 10 robots).
+  // Readers: the robot limit, so that a flood of made-up robot ids cannot grow their history.
   EXPECT_LE(writer.resource_limits().max_instances, 0);
-  EXPECT_LE(reader.resource_limits().max_instances, 0);
+  EXPECT_EQ(reader.resource_limits().max_instances, static_cast<std::int32_t>(kMaxMailboxRobots));
 }
 
 TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {
@@ -148,6 +149,7 @@ TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {
   EXPECT_EQ(writer.history().depth, 1);
   EXPECT_EQ(reader.history().depth, 1);
   EXPECT_LE(writer.resource_limits().max_instances, 0);
+  EXPECT_EQ(reader.resource_limits().max_instances, static_cast<std::int32_t>(kMaxMailboxRobots));
   // A primary and a standby supervisor: the stronger alive writer owns each robot's
   // assignment, and a dead writer loses liveliness (so ownership) within the lease.
   EXPECT_EQ(writer.ownership().kind, fdds::EXCLUSIVE_OWNERSHIP_QOS);
@@ -196,7 +198,7 @@ TEST_F(DdsProfilesEndpoints, StatusHasManualByTopicLivelinessAndDeadline) {
   EXPECT_DOUBLE_EQ(Seconds(reader.liveliness().lease_duration), kStatusLivelinessLeaseMs * 1e-3);
   EXPECT_DOUBLE_EQ(Seconds(writer.deadline().period), kStatusDeadlineMs * 1e-3);
   EXPECT_DOUBLE_EQ(Seconds(reader.deadline().period), kStatusDeadlineMs * 1e-3);
-  EXPECT_LE(reader.resource_limits().max_instances, 0);
+  EXPECT_EQ(reader.resource_limits().max_instances, static_cast<std::int32_t>(kMaxMailboxRobots));
 }
 
 TEST_F(DdsProfilesEndpoints, CommandsAreReliable) {

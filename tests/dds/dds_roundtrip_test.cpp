@@ -229,5 +229,46 @@ TEST_F(DdsRoundTrip, RobotIdFilterDeliversOnlySelectedRobots) {
   EXPECT_EQ(latest_other.tick(), 6u);
 }
 
+// A flood of made-up robots cannot grow a reader: its DDS history keeps 1024 robots
+// (max_instances), a reader told its robots refuses every other one before the mailbox. Fast
+// DDS 2.9.1 frees the flood's instances once its writer is gone, and a new robot gets in again.
+TEST_F(DdsRoundTrip, MadeUpRobotsCannotGrowAReaderWithoutBound) {
+  const RobotId own = TestRobotId(1);
+  Reader<msg::Assignment>::Options told;
+  told.accept_robot_ids = {own};
+  auto flooder = std::make_unique<Writer<msg::Assignment>>(sender_);
+  Reader<msg::Assignment> own_only(receiver_, told);
+  Reader<msg::Assignment> everyone(receiver_);
+  ASSERT_TRUE(own_only.WaitForMatched(1, 10s) && everyone.WaitForMatched(1, 10s));
+  ASSERT_TRUE(flooder->Write(testing::MakeAssignment(own, 7)));
+  constexpr std::uint32_t kMadeUp = static_cast<std::uint32_t>(kMaxMailboxRobots) + 500;
+  for (std::uint32_t i = 0; i < kMadeUp; ++i) {
+    ASSERT_TRUE(flooder->Write(testing::MakeAssignment(100000 + i, 1)));
+  }
+  const std::uint32_t held = static_cast<std::uint32_t>(kMaxMailboxRobots) - 1;  // and own
+  ASSERT_TRUE(WaitUntil([&] { return own_only.RefusedUnknownRobotCount() == held; }, 10s))
+      << own_only.RefusedUnknownRobotCount();
+  ASSERT_TRUE(WaitUntil([&] { return everyone.ReceivedCount() == held + 1; }, 10s))
+      << everyone.ReceivedCount();
+  std::this_thread::sleep_for(500ms);  // the rest, were they to come
+  EXPECT_EQ(own_only.RefusedUnknownRobotCount(), held);
+  EXPECT_EQ(own_only.Keys(), std::vector<RobotId>{own});
+  EXPECT_EQ(own_only.Latest(own)->epoch(), 7u);
+  EXPECT_EQ(everyone.Keys().size(), kMaxMailboxRobots);
+  EXPECT_FALSE(everyone.Latest(100000 + kMadeUp - 1)) << "beyond the history's instances";
+
+  // The flooder goes; a new robot's assignment from another writer gets in again.
+  flooder.reset();
+  Writer<msg::Assignment> supervisor(sender_);
+  const RobotId newcomer = TestRobotId(2);
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        EXPECT_TRUE(supervisor.Write(testing::MakeAssignment(newcomer, 3)));
+        return own_only.RefusedUnknownRobotCount() > held;
+      },
+      10s))
+      << "Fast DDS did not free the gone writer's instances";
+}
+
 }  // namespace
 }  // namespace convoy::dds

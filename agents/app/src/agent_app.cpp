@@ -152,6 +152,8 @@ class AgentApp::Edge {
   // topic carries a few samples per re-chaining, so filtering them here costs nothing.
   dds::Reader<msg::Assignment>::Options AssignmentOptions() {
     dds::Reader<msg::Assignment>::Options options;
+    // Others' assignments stay out of the mailbox (a flood of made-up robots' cannot grow it).
+    options.accept_robot_ids = {static_cast<dds::RobotId>(app_.config_.robot_id)};
     options.on_sample = [this](const msg::Assignment& sample, const dds::SampleMeta&) {
       if (sample.robot_id() != static_cast<std::uint32_t>(app_.config_.robot_id)) return;
       {
@@ -236,6 +238,7 @@ AgentApp::AgentApp(AgentAppConfig config) : config_(std::move(config)) {
   AgentLoopConfig loop_config;
   loop_config.robot_id = robot->id;
   loop_config.step_s = scenario_.step_s;
+  loop_config.max_tick = static_cast<std::uint64_t>(scenario_.StepCount());
   loop_config.stale_ns = static_cast<std::int64_t>(config_.stale_ms) * kMsNs;
   loop_config.leader_wait_ns = static_cast<std::int64_t>(config_.leader_wait_ms) * kMsNs;
   // In real time the plant does not wait for answers: a follower must not wait long for a

@@ -12,8 +12,15 @@
 // writer in another robot's partition never shares its history, so it cannot flood a robot's
 // samples out of it); without, one DataReader on every robot's partition that checks each
 // sample's writer's partition (monitoring tools that do not know the robots).
+// Bounded against floods of made-up robot ids: the keyed readers' DDS history holds at most
+// 1024 instances (max_instances, deploy/dds/convoy_profiles.xml; Fast DDS 2.9.1 reclaims an
+// instance only once its writers are gone, so a flooding writer that filled them keeps a robot
+// new to the reader out until it leaves), Options::accept_robot_ids refuses every other robot
+// before the mailbox, and the mailbox holds at most kMaxMailboxRobots robots.
 // Construction throws std::runtime_error with context.
+#include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -40,6 +47,10 @@
 #include "convoy/dds/wait.hpp"
 
 namespace convoy::dds {
+
+// The most robots a reader's mailbox holds: the wire's MAX_RECORDED_ROBOTS, and the scenario's
+// robot limit.
+inline constexpr std::size_t kMaxMailboxRobots = 1024;
 
 // What came with a sample.
 struct SampleMeta {
@@ -83,6 +94,10 @@ class Reader {
     // Per-robot streams: the robots to read, one DataReader each in its partition (see the
     // top of this file). Empty: every robot, through one DataReader on kAnyRobotPartition.
     std::vector<RobotId> robot_ids;
+    // Keyed types: non-empty, samples of any other robot are refused (RefusedUnknownRobotCount)
+    // before the mailbox and on_sample. Unlike only_robot_ids, no DDS content filter: they are
+    // still delivered (and cost that), which also works secured.
+    std::vector<RobotId> accept_robot_ids;
   };
 
   // The topic and profile of TopicTraits<T> (e.g. "convoy/pose", "convoy_control_reader").
@@ -102,6 +117,9 @@ class Reader {
       throw std::runtime_error(context +
                                ": only_robot_ids needs a type keyed on robot_id that is not a "
                                "per-robot stream (those take robot_ids)");
+    }
+    if (!options_.accept_robot_ids.empty() && !Traits::kKeyed) {
+      throw std::runtime_error(context + ": accept_robot_ids needs a type keyed on robot_id");
     }
     if (!options_.robot_ids.empty() && !Traits::kRobotPartitioned) {
       throw std::runtime_error(context + ": robot_ids apply only to per-robot streams");
@@ -175,6 +193,16 @@ class Reader {
   uint64_t RefusedForeignRobotCount() const {
     std::lock_guard lock(mailbox_mutex_);
     return refused_foreign_robot_count_;
+  }
+  // Samples of robots not in Options::accept_robot_ids.
+  uint64_t RefusedUnknownRobotCount() const {
+    std::lock_guard lock(mailbox_mutex_);
+    return refused_unknown_robot_count_;
+  }
+  // Samples of a robot new to the mailbox when it already held kMaxMailboxRobots.
+  uint64_t RefusedMailboxFullCount() const {
+    std::lock_guard lock(mailbox_mutex_);
+    return refused_mailbox_full_count_;
   }
 
   // A new robot set for the filter of Options::only_robot_ids, e.g. after a re-chain changed
@@ -282,6 +310,13 @@ class Reader {
           continue;
         }
       }
+      if (!options_.accept_robot_ids.empty() &&
+          std::find(options_.accept_robot_ids.begin(), options_.accept_robot_ids.end(),
+                    Traits::KeyOf(sample)) == options_.accept_robot_ids.end()) {
+        std::lock_guard lock(mailbox_mutex_);
+        ++refused_unknown_robot_count_;
+        continue;
+      }
       SampleMeta meta;
       meta.source_timestamp_ns = info.source_timestamp.to_ns();
       meta.reception_timestamp_ns = info.reception_timestamp.to_ns();
@@ -289,10 +324,17 @@ class Reader {
       meta.instance_handle = info.instance_handle;
       {
         std::lock_guard lock(mailbox_mutex_);
-        Slot& slot = mailbox_[Traits::KeyOf(sample)];
-        meta.key_sample_count = slot.meta.key_sample_count + 1;
-        slot.sample = sample;
-        slot.meta = meta;
+        auto slot = mailbox_.find(Traits::KeyOf(sample));
+        if (slot == mailbox_.end()) {
+          if (mailbox_.size() >= kMaxMailboxRobots) {
+            ++refused_mailbox_full_count_;
+            continue;
+          }
+          slot = mailbox_.emplace(Traits::KeyOf(sample), Slot{}).first;
+        }
+        meta.key_sample_count = slot->second.meta.key_sample_count + 1;
+        slot->second.sample = sample;
+        slot->second.meta = meta;
         ++received_count_;
       }
       if (options_.on_sample) options_.on_sample(sample, meta);
@@ -347,6 +389,8 @@ class Reader {
   std::unordered_map<RobotId, Slot> mailbox_;
   uint64_t received_count_ = 0;
   uint64_t refused_foreign_robot_count_ = 0;
+  uint64_t refused_unknown_robot_count_ = 0;
+  uint64_t refused_mailbox_full_count_ = 0;
 };
 
 }  // namespace convoy::dds
