@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
               << result.duplicates_dropped << " duplicates and " << result.late_dropped
               << " late samples dropped; " << result.foreign_robot_refused
               << " refused as another robot's, " << result.beyond_the_plant_refused
-              << " as ahead of the plant, " << result.rejected << " as invalid\n"
+              << " as ahead of the plant, " << result.rejected << " as invalid, "
+              << result.inbox_dropped << " dropped with the inbox full\n"
               << convoy::recorder::FormatGaps(result.gaps_per_robot) << "\n"
               << (result.summary_acknowledged
                       ? "convoy-record: the plant acknowledged the record summary"

@@ -41,6 +41,9 @@ constexpr std::int64_t kMaxPendingTicks = 256;
 // bound, one forged answer far in the future made the recorder write every tick up to it as
 // gaps (the record lost, and at 2^62 a walk that never ended).
 constexpr std::int64_t kMaxTicksAheadOfThePlant = 1024;
+// Samples waiting for the writer thread at most; beyond, a sample is dropped and counted
+// (inbox_dropped): bounds the memory a flood can take while the writer is behind.
+constexpr std::size_t kMaxInboxItems = 16384;
 // Secure runs: how long past matching every agent's torque writer the recorder waits before it
 // reports ready (see Record()).
 constexpr std::chrono::milliseconds kSecureMatchSettle{500};
@@ -134,6 +137,10 @@ struct RecorderApp::Impl {
     try {
       {
         std::lock_guard lock(inbox_mutex);
+        if (inbox.size() >= kMaxInboxItems) {
+          inbox_dropped.fetch_add(1, std::memory_order_relaxed);
+          return;
+        }
         inbox.emplace_back(sample);
       }
       inbox_cv.notify_one();
@@ -150,6 +157,11 @@ struct RecorderApp::Impl {
       // Each robot's samples from its partition only.
       for (const scenario::RobotConfig& robot : scenario.robots) {
         reader_options.robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
+      }
+    } else if constexpr (dds::TopicTraits<T>::kKeyed) {
+      // The scenario's robots only (no made-up robots' samples queued).
+      for (const scenario::RobotConfig& robot : scenario.robots) {
+        reader_options.accept_robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
       }
     }
     return std::make_unique<dds::Reader<T>>(*participant, std::move(reader_options));

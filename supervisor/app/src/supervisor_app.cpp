@@ -15,6 +15,15 @@ namespace convoy::supervisor {
 namespace {
 
 constexpr std::size_t kRecentRequests = 1024;
+// Inputs queued for the loop at most. Beyond, a sample (status, command, assignment, event) is
+// dropped and counted: statuses repeat, convoy ctl repeats its command, assignments are
+// re-sent. Liveliness and deadline changes (a few per robot) are always queued. Bounds the
+// memory a flood of samples can take while the loop is behind.
+constexpr std::size_t kMaxQueuedInputs = 4096;
+// command_rejected events at most this many a second: each answers the command's sender, but
+// a flood of bad commands must not become a flood of events (the recorder writes each one and
+// summary.json lists them). The rest are counted in the next rejection that goes out.
+constexpr int kMaxRejectionEventsPerS = 10;
 
 std::string SimTimeText(std::int64_t sim_time_ns) {
   if (sim_time_ns < 0) return "t_sim=-";
@@ -146,6 +155,9 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
           Push(AssignmentWriterLiveliness{change.writer, change.alive});
         }
       };
+  for (const scenario::RobotConfig& robot : scenario.robots) {  // no made-up robots' queued
+    assignment_reader_options.accept_robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
+  }
   assignment_reader_ = std::make_unique<dds::Reader<msg::Assignment>>(
       *participant_, std::move(assignment_reader_options));
 
@@ -178,9 +190,16 @@ double SupervisorApp::NowS() const {
 }
 
 void SupervisorApp::Push(Input input) noexcept {
+  const bool change = std::holds_alternative<LivelinessInput>(input) ||
+                      std::holds_alternative<DeadlineInput>(input) ||
+                      std::holds_alternative<AssignmentWriterLiveliness>(input);
   try {
     {
       std::lock_guard lock(queue_mutex_);
+      if (!change && queue_.size() >= kMaxQueuedInputs) {
+        ++dropped_inputs_;
+        return;
+      }
       queue_.push_back(std::move(input));
     }
     queue_cv_.notify_one();
@@ -233,18 +252,37 @@ void SupervisorApp::ResendLagging(double now_s) {
 }
 
 void SupervisorApp::PublishEvent(const SupervisorEvent& event) {
+  std::string detail = event.detail;
+  if (event.kind == domain::EventKind::kCommandRejected) {
+    const double now_s = NowS();
+    if (now_s - rejection_window_start_s_ >= 1.0) {
+      rejection_window_start_s_ = now_s;
+      rejections_in_window_ = 0;
+    }
+    if (rejections_in_window_ >= kMaxRejectionEventsPerS) {
+      ++rejections_without_event_;
+      return;
+    }
+    ++rejections_in_window_;
+    if (rejections_without_event_ > 0) {
+      detail += " (and " + std::to_string(rejections_without_event_) +
+                " more commands rejected before it without an event of their own: at most " +
+                std::to_string(kMaxRejectionEventsPerS) + " a second)";
+      rejections_without_event_ = 0;
+    }
+  }
   msg::RunEvent sample;
   sample.stamp_ns(sim_time_ns_.load());
   sample.kind(domain::ToString(event.kind));
   sample.robot_id(static_cast<std::uint32_t>(event.robot_id));
-  sample.detail(event.detail);
+  sample.detail(detail);
   if (!event_writer_->Write(sample))
     LogLine(std::string("error: Fast DDS refused the event ") + domain::ToString(event.kind));
   std::ostringstream line;
   if (event.kind == domain::EventKind::kCommandRejected) line << "error: ";
   line << domain::ToString(event.kind);
   if (event.robot_id != 0) line << " robot " << event.robot_id;
-  line << ": " << event.detail;
+  line << ": " << detail;
   if (event.kind == domain::EventKind::kRechained)
     line << " (epoch " << monitor_.plan().epoch() << ")";
   LogLine(line.str());

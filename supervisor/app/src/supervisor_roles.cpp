@@ -72,6 +72,11 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
     batch.clear();
     Step(NowS());
   }
+  if (dropped_inputs_ > 0 || rejections_without_event_ > 0) {
+    LogLine("supervisor: " + std::to_string(dropped_inputs_.load()) +
+            " samples dropped while the loop was behind (queue full), " +
+            std::to_string(rejections_without_event_) + " command rejections without an event");
+  }
   LogLine("supervisor: stopping");
   return 0;
 }

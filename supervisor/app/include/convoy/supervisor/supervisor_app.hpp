@@ -174,7 +174,12 @@ class SupervisorApp {
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
-  std::deque<Input> queue_;
+  std::deque<Input> queue_;  // bounded (kMaxQueuedInputs, supervisor_app.cpp)
+  std::atomic<std::uint64_t> dropped_inputs_ = 0;
+  // The command_rejected events' rate limit (PublishEvent).
+  double rejection_window_start_s_ = -1e9;
+  int rejections_in_window_ = 0;
+  std::uint64_t rejections_without_event_ = 0;
 
   // DDS last: the readers (whose callbacks use the queue) go first on destruction.
   std::unique_ptr<dds::Participant> participant_;
