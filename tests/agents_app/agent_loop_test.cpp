@@ -192,6 +192,22 @@ TEST(AgentLoopTest, BadPosesAreRejectedCountedAndNeverStepped) {
   EXPECT_EQ(out.torques.step_status, control::StepStatus::kOk);
 }
 
+TEST(AgentLoopTest, APoseBeyondTheRunsLastTickIsRefusedAndDoesNotMakeRealOnesStale) {
+  AgentLoopConfig config = LoopConfig(1);
+  config.max_tick = 6000;
+  AgentLoop loop(ParamsOf(1), config);
+  loop.Assign(LeaderAssignment(), 0, 0);
+  const std::int64_t now = kMs;
+  EXPECT_EQ(loop.OnPose(Pose(1, std::uint64_t{1} << 36, LeaderPoseAt(0)), now),
+            PoseVerdict::kOutOfRange);
+  EXPECT_EQ(loop.OnPose(Pose(1, 6001, LeaderPoseAt(0)), now), PoseVerdict::kOutOfRange);
+  EXPECT_EQ(loop.status().rejected.out_of_range, 2u);
+  EXPECT_EQ(loop.OnPose(Pose(1, 0, LeaderPoseAt(0)), now), PoseVerdict::kAccepted);
+  ASSERT_TRUE(loop.Poll(now).publish);
+  EXPECT_EQ(loop.status().rejected.stale, 0u);
+  EXPECT_EQ(loop.OnPose(Pose(1, 6000, LeaderPoseAt(0)), 2 * now), PoseVerdict::kAccepted);
+}
+
 TEST(AgentLoopTest, FollowerWaitsForItsLeadersPoseOfTheSameTick) {
   AgentLoop loop(ParamsOf(2), LoopConfig(2));
   AgentCore reference(ParamsOf(2));

@@ -89,7 +89,8 @@ PoseVerdict AgentLoop::Check(const PoseSample& sample) const {
   const control::Vec3& q = sample.q;
   if (std::isnan(q.x()) || std::isnan(q.y()) || std::isnan(q.z())) return PoseVerdict::kNan;
   if (std::isinf(q.x()) || std::isinf(q.y()) || std::isinf(q.z())) return PoseVerdict::kInf;
-  if (!sample.valid || std::abs(q.x()) > config_.max_abs_position_m ||
+  if (!sample.valid || sample.tick > config_.max_tick ||
+      std::abs(q.x()) > config_.max_abs_position_m ||
       std::abs(q.y()) > config_.max_abs_position_m || std::abs(q.z()) > config_.max_abs_angle_rad) {
     return PoseVerdict::kOutOfRange;
   }

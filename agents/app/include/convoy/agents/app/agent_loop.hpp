@@ -58,6 +58,7 @@
 //     assignment epoch: fresh poses do not end it; an assignment of a newer epoch clears it
 //     (the controller restarts), as does nothing else.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -75,6 +76,10 @@ struct AgentLoopConfig {
   std::int64_t leader_wait_ns = 50'000'000;
   double max_abs_position_m = 1e4;  // |x|, |y| beyond this: out of range
   double max_abs_angle_rad = 1e4;   // |theta| beyond this: out of range
+  // A pose of a tick above this is out of range: no tick of the run is (the plant's last is the
+  // scenario's step count). Without the bound, one forged pose of tick 2^40 made every real
+  // pose after it stale, and the robot stopped for the rest of the run.
+  std::uint64_t max_tick = std::numeric_limits<std::uint64_t>::max();
   // The plant steps on the wall clock (real time), not in lockstep: a follower waits at most
   // real_time_leader_wait_fraction of a step (and at most leader_wait_ns) for its leader's pose
   // of a tick, since a lost sample never comes and the plant does not wait for the answer.
@@ -114,7 +119,7 @@ enum class PoseVerdict {
   kIgnored,     // not a robot this agent listens to
   kNan,         // rejected: a NaN coordinate
   kInf,         // rejected: an infinite coordinate
-  kOutOfRange,  // rejected: beyond the limits, or valid = false
+  kOutOfRange,  // rejected: beyond the limits (max_tick included), or valid = false
   kStale,       // rejected: an older tick than one already seen for that robot
 };
 const char* ToString(PoseVerdict verdict);
