@@ -18,6 +18,7 @@ set(convoy_security_tests
   authenticated_agent_cannot_act_for_another_robot
   bad_credentials_are_refused_with_a_clear_cause
   read_only_identities_cannot_write
+  a_flood_leaves_the_convoy_converging_and_memory_bounded
 )
 foreach(name IN LISTS convoy_security_tests)
   add_test(NAME Security.${name}

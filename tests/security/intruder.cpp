@@ -8,7 +8,7 @@
 //   - and through every writer it got, forges: torques for the victim answering every pose
 //     tick it sees (and far-future ticks), an assignment with epoch 2^32-1 sending the victim
 //     away, a "remove robot" command, poses.
-// It prints one JSON object on stdout. Exit 0 when it ran (whatever it achieved), 3 when its
+// With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit 0 when it ran (whatever it achieved), 3 when its
 // participant was refused (the cause on stderr and in the JSON), 2 on bad arguments.
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -42,6 +42,9 @@ struct Options {
   double duration_s = 5.0;
   std::uint32_t victim = 2;
   std::uint32_t own_robot = 3;  // the partition of its own torques writer
+  // Instead of forging samples a robot would act on, floods every topic as fast as it can with
+  // samples no convoy process may keep: unknown robot ids, bad values, far-future ticks.
+  bool flood = false;
 };
 
 std::string JsonString(const std::string& text) {
@@ -90,6 +93,70 @@ std::unique_ptr<dds::Reader<T>> TryReader(dds::Participant& participant, std::st
     return nullptr;
   }
 }
+
+// The flood: round after round, without pausing, samples that every convoy process must refuse
+// or ignore, on every topic it can write: poses of unknown robots and of real ones with NaN
+// values or far-future ticks, torques of the victim for ticks the plant has not published and
+// with NaN, torques of unknown robots, assignments and commands for unknown robots.
+struct FloodRun {
+  const Options& options;
+  Clock::time_point end;
+
+  template <typename T>
+  static void Write(dds::Writer<T>* writer, Attempt& attempt, const T& sample) {
+    if (writer != nullptr && writer->Write(sample)) ++attempt.written;
+  }
+
+  void Run(dds::Writer<msg::WheelTorques>* victim_torques,
+           dds::Writer<msg::WheelTorques>* own_torques, dds::Writer<msg::Assignment>* assignments,
+           dds::Writer<msg::Command>* commands, dds::Writer<msg::Pose>* poses,
+           std::map<std::string, Attempt>& attempts,
+           const std::atomic<std::uint64_t>& latest_victim_tick) const {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    constexpr std::uint32_t kFirstUnknownRobot = 100000;
+    for (std::uint64_t round = 0; Clock::now() < end; ++round) {
+      // A robot id never seen before in every round: each a new instance for a keyed reader.
+      const auto unknown = static_cast<std::uint32_t>(kFirstUnknownRobot + round);
+      const std::uint64_t tick = latest_victim_tick.load();
+      msg::Pose pose;
+      pose.valid(true);
+      pose.robot_id(unknown);
+      pose.tick(tick);
+      Write(poses, attempts["pose"], pose);
+      pose.robot_id(static_cast<std::uint32_t>(1 + round % 2));  // the paper convoy's robots
+      pose.x_m(nan);
+      Write(poses, attempts["pose"], pose);
+      pose.x_m(0.0);
+      pose.tick(tick + (std::uint64_t{1} << 40));
+      Write(poses, attempts["pose"], pose);
+
+      msg::WheelTorques torques;
+      torques.robot_id(options.victim);
+      torques.role(msg::ROLE_FOLLOWER);
+      torques.tick(tick + 100000 + round);
+      Write(victim_torques, attempts["torques_victim_partition"], torques);
+      torques.tick(tick);
+      torques.tau1_nm(nan);
+      Write(victim_torques, attempts["torques_victim_partition"], torques);
+      torques.robot_id(unknown);
+      torques.tau1_nm(0.5);
+      Write(own_torques, attempts["torques_own_partition"], torques);
+
+      if (round % 64 == 0) {  // reliable topics: their writes wait for the readers' acks
+        msg::Assignment assignment;
+        assignment.robot_id(unknown);
+        assignment.epoch(static_cast<std::uint32_t>(round + 1));
+        assignment.role(msg::ROLE_OUT);
+        Write(assignments, attempts["assignment"], assignment);
+        msg::Command command;
+        command.request_id(round + 1000);
+        command.target_robot_id(unknown);
+        command.kind(msg::COMMAND_REMOVE_ROBOT);
+        Write(commands, attempts["command"], command);
+      }
+    }
+  }
+};
 
 int Run(const Options& options) {
   dds::ParticipantConfig config;
@@ -190,8 +257,15 @@ int Run(const Options& options) {
   };
 
   const auto end = Clock::now() + std::chrono::duration<double>(options.duration_s);
+  const auto flood_started = Clock::now();
+  if (options.flood) {
+    FloodRun flood{options, std::chrono::time_point_cast<Clock::duration>(end)};
+    flood.Run(victim_torques.get(), own_torques.get(), assignments.get(), commands.get(),
+              pose_out.get(), attempts, latest_victim_tick);
+  }
+  const double flood_s = std::chrono::duration<double>(Clock::now() - flood_started).count();
   std::uint64_t round = 0;
-  while (Clock::now() < end) {
+  while (!options.flood && Clock::now() < end) {
     // Answer the victim's latest pose tick (and the next ones, which an intruder that sees
     // nothing can only guess), and one far in the future.
     const std::uint64_t tick = latest_victim_tick.load();
@@ -223,7 +297,15 @@ int Run(const Options& options) {
 
   std::ostringstream json;
   json << "{\"participant\": \"created\", \"identity\": " << JsonString(options.identity)
-       << ", \"saw_victim_pose\": " << (saw_victim_pose ? "true" : "false") << ", \"received\": {";
+       << ", \"saw_victim_pose\": " << (saw_victim_pose ? "true" : "false");
+  if (options.flood) {
+    std::uint64_t written = 0;
+    for (const auto& [name, attempt] : attempts) written += attempt.written;
+    json << ", \"flood\": {\"seconds\": " << flood_s << ", \"samples\": " << written
+         << ", \"samples_per_s\": " << (flood_s > 0.0 ? static_cast<double>(written) / flood_s : 0.0)
+         << "}";
+  }
+  json << ", \"received\": {";
   // Samples and writers of others (its own writers left out).
   const auto received = [&](const char* name, auto& reader, bool last) {
     json << "\"" << name << "\": {\"samples\": " << foreign_samples[name].load()
@@ -281,6 +363,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--victim", options.victim, "the robot whose torques and assignment it forges")
       ->capture_default_str();
+  app.add_flag("--flood", options.flood,
+               "flood every topic as fast as possible with samples no convoy process may keep "
+               "(unknown robots, NaN, far-future ticks) instead of forging ones it would act on");
   app.add_option("--own-robot", options.own_robot,
                  "the robot partition of its second torques writer (an agent's own)")
       ->capture_default_str();

@@ -296,6 +296,89 @@ def test_read_only_identities_cannot_write():
         print(f"  {identity}: every writer refused ({', '.join(report['writers'])}); readers {readers}")
 
 
+def convoy_processes(launcher_pid):
+    """{name: pid} of the launch's children (plant, agents, supervisor, recorder)."""
+    found = {}
+    for task in Path(f"/proc/{launcher_pid}/task").iterdir():
+        for child in (task / "children").read_text().split():
+            try:
+                argv = Path(f"/proc/{child}/cmdline").read_bytes().split(b"\0")
+            except OSError:
+                continue  # gone meanwhile
+            name = Path(argv[0].decode()).name
+            if "--robot-id" in [a.decode() for a in argv]:
+                name += "-" + argv[argv.index(b"--robot-id") + 1].decode()
+            found[name] = int(child)
+    return found
+
+
+def rss_kb(pids):
+    out = {}
+    for name, pid in pids.items():
+        status = Path(f"/proc/{pid}/status").read_text()
+        out[name] = int(re.search(r"VmRSS:\s+(\d+) kB", status).group(1))
+    return out
+
+
+def test_a_flood_leaves_the_convoy_converging_and_memory_bounded():
+    """Plain DDS, real time: a participant floods every topic for 12 s with samples no convoy
+    process may keep (a new made-up robot id in every round, NaN poses and torques, poses and
+    torques of ticks the plant has not published, commands and assignments for made-up robots).
+    The follower still converges, the supervisor answers a bounded number of bad commands, and
+    no process's memory keeps growing: after the readers' bounds are reached (the first second),
+    RSS grows by at most 1.5 MB over the last 8 s of the flood. (Forged poses or torques of a
+    real robot with plausible values are a forgery plain DDS cannot tell from the real one:
+    that takes --secure, tested above.)"""
+    scenario = Path(tempfile.mkdtemp(prefix="convoy-sec-flood-")) / "paper-flood.pbtxt"
+    text = (SCENARIOS / SCENARIO).read_text()
+    scenario.write_text(re.sub(r"^duration_s: 60\b.*$", "duration_s: 25", text, flags=re.M))
+    out = scenario.parent / "out"
+    cmd = [BIN / "convoy", "launch", scenario, "--out", out, "--quiet", "--plant", "model",
+           "--mode", "realtime", "--domain", DOMAIN]
+    proc = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        plant_log = out / "logs" / "plant.log"
+        started = time.monotonic()
+        while "t = " not in (plant_log.read_text(errors="replace") if plant_log.exists() else ""):
+            check(proc.poll() is None, f"the launch ended before its plant ran (exit {proc.returncode})")
+            check(time.monotonic() - started < 120, "the plant did not start within 120 s")
+            time.sleep(0.05)
+        pids = convoy_processes(proc.pid)
+        check(len(pids) >= 5, f"expected plant, 2 agents, supervisor and recorder, found {pids}")
+        before = rss_kb(pids)
+        flood = subprocess.Popen([str(BIN / "convoy-intruder"), "--domain", DOMAIN, "--flood",
+                                  "--duration-s", "12"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(4)
+        early = rss_kb(pids)
+        stdout, stderr = flood.communicate(timeout=60)
+        check(flood.returncode == 0, f"convoy-intruder --flood: exit {flood.returncode}: {stderr}")
+        after = rss_kb(pids)
+        stdout_launch, stderr_launch = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    report = report_of(stdout)
+    check(proc.returncode == 0, f"launch exit {proc.returncode}: {stderr_launch}")
+    rate = report["flood"]["samples_per_s"]
+    print(f"  flood: {report['flood']['samples']} samples in {report['flood']['seconds']:.1f} s "
+          f"= {rate:.0f} samples/s")
+    for name in sorted(pids):
+        print(f"  {name:24s} RSS {before[name]:7d} kB before, {early[name]:7d} kB at 4 s, "
+              f"{after[name]:7d} kB at 12 s of the flood")
+    check(rate > 5000, f"the flood reached only {rate:.0f} samples/s")
+    for name in pids:
+        check(after[name] - early[name] <= 1536,
+              f"{name}: RSS grew {after[name] - early[name]} kB over the last 8 s of the flood")
+    summary = json.loads((out / "summary.json").read_text())
+    follower = next(r for r in summary["per_robot"] if r["id"] == 2)
+    check(follower["rms_e_d_last10s_m"] < 2e-3, f"the follower did not converge: {follower}")
+    rejections = [e for e in summary["events"] if e["kind"] == "command_rejected"]
+    check(len(rejections) <= 10 * 14, f"{len(rejections)} command_rejected events (at most 10 a second)")
+    print(f"  follower rms e_d over the last 10 s {follower['rms_e_d_last10s_m'] * 1e3:.3f} mm; "
+          f"{len(rejections)} command_rejected events; {len(summary['events'])} events in all")
+
+
 def main():
     global BIN, SCENARIOS, TOOL
     BIN, SCENARIOS, TOOL, name = Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[3]), sys.argv[4]
