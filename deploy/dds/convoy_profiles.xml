@@ -70,6 +70,10 @@
       <transport_descriptor>
         <transport_id>convoy_udpv4</transport_id>
         <type>UDPv4</type>
+        <!-- Initial peers without a port (convoy_initial_peers, written by a secured launch
+             across hosts) are announced to the well-known ports of this many participants per
+             host: the base station runs five or more (the Fast DDS default is 4). -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 

@@ -59,16 +59,26 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
                                  ? file + ": security.keystore"
                                  : "--secure";
   if (!options.keystore.empty() &&
-      (!options.hosts.empty() || !options.host.empty() || options.discovery == "server" ||
+      (options.discovery == "server" ||
        (options.discovery == "auto" &&
         scenario.dds.discovery == scenario::DdsConfig::Discovery::kServer))) {
     throw std::invalid_argument(
-        secure + ": a secured convoy cannot use a discovery server (--hosts, --host, --discovery "
-        "server or the scenario's dds.discovery SERVER), and those need one: with DDS Security "
-        "Fast DDS 2.9.1 gives the server a GUID prefix of its certificate's, not the one its "
-        "clients expect, and clients told the real one still fail to pair with its secure "
-        "endpoints (tested; docs/architecture.md, \"Security\"). Secured convoys use SIMPLE "
-        "discovery: --discovery simple (or auto) on one host");
+        secure + ": a secured convoy cannot use a discovery server (--discovery server or the "
+        "scenario's dds.discovery SERVER): with DDS Security Fast DDS 2.9.1 gives the server a "
+        "GUID prefix of its certificate's, not the one its clients expect, and clients told the "
+        "real one still fail to pair with its secure endpoints (tested; docs/architecture.md, "
+        "\"Security\"). Secured convoys use SIMPLE discovery: on one host by multicast, across "
+        "hosts (--hosts netns, --host) announced to every host's address");
+  }
+  if (!options.keystore.empty() && !options.host.empty()) {
+    for (const scenario::HostConfig& host : scenario.hosts) {
+      if (host.address.empty()) {
+        throw std::invalid_argument(
+            secure + ": a secured convoy across machines finds its participants at every "
+            "host's address (initial peers, no discovery server): expected an address for host "
+            "\"" + host.name + "\" in " + file);
+      }
+    }
   }
   if (!options.keystore.empty()) {
     // Every identity the launch needs, checked before anything starts (no half-started

@@ -1,5 +1,6 @@
 #include "convoy/launcher/launch_plan.hpp"
 
+#include <sstream>
 #include <stdexcept>
 #include <type_traits>
 
@@ -51,6 +52,15 @@ void PlanDiscoveryServer(const scenario::Scenario& scenario, LaunchPlan& plan,
   plan.dds.discovery_server = server.listen_address + ":" + std::to_string(server.port);
 }
 
+// Secured across hosts: no discovery server (Fast DDS 2.9.1 cannot secure one) but SIMPLE
+// discovery announced by unicast to every host, UDP only, through a profiles file of the launch.
+void PlanInitialPeers(const LaunchPaths& paths, const HostNetwork& network, LaunchPlan& plan) {
+  plan.initial_peers = network.peer_addresses;
+  plan.source_profiles_file = paths.profiles_file;
+  plan.dds.profiles_file = (paths.absolute_out_dir / "logs" / "dds_profiles.xml").string();
+  plan.dds.participant_profile = dds::kInitialPeersParticipantProfile;
+}
+
 }  // namespace
 
 std::vector<std::string> PlannedProcess::Argv() const {
@@ -59,6 +69,31 @@ std::vector<std::string> PlannedProcess::Argv() const {
       std::visit([](const auto& options) { return options.ToArgs(); }, command_line);
   argv.insert(argv.end(), args.begin(), args.end());
   return argv;
+}
+
+std::string InitialPeersProfiles(const std::string& source_xml,
+                                 const std::vector<std::string>& peers) {
+  const std::size_t end = source_xml.rfind("</profiles>");
+  if (end == std::string::npos) {
+    throw std::invalid_argument("the DDS profiles file has no </profiles>: cannot add " +
+                                std::string(dds::kInitialPeersParticipantProfile));
+  }
+  std::ostringstream profile;
+  profile << "    <!-- Written by convoy launch: a secured launch across hosts. -->\n"
+          << "    <participant profile_name=\"" << dds::kInitialPeersParticipantProfile << "\">\n"
+          << "      <rtps>\n        <name>convoy</name>\n        <builtin>\n"
+          << "          <discovery_config>\n"
+          << "            <discoveryProtocol>SIMPLE</discoveryProtocol>\n"
+          << "          </discovery_config>\n          <initialPeersList>\n";
+  for (const std::string& peer : peers) {
+    profile << "            <locator><udpv4><address>" << peer << "</address></udpv4></locator>\n";
+  }
+  profile << "          </initialPeersList>\n          <mutation_tries>400</mutation_tries>\n"
+          << "        </builtin>\n        <userTransports>\n"
+          << "          <transport_id>convoy_udpv4</transport_id>\n        </userTransports>\n"
+          << "        <useBuiltinTransports>false</useBuiltinTransports>\n      </rtps>\n"
+          << "    </participant>\n  ";
+  return source_xml.substr(0, end) + profile.str() + source_xml.substr(end);
 }
 
 LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOptions& options,
@@ -73,7 +108,9 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   plan.dds.profiles_file = paths.profiles_file;
   DiscoveryServerCommandLine server;
   const scenario::HostConfig* base = scenario.BaseStation();
-  if (network.mode == Mode::kNetns) {
+  if (network.mode != Mode::kOneHost && !options.keystore.empty()) {
+    PlanInitialPeers(paths, network, plan);
+  } else if (network.mode == Mode::kNetns) {
     // The launch's own server on the base station; UDP only between the namespaces.
     plan.discovery_server = true;
     plan.start_discovery_server = true;

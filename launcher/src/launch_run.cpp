@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -82,6 +84,7 @@ bool LaunchRun::Prepare(std::string* error) {
     *error = e.what();
     return false;
   }
+  if (!plan_.initial_peers.empty() && !WriteInitialPeersProfiles(error)) return false;
   fs::remove(plan_.recorder_ready_file, ec);  // from an earlier run into the same directory
   for (const PlannedProcess& process : plan_.processes) {
     if (process.executable.parent_path() != paths.bin_dir) continue;
@@ -107,6 +110,33 @@ bool LaunchRun::Prepare(std::string* error) {
   return true;
 }
 
+// A secured launch across hosts: the profiles file with the hosts as initial peers
+// (LaunchPlan::initial_peers), written before anything starts.
+bool LaunchRun::WriteInitialPeersProfiles(std::string* error) {
+  const fs::path& source = plan_.source_profiles_file;
+  const fs::path target = plan_.dds.profiles_file;
+  std::ifstream in(source, std::ios::binary);
+  std::ostringstream xml;
+  xml << in.rdbuf();
+  if (!in) {
+    *error = "cannot read the DDS profiles file " + source.string() + ": " + std::strerror(errno);
+    return false;
+  }
+  try {
+    std::ofstream out(target, std::ios::binary | std::ios::trunc);
+    out << InitialPeersProfiles(xml.str(), plan_.initial_peers);
+    out.close();
+    if (!out) {
+      *error = "cannot write " + target.string() + ": " + std::strerror(errno);
+      return false;
+    }
+  } catch (const std::invalid_argument& e) {
+    *error = source.string() + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
 // --hosts netns: the namespaces, links and addresses (after removing what dead launchers left);
 // --host NAME: the base station's address.
 bool LaunchRun::PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std::string* error) {
@@ -114,6 +144,9 @@ bool LaunchRun::PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std:
     network.mode = HostNetwork::Mode::kOneOfMany;
     network.only_host = options_.host;
     network.base_address = scenario_.BaseStation()->address;
+    for (const scenario::HostConfig& host : scenario_.hosts) {
+      if (!host.address.empty()) network.peer_addresses.push_back(host.address);
+    }
     has_plant_ = false;  // until the plan says this host runs it
     return true;
   }
@@ -131,7 +164,9 @@ bool LaunchRun::PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std:
   }
   network.mode = HostNetwork::Mode::kNetns;
   network.base_address = network_->layout().BaseStation().address;
+  network.peer_addresses.push_back(network_->layout().launcher_address);
   for (const NetnsHost& host : network_->layout().hosts) {
+    network.peer_addresses.push_back(host.address);
     network.netns_path[host.name] = NetnsNetwork::NetnsPath(host.netns);
     host_state_[host.name] = "up";
   }

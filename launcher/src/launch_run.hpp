@@ -45,6 +45,7 @@ class LaunchRun {
 
   bool Prepare(std::string* error);
   bool PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std::string* error);
+  bool WriteInitialPeersProfiles(std::string* error);
   void Start(Child& child);
   void StartParticipant();
   void Publish(domain::EventKind kind, int robot_id, const std::string& detail);

@@ -13,6 +13,7 @@ set(convoy_distributed_tests
   supervisor_dies_and_the_standby_takes_over
   robot_host_down_is_rechained_and_rejoins
   lockstep_partition_stops_waiting_and_recovers
+  secured_hosts_find_each_other_by_initial_peers
   interrupt_and_sigkill_leave_no_namespace
 )
 foreach(name IN LISTS convoy_distributed_tests)

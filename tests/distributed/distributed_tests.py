@@ -260,6 +260,46 @@ def pids_in(namespace):
     return out.split()
 
 
+def test_secured_hosts_find_each_other_by_initial_peers():
+    """`--secure` across network namespaces: no discovery server (Fast DDS 2.9.1 cannot secure
+    one) but SIMPLE discovery announced to every host's address. The paper convoy on three
+    hosts, lockstep, equals `convoy sim` to 1e-9 with a complete record; the plain run over the
+    discovery server on the same hosts is the cost's baseline."""
+    work = Path(tempfile.mkdtemp(prefix="convoy-dist-sec-"))
+    store = work / "keystore"
+    subprocess.run([str(BIN / "convoy"), "security", "init", str(store), "--robots", "2"],
+                   check=True, capture_output=True, timeout=120)
+    scenario = work / "paper-hosts.pbtxt"
+    scenario.write_text((SCENARIOS / "paper-sim.pbtxt").read_text() +
+                        'host { name: "base" base_station: true }\nhost { name: "r1" robot: 1 }\n'
+                        'host { name: "r2" robot: 2 }\n')
+    sim_out = work / "sim"
+    subprocess.run([str(BIN / "convoy"), "sim", str(SCENARIOS / "paper-sim.pbtxt"), "--out", str(sim_out),
+                    "--plant", "model", "--quiet", "--no-csv"], check=True, capture_output=True, timeout=300)
+    simulated = json.loads((sim_out / "summary.json").read_text())
+    rates = {}
+    for name, extra in (("plain", []), ("secured", ["--secure", str(store)])):
+        _, s, out = launch(scenario, "--plant", "model", "--mode", "lockstep", *extra)
+        plant = (out / "logs" / "plant.log").read_text()
+        stats = next(l for l in plant.splitlines() if "ticks_per_s" in l)
+        rates[name] = stats
+        check(s["recording"] and s["recording"]["total_gaps"] == 0, f"{name}: record {s['recording']}")
+        check(not events(s, "deadline_miss"), f"{name}: deadline misses {events(s, 'deadline_miss')}")
+        for got, want in zip(s["per_robot"], simulated["per_robot"]):
+            for key, value in want.items():
+                if isinstance(value, float):
+                    rel = abs(got[key] - value) / max(abs(value), 1e-300)
+                    check(rel <= 1e-9, f"{name}: robot {want['id']} {key}: {got[key]!r} vs sim {value!r}")
+        if name == "secured":
+            profiles = (out / "logs" / "dds_profiles.xml").read_text()
+            check("convoy_initial_peers" in profiles, "no initial-peers profile in the run's profiles file")
+            check(not any("discovery" in p.name for p in (out / "logs").glob("*.log")),
+                  "a secured launch started a discovery server")
+    for name, stats in rates.items():
+        figures = " ".join(f for f in stats.split("; ") if f.startswith(("ticks_per_s", "round_trip")))
+        print(f"  {name}: {figures}")
+
+
 def test_interrupt_and_sigkill_leave_no_namespace():
     # Ctrl-C (SIGINT): the launcher stops everything and removes its network.
     proc, _ = start_launch(TEST_SCENARIOS / "d5-supervisor-stall.pbtxt")

@@ -15,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "convoy/dds/topics.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::launcher {
@@ -362,6 +363,47 @@ TEST(LaunchPlan, NetnsPlacesEveryProcessInItsHostsNamespaceOnUdpOnly) {
     EXPECT_EQ(process.host, host) << process.name;
     EXPECT_EQ(process.netns_path, "/run/netns/convoy-1-" + host) << process.name;
   }
+}
+
+// Secured across hosts: no discovery server (Fast DDS 2.9.1 cannot secure one); every child
+// gets the launch's copy of the profiles with the hosts as initial peers.
+TEST(LaunchPlan, SecuredNetnsAnnouncesToEveryHostWithoutADiscoveryServer) {
+  const scenario::Scenario scenario = Load("distributed-10.pbtxt");
+  HostNetwork network;
+  network.mode = HostNetwork::Mode::kNetns;
+  network.base_address = "10.213.17.1";
+  network.peer_addresses = {"10.213.17.254", "10.213.17.1", "10.213.17.2"};
+  for (const scenario::HostConfig& host : scenario.hosts) {
+    network.netns_path[host.name] = "/run/netns/convoy-1-" + host.name;
+  }
+  LaunchOptions options;
+  options.keystore = "/keys/lab";
+  const LaunchPlan plan =
+      MakeLaunchPlan(scenario, options, Paths("distributed-10.pbtxt"), kDomain, network);
+  ASSERT_EQ(plan.processes.size(), 13u) << "supervisor, recorder, 10 agents, plant: no server";
+  EXPECT_FALSE(plan.discovery_server);
+  EXPECT_EQ(plan.initial_peers, network.peer_addresses);
+  EXPECT_EQ(plan.source_profiles_file, "/opt/convoy/dds/convoy_profiles.xml");
+  dds::DdsOptions expected = Dds(dds::kInitialPeersParticipantProfile);
+  expected.profiles_file = "/work/out/run/logs/dds_profiles.xml";
+  expected.keystore = "/keys/lab";
+  ExpectEveryChildDds(plan, expected);
+}
+
+TEST(LaunchPlan, TheInitialPeersProfileIsAddedToTheProfiles) {
+  const std::string source = "<dds>\n  <profiles>\n    <participant profile_name=\"a\"/>\n"
+                             "  </profiles>\n</dds>\n";
+  const std::string xml = InitialPeersProfiles(source, {"10.0.0.1", "10.0.0.2"});
+  EXPECT_EQ(xml.rfind(source.substr(0, source.find("  </profiles>")), 0), 0u) << xml;
+  const std::size_t profile = xml.find("<participant profile_name=\"convoy_initial_peers\">");
+  ASSERT_NE(profile, std::string::npos) << xml;
+  EXPECT_LT(profile, xml.find("</profiles>")) << xml;
+  EXPECT_NE(xml.find("<locator><udpv4><address>10.0.0.1</address></udpv4></locator>"),
+            std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("<address>10.0.0.2</address>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<useBuiltinTransports>false</useBuiltinTransports>"), std::string::npos);
+  EXPECT_THROW(InitialPeersProfiles("<dds/>", {"10.0.0.1"}), std::invalid_argument);
 }
 
 // --host NAME: only that host's processes; a robot host connects to the base station's server,

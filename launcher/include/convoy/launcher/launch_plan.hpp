@@ -61,6 +61,9 @@ struct HostNetwork {
   // kNetns, kOneOfMany: the base station's address, where the discovery server listens.
   std::string base_address;
   std::map<std::string, std::string> netns_path;  // kNetns: host name -> /run/netns/...
+  // kNetns, kOneOfMany: every host's address (kNetns: and the launcher's), the initial peers of
+  // a secured launch.
+  std::vector<std::string> peer_addresses;
   std::string only_host;                          // kOneOfMany
 };
 
@@ -100,15 +103,28 @@ struct LaunchPlan {
   double run_timeout_s = 0.0;  // wall clock, from the first start to the plant's end
   std::filesystem::path logs_dir;
   std::vector<PlannedProcess> processes;  // in start order
+  // Secured across hosts: SIMPLE discovery announced by unicast to these addresses, through the
+  // profile kInitialPeersParticipantProfile of dds.profiles_file, a copy of the shipped profiles
+  // that the launch writes (InitialPeersProfiles) before it starts anything. Empty otherwise.
+  std::vector<std::string> initial_peers;
+  std::filesystem::path source_profiles_file;  // what that copy is made from
 };
+
+// The profiles XML `source_xml` with the participant profile kInitialPeersParticipantProfile
+// added: SIMPLE discovery, announced to `peers` (IPv4 addresses; every participant id's
+// well-known port up to the UDP transport's maxInitialPeersRange), UDPv4 only. Throws
+// std::invalid_argument if the source has no </profiles> to add it before.
+std::string InitialPeersProfiles(const std::string& source_xml,
+                                 const std::vector<std::string>& peers);
 
 // The plan of `convoy launch` for a loaded scenario and validated options, on `domain_id` (the
 // launcher claims it host-wide first). Throws std::invalid_argument for a scenario given as a
 // struct whose dds.discovery_server is not "host:port" (LoadScenario never makes one).
 //
-// Hosts (`network`): kNetns always uses a discovery server of the launch's own on the base
-// station's address, port 11811, and the UDP-only client profile (shared memory would cross
-// the namespaces); kOneOfMany uses the scenario's dds.discovery_server, else one at the base
+// Hosts (`network`): secured (options.keystore), kNetns and kOneOfMany use no discovery
+// server but initial peers (LaunchPlan::initial_peers). Plain, kNetns uses a discovery server of
+// the launch's own on the base station's address, port 11811, and the UDP-only client profile
+// (shared memory would cross the namespaces); kOneOfMany uses the scenario's dds.discovery_server, else one at the base
 // station's address (port 11811) that the base station's launch starts, and starts only
 // network.only_host's processes. Throws std::invalid_argument if kOneOfMany has no address to
 // find the server at.

@@ -36,6 +36,11 @@ inline constexpr char kDiscoveryClientParticipantProfile[] = "convoy_discovery_c
 // The same, UDPv4 only.
 inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
     "convoy_discovery_client_udp_only";
+// SIMPLE discovery announced by unicast to a list of hosts, UDPv4 only: secured launches across
+// hosts (no discovery server: Fast DDS 2.9.1 cannot secure one). Not in the shipped profiles
+// file: `convoy launch` writes it, with the hosts' addresses, into a copy of that file
+// (launcher::InitialPeersProfiles).
+inline constexpr char kInitialPeersParticipantProfile[] = "convoy_initial_peers";
 
 // ---- Endpoint profiles ----
 // Pose and wheel torques: best effort, volatile, keep-last 1 per robot.
