@@ -239,7 +239,10 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     CorrectAppliedTorque();
     BridgeGap();
 
-    const double t_s = static_cast<double>(own_.stamp_ns - time_origin_ns_) * 1e-9;
+    // In doubles: a forged stamp or time origin (INT64_MIN) must not overflow. Exact for sim
+    // times below 2^53 ns (104 days), so the same bits as the integer difference.
+    const double t_s =
+        (static_cast<double>(own_.stamp_ns) - static_cast<double>(time_origin_ns_)) * 1e-9;
     if (status_.mode != domain::AgentMode::kSafeStop) {
       step = core_.Step(t_s, own_.q, leader_q, config_.step_s);
       if (step.control.status == control::StepStatus::kOk &&

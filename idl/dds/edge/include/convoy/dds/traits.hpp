@@ -1,9 +1,10 @@
 #pragma once
-// Per message type: the generated TopicDataType, its topic and its QoS profiles, and how to
-// read its key. Writer<T> and Reader<T> use these defaults unless told otherwise.
+// Per message type: the generated TopicDataType (made safe, checked_type.hpp), its topic and its
+// QoS profiles, and how to read its key. Writer<T> and Reader<T> use these defaults unless told otherwise.
 #include <cstdint>
 #include <string>
 
+#include "convoy/dds/checked_type.hpp"
 #include "convoy/dds/topics.hpp"
 #include "convoy/msg/convoyPubSubTypes.h"
 
@@ -22,7 +23,7 @@ struct TopicTraits;  // specialised below for every convoy message type
 
 template <>
 struct TopicTraits<msg::Pose> {
-  using PubSubType = msg::PosePubSubType;
+  using PubSubType = CheckedPubSubType<msg::PosePubSubType>;
   static constexpr const char* kTopic = kPoseTopic;
   static constexpr const char* kWriterProfile = kControlWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
@@ -33,7 +34,7 @@ struct TopicTraits<msg::Pose> {
 
 template <>
 struct TopicTraits<msg::WheelTorques> {
-  using PubSubType = msg::WheelTorquesPubSubType;
+  using PubSubType = CheckedPubSubType<msg::WheelTorquesPubSubType>;
   static constexpr const char* kTopic = kTorquesTopic;
   static constexpr const char* kWriterProfile = kControlWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
@@ -44,7 +45,7 @@ struct TopicTraits<msg::WheelTorques> {
 
 template <>
 struct TopicTraits<msg::Assignment> {
-  using PubSubType = msg::AssignmentPubSubType;
+  using PubSubType = CheckedPubSubType<msg::AssignmentPubSubType>;
   static constexpr const char* kTopic = kAssignmentTopic;
   static constexpr const char* kWriterProfile = kAssignmentWriterProfile;
   static constexpr const char* kReaderProfile = kAssignmentReaderProfile;
@@ -55,7 +56,7 @@ struct TopicTraits<msg::Assignment> {
 
 template <>
 struct TopicTraits<msg::AgentStatus> {
-  using PubSubType = msg::AgentStatusPubSubType;
+  using PubSubType = CheckedPubSubType<msg::AgentStatusPubSubType>;
   static constexpr const char* kTopic = kStatusTopic;
   static constexpr const char* kWriterProfile = kStatusWriterProfile;
   static constexpr const char* kReaderProfile = kStatusReaderProfile;
@@ -67,7 +68,7 @@ struct TopicTraits<msg::AgentStatus> {
 // Command is not keyed on the wire; the mailbox files it under its target robot.
 template <>
 struct TopicTraits<msg::Command> {
-  using PubSubType = msg::CommandPubSubType;
+  using PubSubType = CheckedPubSubType<msg::CommandPubSubType>;
   static constexpr const char* kTopic = kCommandTopic;
   static constexpr const char* kWriterProfile = kCommandWriterProfile;
   static constexpr const char* kReaderProfile = kCommandReaderProfile;
@@ -78,7 +79,7 @@ struct TopicTraits<msg::Command> {
 
 template <>
 struct TopicTraits<msg::RunEvent> {
-  using PubSubType = msg::RunEventPubSubType;
+  using PubSubType = CheckedPubSubType<msg::RunEventPubSubType>;
   static constexpr const char* kTopic = kEventTopic;
   static constexpr const char* kWriterProfile = kEventWriterProfile;
   static constexpr const char* kReaderProfile = kEventReaderProfile;
@@ -90,7 +91,7 @@ struct TopicTraits<msg::RunEvent> {
 // Plant progress: best effort, latest only (the control profiles; not keyed, mailbox key 0).
 template <>
 struct TopicTraits<msg::PlantStatus> {
-  using PubSubType = msg::PlantStatusPubSubType;
+  using PubSubType = CheckedPubSubType<msg::PlantStatusPubSubType>;
   static constexpr const char* kTopic = kPlantStatusTopic;
   static constexpr const char* kWriterProfile = kControlWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
@@ -103,7 +104,7 @@ struct TopicTraits<msg::PlantStatus> {
 // 1 overall), shared ownership.
 template <>
 struct TopicTraits<msg::RecordSummary> {
-  using PubSubType = msg::RecordSummaryPubSubType;
+  using PubSubType = CheckedPubSubType<msg::RecordSummaryPubSubType>;
   static constexpr const char* kTopic = kRecordSummaryTopic;
   static constexpr const char* kWriterProfile = kRecordSummaryWriterProfile;
   static constexpr const char* kReaderProfile = kRecordSummaryReaderProfile;
