@@ -1,6 +1,7 @@
 // A malformed sample from another participant (a boolean byte of 2, which fastcdr refuses with
-// an exception that fastddsgen's deserialize does not catch) is dropped by a convoy reader, and
-// the process goes on to take the next good sample. Before dds::CheckedPubSubType, the
+// an exception that fastddsgen's deserialize does not catch; a truncated one, which Fast DDS
+// 2.9.1 would hand over half read) is dropped and counted by a convoy reader, and the process
+// goes on to take the next good sample. Before dds::CheckedPubSubType, the
 // exception left Fast DDS's take_next_sample() and terminated the reading process.
 #include <gtest/gtest.h>
 
@@ -94,7 +95,19 @@ TEST(DdsMalformed, ASampleFastcdrCannotReadIsDroppedAndTheReaderGoesOn) {
     ASSERT_TRUE(forger->write(&bad));
     std::this_thread::sleep_for(5ms);
   }
+  // And truncated after its tick: Fast DDS 2.9.1 would hand it over half read.
+  RawPoseType::Bytes truncated = bad;
+  truncated.payload.resize(4 + 16);
+  truncated.payload[4 + 8] = 9;  // tick 9
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(forger->write(&truncated));
+    std::this_thread::sleep_for(5ms);
+  }
+  // Best effort, keep-last 1: a sample may be overwritten before it is taken.
+  EXPECT_TRUE(WaitUntil([&] { return reader.RefusedMalformedCount() >= 10; }, 5s))
+      << reader.RefusedMalformedCount() << " of 40 refused";
   EXPECT_FALSE(reader.Latest(robot)) << "a malformed sample reached the mailbox";
+  EXPECT_EQ(reader.ReceivedCount(), 0u);
   // Still alive and reading: the next good sample arrives.
   msg::Pose next = testing::MakePose(robot, 8);
   EXPECT_TRUE(WaitUntil(

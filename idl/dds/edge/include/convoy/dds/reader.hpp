@@ -194,6 +194,11 @@ class Reader {
     std::lock_guard lock(mailbox_mutex_);
     return refused_foreign_robot_count_;
   }
+  // Samples that could not be deserialized (malformed or truncated): never delivered.
+  uint64_t RefusedMalformedCount() const {
+    std::lock_guard lock(mailbox_mutex_);
+    return refused_malformed_count_;
+  }
   // Samples of robots not in Options::accept_robot_ids.
   uint64_t RefusedUnknownRobotCount() const {
     std::lock_guard lock(mailbox_mutex_);
@@ -293,9 +298,18 @@ class Reader {
   }
 
   void TakeAvailable(eprosima::fastdds::dds::DataReader& reader, std::optional<RobotId> robot) {
-    T sample;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (reader.take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
+    while (true) {
+      // A fresh sample each time: a half-read one must not keep the previous sample's fields.
+      T sample;
+      eprosima::fastdds::dds::SampleInfo info;
+      detail::deserialize_refused = false;
+      const ReturnCode taken = reader.take_next_sample(&sample, &info);
+      if (detail::deserialize_refused) {  // malformed (checked_type.hpp): taken, never delivered
+        std::lock_guard lock(mailbox_mutex_);
+        ++refused_malformed_count_;
+        continue;
+      }
+      if (taken != ReturnCode::RETCODE_OK) break;
       if (!info.valid_data) continue;  // instance state change only (disposed, no writers)
       if constexpr (Traits::kRobotPartitioned) {
         // A robot's DataReader takes only its robot's samples; the all-robots one checks the
@@ -390,6 +404,7 @@ class Reader {
   uint64_t received_count_ = 0;
   uint64_t refused_foreign_robot_count_ = 0;
   uint64_t refused_unknown_robot_count_ = 0;
+  uint64_t refused_malformed_count_ = 0;
   uint64_t refused_mailbox_full_count_ = 0;
 };
 
