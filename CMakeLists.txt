@@ -28,6 +28,19 @@ if(CONVOY_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The libFuzzer tree (clang only) that tests/fuzz/run_fuzz.sh configures in BUILD/fuzz: every
+# library gets coverage instrumentation and ASan + UBSan (UB aborts), and tests/fuzz defines the
+# fuzz executables instead of its ctest entries. Not for the main (GCC) build.
+option(CONVOY_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(CONVOY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CONVOY_FUZZ needs clang++ (libFuzzer), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
 find_package(fastcdr REQUIRED)

@@ -9,3 +9,4 @@ foreach(area layout purity control physics domain scenario record dds supervisor
              bench)
   add_subdirectory(${area})
 endforeach()
+add_subdirectory(fuzz)  # libFuzzer targets (label fuzz), built with clang by run_fuzz.sh
