@@ -54,16 +54,17 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
     }
   }
   // Where the keystore came from, for the errors: --secure, or the scenario's security block.
-  const std::string secure = !scenario.security.keystore.empty() &&
-                                     options.keystore == scenario.security.keystore
-                                 ? file + ": security.keystore"
-                                 : "--secure";
+  const std::string secure =
+      !scenario.security.keystore.empty() && options.keystore == scenario.security.keystore
+          ? file + ": security.keystore"
+          : "--secure";
   if (!options.keystore.empty() &&
       (options.discovery == "server" ||
        (options.discovery == "auto" &&
         scenario.dds.discovery == scenario::DdsConfig::Discovery::kServer))) {
     throw std::invalid_argument(
-        secure + ": a secured convoy cannot use a discovery server (--discovery server or the "
+        secure +
+        ": a secured convoy cannot use a discovery server (--discovery server or the "
         "scenario's dds.discovery SERVER): with DDS Security Fast DDS 2.9.1 gives the server a "
         "GUID prefix of its certificate's, not the one its clients expect, and clients told the "
         "real one still fail to pair with its secure endpoints (tested; docs/architecture.md, "
@@ -74,9 +75,11 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
     for (const scenario::HostConfig& host : scenario.hosts) {
       if (host.address.empty()) {
         throw std::invalid_argument(
-            secure + ": a secured convoy across machines finds its participants at every "
+            secure +
+            ": a secured convoy across machines finds its participants at every "
             "host's address (initial peers, no discovery server): expected an address for host "
-            "\"" + host.name + "\" in " + file);
+            "\"" +
+            host.name + "\" in " + file);
       }
     }
   }

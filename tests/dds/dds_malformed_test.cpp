@@ -83,7 +83,8 @@ TEST(DdsMalformed, ASampleFastcdrCannotReadIsDroppedAndTheReaderGoesOn) {
   ASSERT_NE(raw, nullptr);
   fdds::TypeSupport raw_type(new RawPoseType());
   ASSERT_EQ(raw_type.register_type(raw), ReturnCode::RETCODE_OK);
-  fdds::Topic* topic = raw->create_topic(kPoseTopic, raw_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* topic =
+      raw->create_topic(kPoseTopic, raw_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   fdds::Publisher* publisher = raw->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;

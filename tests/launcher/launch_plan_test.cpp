@@ -391,8 +391,9 @@ TEST(LaunchPlan, SecuredNetnsAnnouncesToEveryHostWithoutADiscoveryServer) {
 }
 
 TEST(LaunchPlan, TheInitialPeersProfileIsAddedToTheProfiles) {
-  const std::string source = "<dds>\n  <profiles>\n    <participant profile_name=\"a\"/>\n"
-                             "  </profiles>\n</dds>\n";
+  const std::string source =
+      "<dds>\n  <profiles>\n    <participant profile_name=\"a\"/>\n"
+      "  </profiles>\n</dds>\n";
   const std::string xml = InitialPeersProfiles(source, {"10.0.0.1", "10.0.0.2"});
   EXPECT_EQ(xml.rfind(source.substr(0, source.find("  </profiles>")), 0), 0u) << xml;
   const std::size_t profile = xml.find("<participant profile_name=\"convoy_initial_peers\">");

@@ -53,8 +53,8 @@ TEST(RecordHostile, AnswersToTicksThePlantHasNotPublishedAreRefused) {
   const scenario::Scenario scenario =
       scenario::LoadScenario(fs::path(CONVOY_SCENARIO_DIR) / "paper-sim.pbtxt");
   const auto run_ticks = static_cast<std::uint64_t>(scenario.StepCount());
-  const fs::path dir = fs::temp_directory_path() / ("convoy_record_hostile_" +
-                                                    std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("convoy_record_hostile_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
 

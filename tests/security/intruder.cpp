@@ -8,8 +8,9 @@
 //   - and through every writer it got, forges: torques for the victim answering every pose
 //     tick it sees (and far-future ticks), an assignment with epoch 2^32-1 sending the victim
 //     away, a "remove robot" command, poses.
-// With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit 0 when it ran (whatever it achieved), 3 when its
-// participant was refused (the cause on stderr and in the JSON), 2 on bad arguments.
+// With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit 0 when it
+// ran (whatever it achieved), 3 when its participant was refused (the cause on stderr and in the
+// JSON), 2 on bad arguments.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
@@ -302,8 +303,8 @@ int Run(const Options& options) {
     std::uint64_t written = 0;
     for (const auto& [name, attempt] : attempts) written += attempt.written;
     json << ", \"flood\": {\"seconds\": " << flood_s << ", \"samples\": " << written
-         << ", \"samples_per_s\": " << (flood_s > 0.0 ? static_cast<double>(written) / flood_s : 0.0)
-         << "}";
+         << ", \"samples_per_s\": "
+         << (flood_s > 0.0 ? static_cast<double>(written) / flood_s : 0.0) << "}";
   }
   json << ", \"received\": {";
   // Samples and writers of others (its own writers left out).

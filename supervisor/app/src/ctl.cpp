@@ -151,10 +151,10 @@ std::uint64_t NewRequestId() {
 // What the supervisor assigned is not yet what the robots do: each robot's own status says
 // which epoch is in force. Waits until every assigned robot reports its new epoch (or one
 // after it that the supervisor assigned too), or after `listen` until only silent robots are
-// left, at most `timeout`, and prints one line per robot. A robot that reports another epoch did not apply it (exit 1): on plain DDS that
-// is how an assignment forged by another participant shows. A robot that reports nothing
-// (its agent not running) cannot confirm, which is said but is no failure: removing a dead
-// robot is what the command is for.
+// left, at most `timeout`, and prints one line per robot. A robot that reports another epoch did
+// not apply it (exit 1): on plain DDS that is how an assignment forged by another participant
+// shows. A robot that reports nothing (its agent not running) cannot confirm, which is said but is
+// no failure: removing a dead robot is what the command is for.
 int ConfirmApplied(const std::vector<msg::Assignment>& assigned,
                    dds::Reader<msg::Assignment>& assignments,
                    dds::Reader<msg::AgentStatus>& statuses, Clock::duration listen,
@@ -166,7 +166,8 @@ int ConfirmApplied(const std::vector<msg::Assignment>& assigned,
     reported = status->assignment_epoch();
     if (reported == assignment.epoch()) return Outcome::kApplied;
     const std::optional<msg::Assignment> later = assignments.Latest(assignment.robot_id());
-    const bool assigned_later = reported > assignment.epoch() && later && later->epoch() == reported;
+    const bool assigned_later =
+        reported > assignment.epoch() && later && later->epoch() == reported;
     return assigned_later ? Outcome::kApplied : Outcome::kOther;
   };
   auto done = [&](bool silent_is_done) {
@@ -192,8 +193,7 @@ int ConfirmApplied(const std::vector<msg::Assignment>& assigned,
           << assignment.epoch() << "\n";
     } else {
       ++not_applied;
-      out << "NOT applied: its status reports epoch " << reported << ", not "
-          << assignment.epoch();
+      out << "NOT applied: its status reports epoch " << reported << ", not " << assignment.epoch();
       if (reported > assignment.epoch()) {
         out << " (an assignment the supervisor did not issue is in force: on plain DDS any "
                "participant can write one; a --secure convoy refuses it)";

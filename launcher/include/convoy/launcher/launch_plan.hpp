@@ -64,7 +64,7 @@ struct HostNetwork {
   // kNetns, kOneOfMany: every host's address (kNetns: and the launcher's), the initial peers of
   // a secured launch.
   std::vector<std::string> peer_addresses;
-  std::string only_host;                          // kOneOfMany
+  std::string only_host;  // kOneOfMany
 };
 
 struct PlannedProcess {
@@ -124,10 +124,10 @@ std::string InitialPeersProfiles(const std::string& source_xml,
 // Hosts (`network`): secured (options.keystore), kNetns and kOneOfMany use no discovery
 // server but initial peers (LaunchPlan::initial_peers). Plain, kNetns uses a discovery server of
 // the launch's own on the base station's address, port 11811, and the UDP-only client profile
-// (shared memory would cross the namespaces); kOneOfMany uses the scenario's dds.discovery_server, else one at the base
-// station's address (port 11811) that the base station's launch starts, and starts only
-// network.only_host's processes. Throws std::invalid_argument if kOneOfMany has no address to
-// find the server at.
+// (shared memory would cross the namespaces); kOneOfMany uses the scenario's dds.discovery_server,
+// else one at the base station's address (port 11811) that the base station's launch starts, and
+// starts only network.only_host's processes. Throws std::invalid_argument if kOneOfMany has no
+// address to find the server at.
 LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOptions& options,
                           const LaunchPaths& paths, std::uint32_t domain_id,
                           const HostNetwork& network = {});

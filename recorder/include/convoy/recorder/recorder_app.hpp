@@ -63,7 +63,7 @@ struct RecorderResult {
   std::int64_t duplicates_dropped = 0;  // torques of a tick already held (re-sent)
   std::int64_t late_dropped = 0;        // samples of a tick already written
   std::int64_t inbox_dropped = 0;  // samples a callback could not queue (inbox full, or no memory)
-  std::int64_t rejected = 0;  // samples that failed validation (non-finite, unknown kind/role)
+  std::int64_t rejected = 0;       // samples that failed validation (non-finite, unknown kind/role)
   // Torques of a tick beyond the run, or more than 1024 ticks ahead of the plant's progress:
   // no agent answers a pose the plant has not published (a forged or corrupt sample).
   std::int64_t beyond_the_plant_refused = 0;

@@ -1,6 +1,7 @@
 #pragma once
 // Per message type: the generated TopicDataType (made safe, checked_type.hpp), its topic and its
-// QoS profiles, and how to read its key. Writer<T> and Reader<T> use these defaults unless told otherwise.
+// QoS profiles, and how to read its key. Writer<T> and Reader<T> use these defaults unless told
+// otherwise.
 #include <cstdint>
 #include <string>
 
