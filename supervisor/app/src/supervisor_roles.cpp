@@ -12,6 +12,9 @@
 namespace convoy::supervisor {
 namespace {
 
+// After a takeover, the period of the assignments' repeats (see republish_at_s_).
+constexpr double kTakeoverRepublishPeriodS = 0.1;
+
 const char* ModeName(SupervisorApp::Mode mode) {
   switch (mode) {
     case SupervisorApp::Mode::kRecovering:
@@ -108,8 +111,10 @@ void SupervisorApp::Step(double now_s) {
       Apply(monitor_.Tick(now_s));
       if (republish_at_s_ && now_s >= *republish_at_s_) {
         // A reader whose lease of the old owner ran out after our takeover samples arrived
-        // dropped them (exclusive ownership): the same assignments once more.
-        republish_at_s_.reset();
+        // dropped them (exclusive ownership): the same assignments again, until every reader's
+        // lease of the old owner must have run out.
+        republish_at_s_ = now_s + kTakeoverRepublishPeriodS;
+        if (*republish_at_s_ > republish_until_s_) republish_at_s_.reset();
         for (int robot_id : monitor_.plan().robot_ids()) PublishAssignment(robot_id);
       }
       ResendLagging(now_s);
@@ -153,7 +158,8 @@ void SupervisorApp::TakeOver(double now_s, const std::string& why, bool takeover
   if (outcome.publish.empty()) outcome.publish = monitor_.plan().robot_ids();  // nothing known
   mode_ = Mode::kActive;
   mode_since_s_ = now_s;
-  republish_at_s_ = now_s + dds::kAssignmentLivelinessLeaseMs * 1e-3;
+  republish_at_s_ = now_s + kTakeoverRepublishPeriodS;
+  republish_until_s_ = now_s + dds::kAssignmentLivelinessLeaseMs * 1e-3 + kTakeoverRepublishPeriodS;
   std::ostringstream detail;
   detail << why << "; " << known.size() << " robots known (" << from_assignments
          << " from assignments, the rest from their status); formation published at epoch="

@@ -170,7 +170,11 @@ class SupervisorApp {
   std::map<int, double> last_status_s_;      // per robot: when its last status arrived
   std::optional<Handle_t> followed_writer_;  // the active supervisor's assignment writer
   bool followed_writer_lost_ = false;
-  std::optional<double> republish_at_s_;  // after a takeover: once more, a lease later
+  // After a takeover the same assignments again every kTakeoverRepublishPeriodS until a lease
+  // (and one period) has passed: a reader whose own lease of the old owner runs out after our
+  // samples arrived dropped them (exclusive ownership) and takes the next repeat.
+  std::optional<double> republish_at_s_;
+  double republish_until_s_ = 0.0;
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
