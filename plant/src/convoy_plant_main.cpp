@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
       "a missing robot counts as a deadline miss and its last torque is held (a RunEvent\n"
       "'deadline_miss' marks the first miss of each streak). Tick 0 waits up to\n"
       "--startup-timeout-s for every robot instead (discovery, agents starting): if one never\n"
-      "answers, convoy-plant exits 1 naming it.\n"
+      "answers, convoy-plant exits 1 naming it. Ticks 1..10 (the warm-up) wait at least 2 s.\n"
       "Real time: a tick every step_s of wall clock (an absolute schedule), with the latest\n"
       "torques of each robot (zero-order hold); torques older than tick k-1 count as a deadline\n"
       "miss. A robot whose latest torques arrived more than plant.torque_timeout_ms ago (default\n"

@@ -22,6 +22,10 @@ void LockstepScheduler::Config::Validate() const {
   if (retry <= Clock::duration::zero()) {
     throw std::invalid_argument("lockstep: expected a retry period > 0, got " + Ms(retry));
   }
+  if (warmup_ticks > 0 && warmup_deadline <= Clock::duration::zero()) {
+    throw std::invalid_argument("lockstep: expected a warm-up deadline > 0, got " +
+                                Ms(warmup_deadline));
+  }
   if (startup_timeout <= Clock::duration::zero()) {
     throw std::invalid_argument("lockstep: expected a startup timeout > 0, got " +
                                 Ms(startup_timeout));
@@ -29,10 +33,7 @@ void LockstepScheduler::Config::Validate() const {
 }
 
 LockstepScheduler::LockstepScheduler(Config config)
-    : config_(config),
-      out_(config.robots, 0),
-      answered_(config.robots, 0),
-      misses_(config.robots) {
+    : config_(config), out_(config.robots, 0), answered_(config.robots, 0), misses_(config.robots) {
   config_.Validate();
 }
 
@@ -42,7 +43,11 @@ void LockstepScheduler::BeginTick(std::uint64_t tick, Clock::time_point now) {
   tick_ = tick;
   std::fill(answered_.begin(), answered_.end(), 0);
   misses_.BeginTick();
-  deadline_at_ = now + (tick == 0 ? config_.startup_timeout : config_.deadline);
+  const Clock::duration deadline = tick == 0 ? config_.startup_timeout
+                                   : tick <= config_.warmup_ticks
+                                       ? std::max(config_.deadline, config_.warmup_deadline)
+                                       : config_.deadline;
+  deadline_at_ = now + deadline;
   next_retry_at_ = now + config_.retry;
 }
 

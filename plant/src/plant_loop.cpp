@@ -22,6 +22,10 @@ using domain::EventKind;
 // stop merely because the plant waits for a slow robot: lockstep_deadline_ms may be longer than
 // that, and a single slow agent then put the whole convoy into safe stop.
 constexpr auto kPoseKeepAlive = std::chrono::milliseconds(100);
+// Lockstep's warm-up after tick 0 (LockstepScheduler::Config): the first ticks wait up to 2 s
+// for a robot; a dead one is declared out by the supervisor within about a second.
+constexpr std::uint64_t kLockstepWarmupTicks = 10;
+constexpr int kLockstepWarmupDeadlineS = 2;
 
 double Percentile(std::vector<double> values, double fraction) {
   if (values.empty()) return 0.0;
@@ -54,8 +58,12 @@ LockstepScheduler::Config SchedulerConfig(const PlantAppConfig& config) {
     return std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double, std::milli>(ms));
   };
-  return {config.scenario.robots.size(), duration(config.scenario.plant.lockstep_deadline_ms),
-          duration(config.retry_ms), duration(1e3 * config.startup_timeout_s)};
+  LockstepScheduler::Config scheduler{
+      config.scenario.robots.size(), duration(config.scenario.plant.lockstep_deadline_ms),
+      duration(config.retry_ms), duration(1e3 * config.startup_timeout_s)};
+  scheduler.warmup_ticks = kLockstepWarmupTicks;
+  scheduler.warmup_deadline = std::chrono::seconds(kLockstepWarmupDeadlineS);
+  return scheduler;
 }
 
 void PlantApp::Impl::Account(std::size_t i, double t_s, const domain::TorqueAnswer& answer) {

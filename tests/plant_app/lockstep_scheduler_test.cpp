@@ -105,6 +105,34 @@ TEST(LockstepScheduler, RetriesThenCountsADeadlineMissAndAStreak) {
   EXPECT_EQ(s.total_deadline_misses(), 3u);
 }
 
+TEST(LockstepScheduler, WarmUpTicksWaitAtLeastTheWarmUpDeadline) {
+  LockstepScheduler::Config config = Config3();
+  config.warmup_ticks = 2;
+  config.warmup_deadline = 500ms;
+  LockstepScheduler s(config);
+  Clock::time_point t{};
+  for (std::uint64_t tick = 1; tick <= 3; ++tick) {
+    s.BeginTick(tick, t);
+    s.OnAnswer(0, tick);
+    s.OnAnswer(2, tick);
+    const auto deadline = tick <= 2 ? 500ms : 100ms;
+    EXPECT_EQ(s.NextWakeup(), t + 20ms) << "tick " << tick;  // retries as usual
+    EXPECT_NE(s.Poll(t + deadline - 1ms), Action::kDeadline) << "tick " << tick;
+    EXPECT_EQ(s.Poll(t + deadline), Action::kDeadline) << "tick " << tick;
+    EXPECT_EQ(s.EndTick(), 1u);
+    t += deadline;
+  }
+  EXPECT_EQ(s.deadline_misses(1), 3u);
+  // A deadline longer than the warm-up's stays.
+  config.deadline = 800ms;
+  LockstepScheduler longer(config);
+  longer.BeginTick(1, Clock::time_point{});
+  EXPECT_NE(longer.Poll(Clock::time_point{} + 799ms), Action::kDeadline);
+  EXPECT_EQ(longer.Poll(Clock::time_point{} + 800ms), Action::kDeadline);
+  config.warmup_deadline = 0ms;
+  EXPECT_THROW(LockstepScheduler{config}, std::invalid_argument);
+}
+
 TEST(LockstepScheduler, OutRobotIsNotWaitedFor) {
   LockstepScheduler s(Config3());
   const Clock::time_point t{};

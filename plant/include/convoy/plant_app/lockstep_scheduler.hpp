@@ -6,8 +6,12 @@
 // One tick:  BeginTick(k, now) -> { OnAnswer(i, tick) ... Poll(now) } -> EndTick().
 // A robot is waited for unless it is out (SetOut, from its assignment). Tick 0 is the startup
 // tick: its deadline is the startup timeout (discovery, agents starting), and running out of it
-// is a failure (kStartupTimeout), not a deadline miss. Not thread-safe: the plant process guards
-// it with its own mutex. No allocation after construction except Missing(); no throw.
+// is a failure (kStartupTimeout), not a deadline miss. Ticks 1..warmup_ticks are the warm-up:
+// their deadline is at least warmup_deadline, for agents whose first answers after tick 0 are
+// slow on a loaded host (first writes, first allocations; a tick-1 miss was seen under load),
+// since in lockstep a held torque breaks the equality with the in-process sim. Not thread-safe: the
+// plant process guards it with its own mutex. No allocation after construction except Missing(); no
+// throw.
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -26,6 +30,8 @@ class LockstepScheduler {
     Clock::duration deadline = std::chrono::milliseconds(100);   // ticks k >= 1
     Clock::duration retry = std::chrono::milliseconds(20);       // pose re-publication period
     Clock::duration startup_timeout = std::chrono::seconds(30);  // tick 0
+    std::uint64_t warmup_ticks = 0;                              // ticks 1..warmup_ticks
+    Clock::duration warmup_deadline = std::chrono::seconds(2);   // their deadline, at least
     // Throws std::invalid_argument ("expected X, got Y").
     void Validate() const;
   };
