@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -331,6 +332,14 @@ int Run(const Options& options) {
     first = false;
   }
   json << "}}";
+  std::cout << json.str() << std::endl;
+  if (options.flood) {
+    // No teardown after a flood: Fast DDS 2.9.1 may never finish deleting a reliable writer
+    // whose keep-last history the flood left full of holes (its event thread spins in
+    // StatefulWriter::add_gaps_for_holes_in_history_ and starves release_change; seen stuck
+    // for 17 minutes). The report is out; the kernel closes the sockets.
+    std::_Exit(0);
+  }
   // Readers before writers before the participant (Participant checks the order).
   poses.reset();
   torques_in.reset();
@@ -343,7 +352,6 @@ int Run(const Options& options) {
   commands.reset();
   pose_out.reset();
   participant.reset();
-  std::cout << json.str() << "\n";
   return 0;
 }
 

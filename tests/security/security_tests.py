@@ -55,6 +55,11 @@ def launch_cmd(out, *args, scenario=None):
             "--mode", "lockstep", "--domain", DOMAIN, *args]
 
 
+def print_log_tails(out):
+    for log in sorted((out / "logs").glob("*.log")):
+        print(f"--- {log.name} (tail)\n" + "".join(log.read_text(errors="replace").splitlines(True)[-15:]))
+
+
 def launch(*args, intruders=(), scenario=None, timeout_s=300):
     """Runs a launch (of `scenario`, default the paper's); each intruder (a list of
     convoy-intruder arguments) starts once the plant runs. Returns (summary, out_dir,
@@ -65,6 +70,7 @@ def launch(*args, intruders=(), scenario=None, timeout_s=300):
     proc = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     reports = []
+    attackers = []
     try:
         if intruders:
             plant_log = out / "logs" / "plant.log"
@@ -83,15 +89,18 @@ def launch(*args, intruders=(), scenario=None, timeout_s=300):
             check(proc.poll() is None, "the launch ended before the intruders did: the attack did "
                                        "not overlap the run (make the run longer)")
         stdout, stderr = proc.communicate(timeout=timeout_s)
+    except Failure:
+        print_log_tails(out)
+        raise
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        for leftover in [proc, *attackers]:
+            if leftover.poll() is None:
+                leftover.kill()
+                leftover.wait()
     wall = time.monotonic() - started
     print(f"$ {' '.join(map(str, cmd))}\n  -> exit {proc.returncode} in {wall:.1f} s")
     if proc.returncode != 0:
-        for log in sorted((out / "logs").glob("*.log")):
-            print(f"--- {log.name} (tail)\n" + "".join(log.read_text(errors="replace").splitlines(True)[-15:]))
+        print_log_tails(out)
         raise Failure(f"launch exit {proc.returncode}: {stderr}")
     plant_stats = next(l for l in (out / "logs" / "plant.log").read_text().splitlines() if "ticks_per_s" in l)
     return json.loads((out / "summary.json").read_text()), out, reports, plant_stats
@@ -336,6 +345,7 @@ def test_a_flood_leaves_the_convoy_converging_and_memory_bounded():
     cmd = [BIN / "convoy", "launch", scenario, "--out", out, "--quiet", "--plant", "model",
            "--mode", "realtime", "--domain", DOMAIN]
     proc = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    flood = None
     try:
         plant_log = out / "logs" / "plant.log"
         started = time.monotonic()
@@ -355,9 +365,10 @@ def test_a_flood_leaves_the_convoy_converging_and_memory_bounded():
         after = rss_kb(pids)
         stdout_launch, stderr_launch = proc.communicate(timeout=120)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        for leftover in (proc, flood):
+            if leftover is not None and leftover.poll() is None:
+                leftover.kill()
+                leftover.wait()
     report = report_of(stdout)
     check(proc.returncode == 0, f"launch exit {proc.returncode}: {stderr_launch}")
     rate = report["flood"]["samples_per_s"]
@@ -366,7 +377,9 @@ def test_a_flood_leaves_the_convoy_converging_and_memory_bounded():
     for name in sorted(pids):
         print(f"  {name:24s} RSS {before[name]:7d} kB before, {early[name]:7d} kB at 4 s, "
               f"{after[name]:7d} kB at 12 s of the flood")
-    check(rate > 5000, f"the flood reached only {rate:.0f} samples/s")
+    # A flood past every bound (1024 instances and robots per reader, the supervisor's queue of
+    # 4096, the recorder's inbox of 16384), whatever the machine's load lets it reach per second.
+    check(report["flood"]["samples"] > 20000, f"the flood sent only {report['flood']['samples']} samples")
     for name in pids:
         check(after[name] - early[name] <= 1536,
               f"{name}: RSS grew {after[name] - early[name]} kB over the last 8 s of the flood")
