@@ -28,6 +28,8 @@ constexpr std::int64_t kStatusPeriodNs = 100 * kMsNs;  // status while no step r
 constexpr std::int64_t kAnswerStatusPeriodNs = 20 * kMsNs;
 constexpr std::int64_t kLivelinessPeriodNs = 80 * kMsNs;  // < 100 ms, lease 500 ms
 constexpr std::int64_t kMaxWaitNs = 50 * kMsNs;           // stop flag poll
+// Assigned this long without one pose: the log says what discovery found (once).
+constexpr std::int64_t kPoseSilenceReportNs = 5000 * kMsNs;
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
@@ -96,9 +98,17 @@ class AgentApp::Edge {
     return taken;
   }
 
+  // Why no pose arrives: what discovery found and how many pose writers the reader matched.
+  std::string PoseSilenceReport() const {
+    return participant_.DiscoveryReport(dds::TopicTraits<msg::Pose>::kTopic) +
+           "; pose writers matched: " + std::to_string(poses_.MatchedCount());
+  }
+
   bool SetPoseRobots(const std::vector<int>& ids) {
     if (!FilterPosesAtTheWriter(app_)) return true;  // every pose comes; the loop picks
-    std::vector<dds::RobotId> robot_ids(ids.begin(), ids.end());
+    std::vector<dds::RobotId> robot_ids;
+    robot_ids.reserve(ids.size());
+    for (int id : ids) robot_ids.push_back(static_cast<dds::RobotId>(id));
     return poses_.SetOnlyRobotIds(robot_ids);
   }
 
@@ -310,8 +320,10 @@ int AgentApp::Run() {
   std::int64_t last_loop_time_ns = 0;  // of the last answer; repeated by the periodic status
   std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
   domain::AgentMode logged_mode = loop.status().mode;
-  bool safe_stop_reported = false;  // the current safe stop's event was published
-  bool diverged_reported = false;   // the current divergence's event was published
+  bool safe_stop_reported = false;   // the current safe stop's event was published
+  bool diverged_reported = false;    // the current divergence's event was published
+  std::int64_t assigned_at_ns = -1;  // the first assignment's arrival
+  bool pose_seen = false, pose_silence_reported = false;
 
   const auto publish_status = [&](std::int64_t now_ns, std::int64_t loop_time_ns) {
     if (!edge_->WriteStatus(loop.status(), loop_time_ns) && LogWorthy(++status_write_failures)) {
@@ -355,6 +367,13 @@ int AgentApp::Run() {
       }
     }
     now_ns = NowNs();
+    if (!batch.empty()) pose_seen = true;
+    if (assigned_at_ns >= 0 && !pose_seen && !pose_silence_reported &&
+        now_ns - assigned_at_ns >= kPoseSilenceReportNs) {
+      pose_silence_reported = true;
+      spdlog::warn("agent {}: assigned {:.1f} s ago and no pose yet: {}", robot_id,
+                   static_cast<double>(now_ns - assigned_at_ns) * 1e-9, edge_->PoseSilenceReport());
+    }
 
     if (assignment_arrived_) {
       if (std::optional<msg::Assignment> in = edge_->TakeAssignment()) {
@@ -364,6 +383,7 @@ int AgentApp::Run() {
               loop.has_assignment() ? loop.assignment().role : domain::Role::kOut;
           const int before_leader = loop.assignment().leader_id;
           const bool first = !loop.has_assignment();
+          if (first) assigned_at_ns = now_ns;
           if (loop.Assign(*assignment, in->time_origin_ns(), now_ns) ==
               AgentLoop::AssignResult::kOlderEpoch) {
             spdlog::warn("agent {}: assignment epoch {} ignored (epoch {} in force)", robot_id,

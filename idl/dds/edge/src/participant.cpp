@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <stdexcept>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
@@ -37,9 +38,37 @@ constexpr std::uint32_t kSecureSocketBufferBytes = 4u << 20;
 }  // namespace
 
 // Remembers the partitions of every remote writer this participant discovers, for
-// WriterInPartition (readers of per-robot streams check a sample's writer with it).
+// WriterInPartition (readers of per-robot streams check a sample's writer with it), and the
+// remote participants with their authentication outcome, for DiscoveryReport.
 class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
  public:
+  void on_participant_discovery(
+      fdds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    const eprosima::fastrtps::rtps::GuidPrefix_t prefix = info.info.m_guid.guidPrefix;
+    std::lock_guard lock(mutex_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT) {
+      remote_names_[prefix] = info.info.m_participantName.to_string();
+    } else if (info.status == Status::REMOVED_PARTICIPANT ||
+               info.status == Status::DROPPED_PARTICIPANT) {
+      remote_names_.erase(prefix);
+      authorized_.erase(prefix);
+    }
+  }
+
+  void onParticipantAuthentication(
+      fdds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHENTICATION_STATUS;
+    std::lock_guard lock(mutex_);
+    if (info.status == Status::AUTHORIZED_PARTICIPANT) {
+      authorized_.insert(info.guid.guidPrefix);
+    } else {
+      ++unauthorized_count_;
+    }
+  }
+
   void on_publisher_discovery(fdds::DomainParticipant* /*participant*/,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
@@ -47,25 +76,47 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
     handle = info.info.guid();
     std::lock_guard lock(mutex_);
     if (info.status == Status::REMOVED_WRITER) {
-      partitions_.erase(handle);
+      writers_.erase(handle);
     } else {
-      partitions_[handle] = info.info.m_qos.m_partition.names();
+      writers_[handle] =
+          RemoteWriter{info.info.topicName().to_string(), info.info.m_qos.m_partition.names()};
     }
   }
 
   bool WriterInPartition(const fdds::InstanceHandle_t& writer, const std::string& partition) const {
     std::lock_guard lock(mutex_);
-    const auto it = partitions_.find(writer);
-    if (it == partitions_.end()) return false;
-    for (const std::string& name : it->second) {
+    const auto it = writers_.find(writer);
+    if (it == writers_.end()) return false;
+    for (const std::string& name : it->second.partitions) {
       if (name == partition) return true;
     }
     return false;
   }
 
+  std::string Report(const std::string& topic_name) const {
+    std::lock_guard lock(mutex_);
+    std::string names;
+    for (const auto& [prefix, name] : remote_names_) {
+      names += (names.empty() ? "" : ", ") + (name.empty() ? std::string("<unnamed>") : name);
+      if (authorized_.count(prefix) > 0) names += " (authenticated)";
+    }
+    int writers = 0;
+    for (const auto& [handle, writer] : writers_) writers += writer.topic == topic_name ? 1 : 0;
+    return "remote participants discovered: " + (names.empty() ? std::string("none") : names) +
+           "; authentication failures: " + std::to_string(unauthorized_count_) +
+           "; remote writers of '" + topic_name + "' discovered: " + std::to_string(writers);
+  }
+
  private:
+  struct RemoteWriter {
+    std::string topic;
+    std::vector<std::string> partitions;
+  };
   mutable std::mutex mutex_;
-  std::map<fdds::InstanceHandle_t, std::vector<std::string>> partitions_;
+  std::map<fdds::InstanceHandle_t, RemoteWriter> writers_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> remote_names_;
+  std::set<eprosima::fastrtps::rtps::GuidPrefix_t> authorized_;
+  std::uint64_t unauthorized_count_ = 0;
 };
 
 std::vector<std::pair<std::string, std::string>> SecurityProperties(const std::string& keystore,
@@ -305,6 +356,10 @@ fdds::Subscriber& Participant::SubscriberFor(const std::vector<std::string>& par
 bool Participant::WriterInPartition(const fdds::InstanceHandle_t& writer,
                                     const std::string& partition) const {
   return discovery_listener_->WriterInPartition(writer, partition);
+}
+
+std::string Participant::DiscoveryReport(const std::string& topic_name) const {
+  return discovery_listener_->Report(topic_name);
 }
 
 fdds::Topic& Participant::TopicFor(const std::string& topic_name, fdds::TypeSupport type) {

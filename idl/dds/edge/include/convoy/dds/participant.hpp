@@ -121,6 +121,11 @@ class Participant {
   bool WriterInPartition(const eprosima::fastdds::dds::InstanceHandle_t& writer,
                          const std::string& partition) const;
 
+  // What discovery found, for a log line when an expected stream stays silent: the remote
+  // participants by name (secured: which ones authenticated), the authentication failures,
+  // and how many remote writers of `topic_name` were discovered.
+  std::string DiscoveryReport(const std::string& topic_name) const;
+
   // Bookkeeping of the Writers/Readers that live on this participant (see ~Participant).
   void AttachEndpoint() { ++endpoint_count_; }
   void DetachEndpoint() { --endpoint_count_; }
