@@ -109,6 +109,7 @@ struct Received {
   std::vector<msg::RunEvent> events;
   std::atomic<int> alive_events = 0;
   std::atomic<int> lost_events = 0;
+  std::atomic<int> lost_robot_events = 0;  // lost events that name a robot (a robot lost)
 
   std::vector<msg::WheelTorques> TorquesOfTick(std::uint64_t tick) {
     std::lock_guard lock(mutex);
@@ -160,6 +161,7 @@ struct TestBus {
     };
     options.on_liveliness_changed = [this](const dds::LivelinessChange& change) {
       (change.alive ? received.alive_events : received.lost_events)++;
+      if (!change.alive && !change.robot_ids.empty()) received.lost_robot_events++;
     };
     return options;
   }
@@ -514,6 +516,67 @@ TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafe
             "braking to standstill: leader pose stale");
   EXPECT_TRUE(received.EventsOfKind("safe_stop_left").empty());
   EXPECT_EQ(agent.SignalAndWait(SIGINT, 5s), 0);
+}
+
+// A rejoin (the repair of a stuck DDS Security handshake, forced here by the test hook) is
+// make before break: the fresh participant takes over mid-run, every tick is still answered
+// with the torques of the same loop (bit-identical to AgentCore across the handover), and the
+// status readers never see this robot lost.
+TEST(AgentProcessTest, ARejoinHandsOverToAFreshParticipantWithoutLosingTheRobot) {
+  const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
+  const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
+  const std::uint32_t domain = TestDomainId();
+  TestBus bus(domain);
+  Received& received = bus.received;
+  AgentProcess agent({"--robot-id", std::to_string(kRobotId), "--scenario", kScenarioFile,
+                      "--domain", std::to_string(domain), "--test-rejoin-after-s", "1"});
+  ASSERT_GT(agent.pid(), 0) << "could not start " << CONVOY_AGENT_EXECUTABLE;
+  ASSERT_TRUE(bus.poses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.statuses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.assignments.WaitForMatched(1, 20s));
+
+  Assignment assignment;
+  assignment.role = Role::kLeader;
+  assignment.trajectory = scenario.leader_trajectory;
+  assignment.epoch = 1;
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kRobotId, assignment, 0)));
+  AgentCore reference(AgentParams{kRobotId, scenario::LeaderParams(scenario, robot),
+                                  scenario::FollowerParams(scenario, robot)});
+  reference.Assign(assignment);
+  ModelRobot model{robot.model, robot.initial_pose, Vec3::Zero()};
+  const std::int64_t step_ns = std::llround(scenario.step_s * 1e9);
+  const auto start = std::chrono::steady_clock::now();
+  int max_torque_writers = 0, max_status_writers = 0;
+  std::uint64_t k = 0;
+  // Ticks every 20 ms for 4 s: the rejoin starts 1 s after the assignment.
+  for (; std::chrono::steady_clock::now() - start < 4s; ++k) {
+    const std::int64_t stamp_ns = static_cast<std::int64_t>(k) * step_ns;
+    const Vec3 q = model.q;
+    const AgentStep expected =
+        reference.Step(static_cast<double>(stamp_ns) * 1e-9, q, Vec3::Zero(), scenario.step_s);
+    bool answered = false;
+    for (int attempt = 0; attempt < 20 && !answered; ++attempt) {
+      ASSERT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, q)));
+      answered = WaitUntil([&] { return !received.TorquesOfTick(k).empty(); }, 250ms);
+    }
+    ASSERT_TRUE(answered) << "no answer to tick " << k;
+    EXPECT_EQ(TorquesOf(received.TorquesOfTick(k).front()), expected.control.tau_nm)
+        << "tick " << k;
+    model.Step(expected.control.tau_nm, scenario.step_s);
+    max_torque_writers = std::max(max_torque_writers, bus.torques.MatchedCount());
+    max_status_writers = std::max(max_status_writers, bus.statuses.MatchedCount());
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_GT(k, 100u);
+  // Both participants were there at once, and the old one is gone.
+  EXPECT_EQ(max_torque_writers, 2);
+  EXPECT_EQ(max_status_writers, 2);
+  EXPECT_TRUE(WaitUntil([&] { return bus.statuses.MatchedCount() == 1; }, 5s));
+  EXPECT_EQ(received.lost_robot_events.load(), 0) << "the handover lost the robot";
+  const std::optional<msg::AgentStatus> last = received.LastStatus();
+  ASSERT_TRUE(last.has_value());
+  EXPECT_EQ(last->mode(), msg::MODE_RUNNING);
+  EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
 }
 
 TEST(AgentProcessTest, BadScenarioOrRobotIdExitsWithCodeTwo) {

@@ -9,6 +9,7 @@ add_executable(convoy_dds_tests
   dds_malformed_test.cpp
   dds_ownership_test.cpp
   dds_partition_test.cpp
+  dds_peers_test.cpp
   dds_profiles_test.cpp
   dds_roundtrip_test.cpp
   dds_transient_local_test.cpp
@@ -17,11 +18,11 @@ target_link_libraries(convoy_dds_tests PRIVATE convoy::dds GTest::gtest_main Thr
 convoy_strict_warnings(convoy_dds_tests)
 
 gtest_discover_tests(convoy_dds_tests
-  TEST_FILTER "DdsProfiles*"
+  TEST_FILTER "DdsProfiles*:DdsPeers*"
   PROPERTIES LABELS unit TIMEOUT 30
   DISCOVERY_TIMEOUT 30)
 gtest_discover_tests(convoy_dds_tests
-  TEST_FILTER "-DdsProfiles*"
+  TEST_FILTER "-DdsProfiles*:DdsPeers*"
   PROPERTIES LABELS integration TIMEOUT 60
   DISCOVERY_TIMEOUT 30)
 

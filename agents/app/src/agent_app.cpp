@@ -30,6 +30,17 @@ constexpr std::int64_t kLivelinessPeriodNs = 80 * kMsNs;  // < 100 ms, lease 500
 constexpr std::int64_t kMaxWaitNs = 50 * kMsNs;           // stop flag poll
 // Assigned this long without one pose: the log says what discovery found (once).
 constexpr std::int64_t kPoseSilenceReportNs = 5000 * kMsNs;
+// Rejoining (secured, see AgentAppConfig::pose_source): a handshake with the pose source
+// pending this long is stuck; checked this often; at most this many rejoins per run. The new
+// participant takes over once its status writer reaches as many readers as the old one's (or
+// after kRejoinMatchTimeoutNs), and the old one stays kRejoinOverlapNs longer so that the
+// supervisor's latest status of this robot comes from the new writer before the old one goes
+// (no robot_lost).
+constexpr double kStuckHandshakeS = 3.0;
+constexpr std::int64_t kRejoinCheckPeriodNs = 500 * kMsNs;
+constexpr int kMaxRejoins = 3;
+constexpr std::int64_t kRejoinMatchTimeoutNs = 10'000 * kMsNs;
+constexpr std::int64_t kRejoinOverlapNs = 300 * kMsNs;
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
@@ -103,6 +114,9 @@ class AgentApp::Edge {
     return participant_.DiscoveryReport(dds::TopicTraits<msg::Pose>::kTopic) +
            "; pose writers matched: " + std::to_string(poses_.MatchedCount());
   }
+
+  std::vector<dds::PeerState> Peers() const { return participant_.Peers(); }
+  int StatusReadersMatched() const { return status_.MatchedCount(); }
 
   bool SetPoseRobots(const std::vector<int>& ids) {
     if (!FilterPosesAtTheWriter(app_)) return true;  // every pose comes; the loop picks
@@ -324,12 +338,65 @@ int AgentApp::Run() {
   bool diverged_reported = false;    // the current divergence's event was published
   std::int64_t assigned_at_ns = -1;  // the first assignment's arrival
   bool pose_seen = false, pose_silence_reported = false;
+  // Rejoining: the fresh participant while it matches (make before break), then the old one
+  // while the supervisor hears the new one.
+  std::unique_ptr<Edge> joining, leaving;
+  std::int64_t joining_since_ns = 0, leaving_at_ns = 0, last_rejoin_check_ns = 0;
+  int rejoins = 0;
+  bool test_rejoin_done = false;
 
   const auto publish_status = [&](std::int64_t now_ns, std::int64_t loop_time_ns) {
     if (!edge_->WriteStatus(loop.status(), loop_time_ns) && LogWorthy(++status_write_failures)) {
       spdlog::warn("agent {}: status write refused ({} times)", robot_id, status_write_failures);
     }
     last_status_ns = now_ns;
+  };
+  // Secured: a stuck handshake with the pose source (or the test hook) starts a rejoin; the
+  // fresh participant replaces the old one once matched (see kRejoinOverlapNs).
+  const auto rejoin = [&](std::int64_t now_ns) {
+    if (joining) {
+      if (joining->StatusReadersMatched() < edge_->StatusReadersMatched() &&
+          now_ns - joining_since_ns < kRejoinMatchTimeoutNs) {
+        return;
+      }
+      leaving = std::move(edge_);
+      edge_ = std::move(joining);
+      leaving_at_ns = now_ns + kRejoinOverlapNs;
+      filter_stale = true;  // the new pose reader gets this robot's filter
+      retry_filter_at_ns = now_ns;
+      publish_status(now_ns, last_loop_time_ns);
+      spdlog::info("agent {}: the fresh participant took over (its status reaches {} readers)",
+                   robot_id, edge_->StatusReadersMatched());
+      return;
+    }
+    if (leaving) {
+      if (now_ns >= leaving_at_ns) leaving.reset();
+      return;
+    }
+    if (assigned_at_ns < 0 || now_ns - last_rejoin_check_ns < kRejoinCheckPeriodNs) return;
+    last_rejoin_check_ns = now_ns;
+    std::string why;
+    if (config_.test_rejoin_after_s > 0.0 && !test_rejoin_done &&
+        static_cast<double>(now_ns - assigned_at_ns) * 1e-9 >= config_.test_rejoin_after_s) {
+      test_rejoin_done = true;
+      why = "--test-rejoin-after-s";
+    } else if (!config_.keystore.empty() && !pose_seen && rejoins < kMaxRejoins &&
+               dds::HandshakeStuck(edge_->Peers(), config_.pose_source, kStuckHandshakeS)) {
+      why = "no pose, and the DDS Security handshake with '" + config_.pose_source +
+            "' is stuck (" + edge_->PoseSilenceReport() + ")";
+    } else {
+      return;
+    }
+    ++rejoins;
+    spdlog::warn("agent {}: rejoining the domain with a fresh participant ({} of at most {}): {}",
+                 robot_id, rejoins, kMaxRejoins, why);
+    try {
+      joining = std::make_unique<Edge>(*this, participant_config);
+      joining_since_ns = NowNs();
+    } catch (const std::exception& e) {
+      spdlog::error("agent {}: the fresh participant failed: {}; keeping the old one", robot_id,
+                    e.what());
+    }
   };
   const auto publish = [&](const LoopOutput& out) {
     if (!out.publish) return;
@@ -375,8 +442,18 @@ int AgentApp::Run() {
                    static_cast<double>(now_ns - assigned_at_ns) * 1e-9, edge_->PoseSilenceReport());
     }
 
+    rejoin(now_ns);
+
     if (assignment_arrived_) {
-      if (std::optional<msg::Assignment> in = edge_->TakeAssignment()) {
+      std::optional<msg::Assignment> in = edge_->TakeAssignment();
+      // While two participants live, either may hold the latest one (same epoch: harmless).
+      for (Edge* other : {joining.get(), leaving.get()}) {
+        if (other == nullptr) continue;
+        if (std::optional<msg::Assignment> also = other->TakeAssignment(); also && !in) {
+          in = std::move(also);
+        }
+      }
+      if (in) {
         std::string why;
         if (std::optional<domain::Assignment> assignment = convert::FromMsg(*in, &why)) {
           const domain::Role before_role =
@@ -501,6 +578,8 @@ int AgentApp::Run() {
           ? static_cast<double>(end.leader_age_ticks) / static_cast<double>(end.leader_late)
           : 0.0,
       end.diverged ? "; diverged" : "");
+  joining.reset();
+  leaving.reset();
   edge_.reset();
   return 0;
 }

@@ -40,6 +40,15 @@ int main(int argc, char** argv) {
                  "leader's latest (fresh) pose, extrapolated to the tick (real-time plant: at "
                  "most a fifth of a step)")
       ->capture_default_str();
+  cli.add_option("--pose-source", config.pose_source,
+                 "Participant name of the pose source (the plant, or a motion-capture bridge). "
+                 "Secured, an agent assigned without a pose whose DDS Security handshake with it "
+                 "is stuck rejoins the domain with a fresh participant (at most 3 times)")
+      ->capture_default_str();
+  // Tests only: forces one rejoin (make before break) this long after the first assignment.
+  cli.add_option("--test-rejoin-after-s", config.test_rejoin_after_s)
+      ->check(CLI::NonNegativeNumber)
+      ->group("");
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(cli, argc, argv)) {
     return *exit_code;
   }

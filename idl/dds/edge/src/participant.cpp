@@ -1,10 +1,10 @@
 #include "convoy/dds/participant.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <set>
 #include <stdexcept>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
@@ -49,11 +49,11 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
     const eprosima::fastrtps::rtps::GuidPrefix_t prefix = info.info.m_guid.guidPrefix;
     std::lock_guard lock(mutex_);
     if (info.status == Status::DISCOVERED_PARTICIPANT) {
-      remote_names_[prefix] = info.info.m_participantName.to_string();
+      Peer& peer = Touch(prefix);
+      peer.state.name = info.info.m_participantName.to_string();
     } else if (info.status == Status::REMOVED_PARTICIPANT ||
                info.status == Status::DROPPED_PARTICIPANT) {
-      remote_names_.erase(prefix);
-      authorized_.erase(prefix);
+      peers_.erase(prefix);
     }
   }
 
@@ -62,11 +62,25 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHENTICATION_STATUS;
     std::lock_guard lock(mutex_);
+    Peer& peer = Touch(info.guid.guidPrefix);
     if (info.status == Status::AUTHORIZED_PARTICIPANT) {
-      authorized_.insert(info.guid.guidPrefix);
+      peer.state.authenticated = true;
     } else {
+      peer.state.refused = true;
       ++unauthorized_count_;
     }
+  }
+
+  std::vector<PeerState> Peers() const {
+    std::lock_guard lock(mutex_);
+    std::vector<PeerState> peers;
+    const std::int64_t now_ns = SteadyNs();
+    for (const auto& [prefix, peer] : peers_) {
+      PeerState state = peer.state;
+      state.known_for_s = static_cast<double>(now_ns - peer.first_seen_ns) * 1e-9;
+      peers.push_back(std::move(state));
+    }
+    return peers;
   }
 
   void on_publisher_discovery(fdds::DomainParticipant* /*participant*/,
@@ -96,9 +110,11 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
   std::string Report(const std::string& topic_name) const {
     std::lock_guard lock(mutex_);
     std::string names;
-    for (const auto& [prefix, name] : remote_names_) {
+    for (const auto& [prefix, peer] : peers_) {
+      const std::string& name = peer.state.name;
       names += (names.empty() ? "" : ", ") + (name.empty() ? std::string("<unnamed>") : name);
-      if (authorized_.count(prefix) > 0) names += " (authenticated)";
+      if (peer.state.authenticated) names += " (authenticated)";
+      if (peer.state.refused) names += " (refused)";
     }
     int writers = 0;
     for (const auto& [handle, writer] : writers_) writers += writer.topic == topic_name ? 1 : 0;
@@ -112,10 +128,25 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
     std::string topic;
     std::vector<std::string> partitions;
   };
+  struct Peer {
+    PeerState state;
+    std::int64_t first_seen_ns = 0;
+  };
+  static std::int64_t SteadyNs() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+  // The peer of `prefix`, made (first seen now) if new. Under mutex_.
+  Peer& Touch(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+    auto [it, added] = peers_.try_emplace(prefix);
+    if (added) it->second.first_seen_ns = SteadyNs();
+    return it->second;
+  }
+
   mutable std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, RemoteWriter> writers_;
-  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> remote_names_;
-  std::set<eprosima::fastrtps::rtps::GuidPrefix_t> authorized_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Peer> peers_;
   std::uint64_t unauthorized_count_ = 0;
 };
 
@@ -360,6 +391,18 @@ bool Participant::WriterInPartition(const fdds::InstanceHandle_t& writer,
 
 std::string Participant::DiscoveryReport(const std::string& topic_name) const {
   return discovery_listener_->Report(topic_name);
+}
+
+std::vector<PeerState> Participant::Peers() const { return discovery_listener_->Peers(); }
+
+bool HandshakeStuck(const std::vector<PeerState>& peers, const std::string& name, double after_s) {
+  bool stuck = false;
+  for (const PeerState& peer : peers) {
+    if (peer.name != name) continue;
+    if (peer.authenticated) return false;  // one of that name got through
+    if (!peer.refused && peer.known_for_s >= after_s) stuck = true;
+  }
+  return stuck;
 }
 
 fdds::Topic& Participant::TopicFor(const std::string& topic_name, fdds::TypeSupport type) {

@@ -35,6 +35,12 @@ struct AgentAppConfig {
   std::string keystore;          // DDS Security keystore (`convoy security init`); empty: plain DDS
   int stale_ms = 500;            // watchdog: own/leader pose older than this -> safe stop
   int leader_wait_ms = 50;       // a follower waits this long for its leader's pose of a tick
+  // The participant whose poses this agent takes. Secured, an agent assigned but without a pose
+  // whose handshake with it is stuck (dds::HandshakeStuck) rejoins with a fresh participant.
+  std::string pose_source = "convoy-plant";
+  // Tests only (--test-rejoin-after-s, hidden): rejoin once this long after the first
+  // assignment whatever the handshakes; 0: never.
+  double test_rejoin_after_s = 0.0;
 
   // Throws std::invalid_argument ("--stale-ms: expected > 0, got -3").
   void Validate() const;

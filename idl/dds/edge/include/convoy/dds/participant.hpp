@@ -84,6 +84,20 @@ ParticipantConfig ParticipantConfigFor(const Config& config, std::string name) {
   return participant;
 }
 
+// A remote participant as this one's discovery and authentication saw it.
+struct PeerState {
+  std::string name;            // its participant name (as it announces it: not authenticated)
+  bool authenticated = false;  // secured: its handshake succeeded
+  bool refused = false;        // secured: its handshake failed (another CA, plain DDS, ...)
+  double known_for_s = 0.0;    // since it was first discovered or heard from
+};
+
+// Secured: whether the handshake with the participant called `name` is stuck, i.e. one was
+// discovered `after_s` or longer ago and neither authenticated nor refused, and none of that
+// name authenticated. (Fast DDS 2.9.1 sometimes leaves a handshake with a peer that started at
+// the same moment in that state for good; a fresh participant gets through.)
+bool HandshakeStuck(const std::vector<PeerState>& peers, const std::string& name, double after_s);
+
 class Participant {
  public:
   explicit Participant(const ParticipantConfig& config);
@@ -125,6 +139,8 @@ class Participant {
   // participants by name (secured: which ones authenticated), the authentication failures,
   // and how many remote writers of `topic_name` were discovered.
   std::string DiscoveryReport(const std::string& topic_name) const;
+  // Every remote participant discovered and not yet gone.
+  std::vector<PeerState> Peers() const;
 
   // Bookkeeping of the Writers/Readers that live on this participant (see ~Participant).
   void AttachEndpoint() { ++endpoint_count_; }
