@@ -41,6 +41,8 @@ constexpr std::int64_t kRejoinCheckPeriodNs = 500 * kMsNs;
 constexpr int kMaxRejoins = 3;
 constexpr std::int64_t kRejoinMatchTimeoutNs = 10'000 * kMsNs;
 constexpr std::int64_t kRejoinOverlapNs = 300 * kMsNs;
+// The primary supervisor's participant name (an agent's assignments come from it).
+constexpr char kSupervisorParticipant[] = "convoy-supervisor";
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
@@ -373,17 +375,23 @@ int AgentApp::Run() {
       if (now_ns >= leaving_at_ns) leaving.reset();
       return;
     }
-    if (assigned_at_ns < 0 || now_ns - last_rejoin_check_ns < kRejoinCheckPeriodNs) return;
+    if (now_ns - last_rejoin_check_ns < kRejoinCheckPeriodNs) return;
     last_rejoin_check_ns = now_ns;
+    const bool assigned = assigned_at_ns >= 0;
+    const bool may_repair = !config_.keystore.empty() && rejoins < kMaxRejoins;
     std::string why;
-    if (config_.test_rejoin_after_s > 0.0 && !test_rejoin_done &&
+    if (assigned && config_.test_rejoin_after_s > 0.0 && !test_rejoin_done &&
         static_cast<double>(now_ns - assigned_at_ns) * 1e-9 >= config_.test_rejoin_after_s) {
       test_rejoin_done = true;
       why = "--test-rejoin-after-s";
-    } else if (!config_.keystore.empty() && !pose_seen && rejoins < kMaxRejoins &&
+    } else if (may_repair && assigned && !pose_seen &&
                dds::HandshakeStuck(edge_->Peers(), config_.pose_source, kStuckHandshakeS)) {
       why = "no pose, and the DDS Security handshake with '" + config_.pose_source +
             "' is stuck (" + edge_->PoseSilenceReport() + ")";
+    } else if (may_repair && !assigned &&
+               dds::HandshakeStuck(edge_->Peers(), kSupervisorParticipant, kStuckHandshakeS)) {
+      why = std::string("no assignment, and the DDS Security handshake with '") +
+            kSupervisorParticipant + "' is stuck";
     } else {
       return;
     }

@@ -36,7 +36,8 @@ struct AgentAppConfig {
   int stale_ms = 500;            // watchdog: own/leader pose older than this -> safe stop
   int leader_wait_ms = 50;       // a follower waits this long for its leader's pose of a tick
   // The participant whose poses this agent takes. Secured, an agent assigned but without a pose
-  // whose handshake with it is stuck (dds::HandshakeStuck) rejoins with a fresh participant.
+  // whose handshake with it is stuck (dds::HandshakeStuck) rejoins with a fresh participant;
+  // so does one without an assignment whose handshake with convoy-supervisor is stuck.
   std::string pose_source = "convoy-plant";
   // Tests only (--test-rejoin-after-s, hidden): rejoin once this long after the first
   // assignment whatever the handshakes; 0: never.
