@@ -49,8 +49,7 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
     const eprosima::fastrtps::rtps::GuidPrefix_t prefix = info.info.m_guid.guidPrefix;
     std::lock_guard lock(mutex_);
     if (info.status == Status::DISCOVERED_PARTICIPANT) {
-      Peer& peer = Touch(prefix);
-      peer.state.name = info.info.m_participantName.to_string();
+      if (Peer* peer = Touch(prefix)) peer->state.name = info.info.m_participantName.to_string();
     } else if (info.status == Status::REMOVED_PARTICIPANT ||
                info.status == Status::DROPPED_PARTICIPANT) {
       peers_.erase(prefix);
@@ -62,11 +61,11 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHENTICATION_STATUS;
     std::lock_guard lock(mutex_);
-    Peer& peer = Touch(info.guid.guidPrefix);
+    Peer* peer = Touch(info.guid.guidPrefix);
     if (info.status == Status::AUTHORIZED_PARTICIPANT) {
-      peer.state.authenticated = true;
+      if (peer != nullptr) peer->state.authenticated = true;
     } else {
-      peer.state.refused = true;
+      if (peer != nullptr) peer->state.refused = true;
       ++unauthorized_count_;
     }
   }
@@ -137,12 +136,18 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
                std::chrono::steady_clock::now().time_since_epoch())
         .count();
   }
-  // The peer of `prefix`, made (first seen now) if new. Under mutex_.
-  Peer& Touch(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
-    auto [it, added] = peers_.try_emplace(prefix);
-    if (added) it->second.first_seen_ns = SteadyNs();
-    return it->second;
+  // The peer of `prefix`, made (first seen now) if new; nullptr once kMaxTrackedPeers are
+  // tracked (refused peers are never removed by discovery: a spray of made-up participants
+  // must not grow this without bound). Under mutex_.
+  Peer* Touch(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+    const auto it = peers_.find(prefix);
+    if (it != peers_.end()) return &it->second;
+    if (peers_.size() >= kMaxTrackedPeers) return nullptr;
+    Peer& peer = peers_[prefix];
+    peer.first_seen_ns = SteadyNs();
+    return &peer;
   }
+  static constexpr std::size_t kMaxTrackedPeers = 1024;
 
   mutable std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, RemoteWriter> writers_;
