@@ -103,7 +103,9 @@ def launch(*args, intruders=(), scenario=None, timeout_s=300):
         print_log_tails(out)
         raise Failure(f"launch exit {proc.returncode}: {stderr}")
     plant_stats = next(l for l in (out / "logs" / "plant.log").read_text().splitlines() if "ticks_per_s" in l)
-    return json.loads((out / "summary.json").read_text()), out, reports, plant_stats
+    summary = json.loads((out / "summary.json").read_text())
+    summary["_out"] = str(out)  # for the logs, should a check of the summary fail
+    return summary, out, reports, plant_stats
 
 
 def report_of(stdout):
@@ -123,6 +125,14 @@ def sim_summary():
 
 def equals_sim(launched, simulated):
     """The lockstep launch did exactly what the in-process sim does: every figure to 1e-9."""
+    try:
+        return _equals_sim(launched, simulated)
+    except Failure:
+        print_log_tails(Path(launched["_out"]))
+        raise
+
+
+def _equals_sim(launched, simulated):
     check(not [e for e in launched["events"] if e["kind"] == "deadline_miss"], "deadline misses")
     rec = launched["recording"]
     check(rec is not None and rec["total_gaps"] == 0, f"record gaps: {rec and rec['gaps_per_robot']}")
