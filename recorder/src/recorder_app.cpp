@@ -45,8 +45,10 @@ constexpr std::int64_t kMaxTicksAheadOfThePlant = 1024;
 // (inbox_dropped): bounds the memory a flood can take while the writer is behind.
 constexpr std::size_t kMaxInboxItems = 16384;
 // Secure runs: how long past matching every agent's torque writer the recorder waits before it
-// reports ready (see Record()).
-constexpr std::chrono::milliseconds kSecureMatchSettle{500};
+// reports ready (see Record()). 500 ms was not enough across network namespaces (UDP only): the
+// agents' writers reached this reader about 570 ms after it matched them, and the first 37-41
+// ticks of each robot were missing from the record (one fresh-clone CI run).
+constexpr std::chrono::milliseconds kSecureMatchSettle{1500};
 
 using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
 
