@@ -207,6 +207,33 @@ msg::Pose PoseMsg(std::uint64_t tick, std::int64_t stamp_ns, const Vec3& q,
 
 Vec3 TorquesOf(const msg::WheelTorques& t) { return Vec3(t.tau1_nm(), t.tau2_nm(), t.tau3_nm()); }
 
+// The supervisor's first assignment of robot 1: leader on the scenario's curve, epoch 1.
+Assignment LeaderAssignment(const scenario::Scenario& scenario) {
+  Assignment assignment;
+  assignment.role = Role::kLeader;
+  assignment.trajectory = scenario.leader_trajectory;
+  assignment.epoch = 1;
+  return assignment;
+}
+
+// Best effort: publishes robot 1's pose of tick `k` until the agent answers that tick (at most
+// 20 times, 250 ms each; the agent answers a re-sent tick from its cache, so re-sending cannot
+// change the torques). The first answer, or nullopt; `resends` counts the re-sends.
+std::optional<msg::WheelTorques> AnswerTo(TestBus& bus, std::uint64_t k, std::int64_t stamp_ns,
+                                          const Vec3& q, int* resends = nullptr) {
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    if (attempt > 0 && resends != nullptr) ++*resends;
+    if (!bus.poses.Write(PoseMsg(k, stamp_ns, q))) {
+      ADD_FAILURE() << "the pose of tick " << k << " was refused";
+      return std::nullopt;
+    }
+    if (WaitUntil([&] { return !bus.received.TorquesOfTick(k).empty(); }, 250ms)) {
+      return bus.received.TorquesOfTick(k).front();
+    }
+  }
+  return std::nullopt;
+}
+
 TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPoses) {
   const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
   const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
@@ -247,10 +274,7 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
   }
 
   // The supervisor: robot 1 leads on the scenario's Lissajous curve, t = 0 at sim time 0.
-  Assignment assignment;
-  assignment.role = Role::kLeader;
-  assignment.trajectory = scenario.leader_trajectory;
-  assignment.epoch = 1;
+  const Assignment assignment = LeaderAssignment(scenario);
   ASSERT_TRUE(assignments.Write(convert::ToMsg(kRobotId, assignment, 0)));
   ASSERT_TRUE(WaitUntil(
       [&] {
@@ -274,16 +298,9 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
     const Vec3 q = model.q;
     const AgentStep expected =
         reference.Step(static_cast<double>(stamp_ns) * 1e-9, q, Vec3::Zero(), scenario.step_s);
-    // Best effort: re-send the pose if its answer does not come (the agent answers a re-sent
-    // tick from its cache, so this cannot change the torques).
-    bool answered = false;
-    for (int attempt = 0; attempt < 20 && !answered; ++attempt) {
-      if (attempt > 0) ++resends;
-      ASSERT_TRUE(poses.Write(PoseMsg(k, stamp_ns, q)));
-      answered = WaitUntil([&] { return !received.TorquesOfTick(k).empty(); }, 250ms);
-    }
-    ASSERT_TRUE(answered) << "no answer to tick " << k;
-    const msg::WheelTorques answer = received.TorquesOfTick(k).front();
+    const std::optional<msg::WheelTorques> answered = AnswerTo(bus, k, stamp_ns, q, &resends);
+    ASSERT_TRUE(answered.has_value()) << "no answer to tick " << k;
+    const msg::WheelTorques answer = *answered;
     ASSERT_EQ(answer.robot_id(), static_cast<std::uint32_t>(kRobotId));
     // Bit-identical to the same core run here.
     EXPECT_EQ(TorquesOf(answer), expected.control.tau_nm) << "tick " << k;
@@ -535,10 +552,7 @@ TEST(AgentProcessTest, ARejoinHandsOverToAFreshParticipantWithoutLosingTheRobot)
   ASSERT_TRUE(bus.statuses.WaitForMatched(1, 20s));
   ASSERT_TRUE(bus.assignments.WaitForMatched(1, 20s));
 
-  Assignment assignment;
-  assignment.role = Role::kLeader;
-  assignment.trajectory = scenario.leader_trajectory;
-  assignment.epoch = 1;
+  const Assignment assignment = LeaderAssignment(scenario);
   ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kRobotId, assignment, 0)));
   AgentCore reference(AgentParams{kRobotId, scenario::LeaderParams(scenario, robot),
                                   scenario::FollowerParams(scenario, robot)});
@@ -554,14 +568,9 @@ TEST(AgentProcessTest, ARejoinHandsOverToAFreshParticipantWithoutLosingTheRobot)
     const Vec3 q = model.q;
     const AgentStep expected =
         reference.Step(static_cast<double>(stamp_ns) * 1e-9, q, Vec3::Zero(), scenario.step_s);
-    bool answered = false;
-    for (int attempt = 0; attempt < 20 && !answered; ++attempt) {
-      ASSERT_TRUE(bus.poses.Write(PoseMsg(k, stamp_ns, q)));
-      answered = WaitUntil([&] { return !received.TorquesOfTick(k).empty(); }, 250ms);
-    }
-    ASSERT_TRUE(answered) << "no answer to tick " << k;
-    EXPECT_EQ(TorquesOf(received.TorquesOfTick(k).front()), expected.control.tau_nm)
-        << "tick " << k;
+    const std::optional<msg::WheelTorques> answer = AnswerTo(bus, k, stamp_ns, q);
+    ASSERT_TRUE(answer.has_value()) << "no answer to tick " << k;
+    EXPECT_EQ(TorquesOf(*answer), expected.control.tau_nm) << "tick " << k;
     model.Step(expected.control.tau_nm, scenario.step_s);
     max_torque_writers = std::max(max_torque_writers, bus.torques.MatchedCount());
     max_status_writers = std::max(max_status_writers, bus.statuses.MatchedCount());

@@ -103,9 +103,7 @@ def launch(*args, intruders=(), scenario=None, timeout_s=300):
         print_log_tails(out)
         raise Failure(f"launch exit {proc.returncode}: {stderr}")
     plant_stats = next(l for l in (out / "logs" / "plant.log").read_text().splitlines() if "ticks_per_s" in l)
-    summary = json.loads((out / "summary.json").read_text())
-    summary["_out"] = str(out)  # for the logs, should a check of the summary fail
-    return summary, out, reports, plant_stats
+    return json.loads((out / "summary.json").read_text()), out, reports, plant_stats
 
 
 def report_of(stdout):
@@ -123,12 +121,13 @@ def sim_summary():
     return json.loads((out / "summary.json").read_text())
 
 
-def equals_sim(launched, simulated):
-    """The lockstep launch did exactly what the in-process sim does: every figure to 1e-9."""
+def equals_sim(launched, simulated, out):
+    """The lockstep launch (its summary, and `out` its folder, whose logs a failure prints) did
+    exactly what the in-process sim does: every figure to 1e-9."""
     try:
         return _equals_sim(launched, simulated)
     except Failure:
-        print_log_tails(Path(launched["_out"]))
+        print_log_tails(out)
         raise
 
 
@@ -162,9 +161,10 @@ def test_secured_launch_converges_like_the_plain_one():
           f"no reason given: {proc.stderr}")
     check(not (out / "logs").exists(), "a refused launch started processes")
     simulated = sim_summary()
-    plain, _, _, plain_stats = launch()
+    plain, plain_out, _, plain_stats = launch()
     secured, out, _, secured_stats = launch("--secure", store)
-    worst_plain, worst_secured = equals_sim(plain, simulated), equals_sim(secured, simulated)
+    worst_plain = equals_sim(plain, simulated, plain_out)
+    worst_secured = equals_sim(secured, simulated, out)
     follower = next(r for r in secured["per_robot"] if r["id"] == 2)
     check(follower["rms_e_d_last10s_m"] < 1e-3, f"follower rms e_d {follower['rms_e_d_last10s_m']}")
     # Every process of the secured run used its own identity of the keystore.
@@ -199,7 +199,7 @@ def test_unauthenticated_participant_gets_nothing_and_changes_nothing():
     store = keystore()
     foreign = keystore(name="foreign")  # a consistent keystore of another CA
     simulated = sim_summary()
-    summary, _, reports, stats = launch(
+    summary, out, reports, stats = launch(
         scenario=secured_scenario(store),
         intruders=[["--duration-s", "5"],
                    # Robot 2's agent, as a keystore of another CA would have it.
@@ -214,7 +214,7 @@ def test_unauthenticated_participant_gets_nothing_and_changes_nothing():
     # The plain one also wrote the epoch 2^32-1 assignment, a remove command and poses.
     check(all(plain["writers"][w]["written"] > 0 for w in ("assignment", "command", "pose")),
           f"the plain participant wrote: {plain['writers']}")
-    worst = equals_sim(summary, simulated)
+    worst = equals_sim(summary, simulated, out)
     check(stat(stats, "foreign_robot") == 0, f"the plant saw foreign torques: {stats}")
     print(f"  plain intruder wrote {plain['writers']['torques_victim_partition']['written']} torques, "
           f"{plain['writers']['assignment']['written']} assignments, {plain['writers']['command']['written']} "
@@ -227,7 +227,7 @@ def test_authenticated_agent_cannot_act_for_another_robot():
     for an agent that is in the convoy) is tested in-process: tests/dds/dds_partition_test.cpp."""
     store = keystore()
     simulated = sim_summary()
-    summary, _, reports, stats = launch(
+    summary, out, reports, stats = launch(
         "--secure", store,
         intruders=[["--duration-s", "5", "--keystore", store, "--identity", "convoy-agent-3",
                     "--victim", "2", "--own-robot", "3"]])
@@ -246,7 +246,7 @@ def test_authenticated_agent_cannot_act_for_another_robot():
     check(report["saw_victim_pose"], "agent 3 never saw robot 2's pose")
     check(own["matched_readers"] == 0, f"agent 3's torques matched readers: {own}")
     check(stat(stats, "foreign_robot") == 0, f"the plant got torques from another partition: {stats}")
-    worst = equals_sim(summary, simulated)
+    worst = equals_sim(summary, simulated, out)
     print(f"  agent 3: refused writers {[k for k in w if not w[k]['created']]}; it wrote "
           f"{own['written']} forged torques for robot 2 in its own partition, which no reader "
           f"reads; run vs sim {worst:.1e}")

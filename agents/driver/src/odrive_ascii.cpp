@@ -113,10 +113,9 @@ std::optional<Request> ParseRequest(std::string_view line, std::string* why) {
   const std::vector<std::string_view> f = Fields(body);
   if (f.empty()) return refuse("empty line");
   const std::string command(f[0]);
-  const auto fields_expected = [&](std::size_t n) { return f.size() == n; };
   const auto axis_of = [&]() { return f.size() > 1 ? Axis(f[1]) : std::nullopt; };
   if (command == "c") {
-    if (!fields_expected(3)) return refuse("c: expected 'c <axis> <torque_nm>'");
+    if (f.size() != 3) return refuse("c: expected 'c <axis> <torque_nm>'");
     const std::optional<int> axis = axis_of();
     if (!axis) return refuse("c: axis '" + std::string(f[1]) + "': expected 0 or 1");
     const std::optional<double> torque = Number(f[2]);
@@ -124,18 +123,18 @@ std::optional<Request> ParseRequest(std::string_view line, std::string* why) {
     return SetTorque{*axis, *torque};
   }
   if (command == "f" || command == "u") {
-    if (!fields_expected(2)) return refuse(command + ": expected '" + command + " <axis>'");
+    if (f.size() != 2) return refuse(command + ": expected '" + command + " <axis>'");
     const std::optional<int> axis = axis_of();
     if (!axis) return refuse(command + ": axis '" + std::string(f[1]) + "': expected 0 or 1");
     if (command == "f") return AskFeedback{*axis};
     return FeedWatchdog{*axis};
   }
   if (command == "r") {
-    if (!fields_expected(2)) return refuse("r: expected 'r <property>'");
+    if (f.size() != 2) return refuse("r: expected 'r <property>'");
     return Read{std::string(f[1])};
   }
   if (command == "w") {
-    if (!fields_expected(3)) return refuse("w: expected 'w <property> <value>'");
+    if (f.size() != 3) return refuse("w: expected 'w <property> <value>'");
     return Write{std::string(f[1]), std::string(f[2])};
   }
   return refuse("unknown command '" + command + "'");

@@ -19,8 +19,8 @@ std::int16_t GetI16(std::span<const std::uint8_t> bytes, std::size_t at) {
   return static_cast<std::int16_t>(GetU16(bytes, at));
 }
 
-std::vector<std::uint8_t> Frame(std::uint8_t type, std::uint8_t sequence,
-                                const std::vector<std::uint8_t>& payload) {
+std::vector<std::uint8_t> MakeFrame(std::uint8_t type, std::uint8_t sequence,
+                                    const std::vector<std::uint8_t>& payload) {
   std::vector<std::uint8_t> out;
   out.reserve(kHeaderBytes + payload.size() + kCrcBytes);
   out.push_back(kSync);
@@ -61,7 +61,7 @@ std::uint16_t Crc16(std::span<const std::uint8_t> bytes) {
 std::vector<std::uint8_t> Encode(const Command& command) {
   std::vector<std::uint8_t> payload;
   for (const std::int16_t pwm : command.pwm) PutU16(payload, static_cast<std::uint16_t>(pwm));
-  return Frame(kTypeCommand, command.sequence, payload);
+  return MakeFrame(kTypeCommand, command.sequence, payload);
 }
 
 std::vector<std::uint8_t> Encode(const Feedback& feedback) {
@@ -72,7 +72,7 @@ std::vector<std::uint8_t> Encode(const Feedback& feedback) {
   PutU16(payload, feedback.supply_mv);
   payload.push_back(feedback.faults);
   payload.push_back(feedback.applied_sequence);
-  return Frame(kTypeFeedback, feedback.sequence, payload);
+  return MakeFrame(kTypeFeedback, feedback.sequence, payload);
 }
 
 std::vector<FrameDecoder::Frame> FrameDecoder::Feed(std::span<const std::uint8_t> bytes) {
