@@ -26,10 +26,15 @@
   With unicast-only initial peers, maxInitialPeersRange must cover the participants per host.
 
   Endpoint profiles (the Fast DDS 2.9 XML has no inheritance, so each role is spelled out):
-    convoy_control_writer / _reader  pose and wheel-torque streams (lockstep control loop):
+    convoy_control_writer / _reader  pose stream, plant status; the plant's torque reader:
                                      best effort, volatile, keep-last 1 per robot. A lost
                                      sample is superseded by the next tick; the plant counts a
                                      missing answer as a deadline miss and holds the torque.
+    convoy_torques_writer            the agents' wheel torques: reliable, transient-local,
+                                     keep-last 512 per robot, heartbeat 20 ms. The plant
+                                     reads them best effort (convoy_control_reader);
+    convoy_torques_record_reader     the recorder reliable and transient-local: a complete
+                                     record although the control loop is best effort.
     convoy_assignment_writer / _reader  reliable, transient-local, keep-last 1 per robot: a
                                      late or restarted agent receives its current assignment.
                                      EXCLUSIVE ownership: of the supervisors (a primary and a
@@ -211,6 +216,70 @@
         </reliability>
         <durability>
           <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- Wheel torques (agent -> plant, recorder): reliable, transient-local, keep-last 512 per
+         robot, heartbeat 20 ms; synchronous publish. The plant reads them with the best-effort
+         convoy_control_reader (sent once, never repaired, nothing waits for it: the lockstep
+         loop stays a best-effort loop); the recorder with convoy_torques_record_reader
+         (reliable, transient-local), so that its record is complete: a torque its receive
+         thread missed (a descheduled recorder under load) is repaired within a heartbeat, and
+         the torques an agent wrote before its writer matched the recorder (with DDS Security,
+         up to ~0.6 s after the recorder matched it) come from the writer's history. A
+         best-effort writer lost 27-83 ticks per robot from secured records under ctest -j2.
+         Keep-last never blocks the writer: a reader more than 512 ticks behind loses the
+         oldest. -->
+    <data_writer profile_name="convoy_torques_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>512</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>512</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>20000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="convoy_torques_record_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>512</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>512</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
     </data_reader>

@@ -33,8 +33,11 @@ namespace pb = record::proto;
 using Clock = std::chrono::steady_clock;
 
 // A tick still incomplete this many ticks after a later one arrived is written with what it has
-// (its missing torques are gaps): bounds memory, and what a killed recorder loses.
-constexpr std::int64_t kMaxPendingTicks = 256;
+// (its missing torques are gaps): bounds memory, and what a killed recorder loses. Twice the
+// torque writers' history: one robot's torques repaired from its writer's history (the reader
+// is reliable and transient-local, kTorquesRecordReaderProfile) may arrive that far behind
+// another robot's.
+constexpr std::int64_t kMaxPendingTicks = 2 * dds::kTorquesHistoryDepth;
 // Torques of a tick this far ahead of the plant's progress (its status, or the newest tick
 // written) are refused: the plant publishes the poses of tick k before any answer to them, and
 // its status at least every 100 ms (10 to 20 ticks), so no agent is that far ahead. Without the
@@ -45,9 +48,9 @@ constexpr std::int64_t kMaxTicksAheadOfThePlant = 1024;
 // (inbox_dropped): bounds the memory a flood can take while the writer is behind.
 constexpr std::size_t kMaxInboxItems = 16384;
 // Secure runs: how long past matching every agent's torque writer the recorder waits before it
-// reports ready (see Record()). 500 ms was not enough across network namespaces (UDP only): the
-// agents' writers reached this reader about 570 ms after it matched them, and the first 37-41
-// ticks of each robot were missing from the record (one fresh-clone CI run).
+// reports ready (see Record()). Across network namespaces (UDP only) the agents' writers reached
+// this reader about 570 ms after it matched them (when torques were best effort, the first
+// 37-41 ticks of each robot were missing from the record in one fresh-clone CI run).
 constexpr std::chrono::milliseconds kSecureMatchSettle{1500};
 
 using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
@@ -152,7 +155,8 @@ struct RecorderApp::Impl {
   }
 
   template <typename T>
-  std::unique_ptr<dds::Reader<T>> MakeReader() {
+  std::unique_ptr<dds::Reader<T>> MakeReader(
+      const char* qos_profile = dds::TopicTraits<T>::kReaderProfile) {
     typename dds::Reader<T>::Options reader_options;
     reader_options.on_sample = [this](const T& sample, const dds::SampleMeta&) { Enqueue(sample); };
     if constexpr (dds::TopicTraits<T>::kRobotPartitioned) {
@@ -166,14 +170,17 @@ struct RecorderApp::Impl {
         reader_options.accept_robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
       }
     }
-    return std::make_unique<dds::Reader<T>>(*participant, std::move(reader_options));
+    return std::make_unique<dds::Reader<T>>(*participant, dds::TopicTraits<T>::kTopic, qos_profile,
+                                            std::move(reader_options));
   }
 
   void SetUpDds() {
     assignment_reader = MakeReader<msg::Assignment>();
     event_reader = MakeReader<msg::RunEvent>();
     status_reader = MakeReader<msg::PlantStatus>();
-    torque_reader = MakeReader<msg::WheelTorques>();
+    // Reliable and transient-local: every torque, also those written before this reader
+    // matched (the plant's torque reader is best effort).
+    torque_reader = MakeReader<msg::WheelTorques>(dds::kTorquesRecordReaderProfile);
     summary_writer = std::make_unique<dds::Writer<msg::RecordSummary>>(*participant);
   }
 
@@ -364,9 +371,10 @@ struct RecorderApp::Impl {
       }
       // With DDS Security an agent's torque writer matches this reader only once it has this
       // reader's crypto tokens, a moment after this reader matched the writer (which it can
-      // see); best-effort torques written in between never reach the record. That moment is
-      // not observable here: wait kSecureMatchSettle past the match (4-71 ticks were missed at
-      // about 750 ticks/s without it, i.e. 5-90 ms).
+      // see). Torques written in between reach the record from the writer's history (up to
+      // kTorquesHistoryDepth per robot) once it matches; that moment is not observable here, so
+      // wait kSecureMatchSettle past the match before the plant starts, which keeps it well
+      // within the history (with best-effort torques and no wait, 4-71 ticks were missed).
       const Clock::duration settle =
           options.keystore.empty() ? Clock::duration::zero() : kSecureMatchSettle;
       if (!ready && matched_at && Clock::now() - *matched_at >= settle) {

@@ -139,6 +139,29 @@ TEST_F(DdsProfilesEndpoints, ControlStreamsAreBestEffortKeepLastOnePerRobot) {
   EXPECT_EQ(reader.resource_limits().max_instances, static_cast<std::int32_t>(kMaxMailboxRobots));
 }
 
+// The agents' torques: reliable and transient-local for the recorder (a complete record), read
+// best effort by the plant (the profile above): compatible, the writer offers more.
+TEST_F(DdsProfilesEndpoints, TorquesAreReliableTransientLocalForTheRecorder) {
+  const fdds::DataWriterQos writer = WriterQos(kTorquesWriterProfile);
+  const fdds::DataReaderQos reader = ReaderQos(kTorquesRecordReaderProfile);
+  EXPECT_EQ(writer.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(reader.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(writer.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(reader.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(writer.history().kind, fdds::KEEP_LAST_HISTORY_QOS);  // never blocks the agent
+  EXPECT_EQ(writer.history().depth, kTorquesHistoryDepth);
+  EXPECT_EQ(writer.resource_limits().max_samples_per_instance, kTorquesHistoryDepth);
+  EXPECT_EQ(reader.history().depth, kTorquesHistoryDepth);
+  EXPECT_EQ(writer.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_LE(writer.resource_limits().max_instances, 0);
+  EXPECT_EQ(reader.resource_limits().max_instances, static_cast<std::int32_t>(kMaxMailboxRobots));
+  // A missed torque is repaired well within the recorder's pending window (at ~700 ticks/s,
+  // 20 ms is 14 ticks).
+  EXPECT_LE(Seconds(writer.reliable_writer_qos().times.heartbeatPeriod), 0.02);
+  EXPECT_STREQ(TopicTraits<msg::WheelTorques>::kWriterProfile, kTorquesWriterProfile);
+  EXPECT_STREQ(TopicTraits<msg::WheelTorques>::kReaderProfile, kControlReaderProfile);
+}
+
 TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {
   const fdds::DataWriterQos writer = WriterQos(kAssignmentWriterProfile);
   const fdds::DataReaderQos reader = ReaderQos(kAssignmentReaderProfile);

@@ -43,9 +43,18 @@ inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
 inline constexpr char kInitialPeersParticipantProfile[] = "convoy_initial_peers";
 
 // ---- Endpoint profiles ----
-// Pose and wheel torques: best effort, volatile, keep-last 1 per robot.
+// Pose, plant status, and the plant's torque reader: best effort, volatile, keep-last 1 per
+// robot.
 inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
 inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
+// Wheel torques: the agents write reliable, transient-local, keep-last kTorquesHistoryDepth per
+// robot (heartbeat 20 ms); the plant reads them with kControlReaderProfile (best effort: the
+// lockstep loop never waits on a repair), the recorder with kTorquesRecordReaderProfile
+// (reliable, transient-local: its record has every torque, also the ones written before its
+// reader matched, up to the depth).
+inline constexpr char kTorquesWriterProfile[] = "convoy_torques_writer";
+inline constexpr char kTorquesRecordReaderProfile[] = "convoy_torques_record_reader";
+inline constexpr int kTorquesHistoryDepth = 512;
 // Assignments: reliable, transient-local, keep-last 1 per robot, EXCLUSIVE ownership (the
 // writer's strength is set in code: kPrimaryAssignmentStrength, kStandbyAssignmentStrength) and
 // MANUAL_BY_TOPIC writer liveliness with lease kAssignmentLivelinessLeaseMs (the supervisor

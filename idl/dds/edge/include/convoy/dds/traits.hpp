@@ -37,7 +37,7 @@ template <>
 struct TopicTraits<msg::WheelTorques> {
   using PubSubType = CheckedPubSubType<msg::WheelTorquesPubSubType>;
   static constexpr const char* kTopic = kTorquesTopic;
-  static constexpr const char* kWriterProfile = kControlWriterProfile;
+  static constexpr const char* kWriterProfile = kTorquesWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
   static constexpr bool kKeyed = true;
   static constexpr bool kRobotPartitioned = true;
