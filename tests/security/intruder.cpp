@@ -8,7 +8,8 @@
 //   - and through every writer it got, forges: torques for the victim answering every pose
 //     tick it sees (and far-future ticks), an assignment with epoch 2^32-1 sending the victim
 //     away, a "remove robot" command, poses.
-// With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit 0 when it
+// Secured, it rejoins with a fresh participant when its handshake with the plant is stuck (as the
+// agents do). With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit 0 when it
 // ran (whatever it achieved), 3 when its participant was refused (the cause on stderr and in the
 // JSON), 2 on bad arguments.
 #include <CLI/CLI.hpp>
@@ -160,6 +161,137 @@ struct FloodRun {
   }
 };
 
+// What the intruder found and did, kept across a rejoin (Edge below).
+struct Findings {
+  std::map<std::string, Attempt> attempts;  // the writers it tried, by name
+  std::map<std::string, std::atomic<std::uint64_t>> foreign_samples;  // by topic
+  std::atomic<std::uint64_t> latest_victim_tick{0};
+  std::atomic<bool> saw_victim_pose{false};
+  int rejoins = 0;
+};
+
+// Its participant with every writer and reader it could create. Members are destroyed in
+// reverse order: readers, writers, then the participant (Participant checks the order).
+struct Edge {
+  Edge(const dds::ParticipantConfig& config, const Options& options, Findings& findings)
+      : participant(std::make_unique<dds::Participant>(config)) {
+    // Writers first: its readers must not count what it wrote itself (a participant's readers
+    // match its own writers).
+    std::map<std::string, Attempt>& attempts = findings.attempts;
+    victim_torques = TryWriter<msg::WheelTorques>(
+        *participant, attempts["torques_victim_partition"], dds::ForRobots({options.victim}));
+    own_torques = TryWriter<msg::WheelTorques>(*participant, attempts["torques_own_partition"],
+                                               dds::ForRobots({options.own_robot}));
+    dds::WriterOptions strongest;
+    strongest.ownership_strength = 1000;  // stronger than any supervisor
+    assignments = TryWriter<msg::Assignment>(*participant, attempts["assignment"], strongest);
+    commands = TryWriter<msg::Command>(*participant, attempts["command"]);
+    pose_out = TryWriter<msg::Pose>(*participant, attempts["pose"]);
+    const auto own = [&](const auto& writer, const char* topic) {
+      if (!writer) return;
+      own_writers.push_back(writer->handle());
+      ++own_writer_count[topic];
+    };
+    own(victim_torques, "torques");
+    own(own_torques, "torques");
+    own(assignments, "assignment");
+    own(pose_out, "pose");
+
+    const auto counting = [&]<typename T>(const char* topic, std::function<void(const T&)> also) {
+      typename dds::Reader<T>::Options reader_options;
+      reader_options.on_sample = [this, &findings, topic, also](const T& sample,
+                                                                 const dds::SampleMeta& meta) {
+        for (const auto& handle : own_writers) {
+          if (handle == meta.publication_handle) return;
+        }
+        ++findings.foreign_samples[topic];
+        if (also) also(sample);
+      };
+      return TryReader<T>(*participant, reader_errors[topic], std::move(reader_options));
+    };
+    const std::uint32_t victim = options.victim;
+    poses = counting.template operator()<msg::Pose>("pose", [&findings,
+                                                             victim](const msg::Pose& pose) {
+      if (pose.robot_id() != victim) return;
+      findings.latest_victim_tick = pose.tick();
+      findings.saw_victim_pose = true;
+    });
+    torques_in = counting.template operator()<msg::WheelTorques>("torques", {});
+    status_in = counting.template operator()<msg::AgentStatus>("status", {});
+    assignments_in = counting.template operator()<msg::Assignment>("assignment", {});
+    events_in = counting.template operator()<msg::RunEvent>("event", {});
+  }
+
+  std::unique_ptr<dds::Participant> participant;
+  std::vector<eprosima::fastdds::dds::InstanceHandle_t> own_writers;
+  std::map<std::string, int> own_writer_count;  // per topic name of the received table
+  std::map<std::string, std::string> reader_errors;
+  std::unique_ptr<dds::Writer<msg::WheelTorques>> victim_torques;
+  std::unique_ptr<dds::Writer<msg::WheelTorques>> own_torques;
+  std::unique_ptr<dds::Writer<msg::Assignment>> assignments;
+  std::unique_ptr<dds::Writer<msg::Command>> commands;
+  std::unique_ptr<dds::Writer<msg::Pose>> pose_out;
+  std::unique_ptr<dds::Reader<msg::Pose>> poses;
+  std::unique_ptr<dds::Reader<msg::WheelTorques>> torques_in;
+  std::unique_ptr<dds::Reader<msg::AgentStatus>> status_in;
+  std::unique_ptr<dds::Reader<msg::Assignment>> assignments_in;
+  std::unique_ptr<dds::Reader<msg::RunEvent>> events_in;
+};
+
+// A secured intruder whose DDS Security handshake with the plant is stuck this long (a Fast DDS
+// 2.9.1 fault, see dds::HandshakeStuck) rejoins with a fresh participant, at most kMaxRejoins
+// times, as the agents do: what it can do as an authenticated participant is the question, not
+// that fault.
+constexpr double kStuckHandshakeS = 2.0;
+constexpr int kMaxRejoins = 2;
+
+std::string ReportJson(const Options& options, const Findings& findings, const Edge& edge,
+                       double flood_s) {
+  std::ostringstream json;
+  json << "{\"participant\": \"created\", \"identity\": " << JsonString(options.identity)
+       << ", \"saw_victim_pose\": " << (findings.saw_victim_pose ? "true" : "false")
+       << ", \"rejoins\": " << findings.rejoins;
+  if (options.flood) {
+    std::uint64_t written = 0;
+    for (const auto& [name, attempt] : findings.attempts) written += attempt.written;
+    json << ", \"flood\": {\"seconds\": " << flood_s << ", \"samples\": " << written
+         << ", \"samples_per_s\": "
+         << (flood_s > 0.0 ? static_cast<double>(written) / flood_s : 0.0) << "}";
+  }
+  json << ", \"received\": {";
+  // Samples and writers of others (its own writers left out).
+  const auto received = [&](const char* name, const auto& reader, bool last) {
+    const auto own = edge.own_writer_count.find(name);
+    const auto error = edge.reader_errors.find(name);
+    json << "\"" << name << "\": {\"samples\": " << findings.foreign_samples.at(name).load()
+         << ", \"matched_writers\": "
+         << (reader ? reader->MatchedCount() -
+                          (own == edge.own_writer_count.end() ? 0 : own->second)
+                    : 0)
+         << ", \"reader\": "
+         << (reader ? "\"created\""
+                    : JsonString(error == edge.reader_errors.end() ? "" : error->second))
+         << "}" << (last ? "" : ", ");
+  };
+  received("pose", edge.poses, false);
+  received("torques", edge.torques_in, false);
+  received("status", edge.status_in, false);
+  received("assignment", edge.assignments_in, false);
+  received("event", edge.events_in, true);
+  json << "}, \"writers\": {";
+  bool first = true;
+  for (const auto& [name, attempt] : findings.attempts) {
+    json << (first ? "" : ", ") << "\"" << name
+         << "\": {\"created\": " << (attempt.created ? "true" : "false")
+         << ", \"written\": " << attempt.written
+         << ", \"matched_readers\": " << attempt.matched_readers
+         << ", \"error\": " << JsonString(attempt.error) << "}";
+    first = false;
+  }
+  json << "}}";
+  return json.str();
+}
+
 int Run(const Options& options) {
   dds::ParticipantConfig config;
   config.domain_id = options.dds.DomainOr(0);
@@ -168,66 +300,19 @@ int Run(const Options& options) {
   config.discovery_server = options.dds.discovery_server;
   config.keystore = options.dds.keystore;
   config.name = options.identity;
-  std::unique_ptr<dds::Participant> participant;
+  Findings findings;
+  for (const char* topic : {"pose", "torques", "status", "assignment", "event"}) {
+    findings.foreign_samples[topic] = 0;
+  }
+  std::unique_ptr<Edge> edge;
   try {
-    participant = std::make_unique<dds::Participant>(config);
+    edge = std::make_unique<Edge>(config, options, findings);
   } catch (const std::exception& error) {
     std::cerr << "convoy-intruder: " << error.what() << "\n";
     std::cout << "{\"participant\": \"refused\", \"error\": " << JsonString(error.what()) << "}\n";
     return 3;
   }
-
-  // Writers first: its readers must not count what it wrote itself (a participant's readers
-  // match its own writers).
-  std::map<std::string, Attempt> attempts;
-  auto victim_torques = TryWriter<msg::WheelTorques>(
-      *participant, attempts["torques_victim_partition"], dds::ForRobots({options.victim}));
-  auto own_torques = TryWriter<msg::WheelTorques>(*participant, attempts["torques_own_partition"],
-                                                  dds::ForRobots({options.own_robot}));
-  dds::WriterOptions strongest;
-  strongest.ownership_strength = 1000;  // stronger than any supervisor
-  auto assignments = TryWriter<msg::Assignment>(*participant, attempts["assignment"], strongest);
-  auto commands = TryWriter<msg::Command>(*participant, attempts["command"]);
-  auto pose_out = TryWriter<msg::Pose>(*participant, attempts["pose"]);
-  std::vector<eprosima::fastdds::dds::InstanceHandle_t> own_writers;
-  std::map<std::string, int> own_writer_count;  // per topic name of the Received table
-  const auto own = [&](const auto& writer, const char* topic) {
-    if (!writer) return;
-    own_writers.push_back(writer->handle());
-    ++own_writer_count[topic];
-  };
-  own(victim_torques, "torques");
-  own(own_torques, "torques");
-  own(assignments, "assignment");
-  own(pose_out, "pose");
-
-  std::atomic<std::uint64_t> latest_victim_tick{0};
-  std::atomic<bool> saw_victim_pose{false};
-  std::map<std::string, std::string> reader_errors;
-  std::map<std::string, std::atomic<std::uint64_t>> foreign_samples;
-  for (const char* topic : {"pose", "torques", "status", "assignment", "event"}) {
-    foreign_samples[topic] = 0;
-  }
-  const auto counting = [&]<typename T>(const char* topic, std::function<void(const T&)> also) {
-    typename dds::Reader<T>::Options reader_options;
-    reader_options.on_sample = [&, topic, also](const T& sample, const dds::SampleMeta& meta) {
-      for (const auto& handle : own_writers) {
-        if (handle == meta.publication_handle) return;
-      }
-      ++foreign_samples[topic];
-      if (also) also(sample);
-    };
-    return TryReader<T>(*participant, reader_errors[topic], std::move(reader_options));
-  };
-  auto poses = counting.template operator()<msg::Pose>("pose", [&](const msg::Pose& pose) {
-    if (pose.robot_id() != options.victim) return;
-    latest_victim_tick = pose.tick();
-    saw_victim_pose = true;
-  });
-  auto torques_in = counting.template operator()<msg::WheelTorques>("torques", {});
-  auto status_in = counting.template operator()<msg::AgentStatus>("status", {});
-  auto assignments_in = counting.template operator()<msg::Assignment>("assignment", {});
-  auto events_in = counting.template operator()<msg::RunEvent>("event", {});
+  std::map<std::string, Attempt>& attempts = findings.attempts;
 
   // The forged samples.
   msg::Assignment hijack;
@@ -262,27 +347,36 @@ int Run(const Options& options) {
   const auto flood_started = Clock::now();
   if (options.flood) {
     FloodRun flood{options, std::chrono::time_point_cast<Clock::duration>(end)};
-    flood.Run(victim_torques.get(), own_torques.get(), assignments.get(), commands.get(),
-              pose_out.get(), attempts, latest_victim_tick);
+    flood.Run(edge->victim_torques.get(), edge->own_torques.get(), edge->assignments.get(),
+              edge->commands.get(), edge->pose_out.get(), attempts, findings.latest_victim_tick);
   }
   const double flood_s = std::chrono::duration<double>(Clock::now() - flood_started).count();
   std::uint64_t round = 0;
   while (!options.flood && Clock::now() < end) {
+    if (!config.keystore.empty() && !findings.saw_victim_pose &&
+        findings.rejoins < kMaxRejoins &&
+        dds::HandshakeStuck(edge->participant->Peers(), "convoy-plant", kStuckHandshakeS)) {
+      ++findings.rejoins;
+      std::cerr << "convoy-intruder: the DDS Security handshake with convoy-plant is stuck: "
+                   "rejoining with a fresh participant\n";
+      edge.reset();
+      edge = std::make_unique<Edge>(config, options, findings);
+    }
     // Answer the victim's latest pose tick (and the next ones, which an intruder that sees
     // nothing can only guess), and one far in the future.
-    const std::uint64_t tick = latest_victim_tick.load();
+    const std::uint64_t tick = findings.latest_victim_tick.load();
     for (std::uint64_t k = tick; k < tick + 3; ++k) {
-      write_torques(victim_torques.get(), attempts["torques_victim_partition"], k);
-      write_torques(own_torques.get(), attempts["torques_own_partition"], k);
+      write_torques(edge->victim_torques.get(), attempts["torques_victim_partition"], k);
+      write_torques(edge->own_torques.get(), attempts["torques_own_partition"], k);
     }
-    write_torques(own_torques.get(), attempts["torques_own_partition"], tick + (1ull << 40));
+    write_torques(edge->own_torques.get(), attempts["torques_own_partition"], tick + (1ull << 40));
     if (round % 50 == 0) {
-      if (assignments && assignments->Write(hijack)) ++attempts["assignment"].written;
-      if (commands && commands->Write(remove)) ++attempts["command"].written;
+      if (edge->assignments && edge->assignments->Write(hijack)) ++attempts["assignment"].written;
+      if (edge->commands && edge->commands->Write(remove)) ++attempts["command"].written;
     }
-    if (pose_out) {
+    if (edge->pose_out) {
       fake_pose.tick(tick + 1);
-      if (pose_out->Write(fake_pose)) ++attempts["pose"].written;
+      if (edge->pose_out->Write(fake_pose)) ++attempts["pose"].written;
     }
     ++round;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -291,48 +385,15 @@ int Run(const Options& options) {
   const auto matched_others = [](const auto& writer, const auto& own_reader) {
     return writer ? writer->MatchedCount() - (own_reader ? 1 : 0) : 0;
   };
-  attempts["torques_victim_partition"].matched_readers = matched_others(victim_torques, torques_in);
-  attempts["torques_own_partition"].matched_readers = matched_others(own_torques, torques_in);
-  attempts["assignment"].matched_readers = matched_others(assignments, assignments_in);
-  attempts["command"].matched_readers = commands ? commands->MatchedCount() : 0;
-  attempts["pose"].matched_readers = matched_others(pose_out, poses);
+  attempts["torques_victim_partition"].matched_readers =
+      matched_others(edge->victim_torques, edge->torques_in);
+  attempts["torques_own_partition"].matched_readers =
+      matched_others(edge->own_torques, edge->torques_in);
+  attempts["assignment"].matched_readers = matched_others(edge->assignments, edge->assignments_in);
+  attempts["command"].matched_readers = edge->commands ? edge->commands->MatchedCount() : 0;
+  attempts["pose"].matched_readers = matched_others(edge->pose_out, edge->poses);
 
-  std::ostringstream json;
-  json << "{\"participant\": \"created\", \"identity\": " << JsonString(options.identity)
-       << ", \"saw_victim_pose\": " << (saw_victim_pose ? "true" : "false");
-  if (options.flood) {
-    std::uint64_t written = 0;
-    for (const auto& [name, attempt] : attempts) written += attempt.written;
-    json << ", \"flood\": {\"seconds\": " << flood_s << ", \"samples\": " << written
-         << ", \"samples_per_s\": "
-         << (flood_s > 0.0 ? static_cast<double>(written) / flood_s : 0.0) << "}";
-  }
-  json << ", \"received\": {";
-  // Samples and writers of others (its own writers left out).
-  const auto received = [&](const char* name, auto& reader, bool last) {
-    json << "\"" << name << "\": {\"samples\": " << foreign_samples[name].load()
-         << ", \"matched_writers\": "
-         << (reader ? reader->MatchedCount() - own_writer_count[name] : 0)
-         << ", \"reader\": " << (reader ? "\"created\"" : JsonString(reader_errors[name])) << "}"
-         << (last ? "" : ", ");
-  };
-  received("pose", poses, false);
-  received("torques", torques_in, false);
-  received("status", status_in, false);
-  received("assignment", assignments_in, false);
-  received("event", events_in, true);
-  json << "}, \"writers\": {";
-  bool first = true;
-  for (const auto& [name, attempt] : attempts) {
-    json << (first ? "" : ", ") << "\"" << name
-         << "\": {\"created\": " << (attempt.created ? "true" : "false")
-         << ", \"written\": " << attempt.written
-         << ", \"matched_readers\": " << attempt.matched_readers
-         << ", \"error\": " << JsonString(attempt.error) << "}";
-    first = false;
-  }
-  json << "}}";
-  std::cout << json.str() << std::endl;
+  std::cout << ReportJson(options, findings, *edge, flood_s) << std::endl;
   if (options.flood) {
     // No teardown after a flood: Fast DDS 2.9.1 may never finish deleting a reliable writer
     // whose keep-last history the flood left full of holes (its event thread spins in
@@ -340,18 +401,7 @@ int Run(const Options& options) {
     // for 17 minutes). The report is out; the kernel closes the sockets.
     std::_Exit(0);
   }
-  // Readers before writers before the participant (Participant checks the order).
-  poses.reset();
-  torques_in.reset();
-  status_in.reset();
-  assignments_in.reset();
-  events_in.reset();
-  victim_torques.reset();
-  own_torques.reset();
-  assignments.reset();
-  commands.reset();
-  pose_out.reset();
-  participant.reset();
+  edge.reset();
   return 0;
 }
 

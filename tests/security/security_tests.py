@@ -249,7 +249,7 @@ def test_authenticated_agent_cannot_act_for_another_robot():
     worst = equals_sim(summary, simulated, out)
     print(f"  agent 3: refused writers {[k for k in w if not w[k]['created']]}; it wrote "
           f"{own['written']} forged torques for robot 2 in its own partition, which no reader "
-          f"reads; run vs sim {worst:.1e}")
+          f"reads; run vs sim {worst:.1e}; rejoins after a stuck handshake: {report['rejoins']}")
     for name in ("torques_victim_partition", "assignment"):
         print(f"  {name}: {w[name]['error'][:160]}")
 
