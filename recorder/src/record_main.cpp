@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
                  "after the plant reported the run finished, keep recording this long")
       ->default_str("0.5")
       ->check(convoy::dds::FiniteNonNegativeNumber());
+  app.add_option("--test-rejoin-after-s", options.test_rejoin_after_s)
+      ->check(convoy::dds::FiniteNonNegativeNumber())
+      ->group("");  // tests: rejoin once, as after a stuck secured handshake
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
@@ -56,10 +59,11 @@ int main(int argc, char** argv) {
               << result.events_written << " events"
               << (result.plant_finished ? "" : " (the plant did not report the end)") << "; "
               << result.duplicates_dropped << " duplicates and " << result.late_dropped
-              << " late samples dropped; " << result.foreign_robot_refused
-              << " refused as another robot's, " << result.beyond_the_plant_refused
-              << " as ahead of the plant, " << result.rejected << " as invalid, "
-              << result.inbox_dropped << " dropped with the inbox full\n"
+              << " late samples and " << result.duplicate_events_dropped
+              << " repeated events dropped; " << result.rejoins << " rejoins; "
+              << result.foreign_robot_refused << " refused as another robot's, "
+              << result.beyond_the_plant_refused << " as ahead of the plant, " << result.rejected
+              << " as invalid, " << result.inbox_dropped << " dropped with the inbox full\n"
               << convoy::recorder::FormatGaps(result.gaps_per_robot) << "\n"
               << (result.summary_acknowledged
                       ? "convoy-record: the plant acknowledged the record summary"

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -53,7 +54,44 @@ constexpr std::size_t kMaxInboxItems = 16384;
 // 37-41 ticks of each robot were missing from the record in one fresh-clone CI run).
 constexpr std::chrono::milliseconds kSecureMatchSettle{1500};
 
+// Secured: a handshake with a participant of the run (the plant, the supervisor, an agent)
+// still pending after this long is stuck (dds::HandshakeStuck, a Fast DDS 2.9.1 fault): the
+// recorder rejoins with a fresh participant, at most kMaxRejoins times. The old one keeps reading
+// kRetireAfter past the new one's creation (make before break); what both deliver is deduplicated
+// (torques by robot and tick, events by content), and the torques the agents wrote meanwhile
+// come to the fresh reader from their writers' history.
+constexpr double kStuckHandshakeS = 3.0;
+constexpr int kMaxRejoins = 3;
+constexpr std::chrono::milliseconds kRetireAfter{300};
+constexpr std::chrono::milliseconds kPeerCheckPeriod{500};
+// Events already written, remembered to drop their re-delivery after a rejoin (the event
+// topic is transient-local): at most this many, the oldest forgotten first.
+constexpr std::size_t kMaxRememberedEvents = 16384;
+
 using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
+
+// The recorder's DDS entities, one participant's worth. Members are destroyed in reverse order:
+// readers, writers, then the participant (Participant checks the order).
+struct RecorderEdge {
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer;
+  std::unique_ptr<dds::Writer<msg::RecordSummary>> summary_writer;
+  std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader;
+  std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
+  std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
+  std::unique_ptr<dds::Reader<msg::PlantStatus>> status_reader;
+
+  // No more callbacks from this edge after this.
+  void StopReading() {
+    torque_reader.reset();
+    status_reader.reset();
+    event_reader.reset();
+    assignment_reader.reset();
+  }
+  std::uint64_t RefusedForeignRobotCount() const {
+    return torque_reader ? torque_reader->RefusedForeignRobotCount() : 0;
+  }
+};
 
 // A run output the recorder could not write (the record, the ready file): the message names the
 // file and the errno text.
@@ -80,9 +118,11 @@ struct RecorderApp::Impl {
       out[robot.id] = false;
       result.gaps_per_robot[robot.id] = 0;
     }
-    participant =
-        std::make_unique<dds::Participant>(dds::ParticipantConfigFor(options, "convoy-record"));
-    event_writer = std::make_unique<dds::Writer<msg::RunEvent>>(*participant);
+    expected_peers = {"convoy-plant", "convoy-supervisor"};
+    for (const scenario::RobotConfig& robot : scenario.robots) {
+      expected_peers.push_back("convoy-agent-" + std::to_string(robot.id));
+    }
+    edge = JoinDomain();
     try {
       IoStep([&] { writer.emplace(options.out_path); });
       pb::Record record;
@@ -113,7 +153,8 @@ struct RecorderApp::Impl {
   // The cause as an io_error event (the launcher, the plant's summary.json and `convoy ctl` see
   // it), given a moment to reach its readers before the process exits.
   void ReportIoFailure(const std::string& cause) {
-    if (!event_writer) return;
+    if (!edge || !edge->event_writer) return;
+    dds::Writer<msg::RunEvent>& event_writer = *edge->event_writer;
     const domain::RunEvent event{
         static_cast<double>(std::max<std::int64_t>(max_tick_seen, 0)) * scenario.step_s,
         domain::EventKind::kIoError, 0, "convoy-record: " + cause};
@@ -122,14 +163,14 @@ struct RecorderApp::Impl {
     // recording, the recorder's own event reader is matched at once), and then acknowledged.
     // Written before the match, it was lost about 1 run in 8 under ctest -j2 although the
     // writer reported it acknowledged.
-    const int own_readers = event_reader ? 1 : 0;
-    const bool matched = event_writer->WaitForMatched(own_readers + 1, std::chrono::seconds(5));
-    event_writer->Write(convert::ToMsg(event));
+    const int own_readers = edge->event_reader ? 1 : 0;
+    const bool matched = event_writer.WaitForMatched(own_readers + 1, std::chrono::seconds(5));
+    event_writer.Write(convert::ToMsg(event));
     if (!matched) {
       std::fprintf(stderr,
                    "convoy-record: no reader of run events matched within 5 s: the "
                    "io_error event may be lost\n");
-    } else if (!event_writer->WaitForAcknowledgments(std::chrono::seconds(3))) {
+    } else if (!event_writer.WaitForAcknowledgments(std::chrono::seconds(3))) {
       std::fprintf(stderr,
                    "convoy-record: the io_error event was not acknowledged within 3 s: "
                    "it may be lost\n");
@@ -156,6 +197,7 @@ struct RecorderApp::Impl {
 
   template <typename T>
   std::unique_ptr<dds::Reader<T>> MakeReader(
+      dds::Participant& participant,
       const char* qos_profile = dds::TopicTraits<T>::kReaderProfile) {
     typename dds::Reader<T>::Options reader_options;
     reader_options.on_sample = [this](const T& sample, const dds::SampleMeta&) { Enqueue(sample); };
@@ -170,48 +212,99 @@ struct RecorderApp::Impl {
         reader_options.accept_robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
       }
     }
-    return std::make_unique<dds::Reader<T>>(*participant, dds::TopicTraits<T>::kTopic, qos_profile,
+    return std::make_unique<dds::Reader<T>>(participant, dds::TopicTraits<T>::kTopic, qos_profile,
                                             std::move(reader_options));
   }
 
-  void SetUpDds() {
-    assignment_reader = MakeReader<msg::Assignment>();
-    event_reader = MakeReader<msg::RunEvent>();
-    status_reader = MakeReader<msg::PlantStatus>();
+  // A participant and its event writer (what the constructor needs to report a failure).
+  std::unique_ptr<RecorderEdge> JoinDomain() {
+    auto joined = std::make_unique<RecorderEdge>();
+    joined->participant =
+        std::make_unique<dds::Participant>(dds::ParticipantConfigFor(options, "convoy-record"));
+    joined->event_writer = std::make_unique<dds::Writer<msg::RunEvent>>(*joined->participant);
+    return joined;
+  }
+
+  void Subscribe(RecorderEdge& to) {
+    to.assignment_reader = MakeReader<msg::Assignment>(*to.participant);
+    to.event_reader = MakeReader<msg::RunEvent>(*to.participant);
+    to.status_reader = MakeReader<msg::PlantStatus>(*to.participant);
     // Reliable and transient-local: every torque, also those written before this reader
     // matched (the plant's torque reader is best effort).
-    torque_reader = MakeReader<msg::WheelTorques>(dds::kTorquesRecordReaderProfile);
-    summary_writer = std::make_unique<dds::Writer<msg::RecordSummary>>(*participant);
+    to.torque_reader =
+        MakeReader<msg::WheelTorques>(*to.participant, dds::kTorquesRecordReaderProfile);
+    to.summary_writer = std::make_unique<dds::Writer<msg::RecordSummary>>(*to.participant);
+  }
+
+  // A fresh participant with every reader and writer takes over; the current one keeps
+  // reading until kRetireAfter (RetireWhenDue).
+  void Rejoin(const std::string& why) {
+    ++result.rejoins;
+    std::fprintf(stderr,
+                 "convoy-record: rejoining the domain with a fresh participant (%d of at most "
+                 "%d): %s\n",
+                 result.rejoins, kMaxRejoins, why.c_str());
+    std::unique_ptr<RecorderEdge> fresh = JoinDomain();
+    Subscribe(*fresh);
+    Retire();  // an earlier one still retiring goes now
+    retiring = std::move(edge);
+    retire_at = Clock::now() + kRetireAfter;
+    edge = std::move(fresh);
+  }
+
+  void Retire() {
+    if (!retiring) return;
+    refused_foreign_by_retired += retiring->RefusedForeignRobotCount();
+    retiring->StopReading();
+    retiring.reset();
+  }
+
+  // Secured: why the recorder should rejoin now (empty: it should not).
+  std::string RejoinCause(Clock::time_point started) {
+    if (options.test_rejoin_after_s > 0.0 && !test_rejoin_done &&
+        Clock::now() - started >= std::chrono::duration<double>(options.test_rejoin_after_s)) {
+      test_rejoin_done = true;
+      return "--test-rejoin-after-s";
+    }
+    if (options.keystore.empty() || result.rejoins >= kMaxRejoins || result.plant_finished ||
+        Clock::now() < next_peer_check) {
+      return "";
+    }
+    next_peer_check = Clock::now() + kPeerCheckPeriod;
+    const std::vector<dds::PeerState> peers = edge->participant->Peers();
+    for (const std::string& name : expected_peers) {
+      if (dds::HandshakeStuck(peers, name, kStuckHandshakeS)) {
+        return "the DDS Security handshake with '" + name + "' is stuck";
+      }
+    }
+    return "";
   }
 
   // No more callbacks after this: the inbox can be drained without the lock racing anyone.
   void StopReading() {
-    torque_reader.reset();
-    status_reader.reset();
-    event_reader.reset();
-    assignment_reader.reset();
+    Retire();
+    if (edge) edge->StopReading();
   }
 
   void TearDownDds() {
     StopReading();
-    summary_writer.reset();
-    event_writer.reset();
-    participant.reset();
+    edge.reset();
   }
 
   // Tells the plant (msg::RecordSummary, for summary.json) what the record holds, once the
   // footer is on disk; waits a little for the plant to acknowledge it. False when nothing is
   // matched or it was not acknowledged (a plant that does not wait for the recorder is normal).
   bool PublishSummary() {
-    if (!summary_writer) return false;
+    if (!edge || !edge->summary_writer) return false;
+    dds::Writer<msg::RecordSummary>& summary_writer = *edge->summary_writer;
     domain::RecordingSummary recording;
     recording.record_path = options.out_path.string();
     recording.ticks_written = result.ticks_written;
     recording.gaps_per_robot = result.gaps_per_robot;
     const msg::RecordSummary message = convert::ToMsg(recording);
-    if (!summary_writer->Write(message)) return false;
-    return summary_writer->MatchedCount() > 0 &&
-           summary_writer->WaitForAcknowledgments(std::chrono::seconds(2));
+    if (!summary_writer.Write(message)) return false;
+    return summary_writer.MatchedCount() > 0 &&
+           summary_writer.WaitForAcknowledgments(std::chrono::seconds(2));
   }
 
   // ---- writer thread ----
@@ -263,10 +356,28 @@ struct RecorderApp::Impl {
       ++result.rejected;
       return;
     }
+    if (!FirstTimeSeen(sample)) {
+      ++result.duplicate_events_dropped;
+      return;
+    }
     pb::Record record;
     convert::ToProto(*event, record.mutable_event());
     Write(record);
     ++result.events_written;
+  }
+
+  // False for an event of the same stamp, kind, robot and detail as one already written (a
+  // rejoin's re-delivery): remembered up to kMaxRememberedEvents, the oldest forgotten first.
+  bool FirstTimeSeen(const msg::RunEvent& sample) {
+    std::string key = std::to_string(sample.stamp_ns()) + '\0' + sample.kind().to_string() + '\0' +
+                      std::to_string(sample.robot_id()) + '\0' + sample.detail().to_string();
+    if (!remembered_events.insert(key).second) return false;
+    remembered_order.push_back(std::move(key));
+    if (remembered_order.size() > kMaxRememberedEvents) {
+      remembered_events.erase(remembered_order.front());
+      remembered_order.pop_front();
+    }
+    return true;
   }
 
   void Handle(const msg::PlantStatus& status) {
@@ -358,15 +469,20 @@ struct RecorderApp::Impl {
   // run output cannot be written, std::runtime_error on a DDS failure.
   RecorderResult Record(const std::atomic<bool>* stop) {
     const auto started = Clock::now();
-    SetUpDds();
+    Subscribe(*edge);
     std::vector<Item> batch;
     const auto grace = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(options.finish_grace_s));
     bool ready = options.ready_file.empty();
     std::optional<Clock::time_point> matched_at;
     while (!(stop != nullptr && stop->load())) {
+      if (const std::string why = RejoinCause(started); !why.empty()) {
+        Rejoin(why);
+        matched_at.reset();  // the fresh reader's matches count
+      }
+      if (retiring && Clock::now() >= retire_at) Retire();
       if (!ready && !matched_at &&
-          torque_reader->MatchedCount() >= static_cast<int>(scenario.robots.size())) {
+          edge->torque_reader->MatchedCount() >= static_cast<int>(scenario.robots.size())) {
         matched_at = Clock::now();
       }
       // With DDS Security an agent's torque writer matches this reader only once it has this
@@ -392,7 +508,8 @@ struct RecorderApp::Impl {
       }
       batch.clear();
     }
-    result.foreign_robot_refused = torque_reader ? torque_reader->RefusedForeignRobotCount() : 0;
+    Retire();
+    result.foreign_robot_refused = refused_foreign_by_retired + edge->RefusedForeignRobotCount();
     StopReading();  // no more callbacks: drain what is left
     for (const Item& item : inbox) {
       std::visit([&](const auto& sample) { Handle(sample); }, item);
@@ -415,13 +532,15 @@ struct RecorderApp::Impl {
   std::vector<Item> inbox;
   std::atomic<std::int64_t> inbox_dropped{0};
 
-  std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader;
-  std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
-  std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
-  std::unique_ptr<dds::Reader<msg::PlantStatus>> status_reader;
-  std::unique_ptr<dds::Writer<msg::RecordSummary>> summary_writer;
-  std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer;
+  std::vector<std::string> expected_peers;  // participant names of the run, for RejoinCause
+  std::unique_ptr<RecorderEdge> edge;
+  std::unique_ptr<RecorderEdge> retiring;  // the one a rejoin replaced, until retire_at
+  Clock::time_point retire_at{};
+  Clock::time_point next_peer_check{};
+  bool test_rejoin_done = false;
+  std::uint64_t refused_foreign_by_retired = 0;
+  std::set<std::string> remembered_events;
+  std::deque<std::string> remembered_order;
 
   std::map<int, bool> out;  // robot id -> ROLE_OUT per its latest assignment
   std::map<int, std::int64_t> epochs;

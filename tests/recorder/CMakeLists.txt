@@ -32,8 +32,9 @@ gtest_discover_tests(convoy_recorder_io_tests
 
 # convoy-record (in process, its own DDS domain) against forged samples: torques of ticks the
 # plant has not published and a plant status beyond the run are refused and counted, and the
-# genuine ticks are recorded without the forgeries' gaps.
-add_executable(convoy_recorder_hostile_tests recorder_hostile_test.cpp)
+# genuine ticks are recorded without the forgeries' gaps. And rejoining mid-run with a fresh
+# participant (as after a stuck secured handshake): no tick lost, no event written twice.
+add_executable(convoy_recorder_hostile_tests recorder_hostile_test.cpp recorder_rejoin_test.cpp)
 target_link_libraries(convoy_recorder_hostile_tests PRIVATE
   convoy::recorder convoy::scenario convoy::dds GTest::gtest_main Threads::Threads)
 target_compile_definitions(convoy_recorder_hostile_tests PRIVATE

@@ -17,9 +17,9 @@
 #include <thread>
 #include <vector>
 
-#include "convoy/run/metrics.hpp"
 #include "convoy/record/record_io.hpp"
 #include "convoy/recorder/recorder_app.hpp"
+#include "convoy/run/metrics.hpp"
 
 namespace convoy::recorder {
 namespace {

@@ -17,37 +17,16 @@
 #include "convoy/dds/edge.hpp"
 #include "convoy/recorder/recorder_app.hpp"
 #include "convoy/scenario/scenario.hpp"
+#include "recorder_test_support.hpp"
 
 namespace convoy::recorder {
 namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-std::uint32_t TestDomainId() {
-  static const dds::DomainClaim claim =
-      dds::DomainClaim::ClaimFree(150, 229, static_cast<std::uint32_t>(getpid()));
-  return claim.domain_id();
-}
-
-msg::WheelTorques Answer(std::uint32_t robot_id, std::uint64_t tick) {
-  msg::WheelTorques torques;
-  torques.robot_id(robot_id);
-  torques.tick(tick);
-  torques.role(robot_id == 1 ? msg::ROLE_LEADER : msg::ROLE_FOLLOWER);
-  torques.leader_id(robot_id == 1 ? 0 : 1);
-  torques.tau1_nm(0.1);
-  torques.tau2_nm(-0.2);
-  torques.tau3_nm(0.3);
-  return torques;
-}
-
-msg::PlantStatus Status(std::uint64_t ticks_done, bool finished) {
-  msg::PlantStatus status;
-  status.tick(ticks_done);
-  status.finished(finished);
-  return status;
-}
+using testing::Answer;
+using testing::Status;
+using testing::TestDomainId;
 
 TEST(RecordHostile, AnswersToTicksThePlantHasNotPublishedAreRefused) {
   const scenario::Scenario scenario =
@@ -67,12 +46,7 @@ TEST(RecordHostile, AnswersToTicksThePlantHasNotPublishedAreRefused) {
   std::future<RecorderResult> recording =
       std::async(std::launch::async, [&] { return recorder.Run(&stop); });
 
-  dds::ParticipantConfig config;
-  config.domain_id = options.domain_id;
-  config.profiles_file = dds::ResolveProfilesFile();
-  config.participant_profile = dds::kDefaultParticipantProfile;
-  config.name = "test-plant-and-agents";
-  dds::Participant participant(config);
+  dds::Participant participant(testing::PlantAndAgentsConfig(options.domain_id));
   dds::Writer<msg::WheelTorques> torques(participant, dds::ForRobots({1, 2}));
   dds::Writer<msg::PlantStatus> status(participant);
   ASSERT_TRUE(torques.WaitForMatched(2, 10s)) << "one torque reader per robot";
@@ -105,14 +79,13 @@ TEST(RecordHostile, AnswersToTicksThePlantHasNotPublishedAreRefused) {
   }
   const RecorderResult result = recording.get();
   EXPECT_TRUE(result.plant_finished);
-  // Best effort on one host: a few of the forgeries may be lost, none may get through.
-  EXPECT_GE(result.beyond_the_plant_refused, forged * 9 / 10) << "of " << forged;
-  EXPECT_LE(result.beyond_the_plant_refused, forged);
+  // The recorder reads torques reliably: every forgery arrived and was refused, every genuine
+  // tick was recorded.
+  EXPECT_EQ(result.beyond_the_plant_refused, forged);
   EXPECT_GE(result.rejected, 1) << "the plant status of tick 2^40";
-  EXPECT_GE(result.ticks_written, static_cast<std::int64_t>(kTicks) * 9 / 10);
-  EXPECT_LE(result.ticks_written, static_cast<std::int64_t>(kTicks));
+  EXPECT_EQ(result.ticks_written, static_cast<std::int64_t>(kTicks));
   for (const auto& [id, gaps] : result.gaps_per_robot) {
-    EXPECT_LE(gaps, static_cast<std::int64_t>(kTicks) / 10) << "robot " << id;
+    EXPECT_EQ(gaps, 0) << "robot " << id;
   }
   fs::remove_all(dir);
 }

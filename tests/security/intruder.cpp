@@ -9,9 +9,9 @@
 //     tick it sees (and far-future ticks), an assignment with epoch 2^32-1 sending the victim
 //     away, a "remove robot" command, poses.
 // Secured, it rejoins with a fresh participant when its handshake with the plant is stuck (as the
-// agents do). With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit 0 when it
-// ran (whatever it achieved), 3 when its participant was refused (the cause on stderr and in the
-// JSON), 2 on bad arguments.
+// agents do). With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit
+// 0 when it ran (whatever it achieved), 3 when its participant was refused (the cause on stderr and
+// in the JSON), 2 on bad arguments.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
@@ -200,7 +200,7 @@ struct Edge {
     const auto counting = [&]<typename T>(const char* topic, std::function<void(const T&)> also) {
       typename dds::Reader<T>::Options reader_options;
       reader_options.on_sample = [this, &findings, topic, also](const T& sample,
-                                                                 const dds::SampleMeta& meta) {
+                                                                const dds::SampleMeta& meta) {
         for (const auto& handle : own_writers) {
           if (handle == meta.publication_handle) return;
         }
@@ -210,12 +210,12 @@ struct Edge {
       return TryReader<T>(*participant, reader_errors[topic], std::move(reader_options));
     };
     const std::uint32_t victim = options.victim;
-    poses = counting.template operator()<msg::Pose>("pose", [&findings,
-                                                             victim](const msg::Pose& pose) {
-      if (pose.robot_id() != victim) return;
-      findings.latest_victim_tick = pose.tick();
-      findings.saw_victim_pose = true;
-    });
+    poses =
+        counting.template operator()<msg::Pose>("pose", [&findings, victim](const msg::Pose& pose) {
+          if (pose.robot_id() != victim) return;
+          findings.latest_victim_tick = pose.tick();
+          findings.saw_victim_pose = true;
+        });
     torques_in = counting.template operator()<msg::WheelTorques>("torques", {});
     status_in = counting.template operator()<msg::AgentStatus>("status", {});
     assignments_in = counting.template operator()<msg::Assignment>("assignment", {});
@@ -265,9 +265,9 @@ std::string ReportJson(const Options& options, const Findings& findings, const E
     const auto error = edge.reader_errors.find(name);
     json << "\"" << name << "\": {\"samples\": " << findings.foreign_samples.at(name).load()
          << ", \"matched_writers\": "
-         << (reader ? reader->MatchedCount() -
-                          (own == edge.own_writer_count.end() ? 0 : own->second)
-                    : 0)
+         << (reader
+                 ? reader->MatchedCount() - (own == edge.own_writer_count.end() ? 0 : own->second)
+                 : 0)
          << ", \"reader\": "
          << (reader ? "\"created\""
                     : JsonString(error == edge.reader_errors.end() ? "" : error->second))
@@ -353,8 +353,7 @@ int Run(const Options& options) {
   const double flood_s = std::chrono::duration<double>(Clock::now() - flood_started).count();
   std::uint64_t round = 0;
   while (!options.flood && Clock::now() < end) {
-    if (!config.keystore.empty() && !findings.saw_victim_pose &&
-        findings.rejoins < kMaxRejoins &&
+    if (!config.keystore.empty() && !findings.saw_victim_pose && findings.rejoins < kMaxRejoins &&
         dds::HandshakeStuck(edge->participant->Peers(), "convoy-plant", kStuckHandshakeS)) {
       ++findings.rejoins;
       std::cerr << "convoy-intruder: the DDS Security handshake with convoy-plant is stuck: "

@@ -1,6 +1,7 @@
 #pragma once
 // convoy-record: the run recorder of `convoy launch`, a DDS participant of its own. It
-// subscribes to every robot's WheelTorques (the control topic's default reader profile), to
+// subscribes to every robot's WheelTorques (reliable and transient-local,
+// dds::kTorquesRecordReaderProfile: every torque, also those sent before it matched), to
 // Assignment, RunEvent and PlantStatus, and writes DIR/run.record (convoy/record/record_io.hpp)
 // with a Header (from the scenario file), one Tick per plant tick, Events as they arrive and a
 // Footer (ticks written, gaps per robot) at the end, and then publishes the same account
@@ -15,13 +16,18 @@
 // step used (its own and its leader's). The Pose topic itself is not needed: best effort, the
 // recorder could miss a pose whose answer it has. Tick k is written once every robot that is
 // not ROLE_OUT (per its latest assignment) has its torques of tick k, or when a later tick
-// completes, or when it is 256 ticks behind the newest sample, or at the end (what is missing
+// completes, or when it is 1024 ticks behind the newest sample, or at the end (what is missing
 // then is a gap). Torques an agent sends again for the same tick are dropped (dedupe by
 // (robot, tick)); samples of a tick already written are dropped too.
 //
 // A RobotTick is written for every robot whose torques of the tick arrived: the measured pose
 // (the recorder cannot see the true state), reference, torques and telemetry as the agent sent
 // them, and the errors the controller saw (run::RobotTickOf of the poses in the sample).
+//
+// Secured, a DDS Security handshake with the plant, the supervisor or an agent that stays
+// pending (a Fast DDS 2.9.1 fault, dds::HandshakeStuck) would cost the record that process's
+// samples and the plant its RecordSummary: the recorder then rejoins with a fresh participant
+// (make before break, at most 3 times; see recorder_app.cpp), and drops what both deliver twice.
 //
 // Gaps: per robot, the ticks of the run (0 .. last tick seen, or the plant's tick count) for
 // which no WheelTorques arrived while the robot was not ROLE_OUT (its role when the tick's first
@@ -49,19 +55,24 @@ struct RecorderOptions {
   std::string plant = "unknown";  // Header.plant: "model", "bullet" or "unknown"
   std::string mode = "launch";    // Header.mode
   // Non-empty: created (empty) once the torque reader has matched a writer per robot of the
-  // scenario (every agent), so that a launcher can start the plant only then: a best-effort
-  // sample sent before the match is lost to the recorder (a gap).
+  // scenario (every agent), so that a launcher can start the plant only then (torques sent
+  // before the match come from the writers' history, up to dds::kTorquesHistoryDepth per robot).
   std::filesystem::path ready_file;
   // After the plant said finished: keep collecting this long, then write the footer and stop.
   double finish_grace_s = 0.5;
+  // Tests: > 0 rejoins the domain with a fresh participant once, this long after Run starts,
+  // as a stuck secured handshake does (hidden --test-rejoin-after-s).
+  double test_rejoin_after_s = 0.0;
 };
 
 // What one run recorded (for the caller's report and for tests).
 struct RecorderResult {
   std::int64_t ticks_written = 0;
   std::int64_t events_written = 0;
-  std::int64_t duplicates_dropped = 0;  // torques of a tick already held (re-sent)
-  std::int64_t late_dropped = 0;        // samples of a tick already written
+  std::int64_t duplicates_dropped = 0;        // torques of a tick already held (re-sent)
+  std::int64_t late_dropped = 0;              // samples of a tick already written
+  std::int64_t duplicate_events_dropped = 0;  // events already written (a rejoin re-delivers)
+  int rejoins = 0;  // fresh participants after a stuck secured handshake (or the test hook)
   std::int64_t inbox_dropped = 0;  // samples a callback could not queue (inbox full, or no memory)
   std::int64_t rejected = 0;       // samples that failed validation (non-finite, unknown kind/role)
   // Torques of a tick beyond the run, or more than 1024 ticks ahead of the plant's progress:
