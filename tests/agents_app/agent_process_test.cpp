@@ -14,6 +14,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -26,6 +28,7 @@
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/msg/convoy.h"
+#include "convoy/scenario/robot_file.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "model_robot.hpp"
 
@@ -586,6 +589,78 @@ TEST(AgentProcessTest, ARejoinHandsOverToAFreshParticipantWithoutLosingTheRobot)
   ASSERT_TRUE(last.has_value());
   EXPECT_EQ(last->mode(), msg::MODE_RUNNING);
   EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
+}
+
+// On a robot computer the agent starts from its robot config file (--robot): a file that says
+// what the scenario says of robot 1 gives the same torques, bit for bit, as the scenario's
+// agent (RobotFileFor, what every agent of a launch works from).
+TEST(AgentProcessTest, ARobotFileGivesTheTorquesOfTheScenariosRobot) {
+  const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
+  const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
+  const std::uint32_t domain = TestDomainId();
+  const std::string robot_file =
+      ::testing::TempDir() + "convoy-robot-" + std::to_string(getpid()) + ".pbtxt";
+  {
+    std::ofstream file(robot_file);
+    file << "id: " << kRobotId << "\nstep_s: 0.01\ntiming: LOCKSTEP\n"
+         << "model { mass_kg: 1.82 wheel_radius_m: 0.03 center_to_wheel_m: 0.11 "
+            "wheel_inertia_kgm2: 3.06e-5 body_inertia_kgm2: 0.0071 torque_limit_nm: 1.4 }\n"
+         << "dds { domain_id: " << domain << " }\n";
+  }
+  TestBus bus(domain);
+  AgentProcess agent({"--robot", robot_file});
+  ASSERT_GT(agent.pid(), 0);
+  ASSERT_TRUE(bus.poses.WaitForMatched(1, 20s)) << "the agent joined the file's domain";
+  ASSERT_TRUE(bus.torques.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.assignments.WaitForMatched(1, 20s));
+  const Assignment assignment = LeaderAssignment(scenario);
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kRobotId, assignment, 0)));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const auto s = bus.received.LastStatus();
+        return s && s->role() == msg::ROLE_LEADER && s->mode() != msg::MODE_WAITING_ASSIGNMENT;
+      },
+      5s));
+  AgentCore reference(AgentParams{kRobotId, scenario::LeaderParams(scenario, robot),
+                                  scenario::FollowerParams(scenario, robot)});
+  reference.Assign(assignment);
+  ModelRobot model{robot.model, robot.initial_pose, Vec3::Zero()};
+  const std::int64_t step_ns = std::llround(scenario.step_s * 1e9);
+  int resends = 0;
+  for (std::uint64_t k = 0; k < 30; ++k) {
+    const std::int64_t stamp_ns = static_cast<std::int64_t>(k) * step_ns;
+    const AgentStep expected = reference.Step(static_cast<double>(stamp_ns) * 1e-9, model.q,
+                                              Vec3::Zero(), scenario.step_s);
+    const std::optional<msg::WheelTorques> answer = AnswerTo(bus, k, stamp_ns, model.q, &resends);
+    ASSERT_TRUE(answer.has_value()) << "no answer to tick " << k;
+    EXPECT_EQ(TorquesOf(*answer), expected.control.tau_nm) << "tick " << k;
+    EXPECT_EQ(answer->z_hat()[1], expected.control.z_hat.y()) << "tick " << k;
+    model.Step(TorquesOf(*answer), scenario.step_s);
+  }
+  EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
+  std::remove(robot_file.c_str());
+}
+
+TEST(AgentProcessTest, BadRobotFileOrBothSourcesExitWithCodeTwo) {
+  const std::string robot_file =
+      ::testing::TempDir() + "convoy-bad-robot-" + std::to_string(getpid()) + ".pbtxt";
+  {
+    std::ofstream file(robot_file);
+    file << "id: 1\nmodel { mass_kg: -2 }\n";
+  }
+  {
+    AgentProcess agent({"--robot", robot_file});
+    EXPECT_EQ(agent.SignalAndWait(0, 10s), 2);
+  }
+  {
+    AgentProcess agent({"--robot", robot_file, "--scenario", kScenarioFile});
+    EXPECT_EQ(agent.SignalAndWait(0, 10s), 2);
+  }
+  {
+    AgentProcess agent({"--robot-id", "1"});  // neither a robot file nor a scenario
+    EXPECT_EQ(agent.SignalAndWait(0, 10s), 2);
+  }
+  std::remove(robot_file.c_str());
 }
 
 TEST(AgentProcessTest, BadScenarioOrRobotIdExitsWithCodeTwo) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "convoy/scenario/scenario.hpp"
+#include "rejection_marker.hpp"
 
 namespace convoy::scenario {
 namespace {
@@ -414,30 +415,12 @@ std::vector<RejectionCase> Cases() {
   };
 }
 
-// Removes the '@' marker and returns its 1-based (line, column).
-std::pair<int, int> TakeMarker(std::string& text) {
-  const std::size_t at = text.find('@');
-  EXPECT_NE(at, std::string::npos) << "test case without '@' marker";
-  EXPECT_EQ(text.find('@', at + 1), std::string::npos) << "test case with two '@' markers";
-  int line = 1, column = 1;
-  for (std::size_t i = 0; i < at; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  text.erase(at, 1);
-  return {line, column};
-}
-
 class ScenarioRejection : public ::testing::TestWithParam<RejectionCase> {};
 
 TEST_P(ScenarioRejection, NamesFileLineColumnAndField) {
   const RejectionCase& c = GetParam();
   std::string text = c.text;
-  const auto [line, column] = TakeMarker(text);
+  const auto [line, column] = test_support::TakeMarker(text);
   const std::string source = "bad-" + c.name + ".pbtxt";
   try {
     ParseScenario(text, source);

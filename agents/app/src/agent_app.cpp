@@ -71,11 +71,20 @@ std::string Join(const std::vector<int>& ids) {
 }  // namespace
 
 void AgentAppConfig::Validate() const {
-  if (robot_id <= 0) {
+  if (robot_file.empty() == scenario_file.empty()) {
+    throw std::invalid_argument(
+        "--robot: expected either a robot config file (--robot FILE) or a scenario and a robot "
+        "of it (--scenario FILE --robot-id N), got " +
+        std::string(robot_file.empty() ? "neither" : "both"));
+  }
+  if (!scenario_file.empty() && robot_id <= 0) {
     throw std::invalid_argument("--robot-id: expected a robot id > 0, got " +
                                 std::to_string(robot_id));
   }
-  if (scenario_file.empty()) throw std::invalid_argument("--scenario: expected a file, got none");
+  if (!robot_file.empty() && robot_id < 0) {
+    throw std::invalid_argument("--robot-id: expected the robot file's id or none, got " +
+                                std::to_string(robot_id));
+  }
   if (domain_id && (*domain_id < 0 || *domain_id > domain::kMaxDdsDomainId)) {
     throw std::invalid_argument("--domain: expected 0.." + std::to_string(domain::kMaxDdsDomainId) +
                                 ", got " + std::to_string(*domain_id));
@@ -243,33 +252,46 @@ class AgentApp::Edge {
 
 AgentApp::AgentApp(AgentAppConfig config) : config_(std::move(config)) {
   config_.Validate();
-  scenario_ = scenario::LoadScenario(config_.scenario_file);
-  if (config_.keystore.empty()) config_.keystore = scenario_.security.keystore;
-  const auto robot =
-      std::find_if(scenario_.robots.begin(), scenario_.robots.end(),
-                   [this](const scenario::RobotConfig& r) { return r.id == config_.robot_id; });
-  if (robot == scenario_.robots.end()) {
+  if (!config_.robot_file.empty()) {
+    robot_ = scenario::LoadRobotFile(config_.robot_file);
+    if (config_.robot_id != 0 && config_.robot_id != robot_.id) {
+      throw std::invalid_argument("--robot-id: expected " + std::to_string(robot_.id) + " (" +
+                                  config_.robot_file + ") or none, got " +
+                                  std::to_string(config_.robot_id));
+    }
+    config_.robot_id = robot_.id;
+  } else {
+    const scenario::Scenario scenario = scenario::LoadScenario(config_.scenario_file);
     std::vector<int> ids;
-    for (const scenario::RobotConfig& r : scenario_.robots) ids.push_back(r.id);
-    throw std::invalid_argument("--robot-id: expected a robot of scenario '" + scenario_.name +
-                                "' (" + config_.scenario_file + ": " + Join(ids) + "), got " +
-                                std::to_string(config_.robot_id));
+    for (const scenario::RobotConfig& r : scenario.robots) ids.push_back(r.id);
+    if (std::find(ids.begin(), ids.end(), config_.robot_id) == ids.end()) {
+      throw std::invalid_argument("--robot-id: expected a robot of scenario '" + scenario.name +
+                                  "' (" + config_.scenario_file + ": " + Join(ids) + "), got " +
+                                  std::to_string(config_.robot_id));
+    }
+    robot_ = scenario::RobotFileFor(scenario, config_.robot_id);
   }
-  domain_id_ = config_.domain_id.value_or(scenario_.dds.domain_id);
+  // The command line's settings first, then the robot's (file or scenario).
+  if (config_.keystore.empty()) config_.keystore = robot_.security.keystore;
+  if (config_.pose_source.empty()) config_.pose_source = robot_.pose_source;
+  if (config_.discovery_server.empty() &&
+      robot_.dds.discovery == scenario::DdsConfig::Discovery::kServer) {
+    config_.discovery_server = robot_.dds.discovery_server;
+  }
+  domain_id_ = config_.domain_id.value_or(robot_.dds.domain_id);
   participant_profile_ = !config_.participant_profile.empty() ? config_.participant_profile
-                         : !scenario_.dds.profile.empty()     ? scenario_.dds.profile
+                         : !robot_.dds.profile.empty()        ? robot_.dds.profile
                                                               : dds::kDefaultParticipantProfile;
-  AgentParams params{robot->id, scenario::LeaderParams(scenario_, *robot),
-                     scenario::FollowerParams(scenario_, *robot)};
+  AgentParams params{robot_.id, scenario::LeaderParams(robot_), scenario::FollowerParams(robot_)};
   AgentLoopConfig loop_config;
-  loop_config.robot_id = robot->id;
-  loop_config.step_s = scenario_.step_s;
-  loop_config.max_tick = static_cast<std::uint64_t>(scenario_.StepCount());
+  loop_config.robot_id = robot_.id;
+  loop_config.step_s = robot_.step_s;
+  loop_config.max_tick = robot_.MaxTick();
   loop_config.stale_ns = static_cast<std::int64_t>(config_.stale_ms) * kMsNs;
   loop_config.leader_wait_ns = static_cast<std::int64_t>(config_.leader_wait_ms) * kMsNs;
   // In real time the plant does not wait for answers: a follower must not wait long for a
   // leader pose that may be lost (AgentLoopConfig::EffectiveLeaderWaitNs).
-  loop_config.real_time = scenario_.plant.mode == scenario::PlantConfig::Mode::kRealTime;
+  loop_config.real_time = robot_.real_time;
   loop_ = std::make_unique<AgentLoop>(std::move(params), loop_config);
 }
 
@@ -321,10 +343,12 @@ int AgentApp::Run() {
     return 1;
   }
   spdlog::info(
-      "agent {}: running on domain {} (profile {}, profiles file {}), stale {} ms, "
-      "leader wait {} ms; waiting for an assignment",
+      "agent {}: running on domain {} (profile {}, profiles file {}), config {}, {}, poses from "
+      "{}, stale {} ms, leader wait {} ms; waiting for an assignment",
       robot_id, domain_id_, participant_profile_, participant_config.profiles_file,
-      config_.stale_ms, config_.leader_wait_ms);
+      config_.robot_file.empty() ? config_.scenario_file : config_.robot_file,
+      robot_.real_time ? "real time" : "lockstep", config_.pose_source, config_.stale_ms,
+      config_.leader_wait_ms);
 
   AgentLoop& loop = *loop_;
   std::vector<PoseIn> batch;

@@ -23,12 +23,14 @@ int main(int argc, char** argv) {
       "Reads its pose and its leader's (DDS topic convoy/pose), runs the robot's GPIO observer\n"
       "and ADRC / sliding-mode controller and answers every pose tick with wheel torques\n"
       "(convoy/torques). Its role (leader, follower, out), its leader and its references come\n"
-      "only from the supervisor's assignment (convoy/assignment) at run time; the scenario file\n"
-      "gives the robot's physical parameters and gains. If its own or its leader's pose is older\n"
+      "only from the supervisor's assignment (convoy/assignment) at run time; its robot config\n"
+      "file (--robot; or in a launch the scenario, --scenario and --robot-id) gives the robot's\n"
+      "physical parameters, gains and DDS settings. If its own or its leader's pose is older\n"
       "than --stale-ms it brakes to standstill (MODE_SAFE_STOP in convoy/status); so it does,\n"
       "with status diverged and a run event `diverged`, if its error passes 1 m or its wheels\n"
       "stay saturated while its disturbance estimate grows (latched until a newer epoch).\n"
-      "Exit codes: 0 after SIGINT/SIGTERM, 1 DDS setup failed, 2 bad command line or scenario.",
+      "Exit codes: 0 after SIGINT/SIGTERM, 1 DDS setup failed, 2 bad command line, robot file\n"
+      "or scenario.",
       "convoy-agent"};
   convoy::agents::AddAgentCommandLine(cli, command_line);
   cli.add_option("--stale-ms", config.stale_ms,
@@ -41,10 +43,10 @@ int main(int argc, char** argv) {
                  "most a fifth of a step)")
       ->capture_default_str();
   cli.add_option("--pose-source", config.pose_source,
-                 "Participant name of the pose source (the plant, or a motion-capture bridge). "
-                 "Secured, an agent assigned without a pose whose DDS Security handshake with it "
-                 "is stuck rejoins the domain with a fresh participant (at most 3 times)")
-      ->capture_default_str();
+                 "Participant name of the pose source (the plant, or a motion-capture bridge); "
+                 "default: the robot file's pose_source, else convoy-plant. Secured, an agent "
+                 "assigned without a pose whose DDS Security handshake with it is stuck rejoins "
+                 "the domain with a fresh participant (at most 3 times)");
   // Tests only: forces one rejoin (make before break) this long after the first assignment.
   cli.add_option("--test-rejoin-after-s", config.test_rejoin_after_s)
       ->check(CLI::NonNegativeNumber)
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(cli, argc, argv)) {
     return *exit_code;
   }
+  config.robot_file = command_line.robot_file;
   config.robot_id = command_line.robot_id;
   config.scenario_file = command_line.scenario_file;
   if (command_line.dds.domain_id) config.domain_id = static_cast<int>(*command_line.dds.domain_id);
@@ -64,7 +67,8 @@ int main(int argc, char** argv) {
   try {
     app.emplace(config);
   } catch (const convoy::scenario::ScenarioError& e) {
-    std::fprintf(stderr, "convoy-agent: bad scenario: %s\n", e.what());
+    std::fprintf(stderr, "convoy-agent: bad %s: %s\n",
+                 config.robot_file.empty() ? "scenario" : "robot file", e.what());
     return ExitCode::kBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "convoy-agent: %s\n", e.what());

@@ -89,24 +89,30 @@ void ClearReservedNames(pb::DescriptorProto& message) {
   for (pb::DescriptorProto& nested : *message.mutable_nested_type()) ClearReservedNames(nested);
 }
 
-// A prototype of the Scenario message whose schema reserves no field name. The text parser
-// skips a reserved name without a word (protobuf 3.21), so a file that still sets a deleted
-// field (sensor.rate_hz) would load as if that line were not there. Parsed against this copy,
-// the name is an unknown field, reported with its line and column like any other.
-const pb::Message& SchemaWithoutReservedNames() {
+// A prototype of `message` (a message of scenario.proto) whose schema reserves no field name.
+// The text parser skips a reserved name without a word (protobuf 3.21), so a file that still
+// sets a deleted field (sensor.rate_hz) would load as if that line were not there. Parsed
+// against this copy, the name is an unknown field, reported with its line and column like any
+// other.
+const pb::Message& SchemaWithoutReservedNames(const pb::Descriptor& message) {
   static pb::DescriptorPool pool;
   static pb::DynamicMessageFactory factory;
-  static const pb::Message* const prototype = [] {
-    const pb::Descriptor& scenario = *proto::Scenario::descriptor();
+  static const bool built = [] {
+    const pb::FileDescriptor& schema = *proto::Scenario::descriptor()->file();
     pb::FileDescriptorProto file;
-    scenario.file()->CopyTo(&file);
-    for (pb::DescriptorProto& message : *file.mutable_message_type()) ClearReservedNames(message);
+    schema.CopyTo(&file);
+    for (pb::DescriptorProto& type : *file.mutable_message_type()) ClearReservedNames(type);
     if (pool.BuildFile(file) == nullptr) {
-      throw std::logic_error("scenario loader: cannot rebuild " + scenario.file()->name());
+      throw std::logic_error("scenario loader: cannot rebuild " + schema.name());
     }
-    return factory.GetPrototype(pool.FindMessageTypeByName(scenario.full_name()));
+    return true;
   }();
-  return *prototype;
+  (void)built;
+  const pb::Descriptor* unreserved = pool.FindMessageTypeByName(message.full_name());
+  if (unreserved == nullptr) {
+    throw std::logic_error("scenario loader: " + message.full_name() + " is not in scenario.proto");
+  }
+  return *factory.GetPrototype(unreserved);
 }
 
 // True when `text` is well-formed UTF-8 (no overlong forms, surrogates or code points past
@@ -149,19 +155,85 @@ bool IsUtf8(std::string_view text) {
 
 }  // namespace
 
-Scenario ParseScenario(std::string_view text, std::string_view source_name) {
-  const std::string source(source_name);
+}  // namespace convoy::scenario
+
+namespace convoy::scenario::loader {
+
+void ParseSchemaText(std::string_view text, const std::string& source, pb::Message& message,
+                     ParseInfoTree& tree, std::string_view what) {
   if (text.size() > kMaxScenarioFileBytes) {
     throw ScenarioError(source, 0, 0, "",
-                        "expected a scenario of at most " + std::to_string(kMaxScenarioFileBytes) +
-                            " bytes, got more");
+                        "expected " + std::string(what) + " of at most " +
+                            std::to_string(kMaxScenarioFileBytes) + " bytes, got more");
   }
-  proto::Scenario message;
-  ParseInfoTree tree;
   ParseText(text, source, message, &tree);
   // Once more for a field deleted from the schema, which the first parse skipped in silence.
-  std::unique_ptr<pb::Message> unreserved(SchemaWithoutReservedNames().New());
+  std::unique_ptr<pb::Message> unreserved(
+      SchemaWithoutReservedNames(*message.GetDescriptor()).New());
   ParseText(text, source, *unreserved, nullptr);
+}
+
+std::string ReadSchemaFile(const std::filesystem::path& path, std::string_view what) {
+  const std::string source = path.string();
+  const std::string a_file = "expected " + std::string(what);
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) {
+    throw ScenarioError(source, 0, 0, "", a_file + ", got no such file");
+  }
+  if (std::filesystem::is_directory(path, error)) {
+    throw ScenarioError(source, 0, 0, "", a_file + ", got a directory");
+  }
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    throw ScenarioError(
+        source, 0, 0, "",
+        "expected a readable " + std::string(what.substr(2)) + ", got one that cannot be opened");
+  }
+  // Read at most one byte past the limit (a device such as /dev/zero never ends).
+  std::string text(kMaxScenarioFileBytes + 1, '\0');
+  file.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (file.bad()) {
+    throw ScenarioError(source, 0, 0, "",
+                        "expected a readable " + std::string(what.substr(2)) +
+                            ", got a read error: " + std::string(std::strerror(errno)));
+  }
+  text.resize(static_cast<std::size_t>(file.gcount()));
+  return text;
+}
+
+double ResolveStep(const Node& root, bool present, double step_s) {
+  if (!present) return Scenario{}.step_s;
+  RequirePositive(root, "step_s", step_s, "a control step");
+  if (step_s < kMinStepS || step_s > kMaxStepS) {
+    root.Fail("step_s", "expected a control step in [" + Number(kMinStepS) + ", " +
+                            Number(kMaxStepS) + "] s, got " + Number(step_s) + " s");
+  }
+  return step_s;
+}
+
+void ValidateDuration(const Node& root, double duration_s, double step_s) {
+  RequirePositive(root, "duration_s", duration_s, "a duration");
+  const double steps = duration_s / step_s;
+  if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps)) {
+    root.Fail("duration_s", "expected a whole number of steps of step_s = " + Number(step_s) +
+                                " s, got " + Number(duration_s) + " s (" + Number(steps) +
+                                " steps)");
+  }
+  if (std::round(steps) < 1.0 || std::round(steps) > static_cast<double>(kMaxSteps)) {
+    root.Fail("duration_s", "expected 1 to " + std::to_string(kMaxSteps) + " steps of step_s = " +
+                                Number(step_s) + " s, got " + Number(std::round(steps)));
+  }
+}
+
+}  // namespace convoy::scenario::loader
+
+namespace convoy::scenario {
+
+Scenario ParseScenario(std::string_view text, std::string_view source_name) {
+  const std::string source(source_name);
+  proto::Scenario message;
+  ParseInfoTree tree;
+  ParseSchemaText(text, source, message, tree, "a scenario");
 
   const Node root(message, &tree, "", Position{1, 1}, source);
   RequireFiniteNumbers(root);
@@ -179,41 +251,25 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     root.Fail("name", "expected valid UTF-8, got other bytes");
   }
 
-  if (message.has_step_s()) {
-    RequirePositive(root, "step_s", message.step_s(), "a control step");
-    if (message.step_s() < kMinStepS || message.step_s() > kMaxStepS) {
-      root.Fail("step_s", "expected a control step in [" + Number(kMinStepS) + ", " +
-                              Number(kMaxStepS) + "] s, got " + Number(message.step_s()) + " s");
-    }
-    scenario.step_s = message.step_s();
-  }
+  scenario.step_s = ResolveStep(root, message.has_step_s(), message.step_s());
   if (!message.has_duration_s()) {
     root.Fail("duration_s", "expected a duration > 0 s, got none");
   }
-  RequirePositive(root, "duration_s", message.duration_s(), "a duration");
-  const double steps = message.duration_s() / scenario.step_s;
-  if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps)) {
-    root.Fail("duration_s",
-              "expected a whole number of steps of step_s = " + Number(scenario.step_s) +
-                  " s, got " + Number(message.duration_s()) + " s (" + Number(steps) + " steps)");
-  }
-  if (std::round(steps) < 1.0 || std::round(steps) > static_cast<double>(kMaxSteps)) {
-    root.Fail("duration_s", "expected 1 to " + std::to_string(kMaxSteps) + " steps of step_s = " +
-                                Number(scenario.step_s) + " s, got " + Number(std::round(steps)));
-  }
+  ValidateDuration(root, message.duration_s(), scenario.step_s);
   scenario.duration_s = message.duration_s();
 
   scenario.leader_trajectory = ResolveTrajectory(root, message);
   const RobotDefaultsResolved defaults = ResolveRobotDefaults(root, message);
   scenario.robots = ResolveRobots(root, message, defaults);
   ValidateTopology(root, scenario.robots);
-  scenario.controller = ResolveController(root, message);
+  scenario.controller = ResolveController(root.Child("controller"), message.controller());
   scenario.plant = ResolvePlant(root, message);
   scenario.world = ResolveWorld(root, message);
   ValidateInitialClearance(root, scenario.robots, scenario.world);
   scenario.sensor = ResolveSensor(root, message);
-  scenario.dds = ResolveDds(root, message);
-  scenario.security = ResolveSecurity(root, message, source_name);
+  scenario.dds = ResolveDds(root.Child("dds"), message.dds());
+  scenario.security =
+      ResolveSecurity(root, message.has_security(), message.security(), source_name);
   scenario.hosts = ResolveHosts(root, message, scenario.robots);
   scenario.supervisor = ResolveSupervisor(message);
   scenario.faults =
@@ -222,29 +278,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
 }
 
 Scenario LoadScenario(const std::filesystem::path& path) {
-  const std::string source = path.string();
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) {
-    throw ScenarioError(source, 0, 0, "", "expected a scenario file, got no such file");
-  }
-  if (std::filesystem::is_directory(path, error)) {
-    throw ScenarioError(source, 0, 0, "", "expected a scenario file, got a directory");
-  }
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    throw ScenarioError(source, 0, 0, "",
-                        "expected a readable scenario file, got one that cannot be opened");
-  }
-  // Read at most one byte past the limit (a device such as /dev/zero never ends).
-  std::string text(kMaxScenarioFileBytes + 1, '\0');
-  file.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (file.bad()) {
-    throw ScenarioError(source, 0, 0, "",
-                        "expected a readable scenario file, got a read error: " +
-                            std::string(std::strerror(errno)));
-  }
-  text.resize(static_cast<std::size_t>(file.gcount()));
-  return ParseScenario(text, source);
+  return ParseScenario(ReadSchemaFile(path, "a scenario file"), path.string());
 }
 
 }  // namespace convoy::scenario

@@ -370,9 +370,7 @@ control::GpioPoles ResolvePoles(const Node& parent, std::string_view field, bool
   return poles;
 }
 
-ControllerConfig ResolveController(const Node& root, const proto::Scenario& scenario) {
-  const Node node = root.Child("controller");
-  const proto::Controller& m = scenario.controller();
+ControllerConfig ResolveController(const Node& node, const proto::Controller& m) {
   ControllerConfig config;
   switch (m.type()) {
     case proto::Controller::ADRC:

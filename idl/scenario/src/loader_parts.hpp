@@ -1,8 +1,8 @@
 #pragma once
 // The scenario loader's parts (private to idl/scenario/src): where things are in the text
 // (Node: a message with its path and position, and the errors it raises) and the checks every
-// part of the loader uses. loader_convoy.cpp and loader_world.cpp resolve the blocks of the file; loader.cpp
-// parses the text and puts the scenario together.
+// part of the loader uses. loader_convoy.cpp and loader_world.cpp resolve the blocks of the file;
+// loader.cpp parses the text and puts the scenario together.
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/descriptor.pb.h>
 #include <google/protobuf/dynamic_message.h>
@@ -209,16 +209,34 @@ std::vector<RobotConfig> ResolveRobots(const Node& root, const proto::Scenario& 
 // Each leader_id names another robot; exactly one root; no cycles (so one tree).
 void ValidateTopology(const Node& root, const std::vector<RobotConfig>& robots);
 control::Trajectory ResolveTrajectory(const Node& root, const proto::Scenario& scenario);
-ControllerConfig ResolveController(const Node& root, const proto::Scenario& scenario);
+// Parses `text` (at most kMaxScenarioFileBytes) into `message`, a message of scenario.proto,
+// with the fields' locations in `tree`; a syntax or schema error, or a field deleted from the
+// schema, is a ScenarioError at its line and column. `what` ("a scenario") names the text.
+void ParseSchemaText(std::string_view text, const std::string& source, pb::Message& message,
+                     ParseInfoTree& tree, std::string_view what);
+// The text of `path` (at most kMaxScenarioFileBytes); `what` ("a scenario file") names it in
+// the errors (no such file, a directory, unreadable: with the errno text).
+std::string ReadSchemaFile(const std::filesystem::path& path, std::string_view what);
+// A written step_s checked (in [kMinStepS, kMaxStepS]); absent: the default 0.01 s.
+double ResolveStep(const Node& root, bool present, double step_s);
+// duration_s > 0 and a whole number (1..kMaxSteps) of steps of step_s.
+void ValidateDuration(const Node& root, double duration_s, double step_s);
+control::OmniParams ResolveModel(const Node& node, const proto::RobotModel& model,
+                                 control::OmniParams base);
+
+// `node`: the controller block (absent blocks resolve to the defaults).
+ControllerConfig ResolveController(const Node& node, const proto::Controller& controller);
 PlantConfig ResolvePlant(const Node& root, const proto::Scenario& scenario);
 physics::BulletConfig ResolveWorld(const Node& root, const proto::Scenario& scenario);
 // Robots are cylinders of world.robot_radius_m: none may start inside another or an obstacle.
 void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& robots,
                               const physics::BulletConfig& world);
 physics::SensorConfig ResolveSensor(const Node& root, const proto::Scenario& scenario);
-DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario);
+DdsConfig ResolveDds(const Node& node, const proto::Dds& dds);
 // The keystore resolved against the folder of `source_name` (the scenario file).
-SecurityConfig ResolveSecurity(const Node& root, const proto::Scenario& scenario,
+// `parent`: the message holding the security block (`present`: it was written); a relative
+// keystore is resolved against the folder of `source_name`.
+SecurityConfig ResolveSecurity(const Node& parent, bool present, const proto::Security& security,
                                std::string_view source_name);
 // loader_hosts.cpp
 std::vector<HostConfig> ResolveHosts(const Node& root, const proto::Scenario& scenario,

@@ -1,6 +1,7 @@
 // The world's blocks of a scenario, each resolved from its protobuf message and checked at its
 // position in the text: the plant process, the world (physics, checked by physics's own
-// Validate()), the robots' initial clearance, the sensor and DDS (the hosts and faults: loader_hosts.cpp).
+// Validate()), the robots' initial clearance, the sensor and DDS (the hosts and faults:
+// loader_hosts.cpp).
 #include <filesystem>
 
 #include "loader_parts.hpp"
@@ -85,9 +86,7 @@ physics::SensorConfig ResolveSensor(const Node& root, const proto::Scenario& sce
   return sensor;
 }
 
-DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario) {
-  const Node node = root.Child("dds");
-  const proto::Dds& m = scenario.dds();
+DdsConfig ResolveDds(const Node& node, const proto::Dds& m) {
   DdsConfig dds;
   if (m.has_domain_id()) {
     if (m.domain_id() < 0 || m.domain_id() > domain::kMaxDdsDomainId) {
@@ -124,15 +123,16 @@ DdsConfig ResolveDds(const Node& root, const proto::Scenario& scenario) {
   return dds;
 }
 
-SecurityConfig ResolveSecurity(const Node& root, const proto::Scenario& scenario,
+SecurityConfig ResolveSecurity(const Node& parent, bool present, const proto::Security& m,
                                std::string_view source_name) {
   SecurityConfig security;
-  if (!scenario.has_security()) return security;
-  const std::string& keystore = scenario.security().keystore();
+  if (!present) return security;
+  const std::string& keystore = m.keystore();
   if (keystore.empty()) {
-    root.Child("security").Fail("keystore",
-                                "expected a keystore directory (`convoy security init DIR`), got "
-                                "none: remove the security block for plain DDS");
+    parent.Child("security")
+        .Fail("keystore",
+              "expected a keystore directory (`convoy security init DIR`), got "
+              "none: remove the security block for plain DDS");
   }
   const std::filesystem::path path(keystore);
   security.keystore =
@@ -143,7 +143,6 @@ SecurityConfig ResolveSecurity(const Node& root, const proto::Scenario& scenario
   // identity before anything starts; each participant when it is created).
   return security;
 }
-
 
 // Robots are cylinders of plant.robot_radius_m: none may start inside another or an obstacle.
 void ValidateInitialClearance(const Node& root, const std::vector<RobotConfig>& robots,

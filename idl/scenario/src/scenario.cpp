@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "convoy/scenario/robot_file.hpp"
+
 namespace convoy::scenario {
 namespace {
 
@@ -84,36 +86,12 @@ std::vector<int> Scenario::TopologicalOrder() const {
   return order;
 }
 
-namespace {
-
-// One robot's controller in one role: the scenario's controller kind and discretisation with
-// that role's gains and observer poles.
-control::ControllerParams RoleParams(const Scenario& scenario, const RobotConfig& robot,
-                                     const control::AdrcGains& adrc,
-                                     const control::SlidingModeGains& sliding_mode,
-                                     const control::DiscreteGpio& observer) {
-  control::ControllerParams params;
-  params.robot = robot.model;
-  params.kind = scenario.controller.kind;
-  params.adrc = adrc;
-  params.sliding_mode = sliding_mode;
-  params.observer = observer;
-  return params;
-}
-
-}  // namespace
-
 control::ControllerParams LeaderParams(const Scenario& scenario, const RobotConfig& robot) {
-  const ControllerConfig& c = scenario.controller;
-  return RoleParams(scenario, robot, c.leader_adrc, c.leader_sliding_mode,
-                    control::LeaderObserver(c.leader_observer, scenario.step_s, c.discretisation));
+  return LeaderParams(RobotFileFor(scenario, robot.id));
 }
 
 control::ControllerParams FollowerParams(const Scenario& scenario, const RobotConfig& robot) {
-  const ControllerConfig& c = scenario.controller;
-  return RoleParams(
-      scenario, robot, c.follower_adrc, c.follower_sliding_mode,
-      control::FollowerObserver(c.follower_observer, scenario.step_s, c.discretisation));
+  return FollowerParams(RobotFileFor(scenario, robot.id));
 }
 
 }  // namespace convoy::scenario

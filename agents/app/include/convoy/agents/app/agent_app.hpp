@@ -20,13 +20,16 @@
 #include <string>
 
 #include "convoy/agents/app/agent_loop.hpp"
-#include "convoy/scenario/scenario.hpp"
+#include "convoy/scenario/robot_file.hpp"
 
 namespace convoy::agents {
 
 struct AgentAppConfig {
-  int robot_id = 0;              // must be a robot of the scenario
-  std::string scenario_file;     // physical parameters and gains of this robot
+  // This robot's parameters, gains, step and DDS settings: either its robot config file, or a
+  // scenario and a robot of it (scenario::RobotFileFor, as in a launch).
+  std::string robot_file;        // --robot
+  int robot_id = 0;              // --robot-id: a robot of the scenario (with --robot: 0 or its id)
+  std::string scenario_file;     // --scenario
   std::optional<int> domain_id;  // empty: the scenario's dds.domain_id
   std::string profiles_file;     // empty: convoy::dds::ResolveProfilesFile()
   // Empty: the scenario's dds.profile if it sets one, else "convoy_default".
@@ -38,7 +41,8 @@ struct AgentAppConfig {
   // The participant whose poses this agent takes. Secured, an agent assigned but without a pose
   // whose handshake with it is stuck (dds::HandshakeStuck) rejoins with a fresh participant;
   // so does one without an assignment whose handshake with convoy-supervisor is stuck.
-  std::string pose_source = "convoy-plant";
+  // Empty: the robot file's pose_source (scenario::kPlantPoseSource in a launch).
+  std::string pose_source;
   // Tests only (--test-rejoin-after-s, hidden): rejoin once this long after the first
   // assignment whatever the handshakes; 0: never.
   double test_rejoin_after_s = 0.0;
@@ -49,9 +53,10 @@ struct AgentAppConfig {
 
 class AgentApp {
  public:
-  // Validates the config, loads the scenario and builds this robot's controllers. Throws
-  // scenario::ScenarioError ("file:line:col: field: expected X, got Y") for a bad scenario and
-  // std::invalid_argument for a bad config or a robot id that is not in the scenario.
+  // Validates the config, loads the robot file (or the scenario) and builds this robot's
+  // controllers. Throws scenario::ScenarioError ("file:line:col: field: expected X, got Y") for a
+  // bad file and std::invalid_argument for a bad config or a robot id that is not in the
+  // scenario.
   explicit AgentApp(AgentAppConfig config);
   ~AgentApp();
 
@@ -82,7 +87,7 @@ class AgentApp {
   void OnPoseSample(const PoseSample& sample);
 
   AgentAppConfig config_;
-  scenario::Scenario scenario_;
+  scenario::RobotFile robot_;
   int domain_id_ = 0;
   std::string participant_profile_;
   std::unique_ptr<AgentLoop> loop_;

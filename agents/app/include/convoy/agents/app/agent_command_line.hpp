@@ -15,6 +15,7 @@ class App;
 namespace convoy::agents {
 
 struct AgentCommandLine {
+  std::string robot_file;     // --robot: this robot's config file (on a robot computer)
   int robot_id = 0;           // --robot-id: a robot of the scenario
   std::string scenario_file;  // --scenario: this robot's model, controller and gains
   dds::DdsOptions dds;        // defaults: the scenario's dds.domain_id and dds.profile
@@ -23,8 +24,8 @@ struct AgentCommandLine {
   bool operator==(const AgentCommandLine&) const = default;
 };
 
-// Registers --robot-id and --scenario (both required) and the DDS options, bound to
-// `command_line`.
+// Registers --robot, --robot-id and --scenario (either --robot, or --scenario and --robot-id)
+// and the DDS options, bound to `command_line`.
 void AddAgentCommandLine(CLI::App& app, AgentCommandLine& command_line);
 
 }  // namespace convoy::agents
