@@ -5,6 +5,7 @@
 add_library(convoy_driver_protocol
   src/odrive_ascii.cpp
   src/pwm_frame.cpp
+  src/pwm_link.cpp
   src/pwm_mapping.cpp
 )
 add_library(convoy::driver_protocol ALIAS convoy_driver_protocol)

@@ -3,6 +3,7 @@
 add_executable(convoy_driver_tests
   odrive_ascii_test.cpp
   pwm_frame_test.cpp
+  pwm_link_test.cpp
   pwm_mapping_test.cpp
 )
 target_link_libraries(convoy_driver_tests PRIVATE convoy::driver_protocol GTest::gtest_main)

@@ -15,6 +15,7 @@ inline constexpr char kEventTopic[] = "convoy/event";               // convoy::m
 inline constexpr char kPlantStatusTopic[] = "convoy/plant_status";  // convoy::msg::PlantStatus
 inline constexpr char kRecordSummaryTopic[] =
     "convoy/record_summary";  // convoy::msg::RecordSummary
+inline constexpr char kDriverStatusTopic[] = "convoy/driver_status";  // convoy::msg::DriverStatus
 
 // ---- Per-robot partitions ----
 // The per-robot streams an agent publishes (WheelTorques, AgentStatus) go out in the partition

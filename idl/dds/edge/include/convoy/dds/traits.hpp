@@ -114,4 +114,17 @@ struct TopicTraits<msg::RecordSummary> {
   static RobotId KeyOf(const msg::RecordSummary&) { return 0; }
 };
 
+// A robot's motor board: best effort, latest per robot (the control profiles), in the robot's
+// partition like everything else a robot publishes.
+template <>
+struct TopicTraits<msg::DriverStatus> {
+  using PubSubType = CheckedPubSubType<msg::DriverStatusPubSubType>;
+  static constexpr const char* kTopic = kDriverStatusTopic;
+  static constexpr const char* kWriterProfile = kControlWriterProfile;
+  static constexpr const char* kReaderProfile = kControlReaderProfile;
+  static constexpr bool kKeyed = true;
+  static constexpr bool kRobotPartitioned = true;
+  static RobotId KeyOf(const msg::DriverStatus& sample) { return sample.robot_id(); }
+};
+
 }  // namespace convoy::dds
