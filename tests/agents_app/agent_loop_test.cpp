@@ -399,6 +399,43 @@ TEST(AgentLoopTest, NoPoseAfterTheAssignmentIsSafeStopWithoutAnAnswer) {
   EXPECT_TRUE(loop.status().own_pose_stale);
 }
 
+// The motor board goes away (convoy-driver says so): safe stop although the poses are fresh,
+// until the board is back; then a fresh controller runs.
+TEST(AgentLoopTest, ADriveFaultHoldsSafeStopUntilTheBoardIsBack) {
+  AgentLoop loop(ParamsOf(1), LoopConfig(1));
+  loop.SetDriveFault(true);  // no board yet when the assignment comes
+  loop.Assign(LeaderAssignment(), 0, 0);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kSafeStop);
+  EXPECT_TRUE(loop.status().drive_fault);
+  std::int64_t now = 0;
+  std::uint64_t k = 0;
+  for (; k < 5; ++k) {  // fresh poses do not end it
+    now += kTickNs;
+    loop.OnPose(Pose(1, k, LeaderPoseAt(k) + Vec3(0.3, 0, 0)), now);
+    ASSERT_TRUE(loop.Poll(now).publish);
+    EXPECT_EQ(loop.status().mode, domain::AgentMode::kSafeStop) << "tick " << k;
+  }
+  loop.SetDriveFault(false);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
+  AgentCore reference(ParamsOf(1));
+  reference.Assign(LeaderAssignment());
+  now += kTickNs;
+  loop.OnPose(Pose(1, k, LeaderPoseAt(k)), now);
+  const LoopOutput out = loop.Poll(now);
+  ASSERT_TRUE(out.publish);
+  const double t_s = static_cast<double>(k) * 0.01;
+  const AgentStep expected = reference.Step(t_s, LeaderPoseAt(k), Vec3::Zero(), 0.01);
+  EXPECT_EQ(out.torques.tau_nm, expected.control.tau_nm) << "a fresh controller";
+  // Mid-run: the board goes, the robot brakes; it comes back while the pose is stale: still
+  // stopped, for the pose.
+  loop.SetDriveFault(true);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kSafeStop);
+  EXPECT_TRUE(loop.Poll(now + 600 * kMs).publish);  // the stale pose's zero answer
+  loop.SetDriveFault(false);
+  EXPECT_EQ(loop.status().mode, domain::AgentMode::kSafeStop);
+  EXPECT_TRUE(loop.status().own_pose_stale);
+}
+
 TEST(AgentLoopTest, ConfigIsValidated) {
   AgentLoopConfig config = LoopConfig(1);
   config.leader_wait_ns = config.stale_ns;

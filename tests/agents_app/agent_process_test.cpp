@@ -641,6 +641,59 @@ TEST(AgentProcessTest, ARobotFileGivesTheTorquesOfTheScenariosRobot) {
   std::remove(robot_file.c_str());
 }
 
+// A robot with a motor board: its agent is in safe stop until its driver (played here) says the
+// board is there, runs while it is, and stops again when the driver says it went away.
+TEST(AgentProcessTest, ARobotWithAMotorBoardRunsOnlyWhileItsDriverHasTheBoard) {
+  const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
+  const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
+  const std::uint32_t domain = TestDomainId();
+  const std::string robot_file =
+      ::testing::TempDir() + "convoy-robot-board-" + std::to_string(getpid()) + ".pbtxt";
+  {
+    std::ofstream file(robot_file);
+    file << "id: " << kRobotId << "\ndds { domain_id: " << domain << " }\n"
+         << "driver { protocol: PWM_FRAMES device: \"/dev/ttyUSB9\" }\n";
+  }
+  TestBus bus(domain);
+  dds::Writer<msg::DriverStatus> driver(bus.participant, dds::ForRobots({kRobotId}));
+  AgentProcess agent({"--robot", robot_file});
+  ASSERT_GT(agent.pid(), 0);
+  ASSERT_TRUE(bus.poses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(driver.WaitForMatched(1, 20s)) << "the agent reads its driver's status";
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kRobotId, LeaderAssignment(scenario), 0)));
+  ModelRobot model{robot.model, robot.initial_pose, Vec3::Zero()};
+  const std::int64_t step_ns = std::llround(scenario.step_s * 1e9);
+  std::uint64_t k = 0;
+  msg::DriverStatus board;
+  board.robot_id(kRobotId);
+  // Runs the plant's ticks (and, with `board_there`, the driver's status) until the agent's
+  // mode is `mode`; false after 5 s.
+  const auto until_mode = [&](std::optional<bool> board_there, msg::AgentMode mode) {
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (board_there) {
+        board.device_open(*board_there);
+        board.board_answering(*board_there);
+        EXPECT_TRUE(driver.Write(board));
+      }
+      const std::optional<msg::WheelTorques> answer =
+          AnswerTo(bus, k, static_cast<std::int64_t>(k) * step_ns, model.q);
+      if (!answer) return false;
+      model.Step(TorquesOf(*answer), scenario.step_s);
+      ++k;
+      const std::optional<msg::AgentStatus> last = bus.received.LastStatus();
+      if (last && last->mode() == mode && last->tick() + 1 == k) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(until_mode(std::nullopt, msg::MODE_SAFE_STOP)) << "no driver heard yet";
+  EXPECT_TRUE(until_mode(true, msg::MODE_RUNNING)) << "the driver has the board";
+  EXPECT_TRUE(until_mode(false, msg::MODE_SAFE_STOP)) << "the board went away";
+  EXPECT_TRUE(until_mode(true, msg::MODE_RUNNING)) << "the board is back";
+  EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
+  std::remove(robot_file.c_str());
+}
+
 TEST(AgentProcessTest, BadRobotFileOrBothSourcesExitWithCodeTwo) {
   const std::string robot_file =
       ::testing::TempDir() + "convoy-bad-robot-" + std::to_string(getpid()) + ".pbtxt";

@@ -28,6 +28,9 @@ constexpr std::int64_t kStatusPeriodNs = 100 * kMsNs;  // status while no step r
 constexpr std::int64_t kAnswerStatusPeriodNs = 20 * kMsNs;
 constexpr std::int64_t kLivelinessPeriodNs = 80 * kMsNs;  // < 100 ms, lease 500 ms
 constexpr std::int64_t kMaxWaitNs = 50 * kMsNs;           // stop flag poll
+// A robot with a motor driver: no driver status this long (it sends one every 100 ms) and the
+// board counts as gone.
+constexpr std::int64_t kDriverSilenceNs = 500 * kMsNs;
 // Assigned this long without one pose: the log says what discovery found (once).
 constexpr std::int64_t kPoseSilenceReportNs = 5000 * kMsNs;
 // Rejoining (secured, see AgentAppConfig::pose_source): a handshake with the pose source
@@ -109,7 +112,22 @@ class AgentApp::Edge {
         status_(participant_, OwnRobotOnly(app)),
         events_(participant_),
         assignments_(participant_, AssignmentOptions()),
-        poses_(participant_, PoseOptions(app)) {}
+        poses_(participant_, PoseOptions(app)) {
+    // A robot with a motor board: its driver's status says whether the board is there.
+    if (app.robot_.driver) {
+      dds::Reader<msg::DriverStatus>::Options options;
+      options.robot_ids = {static_cast<dds::RobotId>(app.config_.robot_id)};
+      options.on_sample = [&app](const msg::DriverStatus& sample, const dds::SampleMeta&) {
+        std::lock_guard lock(app.mutex_);
+        app.drive_ok_ = sample.device_open() && sample.board_answering();
+        app.drive_heard_ns_ = NowNs();
+        app.drive_problem_ = sample.problem();
+      };
+      driver_status_ =
+          std::make_unique<dds::Reader<msg::DriverStatus>>(participant_, std::move(options));
+    }
+  }
+  ~Edge() { driver_status_.reset(); }
 
   // The latest assignment the callback left, if any.
   std::optional<msg::Assignment> TakeAssignment() {
@@ -235,7 +253,8 @@ class AgentApp::Edge {
   }
 
   AgentApp& app_;
-  std::optional<msg::Assignment> pending_assignment_;  // guarded by app_.mutex_
+  std::optional<msg::Assignment> pending_assignment_;              // guarded by app_.mutex_
+  std::unique_ptr<dds::Reader<msg::DriverStatus>> driver_status_;  // robots with a driver
   msg::WheelTorques torques_msg_;
   msg::AgentStatus status_msg_;
   // Declaration order = construction order: writers before readers, so no callback sees a
@@ -476,6 +495,28 @@ int AgentApp::Run() {
 
     rejoin(now_ns);
 
+    if (robot_.driver) {
+      // The board is there while the driver says so, at least every kDriverSilenceNs.
+      bool ok = false;
+      std::string problem;
+      {
+        std::lock_guard lock(mutex_);
+        ok = drive_ok_ && drive_heard_ns_ > 0 && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
+        problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
+                  : now_ns - drive_heard_ns_ > kDriverSilenceNs
+                      ? "convoy-driver silent"
+                      : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
+      }
+      if (ok == loop.status().drive_fault) {
+        loop.SetDriveFault(!ok);
+        if (ok) {
+          spdlog::info("agent {}: the motor board is back", robot_id);
+        } else {
+          spdlog::warn("agent {}: motor board unavailable: {}", robot_id, problem);
+        }
+      }
+    }
+
     if (assignment_arrived_) {
       std::optional<msg::Assignment> in = edge_->TakeAssignment();
       // While two participants live, either may hold the latest one (same epoch: harmless).
@@ -565,10 +606,11 @@ int AgentApp::Run() {
     if (status.mode != logged_mode) {
       spdlog::log(
           status.mode == domain::AgentMode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
-          "agent {}: mode {} -> {}{}{}{}", robot_id, ToString(logged_mode), ToString(status.mode),
+          "agent {}: mode {} -> {}{}{}{}{}", robot_id, ToString(logged_mode), ToString(status.mode),
           status.own_pose_stale ? " (own pose stale)" : "",
           status.leader_pose_stale ? " (leader pose stale)" : "",
-          status.diverged ? " (diverged)" : "");
+          status.diverged ? " (diverged)" : "",
+          status.drive_fault ? " (motor board unavailable)" : "");
       // Safe stop is an event of the run (summary.json and the record): entered, with why,
       // and left. Stamped with the sim time of the last pose tick the loop saw. Not before the
       // first controller step: an agent assigned before the plant's first tick brakes while it
@@ -581,6 +623,7 @@ int AgentApp::Run() {
         if (entered && status.own_pose_stale) why += " own pose stale";
         if (entered && status.leader_pose_stale) why += " leader pose stale";
         if (entered && status.diverged) why += " diverged";
+        if (entered && status.drive_fault) why += " motor board unavailable";
         if (!edge_->WriteEvent(
                 status.stamp_ns,
                 entered ? domain::EventKind::kSafeStop : domain::EventKind::kSafeStopLeft, why)) {

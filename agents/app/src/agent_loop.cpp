@@ -61,7 +61,7 @@ AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment,
     status_.divergence = DivergenceTrip{};
     watchdog_.Reset();
     if (status_.mode == domain::AgentMode::kSafeStop && !status_.own_pose_stale &&
-        !status_.leader_pose_stale) {
+        !status_.leader_pose_stale && !status_.drive_fault) {
       LeaveSafeStop();
     }
   }
@@ -70,10 +70,22 @@ AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment,
     status_.own_pose_stale = status_.leader_pose_stale = false;
     brake_assigned_ = false;
   }
+  if (status_.drive_fault && Watched()) EnterSafeStop(false, false);
   status_.role = assignment.role;
   status_.leader_id = assignment.role == domain::Role::kFollower ? assignment.leader_id : 0;
   status_.epoch = assignment.epoch;
   return AssignResult::kAccepted;
+}
+
+void AgentLoop::SetDriveFault(bool fault) {
+  if (fault == status_.drive_fault) return;
+  status_.drive_fault = fault;
+  if (fault) {
+    if (has_assignment_ && Watched()) EnterSafeStop(false, false);
+  } else if (status_.mode == domain::AgentMode::kSafeStop && !status_.diverged &&
+             !status_.own_pose_stale && !status_.leader_pose_stale) {
+    LeaveSafeStop();
+  }
 }
 
 std::vector<int> AgentLoop::PoseRobotIds() const {
@@ -232,7 +244,8 @@ LoopOutput AgentLoop::AnswerPending(std::int64_t now_ns) {
     }
     if (!leader_ok) {
       EnterSafeStop(false, true);
-    } else if (status_.mode == domain::AgentMode::kSafeStop && !status_.diverged) {
+    } else if (status_.mode == domain::AgentMode::kSafeStop && !status_.diverged &&
+               !status_.drive_fault) {
       LeaveSafeStop();
     }
     status_.own_pose_stale = false;  // an own pose just came

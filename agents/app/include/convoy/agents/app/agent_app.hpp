@@ -101,6 +101,10 @@ class AgentApp {
   std::uint64_t poses_dropped_ = 0;  // inbox overflow (the loop fell behind)
   bool stop_ = false;
   std::atomic<bool> assignment_arrived_ = false;
+  // The robot's convoy-driver (robots with a driver block): its latest status.
+  bool drive_ok_ = false;            // device open and board answering
+  std::int64_t drive_heard_ns_ = 0;  // when (0: never)
+  std::string drive_problem_;
   const std::atomic<bool>* external_stop_ = nullptr;
 };
 

@@ -21,6 +21,8 @@
 // published, so a zero-order-hold consumer (real-time plant, wheel driver) stops driving. Safe
 // stop ends when own (and leader) poses are fresh again; the controller then restarts from a
 // reset state.
+// Drive fault (SetDriveFault): a robot whose motor board is gone is in safe stop like one with a
+// stale pose, until the board is back.
 // ROLE_OUT: zero torque, no controller step. No throw and no allocation per tick (assignments
 // copy their trajectory, rarely).
 //
@@ -143,8 +145,9 @@ struct LoopOutput {
 // Health and telemetry for the status message.
 struct LoopStatus {
   domain::AgentMode mode = domain::AgentMode::kWaitingAssignment;
-  bool own_pose_stale = false;                     // safe stop cause (either or both)
-  bool leader_pose_stale = false;                  // safe stop cause
+  bool own_pose_stale = false;     // safe stop cause (either or both)
+  bool leader_pose_stale = false;  // safe stop cause
+  bool drive_fault = false;        // safe stop cause: the motor board is not there (SetDriveFault)
   std::optional<control::StepStatus> step_status;  // of the last step; empty: none ran
   domain::Role role = domain::Role::kOut;
   int leader_id = 0;
@@ -192,6 +195,12 @@ class AgentLoop {
                       std::int64_t now_ns);
   // Counts an assignment that failed validation (the one in force stays).
   void RejectAssignment() { ++status_.assignments_rejected; }
+
+  // The robot's motor driver (convoy-driver) says its board is gone, or is back. While it is
+  // gone an assigned agent is in safe stop (cause drive_fault): its torques move nothing, and
+  // the supervisor sees the robot stopped. When it is back, and no other cause holds, the
+  // agent runs again with a fresh controller (the estimates describe a robot that was driven).
+  void SetDriveFault(bool fault);
 
   // Hands one pose sample over. Accepted own poses of a new tick become pending (Poll answers
   // them); accepted leader poses are kept for the pending tick.
