@@ -10,7 +10,8 @@ add_executable(convoy_agent_app_tests
   loss_property_test.cpp
 )
 target_link_libraries(convoy_agent_app_tests PRIVATE
-  convoy::agent_app convoy::dds convoy::convert convoy::run convoy::physics GTest::gtest_main Threads::Threads)
+  convoy::agent_app convoy::dds convoy::convert convoy::run convoy::physics GTest::gtest_main Threads::Threads
+  convoy_test_child_process)
 target_compile_definitions(convoy_agent_app_tests PRIVATE
   CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
   CONVOY_AGENT_EXECUTABLE="$<TARGET_FILE:convoy-agent>")

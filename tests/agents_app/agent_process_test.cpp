@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "convoy/agents/agent_core.hpp"
 #include "convoy/control/omni_model.hpp"
 #include "convoy/convert/wire.hpp"
@@ -31,8 +32,6 @@
 #include "convoy/scenario/robot_file.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "model_robot.hpp"
-
-extern char** environ;
 
 namespace convoy::agents {
 
@@ -66,43 +65,10 @@ bool WaitUntil(Predicate&& predicate, std::chrono::milliseconds timeout) {
 }
 
 // The agent as a child process; SIGKILL on destruction if still running.
-class AgentProcess {
+class AgentProcess : public convoy::testing::ChildProcess {
  public:
-  explicit AgentProcess(const std::vector<std::string>& args) {
-    std::vector<char*> argv;
-    std::string exe = CONVOY_AGENT_EXECUTABLE;
-    argv.push_back(exe.data());
-    args_ = args;
-    for (std::string& a : args_) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
-  }
-  ~AgentProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGCONT);
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  pid_t pid() const { return pid_; }
-  // Sends `signal` and waits for the exit; the exit code, or -1 (killed by a signal, timeout).
-  int SignalAndWait(int signal, std::chrono::milliseconds timeout) {
-    kill(pid_, signal);
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(5ms);
-    }
-    return -1;
-  }
-
- private:
-  std::vector<std::string> args_;
-  pid_t pid_ = -1;
+  explicit AgentProcess(const std::vector<std::string>& args)
+      : ChildProcess(CONVOY_AGENT_EXECUTABLE, args) {}
 };
 
 struct Received {

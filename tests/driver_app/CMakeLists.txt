@@ -4,7 +4,7 @@
 # when it returns, SIGTERM leaves the wheels commanded to zero. Integration: processes, DDS.
 add_executable(convoy_driver_app_tests driver_process_test.cpp)
 target_link_libraries(convoy_driver_app_tests PRIVATE
-  convoy::driver_protocol convoy::dds GTest::gtest_main Threads::Threads)
+  convoy::driver_protocol convoy::dds GTest::gtest_main Threads::Threads convoy_test_child_process)
 target_compile_definitions(convoy_driver_app_tests PRIVATE
   CONVOY_DRIVER_EXECUTABLE="$<TARGET_FILE:convoy-driver>")
 add_dependencies(convoy_driver_app_tests convoy-driver)

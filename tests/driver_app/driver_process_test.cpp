@@ -22,10 +22,9 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "convoy/dds/edge.hpp"
 #include "convoy/driver/pwm_link.hpp"
-
-extern char** environ;
 
 namespace convoy::driver {
 namespace {
@@ -103,44 +102,10 @@ class PtyBoard {
 };
 
 // convoy-driver as a child, stderr into a file; SIGKILL on destruction if still running.
-class DriverProcess {
+class DriverProcess : public convoy::testing::ChildProcess {
  public:
-  DriverProcess(const std::vector<std::string>& args, const fs::path& log) {
-    std::vector<std::string> all = {CONVOY_DRIVER_EXECUTABLE};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~DriverProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  pid_t pid() const { return pid_; }
-  // Sends `signal` (0: none) and waits up to `timeout` for the exit: its code, or -1.
-  int SignalAndWait(int signal, std::chrono::milliseconds timeout) {
-    if (signal != 0) kill(pid_, signal);
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(5ms);
-    }
-    return -1;
-  }
-
- private:
-  pid_t pid_ = -1;
+  DriverProcess(const std::vector<std::string>& args, const fs::path& log)
+      : ChildProcess(CONVOY_DRIVER_EXECUTABLE, args, log.string()) {}
 };
 
 // Points `link` at `target` atomically (a board that comes back under the same name).

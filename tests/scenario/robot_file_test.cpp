@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "convoy/scenario/robot_file.hpp"
-#include "rejection_marker.hpp"
+#include "rejection_table.hpp"
 
 namespace convoy::scenario {
 namespace {
@@ -95,16 +95,9 @@ TEST(RobotFile, AFileThatIsNotThereNamesItself) {
   }
 }
 
-struct RobotRejection {
-  std::string name;
-  std::string text;        // '@' marks where the error must point
-  std::string field_path;  // empty for syntax errors
-  std::string problem;     // a substring of the message
-};
+using test_support::RejectionCase;
 
-std::ostream& operator<<(std::ostream& out, const RobotRejection& c) { return out << c.name; }
-
-std::vector<RobotRejection> Rejections() {
+std::vector<RejectionCase> Rejections() {
   const std::string pwm = "driver { protocol: PWM_FRAMES device: \"/dev/ttyUSB0\" ";
   return {
       {"NoId", "@step_s: 0.01\n", "id", "expected a robot id > 0, got 0"},
@@ -142,28 +135,16 @@ std::vector<RobotRejection> Rejections() {
   };
 }
 
-class RobotFileRejection : public ::testing::TestWithParam<RobotRejection> {};
+class RobotFileRejection : public ::testing::TestWithParam<RejectionCase> {};
 
 TEST_P(RobotFileRejection, NamesFileLineColumnAndField) {
-  const RobotRejection& c = GetParam();
-  std::string text = c.text;
-  const auto [line, column] = test_support::TakeMarker(text);
-  const std::string source = "bad-" + c.name + ".pbtxt";
-  try {
+  test_support::ExpectRejected(GetParam(), [](const std::string& text, const std::string& source) {
     ParseRobotFile(text, source);
-    FAIL() << "accepted:\n" << text;
-  } catch (const ScenarioError& error) {
-    std::string expected_prefix =
-        source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ";
-    if (!c.field_path.empty()) expected_prefix += c.field_path + ": ";
-    EXPECT_THAT(error.what(), HasSubstr(expected_prefix)) << "text:\n" << text;
-    EXPECT_THAT(error.what(), HasSubstr(c.problem));
-    EXPECT_EQ(error.field_path(), c.field_path);
-  }
+  });
 }
 
 INSTANTIATE_TEST_SUITE_P(Table, RobotFileRejection, ::testing::ValuesIn(Rejections()),
-                         [](const ::testing::TestParamInfo<RobotRejection>& info) {
+                         [](const ::testing::TestParamInfo<RejectionCase>& info) {
                            return info.param.name;
                          });
 

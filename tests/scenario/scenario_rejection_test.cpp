@@ -10,21 +10,14 @@
 #include <vector>
 
 #include "convoy/scenario/scenario.hpp"
-#include "rejection_marker.hpp"
+#include "rejection_table.hpp"
 
 namespace convoy::scenario {
 namespace {
 
 using ::testing::HasSubstr;
 
-struct RejectionCase {
-  std::string name;
-  std::string text;        // '@' marks where the error must point
-  std::string field_path;  // empty for syntax errors
-  std::string problem;     // a substring of the message
-};
-
-std::ostream& operator<<(std::ostream& out, const RejectionCase& c) { return out << c.name; }
+using test_support::RejectionCase;
 
 const std::string kTrajectory = "leader_trajectory { lissajous {} }\n";
 const std::string kTwoRobots =
@@ -418,24 +411,9 @@ std::vector<RejectionCase> Cases() {
 class ScenarioRejection : public ::testing::TestWithParam<RejectionCase> {};
 
 TEST_P(ScenarioRejection, NamesFileLineColumnAndField) {
-  const RejectionCase& c = GetParam();
-  std::string text = c.text;
-  const auto [line, column] = test_support::TakeMarker(text);
-  const std::string source = "bad-" + c.name + ".pbtxt";
-  try {
+  test_support::ExpectRejected(GetParam(), [](const std::string& text, const std::string& source) {
     ParseScenario(text, source);
-    FAIL() << "accepted:\n" << text;
-  } catch (const ScenarioError& error) {
-    std::string expected_prefix =
-        source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ";
-    if (!c.field_path.empty()) expected_prefix += c.field_path + ": ";
-    EXPECT_THAT(error.what(), HasSubstr(expected_prefix)) << "text:\n" << text;
-    EXPECT_THAT(error.what(), HasSubstr(c.problem));
-    EXPECT_EQ(error.source(), source);
-    EXPECT_EQ(error.line(), line);
-    EXPECT_EQ(error.column(), column);
-    EXPECT_EQ(error.field_path(), c.field_path);
-  }
+  });
 }
 
 INSTANTIATE_TEST_SUITE_P(Table, ScenarioRejection, ::testing::ValuesIn(Cases()),

@@ -4,3 +4,7 @@
 add_library(convoy_test_allocation_counter OBJECT allocation_counter.cpp)
 target_include_directories(convoy_test_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 convoy_strict_warnings(convoy_test_allocation_counter)
+
+# A project program as a test's child process (child_process.hpp), header only.
+add_library(convoy_test_child_process INTERFACE)
+target_include_directories(convoy_test_child_process INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
