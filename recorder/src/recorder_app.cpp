@@ -237,7 +237,7 @@ struct RecorderApp::Impl {
   }
 
   // A fresh participant with every reader and writer takes over; the current one keeps
-  // reading until kRetireAfter (RetireWhenDue).
+  // reading until retire_at, kRetireAfter later (Record() then calls Retire()).
   void Rejoin(const std::string& why) {
     ++result.rejoins;
     std::fprintf(stderr,
