@@ -98,10 +98,11 @@ TOPIC_COMMAND = "convoy/command"
 TOPIC_EVENT = "convoy/event"
 TOPIC_PLANT_STATUS = "convoy/plant_status"
 TOPIC_RECORD_SUMMARY = "convoy/record_summary"
+TOPIC_DRIVER_STATUS = "convoy/driver_status"
 ALL_TOPICS = (TOPIC_POSE, TOPIC_TORQUES, TOPIC_ASSIGNMENT, TOPIC_STATUS, TOPIC_COMMAND,
-              TOPIC_EVENT, TOPIC_PLANT_STATUS, TOPIC_RECORD_SUMMARY)
+              TOPIC_EVENT, TOPIC_PLANT_STATUS, TOPIC_RECORD_SUMMARY, TOPIC_DRIVER_STATUS)
 # Topics that are published per robot, in partition robot_<N>.
-ROBOT_PARTITIONED_TOPICS = (TOPIC_TORQUES, TOPIC_STATUS)
+ROBOT_PARTITIONED_TOPICS = (TOPIC_TORQUES, TOPIC_STATUS, TOPIC_DRIVER_STATUS)
 
 ALL_ROBOT_PARTITIONS = "robot_*"
 
@@ -200,15 +201,14 @@ def robot_grants(role: str, robot: int) -> Tuple[Grant, ...]:
             _pub([TOPIC_TORQUES, TOPIC_STATUS], own),
             _pub([TOPIC_EVENT]),
             _sub([TOPIC_POSE, TOPIC_ASSIGNMENT]),
+            # Its motor board, as its driver reports it (safe stop while it is gone).
+            _sub([TOPIC_DRIVER_STATUS], own),
         )
     if role == "driver":
         return (
             _sub([TOPIC_TORQUES], own),
+            _pub([TOPIC_DRIVER_STATUS], own),
             _pub([TOPIC_EVENT]),
-            # Driver status: a later issue gives the driver its own status
-            # topic.  Grant it HERE, as a publish in the driver's own
-            # partition, e.g. _pub(["convoy/driver_status"], own), and add
-            # the matching subscribe grants to the readers above.
         )
     if role == "mocap":
         return (

@@ -249,7 +249,10 @@ class KeystoreTest(unittest.TestCase):
         self.assertEqual(effective_partitions(xml_path, "subscribe", "convoy/assignment"), {""})
         self.assertEqual(named_topics(xml_path, "publish"),
                          {"convoy/torques", "convoy/status", "convoy/event"})
-        self.assertEqual(named_topics(xml_path, "subscribe"), {"convoy/pose", "convoy/assignment"})
+        self.assertEqual(effective_partitions(xml_path, "subscribe", "convoy/driver_status"),
+                         {"robot_2"})
+        self.assertEqual(named_topics(xml_path, "subscribe"),
+                         {"convoy/pose", "convoy/assignment", "convoy/driver_status"})
         self.assertIsNone(effective_partitions(xml_path, "subscribe", "convoy/torques"))
 
     def test_permission_table(self):
@@ -260,7 +263,8 @@ class KeystoreTest(unittest.TestCase):
                     for topic in named_topics(xml_path, action)}
         d, r = {""}, {"robot_*"}
         self.assertEqual(grants("convoy-driver-1"), {
-            ("subscribe", "convoy/torques"): {"robot_1"}, ("publish", "convoy/event"): d})
+            ("subscribe", "convoy/torques"): {"robot_1"},
+            ("publish", "convoy/driver_status"): {"robot_1"}, ("publish", "convoy/event"): d})
         self.assertEqual(grants("convoy-mocap-2"), {
             ("publish", "convoy/pose"): d, ("publish", "convoy/event"): d})
         self.assertEqual(grants("convoy-plant"), {
@@ -288,7 +292,7 @@ class KeystoreTest(unittest.TestCase):
             ("subscribe", "convoy/assignment"): d, ("subscribe", "convoy/event"): d})
         view = grants("convoy-view")
         self.assertEqual({k for k in view if k[0] == "publish"}, set())
-        self.assertEqual(len(view), 8)
+        self.assertEqual(len(view), 9)
         self.assertEqual(view[("subscribe", "convoy/torques")], r)
         self.assertEqual(view[("subscribe", "convoy/status")], r)
         self.assertEqual(view[("subscribe", "convoy/pose")], d)
