@@ -1,6 +1,8 @@
 // Fuzzes the scenario loader: any bytes -> convoy::scenario::ParseScenario (the text-format
 // parse against scenario.proto, then every check of the loader), as `convoy sim`, `convoy
-// launch` and every process load a scenario file.
+// launch` and every process load a scenario file; and the same bytes -> ParseRobotFile, the
+// robot config file that convoy-agent and convoy-driver load on a robot computer (same schema
+// file, same checks).
 //
 // A failure is: a crash, a sanitizer report (ASan, UBSan), a leak, a timeout, or an exception
 // other than the documented ScenarioError (it escapes, libFuzzer reports it). For a scenario the
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "convoy/control/trajectory.hpp"
+#include "convoy/scenario/robot_file.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "fuzz_check.hpp"
 
@@ -49,10 +52,31 @@ void UseAcceptedScenario(const Scenario& scenario) {
   scenario.HasNetworkFaults();
 }
 
+// What the agent and the driver do with an accepted robot file at start.
+void UseAcceptedRobotFile(const convoy::scenario::RobotFile& robot) {
+  using Protocol = convoy::scenario::MotorDriverConfig::Protocol;
+  CONVOY_FUZZ_CHECK(robot.id > 0, "an accepted robot file has an id > 0");
+  CONVOY_FUZZ_CHECK(robot.MaxTick() >= 1, "an accepted robot file has a step to run");
+  convoy::scenario::LeaderParams(robot);
+  convoy::scenario::FollowerParams(robot);
+  if (robot.driver) {
+    const std::size_t boards = robot.driver->protocol == Protocol::kOdriveAscii ? 2 : 1;
+    CONVOY_FUZZ_CHECK(robot.driver->devices.size() == boards,
+                      "an accepted driver block has one device per board");
+    CONVOY_FUZZ_CHECK(robot.driver->dead_zone_pwm < robot.driver->max_pwm,
+                      "an accepted PWM mapping can move a wheel");
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
+  try {
+    UseAcceptedRobotFile(convoy::scenario::ParseRobotFile(text, "fuzz-robot.pbtxt"));
+  } catch (const convoy::scenario::ScenarioError&) {
+    // refused, naming the line and the field: the documented outcome
+  }
   Scenario scenario;
   try {
     scenario = convoy::scenario::ParseScenario(text, "fuzz.pbtxt");

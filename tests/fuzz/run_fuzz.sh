@@ -90,6 +90,7 @@ seed_dirs() {
   case $target in
     fuzz_scenario)
       echo "$source_dir/deploy/scenarios"
+      echo "$source_dir/deploy/robots"  # the robot config files the same harness parses
       for dir in "$source_dir"/tests/*/scenarios; do [[ -d $dir ]] && echo "$dir"; done
       ;;
   esac
