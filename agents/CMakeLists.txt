@@ -9,5 +9,4 @@ target_include_directories(convoy_agents PUBLIC
 target_link_libraries(convoy_agents PUBLIC convoy::control convoy::domain)
 convoy_strict_warnings(convoy_agents)
 add_subdirectory(app)
-add_subdirectory(driver)
 add_subdirectory(driver_app)

@@ -1,6 +1,7 @@
 # convoy::driver_app: the motor-board driver process `convoy-driver` (one robot's torques from
 # DDS to its board's serial device, the board's feedback back to DDS) and its serial-device edge.
-# The protocols themselves are pure, in ../driver (convoy::driver_protocol).
+# The protocols themselves are pure, in idl/driver (convoy::driver_protocol),
+# shared with the plant's simulated boards.
 add_library(convoy_driver_app
   src/driver_app.cpp
   src/serial_port.cpp
