@@ -61,6 +61,7 @@ add_subdirectory(supervisor)  # convoy-supervisor, convoy ctl
 add_subdirectory(plant)       # convoy-plant
 add_subdirectory(recorder)    # convoy-record
 add_subdirectory(launcher)    # the convoy command line: sim, launch, ctl, report
+add_subdirectory(deploy)      # install layout, CMake package, systemd units, Debian package (CPack)
 
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

@@ -9,4 +9,5 @@ foreach(area layout purity control physics domain scenario record dds supervisor
              bench)
   add_subdirectory(${area})
 endforeach()
+add_subdirectory(packaging)  # install/export, the Debian package, the systemd units, sd_notify
 add_subdirectory(fuzz)  # libFuzzer targets (label fuzz), built with clang by run_fuzz.sh

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "convoy/dds/dds_options.hpp"
+#include "convoy/dds/discovery_service.hpp"
 #include "convoy/domain/dds_address.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/launcher/launch.hpp"
@@ -338,10 +339,13 @@ int main(int argc, char** argv) {
   AddReportCommand(app, report);
   AddCleanCommand(app);
   CLI::App* security = AddSecurityCommand(app);
+  int discovery_exit_code = 0;
+  convoy::dds::AddDiscoveryCommand(app, discovery_exit_code);
   if (const std::optional<int> exit_code = convoy::dds::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
   if (app.got_subcommand("ctl")) return ctl_exit_code;
+  if (app.got_subcommand("discovery")) return discovery_exit_code;
   if (app.got_subcommand("sim")) return RunSim(sim);
   if (app.got_subcommand("security")) {
     return RunPythonScript("convoy security", CONVOY_SECURITY_SCRIPT, security->remaining());

@@ -12,6 +12,7 @@
 
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/dds/service_notify.hpp"
 #include "convoy/domain/dds_address.hpp"
 #include "convoy/msg/convoy.h"
 
@@ -368,6 +369,11 @@ int AgentApp::Run() {
       config_.robot_file.empty() ? config_.scenario_file : config_.robot_file,
       robot_.real_time ? "real time" : "lockstep", config_.pose_source, config_.stale_ms,
       config_.leader_wait_ms);
+  // Under systemd (Type=notify): ready once the participant and its readers and writers exist
+  // and the loop starts (not once matched: the supervisor and the plant may come later, from
+  // other hosts); WATCHDOG=1 from the loop itself, so a hung loop gets the service restarted.
+  dds::ServiceNotifier service;
+  service.Ready();
 
   AgentLoop& loop = *loop_;
   std::vector<PoseIn> batch;
@@ -640,7 +646,9 @@ int AgentApp::Run() {
       edge_->AssertLiveliness();
       last_assert_ns = now_ns;
     }
+    service.Watchdog();
   }
+  service.Stopping();
   const LoopStatus& end = loop.status();
   spdlog::info(
       "agent {}: stopping ({} steps, {} duplicates answered, {} while pending; rejected poses: "

@@ -1,18 +1,22 @@
 # convoy::dds: the thin typed DDS edge over convoy::idl. Participant (RAII, XML profiles),
 # Writer<T> / Reader<T> (named QoS profiles, every ReturnCode checked, a latest-sample-per-robot
 # mailbox and callbacks so the control loop never blocks on DDS), WaitForMatched, and the DDS
-# options of every process's command line (DdsOptions).
+# options of every process's command line (DdsOptions), and the service manager's notify
+# protocol (ServiceNotifier: READY=1, WATCHDOG=1 on $NOTIFY_SOCKET, no libsystemd), used by
+# `convoy discovery` (a discovery server that notifies).
 set(convoy_dds_profiles_source ${PROJECT_SOURCE_DIR}/deploy/dds/convoy_profiles.xml)
 set(convoy_dds_profiles_installed_dir share/convoy/dds)
 
 add_library(convoy_dds
   src/dds_options.cpp
+  src/discovery_service.cpp
   src/domain_claim.cpp
   src/endpoint.cpp
   src/participant.cpp
   src/return_code.cpp
   src/robot_id_filter.cpp
   src/security_diagnosis.cpp
+  src/service_notify.cpp
   src/stop_signals.cpp
 )
 add_library(convoy::dds ALIAS convoy_dds)

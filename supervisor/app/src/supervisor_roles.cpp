@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "convoy/dds/service_notify.hpp"
 #include "convoy/supervisor/supervisor_app.hpp"
 
 namespace convoy::supervisor {
@@ -50,6 +51,10 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
   }
   line << ", startup grace " << options_.startup_grace_s << " s";
   LogLine(line.str());
+  // Under systemd (Type=notify): ready once its participant, readers and writers exist and the
+  // loop starts (the agents may come later); WATCHDOG=1 from the loop itself.
+  dds::ServiceNotifier service;
+  service.Ready();
 
   const auto idle = std::chrono::duration<double>(options_.idle_period_s);
   auto stopping = [&] {
@@ -74,7 +79,9 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
     for (const Input& input : batch) Handle(input, NowS());
     batch.clear();
     Step(NowS());
+    service.Watchdog();
   }
+  service.Stopping();
   if (dropped_inputs_ > 0 || rejections_without_event_ > 0) {
     LogLine("supervisor: " + std::to_string(dropped_inputs_.load()) +
             " samples dropped while the loop was behind (queue full), " +

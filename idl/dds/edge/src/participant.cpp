@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <system_error>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -211,6 +212,16 @@ std::string ResolveProfilesFile(std::string_view explicit_path) {
   } else {
     chosen = CONVOY_DDS_INSTALLED_PROFILES_FILE;
     origin = "install prefix";
+    // A package installs under another prefix than the build's (/usr, not /usr/local): the
+    // profiles are then at PREFIX/share/convoy/dds beside PREFIX/bin/<this executable>.
+    std::error_code error;
+    const std::filesystem::path beside =
+        std::filesystem::read_symlink("/proc/self/exe", error).parent_path().parent_path() /
+        "share/convoy/dds/convoy_profiles.xml";
+    if (!std::filesystem::exists(chosen) && !error && std::filesystem::exists(beside, error)) {
+      chosen = beside.string();
+      origin = "the executable's prefix";
+    }
   }
   if (!std::filesystem::exists(chosen)) {
     throw std::runtime_error("DDS profiles file '" + chosen + "' (" + origin + ") does not exist");

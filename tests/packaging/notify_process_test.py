@@ -1,0 +1,135 @@
+#!/usr/bin/env python3
+"""A convoy service process speaks the service manager's notify protocol as a Type=notify unit
+with WatchdogSec= needs (what systemd would see, without systemd): READY=1 once it runs, then
+WATCHDOG=1 at least every WATCHDOG_USEC / 2; while the process is stopped (SIGSTOP, standing in
+for a hung loop) no WATCHDOG=1 arrives, so systemd's watchdog would expire and restart it; after
+SIGCONT they come again; SIGTERM gives STOPPING=1 and exit status 0.
+
+convoy-discovery is `convoy discovery`: also, an agent given its address as discovery server
+is counted in its STATUS ("1 participants known"), so it is a working server.
+
+Usage: notify_process_test.py BIN_DIR SOURCE_DIR PROCESS
+  PROCESS: convoy-agent, convoy-driver, convoy-supervisor or convoy-discovery
+"""
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+WATCHDOG_USEC = 1_000_000  # 1 s: the notifier sends every 250 ms
+
+
+def fail(message, log_path=None):
+    print(f"FAIL: {message}", file=sys.stderr)
+    if log_path and os.path.exists(log_path):
+        with open(log_path, encoding="utf-8", errors="replace") as log:
+            print("--- process log (tail) ---\n" + "".join(log.readlines()[-30:]), file=sys.stderr)
+    sys.exit(1)
+
+
+def receive_until(sock, deadline_s, want):
+    """Datagrams until one equals/starts with want or the deadline passes; returns (found, all)."""
+    got = []
+    while time.monotonic() < deadline_s:
+        sock.settimeout(max(0.01, deadline_s - time.monotonic()))
+        try:
+            message = sock.recv(4096).decode()
+        except socket.timeout:
+            break
+        got.append(message)
+        if message.startswith(want):
+            return True, got
+    return False, got
+
+
+def main():
+    bin_dir, source_dir, process = sys.argv[1:4]
+    domain = str(150 + os.getpid() % 80)
+    port = str(21000 + os.getpid() % 20000)
+    robot = os.path.join(source_dir, "deploy/robots/robot.pbtxt")
+    commands = {
+        "convoy-agent": ["--robot", robot, "--domain", domain],
+        "convoy-driver": ["--robot", robot, "--domain", domain, "--device", "/nonexistent/tty"],
+        "convoy-supervisor": ["--scenario",
+                              os.path.join(source_dir, "deploy/scenarios/paper-sim.pbtxt"),
+                              "--domain", domain],
+        "convoy-discovery": ["discovery", "--listen-address", "127.0.0.1", "--port", port],
+    }
+    executable = "convoy" if process == "convoy-discovery" else process
+    with tempfile.TemporaryDirectory() as scratch:
+        path = os.path.join(scratch, "notify.sock")
+        log_path = os.path.join(scratch, "process.log")
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        sock.bind(path)
+        env = dict(os.environ, NOTIFY_SOCKET=path, WATCHDOG_USEC=str(WATCHDOG_USEC))
+        env.pop("WATCHDOG_PID", None)
+        with open(log_path, "w") as log:
+            child = subprocess.Popen([os.path.join(bin_dir, executable)] + commands[process],
+                                     stdout=log, stderr=subprocess.STDOUT, env=env)
+        client = None
+        try:
+            found, got = receive_until(sock, time.monotonic() + 30, "READY=1")
+            if not found:
+                fail(f"{process}: no READY=1 within 30 s (got {got}, exit {child.poll()})", log_path)
+            if f"MAINPID={child.pid}" not in got[-1]:
+                fail(f"{process}: READY without MAINPID={child.pid}: {got[-1]!r}", log_path)
+            print(f"{process}: {got[-1]!r}")
+
+            start = time.monotonic()
+            _, got = receive_until(sock, start + 2.0, "never")
+            watchdogs = [m for m in got if m == "WATCHDOG=1"]
+            # At 250 ms spacing, 2 s holds about 8; systemd needs one per WatchdogSec.
+            if len(watchdogs) < 4:
+                fail(f"{process}: {len(watchdogs)} WATCHDOG=1 in 2 s, expected >= 4 ({got})",
+                     log_path)
+            print(f"{process}: {len(watchdogs)} WATCHDOG=1 in 2 s while running")
+
+            os.kill(child.pid, signal.SIGSTOP)
+            receive_until(sock, time.monotonic() + 0.05, "never")  # drain what was in flight
+            _, got = receive_until(sock, time.monotonic() + 2.0 * WATCHDOG_USEC / 1e6, "never")
+            if got:
+                fail(f"{process}: notified while stopped: {got}", log_path)
+            print(f"{process}: nothing for {2 * WATCHDOG_USEC / 1e6:.0f} s while stopped "
+                  "(systemd's watchdog would have expired)")
+            os.kill(child.pid, signal.SIGCONT)
+            found, got = receive_until(sock, time.monotonic() + 2.0, "WATCHDOG=1")
+            if not found:
+                fail(f"{process}: no WATCHDOG=1 within 2 s after SIGCONT ({got})", log_path)
+
+            if process == "convoy-discovery":
+                with open(os.path.join(scratch, "client.log"), "w") as log:
+                    client = subprocess.Popen(
+                        [os.path.join(bin_dir, "convoy-agent"), "--robot", robot, "--domain", domain,
+                         "--discovery-server", f"127.0.0.1:{port}"],
+                        stdout=log, stderr=subprocess.STDOUT)
+                found, got = receive_until(sock, time.monotonic() + 20,
+                                           "STATUS=1 participants known")
+                if not found:
+                    fail(f"{process}: a client agent was not counted within 20 s "
+                         f"({[m for m in got if m.startswith('STATUS')]})", log_path)
+                print(f"{process}: a client agent (--discovery-server 127.0.0.1:{port}) is known")
+
+            child.send_signal(signal.SIGTERM)
+            found, got = receive_until(sock, time.monotonic() + 15, "STOPPING=1")
+            if not found:
+                fail(f"{process}: no STOPPING=1 within 15 s of SIGTERM ({got})", log_path)
+            code = child.wait(timeout=15)
+            if code != 0:
+                fail(f"{process}: exit status {code} after SIGTERM, expected 0", log_path)
+            print(f"{process}: STOPPING=1, exit 0")
+        finally:
+            if client is not None:
+                client.terminate()
+                client.wait(timeout=15)
+            if child.poll() is None:
+                os.kill(child.pid, signal.SIGCONT)
+                child.kill()
+                child.wait()
+            sock.close()
+
+
+if __name__ == "__main__":
+    main()
