@@ -30,6 +30,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/convoyConfig.cmake
 set(convoy_etc_files
   ${CMAKE_CURRENT_SOURCE_DIR}/robots/robot.pbtxt
   ${CMAKE_CURRENT_SOURCE_DIR}/robots/robot-odrive.pbtxt
+  ${CMAKE_CURRENT_SOURCE_DIR}/robots/mocap.pbtxt
   ${CMAKE_CURRENT_SOURCE_DIR}/etc/supervisor.env
   ${CMAKE_CURRENT_SOURCE_DIR}/etc/discovery.env)
 set(convoy_units

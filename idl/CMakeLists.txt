@@ -24,5 +24,6 @@ add_subdirectory(domain)
 add_subdirectory(scenario)
 add_subdirectory(record)
 add_subdirectory(dds)
+add_subdirectory(ros2)  # after dds: it uses CONVOY_FASTDDSGEN
 add_subdirectory(convert)
 add_subdirectory(driver)

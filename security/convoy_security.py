@@ -120,6 +120,7 @@ FIXED_PARTICIPANTS = (
     "convoy-supervisor",
     "convoy-supervisor-standby",
     "convoy-record",
+    "convoy-mocap",
     "convoy-ctl",
     "convoy-view",
     "convoy-discovery-server",
@@ -178,6 +179,13 @@ FIXED_GRANTS: Dict[str, Tuple[Grant, ...]] = {
         _pub([TOPIC_RECORD_SUMMARY, TOPIC_EVENT]),
         _sub([TOPIC_TORQUES, TOPIC_STATUS], ALL_ROBOT_PARTITIONS),
         _sub([TOPIC_ASSIGNMENT, TOPIC_PLANT_STATUS, TOPIC_EVENT]),
+    ),
+    # The motion-capture bridge (agents/mocap_app): one participant for every robot it tracks.
+    # Poses are not partitioned (the plant's go out the same way); it reads its ROS 2 driver's
+    # topics (rt/...), which a secured domain admits only from an identity of this keystore.
+    "convoy-mocap": (
+        _pub([TOPIC_POSE, TOPIC_EVENT]),
+        _sub(["rt/*"]),
     ),
     "convoy-ctl": (  # the operator
         _pub([TOPIC_COMMAND]),

@@ -5,7 +5,7 @@ include(GoogleTest)
 add_subdirectory(support)
 # One folder per area, in the layer order of the code they test.
 foreach(area layout purity control physics domain scenario record dds supervisor
-             plant_app agents_app driver driver_app supervisor_app recorder sim launcher report integration security distributed
+             plant_app agents_app driver driver_app mocap mocap_app supervisor_app recorder sim launcher report integration security distributed
              bench)
   add_subdirectory(${area})
 endforeach()
