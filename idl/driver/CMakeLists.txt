@@ -4,6 +4,7 @@
 # no DDS, no I/O, no clock (docs/driver-protocols.md).
 add_library(convoy_driver_protocol
   src/odrive_ascii.cpp
+  src/odrive_link.cpp
   src/pwm_frame.cpp
   src/pwm_link.cpp
   src/pwm_mapping.cpp

@@ -1,7 +1,9 @@
 # convoy::driver_protocol (unit): Eq. 22 and its inverse, convoy-pwm/1 frames (round trips and
-# every corruption rejected and counted), ODrive ASCII commands and replies.
+# every corruption rejected and counted), ODrive ASCII commands and replies, both ends of each
+# link.
 add_executable(convoy_driver_tests
   odrive_ascii_test.cpp
+  odrive_link_test.cpp
   pwm_frame_test.cpp
   pwm_link_test.cpp
   pwm_mapping_test.cpp
