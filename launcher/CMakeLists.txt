@@ -19,7 +19,8 @@ target_include_directories(convoy_launcher PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # The children's command lines (AgentCommandLine, ...) live with their programs.
 target_link_libraries(convoy_launcher PUBLIC convoy::run convoy::agents convoy::supervisor
-  convoy::dds convoy::agent_app convoy::plant_app convoy::supervisor_app convoy::recorder)
+  convoy::dds convoy::agent_app convoy::driver_app convoy::plant_app convoy::supervisor_app
+  convoy::recorder)
 convoy_strict_warnings(convoy_launcher)
 
 add_executable(convoy src/convoy_main.cpp)

@@ -9,13 +9,14 @@ add_library(convoy_plant_app
   src/plant_loop.cpp
   src/plant_realtime.cpp
   src/realtime_pacer.cpp
+  src/simulated_boards.cpp
 )
 add_library(convoy::plant_app ALIAS convoy_plant_app)
 target_include_directories(convoy_plant_app PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(convoy_plant_app
   PUBLIC convoy::physics convoy::run convoy::scenario convoy::dds
-  PRIVATE convoy::convert CLI11::CLI11 Threads::Threads)
+  PRIVATE convoy::convert convoy::driver_protocol CLI11::CLI11 Threads::Threads)
 target_compile_features(convoy_plant_app PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_plant_app)
 

@@ -4,6 +4,7 @@
 # shared with the plant's simulated boards.
 add_library(convoy_driver_app
   src/driver_app.cpp
+  src/driver_command_line.cpp
   src/serial_port.cpp
 )
 add_library(convoy::driver_app ALIAS convoy_driver_app)
@@ -12,7 +13,8 @@ target_include_directories(convoy_driver_app PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(convoy_driver_app
   PUBLIC convoy::scenario
-  PRIVATE convoy::driver_protocol convoy::dds)
+  PUBLIC convoy::dds
+  PRIVATE convoy::driver_protocol CLI11::CLI11)
 convoy_strict_warnings(convoy_driver_app)
 
 add_executable(convoy-driver src/main.cpp)

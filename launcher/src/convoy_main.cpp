@@ -272,6 +272,13 @@ int RunSim(const SimCommand& sim) {
     std::cerr << "convoy sim: " << error.what() << "\n";
     return ExitCode::kBadInput;
   }
+  for (const convoy::scenario::RobotConfig& robot : scenario.robots) {
+    if (robot.driver && !sim.quiet) {
+      std::cerr << "convoy sim: robot " << robot.id
+                << " has a motor driver: the in-process sim applies its agent's torques "
+                   "directly (the hardware-in-the-loop path runs in convoy launch)\n";
+    }
+  }
   const fs::path out_dir(sim.out_dir);
   std::error_code ec;
   fs::create_directories(out_dir, ec);

@@ -53,6 +53,19 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
                                   options.host + "\"");
     }
   }
+  for (const scenario::RobotConfig& robot : scenario.robots) {
+    if (robot.driver && options.mode && *options.mode == "lockstep") {
+      throw std::invalid_argument("--mode lockstep: robot " + std::to_string(robot.id) + " in " +
+                                  file +
+                                  " has a motor driver (hardware in the loop), which runs on the "
+                                  "wall clock: expected --mode realtime or none");
+    }
+    if (robot.driver && !options.host.empty()) {
+      throw std::invalid_argument("--host: robot " + std::to_string(robot.id) + " in " + file +
+                                  " has a motor driver, whose simulated board is the plant's: "
+                                  "hardware in the loop runs on one machine (or --hosts netns)");
+    }
+  }
   // Where the keystore came from, for the errors: --secure, or the scenario's security block.
   const std::string secure =
       !scenario.security.keystore.empty() && options.keystore == scenario.security.keystore
@@ -91,6 +104,7 @@ void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scena
     if (options.record) names.emplace_back("convoy-record");
     for (const scenario::RobotConfig& robot : scenario.robots) {
       names.push_back("convoy-agent-" + std::to_string(robot.id));
+      if (robot.driver) names.push_back("convoy-driver-" + std::to_string(robot.id));
     }
     for (const std::string& name : names) {
       try {

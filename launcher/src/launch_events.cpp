@@ -75,6 +75,16 @@ void LaunchRun::OnExit(Child& child, int wait_status) {
               child.planned->name + " " + how);
       unexpected_losses_.insert(child.planned->robot_id);
       break;
+    case ProcessKind::kDriver:
+      // Its board times out and stops the motors; its agent safe-stops (board unavailable).
+      if (plant_finished_) break;
+      Report(child.planned->name + " died (" + how + "): robot " +
+             std::to_string(child.planned->robot_id) +
+             "'s motors stop (its board times out); see " + log);
+      Publish(domain::EventKind::kProcessDied, child.planned->robot_id,
+              child.planned->name + " " + how);
+      unexpected_losses_.insert(child.planned->robot_id);
+      break;
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include "convoy/dds/topics.hpp"
 #include "convoy/domain/dds_address.hpp"
+#include "convoy/plant_app/simulated_boards.hpp"
 
 namespace convoy::launcher {
 namespace {
@@ -166,7 +167,9 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   // Every process but the agents runs on the base station.
   auto host_of = [&](ProcessKind kind, int robot_id) -> std::string {
     if (scenario.hosts.empty()) return "local";
-    if (kind == ProcessKind::kAgent) return scenario.HostOfRobot(robot_id)->name;
+    if (kind == ProcessKind::kAgent || kind == ProcessKind::kDriver) {
+      return scenario.HostOfRobot(robot_id)->name;
+    }
     return base->name;
   };
   auto add = [&](ProcessKind kind, std::string name, int robot_id, fs::path executable,
@@ -223,6 +226,20 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
     agent.dds = plan.dds;
     add(ProcessKind::kAgent, "agent " + std::to_string(robot.id), robot.id,
         paths.bin_dir / "convoy-agent", agent, "agent-" + std::to_string(robot.id));
+    if (!robot.driver) continue;
+    // Hardware in the loop: the robot's driver, on the boards the plant links in the run's
+    // directory (it opens them again every 200 ms until the plant has made them).
+    driver_app::DriverCommandLine driver;
+    driver.robot_id = robot.id;
+    driver.scenario_file = scenario_file;
+    for (int board = 0; board < robot.driver->Boards(); ++board) {
+      driver.devices.push_back(plant_app::BoardDevicePath(paths.absolute_out_dir, robot.id, board,
+                                                          robot.driver->Boards())
+                                   .string());
+    }
+    driver.dds = plan.dds;
+    add(ProcessKind::kDriver, "driver " + std::to_string(robot.id), robot.id,
+        paths.bin_dir / "convoy-driver", driver, "driver-" + std::to_string(robot.id));
   }
   // The plant last: tick 0 goes out once everything that answers or records it is up.
   plant_app::PlantCommandLine plant;

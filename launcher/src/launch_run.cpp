@@ -225,7 +225,7 @@ void LaunchRun::StopAll() {
   // Plant, agents and supervisor first; then the recorder (SIGTERM: it writes its footer once
   // everything it records has stopped); the discovery server last.
   const std::initializer_list<std::initializer_list<ProcessKind>> stages{
-      {ProcessKind::kPlant, ProcessKind::kAgent, ProcessKind::kSupervisor},
+      {ProcessKind::kPlant, ProcessKind::kAgent, ProcessKind::kDriver, ProcessKind::kSupervisor},
       {ProcessKind::kRecorder},
       {ProcessKind::kDiscoveryServer}};
   for (const std::initializer_list<ProcessKind>& stage : stages) {

@@ -1,5 +1,6 @@
 #include "convoy/plant_app/plant_app.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -59,6 +60,18 @@ void PlantAppConfig::Validate() const {
     throw std::invalid_argument("plant: expected plant.lockstep_deadline_ms > 0, got " +
                                 std::to_string(scenario.plant.lockstep_deadline_ms));
   }
+  for (const scenario::RobotConfig& robot : scenario.robots) {
+    if (robot.driver && mode != scenario::PlantConfig::Mode::kRealTime) {
+      throw std::invalid_argument("plant: robot " + std::to_string(robot.id) +
+                                  " has a motor driver: hardware in the loop needs the real-time "
+                                  "mode (--mode realtime), got lockstep");
+    }
+    if (robot.driver && out_dir.empty()) {
+      throw std::invalid_argument("plant: robot " + std::to_string(robot.id) +
+                                  " has a motor driver: its simulated board is linked in the run "
+                                  "directory, so --out is required");
+    }
+  }
   if (summary_mode.empty()) throw std::invalid_argument("plant: expected a summary mode, got ''");
   if (!(recorder_wait_s >= 0.0) || !std::isfinite(recorder_wait_s)) {
     throw std::invalid_argument("plant: expected a recorder wait >= 0 s, got " +
@@ -113,6 +126,11 @@ int PlantApp::Run() {
       s.account.AddSink(*s.progress);
     }
     s.edge = std::make_unique<PlantEdge>(config_, s.robots, s.mailbox);
+    if (std::any_of(scenario.robots.begin(), scenario.robots.end(),
+                    [](const scenario::RobotConfig& robot) { return robot.driver.has_value(); })) {
+      s.boards = std::make_unique<SimulatedBoards>(scenario, config_.out_dir);
+      s.boards_origin = Clock::now();
+    }
   } catch (const std::exception& e) {
     error_ = std::string("setting up: ") + e.what();
     return domain::ExitCode::kRunFailed;

@@ -241,9 +241,35 @@ PlantApp::Impl::WaitResult PlantApp::Impl::LockstepTick(std::uint64_t k, double 
     }
     psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
   }
+  ApplyBoardTorques(Clock::now());
   world->Step(tau, psi, scenario.step_s);
+  SendBoardFeedback(Clock::now());
   MissEvents(k, stamp_ns);
   return WaitResult::kDone;
+}
+
+void PlantApp::Impl::ApplyBoardTorques(Clock::time_point now) {
+  if (!boards) return;
+  const double now_ms = BoardsNowMs(now);
+  boards->Poll(now_ms);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!boards->Drives(i)) continue;
+    // The motors' limit, not counted in torque_clamped: a board's PWM quantisation can round a
+    // torque at the limit a fraction of a step past it (1.4 N m -> PWM 113 -> 1.4026 N m).
+    tau[i] = boards->DeliveredTorquesNm(i, now_ms);
+    control::SaturateTorques(tau[i], scenario.robots[i].model.torque_limit_nm);
+  }
+}
+
+void PlantApp::Impl::SendBoardFeedback(Clock::time_point now) {
+  if (!boards) return;
+  const double now_ms = BoardsNowMs(now);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!boards->Drives(i)) continue;
+    const physics::RobotState& state = world->state(i);
+    boards->SendFeedback(
+        i, control::WheelJacobian(scenario.robots[i].model, state.q[2]) * state.q_dot, now_ms);
+  }
 }
 
 std::optional<domain::RecordingSummary> PlantApp::Impl::AwaitRecording(
@@ -268,7 +294,15 @@ std::optional<domain::RecordingSummary> PlantApp::Impl::AwaitRecording(
       return recording;
     }
     if (Clock::now() >= deadline || stop_code.load() >= 0 || mailbox.recorder_died.load()) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // The boards stay on the line, answering within a tick as during the run: their drivers
+    // would report them gone, and their agents brake, merely because the plant is winding down.
+    for (int slice = 0; slice < (boards ? 5 : 1); ++slice) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(boards ? 10 : 50));
+      if (boards) {
+        boards->Poll(BoardsNowMs(Clock::now()));
+        SendBoardFeedback(Clock::now());
+      }
+    }
   }
   Event(stamp_ns, EventKind::kRecordingUnreported, 0,
         mailbox.recorder_died.load()
@@ -302,6 +336,7 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
          << "; future_answers " << mailbox.future_answers.load() << "; foreign_robot "
          << (edge ? edge->RefusedForeignTorques() : 0) << "; plant_nonfinite_inputs "
          << world->nonfinite_input_count();
+  if (boards) detail << "; boards: " << boards->Describe(scenario);
   char buffer[320];
   if (realtime) {
     // The stalls are counted apart: the period of a stalled tick is not in the percentiles.

@@ -14,6 +14,7 @@
 #include "convoy/plant_app/miss_counter.hpp"
 #include "convoy/plant_app/plant_app.hpp"
 #include "convoy/plant_app/realtime_pacer.hpp"
+#include "convoy/plant_app/simulated_boards.hpp"
 #include "convoy/run/run_account.hpp"
 #include "convoy/run/tick_csv.hpp"
 #include "plant_edge.hpp"
@@ -173,6 +174,19 @@ struct PlantApp::Impl {
   std::uint64_t torque_timeouts = 0;          // episodes
   std::uint64_t pose_resends = 0;             // real time: poses re-published within a tick
   std::vector<std::uint64_t> torque_clamped;  // answers past the torque limit, per robot
+
+  // Hardware in the loop (SimulatedBoards): the boards of the robots with a driver, null when
+  // none has one. A driven robot's torque is what its board delivers, not its agent's answer
+  // (which the account still takes); the board's own timeout replaces the plant's.
+  std::unique_ptr<SimulatedBoards> boards;
+  Clock::time_point boards_origin;  // the boards' millisecond clock starts here
+  double BoardsNowMs(Clock::time_point now) const {
+    return std::chrono::duration<double, std::milli>(now - boards_origin).count();
+  }
+  // Reads the drivers' commands, and sets tau[i] of every driven robot to its board's torque.
+  void ApplyBoardTorques(Clock::time_point now);
+  // Every driven robot's board answers with the wheel speeds of the robot after the step.
+  void SendBoardFeedback(Clock::time_point now);
 
   std::string io_error;                // the first I/O failure's cause; empty: none
   std::vector<std::string> io_errors;  // every cause reported (each once)

@@ -123,7 +123,9 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
   for (std::size_t i = 0; i < n; ++i) {
     const bool late = !answered[i] || answers[i].tick < k;  // not the answer to pose k
     realtime_misses.Count(i, out[i] == 0 && late);
-    const bool timed_out = answered[i] && now - answer_at[i] > torque_timeout;
+    // A driven robot's board keeps its own timeout (ApplyBoardTorques).
+    const bool timed_out =
+        answered[i] && now - answer_at[i] > torque_timeout && !(boards && boards->Drives(i));
     if (timed_out && !unpowered[i]) {
       unpowered[i] = 1;
       unpowered_from_s[i] = t_s;
@@ -153,7 +155,9 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
     psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
     if (answered[i]) Account(i, t_s, answers[i]);
   }
+  ApplyBoardTorques(now);
   world->Step(tau, psi, scenario.step_s);
+  SendBoardFeedback(Clock::now());
   MissEvents(k, stamp_ns);
 }
 

@@ -250,7 +250,7 @@ TEST_F(DriverProcessTest, DrivesTheBoardStopsWithoutTorquesAndReopensADeviceThat
   std::printf("%s", text.c_str());
 }
 
-TEST_F(DriverProcessTest, ARobotFileWithoutADriverOrWithAnOdriveIsRefusedWithTheReason) {
+TEST_F(DriverProcessTest, NoDriverBlockOrNotOneDevicePerBoardIsRefusedWithTheReason) {
   const fs::path log = dir_ / "driver.log";
   {
     DriverProcess driver({"--robot", WriteRobotFile("").string()}, log);
@@ -258,13 +258,15 @@ TEST_F(DriverProcessTest, ARobotFileWithoutADriverOrWithAnOdriveIsRefusedWithThe
     EXPECT_NE(ReadText(log).find("has no driver block"), std::string::npos) << ReadText(log);
   }
   {
+    // Two ODrives, one --device.
     DriverProcess driver(
         {"--robot",
          WriteRobotFile("driver { protocol: ODRIVE_ASCII device: \"/dev/a\" device: \"/dev/b\" }")
-             .string()},
+             .string(),
+         "--device", "/dev/c"},
         log);
     EXPECT_EQ(driver.SignalAndWait(0, 10s), 2);
-    EXPECT_NE(ReadText(log).find("ODRIVE_ASCII is not implemented in convoy-driver yet"),
+    EXPECT_NE(ReadText(log).find("--device: expected 2 device(s) for the robot's board(s), got 1"),
               std::string::npos)
         << ReadText(log);
   }

@@ -12,6 +12,8 @@ set(convoy_launch_tests
   bad_command_lines_exit_two_with_a_message
   no_record_launch_runs_without_a_recorder
   interrupt_stops_everything_cleanly
+  hil_converges_within_twice_the_direct_path
+  hil_driver_death_stops_its_robot_and_fails_the_launch
 )
 foreach(name IN LISTS convoy_launch_tests)
   add_test(NAME Launch.${name}

@@ -182,6 +182,77 @@ def test_unscripted_agent_death_fails_the_launch():
     check(any(e["kind"] == "rechained" and e["robot_id"] == 8 for e in s["events"]), "robot 8 re-chained")
 
 
+def shortened(scenario, seconds):
+    """A copy of `scenario` that runs `seconds` (its duration_s line replaced)."""
+    text = scenario.read_text()
+    line = next(l for l in text.splitlines() if l.startswith("duration_s:"))
+    copy = Path(tempfile.mkdtemp(prefix="convoy-it-scn-")) / scenario.name
+    copy.write_text(text.replace(line, f"duration_s: {seconds}", 1))
+    return copy
+
+
+def test_hil_converges_within_twice_the_direct_path():
+    # The issue's acceptance, on 20 s of the paper's convoy (the figure is over the last 10 s):
+    # through convoy-driver and the plant's simulated boards (PWM frames, then two ODrives per
+    # robot), and in the same real-time plant without them.
+    _, direct, _ = launch(shortened(SCENARIOS / "paper-sim.pbtxt", 20), "--mode", "realtime")
+    direct_e = robot(direct, 2)["rms_e_d_last10s_m"]
+    print(f"  direct path: follower rms e_d last 10 s {direct_e:.3e} m")
+    for name, protocol in (("paper-hil.pbtxt", "convoy-pwm/1"), ("paper-hil-odrive.pbtxt", "ODrive ASCII")):
+        _, hil, out = launch(shortened(SCENARIOS / name, 20))
+        hil_e = robot(hil, 2)["rms_e_d_last10s_m"]
+        print(f"  {name}: follower rms e_d last 10 s {hil_e:.3e} m (ratio to direct {hil_e / direct_e:.2f})")
+        followers_converged(hil, 2e-3)
+        check(hil_e <= 2 * direct_e, f"{name}: {hil_e} m is more than twice the direct {direct_e} m")
+        recorded_without_gaps(hil, "convoy-record")
+        check(not events(hil, "safe_stop"), f"{name}: an agent lost its board: {events(hil, 'safe_stop')}")
+        # Every tick went through the boards: the drivers' commands reached them, none was
+        # refused, and no board timed out.
+        stats = events(hil, "realtime_stats")[0]["detail"]
+        check("boards: " in stats, f"{name}: the plant ran no simulated boards: {stats}")
+        boards = stats.split("boards: ", 1)[1]
+        for robot_id in (1, 2):
+            part = next(p for p in boards.split("; ") if p.startswith(f"robot {robot_id}:"))
+            commands = int(part.split(": ", 1)[1].split(" commands")[0])
+            check(commands >= hil["ticks"], f"{name}: robot {robot_id}: {commands} commands for {hil['ticks']} ticks")
+            check(" 0 bad frames, 0 board timeouts" in part, f"{name}: robot {robot_id}'s boards: {part}")
+            log = (out / "logs" / f"driver-{robot_id}.log").read_text()
+            check(protocol in log and "opened" in log, f"{name}: driver-{robot_id}.log: {log}")
+        print(f"    boards: {boards}")
+
+
+def test_hil_driver_death_stops_its_robot_and_fails_the_launch():
+    out = Path(tempfile.mkdtemp(prefix="convoy-it-hil-"))
+    scenario = shortened(SCENARIOS / "paper-hil.pbtxt", 10)
+    proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(scenario), "--out", str(out),
+                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        driver = None
+        deadline = time.monotonic() + 20
+        while driver is None and time.monotonic() < deadline:
+            time.sleep(0.5)
+            for pid in subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
+                                      text=True).stdout.split():
+                cmdline = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+                if cmdline[0].endswith(b"convoy-driver") and b"2" == cmdline[cmdline.index(b"--robot-id") + 1]:
+                    driver = int(pid)
+        check(driver is not None, "driver 2 never started")
+        time.sleep(4)  # the run is under way
+        os.kill(driver, signal.SIGKILL)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    check(proc.returncode != 0, f"a launch whose driver died exited {proc.returncode}")
+    check("driver 2 died" in stderr, f"the launcher names the dead driver: {stderr}")
+    s = json.loads((out / "summary.json").read_text())
+    stops = [e for e in events(s, "safe_stop") if e["robot_id"] == 2]
+    check(any("motor board unavailable" in e["detail"] for e in stops),
+          f"agent 2 did not safe-stop for its board: {events(s)}")
+    print(f"  exit {proc.returncode}; agent 2: {stops[0]['detail']} at t = {stops[0]['t_s']:.2f} s")
+
+
 def test_bad_scenario_is_rejected_before_anything_starts():
     bad = Path(tempfile.mkdtemp()) / "bad.pbtxt"
     bad.write_text((SCENARIOS / "paper-sim.pbtxt").read_text().replace("mass_kg: 1.82", "mass_kg: -1"))
@@ -197,7 +268,9 @@ def test_bad_command_lines_exit_two_with_a_message():
     programs = {"convoy": ["ctl"], "convoy-plant": ["--scenario", paper],
                 "convoy-agent": ["--scenario", paper, "--robot-id", "1"],
                 "convoy-supervisor": ["--scenario", paper],
-                "convoy-record": ["--scenario", paper, "--out", "/nonexistent/run.record"]}
+                "convoy-record": ["--scenario", paper, "--out", "/nonexistent/run.record"],
+                "convoy-driver": ["--scenario", str(SCENARIOS / "paper-hil.pbtxt"), "--robot-id", "1",
+                                  "--device", "/nonexistent/tty"]}
     for program, required in programs.items():
         exe = str(BIN / program)
         for bad in (["--no-such-flag"], ["--domain", "not-a-number"],
@@ -224,6 +297,12 @@ def test_bad_command_lines_exit_two_with_a_message():
                                   timeout=30)
             check(proc.returncode == 2 and flag in proc.stderr and "expected a finite number" in proc.stderr,
                   f"{program} {' '.join(args)}: exit {proc.returncode}, expected 2 naming {flag} ({proc.stderr!r})")
+    # Hardware in the loop runs on the wall clock: lockstep is refused before anything starts.
+    out = Path(tempfile.mkdtemp(prefix="convoy-it-"))
+    proc = subprocess.run([str(BIN / "convoy"), "launch", str(SCENARIOS / "paper-hil.pbtxt"), "--out",
+                           str(out), "--mode", "lockstep"], capture_output=True, text=True, timeout=30)
+    check(proc.returncode == 2 and "motor driver" in proc.stderr and not (out / "logs").exists(),
+          f"paper-hil --mode lockstep: exit {proc.returncode} ({proc.stderr!r})")
     print(f"  {len(programs)} programs: a bad flag, a bad value and a missing profiles file exit 2, "
           f"--help exits 0; nan, inf and out-of-range numbers exit 2 naming the option")
 

@@ -11,6 +11,7 @@
 #include "convoy/agents/app/agent_command_line.hpp"
 #include "convoy/dds/dds_options.hpp"
 #include "convoy/dds/participant.hpp"
+#include "convoy/driver_app/driver_command_line.hpp"
 #include "convoy/launcher/discovery_server.hpp"
 #include "convoy/plant_app/plant_command_line.hpp"
 #include "convoy/recorder/recorder_command_line.hpp"
@@ -128,6 +129,18 @@ TEST(CommandLine, AgentRoundTrip) {
   agent.scenario_file = "/scenarios/convoy-32.pbtxt";
   agent.dds = SomeDds();
   EXPECT_EQ(RoundTrip(agent, agents::AddAgentCommandLine), agent);
+}
+
+TEST(CommandLine, DriverRoundTrip) {
+  driver_app::DriverCommandLine driver;
+  driver.robot_id = 2;
+  driver.scenario_file = kScenario;
+  driver.devices = {"/run/out/boards/robot-2-board-1", "/run/out/boards/robot-2-board-2"};
+  driver.dds = SomeDds();
+  EXPECT_EQ(RoundTrip(driver, driver_app::AddDriverCommandLine), driver);
+  driver_app::DriverCommandLine on_a_robot;
+  on_a_robot.robot_file = kScenario;  // checked: an existing file
+  EXPECT_EQ(RoundTrip(on_a_robot, driver_app::AddDriverCommandLine), on_a_robot);
 }
 
 TEST(CommandLine, PlantRoundTrip) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "convoy/dds/topics.hpp"
+#include "convoy/plant_app/simulated_boards.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::launcher {
@@ -146,6 +147,31 @@ TEST(LaunchPlan, PaperSimIsPlantSupervisorRecorderAndTwoAgentsOnSimpleDiscovery)
   EXPECT_DOUBLE_EQ(supervisor.rejoin_hold_s, 0.0);
   // 60 s + 1 s per robot + 20 x the duration.
   EXPECT_DOUBLE_EQ(plan.run_timeout_s, 60.0 + 2.0 + 20.0 * 60.0);
+}
+
+TEST(LaunchPlan, PaperHilStartsEachRobotsDriverOnThePlantsBoardAfterItsAgent) {
+  const LaunchPlan plan = Plan("paper-hil.pbtxt");
+  EXPECT_EQ(Names(plan), (std::vector<std::string>{"supervisor", "recorder", "agent 1", "driver 1",
+                                                   "agent 2", "driver 2", "plant"}));
+  for (const int robot_id : {1, 2}) {
+    const PlannedProcess& process = plan.processes[static_cast<std::size_t>(2 * robot_id + 1)];
+    EXPECT_EQ(process.kind, ProcessKind::kDriver);
+    EXPECT_EQ(process.robot_id, robot_id);
+    EXPECT_EQ(process.executable, fs::path("/opt/convoy/bin/convoy-driver"));
+    EXPECT_EQ(process.log_file,
+              fs::path("out/run/logs") / ("driver-" + std::to_string(robot_id) + ".log"));
+    const auto& driver = std::get<driver_app::DriverCommandLine>(process.command_line);
+    EXPECT_EQ(driver.robot_id, robot_id);
+    EXPECT_EQ(driver.scenario_file, (kScenarios / "paper-hil.pbtxt").string());
+    // Where the plant links the board: the run's absolute directory.
+    EXPECT_EQ(driver.devices,
+              (std::vector<std::string>{"/work/out/run/boards/robot-" + std::to_string(robot_id)}));
+    EXPECT_EQ(driver.devices.front(),
+              plant_app::BoardDevicePath("/work/out/run", robot_id, 0, 1).string());
+    EXPECT_EQ(driver.dds,
+              CommandLineOf<plant_app::PlantCommandLine>(plan, ProcessKind::kPlant).dds);
+  }
+  EXPECT_EQ(plant_app::BoardDevicePath("/o", 3, 1, 2), fs::path("/o/boards/robot-3-board-2"));
 }
 
 TEST(LaunchPlan, Convoy10IsTenAgentsOnSimpleDiscovery) {

@@ -6,9 +6,11 @@ add_executable(convoy_plant_app_tests
   plant_faults_test.cpp
   plant_process_faults_test.cpp
   realtime_pacer_test.cpp
+  simulated_boards_test.cpp
 )
 target_link_libraries(convoy_plant_app_tests PRIVATE
-  convoy::plant_app convoy::dds convoy::convert convoy::launcher GTest::gtest_main
+  convoy::plant_app convoy::dds convoy::convert convoy::launcher convoy::driver_protocol
+  GTest::gtest_main
   Threads::Threads)
 target_compile_definitions(convoy_plant_app_tests PRIVATE
   CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
@@ -16,7 +18,7 @@ target_compile_definitions(convoy_plant_app_tests PRIVATE
 add_dependencies(convoy_plant_app_tests convoy-plant)
 convoy_strict_warnings(convoy_plant_app_tests)
 gtest_discover_tests(convoy_plant_app_tests
-  TEST_FILTER "LockstepScheduler*:RecordingFromMessage*:RealtimePacer*:RunOutputFile*"
+  TEST_FILTER "LockstepScheduler*:RecordingFromMessage*:RealtimePacer*:RunOutputFile*:SimulatedBoards*"
   PROPERTIES LABELS unit TIMEOUT 30
   DISCOVERY_TIMEOUT 30)
 gtest_discover_tests(convoy_plant_app_tests

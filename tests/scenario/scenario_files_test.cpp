@@ -99,6 +99,37 @@ TEST(ScenarioFiles, EveryShippedScenarioLoads) {
   EXPECT_GE(count, 3);
 }
 
+TEST(ScenarioFiles, PaperHilIsPaperSimThroughPwmBoardsInRealTime) {
+  const Scenario hil = Load("paper-hil.pbtxt");
+  const Scenario paper = Load("paper-sim.pbtxt");
+  EXPECT_EQ(hil.plant.mode, PlantConfig::Mode::kRealTime);
+  ASSERT_EQ(hil.robots.size(), paper.robots.size());
+  for (std::size_t i = 0; i < hil.robots.size(); ++i) {
+    SCOPED_TRACE(hil.robots[i].id);
+    // The same convoy (the defaults it leaves out are the values paper-sim writes out)...
+    EXPECT_EQ(hil.robots[i].id, paper.robots[i].id);
+    EXPECT_EQ(hil.robots[i].leader_id, paper.robots[i].leader_id);
+    EXPECT_EQ(hil.robots[i].initial_pose, paper.robots[i].initial_pose);
+    EXPECT_EQ(hil.robots[i].model.mass_kg, paper.robots[i].model.mass_kg);
+    EXPECT_EQ(hil.robots[i].model.torque_limit_nm, paper.robots[i].model.torque_limit_nm);
+    EXPECT_EQ(hil.robots[i].formation.offset, paper.robots[i].formation.offset);
+    for (double t_s : {0.0, 7.3, 31.0}) {
+      EXPECT_EQ(hil.robots[i].disturbance.Evaluate(t_s), paper.robots[i].disturbance.Evaluate(t_s));
+    }
+    // ... each robot through a PWM board with Eq. 22's coefficients, taken from robot_defaults.
+    ASSERT_TRUE(hil.robots[i].driver.has_value());
+    EXPECT_EQ(hil.robots[i].driver->protocol, MotorDriverConfig::Protocol::kPwmFrames);
+    EXPECT_TRUE(hil.robots[i].driver->devices.empty());
+    EXPECT_DOUBLE_EQ(hil.robots[i].driver->gain_pwm_per_nm, 72.7802);
+    EXPECT_DOUBLE_EQ(hil.robots[i].driver->dead_zone_pwm, 10.917);
+    EXPECT_EQ(hil.robots[i].driver->max_pwm, 255);
+    EXPECT_FALSE(paper.robots[i].driver.has_value());
+  }
+  EXPECT_EQ(hil.controller.kind, paper.controller.kind);
+  EXPECT_EQ(hil.controller.follower_adrc.kp, paper.controller.follower_adrc.kp);
+  EXPECT_EQ(hil.controller.follower_observer.w, paper.controller.follower_observer.w);
+}
+
 TEST(ScenarioFiles, PaperSimIsSection51) {
   const Scenario s = Load("paper-sim.pbtxt");
   EXPECT_EQ(s.name, "paper-sim");

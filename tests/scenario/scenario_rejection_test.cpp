@@ -270,6 +270,19 @@ std::vector<RejectionCase> Cases() {
       {"ControllerTypeUnknownNumber", Valid("controller { @type: 7 }\n"), "controller.type",
        "expected ADRC or SLIDING_MODE, got 7"},
 
+      // Hardware in the loop: a scenario's driver block names no device (the launch connects
+      // the driver to the plant's board), and needs the real-time plant.
+      {"DriverWithADevice",
+       FollowerWith("driver { @device: \"/dev/ttyUSB0\" }") + "plant { mode: REAL_TIME }\n",
+       "robot[1].driver.device[0]", "expected no device in a scenario"},
+      {"DefaultDriverWithADevice",
+       Valid("robot_defaults { driver { @device: \"/dev/ttyUSB0\" } }\n"
+             "plant { mode: REAL_TIME }\n"),
+       "robot_defaults.driver.device[0]", "expected no device in a scenario"},
+      {"DriverBadBaud", FollowerWith("driver { @baud: 1234 }") + "plant { mode: REAL_TIME }\n",
+       "robot[1].driver.baud", "expected a standard rate"},
+      {"DriverInLockstep", FollowerWith("driver { }") + "plant { @mode: LOCKSTEP }\n", "plant.mode",
+       "expected REAL_TIME: robot 2 has a motor driver"},
       // Plant, world, sensor, DDS.
       {"PlantDeadlineZero", Valid("plant { @lockstep_deadline_ms: 0 }\n"),
        "plant.lockstep_deadline_ms", "expected a deadline > 0, got 0"},

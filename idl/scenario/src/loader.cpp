@@ -264,6 +264,13 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   ValidateTopology(root, scenario.robots);
   scenario.controller = ResolveController(root.Child("controller"), message.controller());
   scenario.plant = ResolvePlant(root, message);
+  for (const RobotConfig& robot : scenario.robots) {
+    if (robot.driver && scenario.plant.mode != PlantConfig::Mode::kRealTime) {
+      root.Child("plant").Fail("mode", "expected REAL_TIME: robot " + std::to_string(robot.id) +
+                                           " has a motor driver (hardware in the loop runs on "
+                                           "the wall clock), got LOCKSTEP");
+    }
+  }
   scenario.world = ResolveWorld(root, message);
   ValidateInitialClearance(root, scenario.robots, scenario.world);
   scenario.sensor = ResolveSensor(root, message);

@@ -107,6 +107,10 @@ RobotDefaultsResolved ResolveRobotDefaults(const Node& root, const proto::Scenar
   if (message.has_disturbance()) {
     defaults.disturbance = ResolveDisturbance(node.Child("disturbance"), message.disturbance());
   }
+  if (message.has_driver()) {
+    defaults.driver =
+        ResolveDriver(node.Child("driver"), message.driver(), DriverDevices::kConnectedByTheLaunch);
+  }
   return defaults;
 }
 
@@ -157,6 +161,9 @@ std::vector<RobotConfig> ResolveRobots(const Node& root, const proto::Scenario& 
     robot.disturbance = message.has_disturbance()
                             ? ResolveDisturbance(node.Child("disturbance"), message.disturbance())
                             : defaults.disturbance;
+    robot.driver = message.has_driver() ? ResolveDriver(node.Child("driver"), message.driver(),
+                                                        DriverDevices::kConnectedByTheLaunch)
+                                        : defaults.driver;
     robots.push_back(std::move(robot));
   }
   return robots;

@@ -202,7 +202,13 @@ struct RobotDefaultsResolved {
   control::OmniParams model;
   control::FormationReference formation;
   Disturbance disturbance;
+  std::optional<MotorDriverConfig> driver;
 };
+// A driver block (robot_file.cpp). A robot file names its serial devices (one per board); a
+// scenario names none (the launch connects each driver to the plant's simulated boards).
+enum class DriverDevices { kRequired, kConnectedByTheLaunch };
+MotorDriverConfig ResolveDriver(const Node& node, const proto::MotorDriver& driver,
+                                DriverDevices devices);
 RobotDefaultsResolved ResolveRobotDefaults(const Node& root, const proto::Scenario& scenario);
 std::vector<RobotConfig> ResolveRobots(const Node& root, const proto::Scenario& scenario,
                                        const RobotDefaultsResolved& defaults);

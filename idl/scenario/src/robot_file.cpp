@@ -12,11 +12,12 @@ namespace convoy::scenario {
 using namespace loader;
 
 namespace {
-
 constexpr int kStandardBauds[] = {9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600};
 constexpr int kMaxBoardPwm = 32767;  // the frames' int16
+}  // namespace
 
-MotorDriverConfig ResolveDriver(const Node& node, const proto::MotorDriver& m) {
+MotorDriverConfig loader::ResolveDriver(const Node& node, const proto::MotorDriver& m,
+                                        DriverDevices devices) {
   MotorDriverConfig driver;
   switch (m.protocol()) {
     case proto::MotorDriver::PWM_FRAMES:
@@ -30,8 +31,15 @@ MotorDriverConfig ResolveDriver(const Node& node, const proto::MotorDriver& m) {
                 "expected PWM_FRAMES or ODRIVE_ASCII, got " + std::to_string(m.protocol()));
   }
   const bool odrive = driver.protocol == MotorDriverConfig::Protocol::kOdriveAscii;
-  const int boards = odrive ? 2 : 1;
-  if (m.device_size() != boards) {
+  const int boards = driver.Boards();
+  if (devices == DriverDevices::kConnectedByTheLaunch && m.device_size() > 0) {
+    node.Fail("device",
+              "expected no device in a scenario (convoy launch connects each robot's "
+              "convoy-driver to the plant's simulated board), got \"" +
+                  m.device(0) + "\"",
+              0);
+  }
+  if (devices == DriverDevices::kRequired && m.device_size() != boards) {
     node.Fail("device",
               std::string("expected ") +
                   (odrive ? "two serial devices (ODRIVE_ASCII: "
@@ -91,8 +99,6 @@ MotorDriverConfig ResolveDriver(const Node& node, const proto::MotorDriver& m) {
   return driver;
 }
 
-}  // namespace
-
 std::uint64_t RobotFile::MaxTick() const {
   if (!duration_s) return std::numeric_limits<std::uint64_t>::max();
   return static_cast<std::uint64_t>(std::llround(*duration_s / step_s));
@@ -116,7 +122,8 @@ RobotFile ParseRobotFile(std::string_view text, std::string_view source_name) {
   robot.controller = ResolveController(root.Child("controller"), message.controller());
   robot.dds = ResolveDds(root.Child("dds"), message.dds());
   robot.security = ResolveSecurity(root, message.has_security(), message.security(), source_name);
-  if (message.has_driver()) robot.driver = ResolveDriver(root.Child("driver"), message.driver());
+  if (message.has_driver())
+    robot.driver = ResolveDriver(root.Child("driver"), message.driver(), DriverDevices::kRequired);
   if (!message.pose_source().empty()) robot.pose_source = message.pose_source();
   switch (message.timing()) {
     case proto::RobotFile::REAL_TIME:
@@ -151,6 +158,8 @@ RobotFile RobotFileFor(const Scenario& scenario, int id) {
   robot.security = scenario.security;
   robot.real_time = scenario.plant.mode == PlantConfig::Mode::kRealTime;
   robot.duration_s = scenario.duration_s;
+  robot.driver =
+      config.driver;  // hardware in the loop: devices are the launch's (DriverCommandLine)
   return robot;
 }
 

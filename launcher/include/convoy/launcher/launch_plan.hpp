@@ -23,6 +23,7 @@
 
 #include "convoy/agents/app/agent_command_line.hpp"
 #include "convoy/dds/dds_options.hpp"
+#include "convoy/driver_app/driver_command_line.hpp"
 #include "convoy/launcher/discovery_server.hpp"
 #include "convoy/launcher/launch.hpp"
 #include "convoy/plant_app/plant_command_line.hpp"
@@ -43,12 +44,14 @@ inline constexpr int kDiscoveryServerBasePort = 11811;
 // (ticks, gaps per robot) for summary.json. The recorder gives it about 0.5 s after the end.
 inline constexpr double kRecorderSummaryWaitS = 10.0;
 
-enum class ProcessKind { kDiscoveryServer, kSupervisor, kRecorder, kAgent, kPlant };
+// kDriver: a robot's convoy-driver (hardware in the loop: robots with a driver block), on its
+// agent's host, connected to the plant's simulated board(s) (plant_app::BoardDevicePath).
+enum class ProcessKind { kDiscoveryServer, kSupervisor, kRecorder, kAgent, kDriver, kPlant };
 
 using ProcessCommandLine =
     std::variant<DiscoveryServerCommandLine, supervisor::SupervisorCommandLine,
                  recorder::RecorderCommandLine, agents::AgentCommandLine,
-                 plant_app::PlantCommandLine>;
+                 driver_app::DriverCommandLine, plant_app::PlantCommandLine>;
 
 // Where the scenario's hosts are (LaunchOptions hosts and host).
 struct HostNetwork {
@@ -69,8 +72,9 @@ struct HostNetwork {
 
 struct PlannedProcess {
   ProcessKind kind = ProcessKind::kAgent;
-  std::string name;            // "plant", "supervisor", "agent 5", "discovery server", "recorder"
-  int robot_id = 0;            // agents only
+  // "plant", "supervisor", "agent 5", "driver 5", "discovery server", "recorder"
+  std::string name;
+  int robot_id = 0;            // agents and drivers only
   std::string host = "local";  // the scenario's host it runs on; "local" without hosts
   std::string netns_path;      // --hosts netns: the namespace it joins before its exec
   std::filesystem::path executable;

@@ -5,7 +5,9 @@
 // board's feedback, which it publishes with the device's state (convoy/driver_status, every
 // status period and on every change).
 //
-//   - convoy-pwm/1 (PWM frames, Eq. 22): implemented. ODrive ASCII: not yet (refused at start).
+//   - convoy-pwm/1 (PWM frames, Eq. 22) to one board, or ODrive ASCII in torque control to two
+//     (wheels 1, 2 | wheel 3; idl/driver's odrive_link.hpp: armed and re-armed, torque set-points
+//     and feedback requests on every command, the supply read every 500 ms).
 //   - Watchdog: no torques for the robot file's torque_timeout_ms and the driver commands zero
 //     (PwmHostLink); a command goes out at least every command period, so the board's own
 //     timeout (100 ms) only fires when the driver itself is gone.
@@ -16,14 +18,15 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "convoy/scenario/robot_file.hpp"
 
 namespace convoy::driver_app {
 
 struct DriverAppConfig {
-  scenario::RobotFile robot;  // its driver block is required
-  std::string device;         // empty: the robot file's device
+  scenario::RobotFile robot;         // its driver block is required
+  std::vector<std::string> devices;  // empty: the robot file's devices (one per board)
   std::uint32_t domain_id = 0;
   std::string profiles_file;        // empty: dds::ResolveProfilesFile's default
   std::string participant_profile;  // empty: convoy_default
@@ -33,8 +36,8 @@ struct DriverAppConfig {
   int command_period_ms = 20;  // at least this often a command goes out
   int reopen_period_ms = 200;  // how often a missing device is tried again
 
-  // Throws std::invalid_argument naming what is wrong (no driver block in the robot file, a
-  // protocol not implemented yet, a period that is not > 0).
+  // Throws std::invalid_argument naming what is wrong (no driver block in the robot file, not
+  // one device per board, a period that is not > 0).
   void Validate() const;
 };
 

@@ -21,22 +21,6 @@
 
 namespace convoy::scenario {
 
-// The robot's motor board(s) and how torques become commands (convoy-driver).
-struct MotorDriverConfig {
-  enum class Protocol {
-    kPwmFrames,    // convoy-pwm/1 frames, one board for the three wheels
-    kOdriveAscii,  // ODrive ASCII, torque control: two boards (wheels 1, 2 | wheel 3)
-  };
-  Protocol protocol = Protocol::kPwmFrames;
-  std::vector<std::string> devices;  // one (PWM frames) or two (ODrive) serial devices
-  int baud = 115200;
-  // Eq. 22 (PWM frames only): PWM = gain tau + dead_zone sign(tau), clamped to +-max_pwm.
-  double gain_pwm_per_nm = 72.7802;
-  double dead_zone_pwm = 10.917;
-  int max_pwm = 255;
-  double torque_timeout_ms = 100.0;  // no torque this long: the driver commands zero
-};
-
 inline constexpr char kPlantPoseSource[] = "convoy-plant";
 
 struct RobotFile {

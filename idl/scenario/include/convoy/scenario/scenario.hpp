@@ -49,6 +49,27 @@ struct Disturbance {
   control::Vec3 Evaluate(double t_s) const;
 };
 
+// A robot's motor board(s) and how torques become commands (convoy-driver; in a scenario, the
+// hardware-in-the-loop path through the plant's simulated boards).
+struct MotorDriverConfig {
+  enum class Protocol {
+    kPwmFrames,    // convoy-pwm/1 frames, one board for the three wheels
+    kOdriveAscii,  // ODrive ASCII, torque control: two boards (wheels 1, 2 | wheel 3)
+  };
+  Protocol protocol = Protocol::kPwmFrames;
+  // One (PWM frames) or two (ODrive) serial devices. Empty in a scenario: the launch connects
+  // the driver to the plant's simulated board(s).
+  std::vector<std::string> devices;
+  int baud = 115200;
+  // Eq. 22 (PWM frames only): PWM = gain tau + dead_zone sign(tau), clamped to +-max_pwm.
+  double gain_pwm_per_nm = 72.7802;
+  double dead_zone_pwm = 10.917;
+  int max_pwm = 255;
+  double torque_timeout_ms = 100.0;  // no torque this long: the driver commands zero
+
+  int Boards() const { return protocol == Protocol::kOdriveAscii ? 2 : 1; }
+};
+
 // One robot, resolved at load from its `robot` block over `robot_defaults`: model and formation
 // fields the robot does not set come from robot_defaults, then from the paper (Section 5.1);
 // the disturbance block is taken whole from the robot, else from robot_defaults, else none.
@@ -59,6 +80,8 @@ struct RobotConfig {
   control::Vec3 initial_pose = control::Vec3::Zero();  // (x_m, y_m, theta_rad)
   control::FormationReference formation;               // eta* to its leader (followers only)
   Disturbance disturbance;
+  // Hardware in the loop: its torques go through convoy-driver and a simulated board.
+  std::optional<MotorDriverConfig> driver;
 
   bool IsRoot() const { return !leader_id.has_value(); }
 };
