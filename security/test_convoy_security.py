@@ -22,7 +22,7 @@ from datetime import datetime, timezone
 SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "convoy_security.py")
 
 FIXED = ["convoy-launch", "convoy-plant", "convoy-supervisor", "convoy-supervisor-standby",
-         "convoy-record", "convoy-ctl", "convoy-view", "convoy-discovery-server"]
+         "convoy-record", "convoy-mocap", "convoy-ctl", "convoy-view", "convoy-discovery-server"]
 
 
 def robot_names(robot):
@@ -267,6 +267,11 @@ class KeystoreTest(unittest.TestCase):
             ("publish", "convoy/driver_status"): {"robot_1"}, ("publish", "convoy/event"): d})
         self.assertEqual(grants("convoy-mocap-2"), {
             ("publish", "convoy/pose"): d, ("publish", "convoy/event"): d})
+        # The one bridge for every tracked robot (convoy-mocap): poses out, its ROS 2 driver's
+        # rt/ topics in.
+        self.assertEqual(grants("convoy-mocap"), {
+            ("publish", "convoy/pose"): d, ("publish", "convoy/event"): d,
+            ("subscribe", "rt/*"): d})
         self.assertEqual(grants("convoy-plant"), {
             ("publish", "convoy/pose"): d, ("publish", "convoy/plant_status"): d,
             ("publish", "convoy/event"): d, ("subscribe", "convoy/torques"): r,
