@@ -34,6 +34,20 @@ void LaunchRun::ReapChildren() {
   for (const ProcessGroup::Exit& exit : group_.Reap()) OnExit(children_[exit.id], exit.wait_status);
 }
 
+void LaunchRun::RestartDueDrivers() {
+  for (Child& child : children_) {
+    if (!child.restart_at || std::chrono::steady_clock::now() < *child.restart_at) continue;
+    child.restart_at.reset();
+    std::string error;
+    if (group_.Start(child.id, &error)) {
+      Report("restarted " + child.planned->name);
+    } else {
+      Report("could not restart " + child.planned->name + ": " + error);
+      unexpected_losses_.insert(child.planned->robot_id);
+    }
+  }
+}
+
 void LaunchRun::OnExit(Child& child, int wait_status) {
   const std::string how = DescribeExit(wait_status);
   // "see LOG", and what the child said last if it failed: the cause, not only an exit status.
@@ -77,10 +91,24 @@ void LaunchRun::OnExit(Child& child, int wait_status) {
       break;
     case ProcessKind::kDriver:
       // Its board times out and stops the motors; its agent safe-stops (board unavailable).
+      // Restarted as its service manager would on the robot (Restart=on-failure), a few times.
       if (plant_finished_) break;
-      Report(child.planned->name + " died (" + how + "): robot " +
-             std::to_string(child.planned->robot_id) +
-             "'s motors stop (its board times out); see " + log);
+      if (child.restarts < kMaxDriverRestarts) {
+        ++child.restarts;
+        child.restart_at = std::chrono::steady_clock::now() + kDriverRestartDelay;
+        Report(child.planned->name + " died (" + how + "): robot " +
+               std::to_string(child.planned->robot_id) +
+               "'s motors stop (its board times out); restarting it in " +
+               std::to_string(kDriverRestartDelay.count()) + " ms (restart " +
+               std::to_string(child.restarts) + " of " + std::to_string(kMaxDriverRestarts) +
+               "); see " + log);
+        Publish(domain::EventKind::kProcessDied, child.planned->robot_id,
+                child.planned->name + " " + how + ": restarted");
+        break;
+      }
+      Report(child.planned->name + " died (" + how + ") after " +
+             std::to_string(kMaxDriverRestarts) + " restarts: robot " +
+             std::to_string(child.planned->robot_id) + "'s motors stay stopped; see " + log);
       Publish(domain::EventKind::kProcessDied, child.planned->robot_id,
               child.planned->name + " " + how);
       unexpected_losses_.insert(child.planned->robot_id);

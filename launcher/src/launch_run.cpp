@@ -103,8 +103,10 @@ bool LaunchRun::Prepare(std::string* error) {
   // environment would also turn the SIMPLE participants of a SIMPLE launch into clients.
   unsetenv("ROS_DISCOVERY_SERVER");
   for (const PlannedProcess& process : plan_.processes) {
-    children_.push_back({&process, group_.Add({process.name, process.Argv(), process.log_file,
-                                               process.netns_path})});
+    Child child;
+    child.planned = &process;
+    child.id = group_.Add({process.name, process.Argv(), process.log_file, process.netns_path});
+    children_.push_back(child);
     if (process.kind == ProcessKind::kPlant) has_plant_ = true;
   }
   return true;
@@ -304,6 +306,7 @@ int LaunchRun::Run() {
         break;
       }
       ReapChildren();
+      RestartDueDrivers();
       if (plant_status_->TryGetLatest(0, status)) {
         if (!tick0_wall_) tick0_wall_ = Clock::now();
         last_stamp_ns_ = status.stamp_ns();

@@ -38,10 +38,16 @@ class LaunchRun {
  private:
   // One planned process and its place in the process group.
   struct Child {
-    const PlannedProcess* planned;
-    ProcessGroup::Id id;
+    const PlannedProcess* planned = nullptr;
+    ProcessGroup::Id id{};
     bool killed_by_fault = false;  // a scripted kill: its death is expected
+    // Drivers only: restarted after kDriverRestartDelay, at most kMaxDriverRestarts times, as
+    // their service manager does on a robot (Restart=on-failure).
+    int restarts = 0;
+    std::optional<std::chrono::steady_clock::time_point> restart_at;
   };
+  static constexpr int kMaxDriverRestarts = 3;
+  static constexpr std::chrono::milliseconds kDriverRestartDelay{500};
 
   bool Prepare(std::string* error);
   bool PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std::string* error);
@@ -51,6 +57,7 @@ class LaunchRun {
   void Publish(domain::EventKind kind, int robot_id, const std::string& detail);
   void Report(const std::string& line);
   void ReapChildren();
+  void RestartDueDrivers();
   void OnExit(Child& child, int wait_status);
   void InjectFaults(double sim_time_s);
   void Inject(const FaultAction& action, Child& agent);

@@ -13,7 +13,7 @@ set(convoy_launch_tests
   no_record_launch_runs_without_a_recorder
   interrupt_stops_everything_cleanly
   hil_converges_within_twice_the_direct_path
-  hil_driver_death_stops_its_robot_and_fails_the_launch
+  hil_killed_driver_is_restarted_and_its_robot_recovers
 )
 foreach(name IN LISTS convoy_launch_tests)
   add_test(NAME Launch.${name}

@@ -221,9 +221,31 @@ def test_hil_converges_within_twice_the_direct_path():
         print(f"    boards: {boards}")
 
 
-def test_hil_driver_death_stops_its_robot_and_fails_the_launch():
+def without_blocks(text, name):
+    """`text` (a scenario) without its `name { ... }` blocks (braces matched)."""
+    out, i = [], 0
+    while (start := text.find(name + " {", i)) >= 0:
+        depth, j = 0, text.index("{", start)
+        while True:
+            depth += {"{": 1, "}": -1}.get(text[j], 0)
+            j += 1
+            if depth == 0:
+                break
+        out.append(text[i:start])
+        i = j
+    return "".join(out) + text[i:]
+
+
+def test_hil_killed_driver_is_restarted_and_its_robot_recovers():
+    # convoy-driver is killed mid-run: its board times out, its agent safe-stops ("motor board
+    # unavailable"); the launch restarts it as a robot's service manager would (Restart=
+    # on-failure), the driver reopens the board, the agent runs again and the convoy converges.
     out = Path(tempfile.mkdtemp(prefix="convoy-it-hil-"))
-    scenario = shortened(SCENARIOS / "paper-hil.pbtxt", 10)
+    # Without the paper's disturbances: under them (a constant 4 m/s^2) a robot whose wheels
+    # are unpowered for a second drifts metres away, and its divergence watchdog rightly ends
+    # the run. Here it stands while its driver is gone and rejoins within seconds.
+    scenario = shortened(SCENARIOS / "paper-hil.pbtxt", 20)
+    scenario.write_text(without_blocks(scenario.read_text(), "disturbance"))
     proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(scenario), "--out", str(out),
                              "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -237,20 +259,28 @@ def test_hil_driver_death_stops_its_robot_and_fails_the_launch():
                 if cmdline[0].endswith(b"convoy-driver") and b"2" == cmdline[cmdline.index(b"--robot-id") + 1]:
                     driver = int(pid)
         check(driver is not None, "driver 2 never started")
-        time.sleep(4)  # the run is under way
+        time.sleep(3)  # the run is under way
         os.kill(driver, signal.SIGKILL)
         _, stderr = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
-    check(proc.returncode != 0, f"a launch whose driver died exited {proc.returncode}")
-    check("driver 2 died" in stderr, f"the launcher names the dead driver: {stderr}")
+    print("  stderr:\n    " + stderr.strip().replace("\n", "\n    "))
+    check(proc.returncode == 0, f"the launch exited {proc.returncode}")
+    check("driver 2 died" in stderr and "restarted driver 2" in stderr,
+          f"the launcher names the dead driver and its restart: {stderr}")
     s = json.loads((out / "summary.json").read_text())
-    stops = [e for e in events(s, "safe_stop") if e["robot_id"] == 2]
-    check(any("motor board unavailable" in e["detail"] for e in stops),
-          f"agent 2 did not safe-stop for its board: {events(s)}")
-    print(f"  exit {proc.returncode}; agent 2: {stops[0]['detail']} at t = {stops[0]['t_s']:.2f} s")
+    stops = [e for e in events(s) if e["robot_id"] == 2 and e["kind"] in ("safe_stop", "safe_stop_left")]
+    check(len(stops) >= 2 and stops[0]["kind"] == "safe_stop" and "motor board unavailable" in stops[0]["detail"]
+          and stops[-1]["kind"] == "safe_stop_left",
+          f"agent 2 safe-stops for its board and runs again: {stops}")
+    followers_converged(s, 2e-3)
+    log = (out / "logs" / "driver-2.log").read_text()
+    check(log.count("convoy-driver 2: opened") == 2, f"driver-2.log: two starts, each opening its board: {log}")
+    print(f"  agent 2: {stops[0]['detail']} at t = {stops[0]['t_s']:.2f} s, running again at "
+          f"t = {stops[-1]['t_s']:.2f} s; follower rms e_d last 10 s "
+          f"{robot(s, 2)['rms_e_d_last10s_m']:.3e} m")
 
 
 def test_bad_scenario_is_rejected_before_anything_starts():
