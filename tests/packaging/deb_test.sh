@@ -3,7 +3,10 @@
 # (cpack -G DEB), lintian reports no error, `apt-get install ./convoy_*.deb` creates the convoy
 # user and puts the files in place, the installed `convoy sim` runs paper-sim, an installed
 # convoy-agent starts with the installed robot config and stops cleanly on SIGTERM, and
-# `apt-get purge` removes the files and the user. Cleans up on every path.
+# every unit's ExecStart line runs as the service manager would (run_units.py: a base station and
+# robot 1 configured on loopback; each process ready once matched, then STOPPING and exit 0 on
+# SIGTERM), `apt-get remove` leaves only the conffiles, and `apt-get purge` removes them and the
+# user. Cleans up on every path.
 # Runs only with CI=true or CONVOY_PACKAGE_TEST=1 (else skipped: exit 77), as root.
 # Usage: deb_test.sh BUILD_DIR
 set -euo pipefail
@@ -36,7 +39,9 @@ cleanup() {
   local status=$?
   [[ -n $agent_pid ]] && kill -KILL "$agent_pid" 2>/dev/null || true
   if $installed; then
+    rm -f /etc/convoy/robot-1.pbtxt
     DEBIAN_FRONTEND=noninteractive apt-get purge -y -q convoy >/dev/null 2>&1 || true
+    rmdir /etc/convoy 2>/dev/null || true
   fi
   rm -rf "$scratch"
   exit $status
@@ -111,9 +116,12 @@ PY
 # own: no plant and no supervisor, so it waits for an assignment until SIGTERM (setpriv execs
 # the agent itself, so $! is its pid and SIGTERM reaches it).
 domain=$((150 + $$ % 80))
+# Loopback only: the shipped robot file names a base station at 192.168.1.10.
+port=$((20000 + $$ % 20000))
+server="127.0.0.1:$port"
 setpriv --reuid=convoy --regid=convoy --clear-groups -- /usr/bin/convoy-agent \
   --robot /etc/convoy/robot.pbtxt --profiles-file /usr/share/convoy/dds/convoy_profiles.xml \
-  --domain $domain >"$scratch/agent.log" 2>&1 &
+  --domain $domain --discovery-server "$server" >"$scratch/agent.log" 2>&1 &
 agent_pid=$!
 for _ in $(seq 100); do
   grep -q 'waiting for an assignment' "$scratch/agent.log" && break
@@ -140,6 +148,49 @@ echo "agent: $(grep -m1 'waiting for an assignment' "$scratch/agent.log" | sed '
 grep -q 'profiles file /usr/share/convoy/dds/convoy_profiles.xml' "$scratch/agent.log" ||
   { echo "FAIL: the agent did not load the installed DDS profiles" >&2; exit 1; }
 echo "agent: exit 0 after SIGTERM"
+
+# A base station and robot 1 on this machine, configured as README's "Installing the package
+# and the services" says, but on loopback and the test's own domain: the discovery server on
+# 127.0.0.1, every robot file and the supervisor's scenario pointing at it.
+loopback() {  # FILE: its dds block on the test's domain and discovery server
+  sed -i -e "s/domain_id: [0-9]*/domain_id: $domain/" \
+         -e "s/discovery_server: \"[^\"]*\"/discovery_server: \"$server\"/" "$1"
+}
+printf 'CONVOY_DISCOVERY_ADDRESS=127.0.0.1\nCONVOY_DISCOVERY_PORT=%s\n' "$port" >/etc/convoy/discovery.env
+cp /etc/convoy/robot.pbtxt /etc/convoy/robot-1.pbtxt
+loopback /etc/convoy/robot-1.pbtxt
+sed -i 's|device: "[^"]*"|device: "/dev/convoy-test-no-such-board"|' /etc/convoy/robot-1.pbtxt
+loopback /etc/convoy/mocap.pbtxt
+sed -i -e 's/bind_address: "[^"]*"/bind_address: "127.0.0.1"/' \
+       -e "s/port: 5005/port: $((port + 1))/" /etc/convoy/mocap.pbtxt
+cp /usr/share/convoy/scenarios/paper-sim.pbtxt "$scratch/base.pbtxt"
+printf 'dds { domain_id: %s discovery: SERVER discovery_server: "%s" }\n' "$domain" "$server" \
+  >>"$scratch/base.pbtxt"
+chmod 644 "$scratch/base.pbtxt"
+printf 'CONVOY_SCENARIO=%s\n' "$scratch/base.pbtxt" >/etc/convoy/supervisor.env
+mkdir -m 755 "$scratch/units"
+if ! python3 "$(dirname "$0")/run_units.py" /lib/systemd/system "$scratch/units" \
+       convoy-discovery convoy-supervisor convoy-agent@1 convoy-driver@1 convoy-mocap; then
+  for log in "$scratch"/units/*.log; do
+    echo "--- $(basename "$log") (tail)" >&2
+    tail -15 "$log" >&2
+  done
+  exit 1
+fi
+
+step "apt-get remove" env DEBIAN_FRONTEND=noninteractive apt-get remove -y -q convoy
+for f in /usr/bin/convoy /usr/bin/convoy-agent /usr/share/convoy /lib/systemd/system/convoy-agent@.service; do
+  [[ ! -e $f ]] || { echo "FAIL: $f is still there after remove" >&2; exit 1; }
+done
+while read -r conffile; do
+  [[ -f $conffile ]] || { echo "FAIL: remove took the conffile $conffile" >&2; exit 1; }
+done <"$scratch/conffiles"
+left=$(find /etc/convoy -type f | sort)
+expected=$(sort "$scratch/conffiles"; echo /etc/convoy/robot-1.pbtxt)
+[[ $left == "$(sort <<<"$expected")" ]] ||
+  { echo "FAIL: after remove /etc/convoy holds $left, expected the conffiles and robot-1.pbtxt" >&2; exit 1; }
+echo "remove: binaries, units and shared files gone; $(wc -l <"$scratch/conffiles") conffiles kept"
+rm /etc/convoy/robot-1.pbtxt  # the operator's own file, not the package's
 
 step "apt-get purge" env DEBIAN_FRONTEND=noninteractive apt-get purge -y -q convoy
 installed=false

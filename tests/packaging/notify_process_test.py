@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """A convoy service process speaks the service manager's notify protocol as a Type=notify unit
-with WatchdogSec= needs (what systemd would see, without systemd): READY=1 once it runs, then
+with WatchdogSec= needs (what systemd would see, without systemd): no READY=1 while it is alone
+on its DDS domain, READY=1 once DDS is matched (its peer is started: the agent's is a
+supervisor, the driver's and the supervisor's an agent), then
 WATCHDOG=1 at least every WATCHDOG_USEC / 2; while the process is stopped (SIGSTOP, standing in
 for a hung loop) no WATCHDOG=1 arrives, so systemd's watchdog would expire and restart it; after
 SIGCONT they come again; SIGTERM gives STOPPING=1 and exit status 0.
@@ -45,19 +47,43 @@ def receive_until(sock, deadline_s, want):
     return False, got
 
 
+def claim_domain():
+    """A DDS domain of this test's own: the host-wide lock convoy::dds::DomainClaim takes
+    (/tmp/convoy-dds-domain-N.lock, flock), held until the test exits."""
+    import fcntl
+    for offset in range(80):
+        domain = 150 + (os.getpid() + offset) % 80
+        handle = open(f"/tmp/convoy-dds-domain-{domain}.lock", "a")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        claim_domain.held = handle  # kept open: the lock lasts as long as the test
+        return str(domain)
+    fail("no free DDS domain in 150..229")
+
+
 def main():
     bin_dir, source_dir, process = sys.argv[1:4]
-    domain = str(150 + os.getpid() % 80)
+    domain = claim_domain()
     port = str(21000 + os.getpid() % 20000)
     robot = os.path.join(source_dir, "deploy/robots/robot.pbtxt")
+    paper = os.path.join(source_dir, "deploy/scenarios/paper-sim.pbtxt")
+    hil = os.path.join(source_dir, "deploy/scenarios/paper-hil.pbtxt")
+    agent = [os.path.join(bin_dir, "convoy-agent"), "--scenario", paper, "--robot-id", "1",
+             "--domain", domain]
     commands = {
-        "convoy-agent": ["--robot", robot, "--domain", domain],
-        "convoy-driver": ["--robot", robot, "--domain", domain, "--device", "/nonexistent/tty"],
-        "convoy-supervisor": ["--scenario",
-                              os.path.join(source_dir, "deploy/scenarios/paper-sim.pbtxt"),
-                              "--domain", domain],
+        "convoy-agent": agent[1:],
+        "convoy-driver": ["--scenario", hil, "--robot-id", "1", "--domain", domain,
+                          "--device", "/nonexistent/tty"],
+        "convoy-supervisor": ["--scenario", paper, "--domain", domain],
         "convoy-discovery": ["discovery", "--listen-address", "127.0.0.1", "--port", port],
     }
+    # The participant each one matches before it is ready (none: ready once it listens).
+    peers = {"convoy-agent": [os.path.join(bin_dir, "convoy-supervisor"), "--scenario", paper,
+                              "--domain", domain],
+             "convoy-driver": agent, "convoy-supervisor": agent, "convoy-discovery": None}
     executable = "convoy" if process == "convoy-discovery" else process
     with tempfile.TemporaryDirectory() as scratch:
         path = os.path.join(scratch, "notify.sock")
@@ -69,8 +95,16 @@ def main():
         with open(log_path, "w") as log:
             child = subprocess.Popen([os.path.join(bin_dir, executable)] + commands[process],
                                      stdout=log, stderr=subprocess.STDOUT, env=env)
-        client = None
+        client = peer = None
         try:
+            if peers[process]:
+                found, got = receive_until(sock, time.monotonic() + 2.0, "READY=1")
+                if found:
+                    fail(f"{process}: READY=1 while alone on its DDS domain ({got})", log_path)
+                print(f"{process}: no READY=1 in 2 s alone on DDS domain {domain} "
+                      f"({[m for m in got if m.startswith('STATUS')][:1]})")
+                with open(os.path.join(scratch, "peer.log"), "w") as log:
+                    peer = subprocess.Popen(peers[process], stdout=log, stderr=subprocess.STDOUT)
             found, got = receive_until(sock, time.monotonic() + 30, "READY=1")
             if not found:
                 fail(f"{process}: no READY=1 within 30 s (got {got}, exit {child.poll()})", log_path)
@@ -121,6 +155,14 @@ def main():
                 fail(f"{process}: exit status {code} after SIGTERM, expected 0", log_path)
             print(f"{process}: STOPPING=1, exit 0")
         finally:
+            for other in (peer,):
+                if other is not None and other.poll() is None:
+                    other.terminate()
+                    try:
+                        other.wait(timeout=15)
+                    except subprocess.TimeoutExpired:
+                        other.kill()
+                        other.wait()
             if client is not None:
                 client.terminate()
                 client.wait(timeout=15)

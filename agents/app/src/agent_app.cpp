@@ -369,11 +369,11 @@ int AgentApp::Run() {
       config_.robot_file.empty() ? config_.scenario_file : config_.robot_file,
       robot_.real_time ? "real time" : "lockstep", config_.pose_source, config_.stale_ms,
       config_.leader_wait_ms);
-  // Under systemd (Type=notify): ready once the participant and its readers and writers exist
-  // and the loop starts (not once matched: the supervisor and the plant may come later, from
-  // other hosts); WATCHDOG=1 from the loop itself, so a hung loop gets the service restarted.
+  // Under systemd (Type=notify): ready once DDS is matched, i.e. its first assignment came from
+  // the supervisor (until then the unit is "activating", STATUS says why); WATCHDOG=1 from the
+  // loop itself, so a hung loop gets the service restarted.
   dds::ServiceNotifier service;
-  service.Ready();
+  service.Status("waiting for an assignment from convoy-supervisor");
 
   AgentLoop& loop = *loop_;
   std::vector<PoseIn> batch;
@@ -645,6 +645,10 @@ int AgentApp::Run() {
     if (now_ns - last_assert_ns >= kLivelinessPeriodNs) {
       edge_->AssertLiveliness();
       last_assert_ns = now_ns;
+    }
+    if (!service.ready() && assigned_at_ns >= 0) {
+      service.Ready();
+      service.Status("assigned by convoy-supervisor");
     }
     service.Watchdog();
   }

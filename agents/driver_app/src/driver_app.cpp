@@ -293,12 +293,16 @@ int DriverApp::Run(const std::atomic<bool>& stop) {
     }
   };
 
-  // Under systemd (Type=notify): ready once its DDS reader and writer exist and the loop starts
-  // (the board may come later: the loop opens it again); WATCHDOG=1 from the loop itself.
+  // Under systemd (Type=notify): ready once DDS is matched, i.e. its agent's torque writer (the
+  // board may come later: the loop opens it again); WATCHDOG=1 from the loop itself.
   dds::ServiceNotifier service;
-  service.Ready();
+  service.Status("waiting for convoy-agent-" + std::to_string(robot_id) + "'s torques");
   const int read_wait_ms = std::max(1, kReadWaitMs / static_cast<int>(lines.size()));
   while (!stop.load()) {
+    if (!service.ready() && torques->MatchedCount() > 0) {
+      service.Ready();
+      service.Status("matched with convoy-agent-" + std::to_string(robot_id));
+    }
     service.Watchdog();
     double now_ms = MsSince(start);
     for (std::size_t b = 0; b < lines.size(); ++b) {

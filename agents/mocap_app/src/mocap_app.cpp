@@ -164,11 +164,16 @@ int MocapApp::Run(const std::atomic<bool>& stop) {
   const std::int64_t stats_period_ns = static_cast<std::int64_t>(config_.stats_period_ms) * 1000000;
   std::int64_t next_stats_ns = SteadyNowNs() + stats_period_ns;
   std::uint64_t published = 0;
-  // systemd (deploy/systemd/convoy-mocap.service, Type=notify): ready once DDS and the inputs
-  // exist and the loop runs; the loop's progress feeds the watchdog. No-ops outside systemd.
+  // systemd (deploy/systemd/convoy-mocap.service, Type=notify): ready once DDS is matched, i.e.
+  // a pose reader (an agent) takes its poses; the loop's progress feeds the watchdog. No-ops
+  // outside systemd.
   dds::ServiceNotifier service;
-  service.Ready();
+  service.Status("waiting for an agent to read the poses");
   while (!stop.load()) {
+    if (!service.ready() && poses->MatchedCount() > 0) {
+      service.Ready();
+      service.Status("matched with an agent");
+    }
     service.Watchdog();
     if (udp) {
       if (udp->Wait(kIdleWaitMs)) {

@@ -40,6 +40,12 @@ int main(int argc, char** argv) {
   convoy::supervisor::SupervisorOptions options;
   command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile,
                              scenario.security.keystore);
+  // As the agents do with their robot file: a scenario that says dds.discovery SERVER makes the
+  // supervisor a client of its discovery server (a base station's service, no launcher).
+  if (options.discovery_server.empty() &&
+      scenario.dds.discovery == convoy::scenario::DdsConfig::Discovery::kServer) {
+    options.discovery_server = scenario.dds.discovery_server;
+  }
   options.startup_grace_s = command_line.startup_grace_s;
   options.rejoin_hold_s = command_line.rejoin_hold_s;
   options.standby = command_line.standby;

@@ -51,10 +51,10 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
   }
   line << ", startup grace " << options_.startup_grace_s << " s";
   LogLine(line.str());
-  // Under systemd (Type=notify): ready once its participant, readers and writers exist and the
-  // loop starts (the agents may come later); WATCHDOG=1 from the loop itself.
+  // Under systemd (Type=notify): ready once DDS is matched, i.e. an agent's status writer (until
+  // then the unit is "activating", STATUS says why); WATCHDOG=1 from the loop itself.
   dds::ServiceNotifier service;
-  service.Ready();
+  service.Status("waiting for an agent");
 
   const auto idle = std::chrono::duration<double>(options_.idle_period_s);
   auto stopping = [&] {
@@ -79,6 +79,10 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
     for (const Input& input : batch) Handle(input, NowS());
     batch.clear();
     Step(NowS());
+    if (!service.ready() && status_reader_->MatchedCount() > 0) {
+      service.Ready();
+      service.Status("matched with the agents");
+    }
     service.Watchdog();
   }
   service.Stopping();

@@ -27,6 +27,8 @@ class ServiceNotifier {
 
   // READY=1 (with MAINPID), once; later calls send nothing.
   void Ready();
+  // Whether READY=1 went out; also true when not Enabled() (nothing to wait for).
+  bool ready() const { return fd_ < 0 || ready_sent_; }
   // WATCHDOG=1. Call it from the loop whose progress it certifies; Watchdog() is rate-limited
   // to one datagram per WatchdogInterval() / 4, so calling it every tick is cheap (one clock read).
   void Watchdog();
