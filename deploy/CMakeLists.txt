@@ -12,6 +12,18 @@ install(DIRECTORY scenarios/ DESTINATION ${convoy_share_dir}/scenarios
   FILES_MATCHING PATTERN "*.pbtxt")
 install(FILES robots/robot.pbtxt robots/robot-odrive.pbtxt
   DESTINATION ${convoy_share_dir}/robots)
+# The Python tools `convoy report` and `convoy security` run (the launcher looks for them here,
+# beside its bin, when the source tree it was built from is not there), laid out as in the
+# repository so that their relative imports hold, and the generated *_pb2.py they read with.
+install(FILES ${PROJECT_SOURCE_DIR}/report/run_report.py DESTINATION ${convoy_share_dir}/report)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/report/convoy_report
+  DESTINATION ${convoy_share_dir}/report FILES_MATCHING PATTERN "*.py")
+install(FILES ${PROJECT_SOURCE_DIR}/idl/record/read_record.py
+  DESTINATION ${convoy_share_dir}/idl/record)
+install(FILES ${PROJECT_SOURCE_DIR}/security/convoy_security.py
+  DESTINATION ${convoy_share_dir}/security)
+install(FILES ${CMAKE_BINARY_DIR}/python/record_pb2.py ${CMAKE_BINARY_DIR}/python/scenario_pb2.py
+  DESTINATION ${convoy_share_dir}/python)
 
 # The CMake package: the exported libraries keep the names of their aliases (convoy::control,
 # not convoy::convoy_control).
@@ -94,7 +106,9 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "adduser")
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "fastdds-tools, python3, python3-matplotlib, python3-protobuf")
+# Not shared libraries, so not computed: what `convoy report` and `convoy security` run.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
+  "fastdds-tools, python3, python3-matplotlib, python3-protobuf, openssl")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
   "${convoy_debian_dir}/conffiles;${convoy_debian_dir}/postinst;${convoy_debian_dir}/postrm")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)

@@ -193,8 +193,22 @@ int RunClean() {
 
 // Runs the Python script `script` of `command` ("convoy report") with `script_args` and
 // returns its exit status (128 + signal if it was killed).
-int RunPythonScript(const std::string& command, const std::string& script,
+// A file of the source or build tree this binary was built from (`built`), else its installed
+// copy at PREFIX/share/convoy/`installed` beside PREFIX/bin/convoy (the Debian package).
+std::string BuiltOrInstalled(const std::string& built, const std::string& installed) {
+  std::error_code error;
+  if (fs::exists(built, error)) return built;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (error) return built;
+  const fs::path beside = self.parent_path().parent_path() / "share" / "convoy" / installed;
+  return fs::exists(beside, error) ? beside.string() : built;
+}
+
+int RunPythonScript(const std::string& command, const std::string& built_script,
                     const std::vector<std::string>& script_args) {
+  const std::string script =
+      BuiltOrInstalled(built_script, fs::path(built_script).parent_path().filename() /
+                                         fs::path(built_script).filename());
   if (access(kReportPython, X_OK) != 0) {
     std::cerr << command << ": " << kReportPython
               << " not found: install the Debian packages python3, python3-matplotlib and "
@@ -241,7 +255,8 @@ int RunPythonScript(const std::string& command, const std::string& script,
 
 int RunReport(const ReportCommand& report) {
   std::vector<std::string> args = report.run_dirs;
-  args.insert(args.end(), {"--out", report.out_dir, "--python-dir", CONVOY_PYTHON_DIR});
+  args.insert(args.end(), {"--out", report.out_dir, "--python-dir",
+                           BuiltOrInstalled(CONVOY_PYTHON_DIR, "python")});
   if (report.write_csv) args.emplace_back("--csv");
   return RunPythonScript("convoy report", CONVOY_REPORT_SCRIPT, args);
 }

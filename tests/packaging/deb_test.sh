@@ -112,6 +112,28 @@ print(f"sim: paper-sim, {ticks} ticks, follower rms e_d (last 10 s) "
       f"{followers[0]['rms_e_d_last10s_m']:.2e} m")
 PY
 
+# The installed `convoy report` and `convoy security`, with the source and build tree this
+# package was built from hidden (an empty tmpfs over it, in a mount namespace of their own), so
+# that they can only run their scripts from /usr/share/convoy.
+source_dir=$(cd "$(dirname "$0")/../.." && pwd)
+hidden() {
+  unshare --mount -- sh -c 'mount -t tmpfs none "$0" && exec "$@"' "$source_dir" "$@"
+}
+if ! hidden /usr/bin/convoy report "$scratch/sim" --out "$scratch/report" >"$scratch/report.log" 2>&1 ||
+   [[ ! -s $scratch/report/report.md ]]; then
+  echo "FAIL: the installed convoy report (source tree hidden):" >&2
+  tail -20 "$scratch/report.log" >&2
+  exit 1
+fi
+echo "report: $(ls "$scratch/report" | wc -l) files from the installed convoy report"
+if ! hidden /usr/bin/convoy security init "$scratch/keystore" --robots 2 >"$scratch/security.log" 2>&1 ||
+   [[ ! -f $scratch/keystore/participants/convoy-agent-1/cert.pem ]]; then
+  echo "FAIL: the installed convoy security (source tree hidden):" >&2
+  tail -20 "$scratch/security.log" >&2
+  exit 1
+fi
+echo "security: $(tail -1 "$scratch/security.log")"
+
 # The installed agent, as the convoy user, with the installed robot config, on a domain of its
 # own: no plant and no supervisor, so it waits for an assignment until SIGTERM (setpriv execs
 # the agent itself, so $! is its pid and SIGTERM reaches it).
