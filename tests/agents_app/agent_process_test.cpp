@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <mutex>
@@ -675,8 +676,9 @@ TEST(AgentProcessTest, BadRobotFileOrBothSourcesExitWithCodeTwo) {
     AgentProcess agent({"--robot", robot_file, "--scenario", kScenarioFile});
     EXPECT_EQ(agent.SignalAndWait(0, 10s), 2);
   }
-  {
-    AgentProcess agent({"--robot-id", "1"});  // neither a robot file nor a scenario
+  if (!std::filesystem::exists(scenario::kInstalledRobotFile)) {
+    // Neither a robot file nor a scenario: the installed robot file, which is not there.
+    AgentProcess agent({"--robot-id", "1"});
     EXPECT_EQ(agent.SignalAndWait(0, 10s), 2);
   }
   std::remove(robot_file.c_str());

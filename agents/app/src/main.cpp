@@ -12,6 +12,7 @@
 #include "convoy/dds/dds_options.hpp"
 #include "convoy/dds/stop_signals.hpp"
 #include "convoy/domain/exit_code.hpp"
+#include "convoy/scenario/robot_file.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 int main(int argc, char** argv) {
@@ -24,7 +25,8 @@ int main(int argc, char** argv) {
       "and ADRC / sliding-mode controller and answers every pose tick with wheel torques\n"
       "(convoy/torques). Its role (leader, follower, out), its leader and its references come\n"
       "only from the supervisor's assignment (convoy/assignment) at run time; its robot config\n"
-      "file (--robot; or in a launch the scenario, --scenario and --robot-id) gives the robot's\n"
+      "file (--robot, default /etc/convoy/robot.pbtxt; or in a launch the scenario, --scenario\n"
+      "and --robot-id) gives the robot's\n"
       "physical parameters, gains and DDS settings. If its own or its leader's pose is older\n"
       "than --stale-ms it brakes to standstill (MODE_SAFE_STOP in convoy/status); so it does,\n"
       "with status diverged and a run event `diverged`, if its error passes 1 m or its wheels\n"
@@ -55,6 +57,9 @@ int main(int argc, char** argv) {
     return *exit_code;
   }
   config.robot_file = command_line.robot_file;
+  if (config.robot_file.empty() && command_line.scenario_file.empty()) {
+    config.robot_file = convoy::scenario::kInstalledRobotFile;  // the package's place for it
+  }
   config.robot_id = command_line.robot_id;
   config.scenario_file = command_line.scenario_file;
   if (command_line.dds.domain_id) config.domain_id = static_cast<int>(*command_line.dds.domain_id);

@@ -17,8 +17,9 @@ int main(int argc, char** argv) {
   using convoy::domain::ExitCode;
   CLI::App app{
       "convoy-driver: drives one robot's motor board from its agent's wheel torques.\n"
-      "Reads the torques of the robot of --robot FILE (or of --robot-id in --scenario FILE,\n"
-      "as a hardware-in-the-loop launch starts it) from DDS convoy/torques, maps them to PWM\n"
+      "Reads the torques of the robot of --robot FILE (default /etc/convoy/robot.pbtxt; or of\n"
+      "--robot-id in --scenario FILE, as a hardware-in-the-loop launch starts it) from DDS\n"
+      "convoy/torques, maps them to PWM\n"
       "(the paper's Eq. 22, the robot file's coefficients) and writes convoy-pwm/1 frames to\n"
       "the board's serial device, or torque set-points to two ODrive boards (ASCII protocol);\n"
       "publishes the boards' feedback and the devices' state (convoy/driver_status). No\n"
@@ -54,11 +55,9 @@ int main(int argc, char** argv) {
       }
       config.robot = convoy::scenario::RobotFileFor(scenario, command_line.robot_id);
       config.robot.source_path = command_line.scenario_file;
-    } else {
-      std::fprintf(stderr,
-                   "convoy-driver: expected --robot FILE, or --scenario FILE with "
-                   "--robot-id (see --help)\n");
-      return ExitCode::kBadInput;
+    } else {  // neither: the package's place for the robot file
+      command_line.robot_file = convoy::scenario::kInstalledRobotFile;
+      config.robot = convoy::scenario::LoadRobotFile(command_line.robot_file);
     }
     config.devices = command_line.devices;
     const convoy::dds::DdsOptions& dds = command_line.dds;

@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
   convoy::dds::DdsOptions dds;
   convoy::mocap_app::MocapAppConfig config;
   std::optional<int> udp_port;
-  app.add_option("--config", mocap_file, "mocap config file (e.g. /etc/convoy/mocap.pbtxt)")
-      ->required();
+  mocap_file = "/etc/convoy/mocap.pbtxt";  // where the package installs it
+  app.add_option("--config", mocap_file, "mocap config file")->capture_default_str();
   app.add_option("--udp-port", udp_port, "UDP port instead of the config file's udp.port");
   app.add_option("--stats-period-ms", config.stats_period_ms,
                  "how often the latency figures are logged")

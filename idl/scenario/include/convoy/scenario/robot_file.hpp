@@ -22,6 +22,9 @@
 namespace convoy::scenario {
 
 inline constexpr char kPlantPoseSource[] = "convoy-plant";
+// Where the package installs a robot computer's robot file: convoy-agent and convoy-driver read
+// it when given neither --robot nor --scenario.
+inline constexpr char kInstalledRobotFile[] = "/etc/convoy/robot.pbtxt";
 
 struct RobotFile {
   std::string source_path;  // the file it was read from ("" when derived from a scenario)
