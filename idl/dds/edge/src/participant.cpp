@@ -1,8 +1,12 @@
 #include "convoy/dds/participant.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -196,6 +200,14 @@ std::vector<std::pair<std::string, std::string>> SecurityProperties(const std::s
   };
 }
 
+namespace {
+
+// Whether this process can read `path`: never throws (a build tree under a directory it may not
+// enter, e.g. an installed binary run as the convoy user, is simply not there for it).
+bool Readable(const std::string& path) { return ::access(path.c_str(), R_OK) == 0; }
+
+}  // namespace
+
 std::string ResolveProfilesFile(std::string_view explicit_path) {
   std::string chosen;
   std::string origin;
@@ -206,7 +218,7 @@ std::string ResolveProfilesFile(std::string_view explicit_path) {
              from_env != nullptr && *from_env != '\0') {
     chosen = from_env;
     origin = "CONVOY_DDS_PROFILES_FILE";
-  } else if (std::filesystem::exists(CONVOY_DDS_SOURCE_PROFILES_FILE)) {
+  } else if (Readable(CONVOY_DDS_SOURCE_PROFILES_FILE)) {
     chosen = CONVOY_DDS_SOURCE_PROFILES_FILE;
     origin = "source tree";
   } else {
@@ -218,20 +230,21 @@ std::string ResolveProfilesFile(std::string_view explicit_path) {
     const std::filesystem::path beside =
         std::filesystem::read_symlink("/proc/self/exe", error).parent_path().parent_path() /
         "share/convoy/dds/convoy_profiles.xml";
-    if (!std::filesystem::exists(chosen) && !error && std::filesystem::exists(beside, error)) {
+    if (!Readable(chosen) && !error && Readable(beside.string())) {
       chosen = beside.string();
       origin = "the executable's prefix";
     }
   }
-  if (!std::filesystem::exists(chosen)) {
-    throw std::runtime_error("DDS profiles file '" + chosen + "' (" + origin + ") does not exist");
+  if (!Readable(chosen)) {
+    throw std::runtime_error("DDS profiles file '" + chosen + "' (" + origin +
+                             "): " + std::strerror(errno));
   }
   return chosen;
 }
 
 void LoadProfilesFile(const std::string& path) {
-  if (!std::filesystem::exists(path)) {
-    throw std::runtime_error("loading DDS profiles file '" + path + "': no such file");
+  if (!Readable(path)) {
+    throw std::runtime_error("loading DDS profiles file '" + path + "': " + std::strerror(errno));
   }
   const ReturnCode code =
       fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path);
