@@ -99,8 +99,10 @@ TOPIC_EVENT = "convoy/event"
 TOPIC_PLANT_STATUS = "convoy/plant_status"
 TOPIC_RECORD_SUMMARY = "convoy/record_summary"
 TOPIC_DRIVER_STATUS = "convoy/driver_status"
+TOPIC_ANSWERS = "convoy/answers"  # the plant's forwarded answers, for the recorder
 ALL_TOPICS = (TOPIC_POSE, TOPIC_TORQUES, TOPIC_ASSIGNMENT, TOPIC_STATUS, TOPIC_COMMAND,
-              TOPIC_EVENT, TOPIC_PLANT_STATUS, TOPIC_RECORD_SUMMARY, TOPIC_DRIVER_STATUS)
+              TOPIC_EVENT, TOPIC_PLANT_STATUS, TOPIC_RECORD_SUMMARY, TOPIC_DRIVER_STATUS,
+              TOPIC_ANSWERS)
 # Topics that are published per robot, in partition robot_<N>.
 ROBOT_PARTITIONED_TOPICS = (TOPIC_TORQUES, TOPIC_STATUS, TOPIC_DRIVER_STATUS)
 
@@ -169,7 +171,7 @@ FIXED_GRANTS: Dict[str, Tuple[Grant, ...]] = {
         _sub([TOPIC_PLANT_STATUS, TOPIC_EVENT]),
     ),
     "convoy-plant": (
-        _pub([TOPIC_POSE, TOPIC_PLANT_STATUS, TOPIC_EVENT]),
+        _pub([TOPIC_POSE, TOPIC_PLANT_STATUS, TOPIC_EVENT, TOPIC_ANSWERS]),
         _sub([TOPIC_TORQUES], ALL_ROBOT_PARTITIONS),
         _sub([TOPIC_ASSIGNMENT, TOPIC_RECORD_SUMMARY, TOPIC_EVENT]),
     ),
@@ -177,8 +179,8 @@ FIXED_GRANTS: Dict[str, Tuple[Grant, ...]] = {
     "convoy-supervisor-standby": _SUPERVISOR_GRANTS,
     "convoy-record": (
         _pub([TOPIC_RECORD_SUMMARY, TOPIC_EVENT]),
-        _sub([TOPIC_TORQUES, TOPIC_STATUS], ALL_ROBOT_PARTITIONS),
-        _sub([TOPIC_ASSIGNMENT, TOPIC_PLANT_STATUS, TOPIC_EVENT]),
+        _sub([TOPIC_STATUS], ALL_ROBOT_PARTITIONS),
+        _sub([TOPIC_ANSWERS, TOPIC_ASSIGNMENT, TOPIC_PLANT_STATUS, TOPIC_EVENT]),
     ),
     # The motion-capture bridge (agents/mocap_app): one participant for every robot it tracks.
     # Poses are not partitioned (the plant's go out the same way); it reads its ROS 2 driver's

@@ -274,7 +274,8 @@ class KeystoreTest(unittest.TestCase):
             ("subscribe", "rt/*"): d})
         self.assertEqual(grants("convoy-plant"), {
             ("publish", "convoy/pose"): d, ("publish", "convoy/plant_status"): d,
-            ("publish", "convoy/event"): d, ("subscribe", "convoy/torques"): r,
+            ("publish", "convoy/event"): d, ("publish", "convoy/answers"): d,
+            ("subscribe", "convoy/torques"): r,
             ("subscribe", "convoy/assignment"): d, ("subscribe", "convoy/record_summary"): d,
             ("subscribe", "convoy/event"): d})
         supervisor = {
@@ -286,7 +287,7 @@ class KeystoreTest(unittest.TestCase):
         self.assertEqual(grants("convoy-supervisor-standby"), supervisor)
         self.assertEqual(grants("convoy-record"), {
             ("publish", "convoy/record_summary"): d, ("publish", "convoy/event"): d,
-            ("subscribe", "convoy/torques"): r, ("subscribe", "convoy/status"): r,
+            ("subscribe", "convoy/answers"): d, ("subscribe", "convoy/status"): r,
             ("subscribe", "convoy/assignment"): d, ("subscribe", "convoy/plant_status"): d,
             ("subscribe", "convoy/event"): d})
         self.assertEqual(grants("convoy-launch"), {
@@ -297,7 +298,7 @@ class KeystoreTest(unittest.TestCase):
             ("subscribe", "convoy/assignment"): d, ("subscribe", "convoy/event"): d})
         view = grants("convoy-view")
         self.assertEqual({k for k in view if k[0] == "publish"}, set())
-        self.assertEqual(len(view), 9)
+        self.assertEqual(len(view), 10)
         self.assertEqual(view[("subscribe", "convoy/torques")], r)
         self.assertEqual(view[("subscribe", "convoy/status")], r)
         self.assertEqual(view[("subscribe", "convoy/pose")], d)

@@ -26,15 +26,12 @@
   With unicast-only initial peers, maxInitialPeersRange must cover the participants per host.
 
   Endpoint profiles (the Fast DDS 2.9 XML has no inheritance, so each role is spelled out):
-    convoy_control_writer / _reader  pose stream, plant status; the plant's torque reader:
+    convoy_control_writer / _reader  pose stream, plant status, wheel torques:
                                      best effort, volatile, keep-last 1 per robot. A lost
                                      sample is superseded by the next tick; the plant counts a
                                      missing answer as a deadline miss and holds the torque.
-    convoy_torques_writer            the agents' wheel torques: reliable, transient-local,
-                                     keep-last 512 per robot, heartbeat 20 ms. The plant
-                                     reads them best effort (convoy_control_reader);
-    convoy_torques_record_reader     the recorder reliable and transient-local: a complete
-                                     record although the control loop is best effort.
+    convoy_answers_writer / _reader  the plant's forwarded answers to the recorder: reliable,
+                                     transient-local, keep-last 64 batches, heartbeat 20 ms.
     convoy_assignment_writer / _reader  reliable, transient-local, keep-last 1 per robot: a
                                      late or restarted agent receives its current assignment.
                                      EXCLUSIVE ownership: of the supervisors (a primary and a
@@ -220,27 +217,30 @@
       </qos>
     </data_reader>
 
-    <!-- Wheel torques (agent -> plant, recorder): reliable, transient-local, keep-last 512 per
-         robot, heartbeat 20 ms; synchronous publish. The plant reads them with the best-effort
-         convoy_control_reader (sent once, never repaired, nothing waits for it: the lockstep
-         loop stays a best-effort loop); the recorder with convoy_torques_record_reader
-         (reliable, transient-local), so that its record is complete: a torque its receive
-         thread missed (a descheduled recorder under load) is repaired within a heartbeat, and
-         the torques an agent wrote before its writer matched the recorder (with DDS Security,
-         up to ~0.6 s after the recorder matched it) come from the writer's history. A
-         best-effort writer lost 27-83 ticks per robot from secured records under ctest -j2.
-         Keep-last never blocks the writer: a reader more than 512 ticks behind loses the
-         oldest. -->
-    <data_writer profile_name="convoy_torques_writer">
+    <!-- Wheel torques (agent -> plant, and a robot's convoy-driver) use the control profiles
+         above: best effort, keep-last 1 per robot, sent once, never repaired, nothing waits
+         for them. The run record does not read them again from every agent: the plant
+         forwards what it received (convoy/answers below).
+
+         The plant's forwarded answers (plant -> recorder, msg::AnswerBatch, about 20 ms of
+         answers per batch): reliable, transient-local, keep-last 64 batches (about 1.3 s),
+         heartbeat 20 ms; synchronous publish. Reliable so that the record is complete: a batch
+         the recorder's receive thread missed (a descheduled recorder under load) is repaired
+         within a heartbeat; transient-local so that batches written before the writer matched
+         the recorder (the plant waits for that match before tick 0) are not lost. Keep-last
+         never blocks the plant: a recorder more than 64 batches behind loses the oldest (its
+         ticks become gaps in the record). Until answers were forwarded, every agent's torques
+         went reliable to the recorder too: in lockstep that cost 15-35 % of the ticks/s. -->
+    <data_writer profile_name="convoy_answers_writer">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>512</depth>
+          <depth>64</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>512</max_samples_per_instance>
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -262,16 +262,16 @@
       </times>
     </data_writer>
 
-    <data_reader profile_name="convoy_torques_record_reader">
+    <data_reader profile_name="convoy_answers_reader">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>512</depth>
+          <depth>64</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>1024</max_instances>
-          <max_samples_per_instance>512</max_samples_per_instance>
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>

@@ -202,10 +202,10 @@ void LaunchRun::StartParticipant() {
   run_events_ = std::make_unique<dds::Reader<msg::RunEvent>>(*participant_, std::move(events));
 }
 
-// The plant starts once the recorder has matched every agent's torque writer (best-effort
-// samples sent before a match never reach it). A missed SPDP/EDP exchange at startup took the
-// recorder ~6 s to match an agent (5001 gaps in 6000 ticks) without this wait. Bounded: a
-// recorder that is not ready in time (or died) is reported and the run goes on.
+// The plant starts once the recorder reads (its ready file: its readers exist); the plant then
+// waits for its answer writer to match the recorder before its first tick (the record comes
+// from the plant's forwarded answers). Bounded: a recorder that is not ready in time (or died)
+// is reported and the run goes on.
 void LaunchRun::WaitForRecorder() {
   if (!plan_.record) return;
   std::error_code ec;
@@ -215,7 +215,7 @@ void LaunchRun::WaitForRecorder() {
     ReapChildren();
     if (recorder_lost_ || interrupted_.load()) return;
     if (Clock::now() > deadline) {
-      Report("the recorder did not match every agent in time: starting the plant anyway (" +
+      Report("the recorder was not ready in time: starting the plant anyway (" +
              (fs::path(options_.out_dir) / "run.record").string() + " may have gaps at the start)");
       return;
     }

@@ -157,6 +157,26 @@ int PlantApp::Run() {
   auto last_status = run_start;
   Clock::time_point previous_start{};
 
+  // The record comes from the plant's forwarded answers (PlantEdge::ForwardAnswers): the first
+  // tick waits until the recorder's reader has matched, so that the run's first answers reach
+  // it (transient-local covers the rest; with DDS Security the writer matches only once it
+  // has the reader's crypto tokens, which only this side can see). Bounded: a recorder that
+  // does not match is reported and the run goes on (summary.json then says what was recorded).
+  if (s.edge->forwards_answers()) {
+    const auto give_up =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(config_.startup_timeout_s));
+    while (stop_code_.load() < 0 && !s.edge->WaitForRecorder(std::chrono::milliseconds(100))) {
+      if (Clock::now() >= give_up) {
+        std::fprintf(stderr,
+                     "convoy-plant: the recorder's answer reader did not match within %s: "
+                     "running without it (the record may miss the start of the run)\n",
+                     FormatSeconds(config_.startup_timeout_s).c_str());
+        break;
+      }
+    }
+  }
+
   for (; k < ticks; ++k) {
     if (stop_code_.load() >= 0) break;
     const double t_s = static_cast<double>(k) * dt_s;
@@ -208,6 +228,7 @@ int PlantApp::Run() {
     }
   }
   ticks_done_ = k;
+  s.edge->ForwardAnswers(Clock::now(), true);  // the last ticks' answers, for the record
   const auto end = Clock::now();
   const Clock::time_point wall_origin = first_step == Clock::time_point{} ? run_start : first_step;
   const double wall_s = std::chrono::duration<double>(end - wall_origin).count();

@@ -27,7 +27,8 @@ Mailbox::Mailbox(std::size_t robots, LockstepScheduler::Config scheduler_config)
       has_latest(robots, 0),
       latest_at(robots),
       assigned_epoch(robots, -1),
-      retry_leader(robots, kNoRobot) {}
+      retry_leader(robots, kNoRobot),
+      forward_next_tick(robots, 0) {}
 
 PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox)
     : robots_(robots), mailbox_(mailbox) {
@@ -37,6 +38,11 @@ PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mai
   event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
   status_writer_ = std::make_unique<dds::Writer<msg::PlantStatus>>(*participant_);
   own_event_writer_ = event_writer_->handle();
+  if (config.recorder_wait_s > 0.0) {
+    answers_writer_ = std::make_unique<dds::Writer<msg::AnswerBatch>>(*participant_);
+    mailbox_.forward.reserve(msg::MAX_BATCH_ANSWERS);
+    forwarding_.reserve(msg::MAX_BATCH_ANSWERS);
+  }
 
   dds::Reader<msg::WheelTorques>::Options torque_options;
   torque_options.on_sample = [this](const msg::WheelTorques& s, const dds::SampleMeta&) {
@@ -98,6 +104,16 @@ void PlantEdge::OnTorques(const msg::WheelTorques& sample) {
       mailbox_.answer[i] = *answer;
       complete = mailbox_.scheduler.Complete();
     }
+    // For the record: each robot's first answer to each tick (a repeat from an agent's cache,
+    // or a reordered older one, is not sent again).
+    if (answers_writer_ && answer->tick >= mailbox_.forward_next_tick[i]) {
+      mailbox_.forward_next_tick[i] = answer->tick + 1;
+      if (mailbox_.forward.size() < kMaxForwardPending) {
+        mailbox_.forward.push_back(sample);
+      } else {
+        ++mailbox_.forward_dropped;
+      }
+    }
   }
   if (complete) mailbox_.cv.notify_one();
 }
@@ -146,6 +162,34 @@ void PlantEdge::WriteStatus(const msg::PlantStatus& status) {
 void PlantEdge::DeliverEvents(std::chrono::milliseconds timeout) {
   event_writer_->WaitForMatched(1, timeout);
   event_writer_->WaitForAcknowledgments(timeout);
+}
+
+void PlantEdge::ForwardAnswers(Clock::time_point now, bool all) {
+  if (!answers_writer_) return;
+  {
+    std::lock_guard lock(mailbox_.mutex);
+    const std::size_t pending = mailbox_.forward.size();
+    if (pending == 0) return;
+    if (!all && pending < msg::MAX_BATCH_ANSWERS && now - last_batch_at_ < kAnswerBatchPeriod) {
+      return;
+    }
+    forwarding_.swap(mailbox_.forward);  // the callbacks go on filling the other vector
+  }
+  last_batch_at_ = now;
+  std::vector<msg::WheelTorques>& answers = batch_.answers();
+  for (std::size_t first = 0; first < forwarding_.size(); first += msg::MAX_BATCH_ANSWERS) {
+    const std::size_t last = std::min(forwarding_.size(), first + msg::MAX_BATCH_ANSWERS);
+    answers.assign(forwarding_.begin() + static_cast<std::ptrdiff_t>(first),
+                   forwarding_.begin() + static_cast<std::ptrdiff_t>(last));
+    batch_.sequence_number(answer_sequence_++);
+    // Keep-last: a refusal is a lost batch, which the recorder counts as gaps.
+    if (!answers_writer_->Write(batch_)) ++answer_write_failures_;
+  }
+  forwarding_.clear();
+}
+
+bool PlantEdge::WaitForRecorder(std::chrono::milliseconds timeout) {
+  return answers_writer_ == nullptr || answers_writer_->WaitForMatched(1, timeout);
 }
 
 bool PlantEdge::TakeRecordSummary(msg::RecordSummary& out) {

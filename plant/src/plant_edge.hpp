@@ -24,7 +24,13 @@
 
 namespace convoy::plant_app {
 
+using Clock = std::chrono::steady_clock;
+
 inline constexpr std::size_t kNoRobot = std::numeric_limits<std::size_t>::max();
+// Answers for the record wait at most this long in the plant (ForwardAnswers), and at most
+// kMaxForwardPending of them.
+inline constexpr auto kAnswerBatchPeriod = std::chrono::milliseconds(20);
+inline constexpr std::size_t kMaxForwardPending = 64 * msg::MAX_BATCH_ANSWERS;
 
 // Robot id -> index in scenario order.
 class RobotIndex {
@@ -61,6 +67,13 @@ struct Mailbox {
   // would stay the newest answer and be applied in real time in place of every real one.
   std::atomic<std::uint64_t> published_tick{0}, future_answers{0};
   std::atomic<bool> recorder_died{false};  // the launcher said so (EventKind::kRecorderDied)
+  // For the run record (only while a recorder runs, PlantEdge::forwards_answers()): each robot's
+  // first answer to each tick, in order of arrival, until PlantEdge::ForwardAnswers sends them
+  // to the recorder. Bounded: beyond kMaxForwardPending an answer is dropped and counted (the
+  // recorder counts its tick as a gap).
+  std::vector<msg::WheelTorques> forward;
+  std::vector<std::uint64_t> forward_next_tick;  // per robot: forward answers of ticks >= this
+  std::uint64_t forward_dropped = 0;
 };
 
 class PlantEdge {
@@ -79,6 +92,16 @@ class PlantEdge {
   // Before exiting on a failure: gives the events written so far a chance to reach their
   // readers (waits up to `timeout` for a matched reader, then as long for acknowledgments).
   void DeliverEvents(std::chrono::milliseconds timeout);
+  // Sends the answers received since the last call to the recorder (msg::AnswerBatch, at most
+  // MAX_BATCH_ANSWERS per batch): at once when `all` (the end of the run) or a batch is full,
+  // otherwise once kAnswerBatchPeriod has passed since the last batch. Never blocks (keep-last).
+  void ForwardAnswers(Clock::time_point now, bool all);
+  // Whether answers are forwarded (a recorder runs: config.recorder_wait_s > 0).
+  bool forwards_answers() const { return answers_writer_ != nullptr; }
+  // Waits up to `timeout` for the recorder's answer reader; false if it did not match.
+  bool WaitForRecorder(std::chrono::milliseconds timeout);
+  std::uint64_t answer_batches() const { return answer_sequence_; }
+  std::uint64_t answer_write_failures() const { return answer_write_failures_; }
   // The recorder's summary, once it arrived.
   bool TakeRecordSummary(msg::RecordSummary& out);
   // Torques refused because their writer is not in their robot's partition (another robot's
@@ -96,10 +119,15 @@ class PlantEdge {
   const RobotIndex& robots_;
   Mailbox& mailbox_;
   std::uint64_t pose_write_failures_ = 0, event_write_failures_ = 0;
+  std::vector<msg::WheelTorques> forwarding_;  // taken from the mailbox by ForwardAnswers
+  msg::AnswerBatch batch_;
+  std::uint64_t answer_sequence_ = 0, answer_write_failures_ = 0;
+  Clock::time_point last_batch_at_{};
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::Pose>> pose_writer_;
   std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer_;
   std::unique_ptr<dds::Writer<msg::PlantStatus>> status_writer_;
+  std::unique_ptr<dds::Writer<msg::AnswerBatch>> answers_writer_;  // with a recorder only
   eprosima::fastdds::dds::InstanceHandle_t own_event_writer_;
   std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader_;
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader_;

@@ -224,6 +224,7 @@ PlantApp::Impl::WaitResult PlantApp::Impl::LockstepTick(std::uint64_t k, double 
   }
   const auto poses_written = Clock::now();
   WritePoses();
+  edge->ForwardAnswers(Clock::now(), false);  // while the agents compute
   const WaitResult wait = WaitForAnswers(stop_code);
   if (k > 0 && !realtime) {
     round_trips_us.push_back(
@@ -330,6 +331,10 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
     if (torque_clamped[i] > 0) {
       detail << "; robot " << scenario.robots[i].id << ": " << torque_clamped[i];
     }
+  }
+  if (edge && edge->forwards_answers()) {
+    detail << "; answer_batches " << edge->answer_batches() << "; answers_not_forwarded "
+           << mailbox.forward_dropped + edge->answer_write_failures();
   }
   detail << "; retries " << mailbox.scheduler.retries() << "; rejected_nonfinite "
          << mailbox.rejected_samples.load() << "; unknown_robot " << mailbox.unknown_samples.load()

@@ -103,6 +103,7 @@ Clock::time_point PlantApp::Impl::AwaitRealtimeTick(std::uint64_t k, std::int64_
 void PlantApp::Impl::PublishRealtimePoses(std::uint64_t k, std::int64_t stamp_ns) {
   MeasureAndPublish(k, stamp_ns);
   WritePoses();
+  edge->ForwardAnswers(Clock::now(), false);  // while the agents compute
 }
 
 void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns,

@@ -58,12 +58,13 @@ int main(int argc, char** argv) {
     std::cout << "convoy-record: wrote " << out_path << ": " << result.ticks_written << " ticks, "
               << result.events_written << " events"
               << (result.plant_finished ? "" : " (the plant did not report the end)") << "; "
+              << result.answer_batches << " answer batches from the plant; "
               << result.duplicates_dropped << " duplicates and " << result.late_dropped
               << " late samples and " << result.duplicate_events_dropped
-              << " repeated events dropped; " << result.rejoins << " rejoins; "
-              << result.foreign_robot_refused << " refused as another robot's, "
-              << result.beyond_the_plant_refused << " as ahead of the plant, " << result.rejected
-              << " as invalid, " << result.inbox_dropped << " dropped with the inbox full\n"
+              << " repeated events dropped; " << result.rejoins
+              << " rejoins; refused: " << result.beyond_the_plant_refused
+              << " as ahead of the plant, " << result.rejected << " as invalid, "
+              << result.inbox_dropped << " dropped with the inbox full\n"
               << convoy::recorder::FormatGaps(result.gaps_per_robot) << "\n"
               << (result.summary_acknowledged
                       ? "convoy-record: the plant acknowledged the record summary"

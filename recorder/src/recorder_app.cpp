@@ -34,11 +34,10 @@ namespace pb = record::proto;
 using Clock = std::chrono::steady_clock;
 
 // A tick still incomplete this many ticks after a later one arrived is written with what it has
-// (its missing torques are gaps): bounds memory, and what a killed recorder loses. Twice the
-// torque writers' history: one robot's torques repaired from its writer's history (the reader
-// is reliable and transient-local, kTorquesRecordReaderProfile) may arrive that far behind
-// another robot's.
-constexpr std::int64_t kMaxPendingTicks = 2 * dds::kTorquesHistoryDepth;
+// (its missing torques are gaps): bounds memory, and what a killed recorder loses. The plant
+// forwards each robot's answers in order of arrival, so a robot's answer comes behind another's
+// only by what arrived late at the plant (in real time, a few ticks).
+constexpr std::int64_t kMaxPendingTicks = 1024;
 // Torques of a tick this far ahead of the plant's progress (its status, or the newest tick
 // written) are refused: the plant publishes the poses of tick k before any answer to them, and
 // its status at least every 100 ms (10 to 20 ticks), so no agent is that far ahead. Without the
@@ -48,18 +47,12 @@ constexpr std::int64_t kMaxTicksAheadOfThePlant = 1024;
 // Samples waiting for the writer thread at most; beyond, a sample is dropped and counted
 // (inbox_dropped): bounds the memory a flood can take while the writer is behind.
 constexpr std::size_t kMaxInboxItems = 16384;
-// Secure runs: how long past matching every agent's torque writer the recorder waits before it
-// reports ready (see Record()). Across network namespaces (UDP only) the agents' writers reached
-// this reader about 570 ms after it matched them (when torques were best effort, the first
-// 37-41 ticks of each robot were missing from the record in one fresh-clone CI run).
-constexpr std::chrono::milliseconds kSecureMatchSettle{1500};
-
 // Secured: a handshake with a participant of the run (the plant, the supervisor, an agent)
 // still pending after this long is stuck (dds::HandshakeStuck, a Fast DDS 2.9.1 fault): the
 // recorder rejoins with a fresh participant, at most kMaxRejoins times. The old one keeps reading
 // kRetireAfter past the new one's creation (make before break); what both deliver is deduplicated
-// (torques by robot and tick, events by content), and the torques the agents wrote meanwhile
-// come to the fresh reader from their writers' history.
+// (torques by robot and tick, events by content), and the batches the plant wrote meanwhile
+// come to the fresh reader from its writer's history.
 constexpr double kStuckHandshakeS = 3.0;
 constexpr int kMaxRejoins = 3;
 constexpr std::chrono::milliseconds kRetireAfter{300};
@@ -76,20 +69,17 @@ struct RecorderEdge {
   std::unique_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer;
   std::unique_ptr<dds::Writer<msg::RecordSummary>> summary_writer;
-  std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader;
+  std::unique_ptr<dds::Reader<msg::AnswerBatch>> answer_reader;
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
   std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> status_reader;
 
   // No more callbacks from this edge after this.
   void StopReading() {
-    torque_reader.reset();
+    answer_reader.reset();
     status_reader.reset();
     event_reader.reset();
     assignment_reader.reset();
-  }
-  std::uint64_t RefusedForeignRobotCount() const {
-    return torque_reader ? torque_reader->RefusedForeignRobotCount() : 0;
   }
 };
 
@@ -178,6 +168,26 @@ struct RecorderApp::Impl {
   }
 
   // ---- DDS threads: copy into the inbox, nothing else ----
+  // A batch's answers go in one by one (the inbox bounds answers, not batches), or not at all.
+  void Enqueue(const msg::AnswerBatch& batch) noexcept {
+    const std::vector<msg::WheelTorques>& answers = batch.answers();
+    try {
+      {
+        std::lock_guard lock(inbox_mutex);
+        answer_batches.fetch_add(1, std::memory_order_relaxed);
+        if (inbox.size() + answers.size() > kMaxInboxItems) {
+          inbox_dropped.fetch_add(static_cast<std::int64_t>(answers.size()),
+                                  std::memory_order_relaxed);
+          return;
+        }
+        for (const msg::WheelTorques& answer : answers) inbox.emplace_back(answer);
+      }
+      inbox_cv.notify_one();
+    } catch (...) {
+      inbox_dropped.fetch_add(static_cast<std::int64_t>(answers.size()), std::memory_order_relaxed);
+    }
+  }
+
   template <typename T>
   void Enqueue(const T& sample) noexcept {
     try {
@@ -229,10 +239,8 @@ struct RecorderApp::Impl {
     to.assignment_reader = MakeReader<msg::Assignment>(*to.participant);
     to.event_reader = MakeReader<msg::RunEvent>(*to.participant);
     to.status_reader = MakeReader<msg::PlantStatus>(*to.participant);
-    // Reliable and transient-local: every torque, also those written before this reader
-    // matched (the plant's torque reader is best effort).
-    to.torque_reader =
-        MakeReader<msg::WheelTorques>(*to.participant, dds::kTorquesRecordReaderProfile);
+    // Reliable and transient-local: every batch, also those written before this reader matched.
+    to.answer_reader = MakeReader<msg::AnswerBatch>(*to.participant);
     to.summary_writer = std::make_unique<dds::Writer<msg::RecordSummary>>(*to.participant);
   }
 
@@ -254,7 +262,6 @@ struct RecorderApp::Impl {
 
   void Retire() {
     if (!retiring) return;
-    refused_foreign_by_retired += retiring->RefusedForeignRobotCount();
     retiring->StopReading();
     retiring.reset();
   }
@@ -473,30 +480,13 @@ struct RecorderApp::Impl {
     std::vector<Item> batch;
     const auto grace = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(options.finish_grace_s));
-    bool ready = options.ready_file.empty();
-    std::optional<Clock::time_point> matched_at;
+    // Ready once reading: the plant waits for its answer writer to match this reader.
+    if (!options.ready_file.empty()) {
+      IoStep([&] { run::WriteTextFile(options.ready_file, ""); });
+    }
     while (!(stop != nullptr && stop->load())) {
-      if (const std::string why = RejoinCause(started); !why.empty()) {
-        Rejoin(why);
-        matched_at.reset();  // the fresh reader's matches count
-      }
+      if (const std::string why = RejoinCause(started); !why.empty()) Rejoin(why);
       if (retiring && Clock::now() >= retire_at) Retire();
-      if (!ready && !matched_at &&
-          edge->torque_reader->MatchedCount() >= static_cast<int>(scenario.robots.size())) {
-        matched_at = Clock::now();
-      }
-      // With DDS Security an agent's torque writer matches this reader only once it has this
-      // reader's crypto tokens, a moment after this reader matched the writer (which it can
-      // see). Torques written in between reach the record from the writer's history (up to
-      // kTorquesHistoryDepth per robot) once it matches; that moment is not observable here, so
-      // wait kSecureMatchSettle past the match before the plant starts, which keeps it well
-      // within the history (with best-effort torques and no wait, 4-71 ticks were missed).
-      const Clock::duration settle =
-          options.keystore.empty() ? Clock::duration::zero() : kSecureMatchSettle;
-      if (!ready && matched_at && Clock::now() - *matched_at >= settle) {
-        ready = true;
-        IoStep([&] { run::WriteTextFile(options.ready_file, ""); });
-      }
       if (result.plant_finished && Clock::now() - finished_at >= grace) break;
       {
         std::unique_lock lock(inbox_mutex);
@@ -509,13 +499,13 @@ struct RecorderApp::Impl {
       batch.clear();
     }
     Retire();
-    result.foreign_robot_refused = refused_foreign_by_retired + edge->RefusedForeignRobotCount();
     StopReading();  // no more callbacks: drain what is left
     for (const Item& item : inbox) {
       std::visit([&](const auto& sample) { Handle(sample); }, item);
     }
     inbox.clear();
     result.inbox_dropped = inbox_dropped.load();
+    result.answer_batches = answer_batches.load();
     Finish(std::chrono::duration<double>(Clock::now() - started).count());
     result.summary_acknowledged = PublishSummary();
     TearDownDds();
@@ -531,6 +521,7 @@ struct RecorderApp::Impl {
   std::condition_variable inbox_cv;
   std::vector<Item> inbox;
   std::atomic<std::int64_t> inbox_dropped{0};
+  std::atomic<std::int64_t> answer_batches{0};
 
   std::vector<std::string> expected_peers;  // participant names of the run, for RejoinCause
   std::unique_ptr<RecorderEdge> edge;
@@ -538,7 +529,6 @@ struct RecorderApp::Impl {
   Clock::time_point retire_at{};
   Clock::time_point next_peer_check{};
   bool test_rejoin_done = false;
-  std::uint64_t refused_foreign_by_retired = 0;
   std::set<std::string> remembered_events;
   std::deque<std::string> remembered_order;
 

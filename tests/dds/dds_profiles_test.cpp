@@ -139,27 +139,32 @@ TEST_F(DdsProfilesEndpoints, ControlStreamsAreBestEffortKeepLastOnePerRobot) {
   EXPECT_EQ(reader.resource_limits().max_instances, static_cast<std::int32_t>(kMaxMailboxRobots));
 }
 
-// The agents' torques: reliable and transient-local for the recorder (a complete record), read
-// best effort by the plant (the profile above): compatible, the writer offers more.
-TEST_F(DdsProfilesEndpoints, TorquesAreReliableTransientLocalForTheRecorder) {
-  const fdds::DataWriterQos writer = WriterQos(kTorquesWriterProfile);
-  const fdds::DataReaderQos reader = ReaderQos(kTorquesRecordReaderProfile);
+// The agents' torques are a control stream (best effort, keep-last 1 per robot): written once, to
+// the plant; the record gets them from the plant's forwarded batches (below).
+TEST_F(DdsProfilesEndpoints, TorquesAreAControlStream) {
+  EXPECT_STREQ(TopicTraits<msg::WheelTorques>::kWriterProfile, kControlWriterProfile);
+  EXPECT_STREQ(TopicTraits<msg::WheelTorques>::kReaderProfile, kControlReaderProfile);
+}
+
+// The plant's forwarded answers: reliable and transient-local (a complete record, also of the
+// batches written before the recorder matched), keep-last so that the plant never blocks.
+TEST_F(DdsProfilesEndpoints, AnswerBatchesAreReliableTransientLocalKeepLast) {
+  const fdds::DataWriterQos writer = WriterQos(kAnswersWriterProfile);
+  const fdds::DataReaderQos reader = ReaderQos(kAnswersReaderProfile);
   EXPECT_EQ(writer.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(reader.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(writer.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_EQ(reader.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
-  EXPECT_EQ(writer.history().kind, fdds::KEEP_LAST_HISTORY_QOS);  // never blocks the agent
-  EXPECT_EQ(writer.history().depth, kTorquesHistoryDepth);
-  EXPECT_EQ(writer.resource_limits().max_samples_per_instance, kTorquesHistoryDepth);
-  EXPECT_EQ(reader.history().depth, kTorquesHistoryDepth);
+  EXPECT_EQ(writer.history().kind, fdds::KEEP_LAST_HISTORY_QOS);  // never blocks the plant
+  EXPECT_EQ(writer.history().depth, kAnswersHistoryDepth);
+  EXPECT_EQ(reader.history().depth, kAnswersHistoryDepth);
+  EXPECT_EQ(writer.resource_limits().max_samples, kAnswersHistoryDepth);
+  EXPECT_EQ(reader.resource_limits().max_samples, kAnswersHistoryDepth);
   EXPECT_EQ(writer.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
-  EXPECT_LE(writer.resource_limits().max_instances, 0);
-  EXPECT_EQ(reader.resource_limits().max_instances, static_cast<std::int32_t>(kMaxMailboxRobots));
-  // A missed torque is repaired well within the recorder's pending window (at ~700 ticks/s,
-  // 20 ms is 14 ticks).
+  // A missed batch is repaired within a heartbeat, well within the history.
   EXPECT_LE(Seconds(writer.reliable_writer_qos().times.heartbeatPeriod), 0.02);
-  EXPECT_STREQ(TopicTraits<msg::WheelTorques>::kWriterProfile, kTorquesWriterProfile);
-  EXPECT_STREQ(TopicTraits<msg::WheelTorques>::kReaderProfile, kControlReaderProfile);
+  EXPECT_STREQ(TopicTraits<msg::AnswerBatch>::kWriterProfile, kAnswersWriterProfile);
+  EXPECT_STREQ(TopicTraits<msg::AnswerBatch>::kReaderProfile, kAnswersReaderProfile);
 }
 
 TEST_F(DdsProfilesEndpoints, AssignmentsAreReliableTransientLocalKeepLastOne) {

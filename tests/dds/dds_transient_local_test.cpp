@@ -1,8 +1,8 @@
 // Assignments are transient-local, keep-last 1 per robot: a reader created after they were
-// published (a late or restarted agent) receives the latest assignment of every robot. Wheel
-// torques are transient-local for the recorder's reliable reader: a record reader created after
-// an agent wrote torques receives all of them, in order; the plant's best-effort reader, created
-// at the same time, matches the same writer and receives only what is written after it.
+// published (a late or restarted agent) receives the latest assignment of every robot. The
+// plant's forwarded answers (AnswerBatch) are transient-local for the recorder: a recorder
+// created after the plant wrote batches receives every batch the writer still holds (the last
+// kAnswersHistoryDepth), in order, and then the new ones.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -53,61 +53,59 @@ TEST(DdsTransientLocal, LateReaderReceivesLatestAssignmentOfEachRobot) {
   EXPECT_EQ(reader.ReceivedCount(), 2u);
 }
 
-TEST(DdsTransientLocal, LateRecordReaderReceivesEveryTorqueTheWriterHolds) {
+TEST(DdsTransientLocal, LateRecorderReceivesTheAnswerBatchesThePlantHolds) {
   const uint32_t domain_id = TestDomainId();
   const RobotId robot = TestRobotId(3);
-  constexpr int kWrittenBefore = 300;  // below kTorquesHistoryDepth: all of them are held
-  static_assert(kWrittenBefore < kTorquesHistoryDepth);
+  constexpr int kWrittenBefore = kAnswersHistoryDepth + 16;  // the oldest 16 are gone
+  const auto batch_of = [robot](std::uint64_t sequence) {
+    msg::AnswerBatch batch;
+    batch.sequence_number(sequence);
+    for (std::uint64_t k = 0; k < 4; ++k) {
+      batch.answers().push_back(testing::MakeTorques(robot, 4 * sequence + k));
+    }
+    return batch;
+  };
 
-  Participant agent(TestParticipantConfig(domain_id, "transient_local_torque_agent"));
-  Writer<msg::WheelTorques> writer(agent, ForRobots({robot}));
-  for (int tick = 0; tick < kWrittenBefore; ++tick) {
-    ASSERT_TRUE(writer.Write(testing::MakeTorques(robot, static_cast<std::uint64_t>(tick))));
+  Participant plant(TestParticipantConfig(domain_id, "transient_local_answers_plant"));
+  Writer<msg::AnswerBatch> writer(plant);
+  for (int sequence = 0; sequence < kWrittenBefore; ++sequence) {
+    ASSERT_TRUE(writer.Write(batch_of(static_cast<std::uint64_t>(sequence))));
   }
   ASSERT_EQ(writer.MatchedCount(), 0);
 
   std::mutex mutex;
-  std::vector<std::uint64_t> recorded;
-  std::vector<std::uint64_t> controlled;
-  const auto collect = [&](std::vector<std::uint64_t>& into) {
-    Reader<msg::WheelTorques>::Options options;
-    options.robot_ids = {robot};
-    options.on_sample = [&mutex, &into](const msg::WheelTorques& sample, const SampleMeta&) {
-      std::lock_guard lock(mutex);
-      into.push_back(sample.tick());
-    };
-    return options;
+  std::vector<msg::AnswerBatch> recorded;
+  Reader<msg::AnswerBatch>::Options options;
+  options.on_sample = [&](const msg::AnswerBatch& batch, const SampleMeta&) {
+    std::lock_guard lock(mutex);
+    recorded.push_back(batch);
   };
-  Participant recorder(TestParticipantConfig(domain_id, "transient_local_torque_recorder"));
-  Reader<msg::WheelTorques> record_reader(recorder, kTorquesTopic, kTorquesRecordReaderProfile,
-                                          collect(recorded));
-  Participant plant(TestParticipantConfig(domain_id, "transient_local_torque_plant"));
-  Reader<msg::WheelTorques> control_reader(plant, collect(controlled));
-  ASSERT_TRUE(writer.WaitForMatched(2, 15s)) << "the record and the control reader both match";
-  ASSERT_TRUE(control_reader.WaitForMatched(1, 15s));
-  // Written after both matched: the control reader gets these (best effort, so while its side of
-  // the match settles it may miss some: one every 10 ms until it has one).
-  std::uint64_t tick = kWrittenBefore;
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        EXPECT_TRUE(writer.Write(testing::MakeTorques(robot, tick++)));
-        std::lock_guard lock(mutex);
-        return !controlled.empty();
-      },
-      10s));
-  const std::uint64_t written = tick;
+  Participant recorder(TestParticipantConfig(domain_id, "transient_local_answers_recorder"));
+  Reader<msg::AnswerBatch> reader(recorder, std::move(options));
+  ASSERT_TRUE(writer.WaitForMatched(1, 15s));
+  constexpr int kWrittenAfter = 8;
+  for (int i = 0; i < kWrittenAfter; ++i) {
+    ASSERT_TRUE(writer.Write(batch_of(static_cast<std::uint64_t>(kWrittenBefore + i))));
+  }
+  // The recorder gets what the writer holds when their handshake settles: the newest
+  // kAnswersHistoryDepth, and if it settles before the new batches went out, up to 8 older ones
+  // too (they were in the history then).
+  constexpr std::uint64_t kNewest = kWrittenBefore + kWrittenAfter - 1;
   ASSERT_TRUE(WaitUntil(
       [&] {
         std::lock_guard lock(mutex);
-        return recorded.size() >= written;
+        return !recorded.empty() && recorded.back().sequence_number() == kNewest;
       },
       15s))
-      << "the record reader got " << recorded.size() << " of " << written;
+      << "the recorder got " << recorded.size() << " batches, not the newest";
   std::lock_guard lock(mutex);
-  ASSERT_EQ(recorded.size(), written);  // each once
-  for (std::uint64_t k = 0; k < written; ++k) EXPECT_EQ(recorded[k], k) << "in order";
-  // The control reader is volatile: nothing from before it matched.
-  for (const std::uint64_t k : controlled) EXPECT_GE(k, static_cast<std::uint64_t>(kWrittenBefore));
+  ASSERT_GE(recorded.size(), static_cast<std::size_t>(kAnswersHistoryDepth));
+  ASSERT_LE(recorded.size(), static_cast<std::size_t>(kAnswersHistoryDepth + kWrittenAfter));
+  const std::uint64_t first = recorded.front().sequence_number();
+  for (std::size_t i = 0; i < recorded.size(); ++i) {
+    EXPECT_EQ(recorded[i].sequence_number(), first + i) << "each once, in order, none missing";
+    EXPECT_TRUE(recorded[i] == batch_of(first + i)) << "batch " << first + i << " intact";
+  }
 }
 
 }  // namespace

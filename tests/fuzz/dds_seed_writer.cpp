@@ -105,6 +105,12 @@ void WriteSeeds(SeedWriter& seeds, const convoy::scenario::Scenario& scenario) {
   answer.leader_pose = control::Vec3(1.0, 0.5, 0.1);
   seeds.Write<msg::WheelTorquesPubSubType>(WireType::kWheelTorques, "follower",
                                            convert::ToMsg(answer));
+  msg::AnswerBatch batch;
+  batch.sequence_number(7);
+  batch.answers().push_back(convert::ToMsg(answer));
+  answer.tick = 6;
+  batch.answers().push_back(convert::ToMsg(answer));
+  seeds.Write<msg::AnswerBatchPubSubType>(WireType::kAnswerBatch, "two_answers", batch);
 
   domain::Assignment leader;
   leader.role = domain::Role::kLeader;

@@ -11,7 +11,7 @@ namespace convoy::fuzz {
 
 enum class WireType : std::uint8_t {
   kPose,                // plant -> agents
-  kWheelTorques,        // agents -> plant, recorder
+  kWheelTorques,        // agents -> plant (and a robot's driver)
   kAssignment,          // supervisor -> agents, plant, recorder, other supervisors
   kAgentStatus,         // agents -> supervisor, convoy ctl
   kCommand,             // convoy ctl -> supervisor
@@ -20,6 +20,7 @@ enum class WireType : std::uint8_t {
   kPlantStatus,         // plant -> supervisor, recorder, launcher
   kFormationReference,  // (Assignment.formation, Command.formation)
   kLeaderTrajectory,    // (Assignment.trajectory)
+  kAnswerBatch,         // plant -> recorder
 };
 
 inline constexpr std::array kAllWireTypes = {WireType::kPose,
@@ -31,7 +32,8 @@ inline constexpr std::array kAllWireTypes = {WireType::kPose,
                                              WireType::kRecordSummary,
                                              WireType::kPlantStatus,
                                              WireType::kFormationReference,
-                                             WireType::kLeaderTrajectory};
+                                             WireType::kLeaderTrajectory,
+                                             WireType::kAnswerBatch};
 inline constexpr std::uint8_t kWireTypeCount = kAllWireTypes.size();
 
 inline const char* ToString(WireType type) {
@@ -56,6 +58,8 @@ inline const char* ToString(WireType type) {
       return "formation_reference";
     case WireType::kLeaderTrajectory:
       return "leader_trajectory";
+    case WireType::kAnswerBatch:
+      return "answer_batch";
   }
   return "?";
 }

@@ -7,7 +7,8 @@
 //   Pose          the agent's conversion to a PoseSample, then AgentLoop::OnPose (the NaN, inf,
 //                 out-of-range, valid = false and stale checks, counted by cause) and a Poll;
 //   Assignment    convert::FromMsg, then (accepted) AgentLoop::Assign and one control step;
-//   WheelTorques, RunEvent, RecordSummary, FormationReference, LeaderTrajectory: convert::FromMsg,
+//   WheelTorques, AnswerBatch (each of its answers), RunEvent, RecordSummary, FormationReference,
+//                 LeaderTrajectory: convert::FromMsg,
 //                 and the accepted references are evaluated as the controllers do;
 //   AgentStatus   the enum conversions the supervisor and `convoy ctl` apply;
 //   Command       the supervisor's handling: FromMsg of the formation, then the HealthMonitor;
@@ -320,6 +321,13 @@ void ReceiveWheelTorques(const msg::WheelTorques& sample) {
                     "accepted robot ids fit an int");
 }
 
+void ReceiveAnswerBatch(const msg::AnswerBatch& sample) {
+  // The recorder takes each answer as the agent wrote it (recorder_app.cpp, Handle).
+  CONVOY_FUZZ_CHECK(sample.answers().size() <= msg::MAX_BATCH_ANSWERS,
+                    "a batch holds at most MAX_BATCH_ANSWERS answers");
+  for (const msg::WheelTorques& answer : sample.answers()) ReceiveWheelTorques(answer);
+}
+
 void ReceiveAgentStatus(const msg::AgentStatus& sample) {
   // The supervisor (supervisor_app.cpp, its status reader) and `convoy ctl` (ctl.cpp, WireText).
   convert::FromMsg(sample.role());
@@ -458,6 +466,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case WireType::kLeaderTrajectory:
       ReceiveLeaderTrajectory(
           ReceiveMember<msg::LeaderTrajectoryPubSubType>(payload, payload_size));
+      break;
+    case WireType::kAnswerBatch:
+      ReceiveAnswerBatch(Receive<msg::AnswerBatch>(payload, payload_size));
       break;
   }
   return 0;

@@ -25,6 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::Answer;
+using testing::Batch;
 using testing::Status;
 using testing::TestDomainId;
 
@@ -47,21 +48,21 @@ TEST(RecordHostile, AnswersToTicksThePlantHasNotPublishedAreRefused) {
       std::async(std::launch::async, [&] { return recorder.Run(&stop); });
 
   dds::Participant participant(testing::PlantAndAgentsConfig(options.domain_id));
-  dds::Writer<msg::WheelTorques> torques(participant, dds::ForRobots({1, 2}));
+  dds::Writer<msg::AnswerBatch> answers(participant);
   dds::Writer<msg::PlantStatus> status(participant);
-  ASSERT_TRUE(torques.WaitForMatched(2, 10s)) << "one torque reader per robot";
+  ASSERT_TRUE(answers.WaitForMatched(1, 10s));
   ASSERT_TRUE(status.WaitForMatched(1, 10s));
   std::this_thread::sleep_for(200ms);  // the recorder's readers match it too
 
   constexpr std::uint64_t kTicks = 200;
   int forged = 0;
+  std::uint64_t sequence = 0;
   for (std::uint64_t k = 0; k < kTicks; ++k) {
-    ASSERT_TRUE(torques.Write(Answer(1, k)));
-    ASSERT_TRUE(torques.Write(Answer(2, k)));
+    ASSERT_TRUE(answers.Write(Batch(sequence++, {Answer(1, k), Answer(2, k)})));
     ASSERT_TRUE(status.Write(Status(k + 1, false)));
     if (k % 20 == 10) {
       for (std::uint64_t future : {std::uint64_t{1} << 62, run_ticks - 1, run_ticks + 7}) {
-        ASSERT_TRUE(torques.Write(Answer(2, future)));
+        ASSERT_TRUE(answers.Write(Batch(sequence++, {Answer(2, future)})));
         ++forged;
       }
       ASSERT_TRUE(status.Write(Status(std::uint64_t{1} << 40, false)));
@@ -79,8 +80,9 @@ TEST(RecordHostile, AnswersToTicksThePlantHasNotPublishedAreRefused) {
   }
   const RecorderResult result = recording.get();
   EXPECT_TRUE(result.plant_finished);
-  // The recorder reads torques reliably: every forgery arrived and was refused, every genuine
-  // tick was recorded.
+  EXPECT_EQ(result.answer_batches, static_cast<std::int64_t>(sequence));
+  // The recorder reads the batches reliably: every forgery arrived and was refused, every
+  // genuine tick was recorded.
   EXPECT_EQ(result.beyond_the_plant_refused, forged);
   EXPECT_GE(result.rejected, 1) << "the plant status of tick 2^40";
   EXPECT_EQ(result.ticks_written, static_cast<std::int64_t>(kTicks));

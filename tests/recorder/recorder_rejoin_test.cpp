@@ -24,6 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using testing::Answer;
+using testing::Batch;
 using testing::Status;
 
 msg::RunEvent Event(std::int64_t stamp_ns) {
@@ -55,10 +56,10 @@ TEST(RecordRejoin, AFreshParticipantTakesOverWithoutLosingATickOrRepeatingAnEven
       std::async(std::launch::async, [&] { return recorder.Run(&stop); });
 
   dds::Participant participant(testing::PlantAndAgentsConfig(options.domain_id));
-  dds::Writer<msg::WheelTorques> torques(participant, dds::ForRobots({1, 2}));
+  dds::Writer<msg::AnswerBatch> answers(participant);
   dds::Writer<msg::PlantStatus> status(participant);
   dds::Writer<msg::RunEvent> events(participant);
-  ASSERT_TRUE(torques.WaitForMatched(2, 10s)) << "one torque reader per robot";
+  ASSERT_TRUE(answers.WaitForMatched(1, 10s));
   ASSERT_TRUE(status.WaitForMatched(1, 10s));
   ASSERT_TRUE(events.WaitForMatched(1, 10s));
   // Three events before the rejoin: the fresh event reader gets them again (transient-local).
@@ -69,8 +70,7 @@ TEST(RecordRejoin, AFreshParticipantTakesOverWithoutLosingATickOrRepeatingAnEven
   // Ticks over 2 s: before the rejoin (1 s), while both participants read (300 ms) and after.
   constexpr std::uint64_t kTicks = 1000;
   for (std::uint64_t k = 0; k < kTicks; ++k) {
-    ASSERT_TRUE(torques.Write(Answer(1, k)));
-    ASSERT_TRUE(torques.Write(Answer(2, k)));
+    ASSERT_TRUE(answers.Write(Batch(k, {Answer(1, k), Answer(2, k)})));
     ASSERT_TRUE(status.Write(Status(k + 1, false)));
     std::this_thread::sleep_for(2ms);
   }
@@ -90,7 +90,7 @@ TEST(RecordRejoin, AFreshParticipantTakesOverWithoutLosingATickOrRepeatingAnEven
   for (const auto& [id, gaps] : result.gaps_per_robot) EXPECT_EQ(gaps, 0) << "robot " << id;
   EXPECT_EQ(result.events_written, kEvents);
   EXPECT_EQ(result.duplicate_events_dropped, kEvents) << "the fresh reader's re-delivery";
-  // The fresh torque reader got the writers' history: the ticks both participants delivered.
+  // The fresh answer reader got the writer's history: the ticks both participants delivered.
   EXPECT_GT(result.duplicates_dropped + result.late_dropped, 0);
   std::printf(
       "rejoin: %lld ticks, %lld events (%lld repeated dropped), %lld duplicate and %lld "

@@ -1,8 +1,10 @@
 #pragma once
-// What the in-process recorder tests send it: the agents' answers and the plant's status.
+// What the in-process recorder tests send it: the agents' answers (forwarded by the plant, in
+// batches) and the plant's status.
 #include <unistd.h>
 
 #include <cstdint>
+#include <initializer_list>
 
 #include "convoy/dds/edge.hpp"
 
@@ -25,6 +27,15 @@ inline msg::WheelTorques Answer(std::uint32_t robot_id, std::uint64_t tick) {
   torques.tau2_nm(-0.2);
   torques.tau3_nm(0.3);
   return torques;
+}
+
+// The answers as the plant forwards them to the recorder.
+inline msg::AnswerBatch Batch(std::uint64_t sequence,
+                              std::initializer_list<msg::WheelTorques> answers) {
+  msg::AnswerBatch batch;
+  batch.sequence_number(sequence);
+  batch.answers().assign(answers.begin(), answers.end());
+  return batch;
 }
 
 inline msg::PlantStatus Status(std::uint64_t ticks_done, bool finished) {

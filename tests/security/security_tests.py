@@ -311,7 +311,10 @@ def test_read_only_identities_cannot_write():
         created = [name for name, w in report["writers"].items() if w["created"]]
         check(not created, f"{identity} could create writers: {created}")
         readers = [t for t, r in report["received"].items() if r["reader"] == "created"]
-        check("torques" in readers and "assignment" in readers, f"{identity} could not even read: {report['received']}")
+        # The recorder reads the plant's forwarded answers, not the agents' torques; the viewer
+        # reads everything.
+        expected = ("assignment", "event") + (("torques",) if identity == "convoy-view" else ())
+        check(all(t in readers for t in expected), f"{identity} could not even read: {report['received']}")
         print(f"  {identity}: every writer refused ({', '.join(report['writers'])}); readers {readers}")
 
 

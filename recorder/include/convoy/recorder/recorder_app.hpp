@@ -1,11 +1,11 @@
 #pragma once
 // convoy-record: the run recorder of `convoy launch`, a DDS participant of its own. It
-// subscribes to every robot's WheelTorques (reliable and transient-local,
-// dds::kTorquesRecordReaderProfile: every torque, also those sent before it matched), to
-// Assignment, RunEvent and PlantStatus, and writes DIR/run.record (convoy/record/record_io.hpp)
-// with a Header (from the scenario file), one Tick per plant tick, Events as they arrive and a
-// Footer (ticks written, gaps per robot) at the end, and then publishes the same account
-// (msg::RecordSummary) for the plant's summary.json.
+// subscribes to the plant's AnswerBatch (the agents' WheelTorques as the plant received them,
+// reliable and transient-local, dds::kAnswersReaderProfile: every batch, also those sent before
+// it matched), to Assignment, RunEvent and PlantStatus, and writes DIR/run.record
+// (convoy/record/record_io.hpp) with a Header (from the scenario file), one Tick per plant tick,
+// Events as they arrive and a Footer (ticks written, gaps per robot) at the end, and then publishes
+// the same account (msg::RecordSummary) for the plant's summary.json.
 //
 // Threads: the DDS callbacks only copy the sample into an inbox under a mutex (no allocation
 // once the inbox has grown, never blocking on the file); one writer thread (Run's caller)
@@ -13,10 +13,11 @@
 //
 // Tick assembly: the agents answer the plant's poses of tick k with WheelTorques of tick k,
 // which carry everything of the step: torques, reference, estimates and the measured poses the
-// step used (its own and its leader's). The Pose topic itself is not needed: best effort, the
-// recorder could miss a pose whose answer it has. Tick k is written once every robot that is
-// not ROLE_OUT (per its latest assignment) has its torques of tick k, or when a later tick
-// completes, or when it is 1024 ticks behind the newest sample, or at the end (what is missing
+// step used (its own and its leader's); the plant forwards each robot's first answer to each
+// tick in batches (about every 20 ms). The agents write their torques once, to the plant: the
+// record costs them nothing. The Pose topic itself is not needed. Tick k is written once every
+// robot that is not ROLE_OUT (per its latest assignment) has its torques of tick k, or when a later
+// tick completes, or when it is 1024 ticks behind the newest sample, or at the end (what is missing
 // then is a gap). Torques an agent sends again for the same tick are dropped (dedupe by
 // (robot, tick)); samples of a tick already written are dropped too.
 //
@@ -31,8 +32,10 @@
 //
 // Gaps: per robot, the ticks of the run (0 .. last tick seen, or the plant's tick count) for
 // which no WheelTorques arrived while the robot was not ROLE_OUT (its role when the tick's first
-// sample arrived). Close to, not the same as, the plant's deadline misses: a tick during which
-// the robot was taken out counts here (convoy-10-loss, agent 5 killed: 5 gaps, 4 misses).
+// sample arrived): answers the plant never received (its deadline misses, in real time its
+// late answers) and batches lost on the way (more than 64 behind). Close to, not the same as, the
+// plant's deadline misses: a tick during which the robot was taken out counts here (convoy-10-loss,
+// agent 5 killed: 5 gaps, 4 misses).
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -54,9 +57,9 @@ struct RecorderOptions {
   std::string keystore;  // DDS Security keystore (`convoy security init`); empty: plain DDS
   std::string plant = "unknown";  // Header.plant: "model", "bullet" or "unknown"
   std::string mode = "launch";    // Header.mode
-  // Non-empty: created (empty) once the torque reader has matched a writer per robot of the
-  // scenario (every agent), so that a launcher can start the plant only then (torques sent
-  // before the match come from the writers' history, up to dds::kTorquesHistoryDepth per robot).
+  // Non-empty: created (empty) once the recorder reads (its readers exist), so that a launcher
+  // starts the plant only then; the plant waits for its answer writer to match this reader
+  // before its first tick.
   std::filesystem::path ready_file;
   // After the plant said finished: keep collecting this long, then write the footer and stop.
   double finish_grace_s = 0.5;
@@ -78,8 +81,7 @@ struct RecorderResult {
   // Torques of a tick beyond the run, or more than 1024 ticks ahead of the plant's progress:
   // no agent answers a pose the plant has not published (a forged or corrupt sample).
   std::int64_t beyond_the_plant_refused = 0;
-  // Torques refused because their writer is not in their robot's partition.
-  std::uint64_t foreign_robot_refused = 0;
+  std::int64_t answer_batches = 0;  // msg::AnswerBatch samples received from the plant
   std::map<int, std::int64_t> gaps_per_robot;
   bool plant_finished = false;
   // The plant acknowledged the msg::RecordSummary published after the footer (it waits for one

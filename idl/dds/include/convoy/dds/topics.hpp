@@ -14,8 +14,9 @@ inline constexpr char kCommandTopic[] = "convoy/command";           // convoy::m
 inline constexpr char kEventTopic[] = "convoy/event";               // convoy::msg::RunEvent
 inline constexpr char kPlantStatusTopic[] = "convoy/plant_status";  // convoy::msg::PlantStatus
 inline constexpr char kRecordSummaryTopic[] =
-    "convoy/record_summary";  // convoy::msg::RecordSummary
+    "convoy/record_summary";                                          // convoy::msg::RecordSummary
 inline constexpr char kDriverStatusTopic[] = "convoy/driver_status";  // convoy::msg::DriverStatus
+inline constexpr char kAnswersTopic[] = "convoy/answers";             // convoy::msg::AnswerBatch
 
 // ---- Per-robot partitions ----
 // The per-robot streams an agent publishes (WheelTorques, AgentStatus) go out in the partition
@@ -44,18 +45,20 @@ inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
 inline constexpr char kInitialPeersParticipantProfile[] = "convoy_initial_peers";
 
 // ---- Endpoint profiles ----
-// Pose, plant status, and the plant's torque reader: best effort, volatile, keep-last 1 per
+// Pose, plant status, wheel torques: best effort, volatile, keep-last 1 per
 // robot.
 inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
 inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
-// Wheel torques: the agents write reliable, transient-local, keep-last kTorquesHistoryDepth per
-// robot (heartbeat 20 ms); the plant reads them with kControlReaderProfile (best effort: the
-// lockstep loop never waits on a repair), the recorder with kTorquesRecordReaderProfile
-// (reliable, transient-local: its record has every torque, also the ones written before its
-// reader matched, up to the depth).
-inline constexpr char kTorquesWriterProfile[] = "convoy_torques_writer";
-inline constexpr char kTorquesRecordReaderProfile[] = "convoy_torques_record_reader";
-inline constexpr int kTorquesHistoryDepth = 512;
+// Wheel torques: the agents write them with the control profiles (best effort, keep-last 1 per
+// robot), to the plant (and a robot's convoy-driver) alone: the lockstep loop never waits on a
+// repair. The record gets them from the plant (AnswerBatch below), not from every agent again.
+//
+// The plant's AnswerBatch to the recorder: reliable, transient-local, keep-last
+// kAnswersHistoryDepth batches (about 1.3 s of a run at the plant's 20 ms batching: a recorder
+// that matches late, or falls behind, still gets them).
+inline constexpr char kAnswersWriterProfile[] = "convoy_answers_writer";
+inline constexpr char kAnswersReaderProfile[] = "convoy_answers_reader";
+inline constexpr int kAnswersHistoryDepth = 64;
 // Assignments: reliable, transient-local, keep-last 1 per robot, EXCLUSIVE ownership (the
 // writer's strength is set in code: kPrimaryAssignmentStrength, kStandbyAssignmentStrength) and
 // MANUAL_BY_TOPIC writer liveliness with lease kAssignmentLivelinessLeaseMs (the supervisor

@@ -37,7 +37,7 @@ template <>
 struct TopicTraits<msg::WheelTorques> {
   using PubSubType = CheckedPubSubType<msg::WheelTorquesPubSubType>;
   static constexpr const char* kTopic = kTorquesTopic;
-  static constexpr const char* kWriterProfile = kTorquesWriterProfile;
+  static constexpr const char* kWriterProfile = kControlWriterProfile;
   static constexpr const char* kReaderProfile = kControlReaderProfile;
   static constexpr bool kKeyed = true;
   static constexpr bool kRobotPartitioned = true;
@@ -112,6 +112,19 @@ struct TopicTraits<msg::RecordSummary> {
   static constexpr bool kKeyed = false;
   static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::RecordSummary&) { return 0; }
+};
+
+// The plant's forwarded answers (plant -> recorder): not keyed, not partitioned (one writer, the
+// plant's; each answer inside names its robot).
+template <>
+struct TopicTraits<msg::AnswerBatch> {
+  using PubSubType = CheckedPubSubType<msg::AnswerBatchPubSubType>;
+  static constexpr const char* kTopic = kAnswersTopic;
+  static constexpr const char* kWriterProfile = kAnswersWriterProfile;
+  static constexpr const char* kReaderProfile = kAnswersReaderProfile;
+  static constexpr bool kKeyed = false;
+  static constexpr bool kRobotPartitioned = false;
+  static RobotId KeyOf(const msg::AnswerBatch&) { return 0; }
 };
 
 // A robot's motor board: best effort, latest per robot (the control profiles), in the robot's
