@@ -10,6 +10,7 @@
 #include <thread>
 #include <utility>
 
+#include "convoy/dds/realtime_scheduling.hpp"
 #include "convoy/domain/dds_address.hpp"
 #include "plant_loop.hpp"
 
@@ -18,6 +19,10 @@ namespace {
 
 using control::Vec3;
 using domain::EventKind;
+
+// Real time: the plant's tick above the agents' steps (agents: agent_app.cpp), both SCHED_FIFO
+// where permitted (dds::EnterRealtimeScheduling).
+constexpr int kRealtimePriority = 30;
 
 std::string JoinIds(const scenario::Scenario& scenario, const std::vector<std::size_t>& indices) {
   std::string out;
@@ -124,6 +129,14 @@ int PlantApp::Run() {
       s.progress = std::make_unique<run::ProgressLine>("convoy-plant:", scenario.duration_s,
                                                        [&s] { return s.misses().total(); });
       s.account.AddSink(*s.progress);
+    }
+    if (s.realtime) {
+      // Before the participant: its threads (the torque readers') inherit the policy.
+      const dds::RealtimeScheduling scheduling = dds::EnterRealtimeScheduling(kRealtimePriority);
+      if (!config_.quiet || !scheduling.problem.empty()) {
+        std::fprintf(stderr, "convoy-plant: real time: %s\n",
+                     scheduling.Describe(kRealtimePriority).c_str());
+      }
     }
     s.edge = std::make_unique<PlantEdge>(config_, s.robots, s.mailbox);
     if (std::any_of(scenario.robots.begin(), scenario.robots.end(),

@@ -3,7 +3,8 @@
 # mailbox and callbacks so the control loop never blocks on DDS), WaitForMatched, and the DDS
 # options of every process's command line (DdsOptions), and the service manager's notify
 # protocol (ServiceNotifier: READY=1, WATCHDOG=1 on $NOTIFY_SOCKET, no libsystemd), used by
-# `convoy discovery` (a discovery server that notifies).
+# `convoy discovery` (a discovery server that notifies), and real-time scheduling for the
+# processes of a real-time run (EnterRealtimeScheduling: SCHED_FIFO, mlockall, with a fallback).
 set(convoy_dds_profiles_source ${PROJECT_SOURCE_DIR}/deploy/dds/convoy_profiles.xml)
 set(convoy_dds_profiles_installed_dir share/convoy/dds)
 
@@ -13,6 +14,7 @@ add_library(convoy_dds
   src/domain_claim.cpp
   src/endpoint.cpp
   src/participant.cpp
+  src/realtime_scheduling.cpp
   src/return_code.cpp
   src/robot_id_filter.cpp
   src/security_diagnosis.cpp
