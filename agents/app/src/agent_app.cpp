@@ -12,6 +12,7 @@
 
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/dds/realtime_scheduling.hpp"
 #include "convoy/dds/service_notify.hpp"
 #include "convoy/domain/dds_address.hpp"
 #include "convoy/msg/convoy.h"
@@ -45,6 +46,9 @@ constexpr std::int64_t kRejoinCheckPeriodNs = 500 * kMsNs;
 constexpr int kMaxRejoins = 3;
 constexpr std::int64_t kRejoinMatchTimeoutNs = 10'000 * kMsNs;
 constexpr std::int64_t kRejoinOverlapNs = 300 * kMsNs;
+// Real time: the agents' steps SCHED_FIFO below the plant's tick (plant_app.cpp: 30), where
+// permitted (dds::EnterRealtimeScheduling).
+constexpr int kRealtimePriority = 20;
 // The primary supervisor's participant name (an agent's assignments come from it).
 constexpr char kSupervisorParticipant[] = "convoy-supervisor";
 
@@ -332,18 +336,60 @@ bool AgentApp::StopRequested() const {
 }
 
 void AgentApp::OnPoseSample(const PoseSample& sample) {
-  const std::int64_t now_ns = NowNs();
+  const std::int64_t arrived_ns = NowNs();
+  bool news = false;
   {
-    std::lock_guard lock(mutex_);
-    if (pose_count_ == kInboxCapacity) {  // the loop fell behind: drop the oldest
-      pose_head_ = (pose_head_ + 1) % kInboxCapacity;
-      --pose_count_;
-      ++poses_dropped_;
+    std::lock_guard step(step_mutex_);
+    if (!edge_) return;  // before Run() set up its edge, or while it shuts down
+    pose_seen_ = true;
+    AgentLoop& loop = *loop_;
+    const PoseVerdict verdict = loop.OnPose(sample, arrived_ns);
+    if (verdict != PoseVerdict::kAccepted && verdict != PoseVerdict::kIgnored) {
+      const RejectCounts& r = loop.status().rejected;
+      if (LogWorthy(r.nan + r.inf + r.out_of_range + r.stale)) {
+        spdlog::warn(
+            "agent {}: pose of robot {} tick {} rejected ({}); rejected so far: nan {}, inf {}, "
+            "out_of_range {}, stale {}",
+            config_.robot_id, sample.robot_id, sample.tick, ToString(verdict), r.nan, r.inf,
+            r.out_of_range, r.stale);
+      }
     }
-    poses_[(pose_head_ + pose_count_) % kInboxCapacity] = PoseIn{sample, now_ns};
-    ++pose_count_;
+    const std::int64_t now_ns = NowNs();
+    PublishAnswer(loop.Poll(now_ns));
+    // Run()'s thread logs mode changes and divergences, and serves the loop's timers (a
+    // follower's wait for its leader's pose of this tick).
+    const LoopStatus& status = loop.status();
+    const std::optional<std::int64_t> next_ns = loop.NextWakeNs(now_ns);
+    news = status.mode != logged_mode_ || status.diverged != diverged_reported_ ||
+           (next_ns && *next_ns < loop_wake_ns_);
   }
-  wake_.notify_one();
+  if (news) {
+    {
+      std::lock_guard lock(mutex_);
+      loop_news_ = true;
+    }
+    wake_.notify_one();
+  }
+}
+
+void AgentApp::PublishStatus(std::int64_t now_ns) {
+  if (!edge_->WriteStatus(loop_->status(), last_loop_time_ns_) &&
+      LogWorthy(++status_write_failures_)) {
+    spdlog::warn("agent {}: status write refused ({} times)", config_.robot_id,
+                 status_write_failures_);
+  }
+  last_status_ns_ = now_ns;
+}
+
+void AgentApp::PublishAnswer(const LoopOutput& out) {
+  if (!out.publish) return;
+  if (!edge_->WriteTorques(out.torques) && LogWorthy(++torque_write_failures_)) {
+    spdlog::warn("agent {}: torque write refused ({} times)", config_.robot_id,
+                 torque_write_failures_);
+  }
+  const std::int64_t sent_ns = NowNs();
+  last_loop_time_ns_ = sent_ns - out.pose_wall_ns;
+  if (sent_ns - last_status_ns_ >= kAnswerStatusPeriodNs) PublishStatus(sent_ns);
 }
 
 int AgentApp::Run() {
@@ -354,12 +400,21 @@ int AgentApp::Run() {
   participant_config.name = "convoy-agent-" + std::to_string(robot_id);
   participant_config.discovery_server = config_.discovery_server;
   participant_config.keystore = config_.keystore;
+  if (robot_.real_time) {
+    // Before the participant: its receive threads, where the control step runs, inherit it.
+    const dds::RealtimeScheduling scheduling = dds::EnterRealtimeScheduling(kRealtimePriority);
+    spdlog::log(scheduling.problem.empty() ? spdlog::level::info : spdlog::level::warn,
+                "agent {}: real time: {}", robot_id, scheduling.Describe(kRealtimePriority));
+  }
   try {
     participant_config.profiles_file = dds::ResolveProfilesFile(config_.profiles_file);
-    edge_ = std::make_unique<Edge>(*this, participant_config);
+    // Built without step_mutex_ (its readers' first callbacks may come at once); poses are
+    // dropped until it is in place.
+    auto edge = std::make_unique<Edge>(*this, participant_config);
+    std::lock_guard step(step_mutex_);
+    edge_ = std::move(edge);
   } catch (const std::exception& e) {
     spdlog::error("agent {}: DDS setup failed: {}", robot_id, e.what());
-    edge_.reset();
     return 1;
   }
   spdlog::info(
@@ -376,19 +431,13 @@ int AgentApp::Run() {
   service.Status("waiting for an assignment from convoy-supervisor");
 
   AgentLoop& loop = *loop_;
-  std::vector<PoseIn> batch;
-  batch.reserve(kInboxCapacity);
   std::vector<int> pose_ids = loop.PoseRobotIds();
   bool filter_stale = false;  // pose_ids differ from what the loop needs
   std::int64_t retry_filter_at_ns = 0;
-  std::int64_t last_status_ns = 0, last_assert_ns = 0;
-  std::int64_t last_loop_time_ns = 0;  // of the last answer; repeated by the periodic status
-  std::uint64_t torque_write_failures = 0, status_write_failures = 0, dropped_logged = 0;
-  domain::AgentMode logged_mode = loop.status().mode;
+  std::int64_t last_assert_ns = 0;
   bool safe_stop_reported = false;   // the current safe stop's event was published
-  bool diverged_reported = false;    // the current divergence's event was published
   std::int64_t assigned_at_ns = -1;  // the first assignment's arrival
-  bool pose_seen = false, pose_silence_reported = false;
+  bool pose_silence_reported = false;
   // Rejoining: the fresh participant while it matches (make before break), then the old one
   // while the supervisor hears the new one.
   std::unique_ptr<Edge> joining, leaving;
@@ -396,255 +445,239 @@ int AgentApp::Run() {
   int rejoins = 0;
   bool test_rejoin_done = false;
 
-  const auto publish_status = [&](std::int64_t now_ns, std::int64_t loop_time_ns) {
-    if (!edge_->WriteStatus(loop.status(), loop_time_ns) && LogWorthy(++status_write_failures)) {
-      spdlog::warn("agent {}: status write refused ({} times)", robot_id, status_write_failures);
-    }
-    last_status_ns = now_ns;
-  };
-  // Secured: a stuck handshake with the pose source (or the test hook) starts a rejoin; the
-  // fresh participant replaces the old one once matched (see kRejoinOverlapNs).
-  const auto rejoin = [&](std::int64_t now_ns) {
+  // With step_mutex_ held. Secured: a stuck handshake with the pose source (or the test hook)
+  // starts a rejoin (returns why: the caller builds the fresh participant without the lock); the
+  // fresh participant replaces the old one once matched (see kRejoinOverlapNs), and the old one
+  // is handed to `retired` when its time is up (destroyed without the lock).
+  const auto rejoin = [&](std::int64_t now_ns, std::unique_ptr<Edge>& retired) -> std::string {
     if (joining) {
       if (joining->StatusReadersMatched() < edge_->StatusReadersMatched() &&
           now_ns - joining_since_ns < kRejoinMatchTimeoutNs) {
-        return;
+        return "";
       }
       leaving = std::move(edge_);
       edge_ = std::move(joining);
       leaving_at_ns = now_ns + kRejoinOverlapNs;
       filter_stale = true;  // the new pose reader gets this robot's filter
       retry_filter_at_ns = now_ns;
-      publish_status(now_ns, last_loop_time_ns);
+      PublishStatus(now_ns);
       spdlog::info("agent {}: the fresh participant took over (its status reaches {} readers)",
                    robot_id, edge_->StatusReadersMatched());
-      return;
+      return "";
     }
     if (leaving) {
-      if (now_ns >= leaving_at_ns) leaving.reset();
-      return;
+      if (now_ns >= leaving_at_ns) retired = std::move(leaving);
+      return "";
     }
-    if (now_ns - last_rejoin_check_ns < kRejoinCheckPeriodNs) return;
+    if (now_ns - last_rejoin_check_ns < kRejoinCheckPeriodNs) return "";
     last_rejoin_check_ns = now_ns;
     const bool assigned = assigned_at_ns >= 0;
     const bool may_repair = !config_.keystore.empty() && rejoins < kMaxRejoins;
-    std::string why;
     if (assigned && config_.test_rejoin_after_s > 0.0 && !test_rejoin_done &&
         static_cast<double>(now_ns - assigned_at_ns) * 1e-9 >= config_.test_rejoin_after_s) {
       test_rejoin_done = true;
-      why = "--test-rejoin-after-s";
-    } else if (may_repair && assigned && !pose_seen &&
-               dds::HandshakeStuck(edge_->Peers(), config_.pose_source, kStuckHandshakeS)) {
-      why = "no pose, and the DDS Security handshake with '" + config_.pose_source +
-            "' is stuck (" + edge_->PoseSilenceReport() + ")";
-    } else if (may_repair && !assigned &&
-               dds::HandshakeStuck(edge_->Peers(), kSupervisorParticipant, kStuckHandshakeS)) {
-      why = std::string("no assignment, and the DDS Security handshake with '") +
-            kSupervisorParticipant + "' is stuck";
-    } else {
-      return;
+      return "--test-rejoin-after-s";
     }
-    ++rejoins;
-    spdlog::warn("agent {}: rejoining the domain with a fresh participant ({} of at most {}): {}",
-                 robot_id, rejoins, kMaxRejoins, why);
-    try {
-      joining = std::make_unique<Edge>(*this, participant_config);
-      joining_since_ns = NowNs();
-    } catch (const std::exception& e) {
-      spdlog::error("agent {}: the fresh participant failed: {}; keeping the old one", robot_id,
-                    e.what());
+    if (may_repair && assigned && !pose_seen_ &&
+        dds::HandshakeStuck(edge_->Peers(), config_.pose_source, kStuckHandshakeS)) {
+      return "no pose, and the DDS Security handshake with '" + config_.pose_source + "' is stuck";
     }
-  };
-  const auto publish = [&](const LoopOutput& out) {
-    if (!out.publish) return;
-    if (!edge_->WriteTorques(out.torques) && LogWorthy(++torque_write_failures)) {
-      spdlog::warn("agent {}: torque write refused ({} times)", robot_id, torque_write_failures);
+    if (may_repair && !assigned &&
+        dds::HandshakeStuck(edge_->Peers(), kSupervisorParticipant, kStuckHandshakeS)) {
+      return std::string("no assignment, and the DDS Security handshake with '") +
+             kSupervisorParticipant + "' is stuck";
     }
-    const std::int64_t sent_ns = NowNs();
-    last_loop_time_ns = sent_ns - out.pose_wall_ns;
-    if (sent_ns - last_status_ns >= kAnswerStatusPeriodNs) {
-      publish_status(sent_ns, last_loop_time_ns);
-    }
+    return "";
   };
 
   while (!StopRequested()) {
     std::int64_t now_ns = NowNs();
-    std::int64_t wake_ns = std::min({now_ns + kMaxWaitNs, last_status_ns + kStatusPeriodNs,
-                                     last_assert_ns + kLivelinessPeriodNs});
-    if (const std::optional<std::int64_t> next = loop.NextWakeNs(now_ns)) {
-      wake_ns = std::min(wake_ns, *next);
+    {
+      std::lock_guard step(step_mutex_);
+      std::int64_t wake_ns = std::min({now_ns + kMaxWaitNs, last_status_ns_ + kStatusPeriodNs,
+                                       last_assert_ns + kLivelinessPeriodNs});
+      if (const std::optional<std::int64_t> next = loop.NextWakeNs(now_ns)) {
+        wake_ns = std::min(wake_ns, *next);
+      }
+      loop_wake_ns_ = wake_ns;
     }
-    batch.clear();
     {
       std::unique_lock lock(mutex_);
-      const auto deadline = Clock::time_point(std::chrono::nanoseconds(wake_ns));
+      const auto deadline = Clock::time_point(std::chrono::nanoseconds(loop_wake_ns_));
       wake_.wait_until(lock, deadline,
-                       [this] { return pose_count_ > 0 || assignment_arrived_ || stop_; });
-      for (; pose_count_ > 0; --pose_count_) {
-        batch.push_back(poses_[pose_head_]);
-        pose_head_ = (pose_head_ + 1) % kInboxCapacity;
+                       [this] { return loop_news_ || assignment_arrived_ || stop_; });
+      loop_news_ = false;
+    }
+    std::string rejoin_why;
+    std::unique_ptr<Edge> retired;  // destroyed below, without step_mutex_
+    bool report_pose_silence = false;
+    std::optional<std::vector<int>> filter_ids;  // the pose filter to set
+    {
+      std::lock_guard step(step_mutex_);
+      now_ns = NowNs();
+      if (assigned_at_ns >= 0 && !pose_seen_ && !pose_silence_reported &&
+          now_ns - assigned_at_ns >= kPoseSilenceReportNs) {
+        pose_silence_reported = true;
+        report_pose_silence = true;
       }
-      if (poses_dropped_ != dropped_logged) {
-        dropped_logged = poses_dropped_;
-        spdlog::warn("agent {}: pose inbox overflowed, {} samples dropped", robot_id,
-                     dropped_logged);
+
+      rejoin_why = rejoin(now_ns, retired);
+
+      if (robot_.driver) {
+        // The board is there while the driver says so, at least every kDriverSilenceNs.
+        bool ok = false;
+        std::string problem;
+        {
+          std::lock_guard lock(mutex_);
+          ok = drive_ok_ && drive_heard_ns_ > 0 && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
+          problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
+                    : now_ns - drive_heard_ns_ > kDriverSilenceNs
+                        ? "convoy-driver silent"
+                        : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
+        }
+        if (ok == loop.status().drive_fault) {
+          loop.SetDriveFault(!ok);
+          if (ok) {
+            spdlog::info("agent {}: the motor board is back", robot_id);
+          } else {
+            spdlog::warn("agent {}: motor board unavailable: {}", robot_id, problem);
+          }
+        }
+      }
+
+      if (assignment_arrived_) {
+        std::optional<msg::Assignment> in = edge_->TakeAssignment();
+        // While two participants live, either may hold the latest one (same epoch: harmless).
+        for (Edge* other : {joining.get(), leaving.get()}) {
+          if (other == nullptr) continue;
+          if (std::optional<msg::Assignment> also = other->TakeAssignment(); also && !in) {
+            in = std::move(also);
+          }
+        }
+        if (in) {
+          std::string why;
+          if (std::optional<domain::Assignment> assignment = convert::FromMsg(*in, &why)) {
+            const domain::Role before_role =
+                loop.has_assignment() ? loop.assignment().role : domain::Role::kOut;
+            const int before_leader = loop.assignment().leader_id;
+            const bool first = !loop.has_assignment();
+            if (first) assigned_at_ns = now_ns;
+            if (loop.Assign(*assignment, in->time_origin_ns(), now_ns) ==
+                AgentLoop::AssignResult::kOlderEpoch) {
+              spdlog::warn("agent {}: assignment epoch {} ignored (epoch {} in force)", robot_id,
+                           in->epoch(), loop.assignment().epoch);
+            } else if (first || before_role != assignment->role ||
+                       before_leader != assignment->leader_id) {
+              spdlog::info("agent {}: epoch {}: {}{}", robot_id, assignment->epoch,
+                           ToString(assignment->role),
+                           assignment->role == domain::Role::kFollower
+                               ? " of robot " + std::to_string(assignment->leader_id)
+                               : std::string());
+            }
+          } else {
+            loop.RejectAssignment();
+            spdlog::error("agent {}: invalid assignment (epoch {}) rejected ({} so far): {}",
+                          robot_id, in->epoch(), loop.status().assignments_rejected, why);
+          }
+          filter_stale = loop.PoseRobotIds() != pose_ids;
+          retry_filter_at_ns = now_ns;
+        }
+      }
+      if (filter_stale && now_ns >= retry_filter_at_ns) filter_ids = loop.PoseRobotIds();
+
+      // The loop's timers: a follower whose leader's pose of the tick did not come in time, a
+      // stale pose (safe stop).
+      now_ns = NowNs();
+      PublishAnswer(loop.Poll(now_ns));
+
+      const LoopStatus& status = loop.status();
+      if (status.diverged != diverged_reported_) {
+        diverged_reported_ = status.diverged;
+        if (status.diverged) {
+          // A loop that cannot hold is an event of the run (summary.json, the record), as safe
+          // stop is; the launch must not pass a run whose convoy came apart.
+          const std::string why = Describe(status.divergence);
+          spdlog::error("agent {}: diverged at tick {}: {}; braking to standstill", robot_id,
+                        status.tick, why);
+          if (!edge_->WriteEvent(status.stamp_ns, domain::EventKind::kDiverged, why)) {
+            spdlog::warn("agent {}: the diverged event was refused", robot_id);
+          }
+        } else {
+          spdlog::info("agent {}: divergence cleared by the assignment of epoch {}", robot_id,
+                       status.epoch);
+        }
+      }
+      if (status.mode != logged_mode_) {
+        spdlog::log(
+            status.mode == domain::AgentMode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
+            "agent {}: mode {} -> {}{}{}{}{}", robot_id, ToString(logged_mode_),
+            ToString(status.mode), status.own_pose_stale ? " (own pose stale)" : "",
+            status.leader_pose_stale ? " (leader pose stale)" : "",
+            status.diverged ? " (diverged)" : "",
+            status.drive_fault ? " (motor board unavailable)" : "");
+        // Safe stop is an event of the run (summary.json and the record): entered, with why,
+        // and left. Stamped with the sim time of the last pose tick the loop saw. Not before the
+        // first controller step: an agent assigned before the plant's first tick brakes while
+        // it waits (no pose yet), which is the run not having started rather than a fault.
+        const bool entered = status.mode == domain::AgentMode::kSafeStop;
+        const bool left = logged_mode_ == domain::AgentMode::kSafeStop;
+        if ((entered && status.steps > 0) || (left && safe_stop_reported)) {
+          safe_stop_reported = entered;
+          std::string why = entered ? "braking to standstill:" : "running again";
+          if (entered && status.own_pose_stale) why += " own pose stale";
+          if (entered && status.leader_pose_stale) why += " leader pose stale";
+          if (entered && status.diverged) why += " diverged";
+          if (entered && status.drive_fault) why += " motor board unavailable";
+          if (!edge_->WriteEvent(
+                  status.stamp_ns,
+                  entered ? domain::EventKind::kSafeStop : domain::EventKind::kSafeStopLeft, why)) {
+            spdlog::warn("agent {}: the safe-stop event was refused", robot_id);
+          }
+        }
+        logged_mode_ = status.mode;
+        PublishStatus(NowNs());  // a mode change is news: say it at once
+      }
+
+      now_ns = NowNs();
+      if (now_ns - last_status_ns_ >= kStatusPeriodNs) PublishStatus(now_ns);
+      if (now_ns - last_assert_ns >= kLivelinessPeriodNs) {
+        edge_->AssertLiveliness();
+        last_assert_ns = now_ns;
       }
     }
-    now_ns = NowNs();
-    if (!batch.empty()) pose_seen = true;
-    if (assigned_at_ns >= 0 && !pose_seen && !pose_silence_reported &&
-        now_ns - assigned_at_ns >= kPoseSilenceReportNs) {
-      pose_silence_reported = true;
+    retired.reset();
+    // The pose reader is touched only without step_mutex_: its callback may be holding the
+    // reader's own lock while it waits for step_mutex_. (Only this thread replaces edge_.)
+    if (report_pose_silence) {
       spdlog::warn("agent {}: assigned {:.1f} s ago and no pose yet: {}", robot_id,
                    static_cast<double>(now_ns - assigned_at_ns) * 1e-9, edge_->PoseSilenceReport());
     }
-
-    rejoin(now_ns);
-
-    if (robot_.driver) {
-      // The board is there while the driver says so, at least every kDriverSilenceNs.
-      bool ok = false;
-      std::string problem;
-      {
-        std::lock_guard lock(mutex_);
-        ok = drive_ok_ && drive_heard_ns_ > 0 && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
-        problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
-                  : now_ns - drive_heard_ns_ > kDriverSilenceNs
-                      ? "convoy-driver silent"
-                      : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
-      }
-      if (ok == loop.status().drive_fault) {
-        loop.SetDriveFault(!ok);
-        if (ok) {
-          spdlog::info("agent {}: the motor board is back", robot_id);
-        } else {
-          spdlog::warn("agent {}: motor board unavailable: {}", robot_id, problem);
-        }
-      }
-    }
-
-    if (assignment_arrived_) {
-      std::optional<msg::Assignment> in = edge_->TakeAssignment();
-      // While two participants live, either may hold the latest one (same epoch: harmless).
-      for (Edge* other : {joining.get(), leaving.get()}) {
-        if (other == nullptr) continue;
-        if (std::optional<msg::Assignment> also = other->TakeAssignment(); also && !in) {
-          in = std::move(also);
-        }
-      }
-      if (in) {
-        std::string why;
-        if (std::optional<domain::Assignment> assignment = convert::FromMsg(*in, &why)) {
-          const domain::Role before_role =
-              loop.has_assignment() ? loop.assignment().role : domain::Role::kOut;
-          const int before_leader = loop.assignment().leader_id;
-          const bool first = !loop.has_assignment();
-          if (first) assigned_at_ns = now_ns;
-          if (loop.Assign(*assignment, in->time_origin_ns(), now_ns) ==
-              AgentLoop::AssignResult::kOlderEpoch) {
-            spdlog::warn("agent {}: assignment epoch {} ignored (epoch {} in force)", robot_id,
-                         in->epoch(), loop.assignment().epoch);
-          } else if (first || before_role != assignment->role ||
-                     before_leader != assignment->leader_id) {
-            spdlog::info("agent {}: epoch {}: {}{}", robot_id, assignment->epoch,
-                         ToString(assignment->role),
-                         assignment->role == domain::Role::kFollower
-                             ? " of robot " + std::to_string(assignment->leader_id)
-                             : std::string());
-          }
-        } else {
-          loop.RejectAssignment();
-          spdlog::error("agent {}: invalid assignment (epoch {}) rejected ({} so far): {}",
-                        robot_id, in->epoch(), loop.status().assignments_rejected, why);
-        }
-        filter_stale = loop.PoseRobotIds() != pose_ids;
-        retry_filter_at_ns = now_ns;
-      }
-    }
-    if (filter_stale && now_ns >= retry_filter_at_ns) {
+    if (filter_ids) {
       // After a re-chain: the pose filter follows the leader (a setup call, rare).
-      const std::vector<int> ids = loop.PoseRobotIds();
-      if (edge_->SetPoseRobots(ids)) {
-        pose_ids = ids;
+      if (edge_->SetPoseRobots(*filter_ids)) {
+        pose_ids = *filter_ids;
         filter_stale = false;
       } else {
         spdlog::error("agent {}: pose filter {{{}}} refused; retrying in 100 ms", robot_id,
-                      Join(ids));
+                      Join(*filter_ids));
         retry_filter_at_ns = now_ns + kStatusPeriodNs;
       }
     }
-
-    for (const PoseIn& in : batch) {
-      const PoseVerdict verdict = loop.OnPose(in.sample, in.wall_ns);
-      if (verdict != PoseVerdict::kAccepted && verdict != PoseVerdict::kIgnored) {
-        const RejectCounts& r = loop.status().rejected;
-        const std::uint64_t total = r.nan + r.inf + r.out_of_range + r.stale;
-        if (LogWorthy(total)) {
-          spdlog::warn(
-              "agent {}: pose of robot {} tick {} rejected ({}); rejected so far: nan "
-              "{}, inf {}, out_of_range {}, stale {}",
-              robot_id, in.sample.robot_id, in.sample.tick, ToString(verdict), r.nan, r.inf,
-              r.out_of_range, r.stale);
-        }
+    if (!rejoin_why.empty()) {
+      ++rejoins;
+      spdlog::warn(
+          "agent {}: rejoining the domain with a fresh participant ({} of at most {}): {}{}",
+          robot_id, rejoins, kMaxRejoins, rejoin_why,
+          pose_seen_ ? "" : " (" + edge_->PoseSilenceReport() + ")");
+      try {
+        auto fresh = std::make_unique<Edge>(*this, participant_config);
+        std::lock_guard step(step_mutex_);
+        joining = std::move(fresh);
+        joining_since_ns = NowNs();
+      } catch (const std::exception& e) {
+        spdlog::error("agent {}: the fresh participant failed: {}; keeping the old one", robot_id,
+                      e.what());
       }
-      publish(loop.Poll(NowNs()));
-    }
-    now_ns = NowNs();
-    publish(loop.Poll(now_ns));
-
-    const LoopStatus& status = loop.status();
-    if (status.diverged != diverged_reported) {
-      diverged_reported = status.diverged;
-      if (status.diverged) {
-        // A loop that cannot hold is an event of the run (summary.json, the record), as safe
-        // stop is; the launch must not pass a run whose convoy came apart.
-        const std::string why = Describe(status.divergence);
-        spdlog::error("agent {}: diverged at tick {}: {}; braking to standstill", robot_id,
-                      status.tick, why);
-        if (!edge_->WriteEvent(status.stamp_ns, domain::EventKind::kDiverged, why)) {
-          spdlog::warn("agent {}: the diverged event was refused", robot_id);
-        }
-      } else {
-        spdlog::info("agent {}: divergence cleared by the assignment of epoch {}", robot_id,
-                     status.epoch);
-      }
-    }
-    if (status.mode != logged_mode) {
-      spdlog::log(
-          status.mode == domain::AgentMode::kSafeStop ? spdlog::level::warn : spdlog::level::info,
-          "agent {}: mode {} -> {}{}{}{}{}", robot_id, ToString(logged_mode), ToString(status.mode),
-          status.own_pose_stale ? " (own pose stale)" : "",
-          status.leader_pose_stale ? " (leader pose stale)" : "",
-          status.diverged ? " (diverged)" : "",
-          status.drive_fault ? " (motor board unavailable)" : "");
-      // Safe stop is an event of the run (summary.json and the record): entered, with why,
-      // and left. Stamped with the sim time of the last pose tick the loop saw. Not before the
-      // first controller step: an agent assigned before the plant's first tick brakes while it
-      // waits (no pose yet), which is the run not having started rather than a fault.
-      const bool entered = status.mode == domain::AgentMode::kSafeStop;
-      const bool left = logged_mode == domain::AgentMode::kSafeStop;
-      if ((entered && status.steps > 0) || (left && safe_stop_reported)) {
-        safe_stop_reported = entered;
-        std::string why = entered ? "braking to standstill:" : "running again";
-        if (entered && status.own_pose_stale) why += " own pose stale";
-        if (entered && status.leader_pose_stale) why += " leader pose stale";
-        if (entered && status.diverged) why += " diverged";
-        if (entered && status.drive_fault) why += " motor board unavailable";
-        if (!edge_->WriteEvent(
-                status.stamp_ns,
-                entered ? domain::EventKind::kSafeStop : domain::EventKind::kSafeStopLeft, why)) {
-          spdlog::warn("agent {}: the safe-stop event was refused", robot_id);
-        }
-      }
-      logged_mode = status.mode;
-      publish_status(NowNs(), last_loop_time_ns);  // a mode change is news: say it at once
-    }
-
-    now_ns = NowNs();
-    if (now_ns - last_status_ns >= kStatusPeriodNs) publish_status(now_ns, last_loop_time_ns);
-    if (now_ns - last_assert_ns >= kLivelinessPeriodNs) {
-      edge_->AssertLiveliness();
-      last_assert_ns = now_ns;
     }
     if (!service.ready() && assigned_at_ns >= 0) {
       service.Ready();
@@ -653,6 +686,14 @@ int AgentApp::Run() {
     service.Watchdog();
   }
   service.Stopping();
+  std::unique_ptr<Edge> current;
+  {
+    std::lock_guard step(step_mutex_);
+    current = std::move(edge_);  // from now on the pose callbacks drop their samples
+  }
+  joining.reset();
+  leaving.reset();
+  current.reset();  // no callback runs after this
   const LoopStatus& end = loop.status();
   spdlog::info(
       "agent {}: stopping ({} steps, {} duplicates answered, {} while pending; rejected poses: "
@@ -665,9 +706,6 @@ int AgentApp::Run() {
           ? static_cast<double>(end.leader_age_ticks) / static_cast<double>(end.leader_late)
           : 0.0,
       end.diverged ? "; diverged" : "");
-  joining.reset();
-  leaving.reset();
-  edge_.reset();
   return 0;
 }
 

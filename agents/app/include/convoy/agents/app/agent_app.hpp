@@ -5,12 +5,15 @@
 //   Assignment (reliable, transient-local, filtered to this robot) -> AgentLoop::Assign
 //   Pose (own + leader, robot-id content filter, re-set after every re-chain) -> AgentLoop
 //   AgentLoop -> WheelTorques (one answer per tick, with the step's telemetry)
-//   AgentStatus (MANUAL_BY_TOPIC liveliness): every control step, every 100 ms otherwise;
-//   liveliness asserted from the control loop at least every 100 ms.
+//   AgentStatus (MANUAL_BY_TOPIC liveliness): at most every 20 ms while stepping, every 100 ms
+//   otherwise; liveliness asserted from Run()'s thread at least every 100 ms.
 //
-// The DDS callbacks only copy samples into an inbox and signal a condition variable; the
-// control loop (the thread calling Run()) never blocks inside a DDS call.
-#include <array>
+// Threads: the control step runs in the pose reader's callback, where the sample arrives, and
+// writes its answer from there (one thread woken per pose: in a lockstep convoy, a hand-over to
+// another thread was a second wake-up and context switch per robot-tick). Run()'s thread does
+// everything else: assignments, timers (a follower's wait for its leader's pose, stale poses),
+// status, liveliness, logs and run events. Both take step_mutex_; the other callbacks only copy
+// their sample under mutex_ and signal a condition variable.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -76,29 +79,40 @@ class AgentApp {
   const std::string& participant_profile() const { return participant_profile_; }
 
  private:
-  struct PoseIn {
-    PoseSample sample;
-    std::int64_t wall_ns = 0;  // steady clock at reception
-  };
-  static constexpr std::size_t kInboxCapacity = 256;
   class Edge;  // the DDS entities (agent_app.cpp)
 
   bool StopRequested() const;
+  // A pose from DDS (a reader's callback, on a Fast DDS thread): the control step runs here,
+  // where the sample arrives, and its answer goes out at once (one thread woken per pose, not
+  // two). Takes step_mutex_; wakes Run()'s thread only when it has news for it.
   void OnPoseSample(const PoseSample& sample);
+  // With step_mutex_ held: writes the loop's answer (if any) and, at most every 20 ms, a status.
+  void PublishAnswer(const LoopOutput& out);
+  void PublishStatus(std::int64_t now_ns);
 
   AgentAppConfig config_;
   scenario::RobotFile robot_;
   int domain_id_ = 0;
   std::string participant_profile_;
-  std::unique_ptr<AgentLoop> loop_;
-  std::unique_ptr<Edge> edge_;  // while Run() runs
 
-  // Inbox filled by the DDS callbacks.
+  // The control loop and what its answers go out through, shared by the pose callbacks and
+  // Run()'s thread. Lock order: step_mutex_ before mutex_. Never destroy an Edge while holding
+  // step_mutex_ (its readers' destructor waits for callbacks that may be waiting for it).
+  std::mutex step_mutex_;
+  std::unique_ptr<AgentLoop> loop_;
+  std::unique_ptr<Edge> edge_;           // while Run() runs; null: poses are dropped
+  std::atomic<bool> pose_seen_ = false;  // written by the pose callbacks, read by Run()
+  std::int64_t last_status_ns_ = 0;
+  std::int64_t last_loop_time_ns_ = 0;  // of the last answer; repeated by the periodic status
+  std::uint64_t torque_write_failures_ = 0, status_write_failures_ = 0;
+  domain::AgentMode logged_mode_ = domain::AgentMode::kWaitingAssignment;  // as Run() logged it
+  bool diverged_reported_ = false;  // the current divergence's event was published
+  std::int64_t loop_wake_ns_ = 0;   // when Run()'s thread wakes next at the latest
+
+  // What the DDS callbacks tell Run()'s thread.
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::array<PoseIn, kInboxCapacity> poses_{};
-  std::size_t pose_head_ = 0, pose_count_ = 0;
-  std::uint64_t poses_dropped_ = 0;  // inbox overflow (the loop fell behind)
+  bool loop_news_ = false;  // a pose step changed the mode, or needs an earlier timer
   bool stop_ = false;
   std::atomic<bool> assignment_arrived_ = false;
   // The robot's convoy-driver (robots with a driver block): its latest status.
