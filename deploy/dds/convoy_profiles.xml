@@ -412,7 +412,9 @@
          Heartbeat period 100 ms: a reader that matched the writer after its sample went out
          (discovery is not symmetric) gets it at the next heartbeat; with the 3 s default, the
          io_error event of a recorder that fails at once and exits after waiting 3 s for its
-         acknowledgement was lost about 1 run in 5 under ctest -j2. -->
+         acknowledgement was lost about 1 run in 5 under ctest -j2. Data sharing off: events
+         are rare, and its shared-memory pool of 4096 events took 2.3 MB of every process's
+         resident memory (a third of an agent's own). -->
     <data_writer profile_name="convoy_event_writer">
       <topic>
         <historyQos>
@@ -432,6 +434,9 @@
         <durability>
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
       </qos>
       <times>
         <heartbeatPeriod>

@@ -204,6 +204,8 @@ TEST_F(DdsProfilesEndpoints, EventsAreReliableTransientLocalWithAFastHeartbeat) 
   EXPECT_EQ(writer.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_EQ(reader.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_LE(Seconds(writer.reliable_writer_qos().times.heartbeatPeriod), 0.1);
+  // No shared-memory pool of 4096 events in every process (2.3 MB resident each).
+  EXPECT_EQ(writer.data_sharing().kind(), fdds::OFF);
 }
 
 TEST_F(DdsProfilesEndpoints, RecordSummaryIsReliableTransientLocalShared) {
