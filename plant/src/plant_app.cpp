@@ -23,6 +23,11 @@ using domain::EventKind;
 // Real time: the plant's tick above the agents' steps (agents: agent_app.cpp), both SCHED_FIFO
 // where permitted (dds::EnterRealtimeScheduling).
 constexpr int kRealtimePriority = 30;
+// PlantStatus (the launcher's progress and sim-time faults, the supervisor's and the recorder's
+// sim time) at most this often. Every tick, a fast lockstep run woke three processes per tick
+// for it (3000 ticks/s with one robot).
+constexpr auto kLockstepStatusPeriod = std::chrono::milliseconds(5);
+constexpr auto kRealtimeStatusPeriod = std::chrono::milliseconds(100);
 
 std::string JoinIds(const scenario::Scenario& scenario, const std::vector<std::size_t>& indices) {
   std::string out;
@@ -235,7 +240,8 @@ int PlantApp::Run() {
     const auto now = Clock::now();
     const double wall_s = std::chrono::duration<double>(now - first_step).count();
     const double rtf = wall_s > 0.0 ? static_cast<double>(k) * dt_s / wall_s : 0.0;
-    if (!s.realtime || now - last_status >= std::chrono::milliseconds(100) || k + 1 == ticks) {
+    if (now - last_status >= (s.realtime ? kRealtimeStatusPeriod : kLockstepStatusPeriod) ||
+        k + 1 == ticks) {
       last_status = now;
       s.PublishStatus(k + 1, rtf, false);
     }
