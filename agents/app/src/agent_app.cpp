@@ -26,8 +26,9 @@ constexpr std::int64_t kMsNs = 1'000'000;
 constexpr std::int64_t kStatusPeriodNs = 100 * kMsNs;  // status while no step runs
 // Status after answers, at most this often: a reliable sample (and its acknowledgements) per
 // tick would cost as much as the control loop itself in a fast lockstep run; liveliness is
-// asserted separately and the plant gets each step's telemetry with the torques.
-constexpr std::int64_t kAnswerStatusPeriodNs = 20 * kMsNs;
+// asserted separately and the plant gets each step's telemetry with the torques. (At 20 ms,
+// 32 agents woke the supervisor 1600 times a second.)
+constexpr std::int64_t kAnswerStatusPeriodNs = 50 * kMsNs;
 constexpr std::int64_t kLivelinessPeriodNs = 80 * kMsNs;  // < 100 ms, lease 500 ms
 constexpr std::int64_t kMaxWaitNs = 50 * kMsNs;           // stop flag poll
 // A robot with a motor driver: no driver status this long (it sends one every 100 ms) and the

@@ -5,7 +5,7 @@
 //   Assignment (reliable, transient-local, filtered to this robot) -> AgentLoop::Assign
 //   Pose (own + leader, robot-id content filter, re-set after every re-chain) -> AgentLoop
 //   AgentLoop -> WheelTorques (one answer per tick, with the step's telemetry)
-//   AgentStatus (MANUAL_BY_TOPIC liveliness): at most every 20 ms while stepping, every 100 ms
+//   AgentStatus (MANUAL_BY_TOPIC liveliness): at most every 50 ms while stepping, every 100 ms
 //   otherwise; liveliness asserted from Run()'s thread at least every 100 ms.
 //
 // Threads: the control step runs in the pose reader's callback, where the sample arrives, and
@@ -86,7 +86,7 @@ class AgentApp {
   // where the sample arrives, and its answer goes out at once (one thread woken per pose, not
   // two). Takes step_mutex_; wakes Run()'s thread only when it has news for it.
   void OnPoseSample(const PoseSample& sample);
-  // With step_mutex_ held: writes the loop's answer (if any) and, at most every 20 ms, a status.
+  // With step_mutex_ held: writes the loop's answer (if any) and, at most every 50 ms, a status.
   void PublishAnswer(const LoopOutput& out);
   void PublishStatus(std::int64_t now_ns);
 
