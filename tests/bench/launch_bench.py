@@ -8,10 +8,18 @@
      the figure is the middleware and process cost), and per-robot cost relative to N = 4.
   3. Real-time mode at 200 Hz, N = 16: tick period p50/p99 and the deadline-miss rate.
   4. Time until every participant is matched (the plant's tick 0 answered by all agents, which
-     needs plant <-> agent and supervisor -> agent matching), N = 8, 32, 100 (100 agents on
-     one host, with the discovery server).
+     needs plant <-> agent and supervisor -> agent matching), N = 8, 32, and N = 100 (100 agents
+     on one host, with the discovery server) run to completion at dt = 10 ms: ticks/s, false
+     losses and re-chainings.
+  5. The recorder's cost: lockstep ticks/s with and without the recorder (--no-record), N = 4
+     and 32, same invocation.
+  6. Agent process memory and threads (VmHWM, threads), sampled from /proc during an N = 4 run.
+  7. One control step (observer + ADRC), from convoy_control_bench.
 
-Usage: tests/bench/launch_bench.py [--bin build/bin] [--quick]
+Every launch is the default one (recorder on) unless a line says otherwise. Figures are
+printed, not asserted: compare them as ratios within one invocation.
+
+Usage: tests/bench/launch_bench.py [--bin build/bin] [--quick] [--only 1,2,...]
 """
 import argparse
 import json
@@ -20,6 +28,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -41,6 +50,46 @@ def chain_scenario(n, duration_s, step_s=0.005, mode="LOCKSTEP"):
     return path
 
 
+class ProcessSampler:
+    """Peak RSS (VmHWM), proportional set size (Pss: shared library pages divided among the
+    processes that map them) and thread count of the processes whose command line names `marker`
+    and runs `program`, sampled from /proc every 0.2 s while a launch runs."""
+
+    def __init__(self, program, marker):
+        self.program, self.marker = program, marker
+        self.peak_kb, self.pss_kb, self.threads = {}, {}, {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+    def _run(self):
+        while not self._stop.wait(0.2):
+            for proc in Path("/proc").iterdir():
+                if not proc.name.isdigit():
+                    continue
+                try:
+                    argv = (proc / "cmdline").read_bytes().split(b"\0")
+                    if not argv or not argv[0].endswith(self.program.encode()):
+                        continue
+                    if not any(self.marker.encode() in a for a in argv):
+                        continue
+                    fields = dict(line.split(":", 1) for line in (proc / "status").read_text().splitlines())
+                    rollup = dict(line.split(":", 1) for line in (proc / "smaps_rollup").read_text().splitlines()[1:])
+                except (OSError, ValueError):
+                    continue  # gone meanwhile
+                pid = int(proc.name)
+                self.peak_kb[pid] = int(fields["VmHWM"].split()[0])
+                self.pss_kb[pid] = max(self.pss_kb.get(pid, 0), int(rollup["Pss"].split()[0]))
+                self.threads[pid] = max(self.threads.get(pid, 0), int(fields["Threads"]))
+
+
 def launch(bin_dir, scenario, *args, timeout_s=900):
     out = scenario.parent / "out"
     cmd = [str(bin_dir / "convoy"), "launch", str(scenario), "--out", str(out), "--quiet", *args]
@@ -50,6 +99,10 @@ def launch(bin_dir, scenario, *args, timeout_s=900):
     summary = json.loads((out / "summary.json").read_text())
     stats = next(e["detail"] for e in summary["events"] if e["kind"].endswith("_stats"))
     return summary, stats
+
+
+def count_events(summary, kind):
+    return sum(1 for e in summary["events"] if e["kind"] == kind)
 
 
 def number(pattern, text):
@@ -69,50 +122,110 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--bin", default=str(Path(__file__).resolve().parents[2] / "build" / "bin"))
     parser.add_argument("--quick", action="store_true", help="shorter runs, N = 100 skipped")
+    parser.add_argument("--only", default="1,2,3,4,5,6,7", help="the parts to run, e.g. 1,5")
     args = parser.parse_args()
     bin_dir = Path(args.bin)
+    parts = {int(p) for p in args.only.split(",")}
     duration = 5 if args.quick else 10
 
-    print("1. loop round trip, N = 1 (lockstep) vs raw Fast DDS ping-pong, same invocation")
-    raw_median, raw_text = pingpong(bin_dir, 2000 if args.quick else 5000)
-    _, stats = launch(bin_dir, chain_scenario(1, duration), "--plant", "model")
-    loop_p50 = number(r"round_trip p50 ([\d.]+) us", stats)
-    loop_p99 = number(r"p99 ([\d.]+) us", stats)
-    print(f"   raw ping-pong: {raw_text.splitlines()[-1]}")
-    print(f"   convoy loop:   p50 {loop_p50:.1f} us, p99 {loop_p99:.1f} us")
-    print(f"   ratio of medians (target <= 1.2): {loop_p50 / raw_median:.2f}")
+    if 1 in parts:
+        print("1. loop round trip, N = 1 (lockstep) vs raw Fast DDS ping-pong, same invocation")
+        raw_median, raw_text = pingpong(bin_dir, 2000 if args.quick else 5000)
+        _, stats = launch(bin_dir, chain_scenario(1, duration), "--plant", "model")
+        loop_p50 = number(r"round_trip p50 ([\d.]+) us", stats)
+        loop_p99 = number(r"p99 ([\d.]+) us", stats)
+        print(f"   raw ping-pong: {raw_text.splitlines()[-1]}")
+        print(f"   convoy loop:   p50 {loop_p50:.1f} us, p99 {loop_p99:.1f} us")
+        print(f"   ratio of medians (target <= 1.2): {loop_p50 / raw_median:.2f}")
 
-    print(f"\n2. lockstep ticks/s, free running, dt = 5 ms, {duration} s of sim time, model plant")
-    per_robot = {}
-    for n in (1, 2, 4, 8, 16, 32):
-        started = time.monotonic()
-        _, stats = launch(bin_dir, chain_scenario(n, duration), "--plant", "model")
-        tps = number(r"ticks_per_s ([\d.]+)", stats)
-        per_robot[n] = 1e6 / (tps * n)
+    if 2 in parts:
+        print(f"\n2. lockstep ticks/s, free running, dt = 5 ms, {duration} s of sim time, model plant")
+        per_robot = {}
+        for n in (1, 2, 4, 8, 16, 32):
+            started = time.monotonic()
+            _, stats = launch(bin_dir, chain_scenario(n, duration), "--plant", "model")
+            tps = number(r"ticks_per_s ([\d.]+)", stats)
+            per_robot[n] = 1e6 / (tps * n)
+            misses = number(r"deadline_misses (\d+)", stats)
+            print(f"   N = {n:2d}: {tps:8.1f} ticks/s ({tps * 0.005:5.2f}x real time), "
+                  f"{per_robot[n]:7.1f} us per robot-tick, misses {misses:.0f}, "
+                  f"launch wall {time.monotonic() - started:.1f} s")
+        print(f"   N = 32 target >= 600 ticks/s; per-robot cost N = 32 / N = 4 (target <= 1.5): "
+              f"{per_robot[32] / per_robot[4]:.2f}")
+
+    if 3 in parts:
+        print("\n3. real time, 200 Hz, N = 16")
+        _, stats = launch(bin_dir, chain_scenario(16, duration, mode="REAL_TIME"), "--plant", "model")
+        ticks = duration / 0.005
         misses = number(r"deadline_misses (\d+)", stats)
-        print(f"   N = {n:2d}: {tps:8.1f} ticks/s ({tps * 0.005:5.2f}x real time), "
-              f"{per_robot[n]:7.1f} us per robot-tick, misses {misses:.0f}, "
-              f"launch wall {time.monotonic() - started:.1f} s")
-    print(f"   N = 32 target >= 600 ticks/s; per-robot cost N = 32 / N = 4 (target <= 1.5): "
-          f"{per_robot[32] / per_robot[4]:.2f}")
+        print(f"   {stats.split('; deadline')[0]}")
+        print(f"   deadline-miss rate (target < 0.1 %): {misses / (ticks * 16):.4%} of robot-ticks "
+              f"({misses:.0f}); tick period p99 target < 2 ms")
 
-    print("\n3. real time, 200 Hz, N = 16")
-    _, stats = launch(bin_dir, chain_scenario(16, duration, mode="REAL_TIME"), "--plant", "model")
-    ticks = duration / 0.005
-    misses = number(r"deadline_misses (\d+)", stats)
-    print(f"   {stats.split('; deadline')[0]}")
-    print(f"   deadline-miss rate: {misses / (ticks * 16):.4%} of robot-ticks ({misses:.0f})")
+    if 4 in parts:
+        print("\n4. time until all participants are matched (tick 0 answered by every agent)")
+        for n in (8, 32):
+            try:
+                _, stats = launch(bin_dir, chain_scenario(n, 1), "--plant", "model")
+            except RuntimeError as failure:
+                print(f"   N = {n:3d}: FAILED: {str(failure).splitlines()[-1]}")
+                continue
+            startup_s = number(r"startup_s ([\d.]+)", stats)
+            server = ", discovery server" if n > 16 else ""
+            print(f"   N = {n:3d} agents (+ plant, supervisor, recorder, launcher{server}): {startup_s:.2f} s")
+        if not args.quick:
+            n, step_s = 100, 0.01
+            started = time.monotonic()
+            try:
+                summary, stats = launch(bin_dir, chain_scenario(n, 10, step_s=step_s), "--plant", "model",
+                                        timeout_s=1200)
+            except (RuntimeError, subprocess.TimeoutExpired) as failure:
+                print(f"   N = 100: FAILED after {time.monotonic() - started:.0f} s: "
+                      f"{str(failure).splitlines()[-1]}")
+            else:
+                tps = number(r"ticks_per_s ([\d.]+)", stats)
+                startup_s = number(r"startup_s ([\d.]+)", stats)
+                misses = number(r"deadline_misses (\d+)", stats)
+                print(f"   N = 100 agents, dt = 10 ms, 10 s: matched in {startup_s:.2f} s (target <= 10 s); "
+                      f"{tps:.1f} ticks/s ({tps * step_s:.2f}x real time, target >= 100); "
+                      f"robot_lost {count_events(summary, 'robot_lost')}, rechained "
+                      f"{count_events(summary, 'rechained')} (target 0 and 0); deadline misses "
+                      f"{misses:.0f}; launch wall {time.monotonic() - started:.0f} s")
 
-    print("\n4. time until all participants are matched (tick 0 answered by every agent)")
-    for n in (8, 32) if args.quick else (8, 32, 100):
-        try:
-            _, stats = launch(bin_dir, chain_scenario(n, 1), "--plant", "model")
-        except RuntimeError as failure:
-            print(f"   N = {n:3d}: FAILED: {str(failure).splitlines()[-1]}")
-            continue
-        startup_s = number(r"startup_s ([\d.]+)", stats)
-        server = ", discovery server" if n > 16 else ""
-        print(f"   N = {n:3d} agents (+ plant, supervisor, launcher{server}): {startup_s:.2f} s")
+    if 5 in parts:
+        print("\n5. the recorder's cost: lockstep ticks/s with and without it, model plant")
+        for n in (4, 32):
+            rates = {}
+            for label, extra in (("recorded", []), ("--no-record", ["--no-record"])):
+                _, stats = launch(bin_dir, chain_scenario(n, duration), "--plant", "model", *extra)
+                rates[label] = number(r"ticks_per_s ([\d.]+)", stats)
+            cost = 1 - rates["recorded"] / rates["--no-record"]
+            print(f"   N = {n:2d}: {rates['recorded']:.1f} ticks/s recorded, {rates['--no-record']:.1f} "
+                  f"without: the recorder costs {cost:.1%} (target <= 5 %)")
+
+    if 6 in parts:
+        print("\n6. agent processes: peak RSS and threads (N = 4, lockstep)")
+        scenario = chain_scenario(4, max(duration, 10))
+        with ProcessSampler("convoy-agent", str(scenario)) as sampler:
+            launch(bin_dir, scenario, "--plant", "model")
+        if sampler.peak_kb:
+            peak = max(sampler.peak_kb.values()) / 1024
+            pss = max(sampler.pss_kb.values()) / 1024
+            print(f"   {len(sampler.peak_kb)} agents: VmHWM max {peak:.1f} MB (target <= 20 MB), "
+                  f"Pss max {pss:.1f} MB, threads max {max(sampler.threads.values())}")
+        else:
+            print("   no agent process was seen (the run was too short to sample)")
+
+    if 7 in parts:
+        print("\n7. one control step (convoy_control_bench)")
+        proc = subprocess.run([str(bin_dir / "convoy_control_bench"), "--benchmark_format=json",
+                               "--benchmark_filter=Step/adrc", "--benchmark_repetitions=3",
+                               "--benchmark_report_aggregates_only=true"],
+                              capture_output=True, text=True, timeout=300, check=True)
+        for bench in json.loads(proc.stdout)["benchmarks"]:
+            if bench.get("aggregate_name") == "median":
+                print(f"   {bench['run_name']}: {bench['cpu_time']:.1f} {bench['time_unit']} "
+                      f"(follower target <= 50 ns)")
     return 0
 
 
