@@ -17,10 +17,9 @@ bool StepMatches(const DiscreteGpio& observer, double dt_s) {
 // The desired error acceleration v, so that e'' = v + (Psi - z_hat) after the input map.
 // ADRC (Eq. 14 / Eq. 21): v = -K_p e - K_d e_hat2 - z_hat.
 // Super-twisting (Section 5.1): s = e_hat2 + beta e, v = -K |s|^1/2 sign(s) + nu,
-// nu' = -K_bar sign(s); z_hat is not fed forward.
-Vec3 DesiredErrorAcceleration(const ControllerParams& params, ControllerState& state, const Vec3& e,
-                              double dt_s) {
-  const GpioState& observer = state.observer;
+// nu' = -K_bar sign(s); z_hat is not fed forward. nu is advanced in place.
+Vec3 DesiredErrorAcceleration(const ControllerParams& params, const GpioState& observer, Vec3& nu,
+                              const Vec3& e, double dt_s) {
   if (params.kind == ControllerKind::kAdrc) {
     return -params.adrc.kp.cwiseProduct(e) - params.adrc.kd.cwiseProduct(observer.e_hat2) -
            observer.z_hat;
@@ -29,8 +28,8 @@ Vec3 DesiredErrorAcceleration(const ControllerParams& params, ControllerState& s
   Vec3 v;
   for (int i = 0; i < 3; ++i) {
     const double s = observer.e_hat2[i] + g.beta[i] * e[i];
-    v[i] = -g.k[i] * std::sqrt(std::abs(s)) * Sign(s) + state.sm_nu[i];
-    state.sm_nu[i] -= g.k_bar[i] * Sign(s) * dt_s;
+    v[i] = -g.k[i] * std::sqrt(std::abs(s)) * Sign(s) + nu[i];
+    nu[i] -= g.k_bar[i] * Sign(s) * dt_s;
   }
   return v;
 }
@@ -42,69 +41,105 @@ ControlOutput Rejected(StepStatus status) {
 }
 
 // The input map of the error dynamics, e'' = G tau + Psi: G = M^-1 B(theta) for a leader
-// (Eq. 9), G = A_F M^-1 B(theta_F) for a follower (Eq. 16). Both inverses are closed forms
-// (InputMatrixInverse, FollowerCouplingInverse): no general 3x3 inverse in the step.
-struct InputMap {
-  Mat3 b_inverse;  // B(theta)^-1
-  Mat3 b;          // B(theta) = J^T
-  Vec3 mass;       // diagonal of M
-  bool follower = false;
-  Mat3 a_f, a_f_inverse;  // follower only
-
-  InputMap(const OmniParams& robot, double theta_rad) : mass(MassDiagonal(robot)) {
-    const Mat3 wheel_jacobian = WheelJacobian(robot, theta_rad);
-    b = wheel_jacobian.transpose();
-    b_inverse = InputMatrixInverse(robot, wheel_jacobian);
-  }
-  // Follower at heading theta_F, leader at distance d and bearing (cos, sin) beta.
-  InputMap(const OmniParams& robot, double theta_rad, double d_m, double cos_beta, double sin_beta)
-      : InputMap(robot, theta_rad) {
-    follower = true;
-    a_f = FollowerCoupling(d_m, cos_beta, sin_beta);
-    a_f_inverse = FollowerCouplingInverse(d_m, cos_beta, sin_beta);
+// (Eq. 9), G = A_F M^-1 B(theta_F) for a follower (Eq. 16), kept factored: B(theta) = J^T and
+// B^-1 = J diag(b_inverse_scale) (InputMatrixInverse) share the wheel Jacobian J(theta); A_F and
+// its closed-form inverse (FollowerCoupling, FollowerCouplingInverse, det A_F = -1/d, Eq. 7) are
+// applied row by row. One sincos of theta per step, no matrix inverse; every product is summed
+// in the order of the matrix forms it replaces.
+class InputMap {
+ public:
+  InputMap(const OmniConstants& k, const InputGeometry& g) : k_(k), g_(g) {
+    // J(theta) as WheelJacobian builds it: wheels at delta, pi - delta, 3 pi / 2.
+    const double st = std::sin(g.theta_rad), ct = std::cos(g.theta_rad);
+    const double sd = k.sin_delta, cd = k.cos_delta;
+    const double sin_sum = st * cd + ct * sd, cos_sum = ct * cd - st * sd;    // theta + delta
+    const double sin_diff = sd * ct - cd * st, cos_diff = cd * ct + sd * st;  // delta - theta
+    const double inv_r = k.inverse_radius_per_m;
+    j_[0][0] = -sin_sum * inv_r;
+    j_[0][1] = cos_sum * inv_r;
+    j_[1][0] = -sin_diff * inv_r;
+    j_[1][1] = -cos_diff * inv_r;
+    j_[2][0] = ct * inv_r;
+    j_[2][1] = st * inv_r;
+    if (g.follower) {  // A_F's second row: (-s / d, c / d, 1)
+      s_over_d_ = g.sin_beta / g.d_m;
+      c_over_d_ = g.cos_beta / g.d_m;
+    }
   }
 
   Vec3 Inverse(const Vec3& v) const {  // G^-1 v = B^-1 M (A_F^-1 v)
-    return b_inverse * mass.cwiseProduct(follower ? Vec3(a_f_inverse * v) : v);
+    Vec3 w = v;
+    if (g_.follower) {  // A_F^-1 rows (-c, -d s, d s), (-s, d c, -d c), (0, 0, 1)
+      const double c = g_.cos_beta, s = g_.sin_beta, d = g_.d_m;
+      w[0] = -c * v[0] + -d * s * v[1] + d * s * v[2];
+      w[1] = -s * v[0] + d * c * v[1] + -d * c * v[2];
+    }
+    const Vec3& scale = k_.b_inverse_scale;
+    const double w0 = k_.mass[0] * w[0], w1 = k_.mass[1] * w[1], w2 = k_.mass[2] * w[2];
+    const double b2 = k_.offset_per_radius * scale[2];  // the third column of B^-1
+    // Rows 0 and 1 summed left to right, row 2 as (t0 + (t1 + t2)): the order of Eigen's
+    // fixed-size 3x3 product, so that the torques are bitwise those of the matrix form.
+    return Vec3(j_[0][0] * scale[0] * w0 + j_[0][1] * scale[1] * w1 + b2 * w2,
+                j_[1][0] * scale[0] * w0 + j_[1][1] * scale[1] * w1 + b2 * w2,
+                j_[2][0] * scale[0] * w0 + (j_[2][1] * scale[1] * w1 + b2 * w2));
   }
-  Vec3 Apply(const Vec3& tau) const {  // G tau = (A_F) M^-1 B tau
-    const Vec3 a = (b * tau).cwiseQuotient(mass);
-    return follower ? Vec3(a_f * a) : a;
+
+  Vec3 Apply(const Vec3& tau) const {  // G tau = (A_F) M^-1 B tau, B = J^T
+    const double d_r = k_.offset_per_radius;
+    const double a0 = (j_[0][0] * tau[0] + j_[1][0] * tau[1] + j_[2][0] * tau[2]) / k_.mass[0];
+    const double a1 = (j_[0][1] * tau[0] + j_[1][1] * tau[1] + j_[2][1] * tau[2]) / k_.mass[1];
+    const double a2 = (d_r * tau[0] + (d_r * tau[1] + d_r * tau[2])) / k_.mass[2];
+    if (!g_.follower) return Vec3(a0, a1, a2);
+    // A_F rows (-c, -s, 0), (-s / d, c / d, 1), (0, 0, 1)
+    const double c = g_.cos_beta, s = g_.sin_beta;
+    return Vec3(-c * a0 + -s * a1, -s_over_d_ * a0 + c_over_d_ * a1 + a2, a2);
   }
+
+ private:
+  const OmniConstants& k_;
+  InputGeometry g_;
+  double j_[3][2];  // the first two columns of J(theta); the third is D / r
+  double s_over_d_ = 0.0, c_over_d_ = 0.0;
 };
 
-InputMap MapOf(const OmniParams& robot, const InputGeometry& g) {
-  return g.follower ? InputMap(robot, g.theta_rad, g.d_m, g.cos_beta, g.sin_beta)
-                    : InputMap(robot, g.theta_rad);
+// Calls f with the step's robot constants: the params' own when they were derived from its
+// robot (the usual case), else derived here.
+template <class F>
+auto WithRobotConstants(const ControllerParams& params, F&& f) {
+  if (params.robot_constants.params == params.robot) return f(params.robot_constants);
+  return f(OmniConstants(params.robot));
 }
 
 // Applies tau = G^-1 v, saturates, and advances the observer with the torque that was actually
-// applied, u = G tau_sat (so saturation does not wind the observer up). Works on a copy of the
-// state and commits it only when the step succeeds.
-ControlOutput Actuate(const ControllerParams& params, ControllerState& committed_state,
-                      const Vec3& e, const InputGeometry& geometry, double dt_s) {
-  const InputMap input_map = MapOf(params.robot, geometry);
-  ControllerState state = committed_state;
-  if (!state.observer.initialised) ResetGpio(state.observer, e);
+// applied, u = G tau_sat (so saturation does not wind the observer up). Works on copies of the
+// observer and nu and commits the step only when it succeeds.
+ControlOutput Actuate(const ControllerParams& params, const OmniConstants& robot,
+                      ControllerState& state, const Vec3& e, const InputGeometry& geometry,
+                      double dt_s) {
+  const InputMap input_map(robot, geometry);
+  GpioState observer = state.observer;
+  if (!observer.initialised) ResetGpio(observer, e);
   ControlOutput output;
   output.error = e;
-  output.e_hat2 = state.observer.e_hat2;
-  output.z_hat = state.observer.z_hat;
-  const Vec3 v = DesiredErrorAcceleration(params, state, e, dt_s);
+  output.e_hat2 = observer.e_hat2;
+  output.z_hat = observer.z_hat;
+  Vec3 nu = state.sm_nu;
+  const Vec3 v = DesiredErrorAcceleration(params, observer, nu, e, dt_s);
   output.tau_nm = input_map.Inverse(v);
   // B and A_F (d >= min_distance_m) are well conditioned: a non-finite torque means the error
   // was absurd enough for K e or |s|^1/2 to overflow.
   if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);
   output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
-  state.u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
-  state.tau_applied_nm = output.tau_nm;
-  state.input_geometry = geometry;
-  StepGpio(params.observer, state.observer, e, state.u_applied);
-  const GpioState& next = state.observer;
-  if (!(next.e_hat1.allFinite() && next.e_hat2.allFinite() && next.z_hat.allFinite())) {
+  const Vec3 u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
+  StepGpio(params.observer, observer, e, u_applied);
+  if (!(observer.e_hat1.allFinite() && observer.e_hat2.allFinite() && observer.z_hat.allFinite())) {
     return Rejected(StepStatus::kInvalidMeasurement);  // an absurd (if finite) error
   }
-  committed_state = state;
+  state.observer = observer;
+  state.sm_nu = nu;
+  state.u_applied = u_applied;
+  state.tau_applied_nm = output.tau_nm;
+  state.input_geometry = geometry;
   return output;
 }
 
@@ -134,6 +169,7 @@ GpioPoles PaperFollowerPoles() {  // P_eta = P_L = 120, Z_eta = 3, W_eta = 60
 ControllerParams PaperLeaderParams(const OmniParams& robot, ControllerKind kind, double dt_s) {
   ControllerParams params;
   params.robot = robot;
+  params.robot_constants = OmniConstants(robot);
   params.kind = kind;
   params.adrc = PaperLeaderAdrc();
   params.observer = LeaderObserver(PaperLeaderPoles(), dt_s);
@@ -154,7 +190,9 @@ void PredictStep(const ControllerParams& params, ControllerState& state, int ste
 void CorrectAppliedTorque(const ControllerParams& params, ControllerState& state,
                           const Vec3& tau_nm) {
   if (!state.observer.initialised || tau_nm == state.tau_applied_nm) return;
-  const Vec3 u = MapOf(params.robot, state.input_geometry).Apply(tau_nm);
+  const Vec3 u = WithRobotConstants(params, [&](const OmniConstants& robot) {
+    return InputMap(robot, state.input_geometry).Apply(tau_nm);
+  });
   const Vec3 du = u - state.u_applied;
   GpioState& x = state.observer;
   for (int axis = 0; axis < 3; ++axis) {
@@ -178,7 +216,9 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e'' = M^-1 B tau + Psi_L: the input map of Eq. 14 is M^-1 B(theta_L).
-  return Actuate(params, state, e, InputGeometry{q_measured[2]}, dt_s);
+  return WithRobotConstants(params, [&](const OmniConstants& robot) {
+    return Actuate(params, robot, state, e, InputGeometry{q_measured[2]}, dt_s);
+  });
 }
 
 ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,
@@ -198,7 +238,10 @@ ControlOutput FollowerStep(const ControllerParams& params, ControllerState& stat
   // beta = atan2(dy, dx): its cosine and sine are dx / d and dy / d, no trigonometry needed.
   const double cos_beta = (q_leader_measured.x() - q_measured.x()) / eta[0];
   const double sin_beta = (q_leader_measured.y() - q_measured.y()) / eta[0];
-  return Actuate(params, state, e, InputGeometry{eta[2], true, eta[0], cos_beta, sin_beta}, dt_s);
+  const InputGeometry geometry{eta[2], true, eta[0], cos_beta, sin_beta};
+  return WithRobotConstants(params, [&](const OmniConstants& robot) {
+    return Actuate(params, robot, state, e, geometry, dt_s);
+  });
 }
 
 }  // namespace convoy::control

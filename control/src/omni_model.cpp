@@ -60,6 +60,18 @@ Vec3 MassDiagonal(const OmniParams& p) {
 
 Mat3 MassMatrix(const OmniParams& p) { return MassDiagonal(p).asDiagonal(); }
 
+OmniConstants::OmniConstants(const OmniParams& p)
+    : params(p),
+      mass(MassDiagonal(p)),
+      sin_delta(std::sin(p.wheel_offset_rad)),
+      cos_delta(std::cos(p.wheel_offset_rad)),
+      inverse_radius_per_m(1.0 / p.wheel_radius_m),
+      offset_per_radius(p.center_to_wheel_m * inverse_radius_per_m) {
+  const double r2 = p.wheel_radius_m * p.wheel_radius_m;
+  const double dd = p.center_to_wheel_m * p.center_to_wheel_m;
+  b_inverse_scale = Vec3(2.0 * r2 / 3.0, 2.0 * r2 / 3.0, r2 / (3.0 * dd));
+}
+
 Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {
   // Wheels at phi = delta, pi - delta, 3 pi / 2. By the angle-addition formulas only sin/cos of
   // theta and delta are needed (two libm calls instead of six; this is on the control path):

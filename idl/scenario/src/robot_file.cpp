@@ -172,6 +172,7 @@ control::ControllerParams RoleParams(const RobotFile& robot, const control::Adrc
                                      const control::DiscreteGpio& observer) {
   control::ControllerParams params;
   params.robot = robot.model;
+  params.robot_constants = control::OmniConstants(robot.model);
   params.kind = robot.controller.kind;
   params.adrc = adrc;
   params.sliding_mode = sliding_mode;

@@ -16,6 +16,23 @@ struct OmniParams {
 
   // Throws std::invalid_argument ("expected X, got Y") on a non-physical parameter.
   void Validate() const;
+  bool operator==(const OmniParams&) const = default;
+};
+
+// What Eq. 1-2 need of OmniParams that does not change from step to step, derived once at
+// construction so that a control step does no trigonometry or division for it. Each value is
+// computed exactly as MassDiagonal, WheelJacobian and InputMatrixInverse compute it.
+struct OmniConstants {
+  OmniConstants() : OmniConstants(OmniParams{}) {}
+  explicit OmniConstants(const OmniParams& p);
+
+  OmniParams params;       // what these were derived from
+  Vec3 mass;               // diagonal of M (Eq. 1)
+  double sin_delta = 0.0;  // sin, cos of wheel_offset_rad (delta)
+  double cos_delta = 0.0;
+  double inverse_radius_per_m = 0.0;  // 1 / r
+  double offset_per_radius = 0.0;     // D / r: the third column of J(theta)
+  Vec3 b_inverse_scale;               // r^2 (2/3, 2/3, 1/(3 D^2)): B^-1 = J diag(this)
 };
 
 // Diagonal of the constant inertia matrix M (Eq. 1), from the kinetic energy
