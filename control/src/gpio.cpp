@@ -90,21 +90,6 @@ void ResetGpio(GpioState& state, const Vec3& e) {
   state.initialised = true;
 }
 
-void StepGpio(const DiscreteGpio& gpio, GpioState& state, const Vec3& e, const Vec3& u) {
-  for (int axis = 0; axis < 3; ++axis) {
-    double innovation = e[axis] - state.e_hat1[axis];
-    // An angle error jumps by 2 pi when it wraps; the observer must see the short way round.
-    if (gpio.angular_axis[axis]) innovation = WrapAngle(innovation);
-    const double e_held = state.e_hat1[axis] + innovation;
-    const Eigen::Vector3d x(state.e_hat1[axis], state.e_hat2[axis], state.z_hat[axis]);
-    const Eigen::Vector3d next =
-        gpio.phi[axis] * x + gpio.gamma_e[axis] * e_held + gpio.gamma_u[axis] * u[axis];
-    state.e_hat1[axis] = gpio.angular_axis[axis] ? WrapAngle(next[0]) : next[0];
-    state.e_hat2[axis] = next[1];
-    state.z_hat[axis] = next[2];
-  }
-}
-
 void PredictGpio(const DiscreteGpio& gpio, GpioState& state, const Vec3& u) {
   if (!state.initialised) return;
   for (int axis = 0; axis < 3; ++axis) {

@@ -117,18 +117,4 @@ Vec3 StoppingTorque(const OmniParams& p, double theta_rad, const Vec3& q_dot, do
   return tau_nm;
 }
 
-bool SaturateTorques(Vec3& tau_nm, double limit_nm) {
-  bool clamped = false;
-  for (int i = 0; i < 3; ++i) {
-    if (tau_nm[i] > limit_nm) {
-      tau_nm[i] = limit_nm;
-      clamped = true;
-    } else if (tau_nm[i] < -limit_nm) {
-      tau_nm[i] = -limit_nm;
-      clamped = true;
-    }
-  }
-  return clamped;
-}
-
 }  // namespace convoy::control

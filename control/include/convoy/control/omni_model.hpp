@@ -58,8 +58,17 @@ Mat3 InputMatrixInverse(const OmniParams& p, const Mat3& wheel_jacobian);
 // Eq. 2: q'' = M^-1 B(theta) tau + psi (psi: disturbance as an acceleration).
 Vec3 Acceleration(const OmniParams& p, double theta_rad, const Vec3& tau_nm, const Vec3& psi);
 
-// Clamps each wheel torque to +-limit. Returns true when any wheel was clamped.
-bool SaturateTorques(Vec3& tau_nm, double limit_nm);
+// Clamps each wheel torque to +-limit. Returns true when any wheel was clamped. Branch-free
+// (whether a wheel saturates changes from step to step); a NaN stays NaN and is not "clamped".
+inline bool SaturateTorques(Vec3& tau_nm, double limit_nm) {
+  bool clamped = false;
+  for (int i = 0; i < 3; ++i) {
+    const double tau = tau_nm[i];
+    clamped |= (tau > limit_nm) | (tau < -limit_nm);
+    tau_nm[i] = tau > limit_nm ? limit_nm : (tau < -limit_nm ? -limit_nm : tau);
+  }
+  return clamped;
+}
 // The wheel torques that would bring a robot moving at q_dot to rest within one step dt_s of
 // Eq. 2 (psi = 0): tau = B(theta)^-1 (m .* (-q_dot / dt_s)), saturated at p.torque_limit_nm.
 // What a motor board braking at full torque does (the plant's board timeout).
