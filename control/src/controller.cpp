@@ -8,7 +8,8 @@
 namespace convoy::control {
 namespace {
 
-double Sign(double value) { return value > 0.0 ? 1.0 : (value < 0.0 ? -1.0 : 0.0); }
+// Branch-free: the sign of a sliding surface flips from step to step near s = 0. NaN gives 0.
+double Sign(double value) { return static_cast<double>((value > 0.0) - (value < 0.0)); }
 
 bool StepMatches(const DiscreteGpio& observer, double dt_s) {
   return std::abs(dt_s - observer.dt_s) <= 1e-9 * observer.dt_s;
@@ -40,68 +41,6 @@ ControlOutput Rejected(StepStatus status) {
   return output;
 }
 
-// The input map of the error dynamics, e'' = G tau + Psi: G = M^-1 B(theta) for a leader
-// (Eq. 9), G = A_F M^-1 B(theta_F) for a follower (Eq. 16), kept factored: B(theta) = J^T and
-// B^-1 = J diag(b_inverse_scale) (InputMatrixInverse) share the wheel Jacobian J(theta); A_F and
-// its closed-form inverse (FollowerCoupling, FollowerCouplingInverse, det A_F = -1/d, Eq. 7) are
-// applied row by row. One sincos of theta per step, no matrix inverse; every product is summed
-// in the order of the matrix forms it replaces.
-class InputMap {
- public:
-  InputMap(const OmniConstants& k, const InputGeometry& g) : k_(k), g_(g) {
-    // J(theta) as WheelJacobian builds it: wheels at delta, pi - delta, 3 pi / 2.
-    const double st = std::sin(g.theta_rad), ct = std::cos(g.theta_rad);
-    const double sd = k.sin_delta, cd = k.cos_delta;
-    const double sin_sum = st * cd + ct * sd, cos_sum = ct * cd - st * sd;    // theta + delta
-    const double sin_diff = sd * ct - cd * st, cos_diff = cd * ct + sd * st;  // delta - theta
-    const double inv_r = k.inverse_radius_per_m;
-    j_[0][0] = -sin_sum * inv_r;
-    j_[0][1] = cos_sum * inv_r;
-    j_[1][0] = -sin_diff * inv_r;
-    j_[1][1] = -cos_diff * inv_r;
-    j_[2][0] = ct * inv_r;
-    j_[2][1] = st * inv_r;
-    if (g.follower) {  // A_F's second row: (-s / d, c / d, 1)
-      s_over_d_ = g.sin_beta / g.d_m;
-      c_over_d_ = g.cos_beta / g.d_m;
-    }
-  }
-
-  Vec3 Inverse(const Vec3& v) const {  // G^-1 v = B^-1 M (A_F^-1 v)
-    Vec3 w = v;
-    if (g_.follower) {  // A_F^-1 rows (-c, -d s, d s), (-s, d c, -d c), (0, 0, 1)
-      const double c = g_.cos_beta, s = g_.sin_beta, d = g_.d_m;
-      w[0] = -c * v[0] + -d * s * v[1] + d * s * v[2];
-      w[1] = -s * v[0] + d * c * v[1] + -d * c * v[2];
-    }
-    const Vec3& scale = k_.b_inverse_scale;
-    const double w0 = k_.mass[0] * w[0], w1 = k_.mass[1] * w[1], w2 = k_.mass[2] * w[2];
-    const double b2 = k_.offset_per_radius * scale[2];  // the third column of B^-1
-    // Rows 0 and 1 summed left to right, row 2 as (t0 + (t1 + t2)): the order of Eigen's
-    // fixed-size 3x3 product, so that the torques are bitwise those of the matrix form.
-    return Vec3(j_[0][0] * scale[0] * w0 + j_[0][1] * scale[1] * w1 + b2 * w2,
-                j_[1][0] * scale[0] * w0 + j_[1][1] * scale[1] * w1 + b2 * w2,
-                j_[2][0] * scale[0] * w0 + (j_[2][1] * scale[1] * w1 + b2 * w2));
-  }
-
-  Vec3 Apply(const Vec3& tau) const {  // G tau = (A_F) M^-1 B tau, B = J^T
-    const double d_r = k_.offset_per_radius;
-    const double a0 = (j_[0][0] * tau[0] + j_[1][0] * tau[1] + j_[2][0] * tau[2]) / k_.mass[0];
-    const double a1 = (j_[0][1] * tau[0] + j_[1][1] * tau[1] + j_[2][1] * tau[2]) / k_.mass[1];
-    const double a2 = (d_r * tau[0] + (d_r * tau[1] + d_r * tau[2])) / k_.mass[2];
-    if (!g_.follower) return Vec3(a0, a1, a2);
-    // A_F rows (-c, -s, 0), (-s / d, c / d, 1), (0, 0, 1)
-    const double c = g_.cos_beta, s = g_.sin_beta;
-    return Vec3(-c * a0 + -s * a1, -s_over_d_ * a0 + c_over_d_ * a1 + a2, a2);
-  }
-
- private:
-  const OmniConstants& k_;
-  InputGeometry g_;
-  double j_[3][2];  // the first two columns of J(theta); the third is D / r
-  double s_over_d_ = 0.0, c_over_d_ = 0.0;
-};
-
 // Calls f with the step's robot constants: the params' own when they were derived from its
 // robot (the usual case), else derived here.
 template <class F>
@@ -113,10 +52,10 @@ auto WithRobotConstants(const ControllerParams& params, F&& f) {
 // Applies tau = G^-1 v, saturates, and advances the observer with the torque that was actually
 // applied, u = G tau_sat (so saturation does not wind the observer up). Works on copies of the
 // observer and nu and commits the step only when it succeeds.
-ControlOutput Actuate(const ControllerParams& params, const OmniConstants& robot,
-                      ControllerState& state, const Vec3& e, const InputGeometry& geometry,
-                      double dt_s) {
-  const InputMap input_map(robot, geometry);
+// Map: LeaderInputMap or FollowerInputMap (input_map.hpp), built from geometry.
+template <class Map>
+ControlOutput Actuate(const ControllerParams& params, const Map& input_map, ControllerState& state,
+                      const Vec3& e, const InputGeometry& geometry, double dt_s) {
   GpioState observer = state.observer;
   if (!observer.initialised) ResetGpio(observer, e);
   ControlOutput output;
@@ -191,7 +130,9 @@ void CorrectAppliedTorque(const ControllerParams& params, ControllerState& state
                           const Vec3& tau_nm) {
   if (!state.observer.initialised || tau_nm == state.tau_applied_nm) return;
   const Vec3 u = WithRobotConstants(params, [&](const OmniConstants& robot) {
-    return InputMap(robot, state.input_geometry).Apply(tau_nm);
+    const InputGeometry& g = state.input_geometry;
+    return g.follower ? FollowerInputMap(robot, g.d_m, g.sin_angle, g.cos_angle).Apply(tau_nm)
+                      : LeaderInputMap(robot, g.sin_angle, g.cos_angle).Apply(tau_nm);
   });
   const Vec3 du = u - state.u_applied;
   GpioState& x = state.observer;
@@ -217,7 +158,9 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e'' = M^-1 B tau + Psi_L: the input map of Eq. 14 is M^-1 B(theta_L).
   return WithRobotConstants(params, [&](const OmniConstants& robot) {
-    return Actuate(params, robot, state, e, InputGeometry{q_measured[2]}, dt_s);
+    const InputGeometry geometry{false, std::sin(q_measured[2]), std::cos(q_measured[2])};
+    return Actuate(params, LeaderInputMap(robot, geometry.sin_angle, geometry.cos_angle), state, e,
+                   geometry, dt_s);
   });
 }
 
@@ -234,13 +177,19 @@ ControlOutput FollowerStep(const ControllerParams& params, ControllerState& stat
   e[1] = WrapAngle(e[1]);
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
-  // e_eta'' = A_F M^-1 B tau_F + Psi_LF (Eq. 8, 16): the input map of Eq. 21.
-  // beta = atan2(dy, dx): its cosine and sine are dx / d and dy / d, no trigonometry needed.
-  const double cos_beta = (q_leader_measured.x() - q_measured.x()) / eta[0];
-  const double sin_beta = (q_leader_measured.y() - q_measured.y()) / eta[0];
-  const InputGeometry geometry{eta[2], true, eta[0], cos_beta, sin_beta};
+  // e_eta'' = A_F M^-1 B tau_F + Psi_LF (Eq. 8, 16): the input map of Eq. 21 depends on d and
+  // alpha alone (input_map.hpp). alpha = theta_F - beta, cos(beta) = dx / d, sin(beta) = dy / d:
+  // sin(alpha), cos(alpha) by angle addition, no second atan2 or sincos.
+  const double dx = q_leader_measured.x() - q_measured.x();
+  const double dy = q_leader_measured.y() - q_measured.y();
+  const double sin_theta = std::sin(q_measured.z()), cos_theta = std::cos(q_measured.z());
+  const double inverse_d = 1.0 / eta[0];
+  const InputGeometry geometry{true, (sin_theta * dx - cos_theta * dy) * inverse_d,
+                               (cos_theta * dx + sin_theta * dy) * inverse_d, eta[0]};
   return WithRobotConstants(params, [&](const OmniConstants& robot) {
-    return Actuate(params, robot, state, e, geometry, dt_s);
+    return Actuate(params,
+                   FollowerInputMap(robot, geometry.d_m, geometry.sin_angle, geometry.cos_angle),
+                   state, e, geometry, dt_s);
   });
 }
 

@@ -6,14 +6,6 @@
 
 namespace convoy::control {
 
-Vec3 FormationCoordinates(const Vec3& q_leader, const Vec3& q_follower) {
-  const double dx = q_leader.x() - q_follower.x();
-  const double dy = q_leader.y() - q_follower.y();
-  const double beta = std::atan2(dy, dx);  // bearing of the leader seen from the follower
-  return Vec3(std::sqrt(dx * dx + dy * dy), WrapAngle(q_follower.z() - beta),
-              q_follower.z());  // Eq. 3-5
-}
-
 Mat3 LeaderCoupling(const Vec3& eta) {
   const double d = eta[0];
   const double beta = eta[2] - eta[1];

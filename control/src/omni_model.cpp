@@ -67,9 +67,14 @@ OmniConstants::OmniConstants(const OmniParams& p)
       cos_delta(std::cos(p.wheel_offset_rad)),
       inverse_radius_per_m(1.0 / p.wheel_radius_m),
       offset_per_radius(p.center_to_wheel_m * inverse_radius_per_m) {
+  // As WheelJacobian (1 / r, D / r) and InputMatrixInverse (its scale) compute them.
   const double r2 = p.wheel_radius_m * p.wheel_radius_m;
   const double dd = p.center_to_wheel_m * p.center_to_wheel_m;
   b_inverse_scale = Vec3(2.0 * r2 / 3.0, 2.0 * r2 / 3.0, r2 / (3.0 * dd));
+  accel_per_torque_xy = inverse_radius_per_m / mass[0];
+  accel_per_torque_theta = offset_per_radius / mass[2];
+  torque_per_accel_xy = inverse_radius_per_m * b_inverse_scale[0] * mass[0];
+  torque_per_accel_theta = offset_per_radius * b_inverse_scale[2] * mass[2];
 }
 
 Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {

@@ -7,6 +7,7 @@ add_executable(convoy_control_tests
   formation_test.cpp
   gap_test.cpp
   gpio_test.cpp
+  input_map_test.cpp
   omni_model_test.cpp
   trajectory_test.cpp
 )

@@ -3,6 +3,7 @@
 // sliding-mode baseline (Section 5.1), with torque saturation.
 // A step is (params, state, measurement, dt_s) -> (state, output): no allocation, no throw.
 #include "convoy/control/gpio.hpp"
+#include "convoy/control/input_map.hpp"
 #include "convoy/control/omni_model.hpp"
 #include "convoy/control/types.hpp"
 
@@ -54,12 +55,14 @@ DiscreteGpio FollowerObserver(const GpioPoles& poles, double dt_s,
                               Discretisation method = Discretisation::kExactZeroOrderHold);
 
 // What the input map of a step (u = G tau: G = M^-1 B(theta) for a leader, A_F M^-1 B(theta)
-// for a follower, Eq. 9 / 16) was built from: kept so that CorrectAppliedTorque maps a reported
-// torque exactly as that step did, without building G on every step.
+// for a follower, Eq. 9 / 16; input_map.hpp) was built from: kept so that CorrectAppliedTorque
+// maps a reported torque exactly as that step did.
 struct InputGeometry {
-  double theta_rad = 0.0;
   bool follower = false;
-  double d_m = 0.0, cos_beta = 1.0, sin_beta = 0.0;  // follower only: leader distance, bearing
+  // The map's angle by its sine and cosine: a leader's heading theta, a follower's formation
+  // angle alpha.
+  double sin_angle = 0.0, cos_angle = 1.0;
+  double d_m = 0.0;  // follower only: distance to its leader
 };
 
 struct ControllerState {

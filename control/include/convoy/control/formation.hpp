@@ -1,13 +1,22 @@
 #pragma once
 // Leader-follower geometry, Eq. 3-8. eta = (d, alpha, theta_F):
 //   d = |p_L - p_F|, beta = atan2(y_L - y_F, x_L - x_F), alpha = theta_F - beta.
+#include <cmath>
+
+#include "convoy/control/angles.hpp"
 #include "convoy/control/omni_model.hpp"
 #include "convoy/control/types.hpp"
 
 namespace convoy::control {
 
-// eta from the two poses (Eq. 3-5); alpha wrapped to (-pi, pi].
-Vec3 FormationCoordinates(const Vec3& q_leader, const Vec3& q_follower);
+// eta from the two poses (Eq. 3-5); alpha wrapped to (-pi, pi]. Inline: on every follower step.
+inline Vec3 FormationCoordinates(const Vec3& q_leader, const Vec3& q_follower) {
+  const double dx = q_leader.x() - q_follower.x();
+  const double dy = q_leader.y() - q_follower.y();
+  const double beta = std::atan2(dy, dx);  // bearing of the leader seen from the follower
+  return Vec3(std::sqrt(dx * dx + dy * dy), WrapAngle(q_follower.z() - beta),
+              q_follower.z());  // Eq. 3-5
+}
 
 // Coupling matrices of Eq. 7: eta'' = A_L q_L'' + A_F q_F'' + d(eta, eta').
 // They depend on eta only through d and beta = theta_F - alpha.

@@ -20,19 +20,28 @@ struct OmniParams {
 };
 
 // What Eq. 1-2 need of OmniParams that does not change from step to step, derived once at
-// construction so that a control step does no trigonometry or division for it. Each value is
-// computed exactly as MassDiagonal, WheelJacobian and InputMatrixInverse compute it.
+// construction so that a control step does no trigonometry or division for it (input_map.hpp).
+// With the wheels 120 degrees apart, B(theta) = J^T and B^-1 = J r^2 diag(2/3, 2/3, 1/(3 D^2))
+// (InputMatrixInverse), J's rows (-sin(theta + phi_i), cos(theta + phi_i), D) / r, so the
+// entries of M^-1 B and B^-1 M are the wheels' sines and cosines times four constants.
 struct OmniConstants {
   OmniConstants() : OmniConstants(OmniParams{}) {}
   explicit OmniConstants(const OmniParams& p);
 
-  OmniParams params;       // what these were derived from
-  Vec3 mass;               // diagonal of M (Eq. 1)
-  double sin_delta = 0.0;  // sin, cos of wheel_offset_rad (delta)
+  OmniParams params;         // what these were derived from
+  Vec3 mass = Vec3::Zero();  // diagonal of M (Eq. 1): (m_xy, m_xy, m_theta)
+  double sin_delta = 0.0;    // sin, cos of wheel_offset_rad (delta)
   double cos_delta = 0.0;
-  double inverse_radius_per_m = 0.0;  // 1 / r
-  double offset_per_radius = 0.0;     // D / r: the third column of J(theta)
-  Vec3 b_inverse_scale;               // r^2 (2/3, 2/3, 1/(3 D^2)): B^-1 = J diag(this)
+  double inverse_radius_per_m = 0.0;    // 1 / r
+  double offset_per_radius = 0.0;       // D / r: the third column of J(theta)
+  Vec3 b_inverse_scale = Vec3::Zero();  // r^2 (2/3, 2/3, 1/(3 D^2)): B^-1 = J diag(this)
+  // M^-1 B: a wheel torque's share of the acceleration, 1 / (r m_xy) (times the wheel's sine
+  // or cosine) and D / (r m_theta).
+  double accel_per_torque_xy = 0.0;     // (m/s^2) / (N m)
+  double accel_per_torque_theta = 0.0;  // (rad/s^2) / (N m)
+  // B^-1 M: 2 r m_xy / 3 (times the wheel's sine or cosine) and r m_theta / (3 D).
+  double torque_per_accel_xy = 0.0;     // (N m) / (m/s^2)
+  double torque_per_accel_theta = 0.0;  // (N m) / (rad/s^2)
 };
 
 // Diagonal of the constant inertia matrix M (Eq. 1), from the kinetic energy
