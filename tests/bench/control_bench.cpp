@@ -1,5 +1,6 @@
 // Cost of one control step (LeaderStep, FollowerStep; GPIO-ADRC and super-twisting) and of the
-// GPIO update alone (StepGpio). Target: <= 100 ns per control step. Global operator new is
+// GPIO update alone (StepGpio). Target: <= 50 ns per follower step (BM_FollowerStep/adrc: formation
+// geometry, observer and ADRC together), no more for a leader step. Global operator new is
 // replaced by a counting version so that every benchmark reports allocations per step
 // (expected 0; tests/control/allocation_test.cpp asserts it).
 #include <benchmark/benchmark.h>
