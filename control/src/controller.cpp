@@ -8,7 +8,8 @@
 namespace convoy::control {
 namespace {
 
-double Sign(double value) { return value > 0.0 ? 1.0 : (value < 0.0 ? -1.0 : 0.0); }
+// Branch-free: the sign of a sliding surface flips from step to step near s = 0. NaN gives 0.
+double Sign(double value) { return static_cast<double>((value > 0.0) - (value < 0.0)); }
 
 bool StepMatches(const DiscreteGpio& observer, double dt_s) {
   return std::abs(dt_s - observer.dt_s) <= 1e-9 * observer.dt_s;
@@ -17,10 +18,9 @@ bool StepMatches(const DiscreteGpio& observer, double dt_s) {
 // The desired error acceleration v, so that e'' = v + (Psi - z_hat) after the input map.
 // ADRC (Eq. 14 / Eq. 21): v = -K_p e - K_d e_hat2 - z_hat.
 // Super-twisting (Section 5.1): s = e_hat2 + beta e, v = -K |s|^1/2 sign(s) + nu,
-// nu' = -K_bar sign(s); z_hat is not fed forward.
-Vec3 DesiredErrorAcceleration(const ControllerParams& params, ControllerState& state, const Vec3& e,
-                              double dt_s) {
-  const GpioState& observer = state.observer;
+// nu' = -K_bar sign(s); z_hat is not fed forward. nu is advanced in place.
+Vec3 DesiredErrorAcceleration(const ControllerParams& params, const GpioState& observer, Vec3& nu,
+                              const Vec3& e, double dt_s) {
   if (params.kind == ControllerKind::kAdrc) {
     return -params.adrc.kp.cwiseProduct(e) - params.adrc.kd.cwiseProduct(observer.e_hat2) -
            observer.z_hat;
@@ -29,8 +29,8 @@ Vec3 DesiredErrorAcceleration(const ControllerParams& params, ControllerState& s
   Vec3 v;
   for (int i = 0; i < 3; ++i) {
     const double s = observer.e_hat2[i] + g.beta[i] * e[i];
-    v[i] = -g.k[i] * std::sqrt(std::abs(s)) * Sign(s) + state.sm_nu[i];
-    state.sm_nu[i] -= g.k_bar[i] * Sign(s) * dt_s;
+    v[i] = -g.k[i] * std::sqrt(std::abs(s)) * Sign(s) + nu[i];
+    nu[i] -= g.k_bar[i] * Sign(s) * dt_s;
   }
   return v;
 }
@@ -41,70 +41,44 @@ ControlOutput Rejected(StepStatus status) {
   return output;
 }
 
-// The input map of the error dynamics, e'' = G tau + Psi: G = M^-1 B(theta) for a leader
-// (Eq. 9), G = A_F M^-1 B(theta_F) for a follower (Eq. 16). Both inverses are closed forms
-// (InputMatrixInverse, FollowerCouplingInverse): no general 3x3 inverse in the step.
-struct InputMap {
-  Mat3 b_inverse;  // B(theta)^-1
-  Mat3 b;          // B(theta) = J^T
-  Vec3 mass;       // diagonal of M
-  bool follower = false;
-  Mat3 a_f, a_f_inverse;  // follower only
-
-  InputMap(const OmniParams& robot, double theta_rad) : mass(MassDiagonal(robot)) {
-    const Mat3 wheel_jacobian = WheelJacobian(robot, theta_rad);
-    b = wheel_jacobian.transpose();
-    b_inverse = InputMatrixInverse(robot, wheel_jacobian);
-  }
-  // Follower at heading theta_F, leader at distance d and bearing (cos, sin) beta.
-  InputMap(const OmniParams& robot, double theta_rad, double d_m, double cos_beta, double sin_beta)
-      : InputMap(robot, theta_rad) {
-    follower = true;
-    a_f = FollowerCoupling(d_m, cos_beta, sin_beta);
-    a_f_inverse = FollowerCouplingInverse(d_m, cos_beta, sin_beta);
-  }
-
-  Vec3 Inverse(const Vec3& v) const {  // G^-1 v = B^-1 M (A_F^-1 v)
-    return b_inverse * mass.cwiseProduct(follower ? Vec3(a_f_inverse * v) : v);
-  }
-  Vec3 Apply(const Vec3& tau) const {  // G tau = (A_F) M^-1 B tau
-    const Vec3 a = (b * tau).cwiseQuotient(mass);
-    return follower ? Vec3(a_f * a) : a;
-  }
-};
-
-InputMap MapOf(const OmniParams& robot, const InputGeometry& g) {
-  return g.follower ? InputMap(robot, g.theta_rad, g.d_m, g.cos_beta, g.sin_beta)
-                    : InputMap(robot, g.theta_rad);
+// Calls f with the step's robot constants: the params' own when they were derived from its
+// robot (the usual case), else derived here.
+template <class F>
+auto WithRobotConstants(const ControllerParams& params, F&& f) {
+  if (params.robot_constants.params == params.robot) return f(params.robot_constants);
+  return f(OmniConstants(params.robot));
 }
 
 // Applies tau = G^-1 v, saturates, and advances the observer with the torque that was actually
-// applied, u = G tau_sat (so saturation does not wind the observer up). Works on a copy of the
-// state and commits it only when the step succeeds.
-ControlOutput Actuate(const ControllerParams& params, ControllerState& committed_state,
+// applied, u = G tau_sat (so saturation does not wind the observer up). Works on copies of the
+// observer and nu and commits the step only when it succeeds.
+// Map: LeaderInputMap or FollowerInputMap (input_map.hpp), built from geometry.
+template <class Map>
+ControlOutput Actuate(const ControllerParams& params, const Map& input_map, ControllerState& state,
                       const Vec3& e, const InputGeometry& geometry, double dt_s) {
-  const InputMap input_map = MapOf(params.robot, geometry);
-  ControllerState state = committed_state;
-  if (!state.observer.initialised) ResetGpio(state.observer, e);
+  GpioState observer = state.observer;
+  if (!observer.initialised) ResetGpio(observer, e);
   ControlOutput output;
   output.error = e;
-  output.e_hat2 = state.observer.e_hat2;
-  output.z_hat = state.observer.z_hat;
-  const Vec3 v = DesiredErrorAcceleration(params, state, e, dt_s);
+  output.e_hat2 = observer.e_hat2;
+  output.z_hat = observer.z_hat;
+  Vec3 nu = state.sm_nu;
+  const Vec3 v = DesiredErrorAcceleration(params, observer, nu, e, dt_s);
   output.tau_nm = input_map.Inverse(v);
   // B and A_F (d >= min_distance_m) are well conditioned: a non-finite torque means the error
   // was absurd enough for K e or |s|^1/2 to overflow.
   if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);
   output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
-  state.u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
-  state.tau_applied_nm = output.tau_nm;
-  state.input_geometry = geometry;
-  StepGpio(params.observer, state.observer, e, state.u_applied);
-  const GpioState& next = state.observer;
-  if (!(next.e_hat1.allFinite() && next.e_hat2.allFinite() && next.z_hat.allFinite())) {
+  const Vec3 u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
+  StepGpio(params.observer, observer, e, u_applied);
+  if (!(observer.e_hat1.allFinite() && observer.e_hat2.allFinite() && observer.z_hat.allFinite())) {
     return Rejected(StepStatus::kInvalidMeasurement);  // an absurd (if finite) error
   }
-  committed_state = state;
+  state.observer = observer;
+  state.sm_nu = nu;
+  state.u_applied = u_applied;
+  state.tau_applied_nm = output.tau_nm;
+  state.input_geometry = geometry;
   return output;
 }
 
@@ -134,6 +108,7 @@ GpioPoles PaperFollowerPoles() {  // P_eta = P_L = 120, Z_eta = 3, W_eta = 60
 ControllerParams PaperLeaderParams(const OmniParams& robot, ControllerKind kind, double dt_s) {
   ControllerParams params;
   params.robot = robot;
+  params.robot_constants = OmniConstants(robot);
   params.kind = kind;
   params.adrc = PaperLeaderAdrc();
   params.observer = LeaderObserver(PaperLeaderPoles(), dt_s);
@@ -154,7 +129,11 @@ void PredictStep(const ControllerParams& params, ControllerState& state, int ste
 void CorrectAppliedTorque(const ControllerParams& params, ControllerState& state,
                           const Vec3& tau_nm) {
   if (!state.observer.initialised || tau_nm == state.tau_applied_nm) return;
-  const Vec3 u = MapOf(params.robot, state.input_geometry).Apply(tau_nm);
+  const Vec3 u = WithRobotConstants(params, [&](const OmniConstants& robot) {
+    const InputGeometry& g = state.input_geometry;
+    return g.follower ? FollowerInputMap(robot, g.d_m, g.sin_angle, g.cos_angle).Apply(tau_nm)
+                      : LeaderInputMap(robot, g.sin_angle, g.cos_angle).Apply(tau_nm);
+  });
   const Vec3 du = u - state.u_applied;
   GpioState& x = state.observer;
   for (int axis = 0; axis < 3; ++axis) {
@@ -178,7 +157,11 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e'' = M^-1 B tau + Psi_L: the input map of Eq. 14 is M^-1 B(theta_L).
-  return Actuate(params, state, e, InputGeometry{q_measured[2]}, dt_s);
+  return WithRobotConstants(params, [&](const OmniConstants& robot) {
+    const InputGeometry geometry{false, std::sin(q_measured[2]), std::cos(q_measured[2])};
+    return Actuate(params, LeaderInputMap(robot, geometry.sin_angle, geometry.cos_angle), state, e,
+                   geometry, dt_s);
+  });
 }
 
 ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,
@@ -194,11 +177,20 @@ ControlOutput FollowerStep(const ControllerParams& params, ControllerState& stat
   e[1] = WrapAngle(e[1]);
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
-  // e_eta'' = A_F M^-1 B tau_F + Psi_LF (Eq. 8, 16): the input map of Eq. 21.
-  // beta = atan2(dy, dx): its cosine and sine are dx / d and dy / d, no trigonometry needed.
-  const double cos_beta = (q_leader_measured.x() - q_measured.x()) / eta[0];
-  const double sin_beta = (q_leader_measured.y() - q_measured.y()) / eta[0];
-  return Actuate(params, state, e, InputGeometry{eta[2], true, eta[0], cos_beta, sin_beta}, dt_s);
+  // e_eta'' = A_F M^-1 B tau_F + Psi_LF (Eq. 8, 16): the input map of Eq. 21 depends on d and
+  // alpha alone (input_map.hpp). alpha = theta_F - beta, cos(beta) = dx / d, sin(beta) = dy / d:
+  // sin(alpha), cos(alpha) by angle addition, no second atan2 or sincos.
+  const double dx = q_leader_measured.x() - q_measured.x();
+  const double dy = q_leader_measured.y() - q_measured.y();
+  const double sin_theta = std::sin(q_measured.z()), cos_theta = std::cos(q_measured.z());
+  const double inverse_d = 1.0 / eta[0];
+  const InputGeometry geometry{true, (sin_theta * dx - cos_theta * dy) * inverse_d,
+                               (cos_theta * dx + sin_theta * dy) * inverse_d, eta[0]};
+  return WithRobotConstants(params, [&](const OmniConstants& robot) {
+    return Actuate(params,
+                   FollowerInputMap(robot, geometry.d_m, geometry.sin_angle, geometry.cos_angle),
+                   state, e, geometry, dt_s);
+  });
 }
 
 }  // namespace convoy::control

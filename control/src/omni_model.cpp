@@ -60,6 +60,23 @@ Vec3 MassDiagonal(const OmniParams& p) {
 
 Mat3 MassMatrix(const OmniParams& p) { return MassDiagonal(p).asDiagonal(); }
 
+OmniConstants::OmniConstants(const OmniParams& p)
+    : params(p),
+      mass(MassDiagonal(p)),
+      sin_delta(std::sin(p.wheel_offset_rad)),
+      cos_delta(std::cos(p.wheel_offset_rad)),
+      inverse_radius_per_m(1.0 / p.wheel_radius_m),
+      offset_per_radius(p.center_to_wheel_m * inverse_radius_per_m) {
+  // As WheelJacobian (1 / r, D / r) and InputMatrixInverse (its scale) compute them.
+  const double r2 = p.wheel_radius_m * p.wheel_radius_m;
+  const double dd = p.center_to_wheel_m * p.center_to_wheel_m;
+  b_inverse_scale = Vec3(2.0 * r2 / 3.0, 2.0 * r2 / 3.0, r2 / (3.0 * dd));
+  accel_per_torque_xy = inverse_radius_per_m / mass[0];
+  accel_per_torque_theta = offset_per_radius / mass[2];
+  torque_per_accel_xy = inverse_radius_per_m * b_inverse_scale[0] * mass[0];
+  torque_per_accel_theta = offset_per_radius * b_inverse_scale[2] * mass[2];
+}
+
 Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {
   // Wheels at phi = delta, pi - delta, 3 pi / 2. By the angle-addition formulas only sin/cos of
   // theta and delta are needed (two libm calls instead of six; this is on the control path):
@@ -103,20 +120,6 @@ Vec3 StoppingTorque(const OmniParams& p, double theta_rad, const Vec3& q_dot, do
       InputMatrixInverse(p, theta_rad) * MassDiagonal(p).cwiseProduct(wanted_acceleration);
   SaturateTorques(tau_nm, p.torque_limit_nm);
   return tau_nm;
-}
-
-bool SaturateTorques(Vec3& tau_nm, double limit_nm) {
-  bool clamped = false;
-  for (int i = 0; i < 3; ++i) {
-    if (tau_nm[i] > limit_nm) {
-      tau_nm[i] = limit_nm;
-      clamped = true;
-    } else if (tau_nm[i] < -limit_nm) {
-      tau_nm[i] = -limit_nm;
-      clamped = true;
-    }
-  }
-  return clamped;
 }
 
 }  // namespace convoy::control
