@@ -197,6 +197,11 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   supervisor.rejoin_hold_s = robots > kDiscoveryServerAboveRobots
                                  ? static_cast<double>(dds::kStatusLivelinessLeaseMs) / 1000.0
                                  : 0.0;
+  // Startup admission: no robot is declared lost (no re-chain) until every robot is alive and
+  // the plant has stepped tick 0, i.e. every agent is matched with the plant; at the end of
+  // the startup grace at the latest. Starting processes starve running ones past the liveliness
+  // lease: N = 32 on 2 cores lost 7 robots' liveliness before tick 0 and re-chained 14 times.
+  supervisor.admit_after_run_start = true;
   supervisor.dds = plan.dds;
   add(ProcessKind::kSupervisor, "supervisor", 0, paths.bin_dir / "convoy-supervisor", supervisor,
       "supervisor");

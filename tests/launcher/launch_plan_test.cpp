@@ -145,6 +145,7 @@ TEST(LaunchPlan, PaperSimIsPlantSupervisorRecorderAndTwoAgentsOnSimpleDiscovery)
       CommandLineOf<supervisor::SupervisorCommandLine>(plan, ProcessKind::kSupervisor);
   EXPECT_DOUBLE_EQ(supervisor.startup_grace_s, 11.0);
   EXPECT_DOUBLE_EQ(supervisor.rejoin_hold_s, 0.0);
+  EXPECT_TRUE(supervisor.admit_after_run_start);  // startup admission waits for tick 0
   // 60 s + 1 s per robot + 20 x the duration.
   EXPECT_DOUBLE_EQ(plan.run_timeout_s, 60.0 + 2.0 + 20.0 * 60.0);
 }

@@ -197,6 +197,71 @@ TEST(HealthMonitor, StartupGraceMarksSilentRobotsLostOnce) {
   EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 3);
 }
 
+// Startup admission: before every robot is alive, a liveliness or deadline loss is a startup
+// flap (a loaded host starving processes past the lease), not a loss: nobody is re-chained.
+TEST(HealthMonitor, StartupFlapsBeforeAdmissionRechainNobody) {
+  HealthMonitor monitor = Chain(4);
+  for (int id = 1; id <= 3; ++id) EXPECT_TRUE(monitor.OnAlive(id, 100.5).empty());
+  EXPECT_FALSE(monitor.admitted());
+  EXPECT_TRUE(monitor.OnLost(2, 101.0, "status liveliness lost").empty());
+  EXPECT_TRUE(monitor.OnLost(2, 101.1, "status deadline missed").empty());
+  EXPECT_EQ(monitor.health(2), RobotHealth::kAwaited);
+  EXPECT_TRUE(monitor.plan().IsPresent(2));
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 2);
+  EXPECT_EQ(monitor.startup_flaps(), 1u);  // the deadline miss of an awaited robot is no flap
+  EXPECT_TRUE(monitor.OnAlive(2, 101.2).empty());
+  EXPECT_EQ(monitor.health(2), RobotHealth::kAlive);
+  EXPECT_FALSE(monitor.admitted());
+  EXPECT_TRUE(monitor.OnAlive(4, 101.3).empty());  // the last one: the convoy is admitted
+  ASSERT_TRUE(monitor.admitted());
+  EXPECT_EQ(monitor.admitted_s(), 101.3);
+  EXPECT_EQ(monitor.plan().epoch(), 1u);
+  // Admitted: a loss is a loss.
+  const HealthOutcome lost = monitor.OnLost(2, 102.0, "status liveliness lost");
+  EXPECT_EQ(Kinds(lost), (std::vector<std::string>{"robot_lost", "rechained", "rechained"}));
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 1);
+}
+
+TEST(HealthMonitor, AdmissionAfterRunStartWaitsForThePlantsTickZero) {
+  HealthConfig config;
+  config.startup_grace_s = kGraceS;
+  config.admit_after_run_start = true;
+  HealthMonitor monitor(FormationPlan(testing::ChainRobots(3), control::Circle{}), config, 100.0);
+  for (int id = 1; id <= 3; ++id) monitor.OnAlive(id, 100.5);
+  EXPECT_TRUE(monitor.Tick(101.0).empty());
+  EXPECT_FALSE(monitor.admitted());  // every robot alive, but the run has not started
+  EXPECT_TRUE(monitor.OnLost(3, 101.5, "status liveliness lost").empty());
+  EXPECT_TRUE(monitor.OnRunStarted(101.6).empty());
+  EXPECT_FALSE(monitor.admitted());  // robot 3 is not alive now
+  monitor.OnAlive(3, 101.7);
+  ASSERT_TRUE(monitor.admitted());
+  EXPECT_EQ(monitor.admitted_s(), 101.7);
+  EXPECT_EQ(monitor.plan().epoch(), 1u);
+  EXPECT_EQ(Kinds(monitor.OnLost(3, 102.0, "status liveliness lost")),
+            (std::vector<std::string>{"robot_lost", "rechained"}));
+}
+
+// At the end of the startup grace the convoy is admitted as it is: a robot that flapped and is
+// not alive then is lost (saying so), once.
+TEST(HealthMonitor, StartupGraceLosesARobotNotAliveAfterItsFlaps) {
+  HealthMonitor monitor = Chain(3);
+  for (int id = 1; id <= 2; ++id) monitor.OnAlive(id, 100.5);
+  monitor.OnLost(2, 101.0, "status liveliness lost");
+  EXPECT_TRUE(monitor.Tick(100.0 + kGraceS - 0.01).empty());
+  const HealthOutcome over = monitor.Tick(100.0 + kGraceS);
+  EXPECT_TRUE(monitor.admitted());
+  const SupervisorEvent* flapped = FindEvent(over, domain::EventKind::kRobotLost, 2);
+  ASSERT_NE(flapped, nullptr);
+  EXPECT_NE(flapped->detail.find("not alive at the end of the startup grace"), std::string::npos)
+      << flapped->detail;
+  EXPECT_NE(flapped->detail.find("1 times"), std::string::npos) << flapped->detail;
+  const SupervisorEvent* silent = FindEvent(over, domain::EventKind::kRobotLost, 3);
+  ASSERT_NE(silent, nullptr);
+  EXPECT_NE(silent->detail.find("no status within the startup grace"), std::string::npos);
+  EXPECT_EQ(monitor.health(2), RobotHealth::kLost);
+  EXPECT_EQ(monitor.health(1), RobotHealth::kAlive);
+}
+
 TEST(HealthMonitor, UnknownRobotCommandsAreRejected) {
   HealthMonitor monitor = Chain(3);
   for (const HealthOutcome& outcome :

@@ -190,10 +190,12 @@ TEST(SupervisorCommandLine, StandbyAndRecoveryFlagsRoundTrip) {
     SupervisorCommandLine written;
     written.scenario_file = "/scenarios/convoy-10.pbtxt";
     written.standby = standby;
+    written.admit_after_run_start = !standby;
     written.recovery_window_s = 0.25;
     written.recovered_grace_s = 1.5;
     const std::vector<std::string> args = written.ToArgs();
     EXPECT_EQ(std::count(args.begin(), args.end(), "--standby"), standby ? 1 : 0);
+    EXPECT_EQ(std::count(args.begin(), args.end(), "--admit-after-run-start"), standby ? 0 : 1);
     CLI::App app;
     SupervisorCommandLine read;
     AddSupervisorCommandLine(app, read);

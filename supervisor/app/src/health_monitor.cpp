@@ -175,7 +175,9 @@ HealthOutcome HealthMonitor::OnAlive(int robot_id, double now_s) {
   if (robot->health == RobotHealth::kAwaited) {
     robot->await_until_s.reset();
     robot->health = RobotHealth::kAlive;
+    robot->seen = true;
     Sync(*robot, outcome);
+    MaybeAdmit(now_s);
     return outcome;
   }
   if (!robot->alive_since_s) robot->alive_since_s = now_s;
@@ -210,6 +212,15 @@ HealthOutcome HealthMonitor::MarkLost(Robot& robot, std::string_view why) {
 HealthOutcome HealthMonitor::OnLost(int robot_id, double /*now_s*/, std::string_view why) {
   Robot* robot = Find(robot_id);
   if (robot == nullptr) return {};
+  if (!admitted_s_ && robot->health != RobotHealth::kLost) {
+    // Startup admission: a flap, not a loss. Awaited again; the startup grace judges it.
+    if (robot->health == RobotHealth::kAlive) {
+      robot->health = RobotHealth::kAwaited;
+      ++robot->flaps;
+      ++startup_flaps_;
+    }
+    return {};
+  }
   if (robot->health == RobotHealth::kLost) {
     robot->alive_since_s.reset();  // flapped within its rejoin hold: the hold starts over
     return {};
@@ -247,8 +258,23 @@ void HealthMonitor::EndSuspension(double now_s, HealthOutcome& outcome) {
   }
 }
 
+void HealthMonitor::MaybeAdmit(double now_s) {
+  if (admitted_s_ || (config_.admit_after_run_start && !run_started_)) return;
+  for (const Robot& robot : robots_) {
+    if (!robot.removed && robot.health != RobotHealth::kAlive) return;
+  }
+  admitted_s_ = now_s;
+}
+
+HealthOutcome HealthMonitor::OnRunStarted(double now_s) {
+  run_started_ = true;
+  MaybeAdmit(now_s);
+  return {};
+}
+
 HealthOutcome HealthMonitor::Tick(double now_s) {
   HealthOutcome outcome;
+  MaybeAdmit(now_s);  // e.g. the last robot not alive was removed by an operator
   EndSuspension(now_s, outcome);
   if (suspended_until_s_) return outcome;  // no verdicts on silence during the suspension
   for (Robot& robot : robots_) {
@@ -271,9 +297,18 @@ HealthOutcome HealthMonitor::Tick(double now_s) {
   grace_over_ = true;
   std::ostringstream why;
   why << "no status within the startup grace of " << config_.startup_grace_s << " s";
+  if (!admitted_s_) admitted_s_ = now_s;  // admitted as it is: who is not alive now is lost
   for (Robot& robot : robots_) {
     if (robot.health != RobotHealth::kAwaited) continue;
-    MergeInto(MarkLost(robot, why.str()), outcome);
+    if (!robot.seen) {
+      MergeInto(MarkLost(robot, why.str()), outcome);
+      continue;
+    }
+    std::ostringstream flapped;
+    flapped << "not alive at the end of the startup grace of " << config_.startup_grace_s
+            << " s (status liveliness or deadline lost " << robot.flaps
+            << " times before the convoy was admitted)";
+    MergeInto(MarkLost(robot, flapped.str()), outcome);
   }
   return outcome;
 }
@@ -302,6 +337,7 @@ HealthOutcome HealthMonitor::Recover(const std::vector<KnownAssignment>& known, 
   if (plan_.Adopt(all).empty()) plan_.BumpEpoch();
   outcome.publish = plan_.robot_ids();
   grace_over_ = true;
+  if (!admitted_s_) admitted_s_ = now_s;  // a recovered formation is judged at once
   for (int id : unheard) {
     outcome.events.push_back(SupervisorEvent{
         domain::EventKind::kRobotLost, id,

@@ -64,6 +64,7 @@ HealthConfig HealthConfigOf(const SupervisorOptions& options) {
   config.lease_s = dds::kStatusLivelinessLeaseMs * 1e-3;
   config.stall_threshold_s = options.stall_threshold_s;
   config.recovered_grace_s = options.recovered_grace_s;
+  config.admit_after_run_start = options.admit_after_run_start;
   return config;
 }
 
@@ -103,6 +104,7 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
   dds::Reader<msg::PlantStatus>::Options plant_options;
   plant_options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
     sim_time_ns_ = status.stamp_ns();
+    if (status.tick() >= 1) plant_started_ = true;  // tick 0 was stepped: every agent answered
   };
   plant_status_reader_ =
       std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_, std::move(plant_options));

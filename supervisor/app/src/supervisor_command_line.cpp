@@ -13,6 +13,7 @@ std::vector<std::string> SupervisorCommandLine::ToArgs() const {
                                 "--recovery-window-s", domain::ExactText(recovery_window_s),
                                 "--recovered-grace-s", domain::ExactText(recovered_grace_s)};
   if (standby) args.push_back("--standby");
+  if (admit_after_run_start) args.push_back("--admit-after-run-start");
   dds.AppendArgs(args);
   return args;
 }
@@ -36,6 +37,11 @@ void AddSupervisorCommandLine(CLI::App& app, SupervisorCommandLine& command_line
                "liveliness (500 ms lease), take over within a second: a supervisor_takeover "
                "event, every robot's assignment at an epoch above any seen, then health, "
                "re-chaining and ctl commands. Assignment ownership strength 50 (primary 100)");
+  app.add_flag("--admit-after-run-start", command_line.admit_after_run_start,
+               "startup admission: until the convoy is admitted no robot is declared lost (a "
+               "liveliness or deadline loss is a startup flap: no re-chain); it is admitted once "
+               "every robot is alive and, with this flag, the plant's status says tick 0 was "
+               "stepped; at the end of the startup grace at the latest");
   app.add_option("--recovery-window-s", command_line.recovery_window_s,
                  "a primary first listens this long (less once every robot's status arrived) "
                  "for the formation already on the bus (assignments, the agents' status) and "

@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   if (options.standby) options.participant_name = "convoy-supervisor-standby";
   options.recovery_window_s = command_line.recovery_window_s;
   options.recovered_grace_s = command_line.recovered_grace_s;
+  options.admit_after_run_start = command_line.admit_after_run_start;
 
   const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {

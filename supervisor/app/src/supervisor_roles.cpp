@@ -119,7 +119,23 @@ void SupervisorApp::Step(double now_s) {
       }
       break;
     case Mode::kActive:
+      if (!run_start_told_ && plant_started_.load()) {
+        run_start_told_ = true;
+        Apply(monitor_.OnRunStarted(now_s));
+      }
       Apply(monitor_.Tick(now_s));
+      if (!admission_logged_ && monitor_.admitted()) {
+        admission_logged_ = true;
+        std::ostringstream admitted;
+        admitted << "supervisor: convoy admitted " << *monitor_.admitted_s() - monitor_.start_s()
+                 << " s after start ("
+                 << (monitor_.startup_grace_over() ? "at the end of the startup grace"
+                                                   : "every robot alive")
+                 << (options_.admit_after_run_start ? ", the plant's tick 0 stepped" : "")
+                 << "); liveliness and deadline losses absorbed before: "
+                 << monitor_.startup_flaps() << " (no re-chain); epoch " << monitor_.plan().epoch();
+        LogLine(admitted.str());
+      }
       if (republish_at_s_ && now_s >= *republish_at_s_) {
         // A reader whose lease of the old owner ran out after our takeover samples arrived
         // dropped them (exclusive ownership): the same assignments again, until every reader's

@@ -7,7 +7,19 @@
 //
 // A robot is present in the formation while it is not lost and not removed. All robots start
 // present (awaited): the scenario's formation is assigned at once, and a robot that shows no
-// sign of life within the startup grace is marked lost. A lost robot rejoins once it has been
+// sign of life within the startup grace is marked lost.
+//
+// Startup admission: until the convoy is admitted, nobody is declared lost by liveliness or
+// deadline: a robot that loses them goes back to awaited (a startup flap, counted, no event, no
+// re-chain) and is alive again at its next sign of life. The convoy is admitted once every robot
+// not removed is alive at the same moment and, with admit_after_run_start, the run has started
+// (OnRunStarted: the plant's tick 0 was answered by every agent, i.e. every agent is matched
+// with the plant); from then on the rules below apply. At the end of the startup grace the
+// convoy is admitted anyway: a robot not alive then is lost (one re-chain per robot). On a
+// loaded host (N = 32 to 100 on 2 cores) starting processes starve the ones already running
+// past the 500 ms liveliness lease, which re-chained the convoy on every flap.
+//
+// A lost robot rejoins once it has been
 // alive for the rejoin hold without being lost again: a robot whose liveliness flaps (an
 // overloaded host) stays out rather than re-chaining its neighbours on every flap.
 //
@@ -68,6 +80,8 @@ struct HealthConfig {
   double lease_s = 0.5;            // the status liveliness lease (kStatusLivelinessLeaseMs)
   double stall_threshold_s = 1.0;  // a loop wake this much later than the previous: a stall
   double recovered_grace_s = 1.0;  // after Recover: a robot silent this long is lost
+  // Admission (see above) also waits for OnRunStarted; false: every robot alive is enough.
+  bool admit_after_run_start = false;
   // Throws std::invalid_argument ("health: <field>: expected ..., got ...").
   void Validate() const;
 };
@@ -99,6 +113,9 @@ class HealthMonitor {
   // Its status writer's liveliness was lost, or its status deadline missed. `why` goes into the
   // robot_lost event. A lost robot within its rejoin hold starts the hold over.
   HealthOutcome OnLost(int robot_id, double now_s, std::string_view why);
+  // The run has started (the plant stepped tick 0): with admit_after_run_start, the convoy can
+  // be admitted from now on (at once if every robot is alive).
+  HealthOutcome OnRunStarted(double now_s);
   // Ends the startup grace once it is over (robots still awaited are marked lost), and lets
   // lost robots that have been alive for the rejoin hold rejoin. Call it periodically.
   HealthOutcome Tick(double now_s);
@@ -115,6 +132,12 @@ class HealthMonitor {
   RobotHealth health(int robot_id) const;
   bool removed(int robot_id) const;
   bool startup_grace_over() const { return grace_over_; }
+  // Startup admission (see above): whether the convoy is admitted, when (monotonic s), and how
+  // many liveliness or deadline losses it absorbed before.
+  bool admitted() const { return admitted_s_.has_value(); }
+  std::optional<double> admitted_s() const { return admitted_s_; }
+  std::uint64_t startup_flaps() const { return startup_flaps_; }
+  double start_s() const { return start_s_; }
 
  private:
   struct Robot {
@@ -124,7 +147,11 @@ class HealthMonitor {
     std::optional<double> alive_since_s;  // lost, but alive since then (the rejoin hold)
     std::optional<double> await_until_s;  // awaited after Recover: lost if silent until then
     std::optional<std::string> suspect;   // reported lost while the judgement was suspended
+    std::uint64_t flaps = 0;              // losses absorbed before the convoy was admitted
+    bool seen = false;                    // any sign of life since start
   };
+  // Admits the convoy if every robot not removed is alive (and the run started, if asked).
+  void MaybeAdmit(double now_s);
   HealthOutcome MarkLost(Robot& robot, std::string_view why);
   // Ends the suspension once the lease after a stall is over: suspects are lost.
   void EndSuspension(double now_s, HealthOutcome& outcome);
@@ -148,6 +175,9 @@ class HealthMonitor {
   bool grace_over_ = false;
   std::optional<double> last_wake_s_;
   std::optional<double> suspended_until_s_;
+  bool run_started_ = false;
+  std::optional<double> admitted_s_;
+  std::uint64_t startup_flaps_ = 0;
 };
 
 }  // namespace convoy::supervisor

@@ -75,6 +75,10 @@ struct SupervisorOptions {
   // a host is loaded enough for liveliness to flap (a 100-robot launch on 2 cores re-chained
   // 32651 times in 240 s without it, 394 times with it).
   double rejoin_hold_s = 0.0;
+  // Startup admission (HealthMonitor): the convoy is admitted (robots judged by liveliness) once
+  // every robot is alive and, with this, the plant's status says its tick 0 was stepped (every
+  // agent answered it). `convoy launch` sets it: it always runs a plant.
+  bool admit_after_run_start = false;
   // Period of the loop when no input arrives (startup grace, stop requests).
   double idle_period_s = 0.05;
   // A robot whose statuses lag the assignment last written for it this long gets it again, at
@@ -162,6 +166,9 @@ class SupervisorApp {
   std::map<int, msg::Assignment> last_written_;  // per robot: the sample last written
   std::atomic<std::uint32_t> epoch_ = 0;
   std::atomic<std::int64_t> sim_time_ns_ = -1;
+  std::atomic<bool> plant_started_ = false;  // a plant status of tick >= 1 arrived
+  bool run_start_told_ = false;              // monitor_.OnRunStarted called
+  bool admission_logged_ = false;
   std::atomic<bool> stop_ = false;
   std::deque<std::uint64_t> recent_requests_;  // command request ids already executed
   std::atomic<Mode> mode_ = Mode::kRecovering;

@@ -20,7 +20,8 @@ struct SupervisorCommandLine {
   bool standby = false;            // --standby: the standby supervisor (takes over on death)
   double recovery_window_s = 1.0;  // --recovery-window-s: listen for the formation on the bus
   double recovered_grace_s = 1.0;  // --recovered-grace-s: after recovery/takeover, silence -> lost
-  dds::DdsOptions dds;             // defaults: the scenario's dds.domain_id and dds.profile
+  bool admit_after_run_start = false;  // --admit-after-run-start: admission waits for tick 0
+  dds::DdsOptions dds;                 // defaults: the scenario's dds.domain_id and dds.profile
 
   std::vector<std::string> ToArgs() const;
   bool operator==(const SupervisorCommandLine&) const = default;
