@@ -212,7 +212,7 @@ TEST(HealthMonitor, StartupFlapsBeforeAdmissionRechainNobody) {
   EXPECT_TRUE(monitor.OnAlive(2, 101.2).empty());
   EXPECT_EQ(monitor.health(2), RobotHealth::kAlive);
   EXPECT_FALSE(monitor.admitted());
-  EXPECT_TRUE(monitor.OnAlive(4, 101.3).empty());  // the last one: the convoy is admitted
+  EXPECT_TRUE(monitor.OnAlive(4, 101.3).empty());  // the last one matched: admitted
   ASSERT_TRUE(monitor.admitted());
   EXPECT_EQ(monitor.admitted_s(), 101.3);
   EXPECT_EQ(monitor.plan().epoch(), 1u);
@@ -232,13 +232,31 @@ TEST(HealthMonitor, AdmissionAfterRunStartWaitsForThePlantsTickZero) {
   EXPECT_FALSE(monitor.admitted());  // every robot alive, but the run has not started
   EXPECT_TRUE(monitor.OnLost(3, 101.5, "status liveliness lost").empty());
   EXPECT_TRUE(monitor.OnRunStarted(101.6).empty());
-  EXPECT_FALSE(monitor.admitted());  // robot 3 is not alive now
-  monitor.OnAlive(3, 101.7);
-  ASSERT_TRUE(monitor.admitted());
-  EXPECT_EQ(monitor.admitted_s(), 101.7);
+  ASSERT_TRUE(monitor.admitted());  // every robot was matched, and the plant stepped tick 0
+  EXPECT_EQ(monitor.admitted_s(), 101.6);
+  // Robot 3, in a flap at the admission, has the recovered grace (1 s) to speak.
+  EXPECT_TRUE(monitor.OnAlive(3, 102.0).empty());
+  EXPECT_TRUE(monitor.Tick(103.0).empty());
   EXPECT_EQ(monitor.plan().epoch(), 1u);
-  EXPECT_EQ(Kinds(monitor.OnLost(3, 102.0, "status liveliness lost")),
+  EXPECT_EQ(Kinds(monitor.OnLost(3, 103.5, "status liveliness lost")),
             (std::vector<std::string>{"robot_lost", "rechained"}));
+}
+
+// A robot that dies after it was matched but before the convoy was admitted is lost a
+// recovered grace after the admission (not at the end of the startup grace).
+TEST(HealthMonitor, ARobotInAFlapAtTheAdmissionIsLostAfterTheRecoveredGrace) {
+  HealthMonitor monitor = Chain(3);
+  monitor.OnAlive(1, 100.5);
+  monitor.OnAlive(2, 100.5);
+  EXPECT_TRUE(monitor.OnLost(2, 100.8, "status liveliness lost").empty());
+  monitor.OnAlive(3, 101.0);  // the last one matched: admitted, robot 2 awaited until 102.0
+  ASSERT_TRUE(monitor.admitted());
+  EXPECT_TRUE(monitor.Tick(101.9).empty());
+  const HealthOutcome lost = monitor.Tick(102.0);
+  const SupervisorEvent* event = FindEvent(lost, domain::EventKind::kRobotLost, 2);
+  ASSERT_NE(event, nullptr);
+  EXPECT_NE(event->detail.find("of the convoy's admission"), std::string::npos) << event->detail;
+  EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 1);
 }
 
 // At the end of the startup grace the convoy is admitted as it is: a robot that flapped and is

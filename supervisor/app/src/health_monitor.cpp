@@ -261,9 +261,15 @@ void HealthMonitor::EndSuspension(double now_s, HealthOutcome& outcome) {
 void HealthMonitor::MaybeAdmit(double now_s) {
   if (admitted_s_ || (config_.admit_after_run_start && !run_started_)) return;
   for (const Robot& robot : robots_) {
-    if (!robot.removed && robot.health != RobotHealth::kAlive) return;
+    if (!robot.removed && !robot.seen) return;
   }
   admitted_s_ = now_s;
+  // Every robot was matched; one in a flap now must show a sign of life within the recovered
+  // grace (as after a takeover), not the rest of the startup grace.
+  for (Robot& robot : robots_) {
+    if (robot.health == RobotHealth::kAwaited)
+      robot.await_until_s = now_s + config_.recovered_grace_s;
+  }
 }
 
 HealthOutcome HealthMonitor::OnRunStarted(double now_s) {
@@ -289,8 +295,14 @@ HealthOutcome HealthMonitor::Tick(double now_s) {
       continue;
     }
     std::ostringstream why;
-    why << "no status within " << config_.recovered_grace_s
-        << " s of taking over the formation found on the bus";
+    if (robot.flaps > 0) {
+      why << "no status within " << config_.recovered_grace_s
+          << " s of the convoy's admission (status liveliness or deadline lost " << robot.flaps
+          << " times before it)";
+    } else {
+      why << "no status within " << config_.recovered_grace_s
+          << " s of taking over the formation found on the bus";
+    }
     MergeInto(MarkLost(robot, why.str()), outcome);
   }
   if (grace_over_ || now_s - start_s_ < config_.startup_grace_s) return outcome;

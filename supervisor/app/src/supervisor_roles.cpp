@@ -167,6 +167,12 @@ void SupervisorApp::FinishRecovery(double now_s) {
     epoch_ = monitor_.plan().epoch();
     LogLine("supervisor: no formation on the bus: the scenario's assignments published (epoch " +
             std::to_string(monitor_.plan().epoch()) + ")");
+    // Robots heard within a lease while listening are alive (matched): startup admission counts
+    // them at once instead of at their next status.
+    const double lease_s = dds::kStatusLivelinessLeaseMs * 1e-3;
+    for (const auto& [id, heard_s] : last_status_s_) {
+      if (now_s - heard_s <= lease_s) Apply(monitor_.OnAlive(id, now_s));
+    }
     return;
   }
   TakeOver(now_s, "recovered the formation on the bus", false);

@@ -12,9 +12,10 @@
 // Startup admission: until the convoy is admitted, nobody is declared lost by liveliness or
 // deadline: a robot that loses them goes back to awaited (a startup flap, counted, no event, no
 // re-chain) and is alive again at its next sign of life. The convoy is admitted once every robot
-// not removed is alive at the same moment and, with admit_after_run_start, the run has started
+// not removed has been alive (matched) and, with admit_after_run_start, the run has started
 // (OnRunStarted: the plant's tick 0 was answered by every agent, i.e. every agent is matched
-// with the plant); from then on the rules below apply. At the end of the startup grace the
+// with the plant); from then on the rules below apply, and a robot in a flap at that moment
+// must show a sign of life within recovered_grace_s. At the end of the startup grace the
 // convoy is admitted anyway: a robot not alive then is lost (one re-chain per robot). On a
 // loaded host (N = 32 to 100 on 2 cores) starting processes starve the ones already running
 // past the 500 ms liveliness lease, which re-chained the convoy on every flap.
@@ -79,7 +80,7 @@ struct HealthConfig {
   double rejoin_hold_s = 0.0;      // a lost robot rejoins once alive this long (0: at once)
   double lease_s = 0.5;            // the status liveliness lease (kStatusLivelinessLeaseMs)
   double stall_threshold_s = 1.0;  // a loop wake this much later than the previous: a stall
-  double recovered_grace_s = 1.0;  // after Recover: a robot silent this long is lost
+  double recovered_grace_s = 1.0;  // after Recover or admission: a robot silent this long is lost
   // Admission (see above) also waits for OnRunStarted; false: every robot alive is enough.
   bool admit_after_run_start = false;
   // Throws std::invalid_argument ("health: <field>: expected ..., got ...").
