@@ -131,7 +131,10 @@ void SupervisorApp::Step(double now_s) {
                  << " s after start ("
                  << (monitor_.startup_grace_over() ? "at the end of the startup grace"
                                                    : "every robot alive")
-                 << (options_.admit_after_run_start ? ", the plant's tick 0 stepped" : "")
+                 << (options_.admit_after_run_start
+                         ? (run_start_told_ ? ", the plant's tick 0 stepped"
+                                            : ", the plant's tick 0 not stepped yet")
+                         : "")
                  << "); liveliness and deadline losses absorbed before: "
                  << monitor_.startup_flaps() << " (no re-chain); epoch " << monitor_.plan().epoch();
         LogLine(admitted.str());
