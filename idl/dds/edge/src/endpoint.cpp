@@ -25,9 +25,6 @@ std::string EndpointContext(const char* kind, const std::string& topic_name,
          qos_profile + "'";
 }
 
-// The scenario's robot limit (one filtered pose reader per agent).
-constexpr std::size_t kMaxWriterSideFilters = 1024;
-
 }  // namespace
 
 fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
@@ -46,11 +43,6 @@ fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
     throw std::runtime_error(context +
                              ": no such data_writer profile (was the profiles file loaded?)");
   }
-  // Writer-side content filters (the plant's poses: each agent's own and its leader's) for up to
-  // kMaxWriterSideFilters readers. Fast DDS 2.9 keeps 32 at most and sends every sample
-  // unfiltered to the readers beyond (ReaderFilterCollection::update_reader): at N = 100, 68
-  // agents would take all 100 poses of every tick. Grown one by one as readers match.
-  qos.writer_resource_limits().reader_filters_allocation.maximum = kMaxWriterSideFilters;
   if (ownership_strength) {
     if (qos.ownership().kind != fdds::EXCLUSIVE_OWNERSHIP_QOS) {
       throw std::runtime_error(context + ": an ownership strength (" +
