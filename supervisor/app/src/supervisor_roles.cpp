@@ -119,7 +119,26 @@ void SupervisorApp::Step(double now_s) {
       }
       break;
     case Mode::kActive:
+      if (!run_start_told_ && plant_started_.load()) {
+        run_start_told_ = true;
+        Apply(monitor_.OnRunStarted(now_s));
+      }
       Apply(monitor_.Tick(now_s));
+      if (!admission_logged_ && monitor_.admitted()) {
+        admission_logged_ = true;
+        std::ostringstream admitted;
+        admitted << "supervisor: convoy admitted " << *monitor_.admitted_s() - monitor_.start_s()
+                 << " s after start ("
+                 << (monitor_.startup_grace_over() ? "at the end of the startup grace"
+                                                   : "every robot alive")
+                 << (options_.admit_after_run_start
+                         ? (run_start_told_ ? ", the plant's tick 0 stepped"
+                                            : ", the plant's tick 0 not stepped yet")
+                         : "")
+                 << "); liveliness and deadline losses absorbed before: "
+                 << monitor_.startup_flaps() << " (no re-chain); epoch " << monitor_.plan().epoch();
+        LogLine(admitted.str());
+      }
       if (republish_at_s_ && now_s >= *republish_at_s_) {
         // A reader whose lease of the old owner ran out after our takeover samples arrived
         // dropped them (exclusive ownership): the same assignments again, until every reader's
@@ -151,6 +170,12 @@ void SupervisorApp::FinishRecovery(double now_s) {
     epoch_ = monitor_.plan().epoch();
     LogLine("supervisor: no formation on the bus: the scenario's assignments published (epoch " +
             std::to_string(monitor_.plan().epoch()) + ")");
+    // Robots heard within a lease while listening are alive (matched): startup admission counts
+    // them at once instead of at their next status.
+    const double lease_s = dds::kStatusLivelinessLeaseMs * 1e-3;
+    for (const auto& [id, heard_s] : last_status_s_) {
+      if (now_s - heard_s <= lease_s) Apply(monitor_.OnAlive(id, now_s));
+    }
     return;
   }
   TakeOver(now_s, "recovered the formation on the bus", false);
