@@ -101,6 +101,24 @@ def launch(bin_dir, scenario, *args, timeout_s=900):
     return summary, stats
 
 
+def how_far(scenario_dir):
+    """What a failed launch's logs say: the plant's last progress line, the supervisor's epoch and
+    its robot_lost lines."""
+    logs = scenario_dir / "out" / "logs"
+    try:
+        plant = (logs / "plant.log").read_text().splitlines()
+        supervisor = (logs / "supervisor.log").read_text()
+    except OSError as error:
+        return f"no logs ({error})"
+    progress = next((line.strip() for line in reversed(plant) if "real time" in line), "no tick")
+    epochs = [int(e) for e in re.findall(r"epoch (\d+)", supervisor)]
+    return (f"plant: {progress}; supervisor: epoch {max(epochs, default=0)}, "
+            f"{supervisor.count('robot_lost')} robot_lost lines")
+
+
+scenario_dir_of_last_launch = [None]
+
+
 def count_events(summary, kind):
     return sum(1 for e in summary["events"] if e["kind"] == kind)
 
@@ -177,11 +195,13 @@ def main():
             n, step_s = 100, 0.01
             started = time.monotonic()
             try:
-                summary, stats = launch(bin_dir, chain_scenario(n, 10, step_s=step_s), "--plant", "model",
-                                        timeout_s=1200)
+                scenario = chain_scenario(n, 10, step_s=step_s)
+                scenario_dir_of_last_launch[0] = scenario.parent
+                summary, stats = launch(bin_dir, scenario, "--plant", "model", timeout_s=1200)
             except (RuntimeError, subprocess.TimeoutExpired) as failure:
                 print(f"   N = 100: FAILED after {time.monotonic() - started:.0f} s: "
                       f"{str(failure).splitlines()[-1]}")
+                print(f"   where it got: {how_far(scenario_dir_of_last_launch[0])}")
             else:
                 tps = number(r"ticks_per_s ([\d.]+)", stats)
                 startup_s = number(r"startup_s ([\d.]+)", stats)
