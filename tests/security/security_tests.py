@@ -115,9 +115,10 @@ def stat(line, name):
     return float(re.search(rf"\b{name} ([0-9.]+)", line).group(1))
 
 
-def sim_summary():
+def sim_summary(scenario=None):
     out = Path(tempfile.mkdtemp(prefix="convoy-sec-sim-"))
-    run([BIN / "convoy", "sim", SCENARIOS / SCENARIO, "--out", out, "--plant", "model", "--quiet", "--no-csv"])
+    run([BIN / "convoy", "sim", scenario or SCENARIOS / SCENARIO, "--out", out, "--plant", "model", "--quiet",
+         "--no-csv"])
     return json.loads((out / "summary.json").read_text())
 
 
@@ -187,10 +188,22 @@ def nothing_received(report, who):
         check(w["matched_readers"] == 0, f"{who}'s {name} writer matched {w['matched_readers']} readers")
 
 
-def secured_scenario(store):
-    """The paper's scenario with a security block naming `store` (relative to the file)."""
+def secured_scenario(store, base=None):
+    """The paper's scenario (or `base`) with a security block naming `store` (relative to the
+    file)."""
     path = store.parent / "paper-secure.pbtxt"
-    path.write_text((SCENARIOS / SCENARIO).read_text() + f'\nsecurity {{ keystore: "{store.name}" }}\n')
+    path.write_text((base or SCENARIOS / SCENARIO).read_text() + f'\nsecurity {{ keystore: "{store.name}" }}\n')
+    return path
+
+
+def attack_scenario(directory):
+    """The paper's scenario run for 180 s instead of 60 (18000 lockstep ticks): long enough that
+    a 5 s attack overlaps a secured lockstep launch (about 1500 ticks/s on 2 cores)."""
+    path = directory / "paper-attack.pbtxt"
+    text = (SCENARIOS / SCENARIO).read_text()
+    longer = re.sub(r"^duration_s: 60\b.*$", "duration_s: 180", text, flags=re.M)
+    check(longer != text, f"{SCENARIO} no longer says duration_s: 60")
+    path.write_text(longer)
     return path
 
 
@@ -198,9 +211,10 @@ def test_unauthenticated_participant_gets_nothing_and_changes_nothing():
     """Secured by the scenario's security block (no --secure)."""
     store = keystore()
     foreign = keystore(name="foreign")  # a consistent keystore of another CA
-    simulated = sim_summary()
+    long_run = attack_scenario(store.parent)
+    simulated = sim_summary(long_run)
     summary, out, reports, stats = launch(
-        scenario=secured_scenario(store),
+        scenario=secured_scenario(store, long_run),
         intruders=[["--duration-s", "5"],
                    # Robot 2's agent, as a keystore of another CA would have it.
                    ["--duration-s", "5", "--keystore", foreign, "--identity", "convoy-agent-2",
@@ -226,9 +240,10 @@ def test_authenticated_agent_cannot_act_for_another_robot():
     robot's sample that comes through another robot's partition (the second line of defence,
     for an agent that is in the convoy) is tested in-process: tests/dds/dds_partition_test.cpp."""
     store = keystore()
-    simulated = sim_summary()
+    long_run = attack_scenario(store.parent)
+    simulated = sim_summary(long_run)
     summary, out, reports, stats = launch(
-        "--secure", store,
+        "--secure", store, scenario=long_run,
         intruders=[["--duration-s", "5", "--keystore", store, "--identity", "convoy-agent-3",
                     "--victim", "2", "--own-robot", "3"]])
     report = reports[0]

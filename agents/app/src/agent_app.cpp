@@ -344,6 +344,7 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
     if (!edge_) return;  // before Run() set up its edge, or while it shuts down
     pose_seen_ = true;
     AgentLoop& loop = *loop_;
+    UpdateDriveFault(arrived_ns);  // as fresh as the driver's last status, for this step
     const PoseVerdict verdict = loop.OnPose(sample, arrived_ns);
     if (verdict != PoseVerdict::kAccepted && verdict != PoseVerdict::kIgnored) {
       const RejectCounts& r = loop.status().rejected;
@@ -370,6 +371,29 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
       loop_news_ = true;
     }
     wake_.notify_one();
+  }
+}
+
+void AgentApp::UpdateDriveFault(std::int64_t now_ns) {
+  if (!robot_.driver) return;
+  // The board is there while the driver says so, at least every kDriverSilenceNs.
+  bool ok = false;
+  std::string problem;
+  {
+    std::lock_guard lock(mutex_);
+    ok = drive_ok_ && drive_heard_ns_ > 0 && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
+    problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
+              : now_ns - drive_heard_ns_ > kDriverSilenceNs
+                  ? "convoy-driver silent"
+                  : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
+  }
+  if (ok == loop_->status().drive_fault) {
+    loop_->SetDriveFault(!ok);
+    if (ok) {
+      spdlog::info("agent {}: the motor board is back", config_.robot_id);
+    } else {
+      spdlog::warn("agent {}: motor board unavailable: {}", config_.robot_id, problem);
+    }
   }
 }
 
@@ -524,27 +548,7 @@ int AgentApp::Run() {
 
       rejoin_why = rejoin(now_ns, retired);
 
-      if (robot_.driver) {
-        // The board is there while the driver says so, at least every kDriverSilenceNs.
-        bool ok = false;
-        std::string problem;
-        {
-          std::lock_guard lock(mutex_);
-          ok = drive_ok_ && drive_heard_ns_ > 0 && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
-          problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
-                    : now_ns - drive_heard_ns_ > kDriverSilenceNs
-                        ? "convoy-driver silent"
-                        : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
-        }
-        if (ok == loop.status().drive_fault) {
-          loop.SetDriveFault(!ok);
-          if (ok) {
-            spdlog::info("agent {}: the motor board is back", robot_id);
-          } else {
-            spdlog::warn("agent {}: motor board unavailable: {}", robot_id, problem);
-          }
-        }
-      }
+      UpdateDriveFault(now_ns);
 
       if (assignment_arrived_) {
         std::optional<msg::Assignment> in = edge_->TakeAssignment();

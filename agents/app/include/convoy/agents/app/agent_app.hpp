@@ -89,6 +89,9 @@ class AgentApp {
   // With step_mutex_ held: writes the loop's answer (if any) and, at most every 50 ms, a status.
   void PublishAnswer(const LoopOutput& out);
   void PublishStatus(std::int64_t now_ns);
+  // With step_mutex_ held: the loop's drive fault from the driver's latest status (robots with
+  // a driver block).
+  void UpdateDriveFault(std::int64_t now_ns);
 
   AgentAppConfig config_;
   scenario::RobotFile robot_;
