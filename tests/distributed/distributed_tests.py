@@ -232,7 +232,7 @@ def test_robot_host_down_is_rechained_and_rejoins():
 
 def test_lockstep_partition_stops_waiting_and_recovers():
     _, s, _ = launch(TEST_SCENARIOS / "d5-lockstep-partition.pbtxt")
-    check(s["ticks"] == 12000, f"the run finished all its ticks: {s['ticks']}")
+    check(s["ticks"] == 48000, f"the run finished all its ticks: {s['ticks']}")
     cut, heal = first_time(s, "fault_partition"), first_time(s, "fault_heal")
     misses = events(s, "deadline_miss", 3)
     stats = [e["detail"] for e in events(s, "lockstep_stats")]
