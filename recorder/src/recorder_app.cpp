@@ -169,8 +169,15 @@ struct RecorderApp::Impl {
 
   // ---- DDS threads: copy into the inbox, nothing else ----
   // A batch's answers go in one by one (the inbox bounds answers, not batches), or not at all.
+  // One of more than MAX_BATCH_ANSWERS is refused whole: the generated type support does not
+  // enforce the IDL bound on a received sequence (found by fuzz_dds_samples), and no plant
+  // writes one.
   void Enqueue(const msg::AnswerBatch& batch) noexcept {
     const std::vector<msg::WheelTorques>& answers = batch.answers();
+    if (answers.size() > msg::MAX_BATCH_ANSWERS) {
+      oversized_batches.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     try {
       {
         std::lock_guard lock(inbox_mutex);
@@ -506,6 +513,7 @@ struct RecorderApp::Impl {
     inbox.clear();
     result.inbox_dropped = inbox_dropped.load();
     result.answer_batches = answer_batches.load();
+    result.rejected += oversized_batches.load();
     Finish(std::chrono::duration<double>(Clock::now() - started).count());
     result.summary_acknowledged = PublishSummary();
     TearDownDds();
@@ -522,6 +530,7 @@ struct RecorderApp::Impl {
   std::vector<Item> inbox;
   std::atomic<std::int64_t> inbox_dropped{0};
   std::atomic<std::int64_t> answer_batches{0};
+  std::atomic<std::int64_t> oversized_batches{0};  // refused: more than MAX_BATCH_ANSWERS
 
   std::vector<std::string> expected_peers;  // participant names of the run, for RejoinCause
   std::unique_ptr<RecorderEdge> edge;

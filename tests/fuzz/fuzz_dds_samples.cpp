@@ -322,9 +322,10 @@ void ReceiveWheelTorques(const msg::WheelTorques& sample) {
 }
 
 void ReceiveAnswerBatch(const msg::AnswerBatch& sample) {
-  // The recorder takes each answer as the agent wrote it (recorder_app.cpp, Handle).
-  CONVOY_FUZZ_CHECK(sample.answers().size() <= msg::MAX_BATCH_ANSWERS,
-                    "a batch holds at most MAX_BATCH_ANSWERS answers");
+  // The recorder (recorder_app.cpp, Enqueue) refuses a batch beyond the IDL bound whole (the
+  // type support does not enforce it: regressions/answer-batch-beyond-bound.cdr), and takes
+  // each answer of the others as the agent wrote it (Handle).
+  if (sample.answers().size() > msg::MAX_BATCH_ANSWERS) return;
   for (const msg::WheelTorques& answer : sample.answers()) ReceiveWheelTorques(answer);
 }
 
