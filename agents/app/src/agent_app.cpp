@@ -376,24 +376,26 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
 
 void AgentApp::UpdateDriveFault(std::int64_t now_ns) {
   if (!robot_.driver) return;
-  // The board is there while the driver says so, at least every kDriverSilenceNs.
+  // The board is there while the driver says so, at least every kDriverSilenceNs. Called for
+  // every step: nothing is built unless the state changes.
   bool ok = false;
   std::string problem;
   {
     std::lock_guard lock(mutex_);
     ok = drive_ok_ && drive_heard_ns_ > 0 && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
-    problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
-              : now_ns - drive_heard_ns_ > kDriverSilenceNs
-                  ? "convoy-driver silent"
-                  : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
-  }
-  if (ok == loop_->status().drive_fault) {
-    loop_->SetDriveFault(!ok);
-    if (ok) {
-      spdlog::info("agent {}: the motor board is back", config_.robot_id);
-    } else {
-      spdlog::warn("agent {}: motor board unavailable: {}", config_.robot_id, problem);
+    if (ok != loop_->status().drive_fault) return;  // no change
+    if (!ok) {
+      problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
+                : now_ns - drive_heard_ns_ > kDriverSilenceNs
+                    ? "convoy-driver silent"
+                    : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
     }
+  }
+  loop_->SetDriveFault(!ok);
+  if (ok) {
+    spdlog::info("agent {}: the motor board is back", config_.robot_id);
+  } else {
+    spdlog::warn("agent {}: motor board unavailable: {}", config_.robot_id, problem);
   }
 }
 
