@@ -1,6 +1,7 @@
 #include "process_group.hpp"
 
 #include <fcntl.h>
+#include <linux/close_range.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -108,6 +109,11 @@ bool ProcessGroup::Start(Id id, std::string* error) {
     if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
     dup2(log_fd, STDOUT_FILENO);
     dup2(log_fd, STDERR_FILENO);
+    // Nothing else of the launcher's goes into the child: its DDS participant's UDP sockets
+    // (Fast DDS opens them without O_CLOEXEC) were held by every process it started (a
+    // restarted agent too). Close-on-exec rather than closed: netns_fd and the errno pipe are
+    // still needed here.
+    close_range(3, ~0U, CLOSE_RANGE_CLOEXEC);
     if (netns_fd >= 0 && setns(netns_fd, CLONE_NEWNET) != 0) {
       const int setns_errno = errno;
       [[maybe_unused]] const ssize_t written =

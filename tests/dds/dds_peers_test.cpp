@@ -1,5 +1,6 @@
 // dds::HandshakeStuck: when an agent decides that its DDS Security handshake with the pose
-// source will not finish on its own (and rejoins with a fresh participant).
+// source will not finish on its own (and rejoins with a fresh participant); dds::DiscoveredFor:
+// when it has known the supervisor long enough that a missing assignment is a stuck delivery.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -46,6 +47,24 @@ TEST(DdsPeers, OneAuthenticatedPeerOfThatNameIsEnough) {
                               "convoy-plant", 3.0));
   EXPECT_FALSE(HandshakeStuck({Peer("convoy-plant", 30.0, true), Peer("convoy-plant", 30.0)},
                               "convoy-plant", 3.0));
+}
+
+TEST(DdsPeers, DiscoveredForCountsOnlyPeersOfThatNameKnownLongEnough) {
+  EXPECT_TRUE(DiscoveredFor({Peer("convoy-supervisor", 3.0)}, "convoy-supervisor", 3.0, false));
+  EXPECT_FALSE(DiscoveredFor({Peer("convoy-supervisor", 2.9)}, "convoy-supervisor", 3.0, false));
+  EXPECT_FALSE(DiscoveredFor({Peer("convoy-plant", 30.0)}, "convoy-supervisor", 3.0, false));
+  EXPECT_FALSE(DiscoveredFor({}, "convoy-supervisor", 3.0, false));
+  EXPECT_TRUE(DiscoveredFor({Peer("convoy-plant", 9.0), Peer("convoy-supervisor", 4.0)},
+                            "convoy-supervisor", 3.0, false));
+}
+
+TEST(DdsPeers, DiscoveredForIgnoresRefusedAndSecuredUnauthenticatedPeers) {
+  // An intruder calling itself convoy-supervisor must not make a secured agent rejoin.
+  EXPECT_FALSE(DiscoveredFor({Peer("convoy-supervisor", 30.0, false, true)}, "convoy-supervisor",
+                             3.0, false));
+  EXPECT_FALSE(DiscoveredFor({Peer("convoy-supervisor", 30.0)}, "convoy-supervisor", 3.0, true));
+  EXPECT_TRUE(
+      DiscoveredFor({Peer("convoy-supervisor", 30.0, true)}, "convoy-supervisor", 3.0, true));
 }
 
 }  // namespace

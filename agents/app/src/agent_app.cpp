@@ -47,6 +47,13 @@ constexpr std::int64_t kRejoinCheckPeriodNs = 500 * kMsNs;
 constexpr int kMaxRejoins = 3;
 constexpr std::int64_t kRejoinMatchTimeoutNs = 10'000 * kMsNs;
 constexpr std::int64_t kRejoinOverlapNs = 300 * kMsNs;
+// Secured or not: the supervisor's transient-local assignment comes within milliseconds of
+// discovering it. An agent restarted mid-run (convoy-10-loss, robot 5, about one run in five on
+// a loaded host) has been seen to get neither it nor any of the supervisor's re-sends
+// (AssignmentResender) for the rest of the run, while the supervisor heard its status, and the
+// lockstep plant waited its 100 ms deadline on every tick. No assignment this long after
+// discovering the supervisor starts a rejoin with a fresh participant.
+constexpr double kNoAssignmentRejoinS = 3.0;
 // Real time: the agents' steps SCHED_FIFO below the plant's tick (plant_app.cpp: 30), where
 // permitted (dds::EnterRealtimeScheduling).
 constexpr int kRealtimePriority = 20;
@@ -127,6 +134,7 @@ class AgentApp::Edge {
         std::lock_guard lock(app.mutex_);
         app.drive_ok_ = sample.device_open() && sample.board_answering();
         app.drive_heard_ns_ = NowNs();
+        if (app.drive_ok_) app.drive_up_once_ = true;
         app.drive_problem_ = sample.problem();
       };
       driver_status_ =
@@ -148,6 +156,11 @@ class AgentApp::Edge {
   std::string PoseSilenceReport() const {
     return participant_.DiscoveryReport(dds::TopicTraits<msg::Pose>::kTopic) +
            "; pose writers matched: " + std::to_string(poses_.MatchedCount());
+  }
+
+  std::string AssignmentSilenceReport() const {
+    return participant_.DiscoveryReport(dds::TopicTraits<msg::Assignment>::kTopic) +
+           "; assignment writers matched: " + std::to_string(assignments_.MatchedCount());
   }
 
   std::vector<dds::PeerState> Peers() const { return participant_.Peers(); }
@@ -343,6 +356,17 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
     std::lock_guard step(step_mutex_);
     if (!edge_) return;  // before Run() set up its edge, or while it shuts down
     pose_seen_ = true;
+    if (robot_.driver && !drive_up_once_) {
+      // Starting up: the robot is not ready until its board is (no brake, no answer yet).
+      if (!drive_wait_logged_) {
+        drive_wait_logged_ = true;
+        spdlog::info(
+            "agent {}: not answering poses until convoy-driver reports the motor board "
+            "answering",
+            config_.robot_id);
+      }
+      return;
+    }
     AgentLoop& loop = *loop_;
     UpdateDriveFault(arrived_ns);  // as fresh as the driver's last status, for this step
     const PoseVerdict verdict = loop.OnPose(sample, arrived_ns);
@@ -375,18 +399,18 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
 }
 
 void AgentApp::UpdateDriveFault(std::int64_t now_ns) {
-  if (!robot_.driver) return;
+  // Before the board first answered the robot is starting, not faulted (OnPoseSample).
+  if (!robot_.driver || !drive_up_once_) return;
   // The board is there while the driver says so, at least every kDriverSilenceNs. Called for
   // every step: nothing is built unless the state changes.
   bool ok = false;
   std::string problem;
   {
     std::lock_guard lock(mutex_);
-    ok = drive_ok_ && drive_heard_ns_ > 0 && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
-    if (ok != loop_->status().drive_fault) return;  // no change
+    ok = drive_ok_ && now_ns - drive_heard_ns_ <= kDriverSilenceNs;  // heard: it was up once
+    if (ok != loop_->status().drive_fault) return;                   // no change
     if (!ok) {
-      problem = drive_heard_ns_ == 0 ? "no convoy-driver heard yet"
-                : now_ns - drive_heard_ns_ > kDriverSilenceNs
+      problem = now_ns - drive_heard_ns_ > kDriverSilenceNs
                     ? "convoy-driver silent"
                     : (drive_problem_.empty() ? "the board does not answer" : drive_problem_);
     }
@@ -513,6 +537,13 @@ int AgentApp::Run() {
         dds::HandshakeStuck(edge_->Peers(), kSupervisorParticipant, kStuckHandshakeS)) {
       return std::string("no assignment, and the DDS Security handshake with '") +
              kSupervisorParticipant + "' is stuck";
+    }
+    // Secured, the supervisor must have authenticated (a stuck handshake is the case above).
+    if (!assigned && rejoins < kMaxRejoins &&
+        dds::DiscoveredFor(edge_->Peers(), kSupervisorParticipant, kNoAssignmentRejoinS,
+                           !config_.keystore.empty())) {
+      return fmt::format("no assignment {:.0f} s after discovering '{}' ({})", kNoAssignmentRejoinS,
+                         kSupervisorParticipant, edge_->AssignmentSilenceReport());
     }
     return "";
   };

@@ -434,6 +434,17 @@ bool HandshakeStuck(const std::vector<PeerState>& peers, const std::string& name
   return stuck;
 }
 
+bool DiscoveredFor(const std::vector<PeerState>& peers, const std::string& name, double after_s,
+                   bool authenticated_only) {
+  for (const PeerState& peer : peers) {
+    if (peer.name == name && !peer.refused && peer.known_for_s >= after_s &&
+        (peer.authenticated || !authenticated_only)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 fdds::Topic& Participant::TopicFor(const std::string& topic_name, fdds::TypeSupport type) {
   std::lock_guard lock(topics_mutex_);
   const std::string type_name = type.get_type_name();

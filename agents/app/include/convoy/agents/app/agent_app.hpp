@@ -122,6 +122,10 @@ class AgentApp {
   bool drive_ok_ = false;            // device open and board answering
   std::int64_t drive_heard_ns_ = 0;  // when (0: never)
   std::string drive_problem_;
+  // The board has answered once: until then a pose is not answered at all (the plant's tick 0
+  // waits for the robot, and re-sends its pose), rather than braked as a lost board.
+  std::atomic<bool> drive_up_once_ = false;
+  bool drive_wait_logged_ = false;  // under step_mutex_
   const std::atomic<bool>* external_stop_ = nullptr;
 };
 

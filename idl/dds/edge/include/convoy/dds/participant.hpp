@@ -97,6 +97,10 @@ struct PeerState {
 // name authenticated. (Fast DDS 2.9.1 sometimes leaves a handshake with a peer that started at
 // the same moment in that state for good; a fresh participant gets through.)
 bool HandshakeStuck(const std::vector<PeerState>& peers, const std::string& name, double after_s);
+// Whether a participant called `name` has been known `after_s` or longer and was not refused
+// (authenticated_only, for a secured participant: and authenticated).
+bool DiscoveredFor(const std::vector<PeerState>& peers, const std::string& name, double after_s,
+                   bool authenticated_only);
 
 class Participant {
  public:
