@@ -608,8 +608,10 @@ TEST(AgentProcessTest, ARobotFileGivesTheTorquesOfTheScenariosRobot) {
   std::remove(robot_file.c_str());
 }
 
-// A robot with a motor board: its agent is in safe stop until its driver (played here) says the
-// board is there, runs while it is, and stops again when the driver says it went away.
+// A robot with a motor board: its agent answers no pose until its driver (played here) has had
+// the board's device open (the plant's tick 0 waits and re-sends, as AnswerTo does), and is not
+// braked for it; it safe-stops if the board then does not answer within a second, runs while
+// the board is there, and safe-stops when it goes away.
 TEST(AgentProcessTest, ARobotWithAMotorBoardRunsOnlyWhileItsDriverHasTheBoard) {
   const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
   const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
@@ -633,16 +635,14 @@ TEST(AgentProcessTest, ARobotWithAMotorBoardRunsOnlyWhileItsDriverHasTheBoard) {
   std::uint64_t k = 0;
   msg::DriverStatus board;
   board.robot_id(kRobotId);
-  // Runs the plant's ticks (and, with `board_there`, the driver's status) until the agent's
-  // mode is `mode`; false after 5 s.
-  const auto until_mode = [&](std::optional<bool> board_there, msg::AgentMode mode) {
+  // Runs the plant's ticks and the driver's status (the device open, the board answering)
+  // until the agent's mode is `mode`; false after 5 s.
+  const auto until_mode = [&](bool device_open, bool answering, msg::AgentMode mode) {
     const auto deadline = std::chrono::steady_clock::now() + 5s;
     while (std::chrono::steady_clock::now() < deadline) {
-      if (board_there) {
-        board.device_open(*board_there);
-        board.board_answering(*board_there);
-        EXPECT_TRUE(driver.Write(board));
-      }
+      board.device_open(device_open);
+      board.board_answering(answering);
+      EXPECT_TRUE(driver.Write(board));
       const std::optional<msg::WheelTorques> answer =
           AnswerTo(bus, k, static_cast<std::int64_t>(k) * step_ns, model.q);
       if (!answer) return false;
@@ -653,10 +653,17 @@ TEST(AgentProcessTest, ARobotWithAMotorBoardRunsOnlyWhileItsDriverHasTheBoard) {
     }
     return false;
   };
-  EXPECT_TRUE(until_mode(std::nullopt, msg::MODE_SAFE_STOP)) << "no driver heard yet";
-  EXPECT_TRUE(until_mode(true, msg::MODE_RUNNING)) << "the driver has the board";
-  EXPECT_TRUE(until_mode(false, msg::MODE_SAFE_STOP)) << "the board went away";
-  EXPECT_TRUE(until_mode(true, msg::MODE_RUNNING)) << "the board is back";
+  EXPECT_FALSE(AnswerTo(bus, k, 0, model.q).has_value()) << "answered before a driver was heard";
+  const std::optional<msg::AgentStatus> starting = bus.received.LastStatus();
+  ASSERT_TRUE(starting.has_value());
+  EXPECT_EQ(starting->mode(), msg::MODE_RUNNING) << "braked while no driver was heard yet";
+  // The device is open: the agent answers (the board answers the plant's steps), and a board
+  // that has not answered within a second of it is unavailable.
+  EXPECT_TRUE(until_mode(true, false, msg::MODE_SAFE_STOP)) << "a board that never answers";
+  EXPECT_GE(k, 50u) << "braked before the board's first answer was due";
+  EXPECT_TRUE(until_mode(true, true, msg::MODE_RUNNING)) << "the driver has the board";
+  EXPECT_TRUE(until_mode(false, false, msg::MODE_SAFE_STOP)) << "the board went away";
+  EXPECT_TRUE(until_mode(true, true, msg::MODE_RUNNING)) << "the board is back";
   EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
   std::remove(robot_file.c_str());
 }

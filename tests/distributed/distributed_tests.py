@@ -166,7 +166,7 @@ def test_loss10_loses_no_robot_and_stays_within_twice_the_clean_run():
 
 
 def test_loss30_holds_or_brakes_and_reports():
-    proc, s, _ = launch(TEST_SCENARIOS / "d5-loss-30.pbtxt", expect_rc=None)
+    proc, s, out = launch(TEST_SCENARIOS / "d5-loss-30.pbtxt", expect_rc=None)
     check(s is not None, f"no summary.json (exit {proc.returncode})")
     rms = follower_rms(s)
     print_rms("30 % loss", rms)
@@ -177,6 +177,13 @@ def test_loss30_holds_or_brakes_and_reports():
     if not bad:
         check(proc.returncode == 0 or diverged, f"all held but the launch exited {proc.returncode}")
         return
+    if not bad <= diverged:
+        # What the silent robots went through, so that the failure explains itself.
+        for robot_id in sorted(bad - diverged):
+            print(f"  robot {robot_id}'s events: {events(s, robot_id=robot_id)}")
+            log = out / "logs" / f"agent-{robot_id}.log"
+            if log.exists():
+                print(f"--- {log.name} (tail)\n" + "".join(log.read_text(errors="replace").splitlines(True)[-20:]))
     check(bad <= diverged, f"silent divergence: robots {sorted(bad - diverged)} over 5 cm without a report")
     check(proc.returncode != 0, "a convoy that came apart exited 0")
 

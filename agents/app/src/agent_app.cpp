@@ -34,6 +34,8 @@ constexpr std::int64_t kMaxWaitNs = 50 * kMsNs;           // stop flag poll
 // A robot with a motor driver: no driver status this long (it sends one every 100 ms) and the
 // board counts as gone.
 constexpr std::int64_t kDriverSilenceNs = 500 * kMsNs;
+// Starting: the board's first answer, due this long after the driver opened its device.
+constexpr std::int64_t kBoardFirstAnswerNs = 1000 * kMsNs;
 // Assigned this long without one pose: the log says what discovery found (once).
 constexpr std::int64_t kPoseSilenceReportNs = 5000 * kMsNs;
 // Rejoining (secured, see AgentAppConfig::pose_source): a handshake with the pose source
@@ -134,7 +136,11 @@ class AgentApp::Edge {
         std::lock_guard lock(app.mutex_);
         app.drive_ok_ = sample.device_open() && sample.board_answering();
         app.drive_heard_ns_ = NowNs();
-        if (app.drive_ok_) app.drive_up_once_ = true;
+        if (sample.device_open() && !app.drive_opened_once_) {
+          app.drive_opened_ns_ = app.drive_heard_ns_;
+          app.drive_opened_once_ = true;
+        }
+        if (app.drive_ok_) app.drive_answered_once_ = true;
         app.drive_problem_ = sample.problem();
       };
       driver_status_ =
@@ -356,17 +362,6 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
     std::lock_guard step(step_mutex_);
     if (!edge_) return;  // before Run() set up its edge, or while it shuts down
     pose_seen_ = true;
-    if (robot_.driver && !drive_up_once_) {
-      // Starting up: the robot is not ready until its board is (no brake, no answer yet).
-      if (!drive_wait_logged_) {
-        drive_wait_logged_ = true;
-        spdlog::info(
-            "agent {}: not answering poses until convoy-driver reports the motor board "
-            "answering",
-            config_.robot_id);
-      }
-      return;
-    }
     AgentLoop& loop = *loop_;
     UpdateDriveFault(arrived_ns);  // as fresh as the driver's last status, for this step
     const PoseVerdict verdict = loop.OnPose(sample, arrived_ns);
@@ -399,16 +394,17 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
 }
 
 void AgentApp::UpdateDriveFault(std::int64_t now_ns) {
-  // Before the board first answered the robot is starting, not faulted (OnPoseSample).
-  if (!robot_.driver || !drive_up_once_) return;
+  if (!robot_.driver || !drive_opened_once_) return;  // starting, not faulted (PublishAnswer)
   // The board is there while the driver says so, at least every kDriverSilenceNs. Called for
   // every step: nothing is built unless the state changes.
   bool ok = false;
   std::string problem;
   {
     std::lock_guard lock(mutex_);
-    ok = drive_ok_ && now_ns - drive_heard_ns_ <= kDriverSilenceNs;  // heard: it was up once
-    if (ok != loop_->status().drive_fault) return;                   // no change
+    ok = drive_ok_ && now_ns - drive_heard_ns_ <= kDriverSilenceNs;
+    // The board answers the plant's first steps, which wait for this robot's first answers.
+    if (!ok && !drive_answered_once_ && now_ns - drive_opened_ns_ < kBoardFirstAnswerNs) return;
+    if (ok != loop_->status().drive_fault) return;  // no change
     if (!ok) {
       problem = now_ns - drive_heard_ns_ > kDriverSilenceNs
                     ? "convoy-driver silent"
@@ -434,6 +430,17 @@ void AgentApp::PublishStatus(std::int64_t now_ns) {
 
 void AgentApp::PublishAnswer(const LoopOutput& out) {
   if (!out.publish) return;
+  if (robot_.driver && !drive_opened_once_) {
+    // Starting: no answer until the driver has the board (the plant's tick 0 waits for this
+    // robot and re-sends its pose, which is then answered from the loop's cache), rather than
+    // a brake for a board that is not lost but not there yet.
+    if (!drive_wait_logged_) {
+      drive_wait_logged_ = true;
+      spdlog::info("agent {}: holding its answers until convoy-driver has the motor board open",
+                   config_.robot_id);
+    }
+    return;
+  }
   if (!edge_->WriteTorques(out.torques) && LogWorthy(++torque_write_failures_)) {
     spdlog::warn("agent {}: torque write refused ({} times)", config_.robot_id,
                  torque_write_failures_);

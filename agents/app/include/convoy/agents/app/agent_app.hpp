@@ -122,9 +122,13 @@ class AgentApp {
   bool drive_ok_ = false;            // device open and board answering
   std::int64_t drive_heard_ns_ = 0;  // when (0: never)
   std::string drive_problem_;
-  // The board has answered once: until then a pose is not answered at all (the plant's tick 0
-  // waits for the robot, and re-sends its pose), rather than braked as a lost board.
-  std::atomic<bool> drive_up_once_ = false;
+  // Starting (UpdateDriveFault, PublishAnswer): until the driver reports the board's device
+  // open the loop steps but its answers are held; then, until the board first answers (it
+  // answers the commands the plant's steps carry), or kBoardFirstAnswerNs has passed, a board
+  // that does not answer yet is no fault.
+  std::atomic<bool> drive_opened_once_ = false;
+  std::int64_t drive_opened_ns_ = 0;  // the first status with the device open
+  bool drive_answered_once_ = false;
   bool drive_wait_logged_ = false;  // under step_mutex_
   const std::atomic<bool>* external_stop_ = nullptr;
 };
