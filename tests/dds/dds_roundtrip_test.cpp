@@ -254,8 +254,9 @@ TEST_F(DdsRoundTrip, MadeUpRobotsCannotGrowAReaderWithoutBound) {
   EXPECT_EQ(own_only.RefusedUnknownRobotCount(), held);
   EXPECT_EQ(own_only.Keys(), std::vector<RobotId>{own});
   EXPECT_EQ(own_only.Latest(own)->epoch(), 7u);
+  // Which made-up robots are the ones held is not fixed: over a transport, a sample the socket
+  // dropped is repaired after later ones took the history's room.
   EXPECT_EQ(everyone.Keys().size(), kMaxMailboxRobots);
-  EXPECT_FALSE(everyone.Latest(100000 + kMadeUp - 1)) << "beyond the history's instances";
 
   // The flooder goes; a new robot's assignment from another writer gets in again.
   flooder.reset();

@@ -49,13 +49,22 @@ constexpr std::int64_t kRejoinCheckPeriodNs = 500 * kMsNs;
 constexpr int kMaxRejoins = 3;
 constexpr std::int64_t kRejoinMatchTimeoutNs = 10'000 * kMsNs;
 constexpr std::int64_t kRejoinOverlapNs = 300 * kMsNs;
-// Secured or not: the supervisor's transient-local assignment comes within milliseconds of
-// discovering it. An agent restarted mid-run (convoy-10-loss, robot 5, about one run in five on
-// a loaded host) has been seen to get neither it nor any of the supervisor's re-sends
-// (AssignmentResender) for the rest of the run, while the supervisor heard its status, and the
-// lockstep plant waited its 100 ms deadline on every tick. No assignment this long after
-// discovering the supervisor starts a rejoin with a fresh participant.
-constexpr double kNoAssignmentRejoinS = 3.0;
+// The supervisor's transient-local assignment comes within milliseconds of discovering it, and
+// the pose source's poses within a tick of the assignment. An agent restarted mid-run after a
+// SIGKILL (convoy-10-loss, robot 5, one run in three to five on a loaded host) has been seen to
+// get neither the assignment nor any of the supervisor's re-sends (AssignmentResender) for the
+// rest of the run, its reader matched and the supervisor hearing its status, while the lockstep
+// plant waited its 100 ms deadline on every tick: Fast DDS's shared-memory transport
+// (eProsima/Fast-DDS#5053, #2811) can leave a restarted process's port, reused from the killed
+// one, unread by the writers that had it open. A fresh participant takes other ports. So no
+// assignment this long after discovering the supervisor (secured: after it authenticated, and
+// longer, as a handshake takes about a second), or no pose this long after the assignment with
+// the pose source discovered, starts a rejoin. Short: in lockstep the convoy runs on at several
+// times real time meanwhile (a 3 s wait cost robot 5 34 s of sim time out of its place, and
+// the chain behind it came apart when it was re-inserted).
+constexpr double kNoAssignmentRejoinS = 1.0;
+constexpr double kNoAssignmentSecuredRejoinS = 3.0;
+constexpr double kNoPoseRejoinS = 3.0;
 // Real time: the agents' steps SCHED_FIFO below the plant's tick (plant_app.cpp: 30), where
 // permitted (dds::EnterRealtimeScheduling).
 constexpr int kRealtimePriority = 20;
@@ -545,12 +554,19 @@ int AgentApp::Run() {
       return std::string("no assignment, and the DDS Security handshake with '") +
              kSupervisorParticipant + "' is stuck";
     }
-    // Secured, the supervisor must have authenticated (a stuck handshake is the case above).
+    // Secured, the peer must have authenticated (a stuck handshake is the case above).
+    const bool secured = !config_.keystore.empty();
+    const double no_assignment_s = secured ? kNoAssignmentSecuredRejoinS : kNoAssignmentRejoinS;
     if (!assigned && rejoins < kMaxRejoins &&
-        dds::DiscoveredFor(edge_->Peers(), kSupervisorParticipant, kNoAssignmentRejoinS,
-                           !config_.keystore.empty())) {
-      return fmt::format("no assignment {:.0f} s after discovering '{}' ({})", kNoAssignmentRejoinS,
+        dds::DiscoveredFor(edge_->Peers(), kSupervisorParticipant, no_assignment_s, secured)) {
+      return fmt::format("no assignment {:.0f} s after discovering '{}' ({})", no_assignment_s,
                          kSupervisorParticipant, edge_->AssignmentSilenceReport());
+    }
+    if (assigned && !pose_seen_ && rejoins < kMaxRejoins &&
+        static_cast<double>(now_ns - assigned_at_ns) * 1e-9 >= kNoPoseRejoinS &&
+        dds::DiscoveredFor(edge_->Peers(), config_.pose_source, kNoPoseRejoinS, secured)) {
+      return fmt::format("no pose {:.0f} s after the assignment, '{}' discovered", kNoPoseRejoinS,
+                         config_.pose_source);
     }
     return "";
   };
