@@ -35,7 +35,7 @@
     convoy_assignment_writer / _reader  reliable, transient-local, keep-last 1 per robot: a
                                      late or restarted agent receives its current assignment.
                                      EXCLUSIVE ownership: of the supervisors (a primary and a
-                                     --standby one), readers take each robot's assignment from
+                                     standby one), readers take each robot's assignment from
                                      the alive writer of highest strength (set in code:
                                      primary 100, standby 50). Writer and reader MANUAL_BY_TOPIC
                                      liveliness with a 500 ms lease (the supervisor asserts it

@@ -11,3 +11,7 @@ set_tests_properties(Layout.folders_form_a_one_way_stack Layout.an_added_cycle_f
   PROPERTIES LABELS unit TIMEOUT 60)
 set_tests_properties(Layout.an_added_cycle_fails_the_check PROPERTIES
   PASS_REGULAR_EXPRESSION "control/ includes launcher/, which is above it")
+# Every committed XML file parses as strict XML (the Fast DDS profiles most of all).
+add_test(NAME Layout.xml_files_are_well_formed
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/xml_well_formed.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layout.xml_files_are_well_formed PROPERTIES LABELS unit TIMEOUT 60)
