@@ -50,12 +50,16 @@ constexpr std::size_t kMaxInboxItems = 16384;
 // Secured: a handshake with a participant of the run (the plant, the supervisor, an agent)
 // still pending after this long is stuck (dds::HandshakeStuck, a Fast DDS 2.9.1 fault): the
 // recorder rejoins with a fresh participant, at most kMaxRejoins times. The old one keeps reading
-// kRetireAfter past the new one's creation (make before break); what both deliver is deduplicated
-// (torques by robot and tick, events by content), and the batches the plant wrote meanwhile
-// come to the fresh reader from its writer's history.
+// until the new one has taken over (make before break): kRetireAfter past the moment the fresh
+// readers have each matched as many writers as the old ones, or kRetireAtLatest past the rejoin
+// if they never do. What both deliver is deduplicated (torques by robot and tick, events by
+// content), and the batches the plant wrote meanwhile come to the fresh reader from its writer's
+// history. (A fixed 300 ms retirement lost the rest of the run whenever discovering the fresh
+// participant took longer: 10 of 23 runs of the RecordRejoin test here, 9 of 15 on a loaded host.)
 constexpr double kStuckHandshakeS = 3.0;
 constexpr int kMaxRejoins = 3;
 constexpr std::chrono::milliseconds kRetireAfter{300};
+constexpr std::chrono::seconds kRetireAtLatest{10};
 constexpr std::chrono::milliseconds kPeerCheckPeriod{500};
 // Events already written, remembered to drop their re-delivery after a rejoin (the event
 // topic is transient-local): at most this many, the oldest forgotten first.
@@ -73,6 +77,15 @@ struct RecorderEdge {
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader;
   std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> status_reader;
+
+  // Whether each of this edge's readers has matched as many writers as `replaced`'s has.
+  bool MatchesAsManyWritersAs(const RecorderEdge& replaced) const {
+    const auto count = [](const auto& reader) { return reader ? reader->MatchedCount() : 0; };
+    return count(answer_reader) >= count(replaced.answer_reader) &&
+           count(status_reader) >= count(replaced.status_reader) &&
+           count(event_reader) >= count(replaced.event_reader) &&
+           count(assignment_reader) >= count(replaced.assignment_reader);
+  }
 
   // No more callbacks from this edge after this.
   void StopReading() {
@@ -252,7 +265,7 @@ struct RecorderApp::Impl {
   }
 
   // A fresh participant with every reader and writer takes over; the current one keeps
-  // reading until retire_at, kRetireAfter later (Record() then calls Retire()).
+  // reading until the fresh one has (RetireWhenTakenOver).
   void Rejoin(const std::string& why) {
     ++result.rejoins;
     std::fprintf(stderr,
@@ -263,8 +276,29 @@ struct RecorderApp::Impl {
     Subscribe(*fresh);
     Retire();  // an earlier one still retiring goes now
     retiring = std::move(edge);
-    retire_at = Clock::now() + kRetireAfter;
+    rejoined_at = Clock::now();
+    taken_over_at.reset();
     edge = std::move(fresh);
+  }
+
+  // Retires the replaced participant kRetireAfter after each fresh reader matched as many
+  // writers as its counterpart (kRetireAtLatest after the rejoin if they never do).
+  void RetireWhenTakenOver() {
+    if (!retiring) return;
+    const Clock::time_point now = Clock::now();
+    if (!taken_over_at && edge->MatchesAsManyWritersAs(*retiring)) {
+      taken_over_at = now;
+    }
+    if ((taken_over_at && now - *taken_over_at >= kRetireAfter) ||
+        now - rejoined_at >= kRetireAtLatest) {
+      if (!taken_over_at) {
+        std::fprintf(stderr,
+                     "convoy-record: %lld s after the rejoin the fresh participant's readers have "
+                     "not matched every writer the replaced one's had; retiring it anyway\n",
+                     static_cast<long long>(kRetireAtLatest.count()));
+      }
+      Retire();
+    }
   }
 
   void Retire() {
@@ -493,7 +527,7 @@ struct RecorderApp::Impl {
     }
     while (!(stop != nullptr && stop->load())) {
       if (const std::string why = RejoinCause(started); !why.empty()) Rejoin(why);
-      if (retiring && Clock::now() >= retire_at) Retire();
+      RetireWhenTakenOver();
       if (result.plant_finished && Clock::now() - finished_at >= grace) break;
       {
         std::unique_lock lock(inbox_mutex);
@@ -534,8 +568,10 @@ struct RecorderApp::Impl {
 
   std::vector<std::string> expected_peers;  // participant names of the run, for RejoinCause
   std::unique_ptr<RecorderEdge> edge;
-  std::unique_ptr<RecorderEdge> retiring;  // the one a rejoin replaced, until retire_at
-  Clock::time_point retire_at{};
+  // The one a rejoin replaced, until the fresh one took over.
+  std::unique_ptr<RecorderEdge> retiring;
+  Clock::time_point rejoined_at{};
+  std::optional<Clock::time_point> taken_over_at;  // when the fresh readers matched
   Clock::time_point next_peer_check{};
   bool test_rejoin_done = false;
   std::set<std::string> remembered_events;

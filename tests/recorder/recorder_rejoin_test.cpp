@@ -67,16 +67,29 @@ TEST(RecordRejoin, AFreshParticipantTakesOverWithoutLosingATickOrRepeatingAnEven
   for (int i = 0; i < kEvents; ++i) ASSERT_TRUE(events.Write(Event(1'000'000 * (i + 1))));
   ASSERT_LT(std::chrono::steady_clock::now() - started, 900ms) << "set up after the rejoin";
 
-  // Ticks over 2 s: before the rejoin (1 s), while both participants read (300 ms) and after.
-  constexpr std::uint64_t kTicks = 1000;
-  for (std::uint64_t k = 0; k < kTicks; ++k) {
+  // Ticks before the rejoin (1 s), until the fresh participant's answer reader has matched (the
+  // plant's writer then has two readers: discovering a fresh participant took from 60 ms to more
+  // than 1.5 s here), and kTicksAfterTakeOver more: past the replaced participant's retirement,
+  // 300 ms after the take-over.
+  constexpr std::int64_t kTicksAfterTakeOver = 500;
+  std::int64_t ticks = 0;
+  std::int64_t last_tick = -1;  // set once the fresh reader matched
+  const auto match_deadline = started + 20s;
+  for (std::int64_t k = 0; last_tick < 0 || k <= last_tick; ++k) {
     ASSERT_TRUE(answers.Write(Batch(k, {Answer(1, k), Answer(2, k)})));
     ASSERT_TRUE(status.Write(Status(k + 1, false)));
+    ticks = k + 1;
+    if (last_tick < 0 && std::chrono::steady_clock::now() - started > 1s &&
+        answers.MatchedCount() >= 2) {
+      last_tick = k + kTicksAfterTakeOver;
+    }
+    ASSERT_LT(std::chrono::steady_clock::now(), match_deadline)
+        << "the recorder's fresh participant did not match the answer writer within 20 s";
     std::this_thread::sleep_for(2ms);
   }
   const auto deadline = std::chrono::steady_clock::now() + 20s;
   while (recording.wait_for(20ms) != std::future_status::ready) {
-    ASSERT_TRUE(status.Write(Status(kTicks, true)));
+    ASSERT_TRUE(status.Write(Status(ticks, true)));
     if (std::chrono::steady_clock::now() > deadline) {
       stop = true;
       ADD_FAILURE() << "the recorder did not end within 20 s of the plant's last status";
@@ -86,7 +99,7 @@ TEST(RecordRejoin, AFreshParticipantTakesOverWithoutLosingATickOrRepeatingAnEven
   const RecorderResult result = recording.get();
   EXPECT_EQ(result.rejoins, 1);
   EXPECT_TRUE(result.plant_finished);
-  EXPECT_EQ(result.ticks_written, static_cast<std::int64_t>(kTicks));
+  EXPECT_EQ(result.ticks_written, ticks);
   for (const auto& [id, gaps] : result.gaps_per_robot) EXPECT_EQ(gaps, 0) << "robot " << id;
   EXPECT_EQ(result.events_written, kEvents);
   EXPECT_EQ(result.duplicate_events_dropped, kEvents) << "the fresh reader's re-delivery";
