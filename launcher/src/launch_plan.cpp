@@ -258,6 +258,9 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   plant.summary_mode = "launch";
   plant.startup_timeout_s = 30 + robots;
   plant.recorder_wait_s = plan.record ? kRecorderSummaryWaitS : 0.0;
+  // Sim time starts once the supervisor judges robots by liveliness (a scripted fault is then
+  // judged when it happens); it admits at the end of its startup grace at the latest.
+  plant.admission_wait_s = supervisor.startup_grace_s + kAdmissionEventMarginS;
   plant.dds = plan.dds;
   add(ProcessKind::kPlant, "plant", 0, paths.bin_dir / "convoy-plant", plant, "plant");
   return plan;

@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   config.startup_timeout_s = command_line.startup_timeout_s;
   config.retry_ms = retry_ms;
   config.recorder_wait_s = command_line.recorder_wait_s;
+  config.admission_wait_s = command_line.admission_wait_s;
   config.quiet = quiet;
 
   std::optional<PlantApp> app;

@@ -87,6 +87,10 @@ void PlantAppConfig::Validate() const {
     throw std::invalid_argument("plant: expected a recorder wait >= 0 s, got " +
                                 std::to_string(recorder_wait_s));
   }
+  if (!(admission_wait_s >= 0.0) || !std::isfinite(admission_wait_s)) {
+    throw std::invalid_argument("plant: expected an admission wait >= 0 s, got " +
+                                std::to_string(admission_wait_s));
+  }
 }
 
 PlantApp::PlantApp(PlantAppConfig config) : config_(std::move(config)) { config_.Validate(); }
@@ -211,6 +215,7 @@ int PlantApp::Run() {
         result = domain::ExitCode::kRunFailed;
         break;
       }
+      if (k == 0 && config_.admission_wait_s > 0.0) s.AwaitAdmission(stop_code_);
       if (k == 0) first_step = Clock::now();
       if (s.realtime) {
         previous_start = Clock::now();

@@ -24,7 +24,9 @@ std::vector<std::string> PlantCommandLine::ToArgs() const {
                                 "--startup-timeout-s",
                                 domain::ExactText(startup_timeout_s),
                                 "--recorder-wait-s",
-                                domain::ExactText(recorder_wait_s)};
+                                domain::ExactText(recorder_wait_s),
+                                "--admission-wait-s",
+                                domain::ExactText(admission_wait_s)};
   if (!out_dir.empty()) args.insert(args.end(), {"--out", out_dir});
   if (mode) args.insert(args.end(), {"--mode", ModeText(*mode)});
   dds.AppendArgs(args);
@@ -59,6 +61,11 @@ void AddPlantCommandLine(CLI::App& app, PlantCommandLine& command_line) {
                  "a run recorder (convoy-record) is expected: after the last tick, wait this long "
                  "for its record summary (ticks written, gaps per robot) and put it into "
                  "summary.json; 0: no recorder")
+      ->check(convoy::dds::FiniteNonNegativeNumber())
+      ->capture_default_str();
+  app.add_option("--admission-wait-s", command_line.admission_wait_s,
+                 "a supervisor with startup admission is expected: after tick 0, hold the convoy "
+                 "until its convoy_admitted event, at most this long; 0: go on at once")
       ->check(convoy::dds::FiniteNonNegativeNumber())
       ->capture_default_str();
 }

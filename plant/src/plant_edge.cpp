@@ -143,6 +143,7 @@ void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta
     return;
   }
   if (event->kind == domain::EventKind::kRecorderDied) mailbox_.recorder_died.store(true);
+  if (event->kind == domain::EventKind::kConvoyAdmitted) mailbox_.convoy_admitted.store(true);
   std::lock_guard lock(mailbox_.mutex);
   mailbox_.events.push_back(std::move(*event));
 }

@@ -66,7 +66,8 @@ struct Mailbox {
   // plant (forged, or from another run) and is refused, counted in future_answers; kept, it
   // would stay the newest answer and be applied in real time in place of every real one.
   std::atomic<std::uint64_t> published_tick{0}, future_answers{0};
-  std::atomic<bool> recorder_died{false};  // the launcher said so (EventKind::kRecorderDied)
+  std::atomic<bool> recorder_died{false};    // the launcher said so (EventKind::kRecorderDied)
+  std::atomic<bool> convoy_admitted{false};  // the supervisor said so (kConvoyAdmitted)
   // For the run record (only while a recorder runs, PlantEdge::forwards_answers()): each robot's
   // first answer to each tick, in order of arrival, until PlantEdge::ForwardAnswers sends them
   // to the recorder. Bounded: beyond kMaxForwardPending an answer is dropped and counted (the

@@ -273,6 +273,41 @@ void PlantApp::Impl::SendBoardFeedback(Clock::time_point now) {
   }
 }
 
+void PlantApp::Impl::HoldBoards() {
+  // The boards stay on the line, answering within a tick as during the run: their drivers
+  // would report them gone, and their agents brake, merely because the plant waits.
+  for (int slice = 0; slice < (boards ? 5 : 1); ++slice) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(boards ? 10 : 50));
+    if (boards) {
+      boards->Poll(BoardsNowMs(Clock::now()));
+      SendBoardFeedback(Clock::now());
+    }
+  }
+}
+
+void PlantApp::Impl::AwaitAdmission(const std::atomic<int>& stop_code) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(config.admission_wait_s));
+  const auto started = Clock::now();
+  while (!mailbox.convoy_admitted.load()) {
+    if (stop_code.load() >= 0) return;
+    if (Clock::now() >= deadline) {
+      std::fprintf(stderr,
+                   "convoy-plant: the supervisor did not admit the convoy within %s of tick 0: "
+                   "running on (a robot lost now is judged by the supervisor's startup rules)\n",
+                   FormatSeconds(config.admission_wait_s).c_str());
+      return;
+    }
+    PublishStatus(1, 0.0, false);  // tick 0 stepped: the supervisor's cue to admit
+    WritePoses();                  // tick 0's poses again: the agents answer from their cache
+    HoldBoards();
+  }
+  if (!config.quiet) {
+    std::fprintf(stderr, "convoy-plant: the supervisor admitted the convoy %.2f s after tick 0\n",
+                 std::chrono::duration<double>(Clock::now() - started).count());
+  }
+}
+
 std::optional<domain::RecordingSummary> PlantApp::Impl::AwaitRecording(
     std::uint64_t ticks_done, double rtf, std::int64_t stamp_ns,
     const std::atomic<int>& stop_code) {
@@ -295,15 +330,7 @@ std::optional<domain::RecordingSummary> PlantApp::Impl::AwaitRecording(
       return recording;
     }
     if (Clock::now() >= deadline || stop_code.load() >= 0 || mailbox.recorder_died.load()) break;
-    // The boards stay on the line, answering within a tick as during the run: their drivers
-    // would report them gone, and their agents brake, merely because the plant is winding down.
-    for (int slice = 0; slice < (boards ? 5 : 1); ++slice) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(boards ? 10 : 50));
-      if (boards) {
-        boards->Poll(BoardsNowMs(Clock::now()));
-        SendBoardFeedback(Clock::now());
-      }
-    }
+    HoldBoards();
   }
   Event(stamp_ns, EventKind::kRecordingUnreported, 0,
         mailbox.recorder_died.load()

@@ -128,6 +128,16 @@ struct PlantApp::Impl {
   // in io_error: PlantApp::error(), which convoy-plant prints on stderr).
   void IoError(std::int64_t stamp_ns, const std::string& cause);
 
+  // After tick 0 (config.admission_wait_s > 0): holds the convoy as AwaitRecording does until
+  // the supervisor's convoy_admitted event arrives, at most config.admission_wait_s (then it
+  // says so on stderr and goes on) or until stopped. Sim time does not run before the
+  // supervisor judges robots by their liveliness: a lockstep run at 9 times real time was at
+  // t = 28 s when a loaded host's supervisor admitted the convoy, and a scripted kill at t = 20 s
+  // was declared 8 s late.
+  void AwaitAdmission(const std::atomic<int>& stop_code);
+  // Sleeps about 50 ms, keeping simulated motor boards answering meanwhile.
+  void HoldBoards();
+
   // After the last tick: says "finished" (the recorder then writes its footer) until the
   // recorder's RecordSummary arrives, at most config.recorder_wait_s or until stopped.
   // Meanwhile the convoy is held, not dropped: the last tick's poses are re-sent, which the

@@ -112,6 +112,8 @@ const char* ToString(EventKind kind) {
       return "supervisor_takeover";
     case EventKind::kAssignmentResent:
       return "assignment_resent";
+    case EventKind::kConvoyAdmitted:
+      return "convoy_admitted";
     case EventKind::kDiverged:
       return "diverged";
     case EventKind::kPlantStall:

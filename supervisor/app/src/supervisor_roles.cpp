@@ -127,8 +127,7 @@ void SupervisorApp::Step(double now_s) {
       if (!admission_logged_ && monitor_.admitted()) {
         admission_logged_ = true;
         std::ostringstream admitted;
-        admitted << "supervisor: convoy admitted " << *monitor_.admitted_s() - monitor_.start_s()
-                 << " s after start ("
+        admitted << *monitor_.admitted_s() - monitor_.start_s() << " s after start ("
                  << (monitor_.startup_grace_over() ? "at the end of the startup grace"
                                                    : "every robot alive")
                  << (options_.admit_after_run_start
@@ -137,7 +136,8 @@ void SupervisorApp::Step(double now_s) {
                          : "")
                  << "); liveliness and deadline losses absorbed before: "
                  << monitor_.startup_flaps() << " (no re-chain); epoch " << monitor_.plan().epoch();
-        LogLine(admitted.str());
+        // The event (transient-local) also lets a launch's plant go on past tick 0.
+        PublishEvent(SupervisorEvent{domain::EventKind::kConvoyAdmitted, 0, admitted.str()});
       }
       if (republish_at_s_ && now_s >= *republish_at_s_) {
         // A reader whose lease of the old owner ran out after our takeover samples arrived

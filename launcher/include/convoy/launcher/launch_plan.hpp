@@ -43,6 +43,9 @@ inline constexpr int kDiscoveryServerBasePort = 11811;
 // After the last tick the plant waits this long for the recorder's account of run.record
 // (ticks, gaps per robot) for summary.json. The recorder gives it about 0.5 s after the end.
 inline constexpr double kRecorderSummaryWaitS = 10.0;
+// The plant waits for the supervisor's convoy_admitted event after tick 0 this much longer than
+// the supervisor's startup grace (which starts before the plant does).
+inline constexpr double kAdmissionEventMarginS = 5.0;
 
 // kDriver: a robot's convoy-driver (hardware in the loop: robots with a driver block), on its
 // agent's host, connected to the plant's simulated board(s) (plant_app::BoardDevicePath).

@@ -55,6 +55,10 @@ struct PlantAppConfig {
   // this long for its msg::RecordSummary and puts it into the summary ("recording"); without
   // one the summary says so in an event. 0: no recorder is expected (the summary has none).
   double recorder_wait_s = 0.0;
+  // > 0: a supervisor with startup admission runs (convoy launch). After tick 0 the plant holds
+  // the convoy (tick 0's poses again, its status says tick 0 stepped) until the supervisor's
+  // convoy_admitted event, at most this long. 0: it goes on at once.
+  double admission_wait_s = 0.0;
 
   // Throws std::invalid_argument ("expected X, got Y").
   void Validate() const;

@@ -25,6 +25,7 @@ struct PlantCommandLine {
   std::string summary_mode = "launch";  // --summary-mode: the "mode" field of summary.json
   double startup_timeout_s = 30.0;      // --startup-timeout-s: tick 0 waits this long for robots
   double recorder_wait_s = 0.0;         // --recorder-wait-s: after the last tick, for convoy-record
+  double admission_wait_s = 0.0;        // --admission-wait-s: after tick 0, for the supervisor
   dds::DdsOptions dds;                  // defaults: the scenario's dds.domain_id and dds.profile
 
   std::vector<std::string> ToArgs() const;

@@ -46,30 +46,32 @@ enum class EventKind {
   kSupervisorStall,  // the supervisor found its own loop stalled; it waits a lease before judging
   kSupervisorTakeover,  // a standby supervisor took over from a primary that went silent
   kAssignmentResent,    // a robot's status lagged its assignment past a grace: written again
+  kConvoyAdmitted,      // startup admission is over: from now on a silent robot is lost (a
+                        // launch's plant steps past tick 0 only after it)
   // agents
   kSafeStop,      // an agent brakes: its own or its leader's pose went stale
   kSafeStopLeft,  // ... and drives again
   kDiverged,      // an agent's loop cannot hold (error past its bound, or wheels saturated
                   // with a growing disturbance estimate): it brakes and says so
   // plant
-  kDeadlineMiss,           // a lockstep or real-time deadline passed without the robot's torques
-  kPlantStopped,           // the plant was stopped before the scenario's end
-  kLockstepStats,          // the lockstep loop's figures at the end (ticks/s, round trip, ...)
-  kRealtimeStats,          // the real-time loop's figures at the end (real-time factor, ...)
-  kPlantStall,             // the real-time plant's loop stalled; it resumed from now (detail: how long)
-  kTorqueTimeout,          // no torques for a robot within the board timeout: its wheels get zero
-  kIoError,                // a process could not write a run output (detail: file and errno text)
+  kDeadlineMiss,   // a lockstep or real-time deadline passed without the robot's torques
+  kPlantStopped,   // the plant was stopped before the scenario's end
+  kLockstepStats,  // the lockstep loop's figures at the end (ticks/s, round trip, ...)
+  kRealtimeStats,  // the real-time loop's figures at the end (real-time factor, ...)
+  kPlantStall,     // the real-time plant's loop stalled; it resumed from now (detail: how long)
+  kTorqueTimeout,  // no torques for a robot within the board timeout: its wheels get zero
+  kIoError,        // a process could not write a run output (detail: file and errno text)
   kRecordingUnreported,    // no record summary from the recorder: summary.json has none
   kRecordSummaryRejected,  // the recorder's summary did not fit the scenario
   // launcher (convoy launch) and convoy sim
-  kProcessDied,    // a process of the launch died (detail: which, and how)
-  kRecorderDied,   // the recorder died: the plant stops waiting for its summary
-  kFaultKill,      // a scripted fault killed an agent
-  kFaultStop,      // ... stopped (SIGSTOP) one
-  kFaultContinue,  // ... let a stopped one continue
-  kFaultRestart,   // ... restarted a killed one
-  kFaultLost,      // convoy sim: a scripted kill or stop took a robot out at once
-  kFaultRejoin,    // convoy sim: a scripted restart or continue brought it back
+  kProcessDied,     // a process of the launch died (detail: which, and how)
+  kRecorderDied,    // the recorder died: the plant stops waiting for its summary
+  kFaultKill,       // a scripted fault killed an agent
+  kFaultStop,       // ... stopped (SIGSTOP) one
+  kFaultContinue,   // ... let a stopped one continue
+  kFaultRestart,    // ... restarted a killed one
+  kFaultLost,       // convoy sim: a scripted kill or stop took a robot out at once
+  kFaultRejoin,     // convoy sim: a scripted restart or continue brought it back
   kFaultPartition,  // a scripted network fault cut hosts off from the others
   kFaultHeal,       // ... and healed it (also: packet loss ended)
   kFaultLoss,       // a scripted network fault started dropping packets at hosts
@@ -84,6 +86,7 @@ inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
                                               EventKind::kSupervisorStall,
                                               EventKind::kSupervisorTakeover,
                                               EventKind::kAssignmentResent,
+                                              EventKind::kConvoyAdmitted,
                                               EventKind::kSafeStop,
                                               EventKind::kSafeStopLeft,
                                               EventKind::kDiverged,
