@@ -125,6 +125,24 @@ std::vector<AssignmentChange> FormationPlan::Recompute() {
   return changes;
 }
 
+std::vector<int> FormationPlan::Behind(const std::vector<int>& changed) const {
+  // Configured order has leaders before followers (also effective ones: an ancestor).
+  std::vector<int> affected = changed;
+  std::vector<int> behind;
+  const auto in = [](const std::vector<int>& ids, int id) {
+    return std::find(ids.begin(), ids.end(), id) != ids.end();
+  };
+  for (const Slot& slot : slots_) {
+    if (!slot.present || slot.role != domain::Role::kFollower || in(affected, slot.config.id) ||
+        !in(affected, slot.leader_id)) {
+      continue;
+    }
+    affected.push_back(slot.config.id);
+    behind.push_back(slot.config.id);
+  }
+  return behind;
+}
+
 domain::Assignment FormationPlan::AssignmentOf(int robot_id) const {
   domain::Assignment assignment;
   assignment.epoch = epoch_;

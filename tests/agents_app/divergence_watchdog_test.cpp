@@ -165,6 +165,34 @@ TEST(DivergenceWatchdog, SaturationIsArmedOnlyAfterTheStart) {
   EXPECT_FALSE(w.Update(Role::kFollower, Vec3::Zero(), Vec3(1000, 0, 0), true));
 }
 
+TEST(DivergenceWatchdog, RestartingTheSaturationTestDisarmsItButKeepsTheErrorHistory) {
+  DivergenceConfig config = SmallSaturationWindow();
+  config.saturation_arm_s = 2.0;      // 200 steps
+  config.max_error_duration_s = 3.0;  // 300 steps past max_error_m (1 m) with growth
+  DivergenceWatchdog w(config, kStep);
+  // Armed and saturated at a growing estimate from step 150 on; restarted at step 180 (the
+  // chain ahead changed): it trips 200 steps after the restart, not at step 200 as unrestarted.
+  int tripped_at = -1;
+  for (int k = 0; k < 500 && tripped_at < 0; ++k) {
+    if (k == 180) w.RestartSaturationTest();
+    if (w.Update(Role::kFollower, Vec3::Zero(), Vec3(0.5 * k, 0, 0), k >= 150)) tripped_at = k;
+  }
+  EXPECT_EQ(tripped_at, 379);
+  EXPECT_EQ(w.trip().cause, DivergenceTrip::Cause::kSaturation);
+
+  // The error bound counts on across a restart of the saturation test: 301 steps past it trip
+  // the watchdog although the saturation test was restarted halfway.
+  DivergenceWatchdog e(config, kStep);
+  tripped_at = -1;
+  e.Update(Role::kFollower, Vec3::Zero(), Vec3::Zero(), false);  // the smallest error: 0
+  for (int k = 0; k < 400 && tripped_at < 0; ++k) {
+    if (k == 150) e.RestartSaturationTest();
+    if (e.Update(Role::kFollower, Vec3(2.0, 0, 0), Vec3::Zero(), false)) tripped_at = k;
+  }
+  EXPECT_EQ(tripped_at, 300);
+  EXPECT_EQ(e.trip().cause, DivergenceTrip::Cause::kError);
+}
+
 TEST(DivergenceWatchdog, TheWindowSlides) {
   // Saturated for 1 s at a flat estimate, then unsaturated while the estimate grows: the
   // fraction falls as the old steps leave the window, so it never trips.

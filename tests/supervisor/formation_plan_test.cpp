@@ -10,9 +10,7 @@ namespace {
 using domain::Role;
 
 // A chain 1 <- 2 <- 3 <- ... <- n.
-FormationPlan Chain(int n) {
-  return FormationPlan(testing::ChainRobots(n), control::Circle{});
-}
+FormationPlan Chain(int n) { return FormationPlan(testing::ChainRobots(n), control::Circle{}); }
 
 TEST(FormationPlan, ChainStartsAsConfigured) {
   const FormationPlan plan = Chain(4);
@@ -64,6 +62,27 @@ TEST(FormationPlan, LostRootHandsTheTrajectoryToTheFirstOrphan) {
   EXPECT_EQ(plan.AssignmentOf(3).role, Role::kFollower);
   EXPECT_EQ(plan.AssignmentOf(3).leader_id, 2);
   EXPECT_EQ(plan.AssignmentOf(4).leader_id, 2);
+}
+
+TEST(FormationPlan, BehindAChangeAreTheRobotsWhoseLeaderChainPassesThroughIt) {
+  // Tree: 1 leads 2 and 3; 2 leads 4, 4 leads 5; 3 leads 6.
+  std::vector<ConfiguredRobot> robots(6);
+  robots[0].id = 1;
+  robots[1].id = 2, robots[1].leader_id = 1;
+  robots[2].id = 3, robots[2].leader_id = 1;
+  robots[3].id = 4, robots[3].leader_id = 2;
+  robots[4].id = 5, robots[4].leader_id = 4;
+  robots[5].id = 6, robots[5].leader_id = 3;
+  FormationPlan plan(robots, control::Circle{});
+  EXPECT_EQ(plan.Behind({2}), (std::vector<int>{4, 5}));
+  EXPECT_EQ(plan.Behind({3}), (std::vector<int>{6}));
+  EXPECT_EQ(plan.Behind({2, 4}), (std::vector<int>{5}));  // the changed ones left out
+  EXPECT_EQ(plan.Behind({5}), (std::vector<int>{}));
+  EXPECT_EQ(plan.Behind({1}), (std::vector<int>{2, 3, 4, 5, 6}));
+  // 4 lost: 5 follows 2 now, and is behind 2 still; a missing robot is behind nothing.
+  plan.MarkLost(4);
+  EXPECT_EQ(plan.Behind({2}), (std::vector<int>{5}));
+  EXPECT_EQ(plan.Behind({4}), (std::vector<int>{}));
 }
 
 TEST(FormationPlan, RepeatedOrUnknownReportsChangeNothing) {

@@ -80,7 +80,7 @@ TEST(HealthMonitorStall, StallEventThenLossesAfterTheResumeAreOnlySuspect) {
   ASSERT_FALSE(verdict.events.empty());
   EXPECT_EQ(verdict.events[0].robot_id, 7);
   EXPECT_NE(verdict.events[0].detail.find("after the supervisor's stall"), std::string::npos);
-  EXPECT_EQ(verdict.publish, (std::vector<int>{7, 8}));
+  EXPECT_EQ(verdict.publish, (std::vector<int>{7, 8, 9, 10}));  // 9 and 10 behind the change
   EXPECT_EQ(monitor.plan().AssignmentOf(8).leader_id, 6);
   EXPECT_EQ(monitor.plan().epoch(), 2u);
   for (int id = 1; id <= 10; ++id) {

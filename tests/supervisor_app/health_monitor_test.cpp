@@ -63,7 +63,9 @@ TEST(HealthMonitor, LostRobotIsRechainedAroundAndPublished) {
   HealthMonitor monitor = Chain(10);
   AllAlive(monitor, 10);
   const HealthOutcome lost = monitor.OnLost(5, 101.0, "status liveliness lost");
-  EXPECT_EQ(lost.publish, (std::vector<int>{5, 6}));
+  // 5 and 6 changed; 7 to 10, behind the change, get the new epoch too (unchanged).
+  EXPECT_EQ(lost.publish, (std::vector<int>{5, 6, 7, 8, 9, 10}));
+  EXPECT_EQ(lost.changes.size(), 2u);
   EXPECT_EQ(Kinds(lost), (std::vector<std::string>{"robot_lost", "rechained", "rechained"}));
   EXPECT_EQ(lost.events[0].robot_id, 5);
   EXPECT_EQ(lost.events[0].detail, "status liveliness lost");
@@ -85,7 +87,8 @@ TEST(HealthMonitor, RegainedRobotIsReinserted) {
   AllAlive(monitor, 10);
   monitor.OnLost(5, 101.0, "status liveliness lost");
   const HealthOutcome back = monitor.OnAlive(5, 102.0);
-  EXPECT_EQ(back.publish, (std::vector<int>{5, 6}));
+  EXPECT_EQ(back.publish, (std::vector<int>{5, 6, 7, 8, 9, 10}));
+  EXPECT_EQ(monitor.plan().AssignmentOf(10).epoch, 3u);
   EXPECT_EQ(Kinds(back), (std::vector<std::string>{"robot_rejoined", "rechained", "rechained"}));
   EXPECT_EQ(monitor.plan().AssignmentOf(5).role, Role::kFollower);
   EXPECT_EQ(monitor.plan().AssignmentOf(5).leader_id, 4);
@@ -126,14 +129,14 @@ TEST(HealthMonitor, LostRootHandsTheTrajectoryToItsFollower) {
   const HealthOutcome lost = monitor.OnLost(1, 101.0, "status liveliness lost");
   EXPECT_EQ(monitor.plan().AssignmentOf(2).role, Role::kLeader);
   EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 2);
-  EXPECT_EQ(lost.publish, (std::vector<int>{1, 2}));
+  EXPECT_EQ(lost.publish, (std::vector<int>{1, 2, 3}));  // 3 follows 2 still, behind the change
 }
 
 TEST(HealthMonitor, RemovedRobotStaysOutWhileAliveUntilReinserted) {
   HealthMonitor monitor = Chain(10);
   AllAlive(monitor, 10);
   const HealthOutcome removed = monitor.Remove(3, 77);
-  EXPECT_EQ(removed.publish, (std::vector<int>{3, 4}));
+  EXPECT_EQ(removed.publish, (std::vector<int>{3, 4, 5, 6, 7, 8, 9, 10}));
   ASSERT_FALSE(removed.events.empty());
   const SupervisorEvent& accepted = removed.events.back();
   EXPECT_EQ(accepted.kind, domain::EventKind::kCommand);
@@ -155,7 +158,7 @@ TEST(HealthMonitor, RemovedRobotStaysOutWhileAliveUntilReinserted) {
   EXPECT_EQ(DetailValue(monitor.Remove(3, 78).events.back().detail, "changed"), 0u);
 
   const HealthOutcome reinserted = monitor.Reinsert(3, 79);
-  EXPECT_EQ(reinserted.publish, (std::vector<int>{3, 4}));
+  EXPECT_EQ(reinserted.publish, (std::vector<int>{3, 4, 5, 6, 7, 8, 9, 10}));
   EXPECT_EQ(reinserted.events.back().kind, domain::EventKind::kCommand);
   EXPECT_EQ(monitor.plan().AssignmentOf(3).leader_id, 2);
   EXPECT_EQ(monitor.plan().AssignmentOf(4).leader_id, 3);
@@ -172,7 +175,7 @@ TEST(HealthMonitor, ReinsertingALostRobotWaitsForItToBeAlive) {
   EXPECT_EQ(DetailValue(reinserted.events.back().detail, "changed"), 0u);
   EXPECT_FALSE(monitor.plan().IsPresent(2));
   const HealthOutcome back = monitor.OnAlive(2, 102.0);
-  EXPECT_EQ(back.publish, (std::vector<int>{2, 3}));
+  EXPECT_EQ(back.publish, (std::vector<int>{2, 3, 4}));
   EXPECT_TRUE(monitor.plan().IsPresent(2));
 }
 

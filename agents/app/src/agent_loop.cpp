@@ -40,8 +40,14 @@ AgentLoop::AssignResult AgentLoop::Assign(const domain::Assignment& assignment,
       has_assignment_ && assignment.role == core_.assignment().role &&
       (assignment.role != domain::Role::kFollower || assignment.leader_id == previous_leader);
 
-  core_.Assign(assignment);           // resets the controller when the role or the leader changes
-  if (!same_loop) watchdog_.Reset();  // a new error signal
+  core_.Assign(assignment);  // resets the controller when the role or the leader changes
+  if (!same_loop) {
+    watchdog_.Reset();  // a new error signal
+  } else if (new_epoch) {
+    // The chain ahead changed (the supervisor gives the robots behind a re-chain the new
+    // epoch): the leader's motion is about to swing as after a start.
+    watchdog_.RestartSaturationTest();
+  }
   has_assignment_ = true;
   time_origin_ns_ = time_origin_ns;
 

@@ -103,6 +103,10 @@ void DivergenceWatchdog::Reset() {
   trip_ = DivergenceTrip{};
 }
 
+void DivergenceWatchdog::RestartSaturationTest() {
+  head_ = count_ = saturated_count_ = steps_since_reset_ = 0;
+}
+
 double DivergenceWatchdog::saturated_fraction() const {
   return count_ == 0 ? 0.0 : static_cast<double>(saturated_count_) / static_cast<double>(count_);
 }

@@ -147,17 +147,31 @@ bool HealthMonitor::removed(int robot_id) const {
 }
 
 void HealthMonitor::AddChanges(std::vector<AssignmentChange> changes, HealthOutcome& outcome) {
+  std::vector<int> changed;
   for (AssignmentChange& change : changes) {
-    if (std::find(outcome.publish.begin(), outcome.publish.end(), change.robot_id) ==
-        outcome.publish.end()) {
-      outcome.publish.push_back(change.robot_id);
-    }
+    changed.push_back(change.robot_id);
     if (change.old_role != change.new_role || change.old_leader_id != change.new_leader_id) {
       outcome.events.push_back(
           SupervisorEvent{domain::EventKind::kRechained, change.robot_id, change.Describe()});
     }
     outcome.changes.push_back(std::move(change));
   }
+  // The robots behind a change get the new epoch too, unchanged: their leaders' motion is
+  // about to swing, and an agent takes a new epoch as a (re)start for its divergence watchdog's
+  // saturation test. Without it, a robot re-inserted metres from its slot saturated the wheels
+  // of robots three to five places behind it for a whole window, and their watchdogs tripped.
+  std::vector<int> behind = plan_.Behind(changed);
+  changed.insert(changed.end(), behind.begin(), behind.end());
+  for (int id : changed) {
+    if (std::find(outcome.publish.begin(), outcome.publish.end(), id) == outcome.publish.end()) {
+      outcome.publish.push_back(id);
+    }
+  }
+  // In plan order, as the outcome promises.
+  const std::vector<int>& order = plan_.robot_ids();
+  std::stable_sort(outcome.publish.begin(), outcome.publish.end(), [&](int a, int b) {
+    return std::find(order.begin(), order.end(), a) < std::find(order.begin(), order.end(), b);
+  });
 }
 
 void HealthMonitor::Sync(const Robot& robot, HealthOutcome& outcome) {
@@ -381,7 +395,7 @@ void HealthMonitor::Accepted(int robot_id, std::uint64_t request_id, std::string
                              HealthOutcome& outcome) const {
   outcome.events.push_back(SupervisorEvent{
       domain::EventKind::kCommand, robot_id,
-      CommandAcceptedDetail(request_id, what, plan_.epoch(), outcome.publish.size())});
+      CommandAcceptedDetail(request_id, what, plan_.epoch(), outcome.changes.size())});
 }
 
 HealthOutcome HealthMonitor::Remove(int robot_id, std::uint64_t request_id) {

@@ -57,6 +57,9 @@ class FormationPlan {
   // One more epoch with nothing changed (a supervisor taking over re-publishes everything).
   void BumpEpoch() { ++epoch_; }
 
+  // The present robots behind any of `changed` (following one of them, or a robot behind
+  // one), in configured order, `changed` itself left out.
+  std::vector<int> Behind(const std::vector<int>& changed) const;
   bool Knows(int robot_id) const { return Find(robot_id) != nullptr; }
   bool IsPresent(int robot_id) const;
   std::uint32_t epoch() const { return epoch_; }

@@ -14,9 +14,10 @@
 //     an ever larger disturbance; or
 //   - a loop that settled (|error| below settled_error_m for settled_duration_s) lets the error
 //     stay above settled_max_error_m for longer than settled_max_error_duration_s.
-// Once tripped it stays tripped (latched) until Reset(); AgentLoop resets it when a new
-// assignment epoch comes and when its controller restarts. No allocation and no throw per step
-// (the window is allocated at construction).
+// Once tripped it stays tripped (latched) until Reset(); AgentLoop resets it when its controller
+// restarts (a new role or leader) and, once tripped, when a new assignment epoch comes; a new
+// epoch with the same loop (the chain ahead changed) restarts the saturation test only. No
+// allocation and no throw per step (the window is allocated at construction).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -93,6 +94,10 @@ class DivergenceWatchdog {
   bool Update(domain::Role role, const control::Vec3& error, const control::Vec3& z_hat,
               bool saturated);
   void Reset();
+  // The saturation test alone starts over (its window empty, armed saturation_arm_s from now);
+  // the error bounds keep their history. For a loop that goes on while the chain ahead of it
+  // changes (a new assignment epoch with the same leader).
+  void RestartSaturationTest();
 
   bool tripped() const { return trip_.cause != DivergenceTrip::Cause::kNone; }
   const DivergenceTrip& trip() const { return trip_; }
