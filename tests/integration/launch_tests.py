@@ -30,8 +30,28 @@ def check(condition, message):
         raise Failure(message)
 
 
+LAUNCHED = []  # the out directories of this test's launches, for the failure report
+
+
+def report_launches():
+    """After a failed check: what each launch's summary and logs say (the CI keeps only this)."""
+    for out in LAUNCHED:
+        summary = out / "summary.json"
+        if summary.exists():
+            s = json.loads(summary.read_text())
+            print(f"--- {out}: events (deadline misses left out)")
+            for e in s["events"]:
+                if e["kind"] != "deadline_miss":
+                    print(f"  t={e['t_s']:.2f} {e['kind']} robot {e['robot_id']}: {e['detail'][:200]}")
+        for log in sorted((out / "logs").glob("*.log")):
+            lines = log.read_text(errors="replace").splitlines(True)
+            print(f"--- {log.name} ({len(lines)} lines, the first 5 and the last 10)\n" +
+                  "".join(lines[:5] + (["  ...\n"] if len(lines) > 15 else []) + lines[5:][-10:]))
+
+
 def launch(scenario, *args, timeout_s=240, expect_rc=0):
     out = Path(tempfile.mkdtemp(prefix="convoy-it-"))
+    LAUNCHED.append(out)
     cmd = [str(BIN / "convoy"), "launch", str(scenario), "--out", str(out), "--quiet", *args]
     started = time.monotonic()
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
@@ -40,8 +60,6 @@ def launch(scenario, *args, timeout_s=240, expect_rc=0):
     if proc.stderr.strip():
         print("  stderr:\n    " + proc.stderr.strip().replace("\n", "\n    "))
     if expect_rc is not None and proc.returncode != expect_rc:
-        for log in sorted((out / "logs").glob("*.log")):
-            print(f"--- {log.name} (tail)\n" + "".join(log.read_text(errors="replace").splitlines(True)[-15:]))
         raise Failure(f"expected exit {expect_rc}, got {proc.returncode}")
     summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else None
     return proc, summary, out
@@ -376,7 +394,8 @@ def main():
         return 2
     try:
         test()
-    except Failure as failure:
+    except (Failure, subprocess.TimeoutExpired) as failure:
+        report_launches()
         print(f"FAILED {name}: {failure}")
         return 1
     print(f"PASSED {name}")
