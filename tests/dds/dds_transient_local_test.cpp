@@ -89,7 +89,8 @@ TEST(DdsTransientLocal, LateRecorderReceivesTheAnswerBatchesThePlantHolds) {
   }
   // The recorder gets what the writer holds when their handshake settles: the newest
   // kAnswersHistoryDepth, and if it settles before the new batches went out, up to 8 older ones
-  // too (they were in the history then).
+  // too (they were in the history then). Older ones the new batches pushed out of the history
+  // before they were sent are skipped (a GAP): measured in a CI run, 16 and then 24 to 87.
   constexpr std::uint64_t kNewest = kWrittenBefore + kWrittenAfter - 1;
   ASSERT_TRUE(WaitUntil(
       [&] {
@@ -101,10 +102,18 @@ TEST(DdsTransientLocal, LateRecorderReceivesTheAnswerBatchesThePlantHolds) {
   std::lock_guard lock(mutex);
   ASSERT_GE(recorded.size(), static_cast<std::size_t>(kAnswersHistoryDepth));
   ASSERT_LE(recorded.size(), static_cast<std::size_t>(kAnswersHistoryDepth + kWrittenAfter));
-  const std::uint64_t first = recorded.front().sequence_number();
   for (std::size_t i = 0; i < recorded.size(); ++i) {
-    EXPECT_EQ(recorded[i].sequence_number(), first + i) << "each once, in order, none missing";
-    EXPECT_TRUE(recorded[i] == batch_of(first + i)) << "batch " << first + i << " intact";
+    const std::uint64_t sequence = recorded[i].sequence_number();
+    if (i > 0) {
+      EXPECT_GT(sequence, recorded[i - 1].sequence_number()) << "each once, in order";
+    }
+    EXPECT_TRUE(recorded[i] == batch_of(sequence)) << "batch " << sequence << " intact";
+  }
+  // None of the newest kAnswersHistoryDepth is missing: they are at the end, one after another.
+  const std::size_t newest = recorded.size() - kAnswersHistoryDepth;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(kAnswersHistoryDepth); ++i) {
+    EXPECT_EQ(recorded[newest + i].sequence_number(), kNewest + 1 - kAnswersHistoryDepth + i)
+        << "the writer's history at the end, each batch of it";
   }
 }
 
