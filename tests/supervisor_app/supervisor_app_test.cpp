@@ -83,7 +83,14 @@ TEST(SupervisorApp, RechainsAroundASilentAgentAndBack) {
   EXPECT_TRUE(observer.HasEvent("rechained", 5, "follower of 4 -> out"));
   for (int id : {1, 2, 3, 4, 7, 8, 9, 10}) {
     EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
-    EXPECT_EQ(observer.Epoch(id), 1u) << "only the changed robots are re-published";
+    EXPECT_FALSE(observer.HasEvent("rechained", id)) << id;
+  }
+  // The robots ahead of the change keep their epoch; those behind it get the new one, their
+  // leaders unchanged (their divergence watchdogs restart the saturation test).
+  for (int id : {1, 2, 3, 4}) EXPECT_EQ(observer.Epoch(id), 1u) << id;
+  for (int id : {7, 8, 9, 10}) {
+    EXPECT_TRUE(WaitUntil([&] { return observer.Epoch(id) == observer.Epoch(6); }, 2s)) << id;
+    EXPECT_TRUE(observer.Follows(id, id - 1)) << id;
   }
   const std::uint32_t epoch_lost = observer.Epoch(6);
 
