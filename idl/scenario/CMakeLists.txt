@@ -30,6 +30,7 @@ add_library(convoy_scenario
   src/loader_hosts.cpp
   src/loader_world.cpp
   src/mocap_file.cpp
+  src/overrides.cpp
   src/robot_file.cpp
   src/scenario.cpp
   $<TARGET_OBJECTS:convoy_scenario_proto>)

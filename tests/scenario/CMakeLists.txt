@@ -4,6 +4,7 @@ add_executable(convoy_scenario_tests
   scenario_files_test.cpp
   scenario_model_test.cpp
   scenario_allocation_test.cpp
+  overrides_test.cpp
   robot_file_test.cpp)
 target_link_libraries(convoy_scenario_tests PRIVATE convoy::scenario convoy_test_allocation_counter GTest::gtest_main)
 cmake_path(SET convoy_scenario_dir NORMALIZE "${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/scenarios")
