@@ -15,7 +15,8 @@ install(FILES robots/robot.pbtxt robots/robot-odrive.pbtxt
 # The Python tools `convoy report` and `convoy security` run (the launcher looks for them here,
 # beside its bin, when the source tree it was built from is not there), laid out as in the
 # repository so that their relative imports hold, and the generated *_pb2.py they read with.
-install(FILES ${PROJECT_SOURCE_DIR}/report/run_report.py DESTINATION ${convoy_share_dir}/report)
+install(FILES ${PROJECT_SOURCE_DIR}/report/run_report.py ${PROJECT_SOURCE_DIR}/report/sweep_report.py
+  DESTINATION ${convoy_share_dir}/report)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/report/convoy_report
   DESTINATION ${convoy_share_dir}/report FILES_MATCHING PATTERN "*.py")
 install(FILES ${PROJECT_SOURCE_DIR}/idl/record/read_record.py

@@ -13,6 +13,7 @@ add_library(convoy_launcher
   src/netns.cpp
   src/process_group.cpp
   src/simulation.cpp
+  src/sweep.cpp
 )
 add_library(convoy::launcher ALIAS convoy_launcher)
 target_include_directories(convoy_launcher PUBLIC
@@ -30,6 +31,7 @@ convoy_strict_warnings(convoy)
 target_compile_definitions(convoy PRIVATE
   CONVOY_REPORT_SCRIPT="${CMAKE_SOURCE_DIR}/report/run_report.py"
   CONVOY_SECURITY_SCRIPT="${CMAKE_SOURCE_DIR}/security/convoy_security.py"
+  CONVOY_SWEEP_SCRIPT="${CMAKE_SOURCE_DIR}/report/sweep_report.py"
   CONVOY_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
 add_dependencies(convoy convoy_record_python convoy_scenario_python)
 install(TARGETS convoy RUNTIME DESTINATION bin)

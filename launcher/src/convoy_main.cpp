@@ -3,10 +3,14 @@
 //   convoy launch SCENARIO --out DIR   run it as processes: plant, supervisor, one agent per robot
 //   convoy ctl list|remove|reinsert|set-formation   talk to a running convoy
 //   convoy report DIR [DIR2 ...] --out OUT    the paper's figures and report.md from run records
+//   convoy sweep SCENARIO --set FIELD=V1,V2 --out DIR   a grid of sims, one table and plots
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
+
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <exception>
@@ -16,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "convoy/dds/dds_options.hpp"
@@ -25,10 +30,12 @@
 #include "convoy/launcher/launch.hpp"
 #include "convoy/launcher/netns.hpp"
 #include "convoy/launcher/simulation.hpp"
+#include "convoy/launcher/sweep.hpp"
 #include "convoy/run/record_sink.hpp"
 #include "convoy/run/run_account.hpp"
 #include "convoy/run/run_summary.hpp"
 #include "convoy/run/tick_csv.hpp"
+#include "convoy/scenario/overrides.hpp"
 #include "convoy/scenario/scenario.hpp"
 #include "convoy/supervisor/ctl.hpp"
 #include "process_group.hpp"
@@ -51,6 +58,7 @@ struct ReportCommand {
 
 struct SimCommand {
   std::string scenario_path;
+  std::vector<std::string> overrides;  // --set FIELD=VALUE
   std::string out_dir;
   PlantKind plant = PlantKind::kModel;
   bool write_csv = true;
@@ -74,6 +82,12 @@ void AddSimCommand(CLI::App& app, SimCommand& sim) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out,-o", sim.out_dir, "output directory (created if missing)")->required();
+  cmd->add_option("--set", sim.overrides,
+                  "FIELD=VALUE: set a field of the scenario for this run (repeatable), named by\n"
+                  "its path in the schema: robot_defaults.formation.d_m=0.5, controller.type=\n"
+                  "SLIDING_MODE, robot[1].initial_pose.x_m=2 (the second robot block)")
+      ->expected(1)  // one FIELD=... per --set: a scenario after it stays positional
+      ->take_all();
   const std::map<std::string, PlantKind> plants{{"model", PlantKind::kModel},
                                                 {"bullet", PlantKind::kBullet}};
   cmd->add_option("--plant", sim.plant, "plant: model (Eq. 2) or bullet (rigid bodies)")
@@ -170,6 +184,54 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
                   "run only this host's share of the scenario (a real multi-machine run: the\n"
                   "same file on every machine; the base station's address from its host block\n"
                   "or dds.discovery_server)");
+}
+
+struct SweepCommand {
+  convoy::launcher::SweepOptions options;
+  std::vector<std::string> axes;  // --set FIELD=V1,V2,...
+  std::string collect_dir;        // --collect DIR: the table and plots only
+};
+
+CLI::App* AddSweepCommand(CLI::App& app, SweepCommand& sweep) {
+  CLI::App* cmd = app.add_subcommand(
+      "sweep",
+      "A parameter sweep: the grid of in-process sims (`convoy sim`) over scenario fields,\n"
+      "each --set FIELD=V1,V2,... one axis (the first varies slowest), --jobs at a time. Every\n"
+      "point is checked before anything runs. Writes DIR/sweep.json (the runs and their values),\n"
+      "DIR/runs/run-NNNN/ (each run's summary.json and sim.log), and from them DIR/sweep.csv\n"
+      "(every index J of every robot of every run), DIR/sweep.md (one row per run: the largest\n"
+      "of each index over the robots) and DIR/plots/ (each index against each swept field).\n"
+      "Larger sweeps: --emit-jobs FILE writes one command per run for a scheduler (GNU\n"
+      "parallel, a Slurm job array) and runs nothing; `convoy sweep --collect DIR` then builds\n"
+      "the table and plots from the finished runs. Exit status: 0 done, 1 a run failed (the\n"
+      "others are in the table), 2 bad input (nothing ran), 130 interrupted.");
+  cmd->add_option("scenario", sweep.options.scenario_path, "the base scenario file")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", sweep.axes,
+                  "FIELD=V1,V2,...: an axis of the grid (repeatable), the field named by its path\n"
+                  "in the scenario schema, e.g. robot_defaults.formation.d_m=0.3,0.4,0.5 or\n"
+                  "controller.type=ADRC,SLIDING_MODE")
+      ->expected(1)  // one FIELD=... per --set: a scenario after it stays positional
+      ->take_all();
+  cmd->add_option("--out,-o", sweep.options.out_dir, "output directory (created if missing)");
+  cmd->add_option("--jobs,-j", sweep.options.jobs, "runs at a time (default: the cores)")
+      ->check(CLI::Range(1, 1024));
+  const std::map<std::string, PlantKind> plants{{"model", PlantKind::kModel},
+                                                {"bullet", PlantKind::kBullet}};
+  cmd->add_option("--plant", sweep.options.plant, "plant: model (Eq. 2) or bullet (rigid bodies)")
+      ->transform(CLI::CheckedTransformer(plants, CLI::ignore_case))
+      ->default_str("model");
+  cmd->add_option("--emit-jobs", sweep.options.emit_jobs,
+                  "write one command line per run to this file and run nothing");
+  cmd->add_flag("--keep-records", sweep.options.keep_records,
+                "keep each run's run.record (for `convoy report`; off: summary.json only)");
+  cmd->add_option("--collect", sweep.collect_dir,
+                  "build DIR's table and plots from its finished runs (after --emit-jobs)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_flag("--quiet,-q", sweep.options.quiet, "print no progress");
+  const unsigned cores = std::thread::hardware_concurrency();
+  sweep.options.jobs = cores == 0 ? 1 : static_cast<int>(cores);
+  return cmd;
 }
 
 void AddCleanCommand(CLI::App& app) {
@@ -275,6 +337,56 @@ CLI::App* AddSecurityCommand(CLI::App& app) {
   return cmd;
 }
 
+std::atomic<bool> g_sweep_interrupted{false};
+
+void OnSweepInterrupt(int) { g_sweep_interrupted = true; }
+
+int CollectSweep(const std::string& dir) {
+  return RunPythonScript("convoy sweep", CONVOY_SWEEP_SCRIPT, {dir});
+}
+
+int RunSweepCommand(SweepCommand& sweep) {
+  if (!sweep.collect_dir.empty()) {
+    if (!sweep.options.scenario_path.empty() || !sweep.axes.empty() ||
+        !sweep.options.out_dir.empty() || !sweep.options.emit_jobs.empty()) {
+      std::cerr << "convoy sweep: --collect DIR takes no scenario, --set, --out or --emit-jobs\n";
+      return ExitCode::kBadInput;
+    }
+    return CollectSweep(sweep.collect_dir);
+  }
+  if (sweep.options.scenario_path.empty() || sweep.options.out_dir.empty()) {
+    std::cerr << "convoy sweep: expected SCENARIO --set FIELD=V1,V2,... --out DIR (or --collect "
+                 "DIR); see convoy sweep --help\n";
+    return ExitCode::kBadInput;
+  }
+  try {
+    for (const std::string& text : sweep.axes) {
+      sweep.options.axes.push_back(convoy::launcher::ParseSweepAxis(text));
+    }
+  } catch (const std::exception& error) {
+    std::cerr << "convoy sweep: " << error.what() << "\n";
+    return ExitCode::kBadInput;
+  }
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (error) {
+    std::cerr << "convoy sweep: cannot find this executable (/proc/self/exe): " << error.message()
+              << "\n";
+    return ExitCode::kRunFailed;
+  }
+  struct sigaction action {};
+  action.sa_handler = OnSweepInterrupt;  // no SA_RESTART: the wait for a run wakes up
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  const int code = convoy::launcher::RunSweep(sweep.options, self.string(), g_sweep_interrupted);
+  if (code == ExitCode::kBadInput || code == ExitCode::kInterrupted ||
+      !sweep.options.emit_jobs.empty()) {
+    return code;
+  }
+  const int collected = CollectSweep(sweep.options.out_dir);
+  return code != ExitCode::kOk ? code : collected;
+}
+
 int RunSim(const SimCommand& sim) {
   if (sim.report && !sim.write_record) {
     std::cerr << "convoy sim: --report needs the run record (drop --no-record)\n";
@@ -282,7 +394,11 @@ int RunSim(const SimCommand& sim) {
   }
   convoy::scenario::Scenario scenario;
   try {
-    scenario = convoy::scenario::LoadScenario(sim.scenario_path);
+    std::vector<convoy::scenario::FieldOverride> overrides;
+    for (const std::string& text : sim.overrides) {
+      overrides.push_back(convoy::scenario::ParseFieldOverride(text));
+    }
+    scenario = convoy::scenario::LoadScenarioWith(sim.scenario_path, overrides);
   } catch (const std::exception& error) {
     std::cerr << "convoy sim: " << error.what() << "\n";
     return ExitCode::kBadInput;
@@ -360,6 +476,8 @@ int main(int argc, char** argv) {
   ReportCommand report;
   AddReportCommand(app, report);
   AddCleanCommand(app);
+  SweepCommand sweep;
+  AddSweepCommand(app, sweep);
   CLI::App* security = AddSecurityCommand(app);
   int discovery_exit_code = 0;
   convoy::dds::AddDiscoveryCommand(app, discovery_exit_code);
@@ -386,5 +504,6 @@ int main(int argc, char** argv) {
   }
   if (app.got_subcommand("report")) return RunReport(report);
   if (app.got_subcommand("clean")) return RunClean();
+  if (app.got_subcommand("sweep")) return RunSweepCommand(sweep);
   return ExitCode::kBadInput;
 }

@@ -24,3 +24,16 @@ foreach(name IN LISTS convoy_launch_tests)
   # also inspects /dev/shm, which concurrent runs would populate.
   set_tests_properties(Launch.${name} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
+
+# convoy sweep (label integration): grids of real sims in child processes, the emitted job file
+# collected after the runs, and bad sweeps refused before anything runs.
+foreach(name IN ITEMS
+    sweep_runs_the_grid_and_each_run_is_the_sim_of_its_values
+    emitted_jobs_run_elsewhere_and_are_collected
+    bad_sweeps_are_refused_before_anything_runs)
+  add_test(NAME SweepCommand.${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_tests.py
+            ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/deploy/scenarios ${name})
+  # Serial: two sims at a time take both cores.
+  set_tests_properties(SweepCommand.${name} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
