@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -664,6 +665,76 @@ TEST(AgentProcessTest, ARobotWithAMotorBoardRunsOnlyWhileItsDriverHasTheBoard) {
   EXPECT_TRUE(until_mode(true, true, msg::MODE_RUNNING)) << "the driver has the board";
   EXPECT_TRUE(until_mode(false, false, msg::MODE_SAFE_STOP)) << "the board went away";
   EXPECT_TRUE(until_mode(true, true, msg::MODE_RUNNING)) << "the board is back";
+  EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
+  std::remove(robot_file.c_str());
+}
+
+// A restarted convoy-driver that is discovered but never heard (Fast DDS's shared-memory fault
+// after a SIGKILL, once in a CI run): the agent rejoins with a fresh participant after
+// kDriverSilentRejoinS (6 s), and runs again once the driver is heard.
+TEST(AgentProcessTest, ADiscoveredButSilentDriverMakesTheAgentRejoin) {
+  const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
+  const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
+  const std::uint32_t domain = TestDomainId();
+  const std::string robot_file =
+      ::testing::TempDir() + "convoy-robot-silent-" + std::to_string(getpid()) + ".pbtxt";
+  {
+    std::ofstream file(robot_file);
+    file << "id: " << kRobotId << "\ndds { domain_id: " << domain << " }\n"
+         << "driver { protocol: PWM_FRAMES device: \"/dev/ttyUSB9\" }\n";
+  }
+  TestBus bus(domain);
+  dds::ParticipantConfig driver_config = TestBus::Config(domain);
+  driver_config.name = "convoy-driver-" + std::to_string(kRobotId);
+  dds::Participant driver_participant(driver_config);
+  dds::Writer<msg::DriverStatus> driver(driver_participant, dds::ForRobots({kRobotId}));
+  AgentProcess agent({"--robot", robot_file});
+  ASSERT_GT(agent.pid(), 0);
+  ASSERT_TRUE(bus.poses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(driver.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.statuses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kRobotId, LeaderAssignment(scenario), 0)));
+  ModelRobot model{robot.model, robot.initial_pose, Vec3::Zero()};
+  const std::int64_t step_ns = std::llround(scenario.step_s * 1e9);
+  std::uint64_t k = 0;
+  msg::DriverStatus board;
+  board.robot_id(kRobotId);
+  board.device_open(true);
+  board.board_answering(true);
+  int status_writers = 0;
+  // Ticks every 10 ms for up to `limit`, the driver heard or not, until `done`.
+  const auto run = [&](bool heard, std::chrono::seconds limit, const std::function<bool()>& done) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (heard) {
+        EXPECT_TRUE(driver.Write(board));
+      }
+      const std::optional<msg::WheelTorques> answer =
+          AnswerTo(bus, k, static_cast<std::int64_t>(k) * step_ns, model.q);
+      if (answer) model.Step(TorquesOf(*answer), scenario.step_s);
+      ++k;
+      status_writers = std::max(status_writers, bus.statuses.MatchedCount());
+      if (done()) return true;
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  };
+  const auto mode_is = [&](msg::AgentMode mode) {
+    const std::optional<msg::AgentStatus> last = bus.received.LastStatus();
+    return last && last->mode() == mode;
+  };
+  ASSERT_TRUE(run(true, 5s, [&] { return mode_is(msg::MODE_RUNNING) && k > 50; }));
+  // The driver goes silent: safe stop at once (0.5 s), a rejoin after 6 s, not before.
+  const auto silent_from = std::chrono::steady_clock::now();
+  EXPECT_TRUE(run(false, 3s, [&] { return mode_is(msg::MODE_SAFE_STOP); }));
+  EXPECT_TRUE(run(false, 12s, [&] { return status_writers == 2; }))
+      << "no fresh participant while the discovered driver was silent";
+  const double rejoin_after_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - silent_from).count();
+  EXPECT_GE(rejoin_after_s, 5.5);
+  // Heard again (by the fresh participant): running again.
+  EXPECT_TRUE(run(true, 10s, [&] { return mode_is(msg::MODE_RUNNING); }));
+  std::printf("agent rejoined %.1f s after its driver went silent\n", rejoin_after_s);
   EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
   std::remove(robot_file.c_str());
 }

@@ -65,6 +65,11 @@ constexpr std::int64_t kRejoinOverlapNs = 300 * kMsNs;
 constexpr double kNoAssignmentRejoinS = 1.0;
 constexpr double kNoAssignmentSecuredRejoinS = 3.0;
 constexpr double kNoPoseRejoinS = 3.0;
+// A robot with a motor board: its convoy-driver restarted (the launch, or systemd, restarts a
+// killed one within a second) and discovered, but silent this long. Measured: a restarted
+// driver is heard again 2.9 s after its predecessor's death; once, in a CI run, never again in
+// the 16 s the run had left (the same shared-memory fault as above, on its status).
+constexpr double kDriverSilentRejoinS = 6.0;
 // Real time: the agents' steps SCHED_FIFO below the plant's tick (plant_app.cpp: 30), where
 // permitted (dds::EnterRealtimeScheduling).
 constexpr int kRealtimePriority = 20;
@@ -567,6 +572,24 @@ int AgentApp::Run() {
         dds::DiscoveredFor(edge_->Peers(), config_.pose_source, kNoPoseRejoinS, secured)) {
       return fmt::format("no pose {:.0f} s after the assignment, '{}' discovered", kNoPoseRejoinS,
                          config_.pose_source);
+    }
+    if (robot_.driver && rejoins < kMaxRejoins) {
+      std::int64_t heard_ns = 0;
+      bool opened = false;
+      {
+        std::lock_guard lock(mutex_);
+        heard_ns = drive_heard_ns_;
+        opened = drive_opened_once_;
+      }
+      const std::string driver = "convoy-driver-" + std::to_string(robot_id);
+      // Silent since it was last heard, or since the last rejoin (a dead driver, not restarted,
+      // is not rejoined for three times in a row).
+      const std::int64_t silent_since_ns = std::max(heard_ns, joining_since_ns);
+      if (opened && static_cast<double>(now_ns - silent_since_ns) * 1e-9 >= kDriverSilentRejoinS &&
+          dds::DiscoveredFor(edge_->Peers(), driver, 1.0, secured)) {
+        return fmt::format("'{}' discovered, but silent for {:.0f} s", driver,
+                           kDriverSilentRejoinS);
+      }
     }
     return "";
   };
