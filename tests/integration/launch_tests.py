@@ -174,6 +174,7 @@ def test_deadline_keeps_lockstep_going_while_an_agent_is_stopped():
 def test_unscripted_agent_death_fails_the_launch():
     scenario = SCENARIOS / "convoy-10.pbtxt"
     out = Path(tempfile.mkdtemp(prefix="convoy-it-kill-"))
+    LAUNCHED.append(out)
     proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(scenario), "--out", str(out), "--quiet"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -259,6 +260,7 @@ def test_hil_killed_driver_is_restarted_and_its_robot_recovers():
     # unavailable"); the launch restarts it as a robot's service manager would (Restart=
     # on-failure), the driver reopens the board, the agent runs again and the convoy converges.
     out = Path(tempfile.mkdtemp(prefix="convoy-it-hil-"))
+    LAUNCHED.append(out)
     # Without the paper's disturbances: under them (a constant 4 m/s^2) a robot whose wheels
     # are unpowered for a second drifts metres away, and its divergence watchdog rightly ends
     # the run. Here it stands while its driver is gone and rejoins within seconds.
@@ -369,6 +371,7 @@ def test_no_record_launch_runs_without_a_recorder():
 
 def test_interrupt_stops_everything_cleanly():
     out = Path(tempfile.mkdtemp(prefix="convoy-it-int-"))
+    LAUNCHED.append(out)
     shm_before = set(os.listdir("/dev/shm"))
     proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(SCENARIOS / "convoy-10.pbtxt"),
                              "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
