@@ -9,6 +9,7 @@ add_library(convoy_plant_app
   src/plant_loop.cpp
   src/plant_realtime.cpp
   src/realtime_pacer.cpp
+  src/ros2_mirror.cpp
   src/simulated_boards.cpp
 )
 add_library(convoy::plant_app ALIAS convoy_plant_app)
@@ -16,7 +17,7 @@ target_include_directories(convoy_plant_app PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(convoy_plant_app
   PUBLIC convoy::physics convoy::run convoy::scenario convoy::dds
-  PRIVATE convoy::convert convoy::driver_protocol CLI11::CLI11 Threads::Threads)
+  PRIVATE convoy::convert convoy::driver_protocol convoy::ros2_idl CLI11::CLI11 Threads::Threads)
 target_compile_features(convoy_plant_app PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_plant_app)
 

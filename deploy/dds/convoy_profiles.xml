@@ -32,6 +32,9 @@
                                      missing answer as a deadline miss and holds the torque.
     convoy_answers_writer / _reader  the plant's forwarded answers to the recorder: reliable,
                                      transient-local, keep-last 64 batches, heartbeat 20 ms.
+    convoy_ros2_mirror_writer        the plant's ROS 2-visible mirrors (dds.ros2_names:
+                                     rt/convoy/robot_N/pose, /reference): reliable, volatile,
+                                     keep-last 1 (matches ROS 2's default and sensor-data QoS).
     convoy_assignment_writer / _reader  reliable, transient-local, keep-last 1 per robot: a
                                      late or restarted agent receives its current assignment.
                                      EXCLUSIVE ownership: of the supervisors (a primary and a
@@ -260,6 +263,26 @@
           <nanosec>20000000</nanosec>
         </heartbeatPeriod>
       </times>
+    </data_writer>
+
+    <data_writer profile_name="convoy_ros2_mirror_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
     </data_writer>
 
     <data_reader profile_name="convoy_answers_reader">

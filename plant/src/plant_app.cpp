@@ -53,6 +53,12 @@ void PlantAppConfig::Validate() const {
                                 std::to_string(domain::kMaxDdsDomainId) + ", got " +
                                 std::to_string(domain_id));
   }
+  if (scenario.dds.ros2_names && !keystore.empty()) {
+    throw std::invalid_argument(
+        "plant: " + scenario.source_path +
+        ": dds.ros2_names: the ROS 2 mirrors are not available on a secured convoy (its "
+        "permissions grant no rt/ topics): run it without --secure, or without ros2_names");
+  }
   if (!(startup_timeout_s > 0.0) || !std::isfinite(startup_timeout_s)) {
     throw std::invalid_argument("plant: expected a startup timeout > 0 s, got " +
                                 std::to_string(startup_timeout_s));

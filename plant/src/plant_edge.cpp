@@ -66,9 +66,15 @@ PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mai
   if (config.recorder_wait_s > 0.0) {
     record_summary_reader_ = std::make_unique<dds::Reader<msg::RecordSummary>>(*participant_);
   }
+  if (config.scenario.dds.ros2_names) {
+    std::vector<int> ids;
+    for (const scenario::RobotConfig& robot : config.scenario.robots) ids.push_back(robot.id);
+    ros2_mirror_ = std::make_unique<Ros2Mirror>(*participant_, ids);
+  }
 }
 
 PlantEdge::~PlantEdge() {
+  ros2_mirror_.reset();
   record_summary_reader_.reset();
   event_reader_.reset();
   assignment_reader_.reset();

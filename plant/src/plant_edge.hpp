@@ -21,6 +21,7 @@
 #include "convoy/msg/convoy.h"
 #include "convoy/plant_app/lockstep_scheduler.hpp"
 #include "convoy/plant_app/plant_app.hpp"
+#include "ros2_mirror.hpp"
 
 namespace convoy::plant_app {
 
@@ -111,6 +112,8 @@ class PlantEdge {
 
   std::uint64_t pose_write_failures() const { return pose_write_failures_; }
   std::uint64_t event_write_failures() const { return event_write_failures_; }
+  // The ROS 2-visible mirrors (scenario dds.ros2_names), else nullptr.
+  Ros2Mirror* ros2_mirror() { return ros2_mirror_.get(); }
 
  private:
   void OnTorques(const msg::WheelTorques& sample);
@@ -129,6 +132,7 @@ class PlantEdge {
   std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer_;
   std::unique_ptr<dds::Writer<msg::PlantStatus>> status_writer_;
   std::unique_ptr<dds::Writer<msg::AnswerBatch>> answers_writer_;  // with a recorder only
+  std::unique_ptr<Ros2Mirror> ros2_mirror_;                        // dds.ros2_names only
   eprosima::fastdds::dds::InstanceHandle_t own_event_writer_;
   std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader_;
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader_;

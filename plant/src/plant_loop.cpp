@@ -8,6 +8,7 @@
 #include <thread>
 #include <utility>
 
+#include "convoy/control/formation.hpp"
 #include "convoy/convert/wire.hpp"
 
 namespace convoy::plant_app {
@@ -242,11 +243,33 @@ PlantApp::Impl::WaitResult PlantApp::Impl::LockstepTick(std::uint64_t k, double 
     }
     psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
   }
+  MirrorRos2(k, stamp_ns);
   ApplyBoardTorques(Clock::now());
   world->Step(tau, psi, scenario.step_s);
   SendBoardFeedback(Clock::now());
   MissEvents(k, stamp_ns);
   return WaitResult::kDone;
+}
+
+void PlantApp::Impl::MirrorRos2(std::uint64_t k, std::int64_t stamp_ns) {
+  Ros2Mirror* mirror = edge->ros2_mirror();
+  if (mirror == nullptr) return;
+  const auto every = static_cast<std::uint64_t>(
+      std::max(1.0, std::ceil(1.0 / (kRos2MirrorRateHz * scenario.step_s) - 1e-9)));
+  if (k % every != 0) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    mirror->PublishPose(i, stamp_ns, world->state(i).q);
+    if (!answered[i]) continue;
+    const domain::TorqueAnswer& answer = answers[i];
+    if (answer.role == domain::Role::kLeader) {
+      mirror->PublishReference(i, stamp_ns, answer.reference);
+    } else if (answer.role == domain::Role::kFollower) {
+      const std::size_t leader = robots.Of(answer.leader_id);
+      if (leader == kNoRobot) continue;
+      mirror->PublishReference(i, stamp_ns,
+                               control::FollowerPoseAt(world->state(leader).q, answer.reference));
+    }
+  }
 }
 
 void PlantApp::Impl::ApplyBoardTorques(Clock::time_point now) {

@@ -135,6 +135,10 @@ struct PlantApp::Impl {
   // t = 28 s when a loaded host's supervisor admitted the convoy, and a scripted kill at t = 20 s
   // was declared 8 s late.
   void AwaitAdmission(const std::atomic<int>& stop_code);
+  // Scenario dds.ros2_names, every ceil(1 / (kRos2MirrorRateHz * step_s)) ticks: each robot's
+  // true pose at t_k and, if it answered tick k, its reference pose (a leader's q*, a
+  // follower's place at eta* from its leader's true pose, control::FollowerPoseAt).
+  void MirrorRos2(std::uint64_t k, std::int64_t stamp_ns);
   // Sleeps about 50 ms, keeping simulated motor boards answering meanwhile.
   void HoldBoards();
 

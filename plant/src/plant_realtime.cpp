@@ -156,6 +156,7 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
     psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
     if (answered[i]) Account(i, t_s, answers[i]);
   }
+  MirrorRos2(k, stamp_ns);
   ApplyBoardTorques(now);
   world->Step(tau, psi, scenario.step_s);
   SendBoardFeedback(Clock::now());

@@ -76,6 +76,25 @@ TEST(Formation, CoordinatesFromPoses) {
   EXPECT_NEAR(wrapped[1], 6.0 - 2.0 * kPi, 1e-12);
 }
 
+TEST(Formation, FollowerPoseAtIsTheInverseOfTheCoordinates) {
+  std::mt19937 rng(kSeed + 11);
+  std::uniform_real_distribution<double> position(-5.0, 5.0), angle(-3.1, 3.1), distance(0.1, 3.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3 leader(position(rng), position(rng), angle(rng));
+    const Vec3 eta(distance(rng), angle(rng), angle(rng));
+    const Vec3 follower = FollowerPoseAt(leader, eta);
+    EXPECT_LT(EtaDifference(FormationCoordinates(leader, follower), eta).norm(), 1e-12) << trial;
+    const Vec3 again = FollowerPoseAt(leader, FormationCoordinates(leader, follower));
+    EXPECT_LT((again - follower).norm(), 1e-12) << trial;
+  }
+  // The paper's eta* = (0.4 m, pi/4, 0) behind a leader at the origin heading 0: beta = -pi/4,
+  // the follower 0.4 m away towards (-1, +1) / sqrt 2.
+  const Vec3 paper = FollowerPoseAt(Vec3::Zero(), Vec3(0.4, kPi / 4, 0.0));
+  EXPECT_NEAR(paper[0], -0.4 / std::sqrt(2.0), 1e-15);
+  EXPECT_NEAR(paper[1], 0.4 / std::sqrt(2.0), 1e-15);
+  EXPECT_EQ(paper[2], 0.0);
+}
+
 TEST(Formation, SecondDerivativeMatchesEquationSeven) {
   std::mt19937 rng(kSeed + 10);
   // Five-point stencils (truncation O(h^4)) with h = 1e-3 keep both truncation and rounding

@@ -6,11 +6,12 @@ add_executable(convoy_plant_app_tests
   plant_faults_test.cpp
   plant_process_faults_test.cpp
   realtime_pacer_test.cpp
+  ros2_mirror_test.cpp
   simulated_boards_test.cpp
 )
 target_link_libraries(convoy_plant_app_tests PRIVATE
   convoy::plant_app convoy::dds convoy::convert convoy::launcher convoy::driver_protocol
-  GTest::gtest_main
+  convoy::ros2_idl GTest::gtest_main
   Threads::Threads)
 target_compile_definitions(convoy_plant_app_tests PRIVATE
   CONVOY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
@@ -22,6 +23,6 @@ gtest_discover_tests(convoy_plant_app_tests
   PROPERTIES LABELS unit TIMEOUT 30
   DISCOVERY_TIMEOUT 30)
 gtest_discover_tests(convoy_plant_app_tests
-  TEST_FILTER "PlantApp*"
+  TEST_FILTER "PlantApp*:PlantRos2Mirror*"
   PROPERTIES LABELS integration TIMEOUT 120
   DISCOVERY_TIMEOUT 30)

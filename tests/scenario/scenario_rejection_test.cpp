@@ -418,6 +418,9 @@ std::vector<RejectionCase> Cases() {
        "expected a time in (at_s = 0.5, duration_s = 1] s, got 0.2 s"},
       {"SecurityWithoutKeystore", Valid("@security { }\n"), "security.keystore",
        "expected a keystore directory (`convoy security init DIR`), got none"},
+      {"Ros2NamesOnASecuredConvoy",
+       Valid("dds { @ros2_names: true }\nsecurity { keystore: \"/etc/convoy/keystore\" }\n"),
+       "dds.ros2_names", "expected false with a security block"},
   };
 }
 

@@ -277,6 +277,12 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   scenario.dds = ResolveDds(root.Child("dds"), message.dds());
   scenario.security =
       ResolveSecurity(root, message.has_security(), message.security(), source_name);
+  if (scenario.dds.ros2_names && !scenario.security.keystore.empty()) {
+    root.Child("dds").Fail("ros2_names",
+                           "expected false with a security block: the ROS 2 mirrors are not "
+                           "available on a secured convoy (its permissions grant no rt/ topics), "
+                           "got true");
+  }
   scenario.hosts = ResolveHosts(root, message, scenario.robots);
   scenario.supervisor = ResolveSupervisor(message);
   scenario.faults =

@@ -120,6 +120,7 @@ DdsConfig ResolveDds(const Node& node, const proto::Dds& m) {
     dds.discovery_server = address;
     dds.discovery_server_given = true;
   }
+  dds.ros2_names = m.ros2_names();
   return dds;
 }
 

@@ -18,6 +18,15 @@ inline Vec3 FormationCoordinates(const Vec3& q_leader, const Vec3& q_follower) {
               q_follower.z());  // Eq. 3-5
 }
 
+// The follower pose at formation coordinates eta = (d, alpha, theta_F) from the leader's pose:
+// the inverse of FormationCoordinates (Eq. 3-5), beta = theta_F - alpha,
+// p_F = p_L - d (cos beta, sin beta).
+inline Vec3 FollowerPoseAt(const Vec3& q_leader, const Vec3& eta) {
+  const double beta = eta.z() - eta.y();
+  return Vec3(q_leader.x() - eta.x() * std::cos(beta), q_leader.y() - eta.x() * std::sin(beta),
+              eta.z());
+}
+
 // Coupling matrices of Eq. 7: eta'' = A_L q_L'' + A_F q_F'' + d(eta, eta').
 // They depend on eta only through d and beta = theta_F - alpha.
 Mat3 LeaderCoupling(const Vec3& eta);    // A_L

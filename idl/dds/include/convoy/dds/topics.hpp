@@ -58,6 +58,11 @@ inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
 // that matches late, or falls behind, still gets them).
 inline constexpr char kAnswersWriterProfile[] = "convoy_answers_writer";
 inline constexpr char kAnswersReaderProfile[] = "convoy_answers_reader";
+// The plant's ROS 2-visible mirrors (rt/convoy/robot_<id>/pose and /reference,
+// geometry_msgs/PoseStamped, about 30 Hz): reliable, volatile, keep-last 1, so that ROS 2
+// subscribers of the default (reliable) and of the sensor-data (best-effort) QoS both match;
+// keep-last never blocks the plant's write.
+inline constexpr char kRos2MirrorWriterProfile[] = "convoy_ros2_mirror_writer";
 inline constexpr int kAnswersHistoryDepth = 64;
 // Assignments: reliable, transient-local, keep-last 1 per robot, EXCLUSIVE ownership (the
 // writer's strength is set in code: kPrimaryAssignmentStrength, kStandbyAssignmentStrength) and

@@ -116,6 +116,8 @@ struct DdsConfig {
   // The file sets discovery_server: a launch uses that server. Otherwise a launch that needs one
   // starts its own on a port of its own (convoy/launcher/launch_plan.hpp).
   bool discovery_server_given = false;
+  // The plant's ROS 2-visible mirrors (dds.ros2_names; plant_app/ros2_mirror.hpp).
+  bool ros2_names = false;
 };
 
 // The scenario's security block: absent, plain DDS.
