@@ -115,15 +115,25 @@ TEST(PlantRos2Mirror, ARos2NodeSeesEachRobotsTruePoseAndReferenceOfTheRun) {
   app_config.startup_timeout_s = 20.0;
   app_config.retry_ms = 5.0;
   app_config.quiet = true;
-  std::optional<PlantApp> app;
+  PlantApp app(app_config);
+  int code = -1;
+  std::thread runner([&] { code = app.Run(); });
+  // The plant waits at tick 0 for its agents: they come once every mirror has matched its
+  // viewer (volatile: what is written before the match is not replayed; in a CI run under
+  // ctest -j2 the whole 3 s run went out before discovery was done).
+  const auto matched_by = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  bool matched = false;
+  while (!matched && std::chrono::steady_clock::now() < matched_by) {
+    matched = true;
+    for (const auto& [topic, subscription] : subscriptions) matched &= subscription->matched() > 0;
+    if (!matched) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(matched) << "the plant's mirrors did not match the viewer within 15 s";
   {
     test::TestAgents agents(scenario, domain_id);
-    app.emplace(app_config);
-    int code = -1;
-    std::thread runner([&] { code = app->Run(); });
     runner.join();
-    ASSERT_EQ(code, domain::ExitCode::kOk) << app->error();
   }
+  ASSERT_EQ(code, domain::ExitCode::kOk) << app.error();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last samples' delivery
 
   launcher::SimulationOptions options;
@@ -139,8 +149,8 @@ TEST(PlantRos2Mirror, ARos2NodeSeesEachRobotsTruePoseAndReferenceOfTheRun) {
     const std::vector<PoseStamped> samples = subscription->samples();
     const int robot = topic.find("robot_1") != std::string::npos ? 1 : 2;
     const bool reference = topic.find("reference") != std::string::npos;
-    // Volatile: what was written before the match is not replayed; most of the run is there.
-    EXPECT_GE(samples.size(), static_cast<std::size_t>(ticks / kEvery / 2)) << topic;
+    // Matched before tick 0: all of the run but what a best-effort reader dropped.
+    EXPECT_GE(samples.size(), static_cast<std::size_t>(ticks / kEvery * 9 / 10)) << topic;
     EXPECT_LE(samples.size(), static_cast<std::size_t>(ticks / kEvery + 1)) << topic;
     for (const PoseStamped& sample : samples) {
       const long long stamp_ns =
