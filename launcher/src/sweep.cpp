@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "convoy/domain/exit_code.hpp"
+#include "convoy/run/run_summary.hpp"
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::launcher {
@@ -23,32 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using domain::ExitCode;
-
-std::string JsonString(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char escaped[8];
-          std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned char>(c));
-          out += escaped;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
+using run::JsonString;
 
 // DIR/sweep.json: what report/sweep_report.py needs to build the table from the runs.
 void WriteManifest(const fs::path& file, const SweepOptions& options,

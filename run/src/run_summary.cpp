@@ -11,9 +11,8 @@
 #include "convoy/run/output_file.hpp"
 
 namespace convoy::run {
-namespace {
 
-std::string JsonString(const std::string& text) {
+std::string JsonString(std::string_view text) {
   std::string out = "\"";
   for (char c : text) {
     switch (c) {
@@ -41,6 +40,8 @@ std::string JsonString(const std::string& text) {
   }
   return out + "\"";
 }
+
+namespace {
 
 std::string JsonNumber(double value) {
   if (!std::isfinite(value)) return "null";

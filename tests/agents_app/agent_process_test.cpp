@@ -613,17 +613,21 @@ TEST(AgentProcessTest, ARobotFileGivesTheTorquesOfTheScenariosRobot) {
 // the board's device open (the plant's tick 0 waits and re-sends, as AnswerTo does), and is not
 // braked for it; it safe-stops if the board then does not answer within a second, runs while
 // the board is there, and safe-stops when it goes away.
+// A robot config file of kRobotId on `domain` with a PWM board (the test plays its driver).
+std::string RobotFileWithABoard(const std::string& name, std::uint32_t domain) {
+  const std::string robot_file =
+      ::testing::TempDir() + "convoy-robot-" + name + "-" + std::to_string(getpid()) + ".pbtxt";
+  std::ofstream file(robot_file);
+  file << "id: " << kRobotId << "\ndds { domain_id: " << domain << " }\n"
+       << "driver { protocol: PWM_FRAMES device: \"/dev/ttyUSB9\" }\n";
+  return robot_file;
+}
+
 TEST(AgentProcessTest, ARobotWithAMotorBoardRunsOnlyWhileItsDriverHasTheBoard) {
   const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
   const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
   const std::uint32_t domain = TestDomainId();
-  const std::string robot_file =
-      ::testing::TempDir() + "convoy-robot-board-" + std::to_string(getpid()) + ".pbtxt";
-  {
-    std::ofstream file(robot_file);
-    file << "id: " << kRobotId << "\ndds { domain_id: " << domain << " }\n"
-         << "driver { protocol: PWM_FRAMES device: \"/dev/ttyUSB9\" }\n";
-  }
+  const std::string robot_file = RobotFileWithABoard("board", domain);
   TestBus bus(domain);
   dds::Writer<msg::DriverStatus> driver(bus.participant, dds::ForRobots({kRobotId}));
   AgentProcess agent({"--robot", robot_file});
@@ -676,13 +680,7 @@ TEST(AgentProcessTest, ADiscoveredButSilentDriverMakesTheAgentRejoin) {
   const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
   const scenario::RobotConfig& robot = scenario.Robot(kRobotId);
   const std::uint32_t domain = TestDomainId();
-  const std::string robot_file =
-      ::testing::TempDir() + "convoy-robot-silent-" + std::to_string(getpid()) + ".pbtxt";
-  {
-    std::ofstream file(robot_file);
-    file << "id: " << kRobotId << "\ndds { domain_id: " << domain << " }\n"
-         << "driver { protocol: PWM_FRAMES device: \"/dev/ttyUSB9\" }\n";
-  }
+  const std::string robot_file = RobotFileWithABoard("silent", domain);
   TestBus bus(domain);
   dds::ParticipantConfig driver_config = TestBus::Config(domain);
   driver_config.name = "convoy-driver-" + std::to_string(kRobotId);

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "convoy/control/types.hpp"
@@ -35,6 +36,8 @@ struct RunSummary {
 // Writes summary.json (numbers with 17 significant digits, null where a figure does not apply).
 // Throws std::runtime_error naming the path and the cause (errno text) when it cannot be written.
 void WriteSummaryJson(const RunSummary& summary, const std::filesystem::path& path);
+// `text` as a JSON string: quoted, with quotes, backslashes and control characters escaped.
+std::string JsonString(std::string_view text);
 std::string SummaryJson(const RunSummary& summary);
 void PrintSummaryTable(const RunSummary& summary, std::ostream& out);
 // PrintSummaryTable into `path` (summary.txt); throws as WriteSummaryJson.
