@@ -25,6 +25,7 @@
 
 #include "convoy/dds/dds_options.hpp"
 #include "convoy/dds/discovery_service.hpp"
+#include "convoy/dds/stop_signals.hpp"
 #include "convoy/domain/dds_address.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/launcher/launch.hpp"
@@ -293,6 +294,7 @@ int RunPythonScript(const std::string& command, const std::string& built_script,
     return ExitCode::kRunFailed;
   }
   if (pid == 0) {
+    convoy::dds::RestoreSignalMaskForExec();
     execv(kReportPython, argv.data());
     std::perror((command + ": exec /usr/bin/python3").c_str());
     _exit(127);

@@ -15,6 +15,8 @@
 #include <fstream>
 #include <thread>
 
+#include "convoy/dds/stop_signals.hpp"
+
 namespace convoy::launcher {
 namespace {
 
@@ -104,6 +106,7 @@ bool ProcessGroup::Start(Id id, std::string* error) {
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
+    dds::RestoreSignalMaskForExec();  // the launcher's stop signals are blocked for its watcher
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);  // the launcher died before the prctl
     if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);

@@ -1,6 +1,4 @@
 // `convoy-plant`: the plant process of a convoy run (see plant_app.hpp and --help).
-#include <csignal>
-
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdio>
@@ -10,6 +8,7 @@
 #include <string>
 
 #include "convoy/dds/dds_options.hpp"
+#include "convoy/dds/stop_signals.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/plant_app/plant_app.hpp"
 #include "convoy/plant_app/plant_command_line.hpp"
@@ -22,24 +21,17 @@ using convoy::plant_app::PlantApp;
 
 std::atomic<PlantApp*> g_app{nullptr};
 
-extern "C" void OnSignal(int signal_number) {
-  // Only an atomic store: async-signal-safe.
+// Called by the stop-signal watcher (convoy::dds::CallOnStopSignal); only an atomic store.
+void OnStopSignal(int signal_number) {
   PlantApp* app = g_app.load();
   if (app != nullptr) app->Stop(128 + signal_number);
-}
-
-void InstallSignalHandlers() {
-  struct sigaction action {};
-  action.sa_handler = OnSignal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = 0;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // First, before any DDS thread starts (they inherit its signal mask).
+  convoy::dds::StopOnSignals();
   CLI::App cli{
       "convoy-plant: the plant process of a convoy run. It holds the true physics of every\n"
       "robot of the scenario (the Bullet world or the model of Eq. 2), publishes each robot's\n"
@@ -115,8 +107,9 @@ int main(int argc, char** argv) {
     return ExitCode::kBadInput;
   }
   g_app.store(&*app);
-  InstallSignalHandlers();
+  convoy::dds::CallOnStopSignal(OnStopSignal);
   const int code = app->Run();
+  convoy::dds::CallOnStopSignal(nullptr);
   g_app.store(nullptr);
   if (!app->error().empty()) std::cerr << "convoy-plant: " << app->error() << "\n";
   if (!quiet && !command_line.out_dir.empty() && code != ExitCode::kRunFailed) {

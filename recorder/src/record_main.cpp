@@ -15,6 +15,8 @@
 #include "convoy/scenario/scenario.hpp"
 
 int main(int argc, char** argv) {
+  // First, before any DDS thread starts (they inherit its signal mask).
+  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   using convoy::domain::ExitCode;
   CLI::App app{
       "convoy-record: subscribes to a convoy run on DDS (every robot's poses and wheel torques\n"
@@ -51,7 +53,6 @@ int main(int argc, char** argv) {
   command_line.dds.Configure(options, scenario.dds.domain_id, scenario.dds.profile,
                              scenario.security.keystore);
 
-  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {
     convoy::recorder::RecorderApp recorder(scenario, options);
     const convoy::recorder::RecorderResult result = recorder.Run(&stop_requested);

@@ -1,4 +1,4 @@
-# convoy::dds tests: the XML profiles load and carry the QoS they document (unit), every
+# convoy::dds tests: stop signals never interrupt a DDS thread (unit), the XML profiles load and carry the QoS they document (unit), every
 # message type round-trips between two participants, transient-local assignments reach a late
 # reader, MANUAL_BY_TOPIC liveliness reports exactly the silent agent, the stronger alive
 # assignment writer owns a robot until its liveliness lapses (integration).
@@ -13,16 +13,17 @@ add_executable(convoy_dds_tests
   dds_profiles_test.cpp
   dds_roundtrip_test.cpp
   dds_transient_local_test.cpp
+  stop_signals_test.cpp
 )
 target_link_libraries(convoy_dds_tests PRIVATE convoy::dds GTest::gtest_main Threads::Threads)
 convoy_strict_warnings(convoy_dds_tests)
 
 gtest_discover_tests(convoy_dds_tests
-  TEST_FILTER "DdsProfiles*:DdsPeers*"
+  TEST_FILTER "DdsProfiles*:DdsPeers*:DdsStopSignals*"
   PROPERTIES LABELS unit TIMEOUT 30
   DISCOVERY_TIMEOUT 30)
 gtest_discover_tests(convoy_dds_tests
-  TEST_FILTER "-DdsProfiles*:DdsPeers*"
+  TEST_FILTER "-DdsProfiles*:DdsPeers*:DdsStopSignals*"
   PROPERTIES LABELS integration TIMEOUT 60
   DISCOVERY_TIMEOUT 30)
 

@@ -5,7 +5,9 @@ on its DDS domain, READY=1 once DDS is matched (its peer is started: the agent's
 supervisor, the driver's and the supervisor's an agent), then
 WATCHDOG=1 at least every WATCHDOG_USEC / 2; while the process is stopped (SIGSTOP, standing in
 for a hung loop) no WATCHDOG=1 arrives, so systemd's watchdog would expire and restart it; after
-SIGCONT they come again; SIGTERM gives STOPPING=1 and exit status 0.
+SIGCONT they come again; every thread blocks SIGINT and SIGTERM (one watcher takes them with
+sigwait, so no handler interrupts a Fast DDS wait: boost::interprocess throws on EINTR, which
+once killed a supervisor given SIGTERM); SIGTERM gives STOPPING=1 and exit status 0.
 
 convoy-discovery is `convoy discovery`: also, an agent given its address as discovery server
 is counted in its STATUS ("1 participants known"), so it is a working server.
@@ -45,6 +47,25 @@ def receive_until(sock, deadline_s, want):
         if message.startswith(want):
             return True, got
     return False, got
+
+
+def threads_not_blocking_stop_signals(pid):
+    """The threads of process pid whose SigBlk lacks SIGINT or SIGTERM, but for the watcher
+    (convoy::dds::StopOnSignals' thread "stop-signals": the kernel shows them unblocked while it
+    waits for them in sigwait)."""
+    wanted = (1 << (signal.SIGINT - 1)) | (1 << (signal.SIGTERM - 1))
+    unblocked = []
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        try:
+            with open(f"/proc/{pid}/task/{tid}/status") as status:
+                fields = dict(line.split(":", 1) for line in status if ":" in line)
+        except FileNotFoundError:  # the thread ended meanwhile
+            continue
+        if fields["Name"].strip() == "stop-signals":
+            continue
+        if int(fields["SigBlk"].strip(), 16) & wanted != wanted:
+            unblocked.append(f"{tid} ({fields['Name'].strip()})")
+    return unblocked
 
 
 def claim_domain():
@@ -146,6 +167,12 @@ def main():
                          f"({[m for m in got if m.startswith('STATUS')]})", log_path)
                 print(f"{process}: a client agent (--discovery-server 127.0.0.1:{port}) is known")
 
+            unblocked = threads_not_blocking_stop_signals(child.pid)
+            if unblocked:
+                fail(f"{process}: threads that would run a stop-signal handler: {unblocked}",
+                     log_path)
+            threads = len(os.listdir(f"/proc/{child.pid}/task"))
+            print(f"{process}: all {threads} threads block SIGINT and SIGTERM")
             child.send_signal(signal.SIGTERM)
             found, got = receive_until(sock, time.monotonic() + 15, "STOPPING=1")
             if not found:

@@ -16,6 +16,8 @@
 #include "convoy/scenario/scenario.hpp"
 
 int main(int argc, char** argv) {
+  // First, before any DDS thread starts (they inherit its signal mask).
+  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   using convoy::domain::ExitCode;
   convoy::agents::AgentAppConfig config;
   convoy::agents::AgentCommandLine command_line;
@@ -79,6 +81,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "convoy-agent: %s\n", e.what());
     return ExitCode::kBadInput;
   }
-  app->WatchStopFlag(&convoy::dds::StopOnSignals());
+  app->WatchStopFlag(&stop_requested);
   return app->Run();
 }

@@ -14,6 +14,8 @@
 #include "convoy/scenario/robot_file.hpp"
 
 int main(int argc, char** argv) {
+  // First, before any DDS thread starts (they inherit its signal mask).
+  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   using convoy::domain::ExitCode;
   CLI::App app{
       "convoy-driver: drives one robot's motor board from its agent's wheel torques.\n"
@@ -68,7 +70,7 @@ int main(int argc, char** argv) {
       config.discovery_server = config.robot.dds.discovery_server;
     }
     convoy::driver_app::DriverApp driver(config);
-    return driver.Run(convoy::dds::StopOnSignals());
+    return driver.Run(stop_requested);
   } catch (const convoy::scenario::ScenarioError& error) {
     std::fprintf(stderr, "convoy-driver: bad %s: %s\n",
                  command_line.robot_file.empty() ? "scenario" : "robot file", error.what());

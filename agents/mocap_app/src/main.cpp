@@ -12,6 +12,8 @@
 #include "convoy/scenario/mocap_file.hpp"
 
 int main(int argc, char** argv) {
+  // First, before any DDS thread starts (they inherit its signal mask).
+  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   using convoy::domain::ExitCode;
   CLI::App app{
       "convoy-mocap: motion-capture poses to the convoy (docs/mocap.md).\n"
@@ -47,7 +49,7 @@ int main(int argc, char** argv) {
       config.discovery_server = config.mocap.dds.discovery_server;
     }
     convoy::mocap_app::MocapApp mocap(config);
-    return mocap.Run(convoy::dds::StopOnSignals());
+    return mocap.Run(stop_requested);
   } catch (const convoy::scenario::ScenarioError& error) {
     std::fprintf(stderr, "convoy-mocap: bad config file: %s\n", error.what());
     return ExitCode::kBadInput;

@@ -15,6 +15,8 @@
 #include "convoy/supervisor/supervisor_command_line.hpp"
 
 int main(int argc, char** argv) {
+  // First, before any DDS thread starts (they inherit its signal mask).
+  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   using convoy::domain::ExitCode;
   CLI::App app{
       "convoy-supervisor: publishes the formation assignments of a scenario (who follows whom,\n"
@@ -55,7 +57,6 @@ int main(int argc, char** argv) {
   options.recovered_grace_s = command_line.recovered_grace_s;
   options.admit_after_run_start = command_line.admit_after_run_start;
 
-  const std::atomic<bool>& stop_requested = convoy::dds::StopOnSignals();
   try {
     convoy::supervisor::SupervisorApp supervisor(scenario, options, std::cout);
     return supervisor.Run(&stop_requested);
