@@ -25,6 +25,8 @@ target_compile_options(convoy_record_proto PRIVATE -w)
 
 add_library(convoy_record
   src/crc32.cpp
+  src/mcap_record.cpp
+  src/mcap_writer.cpp
   src/record_io.cpp
   $<TARGET_OBJECTS:convoy_record_proto>)
 add_library(convoy::record ALIAS convoy_record)

@@ -22,6 +22,7 @@
 #include "convoy/convert/record.hpp"
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/record/mcap_record.hpp"
 #include "convoy/record/record_io.hpp"
 #include "convoy/run/output_file.hpp"
 #include "convoy/run/record_sink.hpp"
@@ -556,7 +557,7 @@ struct RecorderApp::Impl {
 
   const scenario::Scenario& scenario;
   RecorderOptions options;
-  std::optional<record::RecordWriter> writer;
+  std::optional<record::RunRecordWriter> writer;  // run.record and run.mcap
   RecorderResult result;
 
   std::mutex inbox_mutex;

@@ -42,3 +42,14 @@ add_test(NAME RecordConvoySimWritesRunRecord
           --convoy $<TARGET_FILE:convoy>
           --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt)
 set_tests_properties(RecordConvoySimWritesRunRecord PROPERTIES LABELS unit TIMEOUT 120)
+# run.mcap (sim and launch recordings, truncated, corrupted, a killed writer) read back by
+# @mcap/core and @mcap/nodejs (npm) and compared with run.record.
+add_test(NAME RecordMcapReadBackByMcapCore
+  COMMAND ${record_python} ${CMAKE_CURRENT_SOURCE_DIR}/mcap_readback_test.py
+          --convoy $<TARGET_FILE:convoy>
+          --scenario ${CMAKE_SOURCE_DIR}/deploy/scenarios/paper-sim.pbtxt
+          --sample-writer $<TARGET_FILE:convoy_record_sample_writer>
+          --node-dir ${CONVOY_JS_DIR}
+          --reader ${CMAKE_SOURCE_DIR}/idl/record/read_record.py
+          --python-dir ${CMAKE_BINARY_DIR}/python)
+set_tests_properties(RecordMcapReadBackByMcapCore PROPERTIES LABELS integration TIMEOUT 300)

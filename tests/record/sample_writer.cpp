@@ -2,17 +2,58 @@
 //   convoy_record_sample_writer FILE TICKS [--cut BYTES]
 // a Header (2 robots), TICKS Tick records, two Events and a Footer; with --cut, the last BYTES
 // bytes are cut off afterwards (a killed run).
+//   convoy_record_sample_writer FILE --live
+// FILE and its MCAP twin (run::RunRecordWriter) written as a run would be, until killed: the
+// Header, "ready" on stdout, then a Tick every 5 ms whose t_s is the wall time since the start.
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
 
+#include <chrono>
+#include <thread>
+
+#include "convoy/record/mcap_record.hpp"
 #include "convoy/record/record_io.hpp"
+
+namespace {
+
+int WriteUntilKilled(const std::filesystem::path& path) {
+  namespace pb = convoy::record::proto;
+  const auto start = std::chrono::steady_clock::now();
+  convoy::record::RunRecordWriter writer(path);
+  pb::Record r;
+  r.mutable_header()->set_scenario_name("live");
+  r.mutable_header()->set_step_s(0.005);
+  writer.Write(r);
+  std::cout << "ready" << std::endl;
+  for (std::int64_t k = 0;; ++k) {
+    r.Clear();
+    r.mutable_tick()->set_tick(k);
+    r.mutable_tick()->set_t_s(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    pb::RobotTick* robot = r.mutable_tick()->add_robots();
+    robot->set_robot_id(1);
+    robot->set_x_m(0.01 * static_cast<double>(k));
+    writer.Write(r);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   namespace pb = convoy::record::proto;
+  if (argc == 3 && std::string(argv[2]) == "--live") {
+    try {
+      return WriteUntilKilled(argv[1]);
+    } catch (const std::exception& error) {
+      std::cerr << error.what() << "\n";
+      return 1;
+    }
+  }
   if (argc != 3 && argc != 5) {
-    std::cerr << "usage: " << argv[0] << " FILE TICKS [--cut BYTES]\n";
+    std::cerr << "usage: " << argv[0] << " FILE TICKS [--cut BYTES] | FILE --live\n";
     return 2;
   }
   const std::filesystem::path path = argv[1];

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "convoy/record/mcap_record.hpp"
 #include "convoy/record/record_io.hpp"
 #include "convoy/run/plant_setup.hpp"
 #include "convoy/run/run_sink.hpp"
@@ -51,8 +52,8 @@ class RecordSink final : public RunSink {
  private:
   void FlushTick();
 
-  record::RecordWriter writer_;
-  record::proto::Record pending_;  // body: the tick being gathered
+  record::RunRecordWriter writer_;  // run.record and run.mcap
+  record::proto::Record pending_;   // body: the tick being gathered
   bool has_pending_ = false;
   std::int64_t ticks_ = 0;
   std::map<int, std::int64_t> samples_per_robot_;  // every configured robot, from the start
