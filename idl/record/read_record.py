@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Summary of a convoy run record (DIR/run.record): header, ticks per robot, events, footer, and
+"""Summary of a convoy run record (DIR/run.record, or its MCAP twin DIR/run.mcap): header, ticks per robot, events, footer, and
 how the file ends (clean, a cut-off tail, or a damaged entry).
 
     read_record.py FILE [--json] [--python-dir DIR]
@@ -123,6 +123,133 @@ def read_records(path, pb2):
     return result
 
 
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+MCAP_TOPICS = {"/convoy/header": "header", "/convoy/tick": "tick", "/convoy/event": "event",
+               "/convoy/footer": "footer"}
+MCAP_RECORD_HEAD = struct.Struct("<BQ")  # opcode, content length
+(OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK, OP_DATA_END) = (
+    0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x0F)
+
+
+def read_mcap(path, pb2):
+    """Reads the messages of a convoy run.mcap (idl/record/include/convoy/record/mcap_record.hpp)
+    front to back as Records, like read_records: never raises on bad content; status "end" at
+    the Data End record (with the Footer and magic at the end), "truncated" where the file stops
+    inside a record or before Data End (a killed writer: what it lost is the open chunk) or
+    inside the summary (nothing lost), "corrupt" for bad magic, a chunk CRC
+    mismatch, a compressed chunk, an unknown channel or an unparsable message."""
+    result = ReadResult()
+    with open(path, "rb") as f:
+        data = f.read()
+    result.size_bytes = len(data)
+
+    def fail(status, at, what):
+        result.status = status
+        result.offset = at
+        result.error = f"{path}: {status} at byte offset {at}: {what}"
+        return result
+
+    head = data[: len(MCAP_MAGIC)]
+    if head != MCAP_MAGIC[: len(head)]:
+        return fail("corrupt", 0, f"bad magic: expected {MCAP_MAGIC!r}, got {head!r}")
+    if len(head) < len(MCAP_MAGIC):
+        return fail("truncated", 0, f"the file ends inside the magic ({len(head)} of 8 bytes)")
+    bodies = {}  # channel id -> Record body name
+
+    def string_at(content, at):
+        (size,) = struct.unpack_from("<I", content, at)
+        return content[at + 4 : at + 4 + size].decode("utf-8", "replace"), at + 4 + size
+
+    def records_in(content, base):
+        """(opcode, body, offset) of each whole record in content; raises ValueError if cut."""
+        at = 0
+        while at < len(content):
+            if len(content) - at < MCAP_RECORD_HEAD.size:
+                raise ValueError(base + at, "record header cut short")
+            opcode, length = MCAP_RECORD_HEAD.unpack_from(content, at)
+            start = at + MCAP_RECORD_HEAD.size
+            if length > len(content) - start:
+                raise ValueError(base + at, f"record cut short ({len(content) - start} of "
+                                 f"{length} bytes)")
+            yield opcode, content[start : start + length], base + at
+            at = start + length
+
+    def take(opcode, body, at):
+        """Handles one data-section record; returns an error text or None."""
+        if opcode == OP_CHANNEL:
+            (channel_id,) = struct.unpack_from("<H", body, 0)
+            topic, _ = string_at(body, 4)
+            if topic in MCAP_TOPICS:
+                bodies[channel_id] = MCAP_TOPICS[topic]
+        elif opcode == OP_MESSAGE:
+            (channel_id,) = struct.unpack_from("<H", body, 0)
+            if channel_id not in bodies:
+                return f"message on channel {channel_id}, which no Channel record named"
+            record = pb2.Record()
+            try:
+                getattr(record, bodies[channel_id]).ParseFromString(body[22:])
+            except Exception as error:  # google.protobuf.message.DecodeError
+                return f"message is not a {bodies[channel_id]} ({error})"
+            result.records.append(record)
+        return None
+
+    offset = len(MCAP_MAGIC)
+    try:
+        for opcode, body, at in records_in(data[offset:], offset):
+            result.offset = at
+            if opcode == OP_DATA_END:
+                result.offset = at + MCAP_RECORD_HEAD.size + len(body)
+                # The summary must end in the Footer record and the magic; its content (the
+                # index) is not needed front to back.
+                footer_at = len(data) - len(MCAP_MAGIC) - MCAP_RECORD_HEAD.size - 20
+                if (data[-len(MCAP_MAGIC):] != MCAP_MAGIC or footer_at < result.offset or
+                        data[footer_at] != OP_FOOTER):
+                    return fail("truncated", len(data), "the file ends inside its summary "
+                                "(every message is there, the index is not)")
+                return result
+            if opcode == OP_CHUNK:
+                size = len(body)
+                start_of_records = 8 + 8 + 8 + 4
+                if size < start_of_records + 4:
+                    return fail("corrupt", at, "chunk record too short")
+                (stored_crc,) = struct.unpack_from("<I", body, 24)
+                compression, after = string_at(body, start_of_records)
+                if compression:
+                    return fail("corrupt", at, f"compressed chunk ({compression!r}): convoy "
+                                "writes uncompressed chunks only")
+                (records_size,) = struct.unpack_from("<Q", body, after)
+                records = body[after + 8 : after + 8 + records_size]
+                if len(records) != records_size:
+                    return fail("corrupt", at, "chunk records shorter than their length")
+                if stored_crc != 0 and zlib.crc32(records) & 0xFFFFFFFF != stored_crc:
+                    return fail("corrupt", at, f"chunk CRC mismatch (stored {stored_crc:#x}, "
+                                f"computed {zlib.crc32(records) & 0xFFFFFFFF:#x})")
+                try:
+                    for inner, inner_body, inner_at in records_in(records, 0):
+                        error = take(inner, inner_body, inner_at)
+                        if error:
+                            return fail("corrupt", at, f"in the chunk: {error}")
+                except ValueError as cut:
+                    return fail("corrupt", at, f"in the chunk at {cut.args[0]}: {cut.args[1]}")
+            else:
+                error = take(opcode, body, at)
+                if error:
+                    return fail("corrupt", at, error)
+    except ValueError as cut:
+        return fail("truncated", cut.args[0], cut.args[1])
+    except struct.error as error:
+        return fail("corrupt", result.offset, f"malformed record ({error})")
+    return fail("truncated", len(data), "the file ends before the Data End record (a killed "
+                "writer: the records of its open chunk are lost)")
+
+
+def read_any(path, pb2):
+    """read_mcap for an MCAP file (by its magic), read_records otherwise."""
+    with open(path, "rb") as f:
+        head = f.read(len(MCAP_MAGIC))
+    return read_mcap(path, pb2) if head[:4] == MCAP_MAGIC[:4] else read_records(path, pb2)
+
+
 def summarize(result, pb2):
     """A plain dict: header, ticks per robot, events, footer, end of file."""
     role_name = lambda value: pb2.Role.Name(value).removeprefix("ROLE_").lower()
@@ -220,7 +347,7 @@ def print_summary(path, s, out=sys.stdout):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("file", help="a run record (DIR/run.record)")
+    parser.add_argument("file", help="a run record (DIR/run.record or DIR/run.mcap)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--python-dir", help="the folder of record_pb2.py (BUILD/python)")
     args = parser.parse_args(argv)
@@ -230,7 +357,7 @@ def main(argv=None):
         print(f"read_record.py: {error}", file=sys.stderr)
         return 2
     try:
-        result = read_records(args.file, pb2)
+        result = read_any(args.file, pb2)
     except OSError as error:
         print(f"read_record.py: cannot read {args.file}: {error.strerror}", file=sys.stderr)
         return 2

@@ -2,8 +2,8 @@
 
     run_report.py DIR [DIR2 ...] --out OUT [--csv] [--python-dir BUILD/python]
 
-Each DIR is the output folder of a run (`convoy sim` or `convoy launch`): DIR/run.record
-(required; see idl/record/record.proto) and DIR/summary.json (optional; its indices are shown
+Each DIR is the output folder of a run (`convoy sim` or `convoy launch`): DIR/run.mcap, or
+DIR/run.record in a folder without one (one is required; see idl/record/record.proto) and DIR/summary.json (optional; its indices are shown
 next to the ones recomputed from the record). Writes into OUT:
 
   trajectories.png     every robot's path in the plane, the leader's reference q* dashed
@@ -50,7 +50,7 @@ def run_labels(directories):
 def parse_arguments(argv):
     parser = argparse.ArgumentParser(
         description="The paper's figures and a Markdown report from convoy run records "
-                    "(DIR/run.record + DIR/summary.json). Two or more runs are overlaid and "
+                    "(DIR/run.mcap or run.record + DIR/summary.json). Two or more runs are overlaid and "
                     "compared.")
     parser.add_argument("dirs", nargs="+", metavar="DIR", help="run output directory")
     parser.add_argument("--out", "-o", required=True, help="output directory (created)")

@@ -1,4 +1,4 @@
-"""Reading a run directory: DIR/run.record (through idl/record/read_record.py and the generated
+"""Reading a run directory: DIR/run.mcap, or DIR/run.record where there is no run.mcap (through idl/record/read_record.py and the generated
 record_pb2) into a Run with its header, events, footer and one RobotSeries of numpy arrays per
 robot, plus DIR/summary.json when there is one. Also the phrases that name a set of runs
 (figure titles, report.md's heading).
@@ -106,12 +106,14 @@ def read_run(directory, label, reader, pb2, scenario_pb2):
     record tail (the entries before it are used) or a missing or unreadable summary.json.
     reader: read_record.py (load_read_record()), pb2: record_pb2, scenario_pb2: its
     neighbour (scenario_text.load_scenario_pb2())."""
-    path = os.path.join(directory, "run.record")
+    # run.mcap where there is one (convoy writes both); run.record alone in older run folders.
+    mcap, record = os.path.join(directory, "run.mcap"), os.path.join(directory, "run.record")
+    path = mcap if os.path.isfile(mcap) else record
     if not os.path.isfile(path):
-        raise ReportError(f"no run record: {path} does not exist (run `convoy sim` with a "
-                          "record, i.e. without --no-record)")
+        raise ReportError(f"no run record: neither {mcap} nor {record} exists (run `convoy sim` "
+                          "with a record, i.e. without --no-record)")
     try:
-        result = reader.read_records(path, pb2)
+        result = reader.read_any(path, pb2)
     except OSError as error:
         raise ReportError(f"cannot read {path}: {error.strerror}") from error
     run = Run(directory, label)

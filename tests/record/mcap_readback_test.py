@@ -12,6 +12,8 @@ run.record read by our own reader:
   reads as exactly the messages of the chunks wholly before the cut, then a cut-off tail;
 - corruption: a byte flipped in a chunk is a CRC error after the chunks before it; a byte
   flipped in the summary fails the indexed read;
+- our own Python reader (read_record.read_mcap, what `convoy report` reads) agrees with
+  @mcap/core on every one of these files, its status "end", "truncated" or "corrupt";
 - a SIGKILLed writer (convoy_record_sample_writer --live) leaves a readable file that holds
   everything up to its last chunk close, at most kFlushPeriod (1 s) before the kill.
 
@@ -58,15 +60,27 @@ def load_reader(args):
     return module, module.load_pb2(args.python_dir)
 
 
+def python_read(args, path):
+    """(status, messages) of our own Python reader (read_record.read_any: what `convoy report`
+    reads), the messages as record_messages gives them."""
+    reader, pb2 = load_reader(args)
+    result = reader.read_any(path, pb2)
+    return result.status, as_messages(result.records)
+
+
 def record_messages(args, record_path):
     """run.record's entries as (topic, value) with the field names and JSON mapping that
     protobufjs's toObject gives (int64 as strings, enums by name, defaults included)."""
-    from google.protobuf import json_format
     reader, pb2 = load_reader(args)
     result = reader.read_records(record_path, pb2)
     check(result.status == "end", f"{record_path}: {result.status} {result.error}")
+    return as_messages(result.records)
+
+
+def as_messages(records):
+    from google.protobuf import json_format
     messages = []
-    for record in result.records:
+    for record in records:
         body = record.WhichOneof("body")
         value = json_format.MessageToDict(getattr(record, body), preserving_proto_field_name=True,
                                           including_default_value_fields=True)
@@ -107,6 +121,9 @@ def compare_run(args, out_dir, label):
               f"{len(want)}")
         counts = indexed["statistics"]["channelMessageCounts"]
         check(int(counts.get(topic, "0")) == len(want), f"{label}: statistics {topic}: {counts}")
+    status, ours = python_read(args, mcap)
+    check(status == "end" and ours == expected,
+          f"{label}: read_record.read_mcap: {status}, {len(ours)} messages")
     ticks = [v for t, v in expected if t == TOPIC["tick"]]
     log_times = [int(m["logTime"]) for m in indexed["messages"] if m["topic"] == TOPIC["tick"]]
     check(log_times == [round(t["t_s"] * 1e9) for t in ticks],
@@ -147,6 +164,10 @@ def truncation_and_corruption(args, mcap, indexed, stream, scratch):
         check(messages == full[:expected_count],
               f"cut at {cut} of {len(data)}: {len(messages)} messages, expected the first "
               f"{expected_count}")
+        status, ours = python_read(args, cut_path)
+        check(status == "truncated" and ours == full[:expected_count],
+              f"cut at {cut}: read_record.read_mcap: {status}, {len(ours)} messages, expected "
+              f"truncated after {expected_count}")
     print(f"truncation: {len(cuts)} cuts (at, before and inside every chunk) each read as "
           f"exactly the messages of the whole chunks before the cut, then a cut-off tail")
 
@@ -163,6 +184,9 @@ def truncation_and_corruption(args, mcap, indexed, stream, scratch):
         check(len(got.get("messages", [])) == before,
               f"flipped chunk byte: {len(got.get('messages', []))} messages before the error, "
               f"expected {before}")
+        status, ours = python_read(args, cut_path)
+        check(status == "corrupt" and len(ours) == before,
+              f"flipped chunk byte: read_record.read_mcap: {status}, {len(ours)} messages")
         print(f"corruption: a flipped byte in chunk {middle} is {got.get('end')!r} after the "
               f"{before} messages of the chunks before it")
     flipped = bytearray(data)
@@ -201,8 +225,43 @@ def killed_writer(args, scratch):
     # Killed 1.5 s after the start; chunks close at least once a second.
     check(last_t_s >= 0.5 - 1e-9 and len(ticks) > 0,
           f"killed writer: the last tick read is at {last_t_s:.3f} s of 1.5 s")
+    status, ours = python_read(args, os.path.join(scratch, "live.mcap"))
+    check(status == "truncated" and ours == [(m["topic"], m["value"]) for m in messages],
+          f"killed writer: read_record.read_mcap: {status}, {len(ours)} messages, "
+          f"@mcap/core {len(messages)}")
+    hostile_bytes(args, os.path.join(scratch, "live.mcap"), scratch)
     print(f"killed writer: {len(ticks)} ticks readable, the last at {last_t_s:.3f} s of 1.5 s "
           f"(at most 1 s lost), end {got.get('end')!r}")
+
+
+def hostile_bytes(args, path, scratch):
+    """read_record.read_any never raises on a damaged file: 400 seeded mutations (flipped
+    bytes, overwritten lengths, cuts) each give a status and the messages before the damage."""
+    import random
+    reader, pb2 = load_reader(args)
+    data = open(path, "rb").read()
+    rng = random.Random(20261224)
+    mutated_path = os.path.join(scratch, "mutated.mcap")
+    statuses = {}
+    for _ in range(400):
+        mutated = bytearray(data)
+        for _ in range(rng.randint(1, 4)):
+            at = rng.randrange(len(mutated))
+            if rng.random() < 0.3:  # a length field's bytes: absurd sizes
+                mutated[at:at + 8] = rng.randbytes(8)
+            else:
+                mutated[at] ^= 1 << rng.randrange(8)
+        if rng.random() < 0.3:
+            del mutated[rng.randrange(len(mutated)):]
+        with open(mutated_path, "wb") as f:
+            f.write(mutated)
+        try:
+            result = reader.read_any(mutated_path, pb2)
+        except Exception as error:  # the property under test
+            check(False, f"read_any raised {type(error).__name__}: {error}")
+            return
+        statuses[result.status] = statuses.get(result.status, 0) + 1
+    print(f"hostile bytes: 400 mutated files read without an exception: {statuses}")
 
 
 def main():

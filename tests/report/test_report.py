@@ -103,9 +103,11 @@ def rewrite_record(source_dir, target_dir, reader, pb2, pose_source, keep_footer
                    edit_header=None):
     """A copy of a run directory whose record's header has pose_source (and, without
     keep_footer, no footer: as a recorder that was killed; edit_header(header) changes it
-    further). Framing as in record_io.hpp."""
+    further). Framing as in record_io.hpp. The copy has no run.mcap, so the report reads this
+    run.record (its fallback for run folders without one)."""
     shutil.copytree(source_dir, target_dir)
     shutil.rmtree(os.path.join(target_dir, "report"), ignore_errors=True)
+    os.remove(os.path.join(target_dir, "run.mcap"))
     path = os.path.join(target_dir, "run.record")
     result = reader.read_records(path, pb2)
     assert result.status == "end", result.error
@@ -393,16 +395,22 @@ def main():
         c.check("robots, more than the 1024 a scenario may have" in proc.stderr,
                 f"crowded record: stderr does not refuse the robot count: {proc.stderr!r}")
 
-        # A cut-off tail: a warning, the report is still written.
-        cut = os.path.join(work, "runs", "cut")
-        shutil.copytree(adrc, cut)
-        record = os.path.join(cut, "run.record")
-        os.truncate(record, os.path.getsize(record) - 5000)
-        cut_out = os.path.join(work, "cut-report")
-        proc = run([args.convoy, "report", cut, "--out", cut_out], check=c)
-        c.check("warning" in proc.stderr and "truncated" in proc.stderr,
-                f"cut-off record: no truncation warning: {proc.stderr!r}")
-        check_figures(cut_out, c)
+        # A cut-off tail, of run.mcap (what the report reads; 5000 bytes are inside its
+        # summary) and of run.record alone (an older run folder): a warning naming the file,
+        # the report is still written.
+        for name, drop in (("run.mcap", None), ("run.record", "run.mcap")):
+            cut = os.path.join(work, "runs", "cut-" + name)
+            shutil.copytree(adrc, cut)
+            if drop:
+                os.remove(os.path.join(cut, drop))
+            record = os.path.join(cut, name)
+            os.truncate(record, os.path.getsize(record) - 5000)
+            cut_out = os.path.join(work, "cut-report-" + name)
+            proc = run([args.convoy, "report", cut, "--out", cut_out], check=c)
+            c.check("warning" in proc.stderr and "truncated" in proc.stderr and
+                    record in proc.stderr,
+                    f"cut-off {name}: no truncation warning naming it: {proc.stderr!r}")
+            check_figures(cut_out, c)
     finally:
         if tmp is not None:
             tmp.cleanup()
