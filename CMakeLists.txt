@@ -58,6 +58,7 @@ add_subdirectory(idl)         # the contract: schemas, domain structs, conversio
 add_subdirectory(run)         # what a run is: indices, summary, CSV, record
 add_subdirectory(agents)      # convoy-agent
 add_subdirectory(supervisor)  # convoy-supervisor, convoy ctl
+add_subdirectory(view)        # the live view (Foxglove WebSocket protocol, built-in page)
 add_subdirectory(plant)       # convoy-plant
 add_subdirectory(recorder)    # convoy-record
 add_subdirectory(launcher)    # the convoy command line: sim, launch, ctl, report

@@ -16,7 +16,7 @@ add_library(convoy::plant_app ALIAS convoy_plant_app)
 target_include_directories(convoy_plant_app PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(convoy_plant_app
-  PUBLIC convoy::physics convoy::run convoy::scenario convoy::dds
+  PUBLIC convoy::physics convoy::run convoy::scenario convoy::dds convoy::view
   PRIVATE convoy::convert convoy::driver_protocol convoy::ros2_idl CLI11::CLI11 Threads::Threads)
 target_compile_features(convoy_plant_app PUBLIC cxx_std_20)
 convoy_strict_warnings(convoy_plant_app)

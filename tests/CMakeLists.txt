@@ -6,7 +6,7 @@ add_subdirectory(support)
 add_subdirectory(js)  # the npm libraries of the JavaScript-side tests (CONVOY_JS_DIR)
 # One folder per area, in the layer order of the code they test.
 foreach(area layout purity control physics domain scenario record dds supervisor
-             plant_app agents_app driver driver_app mocap mocap_app supervisor_app recorder sim launcher report integration security distributed
+             plant_app agents_app driver driver_app mocap mocap_app supervisor_app recorder sim launcher report view integration security distributed
              bench)
   add_subdirectory(${area})
 endforeach()

@@ -122,18 +122,42 @@ void AddReportCommand(CLI::App& app, ReportCommand& report) {
                 "also write OUT/<run>_ticks.csv (one row per robot per tick, with units)");
 }
 
-void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bool& launch_report) {
-  CLI::App* cmd = app.add_subcommand(
-      "launch",
+// `convoy launch`, and `convoy view` (the same with the live view on, in real time by default).
+void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bool& launch_report,
+                      bool view) {
+  const std::string what =
+      view ? "Watch a scenario live: `convoy launch --view`, in real time unless --mode lockstep.\n"
+             "Open http://127.0.0.1:8765/ in a browser for the built-in view (the convoy in the\n"
+             "plane, the distance errors over time, the events), or connect Foxglove or\n"
+             "Lichtblick to ws://127.0.0.1:8765 (docs/view.md). The run itself is `convoy\n"
+             "launch`'s:\n"
+           : "";
+  const std::string run =
       "Run a scenario as processes: the plant (Bullet by default), the supervisor and one agent\n"
       "per robot, each its own Fast DDS participant, on a DDS domain no other launch on this\n"
       "host is using (plus a discovery server above 16 robots). Shows progress (sim time,\n"
       "real-time factor), injects the scenario's scripted faults (kill/stop/restart an agent),\n"
       "reports a process that dies at once, and stops everything on Ctrl-C. The plant writes\n"
       "DIR/summary.json and DIR/ticks.csv (as `convoy sim`, with the run's events), the\n"
-      "recorder convoy-record DIR/run.record (its gap count goes into summary.json); each\n"
-      "process logs to DIR/logs/. Exit status: 0 done, 1 failed or a robot lost that the\n"
-      "scenario did not script, 2 bad input, 130 interrupted.");
+      "recorder convoy-record DIR/run.record and run.mcap (its gap count goes into\n"
+      "summary.json); each process logs to DIR/logs/. Exit status: 0 done, 1 failed or a robot\n"
+      "lost that the scenario did not script, 2 bad input, 130 interrupted.";
+  CLI::App* cmd = app.add_subcommand(view ? "view" : "launch", what + run);
+  if (!view) {
+    cmd->add_flag("--view", launch.view,
+                  "serve the live view while the run goes (the plant serves it: the Foxglove\n"
+                  "WebSocket protocol and a built-in page on --view-address:--view-port;\n"
+                  "docs/view.md)");
+  }
+  cmd->add_option("--view-port", launch.view_port,
+                  "the live view's TCP port (Foxglove's default 8765)")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
+  cmd->add_option("--view-address", launch.view_address,
+                  "the address the live view listens on (0.0.0.0: every interface; the view has\n"
+                  "no authentication)")
+      ->check(CLI::ValidIPV4)
+      ->capture_default_str();
   cmd->add_option("scenario", launch.scenario_path, "scenario file (protobuf text)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -472,7 +496,10 @@ int main(int argc, char** argv) {
   AddSimCommand(app, sim);
   convoy::launcher::LaunchOptions launch;
   bool launch_report = false;
-  AddLaunchCommand(app, launch, launch_report);
+  AddLaunchCommand(app, launch, launch_report, false);
+  convoy::launcher::LaunchOptions view;
+  bool view_report = false;
+  AddLaunchCommand(app, view, view_report, true);
   int ctl_exit_code = 0;
   convoy::supervisor::AddCtlCommand(app, ctl_exit_code);
   ReportCommand report;
@@ -492,17 +519,24 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("security")) {
     return RunPythonScript("convoy security", CONVOY_SECURITY_SCRIPT, security->remaining());
   }
-  if (app.got_subcommand("launch")) {
-    if (launch_report && !launch.record) {
-      std::cerr << "convoy launch: --report needs the run record (drop --no-record)\n";
-      return ExitCode::kBadInput;
+  const auto run_launch = [](const char* command, convoy::launcher::LaunchOptions& options,
+                             bool with_report) {
+    if (with_report && !options.record) {
+      std::cerr << command << ": --report needs the run record (drop --no-record)\n";
+      return static_cast<int>(ExitCode::kBadInput);
     }
-    const int code = convoy::launcher::RunLaunch(launch);
-    if (code != 0 || !launch_report) return code;
+    const int code = convoy::launcher::RunLaunch(options);
+    if (code != 0 || !with_report) return code;
     ReportCommand report;
-    report.run_dirs = {launch.out_dir};
-    report.out_dir = (fs::path(launch.out_dir) / "report").string();
+    report.run_dirs = {options.out_dir};
+    report.out_dir = (fs::path(options.out_dir) / "report").string();
     return RunReport(report);
+  };
+  if (app.got_subcommand("launch")) return run_launch("convoy launch", launch, launch_report);
+  if (app.got_subcommand("view")) {
+    view.view = true;
+    if (!view.mode) view.mode = "realtime";
+    return run_launch("convoy view", view, view_report);
   }
   if (app.got_subcommand("report")) return RunReport(report);
   if (app.got_subcommand("clean")) return RunClean();

@@ -1,5 +1,13 @@
 #include "convoy/launcher/launch.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <exception>
 #include <iostream>
 #include <stdexcept>
@@ -28,6 +36,14 @@ void LaunchOptions::Validate() const {
         "--hosts netns runs every host here; --host NAME runs one: "
         "expected one of them, got both");
   }
+  if (view_port < 1 || view_port > 65535) {
+    throw std::invalid_argument("--view-port: expected 1..65535, got " + std::to_string(view_port));
+  }
+  if (view && !hosts.empty()) {
+    throw std::invalid_argument(
+        "--view with --hosts netns: the plant serves the view inside the base station's network "
+        "namespace, out of this host's reach; not supported yet (run the view without --hosts)");
+  }
   if (domain_id && (*domain_id < 0 || *domain_id > domain::kMaxDdsDomainId)) {
     throw std::invalid_argument("--domain: expected 0.." + std::to_string(domain::kMaxDdsDomainId) +
                                 ", got " + std::to_string(*domain_id));
@@ -35,6 +51,30 @@ void LaunchOptions::Validate() const {
 }
 
 namespace {
+
+// --view: the port must be free before anything starts (the plant binds it once every other
+// process is up; a taken port found then would tear a started convoy down).
+void CheckViewPortFree(const LaunchOptions& options) {
+  const std::string where = options.view_address + ":" + std::to_string(options.view_port);
+  const int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+  const int yes = 1;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(options.view_port));
+  const bool parsed = inet_pton(AF_INET, options.view_address.c_str(), &address.sin_addr) == 1;
+  const bool bound =
+      parsed && bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0;
+  const int bind_errno = errno;
+  close(fd);
+  if (!parsed) throw std::invalid_argument("--view-address: not an IPv4 address: " + where);
+  if (!bound) {
+    throw std::invalid_argument("--view-port: cannot listen on " + where + ": " +
+                                std::strerror(bind_errno) + " (another view or program holds it? " +
+                                "choose one with --view-port)");
+  }
+}
 
 // The options that depend on the scenario: hosts, --host, network faults.
 void ValidateAgainstScenario(const LaunchOptions& options, const scenario::Scenario& scenario) {
@@ -135,6 +175,7 @@ int RunLaunch(const LaunchOptions& command_line) {
     if (options.keystore.empty()) options.keystore = scenario.security.keystore;
     options.Validate();
     ValidateAgainstScenario(options, scenario);
+    if (options.view) CheckViewPortFree(options);
   } catch (const std::exception& error) {
     std::cerr << "convoy launch: " << error.what() << "\n";
     return domain::ExitCode::kBadInput;

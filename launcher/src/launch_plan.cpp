@@ -262,6 +262,10 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   // judged when it happens); it admits at the end of its startup grace at the latest.
   plant.admission_wait_s = supervisor.startup_grace_s + kAdmissionEventMarginS;
   plant.dds = plan.dds;
+  if (options.view) {
+    plant.view_port = options.view_port;
+    plant.view_address = options.view_address;
+  }
   add(ProcessKind::kPlant, "plant", 0, paths.bin_dir / "convoy-plant", plant, "plant");
   return plan;
 }

@@ -93,6 +93,10 @@ void PlantAppConfig::Validate() const {
     throw std::invalid_argument("plant: expected a recorder wait >= 0 s, got " +
                                 std::to_string(recorder_wait_s));
   }
+  if (view_port < 0 || view_port > 65535) {
+    throw std::invalid_argument("view_port: expected 0 (no view) or a TCP port up to 65535, got " +
+                                std::to_string(view_port));
+  }
   if (!(admission_wait_s >= 0.0) || !std::isfinite(admission_wait_s)) {
     throw std::invalid_argument("plant: expected an admission wait >= 0 s, got " +
                                 std::to_string(admission_wait_s));
@@ -152,6 +156,19 @@ int PlantApp::Run() {
         std::fprintf(stderr, "convoy-plant: real time: %s\n",
                      scheduling.Describe(kRealtimePriority).c_str());
       }
+    }
+    if (config_.view_port > 0) {
+      std::vector<int> robot_ids;
+      for (const scenario::RobotConfig& robot : scenario.robots) robot_ids.push_back(robot.id);
+      s.view = std::make_unique<view::ConvoyView>(config_.view_address,
+                                                  static_cast<std::uint16_t>(config_.view_port),
+                                                  scenario.name, robot_ids);
+      s.account.AddSink(*s.view);
+      std::fprintf(stderr,
+                   "convoy-plant: live view on http://%s:%d/ (Foxglove: open connection, "
+                   "ws://%s:%d)\n",
+                   config_.view_address.c_str(), config_.view_port, config_.view_address.c_str(),
+                   config_.view_port);
     }
     s.edge = std::make_unique<PlantEdge>(config_, s.robots, s.mailbox);
     if (std::any_of(scenario.robots.begin(), scenario.robots.end(),

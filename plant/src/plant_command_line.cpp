@@ -27,6 +27,10 @@ std::vector<std::string> PlantCommandLine::ToArgs() const {
                                 domain::ExactText(recorder_wait_s),
                                 "--admission-wait-s",
                                 domain::ExactText(admission_wait_s)};
+  if (view_port > 0) {
+    args.insert(args.end(),
+                {"--view-port", std::to_string(view_port), "--view-address", view_address});
+  }
   if (!out_dir.empty()) args.insert(args.end(), {"--out", out_dir});
   if (mode) args.insert(args.end(), {"--mode", ModeText(*mode)});
   dds.AppendArgs(args);
@@ -67,6 +71,15 @@ void AddPlantCommandLine(CLI::App& app, PlantCommandLine& command_line) {
                  "a supervisor with startup admission is expected: after tick 0, hold the convoy "
                  "until its convoy_admitted event, at most this long; 0: go on at once")
       ->check(convoy::dds::FiniteNonNegativeNumber())
+      ->capture_default_str();
+  app.add_option("--view-port", command_line.view_port,
+                 "serve the live view on this TCP port while the run goes (the Foxglove "
+                 "WebSocket protocol and a built-in page, docs/view.md); 0: no view")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app.add_option("--view-address", command_line.view_address,
+                 "the address the live view listens on (0.0.0.0: every interface)")
+      ->check(CLI::ValidIPV4)
       ->capture_default_str();
 }
 

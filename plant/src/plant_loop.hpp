@@ -17,6 +17,7 @@
 #include "convoy/plant_app/simulated_boards.hpp"
 #include "convoy/run/run_account.hpp"
 #include "convoy/run/tick_csv.hpp"
+#include "convoy/view/convoy_view.hpp"
 #include "plant_edge.hpp"
 
 namespace convoy::plant_app {
@@ -167,6 +168,7 @@ struct PlantApp::Impl {
   std::optional<physics::PoseSensor> sensor;
   run::RunAccount account;
   std::unique_ptr<run::TickCsvWriter> csv;
+  std::unique_ptr<view::ConvoyView> view;  // config.view_port > 0
   std::unique_ptr<run::ProgressLine> progress;
   MissCounter lockstep_misses, realtime_misses;
   std::vector<msg::Pose> poses;

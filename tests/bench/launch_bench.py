@@ -15,6 +15,8 @@
      and 32, same invocation.
   6. Agent process memory and threads (VmHWM, threads), sampled from /proc during an N = 4 run.
   7. One control step (observer + ADRC), from convoy_control_bench.
+  8. The live view's cost: lockstep ticks/s with --view and a Foxglove client subscribed to
+     every channel (BUILD/js/view_client.mjs) against the same launch without, N = 4 and 32.
 
 Every launch is the default one (recorder on) unless a line says otherwise. Figures are
 printed, not asserted: compare them as ratios within one invocation.
@@ -140,7 +142,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--bin", default=str(Path(__file__).resolve().parents[2] / "build" / "bin"))
     parser.add_argument("--quick", action="store_true", help="shorter runs, N = 100 skipped")
-    parser.add_argument("--only", default="1,2,3,4,5,6,7", help="the parts to run, e.g. 1,5")
+    parser.add_argument("--only", default="1,2,3,4,5,6,7,8", help="the parts to run, e.g. 1,5")
     args = parser.parse_args()
     bin_dir = Path(args.bin)
     parts = {int(p) for p in args.only.split(",")}
@@ -246,6 +248,29 @@ def main():
             if bench.get("aggregate_name") == "median":
                 print(f"   {bench['run_name']}: {bench['cpu_time']:.1f} {bench['time_unit']} "
                       f"(follower target <= 50 ns)")
+    if 8 in parts:
+        print("\n8. the live view's cost: lockstep ticks/s with --view and a subscribed client")
+        client_script = bin_dir.parent / "js" / "view_client.mjs"
+        for n in (4, 32):
+            rates = {}
+            for label in ("plain", "viewed"):
+                extra, client = [], None
+                if label == "viewed":
+                    import socket
+                    with socket.socket() as probe:
+                        probe.bind(("127.0.0.1", 0))
+                        port = probe.getsockname()[1]
+                    extra = ["--view", "--view-port", str(port)]
+                    client = subprocess.Popen(["node", str(client_script), f"ws://127.0.0.1:{port}",
+                                               "600"], stdout=subprocess.PIPE, text=True)
+                _, stats = launch(bin_dir, chain_scenario(n, duration), "--plant", "model", *extra)
+                rates[label] = number(r"ticks_per_s ([\d.]+)", stats)
+                if client is not None:
+                    seen = json.loads(client.communicate(timeout=60)[0] or "{}")
+                    received = len(seen.get("messages", {}).get("/convoy/robots", []))
+            cost = 1 - rates["viewed"] / rates["plain"]
+            print(f"   N = {n:2d}: {rates['viewed']:.1f} ticks/s viewed ({received} ticks reached the "
+                  f"client), {rates['plain']:.1f} without: the view costs {cost:.1%}")
     return 0
 
 

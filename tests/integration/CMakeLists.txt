@@ -37,3 +37,17 @@ foreach(name IN ITEMS
   # Serial: two sims at a time take both cores.
   set_tests_properties(SweepCommand.${name} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
+
+# The live view (label integration): a @foxglove/ws-protocol client (npm, tests/js) watching a
+# launch, the built-in page in headless Chromium (its screenshot in BUILD/test-output/), bad
+# view options. Serial: each runs a launch.
+foreach(name IN ITEMS
+    foxglove_client_sees_the_run
+    bad_view_options_are_refused
+    built_in_page_shows_the_robots)
+  add_test(NAME View.${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/view_tests.py
+            ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/deploy/scenarios ${CONVOY_JS_DIR}
+            ${CMAKE_BINARY_DIR}/test-output ${name})
+  set_tests_properties(View.${name} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()

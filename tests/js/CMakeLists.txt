@@ -5,7 +5,7 @@
 find_program(CONVOY_NPM npm REQUIRED)
 find_program(CONVOY_NODE node REQUIRED)
 set(js_dir ${CMAKE_BINARY_DIR}/js)
-set(js_scripts mcap_read.mjs)
+set(js_scripts mcap_read.mjs screenshot.mjs view_client.mjs)
 set(js_copied)
 foreach(script ${js_scripts})
   configure_file(${script} ${js_dir}/${script} COPYONLY)

@@ -27,6 +27,7 @@ LAYERS = [
     ["physics"],
     ["idl"],
     ["run"],
+    ["view"],  # the live view: a run sink (run/) serving it; used by the plant
     ["agents", "supervisor", "plant", "recorder"],
     ["launcher"],
     ["tests"],

@@ -33,6 +33,10 @@ struct LaunchOptions {
   // A DDS Security keystore (`convoy security init`): every process of the launch joins secured
   // with its own identity of it. Empty: the scenario's security.keystore, else plain DDS.
   std::string keystore;
+  // Serve the live view (the plant's convoy::view::ConvoyView) on view_address:view_port.
+  bool view = false;
+  int view_port = 8765;
+  std::string view_address = "127.0.0.1";
 
   // Throws std::invalid_argument ("--mode: expected lockstep or realtime, got x").
   void Validate() const;

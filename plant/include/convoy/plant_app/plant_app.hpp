@@ -59,6 +59,10 @@ struct PlantAppConfig {
   // the convoy (tick 0's poses again, its status says tick 0 stepped) until the supervisor's
   // convoy_admitted event, at most this long. 0: it goes on at once.
   double admission_wait_s = 0.0;
+  // > 0: serve the live view (convoy::view::ConvoyView: the Foxglove WebSocket protocol and the
+  // built-in page) on view_address:view_port while the run goes. 0: no view.
+  int view_port = 0;
+  std::string view_address = "127.0.0.1";
 
   // Throws std::invalid_argument ("expected X, got Y").
   void Validate() const;
