@@ -4,6 +4,6 @@ add_executable(convoy_control_bench control_bench.cpp)
 target_link_libraries(convoy_control_bench PRIVATE convoy::control convoy_test_allocation_counter benchmark::benchmark_main)
 convoy_strict_warnings(convoy_control_bench)
 
-foreach(area plant dds sim)
+foreach(area plant dds sim view)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
 endforeach()

@@ -179,6 +179,54 @@ Json Entity(const std::string& id, std::uint64_t stamp_ns) {
           {"models", Json::array()}};
 }
 
+// The JSON of one tick on every tick channel (on the server's network thread).
+void PublishTickJson(FoxgloveServer& server, const std::map<int, std::uint32_t>& robot_channel,
+                     const std::vector<domain::RobotTick>& latest) {
+  const double t_s = latest.front().t_s;
+  const std::uint64_t stamp_ns = SimTimeNs(t_s);
+  Json robots = Json::array();
+  std::map<int, control::Vec3> pose_of;
+  for (const domain::RobotTick& tick : latest) pose_of[tick.robot_id] = tick.q;
+  Json entities = Json::array();
+  for (const domain::RobotTick& tick : latest) {
+    Json state = RobotState(tick);
+    robots.push_back(state);
+    const auto channel = robot_channel.find(tick.robot_id);
+    if (channel != robot_channel.end()) server.Publish(channel->second, stamp_ns, state.dump());
+
+    const bool out = tick.role == domain::Role::kOut;
+    const bool leader = tick.role == domain::Role::kLeader;
+    Json entity = Entity("robot_" + std::to_string(tick.robot_id), stamp_ns);
+    const Json color = out      ? Color(0.5, 0.5, 0.5, 0.6)
+                       : leader ? Color(0.85, 0.2, 0.2, 1)
+                                : Color(0.2, 0.4, 0.85, 1);
+    entity["cubes"].push_back({{"pose", Pose(tick.q)},
+                               {"size", {{"x", kRobotSize_m}, {"y", kRobotSize_m}, {"z", 0.1}}},
+                               {"color", color}});
+    entity["texts"].push_back({{"pose", Pose(tick.q)},
+                               {"billboard", true},
+                               {"font_size", 14.0},
+                               {"scale_invariant", true},
+                               {"color", Color(1, 1, 1, 1)},
+                               {"text", std::to_string(tick.robot_id)}});
+    // The reference: a leader's q*, a follower's place at eta* behind its leader's pose.
+    std::optional<control::Vec3> reference;
+    if (leader) reference = tick.reference;
+    if (tick.role == domain::Role::kFollower && pose_of.count(tick.leader_id) != 0) {
+      reference = control::FollowerPoseAt(pose_of[tick.leader_id], tick.reference);
+    }
+    if (reference) {
+      entity["spheres"].push_back({{"pose", Pose(*reference)},
+                                   {"size", {{"x", 0.08}, {"y", 0.08}, {"z", 0.08}}},
+                                   {"color", Color(color["r"], color["g"], color["b"], 0.5)}});
+    }
+    entities.push_back(std::move(entity));
+  }
+  server.Publish(kRobotsChannel, stamp_ns, Json{{"t_s", t_s}, {"robots", robots}}.dump());
+  server.Publish(kSceneChannel, stamp_ns,
+                 Json{{"deletions", Json::array()}, {"entities", entities}}.dump());
+}
+
 }  // namespace
 
 ConvoyView::ConvoyView(const std::string& address, std::uint16_t port,
@@ -224,49 +272,10 @@ void ConvoyView::PublishTick() {
   unpublished_ = false;
   if (latest_.empty()) return;
   ++ticks_published_;
-  const double t_s = latest_.front().t_s;
-  const std::uint64_t stamp_ns = SimTimeNs(t_s);
-  Json robots = Json::array();
-  std::map<int, control::Vec3> pose_of;
-  for (const domain::RobotTick& tick : latest_) pose_of[tick.robot_id] = tick.q;
-  Json entities = Json::array();
-  for (const domain::RobotTick& tick : latest_) {
-    Json state = RobotState(tick);
-    robots.push_back(state);
-    const auto channel = robot_channel_.find(tick.robot_id);
-    if (channel != robot_channel_.end()) server_.Publish(channel->second, stamp_ns, state.dump());
-
-    const bool out = tick.role == domain::Role::kOut;
-    const bool leader = tick.role == domain::Role::kLeader;
-    Json entity = Entity("robot_" + std::to_string(tick.robot_id), stamp_ns);
-    const Json color = out      ? Color(0.5, 0.5, 0.5, 0.6)
-                       : leader ? Color(0.85, 0.2, 0.2, 1)
-                                : Color(0.2, 0.4, 0.85, 1);
-    entity["cubes"].push_back({{"pose", Pose(tick.q)},
-                               {"size", {{"x", kRobotSize_m}, {"y", kRobotSize_m}, {"z", 0.1}}},
-                               {"color", color}});
-    entity["texts"].push_back({{"pose", Pose(tick.q)},
-                               {"billboard", true},
-                               {"font_size", 14.0},
-                               {"scale_invariant", true},
-                               {"color", Color(1, 1, 1, 1)},
-                               {"text", std::to_string(tick.robot_id)}});
-    // The reference: a leader's q*, a follower's place at eta* behind its leader's pose.
-    std::optional<control::Vec3> reference;
-    if (leader) reference = tick.reference;
-    if (tick.role == domain::Role::kFollower && pose_of.count(tick.leader_id) != 0) {
-      reference = control::FollowerPoseAt(pose_of[tick.leader_id], tick.reference);
-    }
-    if (reference) {
-      entity["spheres"].push_back({{"pose", Pose(*reference)},
-                                   {"size", {{"x", 0.08}, {"y", 0.08}, {"z", 0.08}}},
-                                   {"color", Color(color["r"], color["g"], color["b"], 0.5)}});
-    }
-    entities.push_back(std::move(entity));
-  }
-  server_.Publish(kRobotsChannel, stamp_ns, Json{{"t_s", t_s}, {"robots", robots}}.dump());
-  server_.Publish(kSceneChannel, stamp_ns,
-                  Json{{"deletions", Json::array()}, {"entities", entities}}.dump());
+  // Only a copy on the loop's thread; the JSON is built on the network thread.
+  server_.Post([server = &server_, channels = robot_channel_, ticks = latest_] {
+    PublishTickJson(*server, channels, ticks);
+  });
 }
 
 }  // namespace convoy::view

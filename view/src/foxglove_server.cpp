@@ -26,8 +26,7 @@ namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 using Json = nlohmann::json;
 
-constexpr std::uint8_t kMessageDataOpcode = 0x01;   // binary: Message Data
-constexpr std::size_t kMaxPendingPublishes = 1024;  // handed to the network thread, not yet sent
+constexpr std::uint8_t kMessageDataOpcode = 0x01;  // binary: Message Data
 constexpr std::size_t kMaxClientMessageBytes = 64 * 1024;
 
 void PutLittleEndian(std::string& out, std::uint64_t value, int bytes) {
@@ -76,13 +75,10 @@ class Session : public std::enable_shared_from_this<Session> {
     }
   }
 
+  // A close frame once every queued frame is written (the run's last tick included).
   void Close() {
-    if (ws_ && ws_->is_open()) {
-      ws_->async_close(websocket::close_code::going_away,
-                       [self = shared_from_this()](beast::error_code) { self->Forget(); });
-    } else {
-      Forget();
-    }
+    close_when_drained_ = true;
+    if (queue_.empty()) CloseNow();
   }
 
  private:
@@ -102,7 +98,8 @@ class Session : public std::enable_shared_from_this<Session> {
         Respond(http::status::bad_request, "text/plain",
                 std::string("convoy view speaks the Foxglove WebSocket protocol: connect with "
                             "the subprotocol ") +
-                    kSubprotocol + " (offered: '" + offered + "')\n");
+                    kSubprotocol + " (offered: '" + offered + "')\n",
+                /*keep_alive=*/false);
         return;
       }
       ws_.emplace(std::move(http_));
@@ -128,12 +125,13 @@ class Session : public std::enable_shared_from_this<Session> {
     Respond(http::status::ok, asset->second.content_type, asset->second.body);
   }
 
-  void Respond(http::status status, const std::string& content_type, std::string body) {
+  void Respond(http::status status, const std::string& content_type, std::string body,
+               bool keep_alive = true) {
     auto response = std::make_shared<http::response<http::string_body>>(status, request_.version());
     response->set(http::field::server, "convoy view");
     response->set(http::field::content_type, content_type);
     response->set(http::field::cache_control, "no-store");
-    response->keep_alive(request_.keep_alive());
+    response->keep_alive(keep_alive && request_.keep_alive());
     response->body() = std::move(body);
     response->prepare_payload();
     http::async_write(http_, *response,
@@ -265,8 +263,21 @@ class Session : public std::enable_shared_from_this<Session> {
                        }
                        ++self->shared_.frames_sent;
                        self->queue_.pop_front();
-                       if (!self->queue_.empty()) self->WriteNext();
+                       if (!self->queue_.empty()) {
+                         self->WriteNext();
+                       } else if (self->close_when_drained_) {
+                         self->CloseNow();
+                       }
                      });
+  }
+
+  void CloseNow() {
+    if (ws_ && ws_->is_open()) {
+      ws_->async_close(websocket::close_code::going_away,
+                       [self = shared_from_this()](beast::error_code) { self->Forget(); });
+    } else {
+      Forget();
+    }
   }
 
   void Forget() {
@@ -287,6 +298,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::deque<std::pair<bool, std::string>> queue_;        // (binary, frame)
   bool accepted_ = false;
   bool closing_ = false;
+  bool close_when_drained_ = false;
   Shared& shared_;
 };
 
@@ -296,7 +308,7 @@ struct FoxgloveServer::Impl {
   asio::io_context io{1};
   tcp::acceptor acceptor{io};
   Shared shared;
-  std::atomic<std::size_t> pending_publishes{0};
+  std::atomic<std::size_t> pending_work{0};
   std::uint16_t port = 0;
   std::thread thread;
 
@@ -337,7 +349,7 @@ FoxgloveServer::~FoxgloveServer() {
     const std::set<std::shared_ptr<Session>> sessions = impl_->shared.sessions;
     for (const std::shared_ptr<Session>& session : sessions) session->Close();
   });
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(1000);
   while (impl_->shared.clients_now.load() > 0 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -348,17 +360,29 @@ FoxgloveServer::~FoxgloveServer() {
 
 void FoxgloveServer::Publish(std::uint32_t channel_id, std::uint64_t timestamp_ns,
                              std::string payload) {
-  if (impl_->pending_publishes.load() >= kMaxPendingPublishes) {
-    ++impl_->shared.frames_dropped;
-    return;
-  }
-  ++impl_->pending_publishes;
-  asio::post(impl_->io, [this, channel_id, timestamp_ns, payload = std::move(payload)] {
-    --impl_->pending_publishes;
+  Post([this, channel_id, timestamp_ns, payload = std::move(payload)] {
     impl_->shared.Remember(channel_id, timestamp_ns, payload);
     for (const std::shared_ptr<Session>& session : impl_->shared.sessions) {
       session->Deliver(channel_id, timestamp_ns, payload);
     }
+  });
+}
+
+void FoxgloveServer::Post(std::function<void()> work) {
+  // Work that publishes runs its publishes at once, ahead of anything posted after it (the
+  // destructor's closing).
+  if (impl_->io.get_executor().running_in_this_thread()) {
+    work();
+    return;
+  }
+  if (impl_->pending_work.load() >= kMaxPendingWork) {
+    ++impl_->shared.frames_dropped;
+    return;
+  }
+  ++impl_->pending_work;
+  asio::post(impl_->io, [this, work = std::move(work)] {
+    --impl_->pending_work;
+    work();
   });
 }
 

@@ -12,6 +12,7 @@
 // client's queue holds at most kMaxQueuedFrames frames, and data frames beyond are dropped and
 // counted.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,6 +22,7 @@ namespace convoy::view {
 
 inline constexpr char kSubprotocol[] = "foxglove.websocket.v1";
 inline constexpr std::size_t kMaxQueuedFrames = 256;
+inline constexpr std::size_t kMaxPendingWork = 1024;  // Publish/Post items not yet run
 
 struct Channel {
   std::uint32_t id = 0;
@@ -59,6 +61,10 @@ class FoxgloveServer {
   // Sends a message on a channel to every client subscribed to it. Thread-safe; never blocks
   // on the network (the message is handed to the network thread).
   void Publish(std::uint32_t channel_id, std::uint64_t timestamp_ns, std::string payload);
+  // Runs `work` on the network thread (e.g. the serialisation of what it then publishes, off
+  // the caller's thread). Thread-safe, never blocks; dropped (and counted) while more than
+  // kMaxPendingWork items wait.
+  void Post(std::function<void()> work);
 
   std::uint16_t port() const;  // the bound port
   ServerStats stats() const;
