@@ -74,9 +74,10 @@ class ReadResult:
         self.size_bytes = 0
 
 
-def read_records(path, pb2):
-    """Reads every whole entry of a record file; never raises on bad content (only on a file
-    that cannot be opened), mirroring the C++ RecordReader."""
+def _begin(path, magic):
+    """A reader's start: (result, data, fail, early). data is the whole file; fail(status, at,
+    what) ends result with an error; early is that ended result when the magic is wrong or cut
+    off, else None."""
     result = ReadResult()
     with open(path, "rb") as f:
         data = f.read()
@@ -88,11 +89,21 @@ def read_records(path, pb2):
         result.error = f"{path}: {status} at byte offset {at}: {what}"
         return result
 
-    head = data[: len(MAGIC)]
-    if head != MAGIC[: len(head)]:
-        return fail("corrupt", 0, f"bad magic: expected {MAGIC!r}, got {head!r}")
-    if len(head) < len(MAGIC):
-        return fail("truncated", 0, f"the file ends inside the magic ({len(head)} of {len(MAGIC)} bytes)")
+    head = data[: len(magic)]
+    if head != magic[: len(head)]:
+        return result, data, fail, fail("corrupt", 0, f"bad magic: expected {magic!r}, got {head!r}")
+    if len(head) < len(magic):
+        return result, data, fail, fail(
+            "truncated", 0, f"the file ends inside the magic ({len(head)} of {len(magic)} bytes)")
+    return result, data, fail, None
+
+
+def read_records(path, pb2):
+    """Reads every whole entry of a record file; never raises on bad content (only on a file
+    that cannot be opened), mirroring the C++ RecordReader."""
+    result, data, fail, early = _begin(path, MAGIC)
+    if early:
+        return early
     offset = len(MAGIC)
     while offset < len(data):
         if len(data) - offset < ENTRY_HEADER.size:
@@ -138,22 +149,9 @@ def read_mcap(path, pb2):
     inside a record or before Data End (a killed writer: what it lost is the open chunk) or
     inside the summary (nothing lost), "corrupt" for bad magic, a chunk CRC
     mismatch, a compressed chunk, an unknown channel or an unparsable message."""
-    result = ReadResult()
-    with open(path, "rb") as f:
-        data = f.read()
-    result.size_bytes = len(data)
-
-    def fail(status, at, what):
-        result.status = status
-        result.offset = at
-        result.error = f"{path}: {status} at byte offset {at}: {what}"
-        return result
-
-    head = data[: len(MCAP_MAGIC)]
-    if head != MCAP_MAGIC[: len(head)]:
-        return fail("corrupt", 0, f"bad magic: expected {MCAP_MAGIC!r}, got {head!r}")
-    if len(head) < len(MCAP_MAGIC):
-        return fail("truncated", 0, f"the file ends inside the magic ({len(head)} of 8 bytes)")
+    result, data, fail, early = _begin(path, MCAP_MAGIC)
+    if early:
+        return early
     bodies = {}  # channel id -> Record body name
 
     def string_at(content, at):
