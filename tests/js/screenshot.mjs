@@ -22,18 +22,35 @@ const chromium = spawn("chromium", [
   "--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--no-first-run",
   `--user-data-dir=${profile}`, "--window-size=1100,700", "--remote-debugging-port=0",
   "about:blank",
-], { stdio: ["ignore", "ignore", "pipe"] });
-// Chromium gone (its profile writes end with it), then its profile removed.
+], { stdio: ["ignore", "ignore", "pipe"], detached: true }); // its own process group
+const exited = new Promise((resolve) => chromium.once("exit", resolve));
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+// Chromium and its helper processes gone (their profile writes end with them), then the
+// profile removed.
 const cleanup = async () => {
-  if (chromium.exitCode === null && chromium.signalCode === null) {
-    const exited = new Promise((resolve) => chromium.once("exit", resolve));
-    chromium.kill("SIGKILL");
-    await exited;
+  const gone = await Promise.race([exited.then(() => true), sleep(5000).then(() => false)]);
+  try {
+    process.kill(-chromium.pid, "SIGKILL"); // the helpers too, even after a clean exit
+  } catch {}
+  if (!gone) await exited;
+  for (let attempt = 0; ; ++attempt) {
+    try {
+      rmSync(profile, { recursive: true, force: true });
+      return;
+    } catch (error) {
+      if (attempt === 20) {
+        console.error(`warning: cannot remove ${profile}: ${error.message}`);
+        return;
+      }
+      await sleep(100);
+    }
   }
-  rmSync(profile, { recursive: true, force: true, maxRetries: 5 });
 };
 const fail = async (message) => {
   console.error(message);
+  try {
+    process.kill(-chromium.pid, "SIGKILL");
+  } catch {}
   await cleanup();
   process.exit(1);
 };
