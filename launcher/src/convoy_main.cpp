@@ -32,6 +32,8 @@
 #include "convoy/launcher/netns.hpp"
 #include "convoy/launcher/simulation.hpp"
 #include "convoy/launcher/sweep.hpp"
+#include "convoy/record/mcap_record.hpp"
+#include "convoy/record/record_io.hpp"
 #include "convoy/run/record_sink.hpp"
 #include "convoy/run/run_account.hpp"
 #include "convoy/run/run_summary.hpp"
@@ -257,6 +259,57 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommand& sweep) {
   const unsigned cores = std::thread::hardware_concurrency();
   sweep.options.jobs = cores == 0 ? 1 : static_cast<int>(cores);
   return cmd;
+}
+
+struct ToMcapCommand {
+  std::string record_path;  // DIR/run.record
+  std::string mcap_path;    // default: beside it, run.mcap
+  bool force = false;
+};
+
+void AddToMcapCommand(CLI::App& app, ToMcapCommand& command) {
+  CLI::App* cmd = app.add_subcommand(
+      "to-mcap",
+      "Convert a run record of the old format (DIR/run.record, as runs before run.mcap wrote\n"
+      "alone) into MCAP (DIR/run.mcap beside it, the format convoy report and Foxglove read).\n"
+      "A cut-off record converts up to its last whole entry (said on stderr). Exit status: 0\n"
+      "converted, 1 a damaged entry (the entries before it are converted), 2 bad input.");
+  cmd->add_option("record", command.record_path, "the run record (DIR/run.record)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out,-o", command.mcap_path, "the MCAP file (default: run.mcap beside it)");
+  cmd->add_flag("--force", command.force, "replace an existing MCAP file");
+}
+
+int RunToMcap(const ToMcapCommand& command) {
+  namespace record = convoy::record;
+  const fs::path out = command.mcap_path.empty() ? record::McapPathFor(command.record_path)
+                                                 : fs::path(command.mcap_path);
+  std::error_code error;
+  if (fs::exists(out, error) && !command.force) {
+    std::cerr << "convoy to-mcap: " << out.string() << " exists (--force replaces it)\n";
+    return ExitCode::kBadInput;
+  }
+  try {
+    record::RecordReader reader(command.record_path);
+    record::McapRecordWriter writer(out);
+    record::proto::Record entry;
+    record::RecordReader::Status status;
+    while ((status = reader.Next(entry)) == record::RecordReader::Status::kRecord) {
+      writer.Write(entry);
+    }
+    writer.Close();
+    std::cout << "convoy to-mcap: wrote " << out.string() << " (" << reader.entries_read()
+              << " entries)\n";
+    if (status == record::RecordReader::Status::kEnd) return ExitCode::kOk;
+    std::cerr << "convoy to-mcap: " << reader.error() << "; converted the " << reader.entries_read()
+              << " whole entries before it\n";
+    return status == record::RecordReader::Status::kTruncated ? ExitCode::kOk
+                                                              : ExitCode::kRunFailed;
+  } catch (const std::exception& failure) {
+    std::cerr << "convoy to-mcap: " << failure.what() << "\n";
+    return ExitCode::kRunFailed;
+  }
 }
 
 void AddCleanCommand(CLI::App& app) {
@@ -505,6 +558,8 @@ int main(int argc, char** argv) {
   ReportCommand report;
   AddReportCommand(app, report);
   AddCleanCommand(app);
+  ToMcapCommand to_mcap;
+  AddToMcapCommand(app, to_mcap);
   SweepCommand sweep;
   AddSweepCommand(app, sweep);
   CLI::App* security = AddSecurityCommand(app);
@@ -540,6 +595,7 @@ int main(int argc, char** argv) {
   }
   if (app.got_subcommand("report")) return RunReport(report);
   if (app.got_subcommand("clean")) return RunClean();
+  if (app.got_subcommand("to-mcap")) return RunToMcap(to_mcap);
   if (app.got_subcommand("sweep")) return RunSweepCommand(sweep);
   return ExitCode::kBadInput;
 }

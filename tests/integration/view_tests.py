@@ -114,6 +114,10 @@ def test_foxglove_client_sees_the_run():
               f"timestamp {message['timestamp']} is not t_s {t_s} in ns")
         for robot in value["robots"]:
             row = ticks[(micros(t_s), robot["id"])]
+            # paper-sim brakes no robot: every mode event would be in summary.json.
+            check(robot["mode"] == "running" or any(
+                      e.get("robot_id") == robot["id"] for e in summary.get("events", [])),
+                  f"t={t_s} robot {robot['id']} mode {robot['mode']} without an event about it")
             check(robot["role"] == row["role"], f"t={t_s} robot {robot['id']} role {robot['role']}")
             for field, column in (("x_m", "x_m"), ("y_m", "y_m"), ("theta_rad", "theta_rad"),
                                   ("error1", "e1"), ("error2", "e2"), ("error3", "e3"),

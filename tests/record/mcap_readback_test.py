@@ -200,6 +200,37 @@ def truncation_and_corruption(args, mcap, indexed, stream, scratch):
           f"{got.get('refused', '')[-80:]!r}")
 
 
+def converted(args, sim_dir, scratch):
+    """`convoy to-mcap`: an old-format run.record becomes an MCAP file with the same messages;
+    an existing file is kept unless --force; a cut-off record converts up to its last entry."""
+    record = os.path.join(sim_dir, "run.record")
+    out = os.path.join(scratch, "converted.mcap")
+    proc = subprocess.run([args.convoy, "to-mcap", record, "--out", out], capture_output=True,
+                          text=True, timeout=120)
+    check(proc.returncode == 0, f"to-mcap exited {proc.returncode}: {proc.stderr}")
+    expected = record_messages(args, record)
+    indexed = read_mcap(args, out, "--indexed")
+    check("refused" not in indexed, f"to-mcap's file refused by @mcap/core: {indexed}")
+    check([(m["topic"], m["value"]) for m in read_mcap(args, out, "--stream")["messages"]] ==
+          expected, "to-mcap's file does not hold run.record's messages")
+    again = subprocess.run([args.convoy, "to-mcap", record, "--out", out], capture_output=True,
+                           text=True, timeout=120)
+    check(again.returncode == 2 and "--force" in again.stderr,
+          f"to-mcap over an existing file: exit {again.returncode}, {again.stderr!r}")
+    cut = os.path.join(scratch, "cut.record")
+    with open(record, "rb") as source, open(cut, "wb") as target:
+        data = source.read()
+        target.write(data[: len(data) - 1000])
+    proc = subprocess.run([args.convoy, "to-mcap", cut, "--out", out, "--force"],
+                          capture_output=True, text=True, timeout=120)
+    status, ours = python_read(args, out)
+    check(proc.returncode == 0 and "truncated" in proc.stderr and status == "end" and
+          ours == expected[: len(ours)] and len(ours) < len(expected),
+          f"to-mcap of a cut record: exit {proc.returncode}, {status}, {len(ours)} messages")
+    print(f"to-mcap: run.record's {len(expected)} messages converted and read back by "
+          f"@mcap/core; a cut record converts its first {len(ours)}")
+
+
 def killed_writer(args, scratch):
     path = os.path.join(scratch, "live.record")
     writer = subprocess.Popen([args.sample_writer, path, "--live"], stdout=subprocess.PIPE,
@@ -283,6 +314,7 @@ def main():
         if check(launched.returncode == 0, f"convoy launch exited {launched.returncode}: "
                                            f"{launched.stderr[-2000:]}"):
             compare_run(args, launch_dir, "convoy launch (convoy-record)")
+        converted(args, sim_dir, scratch)
         killed_writer(args, scratch)
     if failures:
         sys.exit(f"{len(failures)} check(s) failed")

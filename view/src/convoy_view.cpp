@@ -33,11 +33,19 @@ Json String() { return {{"type", "string"}}; }
 
 // The flat per-robot fields (also the items of convoy.RobotStates).
 Json RobotStateSchema() {
-  Json properties = {{"t_s", Number()},       {"id", Integer()},
-                     {"role", String()},      {"leader_id", Integer()},
-                     {"x_m", Number()},       {"y_m", Number()},
-                     {"theta_rad", Number()}, {"saturated", {{"type", "boolean"}}},
-                     {"status", String()}};
+  Json properties = {{"t_s", Number()},
+                     {"id", Integer()},
+                     {"role", String()},
+                     {"leader_id", Integer()},
+                     {"x_m", Number()},
+                     {"y_m", Number()},
+                     {"theta_rad", Number()},
+                     {"saturated", {{"type", "boolean"}}},
+                     {"status", String()},
+                     {"mode",
+                      {{"type", "string"},
+                       {"enum", {"running", "safe_stop", "diverged", "lost"}},
+                       {"description", "the agent's mode as the run's events tell it"}}}};
   for (const char* name : kVectorFields) {
     for (int i = 0; i < 3; ++i) properties[VectorKey(name, i)] = Number();
   }
@@ -134,7 +142,7 @@ std::uint64_t SimTimeNs(double t_s) {
 // JSON has no NaN: a measurement that held one is sent as null.
 Json Finite(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
 
-Json RobotState(const domain::RobotTick& tick) {
+Json RobotState(const domain::RobotTick& tick, const std::string& mode) {
   Json state = {{"t_s", tick.t_s},
                 {"id", tick.robot_id},
                 {"role", domain::ToString(tick.role)},
@@ -143,7 +151,8 @@ Json RobotState(const domain::RobotTick& tick) {
                 {"y_m", Finite(tick.q.y())},
                 {"theta_rad", Finite(tick.q.z())},
                 {"saturated", tick.saturated},
-                {"status", tick.status ? control::ToString(*tick.status) : "none"}};
+                {"status", tick.status ? control::ToString(*tick.status) : "none"},
+                {"mode", mode}};
   const control::Vec3* vectors[] = {&tick.reference, &tick.error, &tick.tau_nm, &tick.z_hat,
                                     &tick.e_hat2};
   for (std::size_t v = 0; v < std::size(vectors); ++v) {
@@ -181,6 +190,7 @@ Json Entity(const std::string& id, std::uint64_t stamp_ns) {
 
 // The JSON of one tick on every tick channel (on the server's network thread).
 void PublishTickJson(FoxgloveServer& server, const std::map<int, std::uint32_t>& robot_channel,
+                     const std::map<int, std::string>& mode,
                      const std::vector<domain::RobotTick>& latest) {
   const double t_s = latest.front().t_s;
   const std::uint64_t stamp_ns = SimTimeNs(t_s);
@@ -189,7 +199,8 @@ void PublishTickJson(FoxgloveServer& server, const std::map<int, std::uint32_t>&
   for (const domain::RobotTick& tick : latest) pose_of[tick.robot_id] = tick.q;
   Json entities = Json::array();
   for (const domain::RobotTick& tick : latest) {
-    Json state = RobotState(tick);
+    const auto robot_mode = mode.find(tick.robot_id);
+    Json state = RobotState(tick, robot_mode == mode.end() ? "running" : robot_mode->second);
     robots.push_back(state);
     const auto channel = robot_channel.find(tick.robot_id);
     if (channel != robot_channel.end()) server.Publish(channel->second, stamp_ns, state.dump());
@@ -255,7 +266,27 @@ void ConvoyView::OnTickEnd(double /*t_end_s*/) {
   }
 }
 
+std::string ModeAfter(const std::string& mode, domain::EventKind event) {
+  switch (event) {
+    case domain::EventKind::kSafeStop:
+      return "safe_stop";
+    case domain::EventKind::kSafeStopLeft:
+    case domain::EventKind::kRobotRejoined:
+      return "running";
+    case domain::EventKind::kDiverged:
+      return "diverged";
+    case domain::EventKind::kRobotLost:
+      return "lost";
+    default:
+      return mode;
+  }
+}
+
 void ConvoyView::OnEvent(const domain::RunEvent& event) {
+  if (event.robot_id != 0) {
+    const auto known = mode_.find(event.robot_id);
+    mode_[event.robot_id] = ModeAfter(known == mode_.end() ? "running" : known->second, event.kind);
+  }
   server_.Publish(kEventsChannel, SimTimeNs(event.t_s),
                   Json{{"t_s", event.t_s},
                        {"kind", domain::ToString(event.kind)},
@@ -273,8 +304,8 @@ void ConvoyView::PublishTick() {
   if (latest_.empty()) return;
   ++ticks_published_;
   // Only a copy on the loop's thread; the JSON is built on the network thread.
-  server_.Post([server = &server_, channels = robot_channel_, ticks = latest_] {
-    PublishTickJson(*server, channels, ticks);
+  server_.Post([server = &server_, channels = robot_channel_, modes = mode_, ticks = latest_] {
+    PublishTickJson(*server, channels, modes, ticks);
   });
 }
 

@@ -124,7 +124,12 @@ function draw() {
     ctx.fillRect(half - 3, -2, 6, 4); // heading mark
     ctx.restore();
     ctx.fillStyle = "#fff"; ctx.font = "12px sans-serif";
-    ctx.fillText(String(robot.id), u + half + 3, v - half);
+    const mode = robot.mode && robot.mode !== "running" ? ` ${robot.mode}` : "";
+    ctx.fillText(`${robot.id}${mode}`, u + half + 3, v - half);
+    if (mode) { // braked or lost: an amber frame
+      ctx.strokeStyle = "#f0b030"; ctx.lineWidth = 2;
+      ctx.strokeRect(u - half - 3, v - half - 3, 2 * half + 6, 2 * half + 6);
+    }
   }
   // The references on top: where each robot should be (converged: on the robot).
   for (const robot of state.robots) {

@@ -3,7 +3,8 @@
 // convoy over the Foxglove WebSocket protocol (foxglove_server.hpp) and the built-in page
 // (view/web) on the same port. Channels, all JSON with a JSON Schema:
 //
-//   /convoy/robots        convoy.RobotStates    every robot of the latest tick (the page's feed)
+//   /convoy/robots        convoy.RobotStates    every robot of the latest tick (the page's feed),
+//                                               with its mode (ModeAfter)
 //   /convoy/scene         foxglove.SceneUpdate  per robot a box at its pose and a text label,
 //                                               and a sphere at its reference pose (a leader's
 //                                               q*, a follower's place at eta* behind its
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "convoy/domain/enums.hpp"
 #include "convoy/domain/robot_tick.hpp"
 #include "convoy/run/run_sink.hpp"
 #include "convoy/view/foxglove_server.hpp"
@@ -35,6 +37,12 @@ inline constexpr char kDefaultViewAddress[] = "127.0.0.1";
 
 // The built-in files (view/web, embedded at build time) by path: "/index.html", "/view.js".
 std::map<std::string, Asset> BuiltInAssets();
+
+// A robot's agent mode as the run's events tell it (the plant does not see the agents' status):
+// "running" until one of these events about it: safe_stop -> "safe_stop" (it brakes: a stale
+// pose), safe_stop_left or robot_rejoined -> "running", diverged -> "diverged" (it brakes: its
+// loop cannot hold), robot_lost -> "lost". Other events leave it as it was.
+std::string ModeAfter(const std::string& mode, domain::EventKind event);
 
 class ConvoyView final : public run::RunSink {
  public:
@@ -57,6 +65,7 @@ class ConvoyView final : public run::RunSink {
 
   FoxgloveServer server_;
   std::map<int, std::uint32_t> robot_channel_;  // robot id -> channel id
+  std::map<int, std::string> mode_;             // robot id -> ModeAfter its events so far
   std::vector<domain::RobotTick> tick_;         // the samples of the tick being gathered
   std::vector<domain::RobotTick> latest_;       // the latest complete tick
   std::chrono::steady_clock::time_point last_publish_{};
