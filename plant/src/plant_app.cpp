@@ -170,7 +170,8 @@ int PlantApp::Run() {
                    config_.view_address.c_str(), config_.view_port, config_.view_address.c_str(),
                    config_.view_port);
     }
-    s.edge = std::make_unique<PlantEdge>(config_, s.robots, s.mailbox);
+    s.edge =
+        std::make_unique<PlantEdge>(config_, s.robots, s.mailbox, &ros2_subscriptions_matched_);
     if (std::any_of(scenario.robots.begin(), scenario.robots.end(),
                     [](const scenario::RobotConfig& robot) { return robot.driver.has_value(); })) {
       s.boards = std::make_unique<SimulatedBoards>(scenario, config_.out_dir);

@@ -30,7 +30,8 @@ Mailbox::Mailbox(std::size_t robots, LockstepScheduler::Config scheduler_config)
       retry_leader(robots, kNoRobot),
       forward_next_tick(robots, 0) {}
 
-PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox)
+PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox,
+                     std::atomic<int>* ros2_matched)
     : robots_(robots), mailbox_(mailbox) {
   participant_ = std::make_unique<dds::Participant>(
       dds::ParticipantConfigFor(config, config.participant_name));
@@ -69,7 +70,7 @@ PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mai
   if (config.scenario.dds.ros2_names) {
     std::vector<int> ids;
     for (const scenario::RobotConfig& robot : config.scenario.robots) ids.push_back(robot.id);
-    ros2_mirror_ = std::make_unique<Ros2Mirror>(*participant_, ids);
+    ros2_mirror_ = std::make_unique<Ros2Mirror>(*participant_, ids, ros2_matched);
   }
 }
 

@@ -81,8 +81,10 @@ struct Mailbox {
 class PlantEdge {
  public:
   // Creates the participant and every endpoint (the record-summary reader only when
-  // config.recorder_wait_s > 0). Throws std::runtime_error on a DDS failure.
-  PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox);
+  // config.recorder_wait_s > 0). Throws std::runtime_error on a DDS failure. `ros2_matched`
+  // (optional) counts the ROS 2 mirrors' matched subscriptions (Ros2Mirror).
+  PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mailbox& mailbox,
+            std::atomic<int>* ros2_matched = nullptr);
   ~PlantEdge();  // readers first: no callback runs into a half-destroyed edge
   PlantEdge(const PlantEdge&) = delete;
   PlantEdge& operator=(const PlantEdge&) = delete;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 
 #include "convoy/dds/checked_type.hpp"
 #include "convoy/dds/endpoint.hpp"
@@ -22,10 +23,13 @@ std::string Ros2MirrorTopic(int robot_id, const char* what) {
 
 class Ros2Mirror::Writer {
  public:
-  Writer(dds::Participant& participant, const std::string& topic_name) : participant_(participant) {
+  Writer(dds::Participant& participant, const std::string& topic_name, std::atomic<int>* matched)
+      : participant_(participant), matched_listener_(matched) {
     fdds::Topic& topic =
         participant_.TopicFor(topic_name, fdds::TypeSupport(new PoseStampedType()));
-    writer_ = dds::detail::CreateDataWriter(participant_, topic, dds::kRos2MirrorWriterProfile);
+    writer_ = dds::detail::CreateDataWriter(participant_, topic, dds::kRos2MirrorWriterProfile,
+                                            std::nullopt, {},
+                                            matched != nullptr ? &matched_listener_ : nullptr);
   }
   ~Writer() { dds::detail::DeleteDataWriter(participant_, writer_); }
 
@@ -45,19 +49,35 @@ class Ros2Mirror::Writer {
   }
 
  private:
+  // Adds each change of the writer's matched subscriptions to the mirror's count.
+  class MatchedListener : public fdds::DataWriterListener {
+   public:
+    explicit MatchedListener(std::atomic<int>* matched) : matched_(matched) {}
+    void on_publication_matched(fdds::DataWriter*,
+                                const fdds::PublicationMatchedStatus& status) override {
+      matched_->fetch_add(status.current_count_change);
+    }
+
+   private:
+    std::atomic<int>* matched_;
+  };
+
   dds::Participant& participant_;
+  MatchedListener matched_listener_;  // before writer_: outlives it
   fdds::DataWriter* writer_ = nullptr;
   PoseStamped sample_;
 };
 
-Ros2Mirror::Ros2Mirror(dds::Participant& participant, const std::vector<int>& robot_ids)
+Ros2Mirror::Ros2Mirror(dds::Participant& participant, const std::vector<int>& robot_ids,
+                       std::atomic<int>* matched)
     : participant_(participant) {
   participant_.AttachEndpoint();
   try {
     for (int id : robot_ids) {
-      poses_.push_back(std::make_unique<Writer>(participant_, Ros2MirrorTopic(id, "pose")));
+      poses_.push_back(
+          std::make_unique<Writer>(participant_, Ros2MirrorTopic(id, "pose"), matched));
       references_.push_back(
-          std::make_unique<Writer>(participant_, Ros2MirrorTopic(id, "reference")));
+          std::make_unique<Writer>(participant_, Ros2MirrorTopic(id, "reference"), matched));
     }
   } catch (...) {
     references_.clear();

@@ -8,6 +8,7 @@
 // stamp is the run's sim time, frame_id "world"; the orientation is the yaw about z. Reliable
 // and volatile, keep-last 1 (convoy_ros2_mirror_writer): it matches ROS 2 subscribers of the
 // default (reliable) and the sensor-data (best-effort) QoS alike, and never blocks the plant.
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -28,7 +29,10 @@ std::string Ros2MirrorTopic(int robot_id, const char* what);
 class Ros2Mirror {
  public:
   // One pose and one reference writer per robot. Throws std::runtime_error with context.
-  Ros2Mirror(dds::Participant& participant, const std::vector<int>& robot_ids);
+  // `matched` (optional, must outlive the mirror) counts the subscriptions matched, summed over
+  // the writers; it is updated from DDS threads as ROS 2 nodes come and go.
+  Ros2Mirror(dds::Participant& participant, const std::vector<int>& robot_ids,
+             std::atomic<int>* matched = nullptr);
   ~Ros2Mirror();
   Ros2Mirror(const Ros2Mirror&) = delete;
   Ros2Mirror& operator=(const Ros2Mirror&) = delete;

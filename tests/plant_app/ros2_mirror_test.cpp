@@ -119,16 +119,20 @@ TEST(PlantRos2Mirror, ARos2NodeSeesEachRobotsTruePoseAndReferenceOfTheRun) {
   int code = -1;
   std::thread runner([&] { code = app.Run(); });
   // The plant waits at tick 0 for its agents: they come once every mirror has matched its
-  // viewer (volatile: what is written before the match is not replayed; in a CI run under
-  // ctest -j2 the whole 3 s run went out before discovery was done).
+  // viewer on both sides (volatile: what is written before the match is not replayed; in a CI
+  // run under ctest -j2 the whole 3 s run went out before discovery was done, and once the
+  // viewer's readers had matched while the plant's writers had not yet: 0 samples).
   const auto matched_by = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  const int writers = static_cast<int>(subscriptions.size());
   bool matched = false;
   while (!matched && std::chrono::steady_clock::now() < matched_by) {
-    matched = true;
+    matched = app.ros2_subscriptions_matched() >= writers;
     for (const auto& [topic, subscription] : subscriptions) matched &= subscription->matched() > 0;
     if (!matched) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  EXPECT_TRUE(matched) << "the plant's mirrors did not match the viewer within 15 s";
+  EXPECT_TRUE(matched) << "the plant's mirrors and the viewer did not match within 15 s ("
+                       << app.ros2_subscriptions_matched() << " of " << writers
+                       << " on the plant's side)";
   {
     test::TestAgents agents(scenario, domain_id);
     runner.join();

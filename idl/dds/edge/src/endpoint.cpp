@@ -30,7 +30,8 @@ std::string EndpointContext(const char* kind, const std::string& topic_name,
 fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
                                    const std::string& qos_profile,
                                    std::optional<std::uint32_t> ownership_strength,
-                                   const std::vector<std::string>& partitions) {
+                                   const std::vector<std::string>& partitions,
+                                   fdds::DataWriterListener* matched_listener) {
   const std::string context = EndpointContext("writer", topic.get_name(), qos_profile);
   fdds::DataWriterQos qos;
   fdds::Publisher* publisher = nullptr;
@@ -51,8 +52,10 @@ fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
     }
     qos.ownership_strength().value = *ownership_strength;
   }
-  fdds::DataWriter* writer =
-      publisher->create_datawriter(&topic, qos, nullptr, fdds::StatusMask::none());
+  fdds::DataWriter* writer = publisher->create_datawriter(
+      &topic, qos, matched_listener,
+      matched_listener != nullptr ? fdds::StatusMask::publication_matched()
+                                  : fdds::StatusMask::none());
   if (writer == nullptr) {
     throw std::runtime_error(context +
                              ": Fast DDS refused the QoS (inconsistent policies or "

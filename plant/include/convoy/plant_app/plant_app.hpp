@@ -82,6 +82,10 @@ class PlantApp {
   // Asks Run() to stop after the current tick and return `exit_code`. Thread-safe and
   // async-signal-safe (stores into a lock-free atomic); Run() notices it within retry_ms.
   void Stop(int exit_code = domain::ExitCode::kInterrupted) noexcept;
+  // Thread-safe, while Run() goes: the subscriptions the ROS 2 mirrors (dds.ros2_names) have
+  // matched, summed over their writers (two per robot). The mirrors are volatile: a ROS 2 node
+  // sees what is written once the plant's writer, not only its own reader, has matched.
+  int ros2_subscriptions_matched() const { return ros2_subscriptions_matched_.load(); }
 
   // After Run():
   const run::RunSummary& summary() const { return summary_; }
@@ -99,6 +103,7 @@ class PlantApp {
   PlantAppConfig config_;
   std::atomic<int> stop_code_{-1};  // -1: keep running
   static_assert(std::atomic<int>::is_always_lock_free);
+  std::atomic<int> ros2_subscriptions_matched_{0};
   run::RunSummary summary_;
   std::string error_;
   std::uint64_t ticks_done_ = 0, deadline_misses_ = 0, rejected_samples_ = 0;

@@ -21,11 +21,14 @@ namespace detail {
 
 // Throws std::runtime_error("creating writer for topic X with profile Y: ..."), also when an
 // `ownership_strength` is given for a profile without EXCLUSIVE ownership. A non-empty
-// `partitions` puts the writer on the participant's publisher of those partitions.
+// `partitions` puts the writer on the participant's publisher of those partitions. A
+// `matched_listener` gets on_publication_matched from the writer's creation on (set later, it
+// could miss a reader matched at once); it must outlive the writer.
 eprosima::fastdds::dds::DataWriter* CreateDataWriter(
     Participant& participant, eprosima::fastdds::dds::Topic& topic, const std::string& qos_profile,
     std::optional<std::uint32_t> ownership_strength = std::nullopt,
-    const std::vector<std::string>& partitions = {});
+    const std::vector<std::string>& partitions = {},
+    eprosima::fastdds::dds::DataWriterListener* matched_listener = nullptr);
 // Logs (never throws): used from destructors.
 void DeleteDataWriter(Participant& participant, eprosima::fastdds::dds::DataWriter* writer);
 
