@@ -57,14 +57,20 @@ constexpr std::int64_t kRejoinOverlapNs = 300 * kMsNs;
 // plant waited its 100 ms deadline on every tick: Fast DDS's shared-memory transport
 // (eProsima/Fast-DDS#5053, #2811) can leave a restarted process's port, reused from the killed
 // one, unread by the writers that had it open. A fresh participant takes other ports. So no
-// assignment this long after discovering the supervisor (secured: after it authenticated, and
+// assignment this long after this agent's reader matched the supervisor's writer (secured:
 // longer, as a handshake takes about a second), or no pose this long after the assignment with
-// the pose source discovered, starts a rejoin. Short: in lockstep the convoy runs on at several
-// times real time meanwhile (a 3 s wait cost robot 5 34 s of sim time out of its place, and
-// the chain behind it came apart when it was re-inserted).
+// the pose source's writer matched, starts a rejoin. Short: in lockstep the convoy runs on at
+// several times real time meanwhile (a 3 s wait cost robot 5 34 s of sim time out of its place,
+// and the chain behind it came apart when it was re-inserted). Counted from the match, not
+// from the participant's discovery: with 100 agents starting on 2 cores, endpoint discovery
+// lags participant discovery by tens of seconds, and counting from the discovery rejoined
+// nearly every agent three times (288 fresh participants, each one more for the discovery
+// server to relay), so the convoy never started. A writer discovered this long but never
+// matched is rejoined too (the fault might keep the match from being made).
 constexpr double kNoAssignmentRejoinS = 1.0;
 constexpr double kNoAssignmentSecuredRejoinS = 3.0;
 constexpr double kNoPoseRejoinS = 3.0;
+constexpr double kNeverMatchedRejoinS = 20.0;
 // A robot with a motor board: its convoy-driver restarted (the launch, or systemd, restarts a
 // killed one within a second) and discovered, but silent this long. Measured: a restarted
 // driver is heard again 2.9 s after its predecessor's death; once, in a CI run, never again in
@@ -185,6 +191,9 @@ class AgentApp::Edge {
 
   std::vector<dds::PeerState> Peers() const { return participant_.Peers(); }
   int StatusReadersMatched() const { return status_.MatchedCount(); }
+  int AssignmentWritersMatched() const { return assignments_.MatchedCount(); }
+  // Not under step_mutex_ (the pose reader's callback may hold the reader's lock and wait for it).
+  int PoseWritersMatched() const { return poses_.MatchedCount(); }
 
   bool SetPoseRobots(const std::vector<int>& ids) {
     if (!FilterPosesAtTheWriter(app_)) return true;  // every pose comes; the loop picks
@@ -516,6 +525,15 @@ int AgentApp::Run() {
   std::int64_t joining_since_ns = 0, leaving_at_ns = 0, last_rejoin_check_ns = 0;
   int rejoins = 0;
   bool test_rejoin_done = false;
+  // Since when the current participant's assignment and pose readers have had a matched writer
+  // (-1: none now); the no-assignment and no-pose rejoins count from there.
+  std::int64_t assignment_matched_ns = -1, pose_matched_ns = -1;
+  int pose_writers_matched = 0;  // read before step_mutex_ is taken (see the pose reader rule)
+  const auto matched_for_s = [](std::int64_t& since_ns, bool matched, std::int64_t now_ns) {
+    if (!matched) since_ns = -1;
+    if (matched && since_ns < 0) since_ns = now_ns;
+    return matched ? static_cast<double>(now_ns - since_ns) * 1e-9 : -1.0;
+  };
 
   // With step_mutex_ held. Secured: a stuck handshake with the pose source (or the test hook)
   // starts a rejoin (returns why: the caller builds the fresh participant without the lock); the
@@ -530,7 +548,8 @@ int AgentApp::Run() {
       leaving = std::move(edge_);
       edge_ = std::move(joining);
       leaving_at_ns = now_ns + kRejoinOverlapNs;
-      filter_stale = true;  // the new pose reader gets this robot's filter
+      assignment_matched_ns = pose_matched_ns = -1;  // the fresh participant's own matches
+      filter_stale = true;                           // the new pose reader gets this robot's filter
       retry_filter_at_ns = now_ns;
       PublishStatus(now_ns);
       spdlog::info("agent {}: the fresh participant took over (its status reaches {} readers)",
@@ -562,16 +581,27 @@ int AgentApp::Run() {
     // Secured, the peer must have authenticated (a stuck handshake is the case above).
     const bool secured = !config_.keystore.empty();
     const double no_assignment_s = secured ? kNoAssignmentSecuredRejoinS : kNoAssignmentRejoinS;
+    const double assignment_matched_s =
+        matched_for_s(assignment_matched_ns, edge_->AssignmentWritersMatched() > 0, now_ns);
+    const double pose_matched_s = matched_for_s(pose_matched_ns, pose_writers_matched > 0, now_ns);
     if (!assigned && rejoins < kMaxRejoins &&
-        dds::DiscoveredFor(edge_->Peers(), kSupervisorParticipant, no_assignment_s, secured)) {
-      return fmt::format("no assignment {:.0f} s after discovering '{}' ({})", no_assignment_s,
+        (assignment_matched_s >= no_assignment_s ||
+         (assignment_matched_s < 0.0 && dds::DiscoveredFor(edge_->Peers(), kSupervisorParticipant,
+                                                           kNeverMatchedRejoinS, secured)))) {
+      return fmt::format("no assignment {:.0f} s after {} '{}' ({})",
+                         assignment_matched_s < 0.0 ? kNeverMatchedRejoinS : no_assignment_s,
+                         assignment_matched_s < 0.0 ? "discovering, and never matching,"
+                                                    : "matching the assignment writer of",
                          kSupervisorParticipant, edge_->AssignmentSilenceReport());
     }
     if (assigned && !pose_seen_ && rejoins < kMaxRejoins &&
         static_cast<double>(now_ns - assigned_at_ns) * 1e-9 >= kNoPoseRejoinS &&
-        dds::DiscoveredFor(edge_->Peers(), config_.pose_source, kNoPoseRejoinS, secured)) {
-      return fmt::format("no pose {:.0f} s after the assignment, '{}' discovered", kNoPoseRejoinS,
-                         config_.pose_source);
+        (pose_matched_s >= kNoPoseRejoinS ||
+         (pose_matched_s < 0.0 && dds::DiscoveredFor(edge_->Peers(), config_.pose_source,
+                                                     kNeverMatchedRejoinS, secured)))) {
+      return fmt::format(
+          "no pose {:.0f} s after the assignment, '{}' {}", kNoPoseRejoinS, config_.pose_source,
+          pose_matched_s < 0.0 ? "discovered but its pose writer never matched" : "matched");
     }
     if (robot_.driver && rejoins < kMaxRejoins) {
       std::int64_t heard_ns = 0;
@@ -616,6 +646,8 @@ int AgentApp::Run() {
     std::unique_ptr<Edge> retired;  // destroyed below, without step_mutex_
     bool report_pose_silence = false;
     std::optional<std::vector<int>> filter_ids;  // the pose filter to set
+    // Without step_mutex_ (the pose reader rule); only this thread replaces edge_.
+    pose_writers_matched = edge_ ? edge_->PoseWritersMatched() : 0;
     {
       std::lock_guard step(step_mutex_);
       now_ns = NowNs();
