@@ -229,6 +229,19 @@ TEST_F(DdsRoundTrip, RobotIdFilterDeliversOnlySelectedRobots) {
   EXPECT_EQ(latest_other.tick(), 6u);
 }
 
+// Every agent's pose reader filters by robot: the plant's pose writer keeps those filters for
+// up to kMaxWriterSideFilters readers, not Fast DDS's 32 (beyond which it sends every sample to
+// every reader: at N = 100, 68 agents took all 100 poses of every tick). Per-robot partitioned
+// types have no filtered readers and keep Fast DDS's default.
+TEST_F(DdsRoundTrip, PoseWritersKeepAFilterForEveryAgent) {
+  Writer<msg::Pose> poses(sender_);
+  EXPECT_EQ(poses.native().get_qos().writer_resource_limits().reader_filters_allocation.maximum,
+            detail::kMaxWriterSideFilters);
+  Writer<msg::WheelTorques> torques(sender_, ForRobots({TestRobotId(1)}));
+  EXPECT_LT(torques.native().get_qos().writer_resource_limits().reader_filters_allocation.maximum,
+            detail::kMaxWriterSideFilters);
+}
+
 // A flood of made-up robots cannot grow a reader: its DDS history keeps 1024 robots
 // (max_instances), a reader told its robots refuses every other one before the mailbox. Fast
 // DDS 2.9.1 frees the flood's instances once its writer is gone, and a new robot gets in again.

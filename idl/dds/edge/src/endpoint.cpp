@@ -31,7 +31,8 @@ fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
                                    const std::string& qos_profile,
                                    std::optional<std::uint32_t> ownership_strength,
                                    const std::vector<std::string>& partitions,
-                                   fdds::DataWriterListener* matched_listener) {
+                                   fdds::DataWriterListener* matched_listener,
+                                   bool robot_filtered_readers) {
   const std::string context = EndpointContext("writer", topic.get_name(), qos_profile);
   fdds::DataWriterQos qos;
   fdds::Publisher* publisher = nullptr;
@@ -43,6 +44,10 @@ fdds::DataWriter* CreateDataWriter(Participant& participant, fdds::Topic& topic,
   if (publisher->get_datawriter_qos_from_profile(qos_profile, qos) != ReturnCode::RETCODE_OK) {
     throw std::runtime_error(context +
                              ": no such data_writer profile (was the profiles file loaded?)");
+  }
+  if (robot_filtered_readers) {
+    // Grown one by one as filtered readers match.
+    qos.writer_resource_limits().reader_filters_allocation.maximum = kMaxWriterSideFilters;
   }
   if (ownership_strength) {
     if (qos.ownership().kind != fdds::EXCLUSIVE_OWNERSHIP_QOS) {

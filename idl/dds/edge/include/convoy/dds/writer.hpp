@@ -78,7 +78,8 @@ class Writer {
         topic_name_, eprosima::fastdds::dds::TypeSupport(new typename Traits::PubSubType()));
     writer_ = detail::CreateDataWriter(
         participant_, topic, qos_profile_, options.ownership_strength,
-        detail::WriterPartitions(Traits::kRobotPartitioned, topic_name_, options));
+        detail::WriterPartitions(Traits::kRobotPartitioned, topic_name_, options), nullptr,
+        /*robot_filtered_readers=*/Traits::kKeyed && !Traits::kRobotPartitioned);
     participant_.AttachEndpoint();
   }
 
