@@ -160,6 +160,11 @@ void AddLaunchCommand(CLI::App& app, convoy::launcher::LaunchOptions& launch, bo
                   "no authentication)")
       ->check(CLI::ValidIPV4)
       ->capture_default_str();
+  cmd->add_option("--agent-wave", launch.agent_wave,
+                  "start the agents N at a time, each group once the previous one's agents have\n"
+                  "their assignments (default: 16 above 32 robots all on this host, else all at\n"
+                  "once)")
+      ->check(CLI::Range(1, 1024));
   cmd->add_option("scenario", launch.scenario_path, "scenario file (protobuf text)")
       ->required()
       ->check(CLI::ExistingFile);

@@ -36,6 +36,9 @@ void LaunchOptions::Validate() const {
         "--hosts netns runs every host here; --host NAME runs one: "
         "expected one of them, got both");
   }
+  if (agent_wave && *agent_wave < 1) {
+    throw std::invalid_argument("--agent-wave: expected >= 1, got " + std::to_string(*agent_wave));
+  }
   if (view_port < 1 || view_port > 65535) {
     throw std::invalid_argument("--view-port: expected 1..65535, got " + std::to_string(view_port));
   }

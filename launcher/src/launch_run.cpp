@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -223,6 +224,43 @@ void LaunchRun::WaitForRecorder() {
   }
 }
 
+int LaunchRun::AgentWave() const {
+  if (options_.agent_wave) return *options_.agent_wave;
+  const bool one_host = !network_ && options_.host.empty();
+  return one_host && static_cast<int>(scenario_.robots.size()) > kPacedStartRobots
+             ? kDefaultAgentWave
+             : 0;
+}
+
+void LaunchRun::WaitForAssigned(const std::vector<int>& robot_ids) {
+  const auto started = Clock::now();
+  const auto deadline = started + std::chrono::duration<double>(kAgentWaveTimeoutS);
+  std::vector<int> waiting = robot_ids;
+  msg::AgentStatus status;
+  while (!waiting.empty()) {
+    ReapChildren();
+    if (interrupted_.load() || run_failed_) return;
+    std::erase_if(waiting, [&](int id) {
+      return agent_status_->TryGetLatest(static_cast<dds::RobotId>(id), status) &&
+             status.assignment_epoch() > 0;
+    });
+    if (waiting.empty()) break;
+    if (Clock::now() > deadline) {
+      std::string ids;
+      for (int id : waiting) ids += (ids.empty() ? "" : " ") + std::to_string(id);
+      Report("warning: the agents of robots " + ids + " have no assignment " +
+             std::to_string(static_cast<int>(kAgentWaveTimeoutS)) +
+             " s after their start: starting the next agents anyway");
+      return;
+    }
+    std::this_thread::sleep_for(kPollPeriod);
+  }
+  if (!options_.quiet) {
+    std::fprintf(stderr, "convoy launch: agents %d..%d assigned in %.2f s\n", robot_ids.front(),
+                 robot_ids.back(), std::chrono::duration<double>(Clock::now() - started).count());
+  }
+}
+
 void LaunchRun::StopAll() {
   // Plant, agents and supervisor first; then the recorder (SIGTERM: it writes its footer once
   // everything it records has stopped); the discovery server last.
@@ -281,6 +319,8 @@ int LaunchRun::Run() {
     // In plan order. The launcher's own participant (run events, plant status) joins before the
     // agents, once a discovery server it starts has bound its port; the plant waits for the
     // recorder to be ready.
+    const int wave_size = AgentWave();
+    std::vector<int> wave;  // the robots of the agents started last
     for (Child& child : children_) {
       if (child.planned->kind == ProcessKind::kAgent ||
           child.planned->kind == ProcessKind::kPlant) {
@@ -289,9 +329,22 @@ int LaunchRun::Run() {
           StartParticipant();
         }
       }
+      const bool agent = child.planned->kind == ProcessKind::kAgent;
+      if (wave_size > 0 && agent && !agent_status_) {
+        agent_status_ = std::make_unique<dds::Reader<msg::AgentStatus>>(*participant_);
+      }
+      if (wave_size > 0 && (!agent || static_cast<int>(wave.size()) == wave_size)) {
+        if (!wave.empty()) WaitForAssigned(wave);
+        wave.clear();
+      }
+      if (!agent) agent_status_.reset();  // every agent is out: the launcher reads no status
       if (child.planned->kind == ProcessKind::kPlant) WaitForRecorder();
+      if (interrupted_.load()) break;
       Start(child);
+      if (agent && wave_size > 0) wave.push_back(child.planned->robot_id);
     }
+    if (!wave.empty()) WaitForAssigned(wave);
+    agent_status_.reset();
     msg::PlantStatus status;
     while (!plant_finished_ && !run_failed_) {
       if (interrupted_.load()) {

@@ -67,6 +67,11 @@ class LaunchRun {
   std::string HostStates() const;  // the hosts not "up", for the progress line
   void ShowProgress(const msg::PlantStatus& status, bool force);
   void WaitForRecorder();
+  // The agents' wave size (LaunchOptions::agent_wave); 0: all at once.
+  int AgentWave() const;
+  // Waits until every robot of `robot_ids` has its assignment (its agent's status says an
+  // epoch), at most kAgentWaveTimeoutS (then says which have not and goes on).
+  void WaitForAssigned(const std::vector<int>& robot_ids);
   void StopAll();
   Child* AgentChild(int robot_id);
 
@@ -86,6 +91,8 @@ class LaunchRun {
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::RunEvent>> events_;
   std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_;
+  // While the agents start in waves (AgentWave() > 0): their statuses, every robot's.
+  std::unique_ptr<dds::Reader<msg::AgentStatus>> agent_status_;
   // Run events from every process: an agent's "diverged" fails the run (its convoy came apart).
   std::unique_ptr<dds::Reader<msg::RunEvent>> run_events_;
   std::mutex diverged_mutex_;

@@ -4,6 +4,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(convoy_launch_tests
   paper_converges_as_processes
   lockstep_launch_matches_sim
+  agents_start_in_waves_once_the_previous_ones_are_assigned
   convoy10_converges
   convoy10_loss_rechains_and_reinserts
   deadline_keeps_lockstep_going_while_an_agent_is_stopped

@@ -114,9 +114,10 @@ def test_paper_converges_as_processes():
     print(f"  follower rms e_d last 10 s = {robot(s, 2)['rms_e_d_last10s_m']:.3e} m")
 
 
-def test_lockstep_launch_matches_sim():
-    _, launched, _ = launch(SCENARIOS / "paper-sim.pbtxt", "--plant", "model", "--mode", "lockstep")
-    simulated = sim(SCENARIOS / "paper-sim.pbtxt", "model")
+def check_launch_equals_sim(launched, simulated, floor=1e-300):
+    """Every per-robot figure of a lockstep launch equals the in-process sim's within 1e-9,
+    relative to the figure or to `floor`, whichever is larger (convoy-10's theta errors are
+    rounding noise of 1e-18 rad, which differs by 10 % between the two)."""
     check(not events(launched, "deadline_miss"), "a deadline was missed: not comparable")
     recorded_without_gaps(launched, "convoy-record")
     recorded_without_gaps(simulated, "convoy sim")
@@ -125,12 +126,43 @@ def test_lockstep_launch_matches_sim():
         for key, value in b.items():
             if isinstance(value, float):
                 other = a[key]
-                rel = abs(other - value) / max(abs(value), 1e-300)
+                rel = abs(other - value) / max(abs(value), floor)
                 worst = max(worst, rel)
                 check(rel <= 1e-9, f"robot {b['id']} {key}: launch {other!r} vs sim {value!r} (rel {rel:.2e})")
             else:
                 check(a[key] == value, f"robot {b['id']} {key}: launch {a[key]!r} vs sim {value!r}")
     print(f"  largest relative difference launch vs sim: {worst:.3e}")
+
+
+def test_lockstep_launch_matches_sim():
+    _, launched, _ = launch(SCENARIOS / "paper-sim.pbtxt", "--plant", "model", "--mode", "lockstep")
+    check_launch_equals_sim(launched, sim(SCENARIOS / "paper-sim.pbtxt", "model"))
+
+
+def test_agents_start_in_waves_once_the_previous_ones_are_assigned():
+    # --agent-wave 4 (the default above 32 robots is 16): agents 1-4, then 5-8 once 1-4 have
+    # their assignments, then 9-10; the run is the same run (lockstep: equal to the sim).
+    out = Path(tempfile.mkdtemp(prefix="convoy-it-"))
+    LAUNCHED.append(out)
+    cmd = [str(BIN / "convoy"), "launch", str(SCENARIOS / "convoy-10.pbtxt"), "--out", str(out),
+           "--plant", "model", "--mode", "lockstep", "--agent-wave", "4"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
+    print(f"$ {' '.join(cmd)}\n  -> exit {proc.returncode}")
+    check(proc.returncode == 0, f"exit {proc.returncode}: {proc.stderr[-2000:]}")
+    waves = [line for line in proc.stderr.splitlines() if " assigned in " in line]
+    check([w.split(" assigned in ")[0] for w in waves] ==
+          ["convoy launch: agents 1..4", "convoy launch: agents 5..8", "convoy launch: agents 9..10"],
+          f"the waves: {waves}")
+    check("warning" not in proc.stderr, f"a warning: {proc.stderr[-2000:]}")
+    print("  " + "\n  ".join(waves))
+    launched = json.loads((out / "summary.json").read_text())
+    check_launch_equals_sim(launched, sim(SCENARIOS / "convoy-10.pbtxt", "model"), floor=1e-6)
+    # A wave size the launcher cannot use is refused before anything starts.
+    bad = subprocess.run([str(BIN / "convoy"), "launch", str(SCENARIOS / "convoy-10.pbtxt"),
+                          "--out", str(out / "bad"), "--agent-wave", "0"],
+                         capture_output=True, text=True, timeout=30)
+    check(bad.returncode == 2 and "--agent-wave" in bad.stderr and not (out / "bad").exists(),
+          f"--agent-wave 0: exit {bad.returncode} ({bad.stderr!r})")
 
 
 def test_convoy10_converges():

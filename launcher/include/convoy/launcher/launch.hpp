@@ -13,6 +13,13 @@
 
 namespace convoy::launcher {
 
+// A convoy this large on one host starts its agents in waves (LaunchOptions::agent_wave):
+// 100 agents started at once on 2 cores starved discovery for minutes (agents found the
+// supervisor 30 s late, their endpoints later still, and the agents' repairs made it worse).
+inline constexpr int kPacedStartRobots = 32;
+inline constexpr int kDefaultAgentWave = 16;
+inline constexpr double kAgentWaveTimeoutS = 30.0;
+
 struct LaunchOptions {
   std::string scenario_path;
   std::string out_dir;
@@ -37,6 +44,11 @@ struct LaunchOptions {
   bool view = false;
   int view_port = 8765;
   std::string view_address = "127.0.0.1";
+  // Agents started at a time, each group once the previous group's agents have their
+  // assignments (their statuses say so; at most kAgentWaveTimeoutS). Empty: kDefaultAgentWave when
+  // every process runs on this host and there are more than kPacedStartRobots robots, else all at
+  // once.
+  std::optional<int> agent_wave;
 
   // Throws std::invalid_argument ("--mode: expected lockstep or realtime, got x").
   void Validate() const;
