@@ -9,8 +9,8 @@
   3. Real-time mode at 200 Hz, N = 16: tick period p50/p99 and the deadline-miss rate.
   4. Time until every participant is matched (the plant's tick 0 answered by all agents, which
      needs plant <-> agent and supervisor -> agent matching), N = 8, 32, and N = 100 (100 agents
-     on one host, with the discovery server) run to completion at dt = 10 ms: ticks/s, false
-     losses and re-chainings.
+     on one host, with the discovery server, started in waves of 16; a tree of chains of 5,
+     tree_scenario) run to completion at dt = 10 ms: ticks/s, false losses and re-chainings.
   5. The recorder's cost: lockstep ticks/s with and without the recorder (--no-record), N = 4
      and 32, same invocation.
   6. Agent process memory and threads (VmHWM, threads), sampled from /proc during an N = 4 run.
@@ -48,6 +48,38 @@ def chain_scenario(n, duration_s, step_s=0.005, mode="LOCKSTEP"):
         lines.append(f"robot {{ id: {k}{leader} initial_pose {{ x_m: {1 - s * math.cos(math.pi / 4):.4f} "
                      f"y_m: {s * math.sin(math.pi / 4):.4f} theta_rad: 0 }} }}")
     path = Path(tempfile.mkdtemp(prefix="convoy-bench-")) / f"chain-{n}.pbtxt"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def tree_scenario(n, duration_s, step_s, branch_length=5):
+    """Robot 1 leads; the others follow it in branches of `branch_length` robots (a chain each),
+    the branches spread around the leader by their formation angle. One chain of 100 does not
+    hold with these gains: in `convoy sim` its errors grow along the chain past 50 m from robot
+    30 on (also on a straight line), so N = 100 runs as a tree of chains of 5 (largest error in
+    `convoy sim` 0.37 m)."""
+    lines = [f'name: "bench-tree-{n}"', f"step_s: {step_s}", f"duration_s: {duration_s}",
+             "plant_substeps: 5",
+             "leader_trajectory { lissajous { amplitude_x_m: 1 amplitude_y_m: 1 "
+             "omega_x_rad_s: 0.20943951023931953 omega_y_rad_s: 0.41887902047863906 } }",
+             "robot_defaults { formation { d_m: 0.5 alpha_rad: 0.7853981633974483 theta_rad: 0 } }",
+             "plant { mode: LOCKSTEP lockstep_deadline_ms: 1000 }",
+             "robot { id: 1 initial_pose { x_m: 1 y_m: 0 theta_rad: 0 } }"]
+    followers = list(range(2, n + 1))
+    branches = [followers[i:i + branch_length] for i in range(0, len(followers), branch_length)]
+    d_m = 1.0  # the branches' first robots 0.31 m apart around the leader (radius 0.15 m)
+    for b, ids in enumerate(branches):
+        # alpha = theta_F - atan2(y_L - y_F, x_L - x_F) (Eq. 3-5) with theta_F = 0: the follower
+        # stands at (x_L - d cos alpha, y_L + d sin alpha).
+        alpha = math.pi / 4 + 2 * math.pi * b / len(branches)
+        x, y, leader = 1.0, 0.0, 1
+        for k in ids:
+            x, y = x - d_m * math.cos(alpha), y + d_m * math.sin(alpha)
+            lines.append(f"robot {{ id: {k} leader_id: {leader} formation {{ d_m: {d_m} "
+                         f"alpha_rad: {alpha:.17g} theta_rad: 0 }} "
+                         f"initial_pose {{ x_m: {x:.6f} y_m: {y:.6f} theta_rad: 0 }} }}")
+            leader = k
+    path = Path(tempfile.mkdtemp(prefix="convoy-bench-")) / f"tree-{n}.pbtxt"
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -197,7 +229,7 @@ def main():
             n, step_s = 100, 0.01
             started = time.monotonic()
             try:
-                scenario = chain_scenario(n, 10, step_s=step_s)
+                scenario = tree_scenario(n, 10, step_s)
                 scenario_dir_of_last_launch[0] = scenario.parent
                 summary, stats = launch(bin_dir, scenario, "--plant", "model", timeout_s=1200)
             except (RuntimeError, subprocess.TimeoutExpired) as failure:
@@ -208,7 +240,10 @@ def main():
                 tps = number(r"ticks_per_s ([\d.]+)", stats)
                 startup_s = number(r"startup_s ([\d.]+)", stats)
                 misses = number(r"deadline_misses (\d+)", stats)
-                print(f"   N = 100 agents, dt = 10 ms, 10 s: matched in {startup_s:.2f} s (target <= 10 s); "
+                admitted = next(e["detail"] for e in summary["events"] if e["kind"] == "convoy_admitted")
+                print(f"   N = 100 agents, dt = 10 ms, 10 s: admitted {number(r'([\d.]+) s after start', admitted):.1f} s "
+                      f"after the supervisor's start; the plant's tick 0 answered {startup_s:.2f} s after its start "
+                      f"(target <= 10 s); "
                       f"{tps:.1f} ticks/s ({tps * step_s:.2f}x real time, target >= 100); "
                       f"robot_lost {count_events(summary, 'robot_lost')}, rechained "
                       f"{count_events(summary, 'rechained')} (target 0 and 0); deadline misses "
