@@ -241,7 +241,8 @@ def main():
                 startup_s = number(r"startup_s ([\d.]+)", stats)
                 misses = number(r"deadline_misses (\d+)", stats)
                 admitted = next(e["detail"] for e in summary["events"] if e["kind"] == "convoy_admitted")
-                print(f"   N = 100 agents, dt = 10 ms, 10 s: admitted {number(r'([\d.]+) s after start', admitted):.1f} s "
+                admitted_s = number(r"([\d.]+) s after start", admitted)
+                print(f"   N = 100 agents, dt = 10 ms, 10 s: admitted {admitted_s:.1f} s "
                       f"after the supervisor's start; the plant's tick 0 answered {startup_s:.2f} s after its start "
                       f"(target <= 10 s); "
                       f"{tps:.1f} ticks/s ({tps * step_s:.2f}x real time, target >= 100); "
