@@ -15,3 +15,15 @@ set_tests_properties(Layout.an_added_cycle_fails_the_check PROPERTIES
 add_test(NAME Layout.xml_files_are_well_formed
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/xml_well_formed.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layout.xml_files_are_well_formed PROPERTIES LABELS unit TIMEOUT 60)
+# Every committed Python file compiles (scripts no test runs, such as the benchmarks, included);
+# the second test proves the check can fail on a file with a syntax error.
+add_test(NAME Layout.python_files_compile
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_compiles.py ${PROJECT_SOURCE_DIR})
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/not_python.py "def broken(:\n")
+add_test(NAME Layout.a_syntax_error_fails_the_python_check
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_compiles.py ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/not_python.py)
+set_tests_properties(Layout.python_files_compile Layout.a_syntax_error_fails_the_python_check
+  PROPERTIES LABELS unit TIMEOUT 60)
+set_tests_properties(Layout.a_syntax_error_fails_the_python_check PROPERTIES
+  PASS_REGULAR_EXPRESSION "not_python.py:1: ")

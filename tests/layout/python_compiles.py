@@ -1,0 +1,43 @@
+#!/usr/bin/env python3
+"""Every committed Python file compiles with the Python that runs the tests.
+
+The scripts the tests do not run (tests/bench/launch_bench.py) would otherwise carry a syntax
+error unnoticed: one did (a backslash in an f-string expression, refused before Python 3.12).
+Extra paths after SOURCE_DIR are checked too (the test that proves the check can fail).
+
+Usage: python_compiles.py SOURCE_DIR [EXTRA.py ...]
+"""
+import subprocess
+import sys
+from pathlib import Path
+
+
+def main():
+    source = Path(sys.argv[1])
+    listed = subprocess.run(["git", "-C", str(source), "ls-files", "*.py"], capture_output=True,
+                            text=True)
+    if listed.returncode == 0:
+        files = [source / name for name in listed.stdout.split()]
+    else:  # not a git checkout (a source tarball): every Python file but the build trees'
+        files = [p for p in sorted(source.rglob("*.py"))
+                 if not any(part.startswith("build") for part in p.relative_to(source).parts)]
+    files += [Path(extra) for extra in sys.argv[2:]]
+    if not files:
+        print(f"no Python files under {source}: expected at least tests/bench/launch_bench.py")
+        return 1
+    bad = 0
+    for path in files:
+        try:
+            compile(path.read_bytes(), str(path), "exec")
+        except SyntaxError as error:
+            print(f"{path}:{error.lineno}: {error.msg}")
+            bad += 1
+        except OSError as error:
+            print(f"{path}: cannot read: {error.strerror}")
+            bad += 1
+    print(f"{len(files) - bad} of {len(files)} Python files compile")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
