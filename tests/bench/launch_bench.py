@@ -55,9 +55,10 @@ def chain_scenario(n, duration_s, step_s=0.005, mode="LOCKSTEP"):
 def tree_scenario(n, duration_s, step_s, branch_length=5):
     """Robot 1 leads; the others follow it in branches of `branch_length` robots (a chain each),
     the branches spread around the leader by their formation angle. One chain of 100 does not
-    hold with these gains: in `convoy sim` its errors grow along the chain past 50 m from robot
-    30 on (also on a straight line), so N = 100 runs as a tree of chains of 5 (largest error in
-    `convoy sim` 0.37 m)."""
+    hold on the model plant: in `convoy sim` 65 of its robots, from robot 22 on, end with an rms
+    e_d over 1 m in the last 10 s (robot 45: 211 m), and 70 with the leader on a straight line.
+    As a tree of chains of 5 the largest is 4.4 mm; each follower still reads two poses a tick,
+    so the middleware's load is the same."""
     lines = [f'name: "bench-tree-{n}"', f"step_s: {step_s}", f"duration_s: {duration_s}",
              "plant_substeps: 5",
              "leader_trajectory { lissajous { amplitude_x_m: 1 amplitude_y_m: 1 "
