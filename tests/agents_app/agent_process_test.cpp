@@ -191,9 +191,11 @@ Assignment LeaderAssignment(const scenario::Scenario& scenario) {
 // 20 times, 250 ms each; the agent answers a re-sent tick from its cache, so re-sending cannot
 // change the torques). The first answer, or nullopt; `resends` counts the re-sends.
 std::optional<msg::WheelTorques> AnswerTo(TestBus& bus, std::uint64_t k, std::int64_t stamp_ns,
-                                          const Vec3& q, int* resends = nullptr) {
+                                          const Vec3& q, int* resends = nullptr,
+                                          const std::function<void()>& before_each_attempt = {}) {
   for (int attempt = 0; attempt < 20; ++attempt) {
     if (attempt > 0 && resends != nullptr) ++*resends;
+    if (before_each_attempt) before_each_attempt();
     if (!bus.poses.Write(PoseMsg(k, stamp_ns, q))) {
       ADD_FAILURE() << "the pose of tick " << k << " was refused";
       return std::nullopt;
@@ -700,15 +702,17 @@ TEST(AgentProcessTest, ADiscoveredButSilentDriverMakesTheAgentRejoin) {
   board.device_open(true);
   board.board_answering(true);
   int status_writers = 0;
-  // Ticks every 10 ms for up to `limit`, the driver heard or not, until `done`.
+  // Ticks every 10 ms for up to `limit`, the driver heard or not, until `done`. Heard, the
+  // driver's status goes out again with every re-sent pose: the agent holds its answers until
+  // it has heard the driver, and a single status written just after the writer's side of the
+  // match may be dropped by a reader whose side has not matched yet (a CI run: no answer for 5 s).
   const auto run = [&](bool heard, std::chrono::seconds limit, const std::function<bool()>& done) {
     const auto deadline = std::chrono::steady_clock::now() + limit;
+    const auto write_board = [&] { EXPECT_TRUE(driver.Write(board)); };
     while (std::chrono::steady_clock::now() < deadline) {
-      if (heard) {
-        EXPECT_TRUE(driver.Write(board));
-      }
       const std::optional<msg::WheelTorques> answer =
-          AnswerTo(bus, k, static_cast<std::int64_t>(k) * step_ns, model.q);
+          AnswerTo(bus, k, static_cast<std::int64_t>(k) * step_ns, model.q, nullptr,
+                   heard ? std::function<void()>(write_board) : std::function<void()>());
       if (answer) model.Step(TorquesOf(*answer), scenario.step_s);
       ++k;
       status_writers = std::max(status_writers, bus.statuses.MatchedCount());
