@@ -7,20 +7,15 @@ Extra paths after SOURCE_DIR are checked too (the test that proves the check can
 
 Usage: python_compiles.py SOURCE_DIR [EXTRA.py ...]
 """
-import subprocess
 import sys
 from pathlib import Path
+
+from committed_files import committed_files
 
 
 def main():
     source = Path(sys.argv[1])
-    listed = subprocess.run(["git", "-C", str(source), "ls-files", "*.py"], capture_output=True,
-                            text=True)
-    if listed.returncode == 0:
-        files = [source / name for name in listed.stdout.split()]
-    else:  # not a git checkout (a source tarball): every Python file but the build trees'
-        files = [p for p in sorted(source.rglob("*.py"))
-                 if not any(part.startswith("build") for part in p.relative_to(source).parts)]
+    files = [source / name for name in committed_files(source, "*.py")]
     files += [Path(extra) for extra in sys.argv[2:]]
     if not files:
         print(f"no Python files under {source}: expected at least tests/bench/launch_bench.py")

@@ -7,21 +7,16 @@ keeps the files usable by those tools too.
 
 Usage: xml_well_formed.py SOURCE_DIR
 """
-import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
+from committed_files import committed_files
+
 
 def main():
     source = Path(sys.argv[1])
-    listed = subprocess.run(["git", "-C", str(source), "ls-files", "*.xml"], capture_output=True,
-                            text=True)
-    if listed.returncode == 0:
-        files = listed.stdout.split()
-    else:  # not a git checkout (a source tarball): every XML file but the build trees'
-        files = [str(p.relative_to(source)) for p in sorted(source.rglob("*.xml"))
-                 if not any(part.startswith("build") for part in p.relative_to(source).parts)]
+    files = committed_files(source, "*.xml")
     if not files:
         print(f"no XML files under {source}: expected at least deploy/dds/convoy_profiles.xml")
         return 1
