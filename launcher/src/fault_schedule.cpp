@@ -69,6 +69,15 @@ FaultSchedule::FaultSchedule(const std::vector<Fault>& faults) {
   popped_.assign(actions_.size(), false);
 }
 
+std::vector<double> FaultSchedule::SimTimes() const {
+  std::vector<double> times;
+  for (const FaultAction& action : actions_) {
+    if (action.on_wall_clock) continue;
+    if (times.empty() || times.back() != action.at_s) times.push_back(action.at_s);
+  }
+  return times;
+}
+
 std::vector<FaultAction> FaultSchedule::Due(double sim_time_s, double wall_s) {
   std::vector<FaultAction> due;
   for (std::size_t i = 0; i < actions_.size(); ++i) {

@@ -121,7 +121,9 @@ void LaunchRun::InjectFaults(double sim_time_s) {
       tick0_wall_
           ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *tick0_wall_).count()
           : -1.0;
+  bool sim_time_action = false;
   for (const FaultAction& action : faults_.Due(sim_time_s, wall_s)) {
+    sim_time_action = sim_time_action || !action.on_wall_clock;
     if (action.IsAgentAction()) {
       if (Child* agent = AgentChild(action.robot_id)) Inject(action, *agent);
     } else if (action.on_wall_clock) {
@@ -129,6 +131,10 @@ void LaunchRun::InjectFaults(double sim_time_s) {
     } else {
       InjectSupervisorFault(action);
     }
+  }
+  // A lockstep plant holds at this tick until it hears so (convoy-plant --hold-at-s).
+  if (sim_time_action) {
+    Publish(domain::EventKind::kFaultsApplied, 0, "the scripted faults due by now are applied");
   }
 }
 

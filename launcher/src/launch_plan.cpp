@@ -6,6 +6,7 @@
 
 #include "convoy/dds/topics.hpp"
 #include "convoy/domain/dds_address.hpp"
+#include "convoy/launcher/fault_schedule.hpp"
 #include "convoy/plant_app/simulated_boards.hpp"
 
 namespace convoy::launcher {
@@ -261,6 +262,12 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
   // Sim time starts once the supervisor judges robots by liveliness (a scripted fault is then
   // judged when it happens); it admits at the end of its startup grace at the latest.
   plant.admission_wait_s = supervisor.startup_grace_s + kAdmissionEventMarginS;
+  // A lockstep plant holds at each scripted fault's tick until this launcher has applied it: sim
+  // time may run at 10 times real time, and a kill polled 20 ms late would land 0.2 s late (or
+  // seconds on a loaded host). A robot host's share (--host) applies its own agents' faults
+  // while the base station's launcher answers for the plant: no hold there.
+  if (network.mode != Mode::kOneOfMany)
+    plant.fault_hold_s = FaultSchedule(scenario.faults).SimTimes();
   plant.dds = plan.dds;
   if (options.view) {
     plant.view_port = options.view_port;

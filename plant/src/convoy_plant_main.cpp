@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
   config.retry_ms = retry_ms;
   config.recorder_wait_s = command_line.recorder_wait_s;
   config.admission_wait_s = command_line.admission_wait_s;
+  config.fault_hold_s = command_line.fault_hold_s;
   config.view_port = command_line.view_port;
   config.view_address = command_line.view_address;
   config.quiet = quiet;

@@ -101,6 +101,12 @@ void PlantAppConfig::Validate() const {
     throw std::invalid_argument("plant: expected an admission wait >= 0 s, got " +
                                 std::to_string(admission_wait_s));
   }
+  for (double hold_s : fault_hold_s) {
+    if (!(hold_s >= 0.0) || !std::isfinite(hold_s)) {
+      throw std::invalid_argument("plant: expected fault hold times >= 0 s, got " +
+                                  std::to_string(hold_s));
+    }
+  }
 }
 
 PlantApp::PlantApp(PlantAppConfig config) : config_(std::move(config)) { config_.Validate(); }
@@ -202,6 +208,9 @@ int PlantApp::Run() {
   int result = domain::ExitCode::kOk;
   auto last_status = run_start;
   Clock::time_point previous_start{};
+  std::vector<double> fault_holds = config_.fault_hold_s;
+  std::sort(fault_holds.begin(), fault_holds.end());
+  std::size_t next_hold = 0;  // fault_holds[next_hold]: the next sim time to hold at
 
   // The record comes from the plant's forwarded answers (PlantEdge::ForwardAnswers): the first
   // tick waits until the recorder's reader has matched, so that the run's first answers reach
@@ -273,6 +282,18 @@ int PlantApp::Run() {
         k + 1 == ticks) {
       last_status = now;
       s.PublishStatus(k + 1, rtf, false);
+    }
+    if (!s.realtime && next_hold < fault_holds.size() && k + 1 < ticks) {
+      // The launcher's clock is this status's stamp (LaunchRun::InjectFaults): the same test.
+      const std::int64_t reached_ns = StampNs(static_cast<double>(k + 1) * dt_s);
+      if (fault_holds[next_hold] <= static_cast<double>(reached_ns) * 1e-9) {
+        s.AwaitFaultsApplied(k + 1, reached_ns, stop_code_);
+        last_status = Clock::now();
+        while (next_hold < fault_holds.size() &&
+               fault_holds[next_hold] <= static_cast<double>(reached_ns) * 1e-9) {
+          ++next_hold;
+        }
+      }
     }
   }
   ticks_done_ = k;

@@ -31,6 +31,9 @@ std::vector<std::string> PlantCommandLine::ToArgs() const {
     args.insert(args.end(),
                 {"--view-port", std::to_string(view_port), "--view-address", view_address});
   }
+  for (double hold_s : fault_hold_s) {
+    args.insert(args.end(), {"--hold-at-s", domain::ExactText(hold_s)});
+  }
   if (!out_dir.empty()) args.insert(args.end(), {"--out", out_dir});
   if (mode) args.insert(args.end(), {"--mode", ModeText(*mode)});
   dds.AppendArgs(args);
@@ -72,6 +75,11 @@ void AddPlantCommandLine(CLI::App& app, PlantCommandLine& command_line) {
                  "until its convoy_admitted event, at most this long; 0: go on at once")
       ->check(convoy::dds::FiniteNonNegativeNumber())
       ->capture_default_str();
+  app.add_option("--hold-at-s", command_line.fault_hold_s,
+                 "lockstep: a scripted fault's sim time (repeat for each). The first tick to "
+                 "reach it is held until a faults_applied event for that time arrives (convoy "
+                 "launch writes one once it has applied the faults due), at most 10 s")
+      ->check(convoy::dds::FiniteNonNegativeNumber());
   app.add_option("--view-port", command_line.view_port,
                  "serve the live view on this TCP port while the run goes (the Foxglove "
                  "WebSocket protocol and a built-in page, docs/view.md); 0: no view")

@@ -151,6 +151,13 @@ void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta
   }
   if (event->kind == domain::EventKind::kRecorderDied) mailbox_.recorder_died.store(true);
   if (event->kind == domain::EventKind::kConvoyAdmitted) mailbox_.convoy_admitted.store(true);
+  if (event->kind == domain::EventKind::kFaultsApplied) {
+    const std::int64_t applied_ns = sample.stamp_ns();
+    std::int64_t known_ns = mailbox_.faults_applied_ns.load();
+    while (applied_ns > known_ns &&
+           !mailbox_.faults_applied_ns.compare_exchange_weak(known_ns, applied_ns)) {
+    }
+  }
   std::lock_guard lock(mailbox_.mutex);
   mailbox_.events.push_back(std::move(*event));
 }

@@ -69,6 +69,9 @@ struct Mailbox {
   std::atomic<std::uint64_t> published_tick{0}, future_answers{0};
   std::atomic<bool> recorder_died{false};    // the launcher said so (EventKind::kRecorderDied)
   std::atomic<bool> convoy_admitted{false};  // the supervisor said so (kConvoyAdmitted)
+  // The newest sim time by which the launcher has applied every scripted fault due
+  // (kFaultsApplied), ns; -1: none yet.
+  std::atomic<std::int64_t> faults_applied_ns{-1};
   // For the run record (only while a recorder runs, PlantEdge::forwards_answers()): each robot's
   // first answer to each tick, in order of arrival, until PlantEdge::ForwardAnswers sends them
   // to the recorder. Bounded: beyond kMaxForwardPending an answer is dropped and counted (the

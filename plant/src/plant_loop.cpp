@@ -27,6 +27,11 @@ constexpr auto kPoseKeepAlive = std::chrono::milliseconds(100);
 // for a robot; a dead one is declared out by the supervisor within about a second.
 constexpr std::uint64_t kLockstepWarmupTicks = 10;
 constexpr int kLockstepWarmupDeadlineS = 2;
+// A hold at a scripted fault's tick (AwaitFaultsApplied): the launcher polls every 20 ms, so
+// it answers within tens of ms; a launcher that does not answer costs this much, once per fault.
+constexpr auto kFaultHoldTimeout = std::chrono::seconds(10);
+constexpr auto kFaultHoldPoll = std::chrono::milliseconds(2);
+constexpr auto kFaultHoldRefresh = kPoseKeepAlive;
 
 double Percentile(std::vector<double> values, double fraction) {
   if (values.empty()) return 0.0;
@@ -328,6 +333,35 @@ void PlantApp::Impl::AwaitAdmission(const std::atomic<int>& stop_code) {
   if (!config.quiet) {
     std::fprintf(stderr, "convoy-plant: the supervisor admitted the convoy %.2f s after tick 0\n",
                  std::chrono::duration<double>(Clock::now() - started).count());
+  }
+}
+
+void PlantApp::Impl::AwaitFaultsApplied(std::uint64_t ticks_done, std::int64_t reached_ns,
+                                        const std::atomic<int>& stop_code) {
+  const auto started = Clock::now();
+  auto refreshed = started;
+  PublishStatus(ticks_done, 0.0, false);  // the launcher's cue: sim time has reached the fault
+  while (mailbox.faults_applied_ns.load() < reached_ns) {
+    if (stop_code.load() >= 0) return;
+    const auto now = Clock::now();
+    if (now - started >= kFaultHoldTimeout) {
+      std::fprintf(stderr,
+                   "convoy-plant: no faults_applied event for t = %.3f s within %s of wall time: "
+                   "stepping on (the scripted fault lands late, if at all)\n",
+                   static_cast<double>(reached_ns) * 1e-9,
+                   FormatSeconds(std::chrono::duration<double>(kFaultHoldTimeout).count()).c_str());
+      return;
+    }
+    if (now - refreshed >= kFaultHoldRefresh) {
+      refreshed = now;
+      PublishStatus(ticks_done, 0.0, false);  // again, in case the first one was lost
+      WritePoses();  // tick k's poses again: the agents answer from their cache, not stale
+    }
+    if (boards) {
+      HoldBoards();
+    } else {
+      std::this_thread::sleep_for(kFaultHoldPoll);
+    }
   }
 }
 

@@ -136,6 +136,13 @@ struct PlantApp::Impl {
   // t = 28 s when a loaded host's supervisor admitted the convoy, and a scripted kill at t = 20 s
   // was declared 8 s late.
   void AwaitAdmission(const std::atomic<int>& stop_code);
+  // Lockstep, after the step to t = reached_ns that first reaches a scripted fault's time
+  // (config.fault_hold_s): holds the convoy the same way until the launcher's faults_applied
+  // event says it has applied every fault due by then, at most kFaultHoldTimeoutS (then it says
+  // so on stderr and goes on) or until stopped. Polled 20 ms late, a kill at t = 20 s of a run
+  // at 9 times real time landed at t = 27.2 s on a loaded host.
+  void AwaitFaultsApplied(std::uint64_t ticks_done, std::int64_t reached_ns,
+                          const std::atomic<int>& stop_code);
   // Scenario dds.ros2_names, every ceil(1 / (kRos2MirrorRateHz * step_s)) ticks: each robot's
   // true pose at t_k and, if it answered tick k, its reference pose (a leader's q*, a
   // follower's place at eta* from its leader's true pose, control::FollowerPoseAt).

@@ -152,6 +152,7 @@ TEST(CommandLine, PlantRoundTrip) {
   plant.summary_mode = "sim-check";
   plant.startup_timeout_s = 62.25;
   plant.recorder_wait_s = 1e-7;  // std::to_string would write 0.000000
+  plant.fault_hold_s = {20.0, 40.000000001};
   plant.dds = SomeDds();
   EXPECT_EQ(RoundTrip(plant, plant_app::AddPlantCommandLine), plant);
   plant.mode = scenario::PlantConfig::Mode::kLockstep;

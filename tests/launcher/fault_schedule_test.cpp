@@ -56,6 +56,15 @@ TEST(FaultSchedule, OrdersByTimeAndExpandsAStopIntoStopAndContinue) {
   EXPECT_FALSE(actions[3].TakesRobotOut());
 }
 
+// A lockstep plant holds once at each time an agent or supervisor action is due.
+TEST(FaultSchedule, SimTimesAreEachDueTimeOnce) {
+  const FaultSchedule schedule(
+      {MakeFault(Fault::Kind::kRestart, 40, 5), MakeFault(Fault::Kind::kKill, 20, 5),
+       MakeFault(Fault::Kind::kKill, 20, 7), MakeFault(Fault::Kind::kStop, 10, 3, 3.0)});
+  EXPECT_EQ(schedule.SimTimes(), (std::vector<double>{10.0, 13.0, 20.0, 40.0}));
+  EXPECT_TRUE(FaultSchedule({}).SimTimes().empty());
+}
+
 TEST(FaultSchedule, TiesKeepFileOrder) {
   // Three faults at 20 s and a stop ending at 20 s (its continue counts as written after it).
   const FaultSchedule schedule(
@@ -120,6 +129,8 @@ TEST(FaultSchedule, NetworkFaultsFollowTheWallClockAndPairTheirEnds) {
   FaultSchedule schedule({partition, loss, down, stall});
   using Kind = FaultAction::Kind;
   EXPECT_EQ(schedule.actions().size(), 7u);
+  EXPECT_EQ(schedule.SimTimes(), (std::vector<double>{15.0, 18.0}))
+      << "a lockstep plant holds only at the supervisor's stop and continue";
   // Sim time far ahead, wall clock not started: only the supervisor's stop and continue.
   std::vector<FaultAction> due = schedule.Due(100.0, -1.0);
   ASSERT_EQ(due.size(), 2u);

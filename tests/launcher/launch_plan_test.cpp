@@ -191,6 +191,17 @@ TEST(LaunchPlan, Convoy10IsTenAgentsOnSimpleDiscovery) {
       CommandLineOf<supervisor::SupervisorCommandLine>(plan, ProcessKind::kSupervisor);
   EXPECT_DOUBLE_EQ(supervisor.startup_grace_s, 15.0);
   EXPECT_DOUBLE_EQ(supervisor.rejoin_hold_s, 0.0);
+  EXPECT_TRUE(
+      CommandLineOf<plant_app::PlantCommandLine>(plan, ProcessKind::kPlant).fault_hold_s.empty())
+      << "no scripted fault: no hold";
+}
+
+// The plant holds at each sim-time fault (a kill at 20 s, a restart at 40 s) until the launcher
+// says it applied it.
+TEST(LaunchPlan, ThePlantHoldsAtEachScriptedFaultsSimTime) {
+  const LaunchPlan plan = Plan("convoy-10-loss.pbtxt");
+  EXPECT_EQ(CommandLineOf<plant_app::PlantCommandLine>(plan, ProcessKind::kPlant).fault_hold_s,
+            (std::vector<double>{20.0, 40.0}));
 }
 
 TEST(LaunchPlan, Convoy32StartsADiscoveryServerFirstAndEveryChildIsItsClient) {
@@ -451,8 +462,16 @@ TEST(LaunchPlan, OneHostsShareOfAMultiMachineRun) {
   EXPECT_FALSE(plan.start_discovery_server);
   ExpectEveryChildDds(plan, Dds("convoy_discovery_client", "192.168.1.10:11811"));
   network.only_host = "base";
+  scenario::Fault kill;  // robot 3's agent, killed by r3's launcher
+  kill.kind = scenario::Fault::Kind::kKill;
+  kill.at_s = 5.0;
+  kill.robot_id = 3;
+  scenario.faults.push_back(kill);
   plan = MakeLaunchPlan(scenario, {}, Paths("distributed-10.pbtxt"), kDomain, network);
   ASSERT_EQ(plan.processes.size(), 4u) << "server, supervisor, recorder, plant";
+  EXPECT_TRUE(
+      CommandLineOf<plant_app::PlantCommandLine>(plan, ProcessKind::kPlant).fault_hold_s.empty())
+      << "the robot hosts' launchers apply their agents' faults: the base station cannot answer";
   EXPECT_TRUE(plan.start_discovery_server);
   EXPECT_EQ(plan.processes.front().kind, ProcessKind::kDiscoveryServer);
   EXPECT_EQ(plan.processes.back().kind, ProcessKind::kPlant);

@@ -325,6 +325,81 @@ TEST(PlantApp, RecorderSummaryReachesSummaryJson) {
   std::filesystem::remove_all(out);
 }
 
+// A stand-in for convoy launch's fault injection: it watches the plant's status, and once sim
+// time has reached `fault_at_s` it notes the stamp, watches `watch` longer, and only then says
+// (a faults_applied event) that the faults due are applied.
+class TestFaultInjector {
+ public:
+  TestFaultInjector(std::uint32_t domain, double fault_at_s, std::chrono::milliseconds watch) {
+    dds::ParticipantConfig config;
+    config.domain_id = domain;
+    config.profiles_file = dds::ResolveProfilesFile();
+    config.participant_profile = dds::kDefaultParticipantProfile;
+    config.name = "test-fault-injector";
+    participant_ = std::make_unique<dds::Participant>(config);
+    writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
+    dds::Reader<msg::PlantStatus>::Options options;
+    options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
+      std::int64_t known = newest_stamp_ns_.load();
+      while (status.stamp_ns() > known &&
+             !newest_stamp_ns_.compare_exchange_weak(known, status.stamp_ns())) {
+      }
+    };
+    reader_ = std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_, std::move(options));
+    thread_ = std::thread([this, fault_at_s, watch] {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (static_cast<double>(newest_stamp_ns_.load()) * 1e-9 < fault_at_s) {
+        if (std::chrono::steady_clock::now() > give_up) return;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      held_at_ns_ = newest_stamp_ns_.load();
+      std::this_thread::sleep_for(watch);
+      after_watch_ns_ = newest_stamp_ns_.load();
+      writer_->Write(
+          convert::ToMsg(domain::RunEvent{static_cast<double>(held_at_ns_) * 1e-9,
+                                          domain::EventKind::kFaultsApplied, 0, "test: applied"}));
+    });
+  }
+  ~TestFaultInjector() {
+    if (thread_.joinable()) thread_.join();
+    reader_.reset();
+  }
+  // After the plant's run (the thread has then written its event):
+  std::int64_t held_at_ns() const { return held_at_ns_; }
+  std::int64_t after_watch_ns() const { return after_watch_ns_; }
+
+ private:
+  std::atomic<std::int64_t> newest_stamp_ns_{-1};
+  std::int64_t held_at_ns_ = -1, after_watch_ns_ = -1;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Writer<msg::RunEvent>> writer_;
+  std::unique_ptr<dds::Reader<msg::PlantStatus>> reader_;
+  std::thread thread_;
+};
+
+// Lockstep at many times real time: the tick that reaches a scripted fault's time is held until
+// the launcher says it applied it, so that the fault lands on that tick.
+TEST(PlantApp, LockstepHoldsAtAFaultsTickUntilTheLauncherAppliedIt) {
+  const scenario::Scenario scenario = PaperSim(1.0);
+  TestAgents agents(scenario, TestDomainId());
+  PlantAppConfig config = AppConfig(scenario, {});
+  config.fault_hold_s = {0.5};
+  TestFaultInjector injector(TestDomainId(), 0.5, std::chrono::milliseconds(300));
+  PlantApp app(config);
+  const auto started = std::chrono::steady_clock::now();
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_EQ(app.ticks_done(), 100u);
+  const double dt_ns = scenario.step_s * 1e9;
+  EXPECT_GE(injector.held_at_ns(), 500'000'000) << "the status at the hold reached t = 0.5 s";
+  EXPECT_LE(static_cast<double>(injector.held_at_ns()), 5e8 + dt_ns) << "...by one tick at most";
+  EXPECT_EQ(injector.after_watch_ns(), injector.held_at_ns())
+      << "sim time stood still while the fault was not yet applied";
+  EXPECT_GE(wall_s, 0.3) << "the run waited for the faults_applied event";
+  EXPECT_TRUE(HasEvent(app.summary(), "faults_applied"));
+}
+
 TEST(PlantApp, SilentRecorderIsAnEventAndTheSummaryIsStillWritten) {
   const scenario::Scenario scenario = PaperSim(1.0);
   const auto out = TempDir("no-recorder");

@@ -132,6 +132,8 @@ const char* ToString(EventKind kind) {
       return "fault_host_down";
     case EventKind::kFaultHostUp:
       return "fault_host_up";
+    case EventKind::kFaultsApplied:
+      return "faults_applied";
   }
   return "unknown";
 }

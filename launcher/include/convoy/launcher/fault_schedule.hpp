@@ -58,6 +58,9 @@ class FaultSchedule {
   std::vector<FaultAction> Due(double sim_time_s, double wall_s = -1.0);
 
   const std::vector<FaultAction>& actions() const { return actions_; }  // the whole schedule
+  // The due times of the sim-time actions, in order, repeats removed: a lockstep plant holds
+  // at each until the launcher has applied what is due (convoy-plant --hold-at-s).
+  std::vector<double> SimTimes() const;
   bool done() const;
 
  private:

@@ -59,6 +59,11 @@ struct PlantAppConfig {
   // the convoy (tick 0's poses again, its status says tick 0 stepped) until the supervisor's
   // convoy_admitted event, at most this long. 0: it goes on at once.
   double admission_wait_s = 0.0;
+  // Lockstep: sim times of scripted faults (convoy launch applies them). The first tick that
+  // reaches one is held (its status says so, its poses are re-sent) until the launcher's
+  // faults_applied event for that time, at most kFaultHoldTimeoutS: a fault lands on the tick
+  // it names however fast sim time runs. Empty: no hold. Real time ignores them.
+  std::vector<double> fault_hold_s;
   // > 0: serve the live view (convoy::view::ConvoyView: the Foxglove WebSocket protocol and the
   // built-in page) on view_address:view_port while the run goes. 0: no view.
   int view_port = 0;

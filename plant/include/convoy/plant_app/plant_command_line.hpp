@@ -26,6 +26,7 @@ struct PlantCommandLine {
   double startup_timeout_s = 30.0;      // --startup-timeout-s: tick 0 waits this long for robots
   double recorder_wait_s = 0.0;         // --recorder-wait-s: after the last tick, for convoy-record
   double admission_wait_s = 0.0;        // --admission-wait-s: after tick 0, for the supervisor
+  std::vector<double> fault_hold_s;     // --hold-at-s (repeated): lockstep holds for faults
   int view_port = 0;                    // --view-port: serve the live view there; 0: none
   std::string view_address = "127.0.0.1";  // --view-address
   dds::DdsOptions dds;                     // defaults: the scenario's dds.domain_id and dds.profile

@@ -77,6 +77,8 @@ enum class EventKind {
   kFaultLoss,       // a scripted network fault started dropping packets at hosts
   kFaultHostDown,   // a scripted fault killed every process of a host
   kFaultHostUp,     // ... and started them again
+  kFaultsApplied,   // the launcher applied every sim-time fault due by t_s: a lockstep plant
+                    // holding at that tick (convoy-plant --hold-at-s) steps on
 };
 inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
                                               EventKind::kRobotRejoined,
@@ -111,7 +113,8 @@ inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
                                               EventKind::kFaultHeal,
                                               EventKind::kFaultLoss,
                                               EventKind::kFaultHostDown,
-                                              EventKind::kFaultHostUp};
+                                              EventKind::kFaultHostUp,
+                                              EventKind::kFaultsApplied};
 const char* ToString(EventKind kind);
 std::optional<EventKind> EventKindFromString(std::string_view text);
 
