@@ -96,11 +96,28 @@ void BM_StepGpio(benchmark::State& state) {
   ReportAllocations(state, convoy::testing::AllocationCount() - allocations_before);
 }
 
+// The floor under BM_FollowerStep: the libm calls a follower step makes on the same inputs (the
+// bearing's atan2, the heading's sine and cosine, the distance's square root), nothing else.
+void BM_FollowerLibmCalls(benchmark::State& state) {
+  const Inputs& in = SampleInputs();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const double dx = in.q_leader[i].x() - in.q_follower[i].x();
+    const double dy = in.q_leader[i].y() - in.q_follower[i].y();
+    const double theta = in.q_follower[i].z();
+    const std::array<double, 4> calls = {std::atan2(dy, dx), std::sin(theta), std::cos(theta),
+                                         std::sqrt(dx * dx + dy * dy)};
+    benchmark::DoNotOptimize(calls);
+    i = (i + 1) & (kSamples - 1);
+  }
+}
+
 BENCHMARK_CAPTURE(BM_LeaderStep, adrc, ControllerKind::kAdrc);
 BENCHMARK_CAPTURE(BM_LeaderStep, sliding_mode, ControllerKind::kSlidingMode);
 BENCHMARK_CAPTURE(BM_FollowerStep, adrc, ControllerKind::kAdrc);
 BENCHMARK_CAPTURE(BM_FollowerStep, sliding_mode, ControllerKind::kSlidingMode);
 BENCHMARK(BM_StepGpio);
+BENCHMARK(BM_FollowerLibmCalls);
 
 }  // namespace
 }  // namespace convoy::control

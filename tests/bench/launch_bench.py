@@ -90,9 +90,11 @@ class ProcessSampler:
     processes that map them) and thread count of the processes whose command line names `marker`
     and runs `program`, sampled from /proc every 0.2 s while a launch runs."""
 
-    def __init__(self, program, marker):
+    def __init__(self, program, marker=""):
         self.program, self.marker = program, marker
         self.peak_kb, self.pss_kb, self.threads = {}, {}, {}
+        self.rss_by_mapping = {}  # pid -> {mapping: kB}, at the sample of its largest VmRSS
+        self._largest_rss_kb = {}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
@@ -121,8 +123,32 @@ class ProcessSampler:
                     continue  # gone meanwhile
                 pid = int(proc.name)
                 self.peak_kb[pid] = int(fields["VmHWM"].split()[0])
+                rss_kb = int(fields["VmRSS"].split()[0])
+                if rss_kb > self._largest_rss_kb.get(pid, 0):
+                    self._largest_rss_kb[pid] = rss_kb
+                    self.rss_by_mapping[pid] = rss_by_mapping(proc) or self.rss_by_mapping.get(pid, {})
                 self.pss_kb[pid] = max(self.pss_kb.get(pid, 0), int(rollup["Pss"].split()[0]))
                 self.threads[pid] = max(self.threads.get(pid, 0), int(fields["Threads"]))
+
+
+def rss_by_mapping(proc):
+    """A process's resident kB per mapping from /proc/PID/smaps: shared libraries and the
+    executable by file name, '[heap]', 'anonymous' (thread stacks, other arenas), '/dev/shm'
+    (the Fast DDS shared-memory transport's segments and ports)."""
+    totals, name = {}, None
+    try:
+        lines = (proc / "smaps").read_text().splitlines()
+    except OSError:
+        return {}
+    for line in lines:
+        fields = line.split()
+        if re.match(r"^[0-9a-f]+-[0-9a-f]+ ", line):
+            path = fields[5] if len(fields) > 5 else ""
+            name = ("/dev/shm" if path.startswith("/dev/shm/") else
+                    Path(path).name if path.startswith("/") else path or "anonymous")
+        elif fields and fields[0] == "Rss:" and name is not None:
+            totals[name] = totals.get(name, 0) + int(fields[1])
+    return totals
 
 
 def launch(bin_dir, scenario, *args, timeout_s=900):
@@ -241,14 +267,24 @@ def main():
                 tps = number(r"ticks_per_s ([\d.]+)", stats)
                 startup_s = number(r"startup_s ([\d.]+)", stats)
                 misses = number(r"deadline_misses (\d+)", stats)
-                admitted = next(e["detail"] for e in summary["events"] if e["kind"] == "convoy_admitted")
-                admitted_s = number(r"([\d.]+) s after start", admitted)
-                print(f"   N = 100 agents, dt = 10 ms, 10 s: admitted {admitted_s:.1f} s "
-                      f"after the supervisor's start; the plant's tick 0 answered {startup_s:.2f} s after its start "
+                admitted = next((e["detail"] for e in summary["events"]
+                                 if e["kind"] == "convoy_admitted"), None)
+                # The supervisor's own account: its events reach summary.json only if its
+                # writer matched the plant's reader.
+                supervisor_log = scenario.parent / "out" / "logs" / "supervisor.log"
+                supervisor_lost = supervisor_log.read_text().count("] robot_lost ")
+                admitted_s = number(r"([\d.]+) s after start", admitted) if admitted else None
+                admission = (f"admitted {admitted_s:.1f} s after the supervisor's start"
+                             if admitted else
+                             "NOT ADMITTED (no convoy_admitted event reached the plant: it ran on "
+                             "after its admission wait)")
+                print(f"   N = 100 agents, dt = 10 ms, 10 s: {admission}; "
+                      f"the plant's tick 0 answered {startup_s:.2f} s after its start "
                       f"(target <= 10 s); "
                       f"{tps:.1f} ticks/s ({tps * step_s:.2f}x real time, target >= 100); "
                       f"robot_lost {count_events(summary, 'robot_lost')}, rechained "
-                      f"{count_events(summary, 'rechained')} (target 0 and 0); deadline misses "
+                      f"{count_events(summary, 'rechained')} (target 0 and 0); supervisor.log: "
+                      f"{supervisor_lost} robot_lost; deadline misses "
                       f"{misses:.0f}; launch wall {time.monotonic() - started:.0f} s")
 
     if 5 in parts:
@@ -267,24 +303,43 @@ def main():
         scenario = chain_scenario(4, max(duration, 10))
         with ProcessSampler("convoy-agent", str(scenario)) as sampler:
             launch(bin_dir, scenario, "--plant", "model")
+        # The floor, same invocation: a participant of the same Fast DDS and edge with one reader
+        # and one writer of the convoy's types (the ping-pong's pong), without the agent's code.
+        with ProcessSampler("convoy_dds_pingpong") as bare:
+            pingpong(bin_dir, 3000)
         if sampler.peak_kb:
             peak = max(sampler.peak_kb.values()) / 1024
             pss = max(sampler.pss_kb.values()) / 1024
             print(f"   {len(sampler.peak_kb)} agents: VmHWM max {peak:.1f} MB (target <= 20 MB), "
                   f"Pss max {pss:.1f} MB, threads max {max(sampler.threads.values())}")
+            worst = max(sampler.peak_kb, key=sampler.peak_kb.get)
+            mappings = sorted(sampler.rss_by_mapping.get(worst, {}).items(), key=lambda kv: -kv[1])
+            print("   where it is (resident MB at its largest sample): " +
+                  ", ".join(f"{name} {kb / 1024:.2f}" for name, kb in mappings if kb >= 100))
         else:
             print("   no agent process was seen (the run was too short to sample)")
+        if bare.peak_kb:
+            floor = max(bare.peak_kb.values()) / 1024
+            print(f"   baseline: a bare participant (convoy_dds_pingpong, one reader, one writer): "
+                  f"VmHWM {floor:.1f} MB, threads {max(bare.threads.values())}")
+            worst = max(bare.peak_kb, key=bare.peak_kb.get)
+            mappings = sorted(bare.rss_by_mapping.get(worst, {}).items(), key=lambda kv: -kv[1])
+            print("   where it is: " +
+                  ", ".join(f"{name} {kb / 1024:.2f}" for name, kb in mappings if kb >= 100))
 
     if 7 in parts:
         print("\n7. one control step (convoy_control_bench)")
         proc = subprocess.run([str(bin_dir / "convoy_control_bench"), "--benchmark_format=json",
-                               "--benchmark_filter=Step/adrc", "--benchmark_repetitions=3",
+                               "--benchmark_filter=Step/adrc|StepGpio|LibmCalls", "--benchmark_repetitions=3",
                                "--benchmark_report_aggregates_only=true"],
                               capture_output=True, text=True, timeout=300, check=True)
         for bench in json.loads(proc.stdout)["benchmarks"]:
             if bench.get("aggregate_name") == "median":
-                print(f"   {bench['run_name']}: {bench['cpu_time']:.1f} {bench['time_unit']} "
-                      f"(follower target <= 50 ns)")
+                what = {"BM_FollowerStep/adrc": " (target <= 50 ns)",
+                        "BM_StepGpio": " (the observer's update alone)",
+                        "BM_FollowerLibmCalls": " (the follower step's atan2, sin, cos, sqrt alone)"}
+                print(f"   {bench['run_name']}: {bench['cpu_time']:.1f} {bench['time_unit']}"
+                      f"{what.get(bench['run_name'], '')}")
     if 8 in parts:
         print("\n8. the live view's cost: lockstep ticks/s with --view and a subscribed client")
         client_script = bin_dir.parent / "js" / "view_client.mjs"
