@@ -12,6 +12,7 @@ add_library(convoy_launcher
   src/launch_run.cpp
   src/netns.cpp
   src/process_group.cpp
+  src/shm_segments.cpp
   src/simulation.cpp
   src/sweep.cpp
 )

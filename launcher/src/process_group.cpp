@@ -16,11 +16,15 @@
 #include <thread>
 
 #include "convoy/dds/stop_signals.hpp"
+#include "convoy/launcher/shm_segments.hpp"
 
 namespace convoy::launcher {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+// A data-sharing segment is mapped within its creator's call that makes it: one unmapped for
+// this long belongs to no live participant.
+constexpr std::chrono::seconds kOrphanedSegmentMinAge{10};
 
 std::string ErrnoText(const std::string& what, int error) {
   return what + ": " + std::strerror(error);
@@ -221,6 +225,9 @@ std::vector<ProcessGroup::Stopped> ProcessGroup::Stop(const std::vector<Id>& ids
   return stopped;
 }
 
-bool CleanDdsSharedMemory() { return std::system("fastdds shm clean >/dev/null 2>&1") == 0; }
+bool CleanDdsSharedMemory() {
+  RemoveOrphanedDataSharingSegments("/dev/shm", kOrphanedSegmentMinAge);
+  return std::system("fastdds shm clean >/dev/null 2>&1") == 0;
+}
 
 }  // namespace convoy::launcher

@@ -87,7 +87,9 @@ class ProcessGroup {
 };
 
 // Removes the Fast DDS shared-memory segments of dead participants from /dev/shm (`fastdds shm
-// clean`): processes killed by faults or on failures leave theirs behind. False if it failed.
+// clean`, and the data-sharing segments it does not know: RemoveOrphanedDataSharingSegments):
+// processes killed by faults or on failures leave theirs behind. False if `fastdds shm clean`
+// failed.
 bool CleanDdsSharedMemory();
 
 }  // namespace convoy::launcher

@@ -7,6 +7,7 @@ add_executable(convoy_launcher_tests
   fault_schedule_test.cpp
   launch_plan_test.cpp
   netns_test.cpp
+  shm_segments_test.cpp
   sweep_test.cpp
 )
 target_link_libraries(convoy_launcher_tests PRIVATE convoy::launcher CLI11::CLI11

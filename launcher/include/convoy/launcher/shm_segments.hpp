@@ -1,0 +1,17 @@
+#pragma once
+// Fast DDS data-sharing segments (fast_datasharing_<guid>_<entity> in /dev/shm) outlive a
+// process that was killed: `fastdds shm clean` removes the shared-memory transport's dead
+// segments, not these. A launch with faults (or a failure) left one or two per killed process,
+// about 21 kB each, for good: 775 of them after an afternoon of N = 100 launches.
+#include <chrono>
+#include <filesystem>
+
+namespace convoy::launcher {
+
+// Removes the data-sharing segments in `dir` that no process on the host maps (none of
+// /proc/<pid>/maps names them) and that are older than `min_age` (a segment being created is
+// not mapped yet). Returns how many it removed; one it may not remove (another user's) stays.
+int RemoveOrphanedDataSharingSegments(const std::filesystem::path& dir,
+                                      std::chrono::seconds min_age);
+
+}  // namespace convoy::launcher

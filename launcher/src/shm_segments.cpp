@@ -1,0 +1,56 @@
+#include "convoy/launcher/shm_segments.hpp"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <system_error>
+
+namespace convoy::launcher {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::string_view kDataSharingPrefix = "fast_datasharing_";
+
+// Every file mapped by a process whose maps this process may read.
+std::set<std::string> MappedFiles() {
+  std::set<std::string> mapped;
+  std::error_code error;
+  for (const fs::directory_entry& entry : fs::directory_iterator("/proc", error)) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream maps(entry.path() / "maps");  // gone or not ours: nothing read
+    std::string line;
+    while (std::getline(maps, line)) {
+      const std::size_t path = line.find('/');
+      if (path != std::string::npos) mapped.insert(line.substr(path));
+    }
+  }
+  return mapped;
+}
+
+}  // namespace
+
+int RemoveOrphanedDataSharingSegments(const fs::path& dir, std::chrono::seconds min_age) {
+  std::error_code error;
+  std::set<std::string> mapped;
+  bool scanned = false;
+  int removed = 0;
+  const auto now = fs::file_time_type::clock::now();
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(kDataSharingPrefix, 0) != 0) continue;
+    const auto written = entry.last_write_time(error);
+    if (error || now - written < min_age) continue;
+    if (!scanned) {
+      mapped = MappedFiles();
+      scanned = true;
+    }
+    if (mapped.count(entry.path().string()) != 0) continue;
+    if (fs::remove(entry.path(), error)) ++removed;
+  }
+  return removed;
+}
+
+}  // namespace convoy::launcher
