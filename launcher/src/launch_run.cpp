@@ -196,7 +196,12 @@ void LaunchRun::StartParticipant() {
   plant_status_ = std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_);
   dds::Reader<msg::RunEvent>::Options events;
   events.on_sample = [this](const msg::RunEvent& event, const dds::SampleMeta&) {
-    if (event.kind().to_string() != domain::ToString(domain::EventKind::kDiverged)) return;
+    const std::string kind = event.kind().to_string();
+    if (kind == domain::ToString(domain::EventKind::kAdmissionTimeout)) {
+      admission_timed_out_.store(true);
+      return;
+    }
+    if (kind != domain::ToString(domain::EventKind::kDiverged)) return;
     std::lock_guard lock(diverged_mutex_);
     diverged_.insert(static_cast<int>(event.robot_id()));
   };
@@ -409,6 +414,13 @@ int LaunchRun::Run() {
     for (int id : diverged_) robots << " " << id;
     Report("the convoy came apart: the divergence watchdog braked robots" + robots.str() +
            " (their loops could not hold; see the diverged events in summary.json)");
+    return ExitCode::kRunFailed;
+  }
+  if (admission_timed_out_.load()) {
+    Report(
+        "the supervisor never admitted the convoy (no convoy_admitted event reached the plant "
+        "within its wait): the run went unsupervised; see the supervisor's log in " +
+        plan_.logs_dir.string());
     return ExitCode::kRunFailed;
   }
   if (!unexpected_losses_.empty()) {

@@ -97,6 +97,9 @@ class LaunchRun {
   std::unique_ptr<dds::Reader<msg::RunEvent>> run_events_;
   std::mutex diverged_mutex_;
   std::set<int> diverged_;  // robots whose agents reported a divergence
+  // The plant ran on without the supervisor's convoy_admitted event (kAdmissionTimeout): the
+  // supervisor's losses and re-chainings reached no one, so the run fails.
+  std::atomic<bool> admission_timed_out_{false};
   std::int64_t last_stamp_ns_ = -1;
   bool tty_ = false;
   const std::atomic<bool>& interrupted_ = dds::StopOnSignals();  // SIGINT or SIGTERM came

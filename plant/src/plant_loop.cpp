@@ -320,10 +320,12 @@ void PlantApp::Impl::AwaitAdmission(const std::atomic<int>& stop_code) {
   while (!mailbox.convoy_admitted.load()) {
     if (stop_code.load() >= 0) return;
     if (Clock::now() >= deadline) {
-      std::fprintf(stderr,
-                   "convoy-plant: the supervisor did not admit the convoy within %s of tick 0: "
-                   "running on (a robot lost now is judged by the supervisor's startup rules)\n",
-                   FormatSeconds(config.admission_wait_s).c_str());
+      const std::string why = "the supervisor did not admit the convoy within " +
+                              FormatSeconds(config.admission_wait_s) +
+                              " of tick 0 (no convoy_admitted event reached the plant): running "
+                              "on unsupervised";
+      std::fprintf(stderr, "convoy-plant: %s\n", why.c_str());
+      Event(StampNs(scenario.step_s), EventKind::kAdmissionTimeout, 0, why);
       return;
     }
     PublishStatus(1, 0.0, false);  // tick 0 stepped: the supervisor's cue to admit

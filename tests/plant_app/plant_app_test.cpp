@@ -400,6 +400,21 @@ TEST(PlantApp, LockstepHoldsAtAFaultsTickUntilTheLauncherAppliedIt) {
   EXPECT_TRUE(HasEvent(app.summary(), "faults_applied"));
 }
 
+// No supervisor admits the convoy: after its wait the plant runs on, and says so in an event
+// (convoy launch fails such a run: the supervisor reached no one).
+TEST(PlantApp, AnAdmissionThatNeverComesIsAnEventAndTheRunGoesOn) {
+  const scenario::Scenario scenario = PaperSim(0.2);
+  TestAgents agents(scenario, TestDomainId());
+  PlantAppConfig config = AppConfig(scenario, {});
+  config.admission_wait_s = 0.3;
+  PlantApp app(config);
+  const auto started = std::chrono::steady_clock::now();
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 0.3);
+  EXPECT_EQ(app.ticks_done(), 20u);
+  EXPECT_TRUE(HasEvent(app.summary(), "admission_timeout"));
+}
+
 TEST(PlantApp, SilentRecorderIsAnEventAndTheSummaryIsStillWritten) {
   const scenario::Scenario scenario = PaperSim(1.0);
   const auto out = TempDir("no-recorder");

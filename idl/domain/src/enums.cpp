@@ -134,6 +134,8 @@ const char* ToString(EventKind kind) {
       return "fault_host_up";
     case EventKind::kFaultsApplied:
       return "faults_applied";
+    case EventKind::kAdmissionTimeout:
+      return "admission_timeout";
   }
   return "unknown";
 }

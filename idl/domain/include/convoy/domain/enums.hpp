@@ -63,6 +63,9 @@ enum class EventKind {
   kIoError,        // a process could not write a run output (detail: file and errno text)
   kRecordingUnreported,    // no record summary from the recorder: summary.json has none
   kRecordSummaryRejected,  // the recorder's summary did not fit the scenario
+  kAdmissionTimeout,       // no convoy_admitted within the plant's admission wait: it ran on
+                           // (the supervisor's events and re-chainings reach no one: convoy
+                           // launch fails the run)
   // launcher (convoy launch) and convoy sim
   kProcessDied,     // a process of the launch died (detail: which, and how)
   kRecorderDied,    // the recorder died: the plant stops waiting for its summary
@@ -114,7 +117,8 @@ inline constexpr std::array kAllEventKinds = {EventKind::kRobotLost,
                                               EventKind::kFaultLoss,
                                               EventKind::kFaultHostDown,
                                               EventKind::kFaultHostUp,
-                                              EventKind::kFaultsApplied};
+                                              EventKind::kFaultsApplied,
+                                              EventKind::kAdmissionTimeout};
 const char* ToString(EventKind kind);
 std::optional<EventKind> EventKindFromString(std::string_view text);
 
