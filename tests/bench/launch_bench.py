@@ -102,6 +102,12 @@ class ProcessSampler:
         self._thread.start()
         return self
 
+    def largest_by_mapping(self):
+        """The resident MB per mapping (100 kB and more) of the process with the largest VmHWM."""
+        worst = max(self.peak_kb, key=self.peak_kb.get)
+        mappings = sorted(self.rss_by_mapping.get(worst, {}).items(), key=lambda kv: -kv[1])
+        return ", ".join(f"{name} {kb / 1024:.2f}" for name, kb in mappings if kb >= 100)
+
     def __exit__(self, *exc):
         self._stop.set()
         self._thread.join()
@@ -312,20 +318,14 @@ def main():
             pss = max(sampler.pss_kb.values()) / 1024
             print(f"   {len(sampler.peak_kb)} agents: VmHWM max {peak:.1f} MB (target <= 20 MB), "
                   f"Pss max {pss:.1f} MB, threads max {max(sampler.threads.values())}")
-            worst = max(sampler.peak_kb, key=sampler.peak_kb.get)
-            mappings = sorted(sampler.rss_by_mapping.get(worst, {}).items(), key=lambda kv: -kv[1])
-            print("   where it is (resident MB at its largest sample): " +
-                  ", ".join(f"{name} {kb / 1024:.2f}" for name, kb in mappings if kb >= 100))
+            print(f"   where it is (resident MB at its largest sample): {sampler.largest_by_mapping()}")
         else:
             print("   no agent process was seen (the run was too short to sample)")
         if bare.peak_kb:
             floor = max(bare.peak_kb.values()) / 1024
             print(f"   baseline: a bare participant (convoy_dds_pingpong, one reader, one writer): "
                   f"VmHWM {floor:.1f} MB, threads {max(bare.threads.values())}")
-            worst = max(bare.peak_kb, key=bare.peak_kb.get)
-            mappings = sorted(bare.rss_by_mapping.get(worst, {}).items(), key=lambda kv: -kv[1])
-            print("   where it is: " +
-                  ", ".join(f"{name} {kb / 1024:.2f}" for name, kb in mappings if kb >= 100))
+            print(f"   where it is: {bare.largest_by_mapping()}")
 
     if 7 in parts:
         print("\n7. one control step (convoy_control_bench)")
