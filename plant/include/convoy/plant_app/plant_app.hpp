@@ -61,7 +61,7 @@ struct PlantAppConfig {
   double admission_wait_s = 0.0;
   // Lockstep: sim times of scripted faults (convoy launch applies them). The first tick that
   // reaches one is held (its status says so, its poses are re-sent) until the launcher's
-  // faults_applied event for that time, at most kFaultHoldTimeoutS: a fault lands on the tick
+  // faults_applied event for that time, at most 10 s (plant_loop.cpp): a fault lands on the tick
   // it names however fast sim time runs. Empty: no hold. Real time ignores them.
   std::vector<double> fault_hold_s;
   // > 0: serve the live view (convoy::view::ConvoyView: the Foxglove WebSocket protocol and the
