@@ -43,7 +43,11 @@ void LaunchRun::RestartDueDrivers() {
       Report("restarted " + child.planned->name);
     } else {
       Report("could not restart " + child.planned->name + ": " + error);
-      unexpected_losses_.insert(child.planned->robot_id);
+      if (child.planned->kind == ProcessKind::kDiscoveryServer) {
+        run_failed_ = true;
+      } else {
+        unexpected_losses_.insert(child.planned->robot_id);
+      }
     }
   }
 }
@@ -62,8 +66,23 @@ void LaunchRun::OnExit(Child& child, int wait_status) {
         run_failed_ = true;
       }
       break;
-    case ProcessKind::kSupervisor:
     case ProcessKind::kDiscoveryServer:
+      if (child.killed_by_fault || plant_finished_) break;
+      if (child.restarts < kMaxDiscoveryServerRestarts) {
+        ++child.restarts;
+        child.restart_at = std::chrono::steady_clock::now() + kDriverRestartDelay;
+        Report("the discovery server died (" + how + "): restarting it in " +
+               std::to_string(kDriverRestartDelay.count()) + " ms (restart " +
+               std::to_string(child.restarts) + " of " +
+               std::to_string(kMaxDiscoveryServerRestarts) + "); see " + log);
+        Publish(domain::EventKind::kProcessDied, 0, "discovery server " + how + ": restarted");
+        break;
+      }
+      Report("the discovery server died (" + how + ") after " +
+             std::to_string(kMaxDiscoveryServerRestarts) + " restarts: the run ends; see " + log);
+      run_failed_ = true;
+      break;
+    case ProcessKind::kSupervisor:
       if (child.killed_by_fault) break;  // scripted: reported when injected
       if (!plant_finished_) {
         Report("the " + child.planned->name + " died (" + how + "): the run ends; see " + log);

@@ -48,6 +48,11 @@ class LaunchRun {
   };
   static constexpr int kMaxDriverRestarts = 3;
   static constexpr std::chrono::milliseconds kDriverRestartDelay{500};
+  // A dead discovery server is started again as often (it holds nothing its clients do not
+  // announce again: they keep pinging its address). Fast DDS 2.9.1's fast-discovery-server
+  // once aborted 2 s into a netns launch on an assertion of its statistics module
+  // (OutputTrafficManager.hpp:87, `it != collection_.end()`), which ended the run.
+  static constexpr int kMaxDiscoveryServerRestarts = 3;
 
   bool Prepare(std::string* error);
   bool PrepareHosts(std::uint32_t domain_id, HostNetwork& network, std::string* error);
