@@ -34,7 +34,7 @@ void LaunchRun::ReapChildren() {
   for (const ProcessGroup::Exit& exit : group_.Reap()) OnExit(children_[exit.id], exit.wait_status);
 }
 
-void LaunchRun::RestartDueDrivers() {
+void LaunchRun::RestartDueChildren() {
   for (Child& child : children_) {
     if (!child.restart_at || std::chrono::steady_clock::now() < *child.restart_at) continue;
     child.restart_at.reset();

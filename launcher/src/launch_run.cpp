@@ -364,7 +364,7 @@ int LaunchRun::Run() {
         break;
       }
       ReapChildren();
-      RestartDueDrivers();
+      RestartDueChildren();
       if (plant_status_->TryGetLatest(0, status)) {
         if (!tick0_wall_) tick0_wall_ = Clock::now();
         last_stamp_ns_ = status.stamp_ns();

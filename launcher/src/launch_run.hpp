@@ -62,7 +62,7 @@ class LaunchRun {
   void Publish(domain::EventKind kind, int robot_id, const std::string& detail);
   void Report(const std::string& line);
   void ReapChildren();
-  void RestartDueDrivers();
+  void RestartDueChildren();
   void OnExit(Child& child, int wait_status);
   void InjectFaults(double sim_time_s);
   void Inject(const FaultAction& action, Child& agent);

@@ -268,12 +268,7 @@ TEST(RecordingFromMessage, RejectsWhatDoesNotFitTheScenario) {
 class TestRecorder {
  public:
   TestRecorder(std::uint32_t domain, msg::RecordSummary summary) : summary_(std::move(summary)) {
-    dds::ParticipantConfig config;
-    config.domain_id = domain;
-    config.profiles_file = dds::ResolveProfilesFile();
-    config.participant_profile = dds::kDefaultParticipantProfile;
-    config.name = "test-recorder";
-    participant_ = std::make_unique<dds::Participant>(config);
+    participant_ = test::TestParticipant(domain, "test-recorder");
     writer_ = std::make_unique<dds::Writer<msg::RecordSummary>>(*participant_);
     dds::Reader<msg::PlantStatus>::Options options;
     options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
@@ -331,12 +326,7 @@ TEST(PlantApp, RecorderSummaryReachesSummaryJson) {
 class TestFaultInjector {
  public:
   TestFaultInjector(std::uint32_t domain, double fault_at_s, std::chrono::milliseconds watch) {
-    dds::ParticipantConfig config;
-    config.domain_id = domain;
-    config.profiles_file = dds::ResolveProfilesFile();
-    config.participant_profile = dds::kDefaultParticipantProfile;
-    config.name = "test-fault-injector";
-    participant_ = std::make_unique<dds::Participant>(config);
+    participant_ = test::TestParticipant(domain, "test-fault-injector");
     writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
     dds::Reader<msg::PlantStatus>::Options options;
     options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {

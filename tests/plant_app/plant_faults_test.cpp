@@ -135,12 +135,7 @@ TEST(PlantAppFaults, TorqueTimeoutUnpowersASilentRobotUntilItsAnswersResume) {
 class TestSupervisor {
  public:
   explicit TestSupervisor(std::uint32_t domain) {
-    dds::ParticipantConfig config;
-    config.domain_id = domain;
-    config.profiles_file = dds::ResolveProfilesFile();
-    config.participant_profile = dds::kDefaultParticipantProfile;
-    config.name = "test-supervisor";
-    participant_ = std::make_unique<dds::Participant>(config);
+    participant_ = test::TestParticipant(domain, "test-supervisor");
     writer_ = std::make_unique<dds::Writer<msg::Assignment>>(*participant_);
   }
   void Assign(int robot_id, msg::RobotRole role, int leader_id, std::uint64_t epoch) {

@@ -57,6 +57,17 @@ inline void Replace(std::string& text, const std::string& from, const std::strin
 }
 
 // paper-sim, shortened to `duration_s`, with an optional lockstep deadline.
+// A participant of the test's own, on `domain`, with the default profile.
+inline std::unique_ptr<dds::Participant> TestParticipant(std::uint32_t domain,
+                                                         const std::string& name) {
+  dds::ParticipantConfig config;
+  config.domain_id = domain;
+  config.profiles_file = dds::ResolveProfilesFile();
+  config.participant_profile = dds::kDefaultParticipantProfile;
+  config.name = name;
+  return std::make_unique<dds::Participant>(config);
+}
+
 inline scenario::Scenario PaperSim(double duration_s, std::optional<double> deadline_ms = {}) {
   std::string text = ReadFile(std::filesystem::path(CONVOY_SCENARIO_DIR) / "paper-sim.pbtxt");
   Replace(text, "duration_s: 60", "duration_s: " + std::to_string(duration_s));
@@ -106,12 +117,7 @@ class TestAgents {
       agent.core.Assign(InitialAssignment(scenario, robot));
       agents_.push_back(std::move(agent));
     }
-    dds::ParticipantConfig config;
-    config.domain_id = domain;
-    config.profiles_file = dds::ResolveProfilesFile();
-    config.participant_profile = dds::kDefaultParticipantProfile;
-    config.name = "test-agents";
-    participant_ = std::make_unique<dds::Participant>(config);
+    participant_ = TestParticipant(domain, "test-agents");
     std::vector<dds::RobotId> robot_ids;
     for (const Agent& agent : agents_) robot_ids.push_back(static_cast<dds::RobotId>(agent.id));
     writer_ =
