@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -739,6 +740,66 @@ TEST(AgentProcessTest, ADiscoveredButSilentDriverMakesTheAgentRejoin) {
   std::printf("agent rejoined %.1f s after its driver went silent\n", rejoin_after_s);
   EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
   std::remove(robot_file.c_str());
+}
+
+// The scenario file with robots 3..robots appended, a chain behind robot 2, so that robot 1's
+// agent is one of a convoy of `robots`.
+std::string ScenarioWithRobots(int robots) {
+  std::ifstream in(kScenarioFile);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (int id = 3; id <= robots; ++id) {
+    text += "robot { id: " + std::to_string(id) + " leader_id: " + std::to_string(id - 1) +
+            " initial_pose { x_m: " + std::to_string(0.85 - 0.7 * (id - 2)) +
+            " y_m: 0.032 theta_rad: 0 } }\n";
+  }
+  const std::string path = ::testing::TempDir() + "convoy-agent-" + std::to_string(robots) +
+                           "-robots-" + std::to_string(getpid()) + ".pbtxt";
+  std::ofstream(path) << text;
+  return path;
+}
+
+// Seconds from robot 1's assignment to its agent's fresh participant (a second status writer),
+// the plant's pose writer matched and silent; nullopt if none came within `limit`.
+std::optional<double> NoPoseRejoinAfterS(const std::string& scenario_file,
+                                         std::chrono::seconds limit) {
+  const scenario::Scenario scenario = scenario::LoadScenario(scenario_file);
+  const std::uint32_t domain = TestDomainId();
+  TestBus bus(domain);
+  AgentProcess agent({"--robot-id", std::to_string(kRobotId), "--scenario", scenario_file,
+                      "--domain", std::to_string(domain)});
+  EXPECT_GT(agent.pid(), 0) << "could not start " << CONVOY_AGENT_EXECUTABLE;
+  if (!(bus.poses.WaitForMatched(1, 20s) && bus.statuses.WaitForMatched(1, 20s) &&
+        bus.assignments.WaitForMatched(1, 20s))) {
+    ADD_FAILURE() << "the agent's readers and status writer did not match";
+    return std::nullopt;
+  }
+  EXPECT_TRUE(bus.assignments.Write(convert::ToMsg(kRobotId, LeaderAssignment(scenario), 0)));
+  const auto assigned = std::chrono::steady_clock::now();
+  const bool rejoined = WaitUntil([&] { return bus.statuses.MatchedCount() == 2; }, limit);
+  const double after_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - assigned).count();
+  EXPECT_EQ(agent.SignalAndWait(SIGTERM, 10s), 0);
+  if (!rejoined) return std::nullopt;
+  return after_s;
+}
+
+// An agent assigned, its pose source matched and silent, rejoins (the shared-memory fault of a
+// restarted process, above) after 3 s in a convoy of up to 10 robots, and after 3 s per 10
+// robots in a larger one: with 100 agents starting on one host, matching itself took longer
+// than 3 s and the rejoins of nearly every agent kept the convoy from starting.
+TEST(AgentProcessTest, ALargerConvoyWaitsLongerBeforeRejoiningForAMissingPose) {
+  const std::optional<double> small_s = NoPoseRejoinAfterS(kScenarioFile, 15s);
+  ASSERT_TRUE(small_s.has_value()) << "no rejoin within 15 s in the 2-robot scenario";
+  EXPECT_GE(*small_s, 2.5);
+  EXPECT_LT(*small_s, 6.0);
+  const std::string thirty = ScenarioWithRobots(30);
+  const std::optional<double> large_s = NoPoseRejoinAfterS(thirty, 25s);
+  std::remove(thirty.c_str());
+  ASSERT_TRUE(large_s.has_value()) << "no rejoin within 25 s in the 30-robot scenario";
+  EXPECT_GE(*large_s, 8.5) << "a 30-robot convoy waits 9 s";
+  EXPECT_LT(*large_s, 14.0);
+  std::printf("no-pose rejoin after %.1f s (2 robots) and %.1f s (30 robots)\n", *small_s,
+              *large_s);
 }
 
 TEST(AgentProcessTest, BadRobotFileOrBothSourcesExitWithCodeTwo) {

@@ -71,6 +71,18 @@ constexpr double kNoAssignmentRejoinS = 1.0;
 constexpr double kNoAssignmentSecuredRejoinS = 3.0;
 constexpr double kNoPoseRejoinS = 3.0;
 constexpr double kNeverMatchedRejoinS = 20.0;
+// The four waits above hold for a convoy of up to kRejoinWaitRobots robots; in a larger one
+// each is longer in proportion to its size (RejoinWaitScale). Before, with 100 agents starting
+// on 2 cores, the discovery server took longer than 3 s to relay an assigned agent's pose
+// reader to the plant: nearly every agent rejoined, three times (300 fresh participants in one
+// launch), each fresh participant more for the server to relay, and neither of two such
+// launches started (all 100 robots lost at the end of the supervisor's startup grace). Without
+// rejoins both started. In lockstep a run also slows in proportion to its size, so the longer
+// wait costs a restarted agent about the same sim time as 3 s in a convoy of 10.
+constexpr int kRejoinWaitRobots = 10;
+double RejoinWaitScale(int convoy_robots) {
+  return std::max(1.0, static_cast<double>(convoy_robots) / kRejoinWaitRobots);
+}
 // A robot with a motor board: its convoy-driver restarted (the launch, or systemd, restarts a
 // killed one within a second) and discovered, but silent this long. Measured: a restarted
 // driver is heard again 2.9 s after its predecessor's death; once, in a CI run, never again in
@@ -337,6 +349,7 @@ AgentApp::AgentApp(AgentAppConfig config) : config_(std::move(config)) {
                                   std::to_string(config_.robot_id));
     }
     robot_ = scenario::RobotFileFor(scenario, config_.robot_id);
+    convoy_robots_ = static_cast<int>(scenario.robots.size());
   }
   // The command line's settings first, then the robot's (file or scenario).
   if (config_.keystore.empty()) config_.keystore = robot_.security.keystore;
@@ -580,27 +593,30 @@ int AgentApp::Run() {
     }
     // Secured, the peer must have authenticated (a stuck handshake is the case above).
     const bool secured = !config_.keystore.empty();
-    const double no_assignment_s = secured ? kNoAssignmentSecuredRejoinS : kNoAssignmentRejoinS;
+    const double scale = RejoinWaitScale(convoy_robots_);
+    const double no_assignment_s =
+        scale * (secured ? kNoAssignmentSecuredRejoinS : kNoAssignmentRejoinS);
+    const double no_pose_s = scale * kNoPoseRejoinS, never_matched_s = scale * kNeverMatchedRejoinS;
     const double assignment_matched_s =
         matched_for_s(assignment_matched_ns, edge_->AssignmentWritersMatched() > 0, now_ns);
     const double pose_matched_s = matched_for_s(pose_matched_ns, pose_writers_matched > 0, now_ns);
     if (!assigned && rejoins < kMaxRejoins &&
         (assignment_matched_s >= no_assignment_s ||
-         (assignment_matched_s < 0.0 && dds::DiscoveredFor(edge_->Peers(), kSupervisorParticipant,
-                                                           kNeverMatchedRejoinS, secured)))) {
-      return fmt::format("no assignment {:.0f} s after {} '{}' ({})",
-                         assignment_matched_s < 0.0 ? kNeverMatchedRejoinS : no_assignment_s,
+         (assignment_matched_s < 0.0 &&
+          dds::DiscoveredFor(edge_->Peers(), kSupervisorParticipant, never_matched_s, secured)))) {
+      return fmt::format("no assignment {:g} s after {} '{}' ({})",
+                         assignment_matched_s < 0.0 ? never_matched_s : no_assignment_s,
                          assignment_matched_s < 0.0 ? "discovering, and never matching,"
                                                     : "matching the assignment writer of",
                          kSupervisorParticipant, edge_->AssignmentSilenceReport());
     }
     if (assigned && !pose_seen_ && rejoins < kMaxRejoins &&
-        static_cast<double>(now_ns - assigned_at_ns) * 1e-9 >= kNoPoseRejoinS &&
-        (pose_matched_s >= kNoPoseRejoinS ||
-         (pose_matched_s < 0.0 && dds::DiscoveredFor(edge_->Peers(), config_.pose_source,
-                                                     kNeverMatchedRejoinS, secured)))) {
+        static_cast<double>(now_ns - assigned_at_ns) * 1e-9 >= no_pose_s &&
+        (pose_matched_s >= no_pose_s ||
+         (pose_matched_s < 0.0 &&
+          dds::DiscoveredFor(edge_->Peers(), config_.pose_source, never_matched_s, secured)))) {
       return fmt::format(
-          "no pose {:.0f} s after the assignment, '{}' {}", kNoPoseRejoinS, config_.pose_source,
+          "no pose {:g} s after the assignment, '{}' {}", no_pose_s, config_.pose_source,
           pose_matched_s < 0.0 ? "discovered but its pose writer never matched" : "matched");
     }
     if (robot_.driver && rejoins < kMaxRejoins) {

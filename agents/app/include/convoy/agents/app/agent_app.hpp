@@ -95,6 +95,9 @@ class AgentApp {
 
   AgentAppConfig config_;
   scenario::RobotFile robot_;
+  // The robots of the scenario this agent is one of (a robot file: 1, it names no others):
+  // its rejoin waits grow with it (agent_app.cpp, kRejoinWaitRobots).
+  int convoy_robots_ = 1;
   int domain_id_ = 0;
   std::string participant_profile_;
 
