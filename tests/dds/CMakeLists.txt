@@ -5,6 +5,7 @@
 # Each test runs in its own process (gtest_discover_tests) on its own DDS domain (150..229,
 # from the process id) with a hard timeout.
 add_executable(convoy_dds_tests
+  dds_host_local_test.cpp
   dds_liveliness_test.cpp
   dds_malformed_test.cpp
   dds_ownership_test.cpp
@@ -30,7 +31,7 @@ gtest_discover_tests(convoy_dds_tests
 # The same integration tests with Fast DDS intraprocess delivery off, so the two participants
 # of the test process talk over the real SHM/UDP transports as separate processes would.
 add_test(NAME DdsOverTransport.IntegrationTestsWithoutIntraprocessDelivery
-  COMMAND convoy_dds_tests --gtest_filter=DdsRoundTrip.*:DdsTransientLocal.*:DdsLiveliness.*:DdsOwnership.*:DdsPartition.*:DdsMalformed.*)
+  COMMAND convoy_dds_tests --gtest_filter=DdsHostLocal.*:DdsRoundTrip.*:DdsTransientLocal.*:DdsLiveliness.*:DdsOwnership.*:DdsPartition.*:DdsMalformed.*)
 set_tests_properties(DdsOverTransport.IntegrationTestsWithoutIntraprocessDelivery PROPERTIES
   ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${CMAKE_CURRENT_SOURCE_DIR}/no_intraprocess.xml"
   LABELS integration TIMEOUT 120)

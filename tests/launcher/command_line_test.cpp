@@ -55,6 +55,7 @@ dds::DdsOptions SomeDds() {
   options.profiles_file = SomeProfilesFile();
   options.participant_profile = "convoy_udp_only";
   options.discovery_server = "10.0.0.7:12345";
+  options.host_local = true;
   return options;
 }
 
@@ -78,12 +79,14 @@ TEST(CommandLine, DdsOptionsDefaultsComeFromTheScenarioThenConvoyDefault) {
   struct ProcessConfig {
     std::uint32_t domain_id = 0;
     std::string profiles_file, participant_profile, discovery_server, keystore;
+    bool host_local_user_data = false;
   } config;
   dds::DdsOptions().Configure(config, 7, "convoy_udp_only", "/scenario/keystore");
   EXPECT_EQ(config.domain_id, 7u);
   EXPECT_EQ(config.participant_profile, "convoy_udp_only");
   EXPECT_TRUE(config.profiles_file.empty() && config.discovery_server.empty());
   EXPECT_EQ(config.keystore, "/scenario/keystore");  // the scenario's security.keystore
+  EXPECT_FALSE(config.host_local_user_data);
   options.keystore = "/command/line/keystore";
   options.Configure(config, 7, "", "/scenario/keystore");
   EXPECT_EQ(config.keystore, "/command/line/keystore");  // --keystore first
@@ -91,6 +94,7 @@ TEST(CommandLine, DdsOptionsDefaultsComeFromTheScenarioThenConvoyDefault) {
   EXPECT_EQ(config.profiles_file, SomeProfilesFile());
   EXPECT_EQ(config.participant_profile, "convoy_udp_only");
   EXPECT_EQ(config.discovery_server, "10.0.0.7:12345");
+  EXPECT_TRUE(config.host_local_user_data);  // --host-local
 }
 
 TEST(CommandLine, DdsOptionsRejectADomainAbove232AndAServerWithoutPort) {

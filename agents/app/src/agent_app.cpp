@@ -494,6 +494,7 @@ int AgentApp::Run() {
   participant_config.name = "convoy-agent-" + std::to_string(robot_id);
   participant_config.discovery_server = config_.discovery_server;
   participant_config.keystore = config_.keystore;
+  participant_config.host_local_user_data = config_.host_local_user_data;
   if (robot_.real_time) {
     // Before the participant: its receive threads, where the control step runs, inherit it.
     const dds::RealtimeScheduling scheduling = dds::EnterRealtimeScheduling(kRealtimePriority);

@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   config.participant_profile = command_line.dds.participant_profile;
   config.discovery_server = command_line.dds.discovery_server;
   config.keystore = command_line.dds.keystore;
+  config.host_local_user_data = command_line.dds.host_local;
 
   std::optional<convoy::agents::AgentApp> app;
   try {

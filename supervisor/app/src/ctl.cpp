@@ -373,6 +373,7 @@ CLI::App* AddCtlCommand(CLI::App& parent, int& exit_code) {
     state->options.participant_profile = state->dds.participant_profile;
     state->options.discovery_server = state->dds.discovery_server;
     state->options.keystore = state->dds.keystore;
+    state->options.host_local_user_data = state->dds.host_local;
     if (state->scenario_path.empty()) return true;
     try {
       const scenario::Scenario scenario = scenario::LoadScenario(state->scenario_path);

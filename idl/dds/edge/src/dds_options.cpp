@@ -36,6 +36,7 @@ void DdsOptions::AppendArgs(std::vector<std::string>& args) const {
     args.insert(args.end(), {"--discovery-server", discovery_server});
   }
   if (!keystore.empty()) args.insert(args.end(), {"--keystore", keystore});
+  if (host_local) args.push_back("--host-local");
 }
 
 namespace {
@@ -108,6 +109,12 @@ void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& 
                  "this process's identity of the keystore DIR (`convoy security init DIR`); "
                  "default: plain DDS")
       ->check(CLI::ExistingDirectory);
+  app.add_flag("--host-local", options.host_local,
+               "user data by shared memory only, none by UDP: this process then reaches (and is "
+               "reached by) participants on this host only; discovery is unchanged. `convoy "
+               "launch` sets it for a plain launch on one host (Fast DDS 2.9.1 otherwise sends "
+               "every sample to a reader on this host twice, by shared memory and by UDP). Needs "
+               "a profile with the shared-memory transport");
 }
 
 }  // namespace convoy::dds

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -9,10 +10,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <stdexcept>
 #include <system_error>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -98,6 +101,13 @@ class Participant::DiscoveryListener : public fdds::DomainParticipantListener {
     } else {
       writers_[handle] =
           RemoteWriter{info.info.topicName().to_string(), info.info.m_qos.m_partition.names()};
+      // An endpoint announces where its participant takes user data (the participant's
+      // user-data locators, unless it has its own): a UDP one among them means by UDP too.
+      const auto& unicast = info.info.remote_locators().unicast;
+      const bool udp = std::any_of(unicast.begin(), unicast.end(), [](const auto& locator) {
+        return locator.kind == LOCATOR_KIND_UDPv4 || locator.kind == LOCATOR_KIND_UDPv6;
+      });
+      if (Peer* peer = Touch(info.info.guid().guidPrefix)) peer->state.user_data_over_udp |= udp;
     }
   }
 
@@ -303,8 +313,10 @@ Participant::Participant(const ParticipantConfig& config)
   }
 
   // The status mask leaves the listener only the discovery callbacks (they have no mask).
-  participant_ = factory->create_participant(domain_id_, qos, discovery_listener_.get(),
-                                             fdds::StatusMask::none());
+  participant_ = config.host_local_user_data
+                     ? CreateHostLocal(*factory, qos)
+                     : factory->create_participant(domain_id_, qos, discovery_listener_.get(),
+                                                   fdds::StatusMask::none());
   if (participant_ == nullptr) {
     // Fast DDS logs asynchronously: its own account of the refusal (which file, which check)
     // must be out before the caller reports ours and exits.
@@ -420,6 +432,62 @@ bool Participant::WriterInPartition(const fdds::InstanceHandle_t& writer,
 
 std::string Participant::DiscoveryReport(const std::string& topic_name) const {
   return discovery_listener_->Report(topic_name);
+}
+
+// A shared-memory locator names its host as Fast DDS's own do (SHMLocator, not a public
+// header): 'U' for unicast, then the 16-bit host id, low byte first, which is also bytes 2 and 3
+// of every GUID prefix made on this host. So the participant is created disabled, its locator
+// built from its own GUID prefix, and then enabled. Port 0: the transport's well-known port for
+// the participant.
+fdds::DomainParticipant* Participant::CreateHostLocal(fdds::DomainParticipantFactory& factory,
+                                                      const fdds::DomainParticipantQos& qos) {
+  const auto& user_transports = qos.transport().user_transports;
+  const bool shared_memory_transport =
+      qos.transport().use_builtin_transports ||
+      std::any_of(user_transports.begin(), user_transports.end(), [](const auto& descriptor) {
+        return dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
+                   descriptor.get()) != nullptr;
+      });
+  if (!shared_memory_transport) {
+    throw ParticipantError(domain_id_, profile_,
+                           "host-local user data (--host-local) needs the shared-memory "
+                           "transport, and the profile has none (no built-in transports, no SHM "
+                           "transport among its own)");
+  }
+  // The factory's autoenable is the process's: one host-local creation at a time (every
+  // participant of a process is host-local or none is: its command line's --host-local).
+  static std::mutex creating;
+  std::lock_guard lock(creating);
+  fdds::DomainParticipantFactoryQos factory_qos;
+  factory.get_qos(factory_qos);
+  const bool autoenable = factory_qos.entity_factory().autoenable_created_entities;
+  factory_qos.entity_factory().autoenable_created_entities = false;
+  factory.set_qos(factory_qos);
+  fdds::DomainParticipant* participant = factory.create_participant(
+      domain_id_, qos, discovery_listener_.get(), fdds::StatusMask::none());
+  factory_qos.entity_factory().autoenable_created_entities = autoenable;
+  factory.set_qos(factory_qos);
+  if (participant == nullptr) return nullptr;
+  const eprosima::fastrtps::rtps::GuidPrefix_t& prefix = participant->guid().guidPrefix;
+  eprosima::fastrtps::rtps::Locator_t shared_memory(LOCATOR_KIND_SHM, 0);
+  shared_memory.address[0] = 'U';
+  shared_memory.address[1] = prefix.value[2];
+  shared_memory.address[2] = prefix.value[3];
+  fdds::DomainParticipantQos host_local = qos;
+  host_local.wire_protocol().default_unicast_locator_list.clear();
+  host_local.wire_protocol().default_unicast_locator_list.push_back(shared_memory);
+  host_local.wire_protocol().default_multicast_locator_list.clear();
+  const ReturnCode set = participant->set_qos(host_local);
+  const ReturnCode enabled = set == ReturnCode::RETCODE_OK ? participant->enable() : set;
+  if (enabled != ReturnCode::RETCODE_OK) {
+    factory.delete_participant(participant);
+    fdds::Log::Flush();
+    throw ParticipantError(domain_id_, profile_,
+                           std::string("host-local user data (a shared-memory locator only): "
+                                       "Fast DDS refused it (") +
+                               ToString(enabled) + ")");
+  }
+  return participant;
 }
 
 std::vector<PeerState> Participant::Peers() const { return discovery_listener_->Peers(); }

@@ -46,6 +46,7 @@ struct PlantAppConfig {
   std::string participant_name = "convoy-plant";
   std::string discovery_server;  // "host:port": a discovery-server client
   std::string keystore;          // DDS Security keystore (`convoy security init`); empty: plain DDS
+  bool host_local_user_data = false;    // --host-local (dds::ParticipantConfig)
   std::filesystem::path out_dir;        // empty: write no files
   std::string summary_mode = "launch";  // RunSummary::mode
   double startup_timeout_s = 30.0;      // tick 0: wait this long for every robot that is not out

@@ -55,8 +55,9 @@ struct RecorderOptions {
   std::string participant_profile;  // empty: convoy_default
   std::string discovery_server;     // "host:port": a discovery-server client; empty: the profile's
   std::string keystore;  // DDS Security keystore (`convoy security init`); empty: plain DDS
-  std::string plant = "unknown";  // Header.plant: "model", "bullet" or "unknown"
-  std::string mode = "launch";    // Header.mode
+  bool host_local_user_data = false;  // --host-local (dds::ParticipantConfig)
+  std::string plant = "unknown";      // Header.plant: "model", "bullet" or "unknown"
+  std::string mode = "launch";        // Header.mode
   // Non-empty: created (empty) once the recorder reads (its readers exist), so that a launcher
   // starts the plant only then; the plant waits for its answer writer to match this reader
   // before its first tick.

@@ -28,10 +28,11 @@ struct DriverAppConfig {
   scenario::RobotFile robot;         // its driver block is required
   std::vector<std::string> devices;  // empty: the robot file's devices (one per board)
   std::uint32_t domain_id = 0;
-  std::string profiles_file;        // empty: dds::ResolveProfilesFile's default
-  std::string participant_profile;  // empty: convoy_default
-  std::string discovery_server;     // "host:port", or empty
-  std::string keystore;             // empty: plain DDS
+  std::string profiles_file;          // empty: dds::ResolveProfilesFile's default
+  std::string participant_profile;    // empty: convoy_default
+  std::string discovery_server;       // "host:port", or empty
+  std::string keystore;               // empty: plain DDS
+  bool host_local_user_data = false;  // --host-local (dds::ParticipantConfig)
   int status_period_ms = 100;
   int command_period_ms = 20;  // at least this often a command goes out
   int reopen_period_ms = 200;  // how often a missing device is tried again

@@ -18,12 +18,13 @@ namespace convoy::mocap_app {
 struct MocapAppConfig {
   scenario::MocapFile mocap;
   std::uint32_t domain_id = 0;
-  std::string profiles_file;        // empty: dds::ResolveProfilesFile's default
-  std::string participant_profile;  // empty: convoy_default
-  std::string discovery_server;     // "host:port", or empty
-  std::string keystore;             // empty: plain DDS
-  std::optional<int> udp_port;      // instead of the file's udp.port (which must exist)
-  int stats_period_ms = 5000;       // how often the latency line is logged
+  std::string profiles_file;          // empty: dds::ResolveProfilesFile's default
+  std::string participant_profile;    // empty: convoy_default
+  std::string discovery_server;       // "host:port", or empty
+  std::string keystore;               // empty: plain DDS
+  bool host_local_user_data = false;  // --host-local (dds::ParticipantConfig)
+  std::optional<int> udp_port;        // instead of the file's udp.port (which must exist)
+  int stats_period_ms = 5000;         // how often the latency line is logged
 
   // Throws std::invalid_argument naming what is wrong.
   void Validate() const;

@@ -49,6 +49,7 @@ struct CtlOptions {
   std::string participant_profile;  // empty: convoy_default
   std::string discovery_server;     // "host:port": a discovery-server client; empty: the profile's
   std::string keystore;  // DDS Security keystore (`convoy security init`); empty: plain DDS
+  bool host_local_user_data = false;  // --host-local (dds::ParticipantConfig)
   double listen_s = 1.5;
 };
 

@@ -60,6 +60,7 @@ struct SupervisorOptions {
   std::string participant_name = "convoy-supervisor";
   std::string discovery_server;  // "host:port": a discovery-server client; empty: the profile's
   std::string keystore;          // DDS Security keystore (`convoy security init`); empty: plain DDS
+  bool host_local_user_data = false;  // --host-local (dds::ParticipantConfig)
   double startup_grace_s = 10.0;
   // Start as the standby supervisor (see Roles above); else a primary.
   bool standby = false;

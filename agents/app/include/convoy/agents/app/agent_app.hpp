@@ -39,8 +39,9 @@ struct AgentAppConfig {
   std::string participant_profile;
   std::string discovery_server;  // "host:port": a discovery-server client; empty: the profile's
   std::string keystore;          // DDS Security keystore (`convoy security init`); empty: plain DDS
-  int stale_ms = 500;            // watchdog: own/leader pose older than this -> safe stop
-  int leader_wait_ms = 50;       // a follower waits this long for its leader's pose of a tick
+  bool host_local_user_data = false;  // --host-local (dds::ParticipantConfig)
+  int stale_ms = 500;                 // watchdog: own/leader pose older than this -> safe stop
+  int leader_wait_ms = 50;            // a follower waits this long for its leader's pose of a tick
   // The participant whose poses this agent takes. Secured, an agent assigned but without a pose
   // whose handshake with it is stuck (dds::HandshakeStuck) rejoins with a fresh participant;
   // so does one without an assignment whose handshake with convoy-supervisor is stuck.

@@ -1,8 +1,8 @@
 #pragma once
 // The DDS options of every convoy process's command line: --domain, --profiles-file,
-// --participant-profile, --discovery-server and --keystore. One struct, one function that registers
-// the options (with their checks) on a CLI11 app, and one ToArgs() that writes them back: the
-// launcher passes a child exactly what the child's main parses.
+// --participant-profile, --discovery-server, --keystore and --host-local. One struct, one function
+// that registers the options (with their checks) on a CLI11 app, and one ToArgs() that writes them
+// back: the launcher passes a child exactly what the child's main parses.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -31,6 +31,8 @@ struct DdsOptions {
   // A DDS Security keystore (`convoy security init`): the process joins secured with its own
   // identity of that keystore. Empty: plain DDS.
   std::string keystore;
+  // --host-local: user data by shared memory only (dds::ParticipantConfig::host_local_user_data).
+  bool host_local = false;
 
   // The option's domain, else `fallback` (the scenario's dds.domain_id).
   std::uint32_t DomainOr(int fallback) const;
@@ -43,9 +45,9 @@ struct DdsOptions {
   // The same, appended to a program's own arguments.
   void AppendArgs(std::vector<std::string>& args) const;
 
-  // Fills a process's config (its domain_id, profiles_file, participant_profile and
-  // discovery_server, keystore) from these options, the scenario's dds.domain_id, dds.profile
-  // and security.keystore standing in for what they leave unset.
+  // Fills a process's config (its domain_id, profiles_file, participant_profile,
+  // discovery_server, keystore and host_local_user_data) from these options, the scenario's
+  // dds.domain_id, dds.profile and security.keystore standing in for what they leave unset.
   template <typename Config>
   void Configure(Config& config, int scenario_domain_id, const std::string& scenario_profile,
                  const std::string& scenario_keystore) const {
@@ -54,6 +56,7 @@ struct DdsOptions {
     config.participant_profile = ProfileOr(scenario_profile);
     config.discovery_server = discovery_server;
     config.keystore = keystore.empty() ? scenario_keystore : keystore;
+    config.host_local_user_data = host_local;
   }
 
   bool operator==(const DdsOptions&) const = default;
@@ -65,7 +68,7 @@ struct DdsOptionDefaults {
   std::string participant_profile = "the scenario's dds.profile if set, else convoy_default";
 };
 
-// Registers the five options on `app`, bound to `options`: --domain is checked against
+// Registers the six options on `app`, bound to `options`: --domain is checked against
 // 0..kMaxDdsDomainId, --discovery-server against "host:port", --keystore must be a directory.
 void AddDdsOptions(CLI::App& app, DdsOptions& options, const DdsOptionDefaults& defaults = {});
 

@@ -15,6 +15,7 @@
 
 #include <fastdds/dds/common/InstanceHandle.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -52,6 +53,15 @@ struct ParticipantConfig {
   // DDS Security (PKI-DH authentication, signed governance and permissions, AES-GCM-GMAC) with
   // the identity `name` of that keystore (KEYSTORE/participants/<name>/). Empty: plain DDS.
   std::string keystore;
+  // User data (every topic's samples) by shared memory only: the participant announces a
+  // shared-memory locator for it and no UDP one, so it reaches, and is reached by, participants
+  // on this host only (discovery still goes over the profile's transports, e.g. UDP to a
+  // discovery server). For a launch on one host. Why: with both built-in transports Fast DDS
+  // 2.9.1 sends every sample to a reader on the same host twice, by shared memory and by UDP to
+  // 127.0.0.1 (a lockstep convoy of 4: 20 UDP datagrams a tick; every receiver also woken by its
+  // UDP thread for the copy it then drops). The profile must have the shared-memory transport
+  // (the built-in transports, not a UDP-only profile).
+  bool host_local_user_data = false;
 };
 
 // The DDS Security properties of participant `name` with `keystore` (see
@@ -67,9 +77,9 @@ std::vector<std::pair<std::string, std::string>> SecurityProperties(const std::s
 std::string DiagnoseSecureParticipant(const std::string& keystore, const std::string& name);
 
 // The participant of a process called `name` from its own config's DDS fields (domain_id,
-// profiles_file, participant_profile, discovery_server): the profiles file resolved by
-// ResolveProfilesFile (which throws std::runtime_error for a named file that does not exist), an
-// empty profile standing for kDefaultParticipantProfile.
+// profiles_file, participant_profile, discovery_server, keystore, host_local_user_data): the
+// profiles file resolved by ResolveProfilesFile (which throws std::runtime_error for a named file
+// that does not exist), an empty profile standing for kDefaultParticipantProfile.
 template <typename Config>
 ParticipantConfig ParticipantConfigFor(const Config& config, std::string name) {
   ParticipantConfig participant;
@@ -81,6 +91,7 @@ ParticipantConfig ParticipantConfigFor(const Config& config, std::string name) {
   participant.name = std::move(name);
   participant.discovery_server = config.discovery_server;
   participant.keystore = config.keystore;
+  participant.host_local_user_data = config.host_local_user_data;
   return participant;
 }
 
@@ -90,6 +101,9 @@ struct PeerState {
   bool authenticated = false;  // secured: its handshake succeeded
   bool refused = false;        // secured: its handshake failed (another CA, plain DDS, ...)
   double known_for_s = 0.0;    // since it was first discovered or heard from
+  // One of its writers announced a UDP locator for user data (a participant with
+  // host_local_user_data announces none).
+  bool user_data_over_udp = false;
 };
 
 // Secured: whether the handshake with the participant called `name` is stuck, i.e. one was
@@ -152,6 +166,12 @@ class Participant {
 
  private:
   class DiscoveryListener;
+  // ParticipantConfig::host_local_user_data: the participant created disabled, given a
+  // shared-memory user-data locator, then enabled. Throws std::runtime_error (ParticipantError)
+  // if Fast DDS refuses.
+  eprosima::fastdds::dds::DomainParticipant* CreateHostLocal(
+      eprosima::fastdds::dds::DomainParticipantFactory& factory,
+      const eprosima::fastdds::dds::DomainParticipantQos& qos);
 
   uint32_t domain_id_;
   std::string profile_;
