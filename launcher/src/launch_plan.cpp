@@ -153,6 +153,13 @@ LaunchPlan MakeLaunchPlan(const scenario::Scenario& scenario, const LaunchOption
     plan.dds.participant_profile = !scenario.dds.profile.empty() ? scenario.dds.profile
                                    : plan.discovery_server ? dds::kDiscoveryClientParticipantProfile
                                                            : dds::kDefaultParticipantProfile;
+    // Every process on this host: user data by shared memory only (dds::ParticipantConfig::
+    // host_local_user_data), which doubled the lockstep ticks/s (N = 4: 2872 -> 5578, N = 32:
+    // 215 -> 423). Not with a profile of the scenario's (it may have no shared memory), not
+    // secured (untried), not with ROS 2 mirrors (a ROS 2 node of another DDS vendor reads them
+    // by UDP).
+    plan.dds.host_local = scenario.dds.profile.empty() && options.keystore.empty() &&
+                          scenario.security.keystore.empty() && !scenario.dds.ros2_names;
   }
   if (!options.keystore.empty()) plan.dds.keystore = fs::absolute(options.keystore).string();
   plan.record = options.record;

@@ -190,6 +190,7 @@ void LaunchRun::StartParticipant() {
   config.participant_profile = plan_.dds.participant_profile;
   config.discovery_server = plan_.dds.discovery_server;
   config.keystore = plan_.dds.keystore;
+  config.host_local_user_data = plan_.dds.host_local;
   config.name = "convoy-launch";
   participant_ = std::make_unique<dds::Participant>(config);
   events_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);

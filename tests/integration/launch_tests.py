@@ -405,12 +405,19 @@ def test_interrupt_stops_everything_cleanly():
     out = Path(tempfile.mkdtemp(prefix="convoy-it-int-"))
     LAUNCHED.append(out)
     shm_before = set(os.listdir("/dev/shm"))
+    # Real time: 60 s of it, so the run is still going when interrupted (a lockstep convoy-10
+    # runs its 60 s of sim time in about 5 s).
     proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(SCENARIOS / "convoy-10.pbtxt"),
-                             "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    time.sleep(6)
-    children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+                             "--mode", "realtime", "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    children = []
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and len(children) < 12:
+        time.sleep(0.5)
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
+                                  text=True).stdout.split()
     check(len(children) >= 12, f"plant, supervisor and 10 agents running: {children}")
+    time.sleep(2)  # the agents' participants up and matched
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=30)
     check(proc.returncode == 130, f"exit 130 on interrupt, got {proc.returncode}")

@@ -83,14 +83,18 @@ void ExpectEveryChildDds(const LaunchPlan& plan, const dds::DdsOptions& expected
   EXPECT_EQ(plan.dds, expected);
 }
 
-dds::DdsOptions Dds(const std::string& profile, const std::string& server = "") {
+// host_local: a plain launch on one host with the launch's own profiles (launch_plan.cpp).
+dds::DdsOptions Dds(const std::string& profile, const std::string& server = "",
+                    bool host_local = false) {
   dds::DdsOptions options;
   options.domain_id = kDomain;
   options.profiles_file = "/opt/convoy/dds/convoy_profiles.xml";
   options.participant_profile = profile;
   options.discovery_server = server;
+  options.host_local = host_local;
   return options;
 }
+constexpr bool kHostLocal = true;
 
 template <typename CommandLine>
 const CommandLine& CommandLineOf(const LaunchPlan& plan, ProcessKind kind) {
@@ -107,7 +111,7 @@ TEST(LaunchPlan, PaperSimIsPlantSupervisorRecorderAndTwoAgentsOnSimpleDiscovery)
   EXPECT_EQ(plan.domain_id, kDomain);
   EXPECT_FALSE(plan.discovery_server);
   EXPECT_FALSE(plan.start_discovery_server);
-  ExpectEveryChildDds(plan, Dds("convoy_default"));
+  ExpectEveryChildDds(plan, Dds("convoy_default", "", kHostLocal));
   for (const PlannedProcess& process : plan.processes) {
     EXPECT_EQ(process.host, "local");
     EXPECT_EQ(process.Argv().front(), process.executable.string());
@@ -186,7 +190,7 @@ TEST(LaunchPlan, Convoy10IsTenAgentsOnSimpleDiscovery) {
   }
   EXPECT_EQ(agents, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
   EXPECT_FALSE(plan.discovery_server);
-  ExpectEveryChildDds(plan, Dds("convoy_default"));
+  ExpectEveryChildDds(plan, Dds("convoy_default", "", kHostLocal));
   const auto& supervisor =
       CommandLineOf<supervisor::SupervisorCommandLine>(plan, ProcessKind::kSupervisor);
   EXPECT_DOUBLE_EQ(supervisor.startup_grace_s, 15.0);
@@ -216,7 +220,8 @@ TEST(LaunchPlan, Convoy32StartsADiscoveryServerFirstAndEveryChildIsItsClient) {
                                                      "127.0.0.1", "-p", std::to_string(port)}));
   EXPECT_TRUE(plan.discovery_server);
   EXPECT_TRUE(plan.start_discovery_server);
-  ExpectEveryChildDds(plan, Dds("convoy_discovery_client", "127.0.0.1:" + std::to_string(port)));
+  ExpectEveryChildDds(
+      plan, Dds("convoy_discovery_client", "127.0.0.1:" + std::to_string(port), kHostLocal));
   // A loaded host: liveliness flaps, so a lost robot rejoins after one lease of life.
   const auto& supervisor =
       CommandLineOf<supervisor::SupervisorCommandLine>(plan, ProcessKind::kSupervisor);
@@ -290,7 +295,7 @@ TEST(LaunchPlan, DiscoveryForcedSimpleOrServer) {
   EXPECT_FALSE(big_simple.discovery_server);
   EXPECT_EQ(big_simple.processes.size(), 35u);
   EXPECT_EQ(big_simple.processes.front().kind, ProcessKind::kSupervisor);
-  ExpectEveryChildDds(big_simple, Dds("convoy_default"));
+  ExpectEveryChildDds(big_simple, Dds("convoy_default", "", kHostLocal));
 
   LaunchOptions server;
   server.discovery = "server";
@@ -300,8 +305,8 @@ TEST(LaunchPlan, DiscoveryForcedSimpleOrServer) {
             (std::vector<std::string>{"discovery server", "supervisor", "recorder", "agent 1",
                                       "agent 2", "plant"}));
   ExpectEveryChildDds(
-      small_server,
-      Dds("convoy_discovery_client", "127.0.0.1:" + std::to_string(kDiscoveryServerBasePort + 17)));
+      small_server, Dds("convoy_discovery_client",
+                        "127.0.0.1:" + std::to_string(kDiscoveryServerBasePort + 17), kHostLocal));
 
   // "auto" follows the scenario's dds.discovery.
   scenario::Scenario paper = Load("paper-sim.pbtxt");
@@ -328,7 +333,7 @@ TEST(LaunchPlan, TheScenariosLocalDiscoveryServerIsStartedOnItsPort) {
   EXPECT_EQ(plan.processes.front().Argv(),
             (std::vector<std::string>{kDiscoveryServerExecutable, "-i", "0", "-l", "127.0.0.1",
                                       "-p", "12000"}));
-  ExpectEveryChildDds(plan, Dds("convoy_discovery_client", "127.0.0.1:12000"));
+  ExpectEveryChildDds(plan, Dds("convoy_discovery_client", "127.0.0.1:12000", kHostLocal));
 }
 
 TEST(LaunchPlan, TheScenariosRemoteDiscoveryServerIsOnlyConnectedTo) {
@@ -340,11 +345,11 @@ TEST(LaunchPlan, TheScenariosRemoteDiscoveryServerIsOnlyConnectedTo) {
   for (const PlannedProcess& process : plan.processes) {
     EXPECT_NE(process.kind, ProcessKind::kDiscoveryServer);
   }
-  ExpectEveryChildDds(plan, Dds("convoy_discovery_client", "10.1.2.3:11811"));
+  ExpectEveryChildDds(plan, Dds("convoy_discovery_client", "10.1.2.3:11811", kHostLocal));
   // Under SIMPLE discovery the address is not used.
   LaunchOptions simple;
   simple.discovery = "simple";
-  ExpectEveryChildDds(Plan(big, "convoy-32.pbtxt", simple), Dds("convoy_default"));
+  ExpectEveryChildDds(Plan(big, "convoy-32.pbtxt", simple), Dds("convoy_default", "", kHostLocal));
 }
 
 // Not inlined: GCC 12 warns (-Wmaybe-uninitialized, a false positive) about an optional<string>
