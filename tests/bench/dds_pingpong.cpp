@@ -43,6 +43,7 @@ struct Options {
   std::string profiles_file;
   std::string participant_profile = convoy::dds::kDefaultParticipantProfile;
   std::string wait = "block";
+  bool host_local = false;  // --host-local: user data by shared memory only, as `convoy launch`
   RoundTripConfig round_trip;
 };
 
@@ -52,6 +53,7 @@ ParticipantConfig MakeParticipantConfig(const Options& options, const char* name
   config.profiles_file = convoy::dds::ResolveProfilesFile(options.profiles_file);
   config.participant_profile = options.participant_profile;
   config.name = name;
+  config.host_local_user_data = options.host_local;
   return config;
 }
 
@@ -135,6 +137,7 @@ int RunBoth(const Options& options, const char* self) {
     args.push_back("--profiles-file");
     args.push_back(options.profiles_file);
   }
+  if (options.host_local) args.push_back("--host-local");
   const pid_t pong_pid = fork();
   if (pong_pid < 0) {
     std::perror("fork");
@@ -175,6 +178,9 @@ int main(int argc, char** argv) {
   app.add_option("--profiles-file", options.profiles_file,
                  "XML QoS profiles (default: deploy/dds/convoy_profiles.xml)");
   app.add_option("--profile", options.participant_profile, "participant profile");
+  app.add_flag("--host-local", options.host_local,
+               "user data by shared memory only (what `convoy launch` gives its processes on one "
+               "host)");
   app.add_option("--round-trips", options.round_trip.round_trips, "measured round trips")
       ->check(CLI::PositiveNumber);
   app.add_option("--warmup", options.round_trip.warmup_round_trips, "unmeasured round trips first")

@@ -198,7 +198,9 @@ def number(pattern, text):
 
 
 def pingpong(bin_dir, round_trips):
-    proc = subprocess.run([str(bin_dir / "convoy_dds_pingpong"), "--round-trips", str(round_trips)],
+    # --host-local: the transports a launch on one host gives its processes (shared memory only).
+    proc = subprocess.run([str(bin_dir / "convoy_dds_pingpong"), "--round-trips", str(round_trips),
+                           "--host-local"],
                           capture_output=True, text=True, timeout=300, check=True)
     return number(r"median\D*([\d.]+)", proc.stdout), proc.stdout.strip()
 
