@@ -226,7 +226,7 @@ std::vector<ProcessGroup::Stopped> ProcessGroup::Stop(const std::vector<Id>& ids
 }
 
 bool CleanDdsSharedMemory() {
-  RemoveOrphanedDataSharingSegments("/dev/shm", kOrphanedSegmentMinAge);
+  RemoveOrphanedSegments("/dev/shm", kOrphanedSegmentMinAge);
   return std::system("fastdds shm clean >/dev/null 2>&1") == 0;
 }
 

@@ -87,7 +87,8 @@ class ProcessGroup {
 };
 
 // Removes the Fast DDS shared-memory segments of dead participants from /dev/shm (`fastdds shm
-// clean`, and the data-sharing segments it does not know: RemoveOrphanedDataSharingSegments):
+// clean`, and the data-sharing segments and host-local port files it does not know:
+// RemoveOrphanedSegments):
 // processes killed by faults or on failures leave theirs behind. False if `fastdds shm clean`
 // failed.
 bool CleanDdsSharedMemory();

@@ -4,7 +4,10 @@
 #include <fstream>
 #include <set>
 #include <string>
+#include <string_view>
 #include <system_error>
+
+#include "convoy/dds/participant.hpp"
 
 namespace convoy::launcher {
 namespace {
@@ -12,6 +15,32 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::string_view kDataSharingPrefix = "fast_datasharing_";
+constexpr std::string_view kPortPrefix = "fastrtps_port";
+constexpr std::string_view kPortMutexPrefix = "sem.fastrtps_port";
+
+// A host-local participant's port file or its mutex: the prefix, then a port number of at
+// least dds::kHostLocalPortBase, then nothing (the port) or "_mutex".
+bool IsHostLocalPortFile(const std::string& name) {
+  std::string_view rest = name;
+  std::string_view suffix;
+  if (rest.rfind(kPortMutexPrefix, 0) == 0) {
+    rest.remove_prefix(kPortMutexPrefix.size());
+    suffix = "_mutex";
+  } else if (rest.rfind(kPortPrefix, 0) == 0) {
+    rest.remove_prefix(kPortPrefix.size());
+  } else {
+    return false;
+  }
+  if (rest.size() <= suffix.size() || rest.substr(rest.size() - suffix.size()) != suffix) {
+    return false;
+  }
+  const std::string_view digits = rest.substr(0, rest.size() - suffix.size());
+  if (digits.empty() || digits.size() > 10 ||
+      digits.find_first_not_of("0123456789") != std::string_view::npos) {
+    return false;
+  }
+  return std::stoull(std::string(digits)) >= dds::kHostLocalPortBase;
+}
 
 // Every file mapped by a process whose maps this process may read.
 std::set<std::string> MappedFiles() {
@@ -33,7 +62,7 @@ std::set<std::string> MappedFiles() {
 
 }  // namespace
 
-int RemoveOrphanedDataSharingSegments(const fs::path& dir, std::chrono::seconds min_age) {
+int RemoveOrphanedSegments(const fs::path& dir, std::chrono::seconds min_age) {
   int removed = 0;
   // Best effort, and never a throw into the launcher's exit path: a directory that cannot be
   // listed (or changes under the listing) ends the cleanup with what it removed so far.
@@ -47,7 +76,7 @@ int RemoveOrphanedDataSharingSegments(const fs::path& dir, std::chrono::seconds 
          it.increment(listing)) {
       const fs::directory_entry& entry = *it;
       const std::string name = entry.path().filename().string();
-      if (name.rfind(kDataSharingPrefix, 0) != 0) continue;
+      if (name.rfind(kDataSharingPrefix, 0) != 0 && !IsHostLocalPortFile(name)) continue;
       const auto written = entry.last_write_time(error);
       if (error || now - written < min_age) continue;
       if (!scanned) {

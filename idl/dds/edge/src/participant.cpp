@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -437,8 +438,20 @@ std::string Participant::DiscoveryReport(const std::string& topic_name) const {
 // A shared-memory locator names its host as Fast DDS's own do (SHMLocator, not a public
 // header): 'U' for unicast, then the 16-bit host id, low byte first, which is also bytes 2 and 3
 // of every GUID prefix made on this host. So the participant is created disabled, its locator
-// built from its own GUID prefix, and then enabled. Port 0: the transport's well-known port for
-// the participant.
+// built from its own GUID prefix, and then enabled.
+// Its port is this process's (kHostLocalPortBase + pid, unique among live processes), not
+// the well-known one of its participant id: a process restarted after a SIGKILL gets the killed
+// one's participant id, and writers that still had that port open may never write to the new
+// one (eProsima/Fast-DDS#5053), with no UDP copy behind it here. A process's second participant
+// (an agent's rejoin) gets the next port.
+namespace {
+std::uint32_t SharedMemoryUserPort() {
+  static std::atomic<std::uint32_t> made = 0;
+  // pid_max is at most 2^22: the ports of live processes never collide.
+  return kHostLocalPortBase + static_cast<std::uint32_t>(getpid()) + (made++ << 22);
+}
+}  // namespace
+
 fdds::DomainParticipant* Participant::CreateHostLocal(fdds::DomainParticipantFactory& factory,
                                                       const fdds::DomainParticipantQos& qos) {
   const auto& user_transports = qos.transport().user_transports;
@@ -469,7 +482,7 @@ fdds::DomainParticipant* Participant::CreateHostLocal(fdds::DomainParticipantFac
   factory.set_qos(factory_qos);
   if (participant == nullptr) return nullptr;
   const eprosima::fastrtps::rtps::GuidPrefix_t& prefix = participant->guid().guidPrefix;
-  eprosima::fastrtps::rtps::Locator_t shared_memory(LOCATOR_KIND_SHM, 0);
+  eprosima::fastrtps::rtps::Locator_t shared_memory(LOCATOR_KIND_SHM, SharedMemoryUserPort());
   shared_memory.address[0] = 'U';
   shared_memory.address[1] = prefix.value[2];
   shared_memory.address[2] = prefix.value[3];

@@ -8,10 +8,15 @@
 
 namespace convoy::launcher {
 
-// Removes the data-sharing segments in `dir` that no process on the host maps (none of
-// /proc/<pid>/maps names them) and that are older than `min_age` (a segment being created is
-// not mapped yet). Returns how many it removed; one it may not remove (another user's) stays.
-int RemoveOrphanedDataSharingSegments(const std::filesystem::path& dir,
-                                      std::chrono::seconds min_age);
+// The same holds for the port files (fastrtps_port<N> and sem.fastrtps_port<N>_mutex) of
+// host-local participants, whose ports are unique per process (dds::kHostLocalPortBase): every
+// process leaves one or more behind, even on a clean exit. A well-known port's files are left
+// alone: the next participant with that participant id reuses them.
+//
+// Removes the data-sharing segments and host-local port files in `dir` that no process on the
+// host maps (none of /proc/<pid>/maps names them) and that are older than `min_age` (a segment
+// being created is not mapped yet). Returns how many it removed; one it may not remove
+// (another user's) stays.
+int RemoveOrphanedSegments(const std::filesystem::path& dir, std::chrono::seconds min_age);
 
 }  // namespace convoy::launcher

@@ -64,6 +64,11 @@ struct ParticipantConfig {
   bool host_local_user_data = false;
 };
 
+// The shared-memory ports of host-local participants are kHostLocalPortBase + their process id
+// (and + k * 2^22 for a process's k-th further participant): never a well-known port, never
+// reused while their process lives (participant.cpp).
+inline constexpr std::uint32_t kHostLocalPortBase = 1u << 24;
+
 // The DDS Security properties of participant `name` with `keystore` (see
 // ParticipantConfig::keystore), as name/value pairs. Throws std::runtime_error naming the first
 // file of the keystore that is missing or unreadable, and what to run to make it.
