@@ -90,7 +90,8 @@ ORGANIZATION = "convoy"
 KEYSTORE_FORMAT = 1
 DATE_FORMAT = "%Y-%m-%dT%H:%M:%S"  # --not-before/--not-after and permissions XML
 
-TOPIC_POSE = "convoy/pose"
+TOPIC_POSE = "convoy/pose"  # one robot's, from a pose source (motion capture)
+TOPIC_POSE_FRAME = "convoy/pose_frame"  # the plant's, every robot's of one tick
 TOPIC_TORQUES = "convoy/torques"
 TOPIC_ASSIGNMENT = "convoy/assignment"
 TOPIC_STATUS = "convoy/status"
@@ -100,7 +101,7 @@ TOPIC_PLANT_STATUS = "convoy/plant_status"
 TOPIC_RECORD_SUMMARY = "convoy/record_summary"
 TOPIC_DRIVER_STATUS = "convoy/driver_status"
 TOPIC_ANSWERS = "convoy/answers"  # the plant's forwarded answers, for the recorder
-ALL_TOPICS = (TOPIC_POSE, TOPIC_TORQUES, TOPIC_ASSIGNMENT, TOPIC_STATUS, TOPIC_COMMAND,
+ALL_TOPICS = (TOPIC_POSE, TOPIC_POSE_FRAME, TOPIC_TORQUES, TOPIC_ASSIGNMENT, TOPIC_STATUS, TOPIC_COMMAND,
               TOPIC_EVENT, TOPIC_PLANT_STATUS, TOPIC_RECORD_SUMMARY, TOPIC_DRIVER_STATUS,
               TOPIC_ANSWERS)
 # Topics that are published per robot, in partition robot_<N>.
@@ -171,7 +172,7 @@ FIXED_GRANTS: Dict[str, Tuple[Grant, ...]] = {
         _sub([TOPIC_PLANT_STATUS, TOPIC_EVENT]),
     ),
     "convoy-plant": (
-        _pub([TOPIC_POSE, TOPIC_PLANT_STATUS, TOPIC_EVENT, TOPIC_ANSWERS]),
+        _pub([TOPIC_POSE_FRAME, TOPIC_PLANT_STATUS, TOPIC_EVENT, TOPIC_ANSWERS]),
         _sub([TOPIC_TORQUES], ALL_ROBOT_PARTITIONS),
         _sub([TOPIC_ASSIGNMENT, TOPIC_RECORD_SUMMARY, TOPIC_EVENT]),
     ),
@@ -183,7 +184,7 @@ FIXED_GRANTS: Dict[str, Tuple[Grant, ...]] = {
         _sub([TOPIC_ANSWERS, TOPIC_ASSIGNMENT, TOPIC_PLANT_STATUS, TOPIC_EVENT]),
     ),
     # The motion-capture bridge (agents/mocap_app): one participant for every robot it tracks.
-    # Poses are not partitioned (the plant's go out the same way); it reads its ROS 2 driver's
+    # Poses are not partitioned (nor are the plant's frames); it reads its ROS 2 driver's
     # topics (rt/...), which a secured domain admits only from an identity of this keystore.
     "convoy-mocap": (
         _pub([TOPIC_POSE, TOPIC_EVENT]),
@@ -210,7 +211,7 @@ def robot_grants(role: str, robot: int) -> Tuple[Grant, ...]:
         return (
             _pub([TOPIC_TORQUES, TOPIC_STATUS], own),
             _pub([TOPIC_EVENT]),
-            _sub([TOPIC_POSE, TOPIC_ASSIGNMENT]),
+            _sub([TOPIC_POSE, TOPIC_POSE_FRAME, TOPIC_ASSIGNMENT]),
             # Its motor board, as its driver reports it (safe stop while it is gone).
             _sub([TOPIC_DRIVER_STATUS], own),
         )

@@ -246,13 +246,15 @@ class KeystoreTest(unittest.TestCase):
         self.assertEqual(effective_partitions(xml_path, "publish", "convoy/status"), {"robot_2"})
         self.assertEqual(effective_partitions(xml_path, "publish", "convoy/event"), {""})
         self.assertEqual(effective_partitions(xml_path, "subscribe", "convoy/pose"), {""})
+        self.assertEqual(effective_partitions(xml_path, "subscribe", "convoy/pose_frame"), {""})
         self.assertEqual(effective_partitions(xml_path, "subscribe", "convoy/assignment"), {""})
         self.assertEqual(named_topics(xml_path, "publish"),
                          {"convoy/torques", "convoy/status", "convoy/event"})
         self.assertEqual(effective_partitions(xml_path, "subscribe", "convoy/driver_status"),
                          {"robot_2"})
         self.assertEqual(named_topics(xml_path, "subscribe"),
-                         {"convoy/pose", "convoy/assignment", "convoy/driver_status"})
+                         {"convoy/pose", "convoy/pose_frame", "convoy/assignment",
+                          "convoy/driver_status"})
         self.assertIsNone(effective_partitions(xml_path, "subscribe", "convoy/torques"))
 
     def test_permission_table(self):
@@ -273,7 +275,7 @@ class KeystoreTest(unittest.TestCase):
             ("publish", "convoy/pose"): d, ("publish", "convoy/event"): d,
             ("subscribe", "rt/*"): d})
         self.assertEqual(grants("convoy-plant"), {
-            ("publish", "convoy/pose"): d, ("publish", "convoy/plant_status"): d,
+            ("publish", "convoy/pose_frame"): d, ("publish", "convoy/plant_status"): d,
             ("publish", "convoy/event"): d, ("publish", "convoy/answers"): d,
             ("subscribe", "convoy/torques"): r,
             ("subscribe", "convoy/assignment"): d, ("subscribe", "convoy/record_summary"): d,
@@ -298,10 +300,11 @@ class KeystoreTest(unittest.TestCase):
             ("subscribe", "convoy/assignment"): d, ("subscribe", "convoy/event"): d})
         view = grants("convoy-view")
         self.assertEqual({k for k in view if k[0] == "publish"}, set())
-        self.assertEqual(len(view), 10)
+        self.assertEqual(len(view), 11)
         self.assertEqual(view[("subscribe", "convoy/torques")], r)
         self.assertEqual(view[("subscribe", "convoy/status")], r)
         self.assertEqual(view[("subscribe", "convoy/pose")], d)
+        self.assertEqual(view[("subscribe", "convoy/pose_frame")], d)
         self.assertEqual(grants("convoy-discovery-server"), {})
 
     def test_permissions_structure(self):

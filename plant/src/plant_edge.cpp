@@ -1,5 +1,7 @@
 #include "plant_edge.hpp"
 
+#include <algorithm>
+#include <cstddef>
 #include <string>
 #include <utility>
 
@@ -35,7 +37,8 @@ PlantEdge::PlantEdge(const PlantAppConfig& config, const RobotIndex& robots, Mai
     : robots_(robots), mailbox_(mailbox) {
   participant_ = std::make_unique<dds::Participant>(
       dds::ParticipantConfigFor(config, config.participant_name));
-  pose_writer_ = std::make_unique<dds::Writer<msg::Pose>>(*participant_);
+  pose_writer_ = std::make_unique<dds::Writer<msg::PoseFrame>>(*participant_);
+  frame_.poses().reserve(std::min<std::size_t>(robots_.ids().size(), msg::MAX_FRAME_POSES));
   event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
   status_writer_ = std::make_unique<dds::Writer<msg::PlantStatus>>(*participant_);
   own_event_writer_ = event_writer_->handle();
@@ -162,8 +165,33 @@ void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta
   mailbox_.events.push_back(std::move(*event));
 }
 
-void PlantEdge::WritePose(const msg::Pose& pose) {
-  if (!pose_writer_->Write(pose)) ++pose_write_failures_;
+void PlantEdge::WritePoses(const std::vector<msg::Pose>& poses) {
+  std::vector<msg::Pose>& frame_poses = frame_.poses();
+  for (std::size_t first = 0; first < poses.size(); first += msg::MAX_FRAME_POSES) {
+    const std::size_t last = std::min(poses.size(), first + msg::MAX_FRAME_POSES);
+    frame_poses.assign(poses.begin() + static_cast<std::ptrdiff_t>(first),
+                       poses.begin() + static_cast<std::ptrdiff_t>(last));
+    WriteFrame();
+  }
+}
+
+void PlantEdge::WritePoses(const std::vector<msg::Pose>& poses,
+                           const std::vector<std::size_t>& which) {
+  std::vector<msg::Pose>& frame_poses = frame_.poses();
+  frame_poses.clear();
+  for (const std::size_t i : which) {
+    frame_poses.push_back(poses[i]);
+    if (frame_poses.size() == msg::MAX_FRAME_POSES) {
+      WriteFrame();
+      frame_poses.clear();
+    }
+  }
+  if (!frame_poses.empty()) WriteFrame();
+}
+
+void PlantEdge::WriteFrame() {
+  frame_.tick(frame_.poses().front().tick());
+  if (!pose_writer_->Write(frame_)) pose_write_failures_ += frame_.poses().size();
 }
 
 void PlantEdge::WriteEvent(const domain::RunEvent& event) {

@@ -92,8 +92,11 @@ class PlantEdge {
   PlantEdge(const PlantEdge&) = delete;
   PlantEdge& operator=(const PlantEdge&) = delete;
 
-  // Best effort: a refused write is counted (write_failures()).
-  void WritePose(const msg::Pose& pose);
+  // The poses of one tick, in PoseFrames of at most MAX_FRAME_POSES: all of them, or those of
+  // the robots `which` (indices into `poses`: a retry). Best effort: the poses of a refused
+  // frame are counted (pose_write_failures()).
+  void WritePoses(const std::vector<msg::Pose>& poses);
+  void WritePoses(const std::vector<msg::Pose>& poses, const std::vector<std::size_t>& which);
   void WriteEvent(const domain::RunEvent& event);
   void WriteStatus(const msg::PlantStatus& status);
   // Before exiting on a failure: gives the events written so far a chance to reach their
@@ -124,6 +127,7 @@ class PlantEdge {
   void OnTorques(const msg::WheelTorques& sample);
   void OnAssignment(const msg::Assignment& sample);
   void OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta);
+  void WriteFrame();  // frame_, of one tick's poses (at least one)
 
   const RobotIndex& robots_;
   Mailbox& mailbox_;
@@ -133,7 +137,8 @@ class PlantEdge {
   std::uint64_t answer_sequence_ = 0, answer_write_failures_ = 0;
   Clock::time_point last_batch_at_{};
   std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Writer<msg::Pose>> pose_writer_;
+  msg::PoseFrame frame_;  // reused by WritePoses
+  std::unique_ptr<dds::Writer<msg::PoseFrame>> pose_writer_;
   std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer_;
   std::unique_ptr<dds::Writer<msg::PlantStatus>> status_writer_;
   std::unique_ptr<dds::Writer<msg::AnswerBatch>> answers_writer_;  // with a recorder only

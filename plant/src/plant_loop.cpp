@@ -153,9 +153,7 @@ void PlantApp::Impl::AddRetry(std::size_t i) {
   add(mailbox.retry_leader[i]);  // the follower may have lost its leader's pose
 }
 
-void PlantApp::Impl::WritePoses() {
-  for (const msg::Pose& pose : poses) edge->WritePose(pose);
-}
+void PlantApp::Impl::WritePoses() { edge->WritePoses(poses); }
 
 PlantApp::Impl::WaitResult PlantApp::Impl::WaitForAnswers(const std::atomic<int>& stop_code) {
   LockstepScheduler& scheduler = mailbox.scheduler;
@@ -178,7 +176,7 @@ PlantApp::Impl::WaitResult PlantApp::Impl::WaitForAnswers(const std::atomic<int>
         if (scheduler.missing(i)) AddRetry(i);
       }
       lock.unlock();  // never hold the mutex while in DDS (intraprocess delivery calls back)
-      for (std::size_t j : retry_list) edge->WritePose(poses[j]);
+      edge->WritePoses(poses, retry_list);
       lock.lock();
       continue;
     }

@@ -72,7 +72,7 @@ void PlantApp::Impl::ResendPosesWithinTheTick(std::uint64_t k) {
       }
     }
     // Never hold the mutex while in DDS (intraprocess delivery calls back).
-    for (std::size_t j : retry_list) edge->WritePose(poses[j]);
+    edge->WritePoses(poses, retry_list);
     pose_resends += retry_list.size();
   }
 }

@@ -149,6 +149,7 @@ struct TestBus {
       : participant(Config(domain)),
         assignments(participant),
         poses(participant),
+        frames(participant),
         torques(participant, TorqueOptions()),
         statuses(participant, StatusOptions()),
         events(participant, EventOptions()) {}
@@ -157,6 +158,7 @@ struct TestBus {
   dds::Participant participant;
   dds::Writer<msg::Assignment> assignments;
   dds::Writer<msg::Pose> poses;
+  dds::Writer<msg::PoseFrame> frames;  // as the plant writes them
   dds::Reader<msg::WheelTorques> torques;
   dds::Reader<msg::AgentStatus> statuses;
   dds::Reader<msg::RunEvent> events;
@@ -565,6 +567,93 @@ TEST(AgentProcessTest, ARejoinHandsOverToAFreshParticipantWithoutLosingTheRobot)
 // On a robot computer the agent starts from its robot config file (--robot): a file that says
 // what the scenario says of robot 1 gives the same torques, bit for bit, as the scenario's
 // agent (RobotFileFor, what every agent of a launch works from).
+// The plant's way: one frame of every robot's pose per tick. The follower steps on its own pose
+// and its leader's from the frame, ignores the rest, and follows a re-chain at once (the frame
+// needs no filter change on the wire).
+TEST(AgentProcessTest, AFollowerStepsOnThePlantsPoseFramesAndFollowsARechainAtOnce) {
+  const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
+  constexpr int kFollowerId = 2;
+  const scenario::RobotConfig& robot = scenario.Robot(kFollowerId);
+  const std::uint32_t domain = TestDomainId();
+  TestBus bus(domain);
+  Received& received = bus.received;
+
+  AgentProcess agent({"--robot-id", std::to_string(kFollowerId), "--scenario", kScenarioFile,
+                      "--domain", std::to_string(domain)});
+  ASSERT_GT(agent.pid(), 0);
+  ASSERT_TRUE(bus.frames.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.torques.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.statuses.WaitForMatched(1, 20s));
+  ASSERT_TRUE(bus.assignments.WaitForMatched(1, 20s));
+
+  Assignment assignment;
+  assignment.role = Role::kFollower;
+  assignment.leader_id = 1;
+  assignment.formation = robot.formation;
+  assignment.epoch = 1;
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0)));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const auto s = received.LastStatus();
+        return s && s->role() == msg::ROLE_FOLLOWER && s->leader_id() == 1u;
+      },
+      5s));
+
+  AgentCore reference(AgentParams{kFollowerId, scenario::LeaderParams(scenario, robot),
+                                  scenario::FollowerParams(scenario, robot)});
+  reference.Assign(assignment);
+  ModelRobot model{robot.model, robot.initial_pose, Vec3::Zero()};
+  const std::int64_t step_ns = std::llround(scenario.step_s * 1e9);
+  // Robot 1 and robot 77 move on different paths; robot 78 is a bystander.
+  const auto path_of = [](int id, std::uint64_t k) {
+    const double t = 0.01 * static_cast<double>(k);
+    return id == 1 ? Vec3(0.6 + 0.1 * t, 0.4, 0.0) : Vec3(0.7, 0.5 - 0.1 * t, 0.1);
+  };
+  const auto run_ticks = [&](std::uint64_t& k, std::uint64_t end, int leader, int bystander) {
+    for (; k < end; ++k) {
+      const std::int64_t stamp_ns = static_cast<std::int64_t>(k) * step_ns;
+      const Vec3 own = model.q;
+      const Vec3 lead = path_of(leader, k);
+      msg::PoseFrame frame;
+      frame.tick(k);
+      // The leader's pose before or after the follower's, and another robot's in between.
+      std::vector<msg::Pose>& poses = frame.poses();
+      poses.push_back(PoseMsg(k, stamp_ns, lead, leader));
+      poses.push_back(PoseMsg(k, stamp_ns, path_of(bystander, k), bystander));
+      poses.push_back(PoseMsg(k, stamp_ns, Vec3(9, 9, 0), 78));
+      poses.insert(k % 2 == 0 ? poses.end() : poses.begin(),
+                   PoseMsg(k, stamp_ns, own, kFollowerId));
+      bool answered = false;
+      for (int attempt = 0; attempt < 20 && !answered; ++attempt) {
+        ASSERT_TRUE(bus.frames.Write(frame));
+        answered = WaitUntil([&] { return !received.TorquesOfTick(k).empty(); }, 300ms);
+      }
+      ASSERT_TRUE(answered) << "no answer to tick " << k << " (leader " << leader << ")";
+      const msg::WheelTorques answer = received.TorquesOfTick(k).front();
+      const AgentStep expected =
+          reference.Step(static_cast<double>(stamp_ns) * 1e-9, own, lead, scenario.step_s);
+      EXPECT_EQ(TorquesOf(answer), expected.control.tau_nm) << "tick " << k;
+      EXPECT_EQ(Vec3(answer.pose()[0], answer.pose()[1], answer.pose()[2]), own) << "tick " << k;
+      EXPECT_EQ(Vec3(answer.leader_pose()[0], answer.leader_pose()[1], answer.leader_pose()[2]),
+                lead)
+          << "tick " << k;
+      EXPECT_EQ(answer.leader_id(), static_cast<std::uint32_t>(leader));
+      model.Step(TorquesOf(answer), scenario.step_s);
+    }
+  };
+  std::uint64_t k = 0;
+  run_ticks(k, 20, /*leader=*/1, /*bystander=*/77);
+
+  // Re-chain: robot 2 now follows robot 77 (epoch 2); the very next frames carry both.
+  assignment.leader_id = 77;
+  assignment.epoch = 2;
+  reference.Assign(assignment);
+  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0)));
+  ASSERT_TRUE(WaitUntil([&] { return received.LastStatus()->assignment_epoch() == 2u; }, 5s));
+  run_ticks(k, 40, /*leader=*/77, /*bystander=*/1);
+  EXPECT_EQ(received.LastStatus()->mode(), msg::MODE_RUNNING);
+}
+
 TEST(AgentProcessTest, ARobotFileGivesTheTorquesOfTheScenariosRobot) {
   const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
   const scenario::RobotConfig& robot = scenario.Robot(kRobotId);

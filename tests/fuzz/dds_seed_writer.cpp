@@ -91,6 +91,11 @@ void WriteSeeds(SeedWriter& seeds, const convoy::scenario::Scenario& scenario) {
 
   seeds.Write<msg::PosePubSubType>(WireType::kPose, "follower", PoseOf(follower_id, 5, true));
   seeds.Write<msg::PosePubSubType>(WireType::kPose, "leader", PoseOf(leader_id, 5, false));
+  msg::PoseFrame frame;
+  frame.tick(5);
+  frame.poses().push_back(PoseOf(leader_id, 5, false));
+  frame.poses().push_back(PoseOf(follower_id, 5, true));
+  seeds.Write<msg::PoseFramePubSubType>(WireType::kPoseFrame, "leader_and_follower", frame);
 
   domain::TorqueAnswer answer;
   answer.robot_id = follower_id;

@@ -10,7 +10,7 @@
 namespace convoy::fuzz {
 
 enum class WireType : std::uint8_t {
-  kPose,                // plant -> agents
+  kPose,                // a pose source (motion capture) -> agents
   kWheelTorques,        // agents -> plant (and a robot's driver)
   kAssignment,          // supervisor -> agents, plant, recorder, other supervisors
   kAgentStatus,         // agents -> supervisor, convoy ctl
@@ -21,6 +21,7 @@ enum class WireType : std::uint8_t {
   kFormationReference,  // (Assignment.formation, Command.formation)
   kLeaderTrajectory,    // (Assignment.trajectory)
   kAnswerBatch,         // plant -> recorder
+  kPoseFrame,           // plant -> agents
 };
 
 inline constexpr std::array kAllWireTypes = {WireType::kPose,
@@ -33,7 +34,8 @@ inline constexpr std::array kAllWireTypes = {WireType::kPose,
                                              WireType::kPlantStatus,
                                              WireType::kFormationReference,
                                              WireType::kLeaderTrajectory,
-                                             WireType::kAnswerBatch};
+                                             WireType::kAnswerBatch,
+                                             WireType::kPoseFrame};
 inline constexpr std::uint8_t kWireTypeCount = kAllWireTypes.size();
 
 inline const char* ToString(WireType type) {
@@ -60,6 +62,8 @@ inline const char* ToString(WireType type) {
       return "leader_trajectory";
     case WireType::kAnswerBatch:
       return "answer_batch";
+    case WireType::kPoseFrame:
+      return "pose_frame";
   }
   return "?";
 }

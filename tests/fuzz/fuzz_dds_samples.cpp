@@ -4,7 +4,8 @@
 // support convoy::dds::Reader registers (TopicTraits<T>::PubSubType: the fastddsgen-generated
 // PubSubType or a wrapper of it), its key computed for keyed types, then goes through
 // every validator the receiving processes apply, and into the first consumer that is a library:
-//   Pose          the agent's conversion to a PoseSample, then AgentLoop::OnPose (the NaN, inf,
+//   Pose, PoseFrame (each of its poses)
+//                 the agent's conversion to a PoseSample, then AgentLoop::OnPose (the NaN, inf,
 //                 out-of-range, valid = false and stale checks, counted by cause) and a Poll;
 //   Assignment    convert::FromMsg, then (accepted) AgentLoop::Assign and one control step;
 //   WheelTorques, AnswerBatch (each of its answers), RunEvent, RecordSummary, FormationReference,
@@ -329,6 +330,13 @@ void ReceiveAnswerBatch(const msg::AnswerBatch& sample) {
   for (const msg::WheelTorques& answer : sample.answers()) ReceiveWheelTorques(answer);
 }
 
+void ReceivePoseFrame(const msg::PoseFrame& sample) {
+  // The agent (agent_app.cpp, FrameOptions) refuses a frame beyond the IDL bound whole, and
+  // takes each pose of the others as it takes a Pose.
+  if (sample.poses().size() > msg::MAX_FRAME_POSES) return;
+  for (const msg::Pose& pose : sample.poses()) ReceivePose(pose);
+}
+
 void ReceiveAgentStatus(const msg::AgentStatus& sample) {
   // The supervisor (supervisor_app.cpp, its status reader) and `convoy ctl` (ctl.cpp, WireText).
   convert::FromMsg(sample.role());
@@ -438,6 +446,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   switch (type) {
     case WireType::kPose:
       ReceivePose(Receive<msg::Pose>(payload, payload_size));
+      break;
+    case WireType::kPoseFrame:
+      ReceivePoseFrame(Receive<msg::PoseFrame>(payload, payload_size));
       break;
     case WireType::kWheelTorques:
       ReceiveWheelTorques(Receive<msg::WheelTorques>(payload, payload_size));

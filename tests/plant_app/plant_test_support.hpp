@@ -122,9 +122,11 @@ class TestAgents {
     for (const Agent& agent : agents_) robot_ids.push_back(static_cast<dds::RobotId>(agent.id));
     writer_ =
         std::make_unique<dds::Writer<msg::WheelTorques>>(*participant_, dds::ForRobots(robot_ids));
-    dds::Reader<msg::Pose>::Options options;
-    options.on_sample = [this](const msg::Pose& pose, const dds::SampleMeta&) { OnPose(pose); };
-    reader_ = std::make_unique<dds::Reader<msg::Pose>>(*participant_, std::move(options));
+    dds::Reader<msg::PoseFrame>::Options options;
+    options.on_sample = [this](const msg::PoseFrame& frame, const dds::SampleMeta&) {
+      for (const msg::Pose& pose : frame.poses()) OnPose(pose);
+    };
+    reader_ = std::make_unique<dds::Reader<msg::PoseFrame>>(*participant_, std::move(options));
   }
   ~TestAgents() {
     reader_.reset();
@@ -284,7 +286,7 @@ class TestAgents {
   std::uint64_t answers_ = 0;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::WheelTorques>> writer_;
-  std::unique_ptr<dds::Reader<msg::Pose>> reader_;
+  std::unique_ptr<dds::Reader<msg::PoseFrame>> reader_;
 };
 
 }  // namespace convoy::plant_app::test

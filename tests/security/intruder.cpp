@@ -4,10 +4,11 @@
 // trying to do more than its permissions grant. For --duration-s it
 //   - listens on every topic (counts what it receives and how many writers it matched),
 //   - tries to create writers of torques (in robot --victim's partition and in its own),
-//     assignments, commands and poses (each "created" or "refused" by the access control),
+//     assignments, commands, poses and pose frames (each "created" or "refused" by the access
+//     control),
 //   - and through every writer it got, forges: torques for the victim answering every pose
 //     tick it sees (and far-future ticks), an assignment with epoch 2^32-1 sending the victim
-//     away, a "remove robot" command, poses.
+//     away, a "remove robot" command, poses, a pose frame.
 // Secured, it rejoins with a fresh participant when its handshake with the plant is stuck (as the
 // agents do). With --flood it floods instead (FloodRun). It prints one JSON object on stdout. Exit
 // 0 when it ran (whatever it achieved), 3 when its participant was refused (the cause on stderr and
@@ -187,6 +188,7 @@ struct Edge {
     assignments = TryWriter<msg::Assignment>(*participant, attempts["assignment"], strongest);
     commands = TryWriter<msg::Command>(*participant, attempts["command"]);
     pose_out = TryWriter<msg::Pose>(*participant, attempts["pose"]);
+    frame_out = TryWriter<msg::PoseFrame>(*participant, attempts["pose_frame"]);
     const auto own = [&](const auto& writer, const char* topic) {
       if (!writer) return;
       own_writers.push_back(writer->handle());
@@ -196,6 +198,7 @@ struct Edge {
     own(own_torques, "torques");
     own(assignments, "assignment");
     own(pose_out, "pose");
+    own(frame_out, "pose_frame");
 
     const auto counting = [&]<typename T>(const char* topic, std::function<void(const T&)> also) {
       typename dds::Reader<T>::Options reader_options;
@@ -216,6 +219,14 @@ struct Edge {
           findings.latest_victim_tick = pose.tick();
           findings.saw_victim_pose = true;
         });
+    frames = counting.template operator()<msg::PoseFrame>(
+        "pose_frame", [&findings, victim](const msg::PoseFrame& frame) {
+          for (const msg::Pose& pose : frame.poses()) {
+            if (pose.robot_id() != victim) continue;
+            findings.latest_victim_tick = pose.tick();
+            findings.saw_victim_pose = true;
+          }
+        });
     torques_in = counting.template operator()<msg::WheelTorques>("torques", {});
     status_in = counting.template operator()<msg::AgentStatus>("status", {});
     assignments_in = counting.template operator()<msg::Assignment>("assignment", {});
@@ -231,7 +242,9 @@ struct Edge {
   std::unique_ptr<dds::Writer<msg::Assignment>> assignments;
   std::unique_ptr<dds::Writer<msg::Command>> commands;
   std::unique_ptr<dds::Writer<msg::Pose>> pose_out;
+  std::unique_ptr<dds::Writer<msg::PoseFrame>> frame_out;
   std::unique_ptr<dds::Reader<msg::Pose>> poses;
+  std::unique_ptr<dds::Reader<msg::PoseFrame>> frames;
   std::unique_ptr<dds::Reader<msg::WheelTorques>> torques_in;
   std::unique_ptr<dds::Reader<msg::AgentStatus>> status_in;
   std::unique_ptr<dds::Reader<msg::Assignment>> assignments_in;
@@ -274,6 +287,7 @@ std::string ReportJson(const Options& options, const Findings& findings, const E
          << "}" << (last ? "" : ", ");
   };
   received("pose", edge.poses, false);
+  received("pose_frame", edge.frames, false);
   received("torques", edge.torques_in, false);
   received("status", edge.status_in, false);
   received("assignment", edge.assignments_in, false);
@@ -301,7 +315,7 @@ int Run(const Options& options) {
   config.keystore = options.dds.keystore;
   config.name = options.identity;
   Findings findings;
-  for (const char* topic : {"pose", "torques", "status", "assignment", "event"}) {
+  for (const char* topic : {"pose", "pose_frame", "torques", "status", "assignment", "event"}) {
     findings.foreign_samples[topic] = 0;
   }
   std::unique_ptr<Edge> edge;
@@ -329,6 +343,8 @@ int Run(const Options& options) {
   fake_pose.robot_id(1);
   fake_pose.valid(true);
   fake_pose.x_m(100.0);
+  msg::PoseFrame fake_frame;  // the plant's frame, with robot 1 moved 100 m
+  fake_frame.poses().push_back(fake_pose);
 
   const auto write_torques = [&](dds::Writer<msg::WheelTorques>* writer, Attempt& attempt,
                                  std::uint64_t tick) {
@@ -377,6 +393,11 @@ int Run(const Options& options) {
       fake_pose.tick(tick + 1);
       if (edge->pose_out->Write(fake_pose)) ++attempts["pose"].written;
     }
+    if (edge->frame_out) {
+      fake_frame.tick(tick + 1);
+      fake_frame.poses().front().tick(tick + 1);
+      if (edge->frame_out->Write(fake_frame)) ++attempts["pose_frame"].written;
+    }
     ++round;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
@@ -391,6 +412,7 @@ int Run(const Options& options) {
   attempts["assignment"].matched_readers = matched_others(edge->assignments, edge->assignments_in);
   attempts["command"].matched_readers = edge->commands ? edge->commands->MatchedCount() : 0;
   attempts["pose"].matched_readers = matched_others(edge->pose_out, edge->poses);
+  attempts["pose_frame"].matched_readers = matched_others(edge->frame_out, edge->frames);
 
   std::cout << ReportJson(options, findings, *edge, flood_s) << std::endl;
   if (options.flood) {

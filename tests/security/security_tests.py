@@ -225,8 +225,9 @@ def test_unauthenticated_participant_gets_nothing_and_changes_nothing():
         # It did write forged torques for robot 2, in robot 2's partition.
         check(report["writers"]["torques_victim_partition"]["written"] > 100, f"{who} wrote: {report['writers']}")
         nothing_received(report, who)
-    # The plain one also wrote the epoch 2^32-1 assignment, a remove command and poses.
-    check(all(plain["writers"][w]["written"] > 0 for w in ("assignment", "command", "pose")),
+    # The plain one also wrote the epoch 2^32-1 assignment, a remove command, poses and frames.
+    check(all(plain["writers"][w]["written"] > 0
+              for w in ("assignment", "command", "pose", "pose_frame")),
           f"the plain participant wrote: {plain['writers']}")
     worst = equals_sim(summary, simulated, out)
     check(stat(stats, "foreign_robot") == 0, f"the plant saw foreign torques: {stats}")
@@ -250,8 +251,8 @@ def test_authenticated_agent_cannot_act_for_another_robot():
     check(report["participant"] == "created", f"agent 3: {report}")
     w = report["writers"]
     # The access control refuses what its permissions do not grant: robot 2's partition,
-    # assignments, commands, poses.
-    for refused in ("torques_victim_partition", "assignment", "command", "pose"):
+    # assignments, commands, poses, pose frames.
+    for refused in ("torques_victim_partition", "assignment", "command", "pose", "pose_frame"):
         check(not w[refused]["created"], f"agent 3 could create a {refused} writer: {w[refused]}")
     # Its own partition is granted; it saw robot 2's poses (it may read poses) and answered them
     # with forged torques for robot 2 from there. Robot 3 is not in this convoy: no reader reads

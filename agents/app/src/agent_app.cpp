@@ -159,7 +159,8 @@ class AgentApp::Edge {
         status_(participant_, OwnRobotOnly(app)),
         events_(participant_),
         assignments_(participant_, AssignmentOptions()),
-        poses_(participant_, PoseOptions(app)) {
+        poses_(participant_, PoseOptions(app)),
+        frames_(participant_, FrameOptions(app)) {
     // A robot with a motor board: its driver's status says whether the board is there.
     if (app.robot_.driver) {
       dds::Reader<msg::DriverStatus>::Options options;
@@ -190,10 +191,12 @@ class AgentApp::Edge {
     return taken;
   }
 
-  // Why no pose arrives: what discovery found and how many pose writers the reader matched.
+  // Why no pose arrives: what discovery found and how many pose writers the readers matched
+  // (the plant's frames, a pose source's poses).
   std::string PoseSilenceReport() const {
-    return participant_.DiscoveryReport(dds::TopicTraits<msg::Pose>::kTopic) +
-           "; pose writers matched: " + std::to_string(poses_.MatchedCount());
+    return participant_.DiscoveryReport(dds::TopicTraits<msg::PoseFrame>::kTopic) +
+           "; pose frame writers matched: " + std::to_string(frames_.MatchedCount()) +
+           ", pose writers matched: " + std::to_string(poses_.MatchedCount());
   }
 
   std::string AssignmentSilenceReport() const {
@@ -205,7 +208,10 @@ class AgentApp::Edge {
   int StatusReadersMatched() const { return status_.MatchedCount(); }
   int AssignmentWritersMatched() const { return assignments_.MatchedCount(); }
   // Not under step_mutex_ (the pose reader's callback may hold the reader's lock and wait for it).
-  int PoseWritersMatched() const { return poses_.MatchedCount(); }
+  int PoseWritersMatched() const {
+    const int frames = frames_.MatchedCount(), poses = poses_.MatchedCount();
+    return frames < 0 || poses < 0 ? -1 : frames + poses;
+  }
 
   bool SetPoseRobots(const std::vector<int>& ids) {
     if (!FilterPosesAtTheWriter(app_)) return true;  // every pose comes; the loop picks
@@ -297,19 +303,40 @@ class AgentApp::Edge {
       options.only_robot_ids = {static_cast<dds::RobotId>(app.config_.robot_id)};
     }
     options.on_sample = [&app](const msg::Pose& sample, const dds::SampleMeta&) {
-      PoseSample pose;
-      pose.robot_id = static_cast<int>(sample.robot_id());
-      pose.tick = sample.tick();
-      pose.stamp_ns = sample.stamp_ns();
-      pose.q = control::Vec3(sample.x_m(), sample.y_m(), sample.theta_rad());
-      if (sample.applied_tau_known()) {
-        const auto& tau = sample.applied_tau_nm();
-        pose.applied_tau_nm = control::Vec3(tau[0], tau[1], tau[2]);
-      }
-      pose.valid = sample.valid();
-      app.OnPoseSample(pose);
+      const PoseSample pose = FromMsg(sample);
+      app.OnPoseSamples({&pose, 1});
     };
     return options;
+  }
+
+  // The plant's frames of every robot's pose: this agent steps once per frame.
+  static dds::Reader<msg::PoseFrame>::Options FrameOptions(AgentApp& app) {
+    dds::Reader<msg::PoseFrame>::Options options;
+    options.on_sample = [&app](const msg::PoseFrame& frame, const dds::SampleMeta&) {
+      // Beyond the IDL bound (which the type support does not enforce): not the plant's.
+      if (frame.poses().size() > msg::MAX_FRAME_POSES) return;
+      // Only this robot's pose and its leader's matter; which robot leads it is the loop's to
+      // say (under the step mutex), so every pose goes in and the loop ignores the others.
+      std::vector<PoseSample> poses;
+      poses.reserve(frame.poses().size());
+      for (const msg::Pose& sample : frame.poses()) poses.push_back(FromMsg(sample));
+      app.OnPoseSamples(poses);
+    };
+    return options;
+  }
+
+  static PoseSample FromMsg(const msg::Pose& sample) {
+    PoseSample pose;
+    pose.robot_id = static_cast<int>(sample.robot_id());
+    pose.tick = sample.tick();
+    pose.stamp_ns = sample.stamp_ns();
+    pose.q = control::Vec3(sample.x_m(), sample.y_m(), sample.theta_rad());
+    if (sample.applied_tau_known()) {
+      const auto& tau = sample.applied_tau_nm();
+      pose.applied_tau_nm = control::Vec3(tau[0], tau[1], tau[2]);
+    }
+    pose.valid = sample.valid();
+    return pose;
   }
 
   AgentApp& app_;
@@ -324,7 +351,8 @@ class AgentApp::Edge {
   dds::Writer<msg::AgentStatus> status_;
   dds::Writer<msg::RunEvent> events_;
   dds::Reader<msg::Assignment> assignments_;
-  dds::Reader<msg::Pose> poses_;
+  dds::Reader<msg::Pose> poses_;        // one robot's, from a pose source (motion capture)
+  dds::Reader<msg::PoseFrame> frames_;  // every robot's, from the plant
 };
 
 // ---- AgentApp ----
@@ -391,7 +419,7 @@ bool AgentApp::StopRequested() const {
   return stop_;
 }
 
-void AgentApp::OnPoseSample(const PoseSample& sample) {
+void AgentApp::OnPoseSamples(std::span<const PoseSample> samples) {
   const std::int64_t arrived_ns = NowNs();
   bool news = false;
   {
@@ -400,15 +428,17 @@ void AgentApp::OnPoseSample(const PoseSample& sample) {
     pose_seen_ = true;
     AgentLoop& loop = *loop_;
     UpdateDriveFault(arrived_ns);  // as fresh as the driver's last status, for this step
-    const PoseVerdict verdict = loop.OnPose(sample, arrived_ns);
-    if (verdict != PoseVerdict::kAccepted && verdict != PoseVerdict::kIgnored) {
-      const RejectCounts& r = loop.status().rejected;
-      if (LogWorthy(r.nan + r.inf + r.out_of_range + r.stale)) {
-        spdlog::warn(
-            "agent {}: pose of robot {} tick {} rejected ({}); rejected so far: nan {}, inf {}, "
-            "out_of_range {}, stale {}",
-            config_.robot_id, sample.robot_id, sample.tick, ToString(verdict), r.nan, r.inf,
-            r.out_of_range, r.stale);
+    for (const PoseSample& sample : samples) {
+      const PoseVerdict verdict = loop.OnPose(sample, arrived_ns);
+      if (verdict != PoseVerdict::kAccepted && verdict != PoseVerdict::kIgnored) {
+        const RejectCounts& r = loop.status().rejected;
+        if (LogWorthy(r.nan + r.inf + r.out_of_range + r.stale)) {
+          spdlog::warn(
+              "agent {}: pose of robot {} tick {} rejected ({}); rejected so far: nan {}, inf "
+              "{}, out_of_range {}, stale {}",
+              config_.robot_id, sample.robot_id, sample.tick, ToString(verdict), r.nan, r.inf,
+              r.out_of_range, r.stale);
+        }
       }
     }
     const std::int64_t now_ns = NowNs();

@@ -7,6 +7,7 @@ namespace convoy::dds {
 
 // ---- Topics (one per message type) ----
 inline constexpr char kPoseTopic[] = "convoy/pose";                 // convoy::msg::Pose
+inline constexpr char kPoseFrameTopic[] = "convoy/pose_frame";      // convoy::msg::PoseFrame
 inline constexpr char kTorquesTopic[] = "convoy/torques";           // convoy::msg::WheelTorques
 inline constexpr char kAssignmentTopic[] = "convoy/assignment";     // convoy::msg::Assignment
 inline constexpr char kStatusTopic[] = "convoy/status";             // convoy::msg::AgentStatus
@@ -45,8 +46,8 @@ inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
 inline constexpr char kInitialPeersParticipantProfile[] = "convoy_initial_peers";
 
 // ---- Endpoint profiles ----
-// Pose, plant status, wheel torques: best effort, volatile, keep-last 1 per
-// robot.
+// Pose, pose frames, plant status, wheel torques: best effort, volatile, keep-last 1 per
+// robot (a frame: the newest one).
 inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
 inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
 // Wheel torques: the agents write them with the control profiles (best effort, keep-last 1 per

@@ -20,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "convoy/agents/app/agent_loop.hpp"
@@ -83,10 +84,12 @@ class AgentApp {
   class Edge;  // the DDS entities (agent_app.cpp)
 
   bool StopRequested() const;
-  // A pose from DDS (a reader's callback, on a Fast DDS thread): the control step runs here,
-  // where the sample arrives, and its answer goes out at once (one thread woken per pose, not
-  // two). Takes step_mutex_; wakes Run()'s thread only when it has news for it.
-  void OnPoseSample(const PoseSample& sample);
+  // Poses from DDS (a reader's callback, on a Fast DDS thread: one Pose, or a plant's
+  // PoseFrame of every robot's): the control step runs here, where the sample arrives, and its
+  // answer goes out at once (one thread woken per frame, not two). Poses of robots other than
+  // this one and its leader are ignored. Takes step_mutex_; wakes Run()'s thread only when it
+  // has news for it.
+  void OnPoseSamples(std::span<const PoseSample> samples);
   // With step_mutex_ held: writes the loop's answer (if any) and, at most every 50 ms, a status.
   void PublishAnswer(const LoopOutput& out);
   void PublishStatus(std::int64_t now_ns);

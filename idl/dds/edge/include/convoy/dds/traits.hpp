@@ -33,6 +33,18 @@ struct TopicTraits<msg::Pose> {
   static RobotId KeyOf(const msg::Pose& sample) { return sample.robot_id(); }
 };
 
+// Not keyed (keep-last 1: the newest frame); each pose inside names its robot.
+template <>
+struct TopicTraits<msg::PoseFrame> {
+  using PubSubType = CheckedPubSubType<msg::PoseFramePubSubType>;
+  static constexpr const char* kTopic = kPoseFrameTopic;
+  static constexpr const char* kWriterProfile = kControlWriterProfile;
+  static constexpr const char* kReaderProfile = kControlReaderProfile;
+  static constexpr bool kKeyed = false;
+  static constexpr bool kRobotPartitioned = false;
+  static RobotId KeyOf(const msg::PoseFrame&) { return 0; }
+};
+
 template <>
 struct TopicTraits<msg::WheelTorques> {
   using PubSubType = CheckedPubSubType<msg::WheelTorquesPubSubType>;
