@@ -42,7 +42,7 @@
                                      the alive writer of highest strength (set in code:
                                      primary 100, standby 50). Writer and reader MANUAL_BY_TOPIC
                                      liveliness with a 500 ms lease (the supervisor asserts it
-                                     every loop, <= 50 ms): a dead primary's writer loses
+                                     every 20 ms): a dead primary's writer loses
                                      liveliness, so its ownership, within 500 ms, where the
                                      participant lease (20 s) would keep a killed one the owner.
                                      (A reader requesting the default AUTOMATIC/infinite lease

@@ -15,6 +15,12 @@ namespace {
 
 // After a takeover, the period of the assignments' repeats (see republish_at_s_).
 constexpr double kTakeoverRepublishPeriodS = 0.1;
+// The assignment writer's liveliness is asserted at most this often (25 times a 500 ms lease,
+// more often than the loop's idle wake-up of 50 ms). Each assertion is a heartbeat to every
+// matched reader, which wakes two threads of each: asserted on every loop wake-up, which every
+// agent status causes (32 agents in lockstep: about 530 a second), it woke every agent's
+// receive and event threads once a tick or so, for nothing.
+constexpr double kAssignmentAssertPeriodS = 0.02;
 
 const char* ModeName(SupervisorApp::Mode mode) {
   switch (mode) {
@@ -148,7 +154,10 @@ void SupervisorApp::Step(double now_s) {
         for (int robot_id : monitor_.plan().robot_ids()) PublishAssignment(robot_id);
       }
       ResendLagging(now_s);
-      assignment_writer_->AssertLiveliness();  // our ownership of the assignments
+      if (now_s - last_assert_s_ >= kAssignmentAssertPeriodS) {
+        assignment_writer_->AssertLiveliness();  // our ownership of the assignments
+        last_assert_s_ = now_s;
+      }
       break;
   }
 }

@@ -183,6 +183,8 @@ class SupervisorApp {
   // samples arrived dropped them (exclusive ownership) and takes the next repeat.
   std::optional<double> republish_at_s_;
   double republish_until_s_ = 0.0;
+  // When the assignment writer's liveliness was last asserted (kAssignmentAssertPeriodS).
+  double last_assert_s_ = -1e9;
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
