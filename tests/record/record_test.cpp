@@ -187,6 +187,31 @@ TEST(RecordCrc32, InPiecesEqualsWhole) {
   }
 }
 
+// The definition, one bit at a time (no table): what the sliced tables must reproduce.
+std::uint32_t BitwiseCrc32(std::string_view bytes) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (const char byte : bytes) {
+    c ^= static_cast<unsigned char>(byte);
+    for (int bit = 0; bit < 8; ++bit) c = (c & 1u) != 0 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+TEST(RecordCrc32, EqualsTheBitwiseDefinitionAtEveryLengthAndAlignment) {
+  std::string buffer(300, '\0');
+  std::uint32_t state = 12345;
+  for (char& byte : buffer) {  // a fixed pseudo-random fill (LCG)
+    state = state * 1103515245u + 12345u;
+    byte = static_cast<char>(state >> 24);
+  }
+  for (std::size_t offset = 0; offset < 8; ++offset) {
+    for (std::size_t size = 0; size + offset <= 280; ++size) {
+      const std::string_view bytes(buffer.data() + offset, size);
+      ASSERT_EQ(Crc32(bytes), BitwiseCrc32(bytes)) << "offset " << offset << ", size " << size;
+    }
+  }
+}
+
 TEST(RecordIo, FileStartsWithMagicAndLittleEndianFraming) {
   const fs::path path = TempPath("framing.record");
   const proto::Record event = MakeEvent(1.5, "robot_lost", 3);

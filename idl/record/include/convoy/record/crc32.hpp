@@ -1,6 +1,7 @@
 #pragma once
 // CRC-32 (IEEE 802.3, the zlib/PNG/gzip one): reflected polynomial 0xEDB88320, initial value and
-// final xor 0xFFFFFFFF. Crc32("123456789") == 0xCBF43926. Table-driven, one byte at a time.
+// final xor 0xFFFFFFFF. Crc32("123456789") == 0xCBF43926. Table-driven, eight bytes at a time
+// (slicing-by-8).
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
