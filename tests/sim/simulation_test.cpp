@@ -3,6 +3,9 @@
 // (the paper's claim), a 10-robot chain converges, runs are deterministic, and the Bullet plant
 // on flat frictionless ground gives the model plant's figures.
 #include <gtest/gtest.h>
+#include <cstdio>
+#include <limits>
+#include <vector>
 
 #include <filesystem>
 #include <fstream>
@@ -16,9 +19,9 @@
 namespace convoy::launcher {
 namespace {
 
+using domain::RunEvent;
 using run::PlantKind;
 using run::RobotSummary;
-using domain::RunEvent;
 using run::RunSummary;
 using run::TickCsvWriter;
 using TickSample = domain::RobotTick;
@@ -99,7 +102,8 @@ TEST(Simulation, ScriptedLossRechainsAndReconverges) {
   const RunSummary s = RunScenario("convoy-10-loss", PlantKind::kBullet);
   auto has_event = [&](const std::string& kind, int robot, const std::string& detail) {
     for (const RunEvent& e : s.events) {
-      if (domain::ToString(e.kind) == kind && e.robot_id == robot && e.detail == detail) return true;
+      if (domain::ToString(e.kind) == kind && e.robot_id == robot && e.detail == detail)
+        return true;
     }
     return false;
   };
@@ -176,6 +180,70 @@ TEST(Simulation, CsvWriterWritesHeaderAndOneRowPerSample) {
     EXPECT_EQ(row.rfind("0,3,follower,0,", 0), 0u);
   }
   EXPECT_EQ(rows, 2);
+  std::filesystem::remove(path);
+}
+
+// Every number of a row as printf's %.10g writes it (the format ticks.csv has always had),
+// through the cases where shortest and fixed precision differ: exponents, rounding at the 10th
+// digit, signed zero, denormals, the extremes, non-finite values.
+TEST(Simulation, CsvRowsWriteEveryNumberAsPercentTenG) {
+  const std::vector<double> values = {0.0,
+                                      -0.0,
+                                      0.5,
+                                      1.0 / 3.0,
+                                      -2.0 / 3.0,
+                                      2.463293405e-18,
+                                      1e-5,
+                                      123456789012.0,
+                                      9999999999.5,
+                                      0.00012345678905,
+                                      -1.561528847,
+                                      4.9e-324,
+                                      1.7976931348623157e308,
+                                      std::numeric_limits<double>::infinity(),
+                                      -std::numeric_limits<double>::infinity(),
+                                      std::numeric_limits<double>::quiet_NaN()};
+  const auto path = std::filesystem::temp_directory_path() / "convoy_sim_test_format.csv";
+  std::vector<std::string> expected;
+  {
+    TickCsvWriter csv(path);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      TickSample sample;
+      sample.t_s = values[i];
+      sample.robot_id = 7;
+      sample.role = domain::Role::kLeader;
+      sample.leader_id = 0;
+      double fields[18];
+      for (int j = 0; j < 18; ++j)
+        fields[j] = values[(i + static_cast<std::size_t>(j)) % values.size()];
+      sample.q = control::Vec3(fields[0], fields[1], fields[2]);
+      sample.reference = control::Vec3(fields[3], fields[4], fields[5]);
+      sample.error = control::Vec3(fields[6], fields[7], fields[8]);
+      sample.tau_nm = control::Vec3(fields[9], fields[10], fields[11]);
+      sample.z_hat = control::Vec3(fields[12], fields[13], fields[14]);
+      sample.e_hat2 = control::Vec3(fields[15], fields[16], fields[17]);
+      sample.saturated = i % 2 == 1;
+      csv.OnRobotTick(sample);
+      char buffer[64];
+      std::snprintf(buffer, sizeof buffer, "%.10g", values[i]);
+      std::string row = std::string(buffer) + ",7,leader,0";
+      for (const double field : fields) {
+        std::snprintf(buffer, sizeof buffer, ",%.10g", field);
+        row += buffer;
+      }
+      row += sample.saturated ? ",1,ok" : ",0,ok";
+      expected.push_back(row);
+    }
+    csv.Flush();
+  }
+  std::ifstream in(path);
+  std::string header, row;
+  std::getline(in, header);
+  for (const std::string& want : expected) {
+    ASSERT_TRUE(std::getline(in, row));
+    EXPECT_EQ(row, want);
+  }
+  EXPECT_FALSE(std::getline(in, row)) << "an extra row: " << row;
   std::filesystem::remove(path);
 }
 
