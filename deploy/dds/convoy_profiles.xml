@@ -30,6 +30,9 @@
                                      best effort, volatile, keep-last 1 per robot. A lost
                                      sample is superseded by the next tick; the plant counts a
                                      missing answer as a deadline miss and holds the torque.
+    convoy_pose_frame_writer / _reader  the plant's pose frames (every robot's pose of a tick):
+                                     the control profiles for one frame (keep-last 1, one
+                                     allocated up front).
     convoy_answers_writer / _reader  the plant's forwarded answers to the recorder: reliable,
                                      transient-local, keep-last 64 batches, heartbeat 20 ms.
     convoy_ros2_mirror_writer        the plant's ROS 2-visible mirrors (dds.ros2_names:
@@ -208,6 +211,59 @@
           <max_samples>0</max_samples>
           <max_instances>1024</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
+    <!-- The plant's pose frames (plant -> agents, msg::PoseFrame, one tick's poses of up to 256
+         robots, about 20 KB at most): the control profiles' best effort, volatile, keep-last 1,
+         with room for one frame allocated up front instead of Fast DDS's default 100 (a reader's
+         pool of frames of the largest size took 2 MB of every agent's heap). -->
+    <data_writer profile_name="convoy_pose_frame_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="convoy_pose_frame_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>

@@ -46,10 +46,12 @@ inline constexpr char kDiscoveryClientUdpOnlyParticipantProfile[] =
 inline constexpr char kInitialPeersParticipantProfile[] = "convoy_initial_peers";
 
 // ---- Endpoint profiles ----
-// Pose, pose frames, plant status, wheel torques: best effort, volatile, keep-last 1 per
-// robot (a frame: the newest one).
+// Pose, plant status, wheel torques: best effort, volatile, keep-last 1 per robot.
 inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
 inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
+// The plant's pose frames: the same, keep-last 1 frame, one frame allocated up front.
+inline constexpr char kPoseFrameWriterProfile[] = "convoy_pose_frame_writer";
+inline constexpr char kPoseFrameReaderProfile[] = "convoy_pose_frame_reader";
 // Wheel torques: the agents write them with the control profiles (best effort, keep-last 1 per
 // robot), to the plant (and a robot's convoy-driver) alone: the lockstep loop never waits on a
 // repair. The record gets them from the plant (AnswerBatch below), not from every agent again.

@@ -38,8 +38,8 @@ template <>
 struct TopicTraits<msg::PoseFrame> {
   using PubSubType = CheckedPubSubType<msg::PoseFramePubSubType>;
   static constexpr const char* kTopic = kPoseFrameTopic;
-  static constexpr const char* kWriterProfile = kControlWriterProfile;
-  static constexpr const char* kReaderProfile = kControlReaderProfile;
+  static constexpr const char* kWriterProfile = kPoseFrameWriterProfile;
+  static constexpr const char* kReaderProfile = kPoseFrameReaderProfile;
   static constexpr bool kKeyed = false;
   static constexpr bool kRobotPartitioned = false;
   static RobotId KeyOf(const msg::PoseFrame&) { return 0; }
