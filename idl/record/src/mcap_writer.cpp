@@ -25,16 +25,18 @@ enum Opcode : std::uint8_t {
 };
 
 // Little-endian serialisation of the spec's types ("Serialization").
+template <typename Unsigned>
+void PutLittleEndian(std::string& out, Unsigned value) {
+  char bytes[sizeof(Unsigned)];
+  for (std::size_t i = 0; i < sizeof(Unsigned); ++i) {
+    bytes[i] = static_cast<char>(static_cast<std::uint8_t>(value >> (8 * i)));
+  }
+  out.append(bytes, sizeof bytes);
+}
 void PutU8(std::string& out, std::uint8_t value) { out.push_back(static_cast<char>(value)); }
-void PutU16(std::string& out, std::uint16_t value) {
-  for (int i = 0; i < 2; ++i) PutU8(out, static_cast<std::uint8_t>(value >> (8 * i)));
-}
-void PutU32(std::string& out, std::uint32_t value) {
-  for (int i = 0; i < 4; ++i) PutU8(out, static_cast<std::uint8_t>(value >> (8 * i)));
-}
-void PutU64(std::string& out, std::uint64_t value) {
-  for (int i = 0; i < 8; ++i) PutU8(out, static_cast<std::uint8_t>(value >> (8 * i)));
-}
+void PutU16(std::string& out, std::uint16_t value) { PutLittleEndian(out, value); }
+void PutU32(std::string& out, std::uint32_t value) { PutLittleEndian(out, value); }
+void PutU64(std::string& out, std::uint64_t value) { PutLittleEndian(out, value); }
 void PutString(std::string& out, std::string_view text) {  // also uint32-prefixed Bytes
   PutU32(out, static_cast<std::uint32_t>(text.size()));
   out.append(text);
@@ -127,15 +129,16 @@ void McapWriter::WriteMessage(std::uint16_t channel_id, std::uint32_t sequence,
     throw std::runtime_error(path_.string() + ": message on unknown channel " +
                              std::to_string(channel_id));
   }
-  std::string content;
-  content.reserve(22 + data.size());
-  PutU16(content, channel_id);
-  PutU32(content, sequence);
-  PutU64(content, log_time_ns);  // log_time
-  PutU64(content, log_time_ns);  // publish_time
-  content.append(data);
+  // Framed(kMessage, content), written in place: no copies of the message on the way.
+  constexpr std::uint64_t kMessageFields = 2 + 4 + 8 + 8;
   chunk_index_[channel_id].emplace_back(log_time_ns, chunk_records_.size());
-  chunk_records_ += Framed(kMessage, content);
+  PutU8(chunk_records_, kMessage);
+  PutU64(chunk_records_, kMessageFields + data.size());
+  PutU16(chunk_records_, channel_id);
+  PutU32(chunk_records_, sequence);
+  PutU64(chunk_records_, log_time_ns);  // log_time
+  PutU64(chunk_records_, log_time_ns);  // publish_time
+  chunk_records_.append(data);
   if (!chunk_has_messages_ || log_time_ns < chunk_start_ns_) chunk_start_ns_ = log_time_ns;
   if (!chunk_has_messages_ || log_time_ns > chunk_end_ns_) chunk_end_ns_ = log_time_ns;
   if (message_count_ == 0 || log_time_ns < start_time_ns_) start_time_ns_ = log_time_ns;
@@ -151,18 +154,23 @@ void McapWriter::FlushChunk() {
   index.start_time_ns = chunk_has_messages_ ? chunk_start_ns_ : 0;
   index.end_time_ns = chunk_has_messages_ ? chunk_end_ns_ : 0;
   index.records_size = chunk_records_.size();
-  std::string chunk;
-  PutU64(chunk, index.start_time_ns);
-  PutU64(chunk, index.end_time_ns);
-  PutU64(chunk, chunk_records_.size());  // uncompressed_size
-  PutU32(chunk, Crc32(chunk_records_));  // uncompressed_crc
-  PutString(chunk, "");                  // compression: none
-  PutU64(chunk, chunk_records_.size());
-  chunk.append(chunk_records_);
-  const std::string framed = Framed(kChunk, chunk);
+  // Framed(kChunk, fields + records), written as its head and the records (not copied into
+  // one string first).
+  std::string fields;
+  PutU64(fields, index.start_time_ns);
+  PutU64(fields, index.end_time_ns);
+  PutU64(fields, chunk_records_.size());  // uncompressed_size
+  PutU32(fields, Crc32(chunk_records_));  // uncompressed_crc
+  PutString(fields, "");                  // compression: none
+  PutU64(fields, chunk_records_.size());
+  std::string head;
+  PutU8(head, kChunk);
+  PutU64(head, fields.size() + chunk_records_.size());
+  head.append(fields);
   index.offset = file_offset_;
-  index.length = framed.size();
-  Append(framed);
+  index.length = head.size() + chunk_records_.size();
+  Append(head);
+  Append(chunk_records_);
   const std::uint64_t indexes_start = file_offset_;
   for (const auto& [channel_id, entries] : chunk_index_) {
     std::string content;
