@@ -31,8 +31,8 @@
                                      sample is superseded by the next tick; the plant counts a
                                      missing answer as a deadline miss and holds the torque.
     convoy_pose_frame_writer / _reader  the plant's pose frames (every robot's pose of a tick):
-                                     the control profiles for one frame (keep-last 1, one
-                                     allocated up front).
+                                     best effort, volatile; the reader keeps the newest frame
+                                     (one allocated up front), the writer the last 4.
     convoy_answers_writer / _reader  the plant's forwarded answers to the recorder: reliable,
                                      transient-local, keep-last 64 batches, heartbeat 20 ms.
     convoy_ros2_mirror_writer        the plant's ROS 2-visible mirrors (dds.ros2_names:
@@ -224,20 +224,24 @@
     </data_reader>
 
     <!-- The plant's pose frames (plant -> agents, msg::PoseFrame, one tick's poses of up to 256
-         robots, about 20 KB at most): the control profiles' best effort, volatile, keep-last 1,
-         with room for one frame allocated up front instead of Fast DDS's default 100 (a reader's
-         pool of frames of the largest size took 2 MB of every agent's heap). -->
+         robots, about 20 KB at most): best effort, volatile, like the control profiles. The
+         reader keeps the newest frame, with room for one allocated up front instead of Fast
+         DDS's default 100 (a pool of frames of the largest size took 2 MB of every agent's
+         heap). The writer keeps the last 4: on one host Fast DDS delivers the frames by data
+         sharing, where a reader reads the frame in the writer's pool, and a frame whose slot the
+         writer reused before a slow reader got to it is lost to that reader. 4 frames cover a
+         tick of 1024 robots (4 frames) or a few ticks with the real-time plant's re-sends. -->
     <data_writer profile_name="convoy_pose_frame_writer">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>1</depth>
+          <depth>4</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>1</max_samples>
+          <max_samples>4</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
-          <allocated_samples>1</allocated_samples>
+          <max_samples_per_instance>4</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>

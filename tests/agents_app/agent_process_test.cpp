@@ -368,12 +368,41 @@ TEST(AgentProcessTest, LeaderAnswersEveryTickLikeAgentCoreThenSafeStopsWithoutPo
   EXPECT_EQ(agent.SignalAndWait(SIGTERM, 5s), 0);
 }
 
+// The follower of the follower tests.
+constexpr int kFollowerId = 2;
+
+// Once the agent of robot kFollowerId matched the test's torque, status and assignment
+// endpoints: assigns it as the follower of robot 1 (epoch 1, into `assignment`) and waits until
+// its status says so. False (with the failure reported) if any of it does not happen.
+bool FollowRobot1(TestBus& bus, const scenario::RobotConfig& robot, Assignment& assignment) {
+  if (!bus.torques.WaitForMatched(1, 20s) || !bus.statuses.WaitForMatched(1, 20s) ||
+      !bus.assignments.WaitForMatched(1, 20s)) {
+    ADD_FAILURE() << "the agent did not match the test's torques, status or assignments";
+    return false;
+  }
+  assignment.role = Role::kFollower;
+  assignment.leader_id = 1;
+  assignment.formation = robot.formation;
+  assignment.epoch = 1;
+  if (!bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0))) {
+    ADD_FAILURE() << "the assignment was refused";
+    return false;
+  }
+  const bool following = WaitUntil(
+      [&] {
+        const auto s = bus.received.LastStatus();
+        return s && s->role() == msg::ROLE_FOLLOWER && s->leader_id() == 1u;
+      },
+      5s);
+  if (!following) ADD_FAILURE() << "the agent's status never said: follower of robot 1";
+  return following;
+}
+
 // Robot 2 as a follower: it waits for its leader's pose of each tick (sent before or after its
 // own), follows a re-chain to another leader (pose filter re-set), and brakes in safe stop when
 // only its leader's feed stops.
 TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafeStops) {
   const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
-  constexpr int kFollowerId = 2;
   const scenario::RobotConfig& robot = scenario.Robot(kFollowerId);
   const std::uint32_t domain = TestDomainId();
   TestBus bus(domain);
@@ -383,22 +412,8 @@ TEST(AgentProcessTest, FollowerUsesItsLeadersPoseOfTheTickFollowsARechainAndSafe
                       "--domain", std::to_string(domain)});
   ASSERT_GT(agent.pid(), 0);
   ASSERT_TRUE(bus.poses.WaitForMatched(1, 20s));
-  ASSERT_TRUE(bus.torques.WaitForMatched(1, 20s));
-  ASSERT_TRUE(bus.statuses.WaitForMatched(1, 20s));
-  ASSERT_TRUE(bus.assignments.WaitForMatched(1, 20s));
-
   Assignment assignment;
-  assignment.role = Role::kFollower;
-  assignment.leader_id = 1;
-  assignment.formation = robot.formation;
-  assignment.epoch = 1;
-  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0)));
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        const auto s = received.LastStatus();
-        return s && s->role() == msg::ROLE_FOLLOWER && s->leader_id() == 1u;
-      },
-      5s));
+  ASSERT_TRUE(FollowRobot1(bus, robot, assignment));
   std::this_thread::sleep_for(200ms);  // the pose filter change reaches the test's writer
 
   AgentCore reference(AgentParams{kFollowerId, scenario::LeaderParams(scenario, robot),
@@ -572,7 +587,6 @@ TEST(AgentProcessTest, ARejoinHandsOverToAFreshParticipantWithoutLosingTheRobot)
 // needs no filter change on the wire).
 TEST(AgentProcessTest, AFollowerStepsOnThePlantsPoseFramesAndFollowsARechainAtOnce) {
   const scenario::Scenario scenario = scenario::LoadScenario(kScenarioFile);
-  constexpr int kFollowerId = 2;
   const scenario::RobotConfig& robot = scenario.Robot(kFollowerId);
   const std::uint32_t domain = TestDomainId();
   TestBus bus(domain);
@@ -582,22 +596,8 @@ TEST(AgentProcessTest, AFollowerStepsOnThePlantsPoseFramesAndFollowsARechainAtOn
                       "--domain", std::to_string(domain)});
   ASSERT_GT(agent.pid(), 0);
   ASSERT_TRUE(bus.frames.WaitForMatched(1, 20s));
-  ASSERT_TRUE(bus.torques.WaitForMatched(1, 20s));
-  ASSERT_TRUE(bus.statuses.WaitForMatched(1, 20s));
-  ASSERT_TRUE(bus.assignments.WaitForMatched(1, 20s));
-
   Assignment assignment;
-  assignment.role = Role::kFollower;
-  assignment.leader_id = 1;
-  assignment.formation = robot.formation;
-  assignment.epoch = 1;
-  ASSERT_TRUE(bus.assignments.Write(convert::ToMsg(kFollowerId, assignment, 0)));
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        const auto s = received.LastStatus();
-        return s && s->role() == msg::ROLE_FOLLOWER && s->leader_id() == 1u;
-      },
-      5s));
+  ASSERT_TRUE(FollowRobot1(bus, robot, assignment));
 
   AgentCore reference(AgentParams{kFollowerId, scenario::LeaderParams(scenario, robot),
                                   scenario::FollowerParams(scenario, robot)});

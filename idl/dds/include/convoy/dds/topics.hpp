@@ -49,7 +49,8 @@ inline constexpr char kInitialPeersParticipantProfile[] = "convoy_initial_peers"
 // Pose, plant status, wheel torques: best effort, volatile, keep-last 1 per robot.
 inline constexpr char kControlWriterProfile[] = "convoy_control_writer";
 inline constexpr char kControlReaderProfile[] = "convoy_control_reader";
-// The plant's pose frames: the same, keep-last 1 frame, one frame allocated up front.
+// The plant's pose frames: best effort, volatile; the reader keeps the newest frame (one
+// allocated up front), the writer the last 4 (data sharing reads them in its pool).
 inline constexpr char kPoseFrameWriterProfile[] = "convoy_pose_frame_writer";
 inline constexpr char kPoseFrameReaderProfile[] = "convoy_pose_frame_reader";
 // Wheel torques: the agents write them with the control profiles (best effort, keep-last 1 per
