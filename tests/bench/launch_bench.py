@@ -12,7 +12,7 @@
      on one host, with the discovery server, started in waves of 16; a tree of chains of 5,
      tree_scenario) run to completion at dt = 10 ms: ticks/s, false losses and re-chainings.
   5. The recorder's cost: lockstep ticks/s with and without the recorder (--no-record), N = 4
-     and 32, same invocation.
+     (60 s of sim time) and 32 (20 s), three pairs of launches in alternating order, medians.
   6. Agent process memory and threads (VmHWM, threads), sampled from /proc during an N = 4 run.
   7. One control step (observer + ADRC), from convoy_control_bench.
   8. The live view's cost: lockstep ticks/s with --view and a Foxglove client subscribed to
@@ -296,15 +296,22 @@ def main():
                       f"{misses:.0f}; launch wall {time.monotonic() - started:.0f} s")
 
     if 5 in parts:
-        print("\n5. the recorder's cost: lockstep ticks/s with and without it, model plant")
-        for n in (4, 32):
-            rates = {}
-            for label, extra in (("recorded", []), ("--no-record", ["--no-record"])):
-                _, stats = launch(bin_dir, chain_scenario(n, duration), "--plant", "model", *extra)
-                rates[label] = number(r"ticks_per_s ([\d.]+)", stats)
-            cost = 1 - rates["recorded"] / rates["--no-record"]
-            print(f"   N = {n:2d}: {rates['recorded']:.1f} ticks/s recorded, {rates['--no-record']:.1f} "
-                  f"without: the recorder costs {cost:.1%} (target <= 5 %)")
+        # A lockstep N = 4 run of 10 s of sim time is 0.3 s of loop: one launch of each gave 7-27 %.
+        # Longer runs, three pairs in alternating order, and the median of each side.
+        rounds = 1 if args.quick else 3
+        print(f"\n5. the recorder's cost: lockstep ticks/s with and without it, model plant, "
+              f"{rounds} pair(s) of launches in alternating order, medians")
+        for n, sim_s in ((4, 6 * duration), (32, 2 * duration)):
+            rates = {"recorded": [], "--no-record": []}
+            for r in range(rounds):
+                order = (("recorded", []), ("--no-record", ["--no-record"]))
+                for label, extra in (order if r % 2 == 0 else order[::-1]):
+                    _, stats = launch(bin_dir, chain_scenario(n, sim_s), "--plant", "model", *extra)
+                    rates[label].append(number(r"ticks_per_s ([\d.]+)", stats))
+            recorded, bare = (sorted(rates[k])[len(rates[k]) // 2] for k in ("recorded", "--no-record"))
+            runs = "; ".join(f"{k} {', '.join(f'{v:.0f}' for v in vs)}" for k, vs in rates.items())
+            print(f"   N = {n:2d}, {sim_s} s of sim time: {recorded:.1f} ticks/s recorded, {bare:.1f} "
+                  f"without: the recorder costs {1 - recorded / bare:.1%} (target <= 5 %) [{runs}]")
 
     if 6 in parts:
         print("\n6. agent processes: peak RSS and threads (N = 4, lockstep)")
