@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -240,6 +241,34 @@ TEST(AgentLoopTest, FollowerWaitsForItsLeadersPoseOfTheSameTick) {
   expected = reference.Step(0.01, own1, LeaderPoseAt(0), 0.01);
   EXPECT_EQ(out.torques.tau_nm, expected.control.tau_nm);
   EXPECT_EQ(loop.status().mode, domain::AgentMode::kRunning);
+}
+
+// WantsPoseOf (which lets the agent skip a frame's other robots without building their
+// samples) says yes exactly for PoseRobotIds, and OnPose ignores every other robot's pose, before
+// an assignment, as a leader, as a follower and after a re-chain.
+TEST(AgentLoopTest, WantsPoseOfExactlyThePoseRobotsAndOnPoseIgnoresTheOthers) {
+  AgentLoop loop(ParamsOf(2), LoopConfig(2));
+  const auto check = [&](const char* when) {
+    const std::vector<int> wanted = loop.PoseRobotIds();
+    for (int id = 0; id <= 5; ++id) {
+      const bool in = std::find(wanted.begin(), wanted.end(), id) != wanted.end();
+      EXPECT_EQ(loop.WantsPoseOf(id), in) << when << ", robot " << id;
+      if (!in) {
+        EXPECT_EQ(loop.OnPose(Pose(id, 0, LeaderPoseAt(0)), kMs), PoseVerdict::kIgnored)
+            << when << ", robot " << id;
+      }
+    }
+  };
+  check("no assignment");
+  loop.Assign(LeaderAssignment(1), 0, 0);
+  check("leader");
+  loop.Assign(FollowerAssignment(1, 2), 0, 0);
+  EXPECT_TRUE(loop.WantsPoseOf(1));
+  check("follower of robot 1");
+  loop.Assign(FollowerAssignment(4, 3), 0, 0);
+  EXPECT_TRUE(loop.WantsPoseOf(4));
+  EXPECT_FALSE(loop.WantsPoseOf(1));
+  check("follower of robot 4");
 }
 
 TEST(AgentLoopTest, AssignmentEpochsOlderThanTheOneInForceAreIgnored) {

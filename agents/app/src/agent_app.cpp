@@ -303,8 +303,9 @@ class AgentApp::Edge {
       options.only_robot_ids = {static_cast<dds::RobotId>(app.config_.robot_id)};
     }
     options.on_sample = [&app](const msg::Pose& sample, const dds::SampleMeta&) {
-      const PoseSample pose = FromMsg(sample);
-      app.OnPoseSamples({&pose, 1});
+      app.OnPoses(
+          1, [&](std::size_t) { return static_cast<int>(sample.robot_id()); },
+          [&](std::size_t) { return FromMsg(sample); });
     };
     return options;
   }
@@ -313,14 +314,21 @@ class AgentApp::Edge {
   static dds::Reader<msg::PoseFrame>::Options FrameOptions(AgentApp& app) {
     dds::Reader<msg::PoseFrame>::Options options;
     options.on_sample = [&app](const msg::PoseFrame& frame, const dds::SampleMeta&) {
+      const std::vector<msg::Pose>& poses = frame.poses();
       // Beyond the IDL bound (which the type support does not enforce): not the plant's.
-      if (frame.poses().size() > msg::MAX_FRAME_POSES) return;
-      // Only this robot's pose and its leader's matter; which robot leads it is the loop's to
-      // say (under the step mutex), so every pose goes in and the loop ignores the others.
-      std::vector<PoseSample> poses;
-      poses.reserve(frame.poses().size());
-      for (const msg::Pose& sample : frame.poses()) poses.push_back(FromMsg(sample));
-      app.OnPoseSamples(poses);
+      if (poses.size() > msg::MAX_FRAME_POSES) {
+        const std::uint64_t refused = ++app.oversized_frames_;
+        if (LogWorthy(refused)) {
+          spdlog::warn(
+              "agent {}: pose frame of tick {} refused: {} poses, more than the {} of "
+              "msg::PoseFrame (refused so far: {})",
+              app.config_.robot_id, frame.tick(), poses.size(), msg::MAX_FRAME_POSES, refused);
+        }
+        return;
+      }
+      app.OnPoses(
+          poses.size(), [&](std::size_t i) { return static_cast<int>(poses[i].robot_id()); },
+          [&](std::size_t i) { return FromMsg(poses[i]); });
     };
     return options;
   }
@@ -419,7 +427,8 @@ bool AgentApp::StopRequested() const {
   return stop_;
 }
 
-void AgentApp::OnPoseSamples(std::span<const PoseSample> samples) {
+template <class RobotIdOf, class SampleOf>
+void AgentApp::OnPoses(std::size_t count, const RobotIdOf& robot_id_of, const SampleOf& sample_of) {
   const std::int64_t arrived_ns = NowNs();
   bool news = false;
   {
@@ -428,7 +437,9 @@ void AgentApp::OnPoseSamples(std::span<const PoseSample> samples) {
     pose_seen_ = true;
     AgentLoop& loop = *loop_;
     UpdateDriveFault(arrived_ns);  // as fresh as the driver's last status, for this step
-    for (const PoseSample& sample : samples) {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (!loop.WantsPoseOf(robot_id_of(i))) continue;  // kIgnored, without building it
+      const PoseSample sample = sample_of(i);
       const PoseVerdict verdict = loop.OnPose(sample, arrived_ns);
       if (verdict != PoseVerdict::kAccepted && verdict != PoseVerdict::kIgnored) {
         const RejectCounts& r = loop.status().rejected;
@@ -861,14 +872,15 @@ int AgentApp::Run() {
   spdlog::info(
       "agent {}: stopping ({} steps, {} duplicates answered, {} while pending; rejected poses: "
       "nan {}, inf {}, out_of_range {}, stale {}; gaps {} ({} ticks predicted, {} restarts); "
-      "late leader poses {} ({} extrapolated, mean age {:.2f} ticks){})",
+      "late leader poses {} ({} extrapolated, mean age {:.2f} ticks); oversized pose frames "
+      "refused {}{})",
       robot_id, end.steps, end.duplicates_answered, end.duplicates_pending, end.rejected.nan,
       end.rejected.inf, end.rejected.out_of_range, end.rejected.stale, end.gaps,
       end.predicted_ticks, end.observer_restarts, end.leader_late, end.leader_extrapolated,
       end.leader_late > 0
           ? static_cast<double>(end.leader_age_ticks) / static_cast<double>(end.leader_late)
           : 0.0,
-      end.diverged ? "; diverged" : "");
+      oversized_frames_.load(), end.diverged ? "; diverged" : "");
   return 0;
 }
 

@@ -116,11 +116,8 @@ PoseVerdict AgentLoop::Check(const PoseSample& sample) const {
 }
 
 PoseVerdict AgentLoop::OnPose(const PoseSample& sample, std::int64_t now_ns) {
+  if (!WantsPoseOf(sample.robot_id)) return PoseVerdict::kIgnored;
   const bool own = sample.robot_id == config_.robot_id;
-  const bool leader = !own && has_assignment_ &&
-                      core_.assignment().role == domain::Role::kFollower &&
-                      sample.robot_id == core_.assignment().leader_id;
-  if (!own && !leader) return PoseVerdict::kIgnored;
 
   PoseVerdict verdict = Check(sample);
   if (verdict == PoseVerdict::kAccepted) {

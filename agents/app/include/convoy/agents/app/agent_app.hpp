@@ -16,11 +16,11 @@
 // their sample under mutex_ and signal a condition variable.
 #include <atomic>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <span>
 #include <string>
 
 #include "convoy/agents/app/agent_loop.hpp"
@@ -86,10 +86,13 @@ class AgentApp {
   bool StopRequested() const;
   // Poses from DDS (a reader's callback, on a Fast DDS thread: one Pose, or a plant's
   // PoseFrame of every robot's): the control step runs here, where the sample arrives, and its
-  // answer goes out at once (one thread woken per frame, not two). Poses of robots other than
-  // this one and its leader are ignored. Takes step_mutex_; wakes Run()'s thread only when it
-  // has news for it.
-  void OnPoseSamples(std::span<const PoseSample> samples);
+  // answer goes out at once (one thread woken per frame, not two). `count` poses:
+  // robot_id_of(i) says whose the i-th is, sample_of(i) builds its PoseSample. Only the poses of
+  // this robot and its leader are built and handed to the loop, the others are skipped (which
+  // robot leads is the loop's to say, under step_mutex_, so the choice is made under it too).
+  // Takes step_mutex_; wakes Run()'s thread only when it has news for it. agent_app.cpp.
+  template <class RobotIdOf, class SampleOf>
+  void OnPoses(std::size_t count, const RobotIdOf& robot_id_of, const SampleOf& sample_of);
   // With step_mutex_ held: writes the loop's answer (if any) and, at most every 50 ms, a status.
   void PublishAnswer(const LoopOutput& out);
   void PublishStatus(std::int64_t now_ns);
@@ -112,6 +115,8 @@ class AgentApp {
   std::unique_ptr<AgentLoop> loop_;
   std::unique_ptr<Edge> edge_;           // while Run() runs; null: poses are dropped
   std::atomic<bool> pose_seen_ = false;  // written by the pose callbacks, read by Run()
+  // Pose frames refused whole: more poses than the IDL's MAX_FRAME_POSES (not the plant's).
+  std::atomic<std::uint64_t> oversized_frames_ = 0;
   std::int64_t last_status_ns_ = 0;
   std::int64_t last_loop_time_ns_ = 0;  // of the last answer; repeated by the periodic status
   std::uint64_t torque_write_failures_ = 0, status_write_failures_ = 0;

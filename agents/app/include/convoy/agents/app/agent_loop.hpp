@@ -202,6 +202,14 @@ class AgentLoop {
   // agent runs again with a fresh controller (the estimates describe a robot that was driven).
   void SetDriveFault(bool fault);
 
+  // Whether OnPose would look at a pose of this robot: its own, or its leader's while it follows.
+  // Any other robot's pose is kIgnored, so a caller may skip it without building the sample.
+  bool WantsPoseOf(int robot_id) const {
+    return robot_id == config_.robot_id ||
+           (has_assignment_ && core_.assignment().role == domain::Role::kFollower &&
+            robot_id == core_.assignment().leader_id);
+  }
+
   // Hands one pose sample over. Accepted own poses of a new tick become pending (Poll answers
   // them); accepted leader poses are kept for the pending tick.
   PoseVerdict OnPose(const PoseSample& sample, std::int64_t now_ns);
