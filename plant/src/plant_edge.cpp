@@ -166,32 +166,27 @@ void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta
 }
 
 void PlantEdge::WritePoses(const std::vector<msg::Pose>& poses) {
-  std::vector<msg::Pose>& frame_poses = frame_.poses();
-  for (std::size_t first = 0; first < poses.size(); first += msg::MAX_FRAME_POSES) {
-    const std::size_t last = std::min(poses.size(), first + msg::MAX_FRAME_POSES);
-    frame_poses.assign(poses.begin() + static_cast<std::ptrdiff_t>(first),
-                       poses.begin() + static_cast<std::ptrdiff_t>(last));
-    WriteFrame();
-  }
+  for (const msg::Pose& pose : poses) AddToFrame(pose);
+  FlushFrame();
 }
 
 void PlantEdge::WritePoses(const std::vector<msg::Pose>& poses,
                            const std::vector<std::size_t>& which) {
-  std::vector<msg::Pose>& frame_poses = frame_.poses();
-  frame_poses.clear();
-  for (const std::size_t i : which) {
-    frame_poses.push_back(poses[i]);
-    if (frame_poses.size() == msg::MAX_FRAME_POSES) {
-      WriteFrame();
-      frame_poses.clear();
-    }
-  }
-  if (!frame_poses.empty()) WriteFrame();
+  for (const std::size_t i : which) AddToFrame(poses[i]);
+  FlushFrame();
 }
 
-void PlantEdge::WriteFrame() {
-  frame_.tick(frame_.poses().front().tick());
-  if (!pose_writer_->Write(frame_)) pose_write_failures_ += frame_.poses().size();
+void PlantEdge::AddToFrame(const msg::Pose& pose) {
+  frame_.poses().push_back(pose);
+  if (frame_.poses().size() == msg::MAX_FRAME_POSES) FlushFrame();
+}
+
+void PlantEdge::FlushFrame() {
+  std::vector<msg::Pose>& poses = frame_.poses();
+  if (poses.empty()) return;
+  frame_.tick(poses.front().tick());
+  if (!pose_writer_->Write(frame_)) pose_write_failures_ += poses.size();
+  poses.clear();
 }
 
 void PlantEdge::WriteEvent(const domain::RunEvent& event) {

@@ -127,7 +127,10 @@ class PlantEdge {
   void OnTorques(const msg::WheelTorques& sample);
   void OnAssignment(const msg::Assignment& sample);
   void OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta);
-  void WriteFrame();  // frame_, of one tick's poses (at least one)
+  // frame_ collects one tick's poses: AddToFrame writes it when it is full, FlushFrame writes
+  // what it holds (if anything) and empties it.
+  void AddToFrame(const msg::Pose& pose);
+  void FlushFrame();
 
   const RobotIndex& robots_;
   Mailbox& mailbox_;

@@ -121,6 +121,48 @@ TEST(PlantApp, LockstepLaunchReproducesConvoySim) {
   std::filesystem::remove_all(out);
 }
 
+// More robots than one PoseFrame holds (msg::MAX_FRAME_POSES = 256): the plant writes each tick
+// in several frames, and every robot gets its pose of every tick once (robot 256 is the last of
+// the first frame, 257 the first of the second), so the launch still equals `convoy sim`.
+TEST(PlantApp, AConvoyOfMoreRobotsThanAFrameHoldsGetsEveryPoseOnceAndEqualsConvoySim) {
+  constexpr int kRobots = static_cast<int>(msg::MAX_FRAME_POSES) + 44;
+  std::string text =
+      "name: \"frames-300\" step_s: 0.01 duration_s: 0.05 plant_substeps: 5\n"
+      "leader_trajectory { lissajous { amplitude_x_m: 1 amplitude_y_m: 1 "
+      "omega_x_rad_s: 0.20943951023931953 omega_y_rad_s: 0.41887902047863906 } }\n"
+      "robot_defaults { formation { d_m: 0.5 alpha_rad: 0.7853981633974483 theta_rad: 0 } }\n"
+      "plant { mode: LOCKSTEP lockstep_deadline_ms: 5000 }\n";
+  for (int id = 1; id <= kRobots; ++id) {
+    const double s = 0.5 * (id - 1);
+    text += "robot { id: " + std::to_string(id) +
+            (id > 1 ? " leader_id: " + std::to_string(id - 1) : std::string()) +
+            " initial_pose { x_m: " + std::to_string(1 - s * std::cos(control::kPi / 4)) +
+            " y_m: " + std::to_string(s * std::sin(control::kPi / 4)) + " theta_rad: 0 } }\n";
+  }
+  const scenario::Scenario scenario = scenario::ParseScenario(text, "frames-300 (test)");
+  TestAgents agents(scenario, TestDomainId());
+  PlantAppConfig config = AppConfig(scenario, {});
+  config.startup_timeout_s = 60.0;
+  PlantApp app(config);
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
+  ASSERT_EQ(app.ticks_done(), 5u);
+  EXPECT_EQ(app.deadline_misses(), 0u);
+  for (int id = 1; id <= kRobots; ++id) {
+    for (std::uint64_t k = 0; k < 5; ++k) {
+      ASSERT_EQ(agents.PosesReceived(id, k), 1) << "robot " << id << ", tick " << k;
+    }
+  }
+  launcher::SimulationOptions options;
+  options.plant = run::PlantKind::kModel;
+  const run::RunSummary sim = launcher::RunSimulation(scenario, options);
+  ASSERT_EQ(app.summary().per_robot.size(), sim.per_robot.size());
+  for (std::size_t i = 0; i < sim.per_robot.size(); ++i) {
+    const std::string r = "robot " + std::to_string(sim.per_robot[i].id) + " ";
+    ExpectClose(app.summary().per_robot[i].j_e_d, sim.per_robot[i].j_e_d, r + "j_e_d");
+    ExpectClose(app.summary().per_robot[i].j_tau, sim.per_robot[i].j_tau, r + "j_tau");
+  }
+}
+
 TEST(PlantApp, SilentRobotCountsDeadlineMissesAndTheRunFinishes) {
   const scenario::Scenario scenario = PaperSim(2.0, 10.0);
   const auto out = TempDir("miss");
