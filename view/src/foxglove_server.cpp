@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 #include <utility>
 
@@ -44,6 +45,9 @@ struct Shared {
   // Channel id -> its last Channel::history messages (timestamp, payload).
   std::map<std::uint32_t, std::deque<std::pair<std::uint64_t, std::string>>> history;
   std::atomic<std::uint64_t> clients_now{0}, clients_total{0}, frames_sent{0}, frames_dropped{0};
+  std::atomic<std::uint64_t> connections_refused{0};
+  std::size_t connections_now = 0;  // Sessions alive (HTTP or WebSocket)
+  std::size_t upgrading_now = 0;    // WebSocket handshakes under way (not yet clients)
 
   const Channel* FindChannel(std::uint32_t id) const {
     for (const Channel& channel : channels) {
@@ -64,7 +68,13 @@ struct Shared {
 // One TCP connection: HTTP requests until it upgrades to a WebSocket with our subprotocol.
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(tcp::socket socket, Shared& shared) : http_(std::move(socket)), shared_(shared) {}
+  Session(tcp::socket socket, Shared& shared) : http_(std::move(socket)), shared_(shared) {
+    ++shared_.connections_now;
+  }
+  ~Session() {
+    --shared_.connections_now;
+    if (upgrading_) --shared_.upgrading_now;
+  }
 
   void Start() { ReadRequest(); }
 
@@ -102,6 +112,16 @@ class Session : public std::enable_shared_from_this<Session> {
                 /*keep_alive=*/false);
         return;
       }
+      if (shared_.clients_now + shared_.upgrading_now >= kMaxClients) {
+        ++shared_.connections_refused;
+        Respond(http::status::service_unavailable, "text/plain",
+                "convoy view: " + std::to_string(kMaxClients) +
+                    " clients are connected, the most it serves; try again when one has left\n",
+                /*keep_alive=*/false);
+        return;
+      }
+      upgrading_ = true;
+      ++shared_.upgrading_now;
       ws_.emplace(std::move(http_));
       beast::get_lowest_layer(*ws_).expires_never();
       ws_->set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
@@ -147,6 +167,8 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void OnAccept() {
+    upgrading_ = false;
+    --shared_.upgrading_now;
     shared_.sessions.insert(shared_from_this());
     ++shared_.clients_now;
     ++shared_.clients_total;
@@ -214,6 +236,9 @@ class Session : public std::enable_shared_from_this<Session> {
           Status(1, "subscribe: no channel " + std::to_string(channel));
         } else if (subscriptions_.count(static_cast<std::uint32_t>(id)) != 0) {
           Status(1, "subscribe: subscription id " + std::to_string(id) + " is in use");
+        } else if (subscriptions_.size() >= kMaxSubscriptions) {
+          Status(2, "subscribe: subscription id " + std::to_string(id) + " refused: at most " +
+                        std::to_string(kMaxSubscriptions) + " subscriptions per client");
         } else {
           subscriptions_[static_cast<std::uint32_t>(id)] = static_cast<std::uint32_t>(channel);
           for (const auto& [timestamp_ns, payload] :
@@ -297,6 +322,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::map<std::uint32_t, std::uint32_t> subscriptions_;  // subscription id -> channel id
   std::deque<std::pair<bool, std::string>> queue_;        // (binary, frame)
   bool accepted_ = false;
+  bool upgrading_ = false;  // counted in shared_.upgrading_now
   bool closing_ = false;
   bool close_when_drained_ = false;
   Shared& shared_;
@@ -305,19 +331,54 @@ class Session : public std::enable_shared_from_this<Session> {
 }  // namespace
 
 struct FoxgloveServer::Impl {
+  // Before io: destroying io destroys the handlers it still holds, and with them the last
+  // references to their Sessions, whose destructors count down in shared.
+  Shared shared;
   asio::io_context io{1};
   tcp::acceptor acceptor{io};
-  Shared shared;
+  asio::steady_timer retry{io};  // after a failed accept
   std::atomic<std::size_t> pending_work{0};
   std::uint16_t port = 0;
   std::thread thread;
 
   void Accept() {
     acceptor.async_accept([this](beast::error_code error, tcp::socket socket) {
-      if (!error) std::make_shared<Session>(std::move(socket), shared)->Start();
+      if (error) {
+        // Out of file descriptors (EMFILE) and the like: the listener stays, so wait a little
+        // instead of spinning on the same error.
+        if (acceptor.is_open()) {
+          retry.expires_after(std::chrono::milliseconds(100));
+          retry.async_wait([this](beast::error_code) {
+            if (acceptor.is_open()) Accept();
+          });
+        }
+        return;
+      }
+      if (shared.connections_now >= kMaxConnections) {
+        Refuse(std::move(socket));
+      } else {
+        std::make_shared<Session>(std::move(socket), shared)->Start();
+      }
       if (acceptor.is_open()) Accept();
     });
   }
+
+  // One connection too many: a short HTTP 503 into the fresh socket's empty send buffer (it
+  // fits; no wait), then closed.
+  void Refuse(tcp::socket socket) {
+    ++shared.connections_refused;
+    const std::string answer =
+        "HTTP/1.1 503 Service Unavailable\r\nServer: convoy view\r\nContent-Type: "
+        "text/plain\r\nConnection: close\r\nContent-Length: " +
+        std::to_string(kRefusedBody.size()) + "\r\n\r\n" + std::string(kRefusedBody);
+    beast::error_code ignored;
+    socket.non_blocking(true, ignored);
+    socket.write_some(asio::buffer(answer), ignored);
+    socket.shutdown(tcp::socket::shutdown_both, ignored);
+    socket.close(ignored);
+  }
+  static constexpr std::string_view kRefusedBody =
+      "convoy view: too many connections at once; try again later\n";
 };
 
 FoxgloveServer::FoxgloveServer(const std::string& address, std::uint16_t port, std::string name,
@@ -346,6 +407,7 @@ FoxgloveServer::~FoxgloveServer() {
   asio::post(impl_->io, [this] {
     beast::error_code ignored;
     impl_->acceptor.close(ignored);
+    impl_->retry.cancel();
     const std::set<std::shared_ptr<Session>> sessions = impl_->shared.sessions;
     for (const std::shared_ptr<Session>& session : sessions) session->Close();
   });
@@ -394,6 +456,7 @@ ServerStats FoxgloveServer::stats() const {
   stats.clients_total = impl_->shared.clients_total.load();
   stats.frames_sent = impl_->shared.frames_sent.load();
   stats.frames_dropped = impl_->shared.frames_dropped.load();
+  stats.connections_refused = impl_->shared.connections_refused.load();
   return stats;
 }
 

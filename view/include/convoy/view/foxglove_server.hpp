@@ -10,7 +10,10 @@
 // replayed to late subscribers (Channel::history). A client that does not
 // offer the subprotocol is refused (HTTP 400). A slow client does not slow the caller: each
 // client's queue holds at most kMaxQueuedFrames frames, and data frames beyond are dropped and
-// counted.
+// counted. What anyone who can reach the port may take is bounded: at most kMaxConnections TCP
+// connections at once (one more is answered HTTP 503 and closed), of them at most kMaxClients
+// WebSocket clients (one more is refused with HTTP 503), each with at most kMaxSubscriptions
+// subscriptions (one more is refused with a status message).
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -23,6 +26,9 @@ namespace convoy::view {
 inline constexpr char kSubprotocol[] = "foxglove.websocket.v1";
 inline constexpr std::size_t kMaxQueuedFrames = 256;
 inline constexpr std::size_t kMaxPendingWork = 1024;  // Publish/Post items not yet run
+inline constexpr std::size_t kMaxConnections = 64;    // open TCP connections, HTTP or WebSocket
+inline constexpr std::size_t kMaxClients = 16;        // WebSocket clients
+inline constexpr std::size_t kMaxSubscriptions = 64;  // per client
 
 struct Channel {
   std::uint32_t id = 0;
@@ -45,7 +51,8 @@ struct ServerStats {
   std::uint64_t clients_now = 0;
   std::uint64_t clients_total = 0;
   std::uint64_t frames_sent = 0;
-  std::uint64_t frames_dropped = 0;  // data frames a slow client's full queue had no room for
+  std::uint64_t frames_dropped = 0;       // data frames a slow client's full queue had no room for
+  std::uint64_t connections_refused = 0;  // beyond kMaxConnections, or clients beyond kMaxClients
 };
 
 class FoxgloveServer {
