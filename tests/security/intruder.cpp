@@ -100,9 +100,13 @@ std::unique_ptr<dds::Reader<T>> TryReader(dds::Participant& participant, std::st
 
 // The flood: round after round, without pausing, samples that every convoy process must refuse
 // or ignore, on every topic it can write: poses of unknown robots and of real ones with NaN
-// values or far-future ticks, torques of the victim for ticks the plant has not published and
-// with NaN, torques of unknown robots, assignments and commands for unknown robots.
+// values or far-future ticks (one at a time, and in pose frames of kFloodFramePoses), torques of
+// the victim for ticks the plant has not published and with NaN, torques of unknown robots,
+// assignments and commands for unknown robots.
 struct FloodRun {
+  // Poses in each flood frame: a frame per round at this size keeps the rounds (every topic's
+  // writes) at about the rate of the other topics' samples.
+  static constexpr std::size_t kFloodFramePoses = 32;
   const Options& options;
   Clock::time_point end;
 
@@ -114,7 +118,7 @@ struct FloodRun {
   void Run(dds::Writer<msg::WheelTorques>* victim_torques,
            dds::Writer<msg::WheelTorques>* own_torques, dds::Writer<msg::Assignment>* assignments,
            dds::Writer<msg::Command>* commands, dds::Writer<msg::Pose>* poses,
-           std::map<std::string, Attempt>& attempts,
+           dds::Writer<msg::PoseFrame>* frames, std::map<std::string, Attempt>& attempts,
            const std::atomic<std::uint64_t>& latest_victim_tick) const {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     constexpr std::uint32_t kFirstUnknownRobot = 100000;
@@ -133,6 +137,19 @@ struct FloodRun {
       pose.x_m(0.0);
       pose.tick(tick + (std::uint64_t{1} << 40));
       Write(poses, attempts["pose"], pose);
+
+      // A frame of the same: unknown robots' poses, and the real ones' NaN or far in the future.
+      msg::PoseFrame frame;
+      frame.tick(tick);
+      for (std::size_t i = 0; i < kFloodFramePoses; ++i) {
+        msg::Pose p = pose;
+        p.robot_id(i % 4 < 2 ? static_cast<std::uint32_t>(1 + i % 2)
+                             : static_cast<std::uint32_t>(kFirstUnknownRobot + round + i));
+        p.tick(i % 4 == 0 ? tick + (std::uint64_t{1} << 40) : tick);
+        p.x_m(i % 4 == 1 ? nan : 0.0);
+        frame.poses().push_back(p);
+      }
+      Write(frames, attempts["pose_frame"], frame);
 
       msg::WheelTorques torques;
       torques.robot_id(options.victim);
@@ -364,7 +381,8 @@ int Run(const Options& options) {
   if (options.flood) {
     FloodRun flood{options, std::chrono::time_point_cast<Clock::duration>(end)};
     flood.Run(edge->victim_torques.get(), edge->own_torques.get(), edge->assignments.get(),
-              edge->commands.get(), edge->pose_out.get(), attempts, findings.latest_victim_tick);
+              edge->commands.get(), edge->pose_out.get(), edge->frame_out.get(), attempts,
+              findings.latest_victim_tick);
   }
   const double flood_s = std::chrono::duration<double>(Clock::now() - flood_started).count();
   std::uint64_t round = 0;

@@ -360,8 +360,9 @@ def rss_kb(pids):
 
 def test_a_flood_leaves_the_convoy_converging_and_memory_bounded():
     """Plain DDS, real time: a participant floods every topic for 12 s with samples no convoy
-    process may keep (a new made-up robot id in every round, NaN poses and torques, poses and
-    torques of ticks the plant has not published, commands and assignments for made-up robots).
+    process may keep (a new made-up robot id in every round, NaN poses and torques, poses (alone
+    and in pose frames) and torques of ticks the plant has not published, commands and
+    assignments for made-up robots).
     The follower still converges, the supervisor answers a bounded number of bad commands, and
     no process's memory keeps growing: after the readers' bounds are reached (the first second),
     RSS grows by at most 1.5 MB over the last 8 s of the flood. (Forged poses or torques of a
