@@ -3,6 +3,7 @@
 // Before Boost 1.74's asio, whose awaitable.hpp uses std::exchange without including it.
 #include <utility>
 
+#include <array>
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -13,7 +14,6 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
-#include <string_view>
 #include <thread>
 #include <utility>
 
@@ -48,6 +48,7 @@ struct Shared {
   std::atomic<std::uint64_t> connections_refused{0};
   std::size_t connections_now = 0;  // Sessions alive (HTTP or WebSocket)
   std::size_t upgrading_now = 0;    // WebSocket handshakes under way (not yet clients)
+  std::size_t refused_now = 0;      // refused connections still closing (RefusedConnection)
 
   const Channel* FindChannel(std::uint32_t id) const {
     for (const Channel& channel : channels) {
@@ -328,6 +329,61 @@ class Session : public std::enable_shared_from_this<Session> {
   Shared& shared_;
 };
 
+// A connection beyond kMaxConnections: answered HTTP 503, then closed the lingering way. It reads
+// and discards what the peer sends until the peer closes (at most kLingerS): closing with the
+// peer's request still unread would reset the connection, and a reset can discard the answer
+// before the peer has read it.
+class RefusedConnection : public std::enable_shared_from_this<RefusedConnection> {
+ public:
+  static constexpr std::chrono::seconds kLinger{2};
+
+  RefusedConnection(tcp::socket socket, Shared& shared)
+      : socket_(std::move(socket)), timer_(socket_.get_executor()), shared_(shared) {
+    ++shared_.refused_now;
+  }
+  ~RefusedConnection() { --shared_.refused_now; }
+
+  void Start() {
+    static const std::string kAnswer = [] {
+      const std::string body = "convoy view: too many connections at once; try again later\n";
+      return "HTTP/1.1 503 Service Unavailable\r\nServer: convoy view\r\nContent-Type: "
+             "text/plain\r\nConnection: close\r\nContent-Length: " +
+             std::to_string(body.size()) + "\r\n\r\n" + body;
+    }();
+    timer_.expires_after(kLinger);
+    timer_.async_wait([self = shared_from_this()](beast::error_code) {
+      beast::error_code ignored;
+      self->socket_.close(ignored);
+    });
+    asio::async_write(socket_, asio::buffer(kAnswer),
+                      [self = shared_from_this()](beast::error_code error, std::size_t) {
+                        if (error) return self->Done();
+                        beast::error_code ignored;
+                        self->socket_.shutdown(tcp::socket::shutdown_send, ignored);
+                        self->Drain();
+                      });
+  }
+
+ private:
+  void Drain() {
+    socket_.async_read_some(asio::buffer(sink_),
+                            [self = shared_from_this()](beast::error_code error, std::size_t) {
+                              if (error) return self->Done();  // the peer closed, or the timer
+                              self->Drain();
+                            });
+  }
+  void Done() {
+    timer_.cancel();
+    beast::error_code ignored;
+    socket_.close(ignored);
+  }
+
+  tcp::socket socket_;
+  asio::steady_timer timer_;
+  std::array<char, 512> sink_{};
+  Shared& shared_;
+};
+
 }  // namespace
 
 struct FoxgloveServer::Impl {
@@ -363,22 +419,16 @@ struct FoxgloveServer::Impl {
     });
   }
 
-  // One connection too many: a short HTTP 503 into the fresh socket's empty send buffer (it
-  // fits; no wait), then closed.
+  // One connection too many: HTTP 503, then a lingering close (RefusedConnection).
   void Refuse(tcp::socket socket) {
     ++shared.connections_refused;
-    const std::string answer =
-        "HTTP/1.1 503 Service Unavailable\r\nServer: convoy view\r\nContent-Type: "
-        "text/plain\r\nConnection: close\r\nContent-Length: " +
-        std::to_string(kRefusedBody.size()) + "\r\n\r\n" + std::string(kRefusedBody);
-    beast::error_code ignored;
-    socket.non_blocking(true, ignored);
-    socket.write_some(asio::buffer(answer), ignored);
-    socket.shutdown(tcp::socket::shutdown_both, ignored);
-    socket.close(ignored);
+    if (shared.refused_now >= kMaxConnections) {  // a flood of them: no answer, closed at once
+      beast::error_code ignored;
+      socket.close(ignored);
+      return;
+    }
+    std::make_shared<RefusedConnection>(std::move(socket), shared)->Start();
   }
-  static constexpr std::string_view kRefusedBody =
-      "convoy view: too many connections at once; try again later\n";
 };
 
 FoxgloveServer::FoxgloveServer(const std::string& address, std::uint16_t port, std::string name,
