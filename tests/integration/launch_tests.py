@@ -204,7 +204,10 @@ def test_deadline_keeps_lockstep_going_while_an_agent_is_stopped():
 
 
 def test_unscripted_agent_death_fails_the_launch():
-    scenario = SCENARIOS / "convoy-10.pbtxt"
+    # 600 s of sim time: the kill below must land while the run still runs. The scenario's 60 s
+    # take about 2 s in lockstep on the model plant: once, on the CI machine, the plant had
+    # written summary.json (no process_died event in it) before agent 7 was killed.
+    scenario = shortened(SCENARIOS / "convoy-10.pbtxt", 600)
     out = Path(tempfile.mkdtemp(prefix="convoy-it-kill-"))
     LAUNCHED.append(out)
     proc = subprocess.Popen([str(BIN / "convoy"), "launch", str(scenario), "--out", str(out), "--quiet"],
