@@ -113,6 +113,57 @@ TEST(SupervisorApp, RechainsAroundASilentAgentAndBack) {
   EXPECT_NE(log.find("robot_rejoined robot 5"), std::string::npos) << log;
 }
 
+// A rejoin (as after a stuck secured handshake, here forced by the test hook) replaces the
+// supervisor's participant without a visible change: no robot lost, no new epoch, the fresh
+// writers hold every assignment and event written before (a late observer finds them), the
+// replaced participant leaves, and the fresh one re-chains.
+TEST(SupervisorApp, ARejoinReplacesTheParticipantAndChangesNothing) {
+  const std::uint32_t domain_id = testing::TestDomainId();
+  Observer observer(domain_id);
+  SupervisorOptions options = SupervisorThread::Options(domain_id, 30.0);
+  options.test_rejoin_after_s = 6.0;
+  SupervisorThread supervisor(testing::Convoy10(), options);
+  FakeAgents agents(domain_id, 10);
+
+  ASSERT_TRUE(WaitUntil([&] { return observer.HasEvent("convoy_admitted", 0); }, 20s));
+  ASSERT_EQ(supervisor.app().rejoins(), 0) << "admitted only after the rejoin: nothing to carry";
+  ASSERT_TRUE(observer.AllAtLeast(10, 1));
+  ASSERT_TRUE(WaitUntil([&] { return supervisor.app().rejoins() == 1; }, 20s));
+  // Make before break: both participants' assignment writers, then the fresh one's alone.
+  ASSERT_TRUE(WaitUntil([&] { return observer.AssignmentWritersMatched() == 2; }, 10s));
+  ASSERT_TRUE(WaitUntil([&] { return observer.AssignmentWritersMatched() == 1; }, 15s));
+  std::this_thread::sleep_for(1s);  // two leases: a loss the handover caused would show
+  EXPECT_EQ(supervisor.app().epoch(), 1u);
+  EXPECT_EQ(observer.EpochProblem(), "");
+  for (int id = 1; id <= 10; ++id) {
+    EXPECT_EQ(observer.Epoch(id), 1u) << id;
+    EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
+    EXPECT_FALSE(observer.HasEvent("rechained", id)) << id;
+  }
+
+  // A participant that joins now gets, from the fresh writers alone, what was written before.
+  Observer late(domain_id);
+  ASSERT_TRUE(WaitUntil([&] { return late.AllAtLeast(10, 1); }, 10s));
+  EXPECT_EQ(late.Assignment(1)->role(), msg::ROLE_LEADER);
+  for (int id = 2; id <= 10; ++id) EXPECT_TRUE(late.Follows(id, id - 1)) << id;
+  ASSERT_TRUE(WaitUntil([&] { return late.HasEvent("convoy_admitted", 0); }, 10s));
+
+  // The fresh participant does the work: agent 5 hangs, robot 6 follows 4.
+  agents.SetAlive(5, false);
+  ASSERT_TRUE(WaitUntil([&] { return observer.Follows(6, 4) && late.Follows(6, 4); }, 5s));
+  EXPECT_GT(observer.Epoch(6), 1u);
+  EXPECT_TRUE(WaitUntil([&] { return late.HasEvent("robot_lost", 5); }, 2s));
+
+  supervisor.Join();
+  EXPECT_EQ(supervisor.exit_code(), 0);
+  const std::string log = supervisor.log();
+  EXPECT_NE(log.find("rejoining the domain with a fresh participant (1 of at most 3): "
+                     "--test-rejoin-after-s"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("the fresh participant took over"), std::string::npos) << log;
+}
+
 TEST(SupervisorApp, RestartedAgentIsANewWriterAndRejoins) {
   const std::uint32_t domain_id = testing::TestDomainId();
   Observer observer(domain_id);

@@ -204,6 +204,8 @@ class Observer {
     std::lock_guard lock(mutex_);
     return events_seen_;
   }
+  // The assignment writers matched (one per supervisor participant).
+  int AssignmentWritersMatched() const { return assignments_.MatchedCount(); }
   bool HasEvent(const std::string& kind, int robot_id, const std::string& detail = {}) const {
     for (const msg::RunEvent& event : Events()) {
       if (event.kind().to_string() == kind &&

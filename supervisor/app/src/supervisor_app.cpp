@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "convoy/convert/wire.hpp"
+#include "supervisor_edge.hpp"
 
 namespace convoy::supervisor {
 namespace {
@@ -24,6 +25,19 @@ constexpr std::size_t kMaxQueuedInputs = 4096;
 // a flood of bad commands must not become a flood of events (the recorder writes each one and
 // summary.json lists them). The rest are counted in the next rejection that goes out.
 constexpr int kMaxRejectionEventsPerS = 10;
+// The event writer's history (convoy_event_writer: KEEP_LAST 4096), which a fresh participant's
+// event writer gets again after a rejoin.
+constexpr std::size_t kEventHistoryDepth = 4096;
+// Rejoining (secured, see supervisor_app.hpp): a handshake with the plant pending this long is
+// stuck; checked this often; at most this many rejoins a run. The replaced participant goes
+// kRetireAfterS after the fresh one matched as many peers, kRetireAtLatestS after the rejoin at
+// the latest (the recorder's and the agents' figures: a secured handshake takes about a second).
+constexpr char kPlantParticipant[] = "convoy-plant";
+constexpr double kStuckHandshakeS = 3.0;
+constexpr double kPeerCheckPeriodS = 0.5;
+constexpr int kMaxRejoins = 3;
+constexpr double kRetireAfterS = 0.3;
+constexpr double kRetireAtLatestS = 10.0;
 
 std::string SimTimeText(std::int64_t sim_time_ns) {
   if (sim_time_ns < 0) return "t_sim=-";
@@ -90,31 +104,42 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
                                 std::to_string(options_.idle_period_s));
   }
   epoch_ = monitor_.plan().epoch();
-  participant_ = std::make_unique<dds::Participant>(
+  for (const scenario::RobotConfig& robot : scenario.robots) {
+    robot_ids_.push_back(static_cast<dds::RobotId>(robot.id));
+  }
+  edge_ = JoinDomain();
+}
+
+std::unique_ptr<SupervisorEdge> SupervisorApp::JoinDomain() {
+  auto edge = std::make_unique<SupervisorEdge>();
+  edge->participant = std::make_unique<dds::Participant>(
       dds::ParticipantConfigFor(options_, options_.participant_name));
   dds::WriterOptions assignment_options;
   assignment_options.ownership_strength =
       options_.standby ? dds::kStandbyAssignmentStrength : dds::kPrimaryAssignmentStrength;
-  assignment_writer_ =
-      std::make_unique<dds::Writer<msg::Assignment>>(*participant_, assignment_options);
-  event_writer_ = std::make_unique<dds::Writer<msg::RunEvent>>(*participant_);
-  const Handle_t own_assignments = assignment_writer_->handle();
-  const Handle_t own_events = event_writer_->handle();
+  edge->assignment_writer =
+      std::make_unique<dds::Writer<msg::Assignment>>(*edge->participant, assignment_options);
+  edge->event_writer = std::make_unique<dds::Writer<msg::RunEvent>>(*edge->participant);
+  {
+    std::lock_guard lock(own_writers_mutex_);
+    own_writers_.push_back(edge->assignment_writer->handle());
+    own_writers_.push_back(edge->event_writer->handle());
+  }
 
   dds::Reader<msg::PlantStatus>::Options plant_options;
   plant_options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
     sim_time_ns_ = status.stamp_ns();
     if (status.tick() >= 1) plant_started_ = true;  // tick 0 was stepped: every agent answered
   };
-  plant_status_reader_ =
-      std::make_unique<dds::Reader<msg::PlantStatus>>(*participant_, std::move(plant_options));
+  edge->plant_status_reader =
+      std::make_unique<dds::Reader<msg::PlantStatus>>(*edge->participant, std::move(plant_options));
 
   dds::Reader<msg::Command>::Options command_options;
   command_options.on_sample = [this](const msg::Command& command, const dds::SampleMeta&) {
     Push(command);
   };
-  command_reader_ =
-      std::make_unique<dds::Reader<msg::Command>>(*participant_, std::move(command_options));
+  edge->command_reader =
+      std::make_unique<dds::Reader<msg::Command>>(*edge->participant, std::move(command_options));
 
   dds::Reader<msg::AgentStatus>::Options status_options;
   status_options.on_sample = [this](const msg::AgentStatus& status, const dds::SampleMeta&) {
@@ -134,39 +159,32 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
   status_options.on_deadline_missed = [this](const dds::DeadlineMiss& miss) {
     if (miss.robot_id) Push(DeadlineInput{*miss.robot_id});
   };
-  for (const scenario::RobotConfig& robot : scenario.robots) {  // each from its partition only
-    status_options.robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
-  }
-  status_reader_ =
-      std::make_unique<dds::Reader<msg::AgentStatus>>(*participant_, std::move(status_options));
+  status_options.robot_ids = robot_ids_;  // each from its partition only
+  edge->status_reader = std::make_unique<dds::Reader<msg::AgentStatus>>(*edge->participant,
+                                                                        std::move(status_options));
 
   // Other supervisors' assignments (a restart's recovery, a standby's following) and the
-  // liveliness of their writers (a standby's cue to take over).
+  // liveliness of their writers (a standby's cue to take over). Ours, also a replaced
+  // participant's, are not another supervisor's.
   dds::Reader<msg::Assignment>::Options assignment_reader_options;
-  assignment_reader_options.on_sample = [this, own_assignments](const msg::Assignment& sample,
-                                                                const dds::SampleMeta& meta) {
-    if (meta.publication_handle == own_assignments) return;
+  assignment_reader_options.on_sample = [this](const msg::Assignment& sample,
+                                               const dds::SampleMeta& meta) {
+    if (IsOwnWriter(meta.publication_handle)) return;
     std::string why;
     if (std::optional<domain::Assignment> assignment = convert::FromMsg(sample, &why)) {
       Push(AssignmentSeen{sample.robot_id(), std::move(*assignment), meta.publication_handle});
     }
   };
-  assignment_reader_options.on_liveliness_changed =
-      [this, own_assignments](const dds::LivelinessChange& change) {
-        if (change.writer != own_assignments) {
-          Push(AssignmentWriterLiveliness{change.writer, change.alive});
-        }
-      };
-  for (const scenario::RobotConfig& robot : scenario.robots) {  // no made-up robots' queued
-    assignment_reader_options.accept_robot_ids.push_back(static_cast<dds::RobotId>(robot.id));
-  }
-  assignment_reader_ = std::make_unique<dds::Reader<msg::Assignment>>(
-      *participant_, std::move(assignment_reader_options));
+  assignment_reader_options.on_liveliness_changed = [this](const dds::LivelinessChange& change) {
+    if (!IsOwnWriter(change.writer)) Push(AssignmentWriterLiveliness{change.writer, change.alive});
+  };
+  assignment_reader_options.accept_robot_ids = robot_ids_;  // no made-up robots' queued
+  edge->assignment_reader = std::make_unique<dds::Reader<msg::Assignment>>(
+      *edge->participant, std::move(assignment_reader_options));
 
   dds::Reader<msg::RunEvent>::Options event_reader_options;
-  event_reader_options.on_sample = [this, own_events](const msg::RunEvent& event,
-                                                      const dds::SampleMeta& meta) {
-    if (meta.publication_handle == own_events ||
+  event_reader_options.on_sample = [this](const msg::RunEvent& event, const dds::SampleMeta& meta) {
+    if (IsOwnWriter(meta.publication_handle) ||
         event.kind().to_string() != domain::ToString(domain::EventKind::kSupervisorTakeover)) {
       return;
     }
@@ -174,17 +192,76 @@ SupervisorApp::SupervisorApp(const scenario::Scenario& scenario, SupervisorOptio
     const std::optional<std::uint64_t> epoch = DetailValue(detail, "epoch");
     if (epoch) Push(TakeoverSeen{static_cast<std::uint32_t>(*epoch), detail});
   };
-  event_reader_ =
-      std::make_unique<dds::Reader<msg::RunEvent>>(*participant_, std::move(event_reader_options));
+  edge->event_reader = std::make_unique<dds::Reader<msg::RunEvent>>(
+      *edge->participant, std::move(event_reader_options));
+  return edge;
+}
+
+bool SupervisorApp::IsOwnWriter(const Handle_t& writer) const {
+  std::lock_guard lock(own_writers_mutex_);
+  return std::find(own_writers_.begin(), own_writers_.end(), writer) != own_writers_.end();
 }
 
 SupervisorApp::~SupervisorApp() {
   // Readers first: their callbacks push into the queue.
-  event_reader_.reset();
-  assignment_reader_.reset();
-  status_reader_.reset();
-  command_reader_.reset();
-  plant_status_reader_.reset();
+  if (retiring_) retiring_->StopReading();
+  if (edge_) edge_->StopReading();
+}
+
+std::string SupervisorApp::RejoinCause(double now_s) {
+  if (options_.test_rejoin_after_s > 0.0 && !test_rejoin_done_ &&
+      now_s - monitor_.start_s() >= options_.test_rejoin_after_s) {
+    test_rejoin_done_ = true;
+    return "--test-rejoin-after-s";
+  }
+  // Only while the plant was never heard: a handshake that got through once is not stuck.
+  if (options_.keystore.empty() || rejoins_.load() >= kMaxRejoins || sim_time_ns_.load() >= 0 ||
+      now_s < next_peer_check_s_) {
+    return "";
+  }
+  next_peer_check_s_ = now_s + kPeerCheckPeriodS;
+  if (dds::HandshakeStuck(edge_->participant->Peers(), kPlantParticipant, kStuckHandshakeS)) {
+    return std::string("the plant was never heard, and the DDS Security handshake with '") +
+           kPlantParticipant + "' is stuck";
+  }
+  return "";
+}
+
+void SupervisorApp::Rejoin(double now_s, const std::string& why) {
+  const int rejoin = ++rejoins_;
+  LogLine("supervisor: rejoining the domain with a fresh participant (" + std::to_string(rejoin) +
+          " of at most " + std::to_string(kMaxRejoins) + "): " + why);
+  std::unique_ptr<SupervisorEdge> fresh = JoinDomain();
+  // The fresh writers' history is the replaced ones': every robot's assignment last written
+  // (the same samples, equal content for an agent) and every event (the recorder drops the
+  // ones it has by content).
+  for (const auto& [robot_id, sample] : last_written_) fresh->assignment_writer->Write(sample);
+  for (const msg::RunEvent& event : events_written_) fresh->event_writer->Write(event);
+  retiring_.reset();  // an earlier one still retiring goes now
+  retiring_ = std::move(edge_);
+  edge_ = std::move(fresh);
+  rejoined_at_s_ = now_s;
+  taken_over_at_s_.reset();
+}
+
+void SupervisorApp::RetireWhenTakenOver(double now_s) {
+  if (!retiring_) return;
+  if (!taken_over_at_s_ && edge_->MatchesAsManyAs(*retiring_)) taken_over_at_s_ = now_s;
+  const bool taken_over = taken_over_at_s_ && now_s - *taken_over_at_s_ >= kRetireAfterS;
+  if (!taken_over && now_s - rejoined_at_s_ < kRetireAtLatestS) return;
+  if (taken_over) {
+    LogLine(
+        "supervisor: the fresh participant took over (its readers and writers matched as many "
+        "peers as the replaced one's); the replaced one leaves the domain");
+  } else {
+    LogLine("supervisor: " + std::to_string(static_cast<int>(kRetireAtLatestS)) +
+            " s after the rejoin the fresh participant has not matched every peer the replaced "
+            "one had; the replaced one leaves the domain anyway");
+  }
+  retiring_.reset();
+  // Once more through the only writer left, now every reader's owner: a standby that took its
+  // samples from the replaced writer follows this one before it misses the replaced one.
+  for (const auto& [robot_id, sample] : last_written_) edge_->assignment_writer->Write(sample);
 }
 
 double SupervisorApp::NowS() const {
@@ -229,12 +306,19 @@ void SupervisorApp::PublishAssignment(int robot_id) {
             ": assignment not published: " + error.what());
     return;
   }
-  if (!assignment_writer_->Write(sample)) {
+  if (!WriteAssignment(sample)) {
     LogLine("error: robot " + std::to_string(robot_id) + ": Fast DDS refused the assignment");
     return;
   }
   resender_.OnPublished(robot_id, sample.epoch());
   last_written_[robot_id] = std::move(sample);
+}
+
+bool SupervisorApp::WriteAssignment(const msg::Assignment& sample) {
+  // While a replaced participant retires, through both: a reader takes each robot's assignment
+  // from one owner, and until it has matched the fresh writer that is the replaced one.
+  if (retiring_) retiring_->assignment_writer->Write(sample);
+  return edge_->assignment_writer->Write(sample);
 }
 
 void SupervisorApp::ResendLagging(double now_s) {
@@ -243,7 +327,7 @@ void SupervisorApp::ResendLagging(double now_s) {
     // sample is new data for Fast DDS, and equal content for the agent.
     const auto it = last_written_.find(resend.robot_id);
     if (it == last_written_.end() || it->second.epoch() != resend.epoch) continue;
-    if (!assignment_writer_->Write(it->second)) {
+    if (!WriteAssignment(it->second)) {
       LogLine("error: robot " + std::to_string(resend.robot_id) +
               ": Fast DDS refused the assignment re-send");
       continue;
@@ -278,8 +362,10 @@ void SupervisorApp::PublishEvent(const SupervisorEvent& event) {
   sample.kind(domain::ToString(event.kind));
   sample.robot_id(static_cast<std::uint32_t>(event.robot_id));
   sample.detail(detail);
-  if (!event_writer_->Write(sample))
+  if (!edge_->event_writer->Write(sample))
     LogLine(std::string("error: Fast DDS refused the event ") + domain::ToString(event.kind));
+  events_written_.push_back(std::move(sample));
+  if (events_written_.size() > kEventHistoryDepth) events_written_.pop_front();
   std::ostringstream line;
   if (event.kind == domain::EventKind::kCommandRejected) line << "error: ";
   line << domain::ToString(event.kind);

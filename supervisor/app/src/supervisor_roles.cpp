@@ -9,6 +9,7 @@
 
 #include "convoy/dds/service_notify.hpp"
 #include "convoy/supervisor/supervisor_app.hpp"
+#include "supervisor_edge.hpp"
 
 namespace convoy::supervisor {
 namespace {
@@ -40,8 +41,8 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
   const FormationPlan& plan = monitor_.plan();
   mode_since_s_ = NowS();
   std::ostringstream line;
-  line << "supervisor: domain " << participant_->domain_id() << ", " << plan.robot_ids().size()
-       << " robots, ";
+  line << "supervisor: domain " << edge_->participant->domain_id() << ", "
+       << plan.robot_ids().size() << " robots, ";
   if (options_.standby) {
     mode_ = Mode::kStandby;
     line << "standby (assignment strength " << dds::kStandbyAssignmentStrength
@@ -85,7 +86,10 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
     for (const Input& input : batch) Handle(input, NowS());
     batch.clear();
     Step(NowS());
-    if (!service.ready() && status_reader_->MatchedCount() > 0) {
+    const double now_s = NowS();
+    if (const std::string why = RejoinCause(now_s); !why.empty()) Rejoin(now_s, why);
+    RetireWhenTakenOver(now_s);
+    if (!service.ready() && edge_->status_reader->MatchedCount() > 0) {
       service.Ready();
       service.Status("matched with the agents");
     }
@@ -107,9 +111,12 @@ void SupervisorApp::Step(double now_s) {
       const std::vector<int>& ids = monitor_.plan().robot_ids();
       const bool all_heard =
           std::all_of(ids.begin(), ids.end(), [&](int id) { return last_status_s_.count(id) > 0; });
-      // Another assignment writer than ours is matched: wait for its samples too.
+      // Another assignment writer than ours (one per participant of ours) is matched: wait for
+      // its samples too.
+      const int own_assignment_writers = retiring_ ? 2 : 1;
       const bool assignments_in =
-          followed_writer_.has_value() || assignment_reader_->MatchedCount() <= 1;
+          followed_writer_.has_value() ||
+          edge_->assignment_reader->MatchedCount() <= own_assignment_writers;
       if ((all_heard && assignments_in) || now_s - mode_since_s_ >= options_.recovery_window_s) {
         FinishRecovery(now_s);
       }
@@ -155,7 +162,8 @@ void SupervisorApp::Step(double now_s) {
       }
       ResendLagging(now_s);
       if (now_s - last_assert_s_ >= kAssignmentAssertPeriodS) {
-        assignment_writer_->AssertLiveliness();  // our ownership of the assignments
+        edge_->assignment_writer->AssertLiveliness();  // our ownership of the assignments
+        if (retiring_) retiring_->assignment_writer->AssertLiveliness();
         last_assert_s_ = now_s;
       }
       break;

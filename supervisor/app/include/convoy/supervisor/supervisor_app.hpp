@@ -27,6 +27,15 @@
 //     last written for it (an undelivered write), gets that same sample written again
 //     (AssignmentResender: after resend_grace_s, at most once per resend_interval_s, with an
 //     assignment_resent event).
+//
+// Secured, a supervisor that has not heard the plant while its DDS Security handshake with
+// convoy-plant has been pending for kStuckHandshakeS (a Fast DDS 2.9.1 fault,
+// dds::HandshakeStuck) rejoins the domain with a fresh participant, make before break: the
+// fresh writers get every assignment last written and every event written so far (their
+// transient-local history is the replaced writers'), assignments go out through both until the
+// fresh readers and writers have matched as many peers as the replaced ones, then the replaced
+// participant goes. Neither participant's samples count as another supervisor's. At most
+// kMaxRejoins times a run.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -87,7 +96,13 @@ struct SupervisorOptions {
   // every 100 ms, so 0.5 s is several statuses that all missed the write.
   double resend_grace_s = 0.5;
   double resend_interval_s = 0.5;
+  // Tests: rejoin the domain once, this long after start, as after a stuck secured handshake
+  // (hidden --test-rejoin-after-s); 0: never.
+  double test_rejoin_after_s = 0.0;
 };
+
+// The supervisor's DDS entities, one participant's worth (supervisor_app.cpp).
+struct SupervisorEdge;
 
 class SupervisorApp {
  public:
@@ -109,6 +124,8 @@ class SupervisorApp {
   std::uint32_t epoch() const { return epoch_.load(); }
   enum class Mode { kRecovering, kStandby, kActive };
   Mode mode() const { return mode_.load(); }
+  // Fresh participants joined after a stuck secured handshake (or the test hook); any thread.
+  int rejoins() const { return rejoins_.load(); }
 
  private:
   using Handle_t = eprosima::fastdds::dds::InstanceHandle_t;
@@ -154,11 +171,23 @@ class SupervisorApp {
   void StepDown(double now_s, const std::string& why);
   void Apply(const HealthOutcome& outcome);
   void PublishAssignment(int robot_id);
+  // Writes through the current participant's assignment writer (and a retiring one's); false
+  // if the current one refused.
+  bool WriteAssignment(const msg::Assignment& sample);
   // Writes the robots' last written samples again (AssignmentResender::Due).
   void ResendLagging(double now_s);
   void PublishEvent(const SupervisorEvent& event);
   void LogLine(const std::string& line);
   double NowS() const;
+  // A participant with every writer and reader of the supervisor (the constructor's, and a
+  // rejoin's); its writers' handles are added to own_writers_ before any reader exists.
+  std::unique_ptr<SupervisorEdge> JoinDomain();
+  bool IsOwnWriter(const Handle_t& writer) const;
+  // Why the supervisor should rejoin now (empty: it should not).
+  std::string RejoinCause(double now_s);
+  void Rejoin(double now_s, const std::string& why);
+  // Lets the replaced participant go once the fresh one has taken over.
+  void RetireWhenTakenOver(double now_s);
 
   SupervisorOptions options_;
   std::ostream& log_;
@@ -195,15 +224,24 @@ class SupervisorApp {
   int rejections_in_window_ = 0;
   std::uint64_t rejections_without_event_ = 0;
 
-  // DDS last: the readers (whose callbacks use the queue) go first on destruction.
-  std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Writer<msg::Assignment>> assignment_writer_;
-  std::unique_ptr<dds::Writer<msg::RunEvent>> event_writer_;
-  std::unique_ptr<dds::Reader<msg::PlantStatus>> plant_status_reader_;
-  std::unique_ptr<dds::Reader<msg::Command>> command_reader_;
-  std::unique_ptr<dds::Reader<msg::AgentStatus>> status_reader_;
-  std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader_;
-  std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader_;
+  // The robots of the scenario: the readers accept their samples only.
+  std::vector<dds::RobotId> robot_ids_;
+  // Every event written (up to the event writer's history depth): a fresh participant's event
+  // writer writes them again, so that late joiners find them there.
+  std::deque<msg::RunEvent> events_written_;
+  // Handles of every writer of ours, current and replaced (DDS threads read it).
+  mutable std::mutex own_writers_mutex_;
+  std::vector<Handle_t> own_writers_;
+  std::atomic<int> rejoins_ = 0;
+  double rejoined_at_s_ = 0.0;
+  std::optional<double> taken_over_at_s_;
+  double next_peer_check_s_ = 0.0;
+  bool test_rejoin_done_ = false;
+
+  // DDS last: the readers (whose callbacks use the queue) go first on destruction. retiring_:
+  // the participant a rejoin replaced, until the fresh one (edge_) has taken over.
+  std::unique_ptr<SupervisorEdge> edge_;
+  std::unique_ptr<SupervisorEdge> retiring_;
 };
 
 }  // namespace convoy::supervisor
