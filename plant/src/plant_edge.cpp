@@ -152,6 +152,14 @@ void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta
     mailbox_.rejected_events.fetch_add(1, std::memory_order_relaxed);
     return;
   }
+  {
+    // A repeat (a rejoined supervisor's fresh event writer writes its history again) counts once.
+    std::lock_guard lock(mailbox_.mutex);
+    if (!event_repeats_.FirstTime(sample.stamp_ns(), sample.kind().to_string(), sample.robot_id(),
+                                  sample.detail().to_string())) {
+      return;
+    }
+  }
   if (event->kind == domain::EventKind::kRecorderDied) mailbox_.recorder_died.store(true);
   if (event->kind == domain::EventKind::kConvoyAdmitted) mailbox_.convoy_admitted.store(true);
   if (event->kind == domain::EventKind::kFaultsApplied) {

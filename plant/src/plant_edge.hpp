@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "convoy/dds/edge.hpp"
+#include "convoy/domain/event_repeats.hpp"
 #include "convoy/domain/run_event.hpp"
 #include "convoy/domain/torque_answer.hpp"
 #include "convoy/msg/convoy.h"
@@ -147,6 +148,7 @@ class PlantEdge {
   std::unique_ptr<dds::Writer<msg::AnswerBatch>> answers_writer_;  // with a recorder only
   std::unique_ptr<Ros2Mirror> ros2_mirror_;                        // dds.ros2_names only
   eprosima::fastdds::dds::InstanceHandle_t own_event_writer_;
+  domain::EventRepeats event_repeats_;  // other processes' events seen (under mailbox_.mutex)
   std::unique_ptr<dds::Reader<msg::WheelTorques>> torque_reader_;
   std::unique_ptr<dds::Reader<msg::Assignment>> assignment_reader_;
   std::unique_ptr<dds::Reader<msg::RunEvent>> event_reader_;

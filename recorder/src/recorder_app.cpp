@@ -6,11 +6,9 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
-#include <deque>
 #include <limits>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -22,6 +20,7 @@
 #include "convoy/convert/record.hpp"
 #include "convoy/convert/wire.hpp"
 #include "convoy/dds/edge.hpp"
+#include "convoy/domain/event_repeats.hpp"
 #include "convoy/record/mcap_record.hpp"
 #include "convoy/record/record_io.hpp"
 #include "convoy/run/output_file.hpp"
@@ -62,9 +61,6 @@ constexpr int kMaxRejoins = 3;
 constexpr std::chrono::milliseconds kRetireAfter{300};
 constexpr std::chrono::seconds kRetireAtLatest{10};
 constexpr std::chrono::milliseconds kPeerCheckPeriod{500};
-// Events already written, remembered to drop their re-delivery after a rejoin (the event
-// topic is transient-local): at most this many, the oldest forgotten first.
-constexpr std::size_t kMaxRememberedEvents = 16384;
 
 using Item = std::variant<msg::WheelTorques, msg::RunEvent, msg::Assignment, msg::PlantStatus>;
 
@@ -405,7 +401,8 @@ struct RecorderApp::Impl {
       ++result.rejected;
       return;
     }
-    if (!FirstTimeSeen(sample)) {
+    if (!event_repeats.FirstTime(sample.stamp_ns(), sample.kind().to_string(), sample.robot_id(),
+                                 sample.detail().to_string())) {
       ++result.duplicate_events_dropped;
       return;
     }
@@ -413,20 +410,6 @@ struct RecorderApp::Impl {
     convert::ToProto(*event, record.mutable_event());
     Write(record);
     ++result.events_written;
-  }
-
-  // False for an event of the same stamp, kind, robot and detail as one already written (a
-  // rejoin's re-delivery): remembered up to kMaxRememberedEvents, the oldest forgotten first.
-  bool FirstTimeSeen(const msg::RunEvent& sample) {
-    std::string key = std::to_string(sample.stamp_ns()) + '\0' + sample.kind().to_string() + '\0' +
-                      std::to_string(sample.robot_id()) + '\0' + sample.detail().to_string();
-    if (!remembered_events.insert(key).second) return false;
-    remembered_order.push_back(std::move(key));
-    if (remembered_order.size() > kMaxRememberedEvents) {
-      remembered_events.erase(remembered_order.front());
-      remembered_order.pop_front();
-    }
-    return true;
   }
 
   void Handle(const msg::PlantStatus& status) {
@@ -575,8 +558,7 @@ struct RecorderApp::Impl {
   std::optional<Clock::time_point> taken_over_at;  // when the fresh readers matched
   Clock::time_point next_peer_check{};
   bool test_rejoin_done = false;
-  std::set<std::string> remembered_events;
-  std::deque<std::string> remembered_order;
+  domain::EventRepeats event_repeats;  // events already written (a rejoin's re-delivery)
 
   std::map<int, bool> out;  // robot id -> ROLE_OUT per its latest assignment
   std::map<int, std::int64_t> epochs;
