@@ -158,7 +158,7 @@ TEST(SupervisorApp, ARejoinReplacesTheParticipantAndChangesNothing) {
   EXPECT_EQ(supervisor.exit_code(), 0);
   const std::string log = supervisor.log();
   EXPECT_NE(log.find("rejoining the domain with a fresh participant (1 of at most 3): "
-                     "--test-rejoin-after-s"),
+                     "the test hook (test_rejoin_after_s)"),
             std::string::npos)
       << log;
   EXPECT_NE(log.find("the fresh participant took over"), std::string::npos) << log;

@@ -212,7 +212,7 @@ std::string SupervisorApp::RejoinCause(double now_s) {
   if (options_.test_rejoin_after_s > 0.0 && !test_rejoin_done_ &&
       now_s - monitor_.start_s() >= options_.test_rejoin_after_s) {
     test_rejoin_done_ = true;
-    return "--test-rejoin-after-s";
+    return "the test hook (test_rejoin_after_s)";
   }
   // Only while the plant was never heard: a handshake that got through once is not stuck.
   if (options_.keystore.empty() || rejoins_.load() >= kMaxRejoins || sim_time_ns_.load() >= 0 ||

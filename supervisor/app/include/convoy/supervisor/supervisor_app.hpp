@@ -96,12 +96,12 @@ struct SupervisorOptions {
   // every 100 ms, so 0.5 s is several statuses that all missed the write.
   double resend_grace_s = 0.5;
   double resend_interval_s = 0.5;
-  // Tests: rejoin the domain once, this long after start, as after a stuck secured handshake
-  // (hidden --test-rejoin-after-s); 0: never.
+  // Tests (in process): rejoin the domain once, this long after start, as after a stuck secured
+  // handshake; 0: never.
   double test_rejoin_after_s = 0.0;
 };
 
-// The supervisor's DDS entities, one participant's worth (supervisor_app.cpp).
+// The supervisor's DDS entities, one participant's worth (src/supervisor_edge.hpp).
 struct SupervisorEdge;
 
 class SupervisorApp {
