@@ -152,14 +152,13 @@ void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta
     mailbox_.rejected_events.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  {
-    // A repeat (a rejoined supervisor's fresh event writer writes its history again) counts once.
-    std::lock_guard lock(mailbox_.mutex);
-    if (!event_repeats_.FirstTime(sample.stamp_ns(), sample.kind().to_string(), sample.robot_id(),
-                                  sample.detail().to_string())) {
-      return;
-    }
+  std::lock_guard lock(mailbox_.mutex);
+  // A repeat (a rejoined supervisor's fresh event writer writes its history again) counts once.
+  if (!event_repeats_.FirstTime(sample.stamp_ns(), sample.kind().to_string(), sample.robot_id(),
+                                sample.detail().to_string())) {
+    return;
   }
+  // What the plant acts on, even past the limit below (a flag or a newest time each).
   if (event->kind == domain::EventKind::kRecorderDied) mailbox_.recorder_died.store(true);
   if (event->kind == domain::EventKind::kConvoyAdmitted) mailbox_.convoy_admitted.store(true);
   if (event->kind == domain::EventKind::kFaultsApplied) {
@@ -169,7 +168,11 @@ void PlantEdge::OnEvent(const msg::RunEvent& sample, const dds::SampleMeta& meta
            !mailbox_.faults_applied_ns.compare_exchange_weak(known_ns, applied_ns)) {
     }
   }
-  std::lock_guard lock(mailbox_.mutex);
+  if (mailbox_.events_received >= kMaxReceivedEvents) {
+    mailbox_.events_over_limit.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  ++mailbox_.events_received;
   mailbox_.events.push_back(std::move(*event));
 }
 

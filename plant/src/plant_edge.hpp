@@ -63,7 +63,9 @@ struct Mailbox {
   std::vector<std::int64_t> assigned_epoch;  // -1: none yet
   std::vector<std::size_t> retry_leader;     // whose pose to re-publish with robot i's
   std::vector<domain::RunEvent> events;      // other processes' events, not yet accounted for
+  std::size_t events_received = 0;           // other processes' events accepted so far
   std::atomic<std::uint64_t> rejected_samples{0}, unknown_samples{0}, rejected_events{0};
+  std::atomic<std::uint64_t> events_over_limit{0};  // refused: kMaxReceivedEvents reached
   // The newest tick whose poses went out: an answer to a later one answers no pose of this
   // plant (forged, or from another run) and is refused, counted in future_answers; kept, it
   // would stay the newest answer and be applied in real time in place of every real one.

@@ -424,7 +424,8 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
          << mailbox.rejected_samples.load() << "; unknown_robot " << mailbox.unknown_samples.load()
          << "; future_answers " << mailbox.future_answers.load() << "; foreign_robot "
          << (edge ? edge->RefusedForeignTorques() : 0) << "; plant_nonfinite_inputs "
-         << world->nonfinite_input_count();
+         << world->nonfinite_input_count() << "; events_refused "
+         << mailbox.rejected_events.load() + mailbox.events_over_limit.load();
   if (boards) detail << "; boards: " << boards->Describe(scenario);
   char buffer[320];
   if (realtime) {

@@ -447,6 +447,61 @@ TEST(PlantApp, AnAdmissionThatNeverComesIsAnEventAndTheRunGoesOn) {
   EXPECT_TRUE(HasEvent(app.summary(), "admission_timeout"));
 }
 
+// Other processes' events: one that arrives from two writers (as a rejoined supervisor's
+// history does) counts once; past kMaxReceivedEvents they are refused and counted, and what the
+// plant acts on (here the admission, written last) still takes effect. On plain DDS anyone may
+// write events: a flood of them cannot grow the plant without bound.
+TEST(PlantApp, EventsFromOthersCountOnceAndAtMostTheirLimit) {
+  const scenario::Scenario scenario = PaperSim(0.2);
+  TestAgents agents(scenario, TestDomainId());
+  PlantAppConfig config = AppConfig(scenario, {});
+  config.admission_wait_s = 60.0;  // tick 0 waits for the admission, written after the flood
+  const std::unique_ptr<dds::Participant> participant =
+      test::TestParticipant(TestDomainId(), "test-event-writers");
+  dds::Writer<msg::RunEvent> first(*participant), second(*participant);
+  constexpr std::size_t kFlood = kMaxReceivedEvents + 99;
+  std::atomic<bool> all_acknowledged = false;
+  std::thread writer([&] {
+    if (!first.WaitForMatched(1, std::chrono::seconds(30)) ||
+        !second.WaitForMatched(1, std::chrono::seconds(30))) {
+      return;
+    }
+    const auto event = [](domain::EventKind kind, const std::string& detail) {
+      return convert::ToMsg(domain::RunEvent{0.0, kind, 1, detail});
+    };
+    first.Write(event(domain::EventKind::kRobotRejoined, "test: twice"));
+    second.Write(event(domain::EventKind::kRobotRejoined, "test: twice"));
+    bool acknowledged = true;
+    for (std::size_t i = 0; i < kFlood; ++i) {
+      first.Write(event(domain::EventKind::kRobotRejoined, "test: flood " + std::to_string(i)));
+      // In steps within the writer's history (keep-last 4096): none is overwritten unsent.
+      if (i % 1000 == 999) acknowledged &= first.WaitForAcknowledgments(std::chrono::seconds(30));
+    }
+    acknowledged &= first.WaitForAcknowledgments(std::chrono::seconds(30));
+    all_acknowledged = acknowledged && second.WaitForAcknowledgments(std::chrono::seconds(30));
+    second.Write(event(domain::EventKind::kConvoyAdmitted, "test: admitted"));
+  });
+  PlantApp app(config);
+  const int code = app.Run();
+  writer.join();
+  ASSERT_EQ(code, domain::ExitCode::kOk) << app.error();
+  ASSERT_TRUE(all_acknowledged) << "the plant did not acknowledge every event written";
+  EXPECT_EQ(app.ticks_done(), 20u);
+  EXPECT_FALSE(HasEvent(app.summary(), "admission_timeout")) << "the admission took effect";
+  std::size_t twice = 0, flood = 0, admitted = 0;
+  std::string stats;
+  for (const domain::RunEvent& e : app.summary().events) {
+    if (e.detail == "test: twice") ++twice;
+    if (e.detail.rfind("test: flood ", 0) == 0) ++flood;
+    if (e.detail == "test: admitted") ++admitted;
+    if (e.kind == domain::EventKind::kLockstepStats) stats = e.detail;
+  }
+  EXPECT_EQ(twice, 1u);
+  EXPECT_EQ(flood, kMaxReceivedEvents - 1);  // "twice" took the first place
+  EXPECT_EQ(admitted, 0u);                   // past the limit: acted on, not kept
+  EXPECT_NE(stats.find("; events_refused 101"), std::string::npos) << stats;
+}
+
 TEST(PlantApp, SilentRecorderIsAnEventAndTheSummaryIsStillWritten) {
   const scenario::Scenario scenario = PaperSim(1.0);
   const auto out = TempDir("no-recorder");

@@ -18,6 +18,7 @@
 // mailbox under a mutex and notify a condition variable; the loop waits on that condition
 // variable with a timeout, never on DDS.
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -31,6 +32,12 @@
 #include "convoy/scenario/scenario.hpp"
 
 namespace convoy::plant_app {
+
+// Other processes' events the plant keeps for summary.json at most (the recorder writes them
+// into the run record); more are refused and counted (events_refused in the stats line), though
+// what the plant acts on (an admission, a recorder's death, applied faults) still takes effect.
+// On plain DDS anyone may write events: this bounds the memory a flood of them takes.
+inline constexpr std::size_t kMaxReceivedEvents = 16384;
 
 // Run()'s and convoy-plant's exit codes are every process's (domain::ExitCode,
 // convoy/domain/exit_code.hpp). kRunFailed: DDS setup, startup timeout, output not written;
