@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "convoy/domain/event_repeats.hpp"
 #include "convoy/domain/exit_code.hpp"
 #include "convoy/run/plant_setup.hpp"
 #include "convoy/run/run_summary.hpp"
@@ -36,8 +37,9 @@ namespace convoy::plant_app {
 // Other processes' events the plant keeps for summary.json at most (the recorder writes them
 // into the run record); more are refused and counted (events_refused in the stats line), though
 // what the plant acts on (an admission, a recorder's death, applied faults) still takes effect.
-// On plain DDS anyone may write events: this bounds the memory a flood of them takes.
-inline constexpr std::size_t kMaxReceivedEvents = 16384;
+// On plain DDS anyone may write events: this bounds the memory a flood of them takes. As many
+// as the plant's repeat filter remembers, so that no event kept is forgotten there and kept again.
+inline constexpr std::size_t kMaxReceivedEvents = domain::EventRepeats::kDefaultCapacity;
 
 // Run()'s and convoy-plant's exit codes are every process's (domain::ExitCode,
 // convoy/domain/exit_code.hpp). kRunFailed: DDS setup, startup timeout, output not written;
