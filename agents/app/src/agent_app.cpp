@@ -204,6 +204,15 @@ class AgentApp::Edge {
            "; assignment writers matched: " + std::to_string(assignments_.MatchedCount());
   }
 
+  // Why the driver is not heard: its status writer discovered and matched or not, and whether
+  // this robot's torque writer reaches a reader (the driver's).
+  std::string DriverSilenceReport() const {
+    return participant_.DiscoveryReport(dds::TopicTraits<msg::DriverStatus>::kTopic) +
+           "; driver status writers matched: " +
+           std::to_string(driver_status_ ? driver_status_->MatchedCount() : 0) +
+           ", torque readers matched: " + std::to_string(torques_.MatchedCount());
+  }
+
   std::vector<dds::PeerState> Peers() const { return participant_.Peers(); }
   int StatusReadersMatched() const { return status_.MatchedCount(); }
   int AssignmentWritersMatched() const { return assignments_.MatchedCount(); }
@@ -675,8 +684,8 @@ int AgentApp::Run() {
       const std::int64_t silent_since_ns = std::max(heard_ns, joining_since_ns);
       if (opened && static_cast<double>(now_ns - silent_since_ns) * 1e-9 >= kDriverSilentRejoinS &&
           dds::DiscoveredFor(edge_->Peers(), driver, 1.0, secured)) {
-        return fmt::format("'{}' discovered, but silent for {:.0f} s", driver,
-                           kDriverSilentRejoinS);
+        return fmt::format("'{}' discovered, but silent for {:.0f} s ({})", driver,
+                           kDriverSilentRejoinS, edge_->DriverSilenceReport());
       }
     }
     return "";
