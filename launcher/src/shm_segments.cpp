@@ -18,9 +18,9 @@ constexpr std::string_view kDataSharingPrefix = "fast_datasharing_";
 constexpr std::string_view kPortPrefix = "fastrtps_port";
 constexpr std::string_view kPortMutexPrefix = "sem.fastrtps_port";
 
-// A host-local participant's port file or its mutex: the prefix, then a port number of at
-// least dds::kHostLocalPortBase, then nothing (the port) or "_mutex".
-bool IsHostLocalPortFile(const std::string& name) {
+// A port file of a participant's own port (participant.hpp) or its mutex: the prefix, then a port
+// number of at least dds::kOwnSharedMemoryPortBase, then nothing (the port) or "_mutex".
+bool IsOwnPortFile(const std::string& name) {
   std::string_view rest = name;
   std::string_view suffix;
   if (rest.rfind(kPortMutexPrefix, 0) == 0) {
@@ -39,7 +39,7 @@ bool IsHostLocalPortFile(const std::string& name) {
       digits.find_first_not_of("0123456789") != std::string_view::npos) {
     return false;
   }
-  return std::stoull(std::string(digits)) >= dds::kHostLocalPortBase;
+  return std::stoull(std::string(digits)) >= dds::kOwnSharedMemoryPortBase;
 }
 
 // Every file mapped by a process whose maps this process may read.
@@ -76,7 +76,7 @@ int RemoveOrphanedSegments(const fs::path& dir, std::chrono::seconds min_age) {
          it.increment(listing)) {
       const fs::directory_entry& entry = *it;
       const std::string name = entry.path().filename().string();
-      if (name.rfind(kDataSharingPrefix, 0) != 0 && !IsHostLocalPortFile(name)) continue;
+      if (name.rfind(kDataSharingPrefix, 0) != 0 && !IsOwnPortFile(name)) continue;
       const auto written = entry.last_write_time(error);
       if (error || now - written < min_age) continue;
       if (!scanned) {

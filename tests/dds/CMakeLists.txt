@@ -8,6 +8,7 @@ add_executable(convoy_dds_tests
   dds_host_local_test.cpp
   dds_liveliness_test.cpp
   dds_malformed_test.cpp
+  dds_own_ports_test.cpp
   dds_ownership_test.cpp
   dds_partition_test.cpp
   dds_peers_test.cpp

@@ -1,4 +1,4 @@
-// RemoveOrphanedSegments removes only the data-sharing segments and host-local port files that
+// RemoveOrphanedSegments removes only the data-sharing segments and own-port files that
 // no process maps and that are old enough: a live participant's (mapped) and one just created
 // stay, and so does any other file (a well-known port's, reused by the next participant).
 #include "convoy/launcher/shm_segments.hpp"
@@ -27,7 +27,7 @@ fs::path MakeFile(const fs::path& dir, const std::string& name, bool old) {
   return path;
 }
 
-TEST(ShmSegments, OnlyOldUnmappedSegmentsAndHostLocalPortFilesAreRemoved) {
+TEST(ShmSegments, OnlyOldUnmappedSegmentsAndOwnPortFilesAreRemoved) {
   const fs::path dir =
       fs::temp_directory_path() / ("convoy_shm_segments_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
@@ -37,8 +37,8 @@ TEST(ShmSegments, OnlyOldUnmappedSegmentsAndHostLocalPortFilesAreRemoved) {
   const fs::path fresh = MakeFile(dir, "fast_datasharing_01.0f.cc_0.0.2.4", false);
   const fs::path other = MakeFile(dir, "fastrtps_port7411", true);
   const fs::path other_mutex = MakeFile(dir, "sem.fastrtps_port7411_mutex", true);
-  const fs::path host_local = MakeFile(dir, "fastrtps_port16800000", true);
-  const fs::path host_local_mutex = MakeFile(dir, "sem.fastrtps_port16800000_mutex", true);
+  const fs::path own_port = MakeFile(dir, "fastrtps_port16800000", true);
+  const fs::path own_port_mutex = MakeFile(dir, "sem.fastrtps_port16800000_mutex", true);
   const fs::path not_a_port = MakeFile(dir, "fastrtps_port16800000x", true);
   const int fd = open(live.c_str(), O_RDWR);
   ASSERT_GE(fd, 0);
@@ -48,8 +48,9 @@ TEST(ShmSegments, OnlyOldUnmappedSegmentsAndHostLocalPortFilesAreRemoved) {
 
   EXPECT_EQ(RemoveOrphanedSegments(dir, 10s), 3);
   EXPECT_FALSE(fs::exists(orphan)) << "old and mapped by no process";
-  EXPECT_FALSE(fs::exists(host_local)) << "a host-local port (>= dds::kHostLocalPortBase)";
-  EXPECT_FALSE(fs::exists(host_local_mutex)) << "its mutex";
+  EXPECT_FALSE(fs::exists(own_port))
+      << "a participant's own port (>= dds::kOwnSharedMemoryPortBase)";
+  EXPECT_FALSE(fs::exists(own_port_mutex)) << "its mutex";
   EXPECT_TRUE(fs::exists(live)) << "mapped by this process";
   EXPECT_TRUE(fs::exists(fresh)) << "younger than the minimum age";
   EXPECT_TRUE(fs::exists(other)) << "a well-known port: reused by the next participant";

@@ -16,7 +16,9 @@
 #include <system_error>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -314,10 +316,7 @@ Participant::Participant(const ParticipantConfig& config)
   }
 
   // The status mask leaves the listener only the discovery callbacks (they have no mask).
-  participant_ = config.host_local_user_data
-                     ? CreateHostLocal(*factory, qos)
-                     : factory->create_participant(domain_id_, qos, discovery_listener_.get(),
-                                                   fdds::StatusMask::none());
+  participant_ = CreateWithOwnSharedMemoryPorts(*factory, qos, config.host_local_user_data);
   if (participant_ == nullptr) {
     // Fast DDS logs asynchronously: its own account of the refusal (which file, which check)
     // must be out before the caller reports ours and exits.
@@ -437,40 +436,72 @@ std::string Participant::DiscoveryReport(const std::string& topic_name) const {
 
 // A shared-memory locator names its host as Fast DDS's own do (SHMLocator, not a public
 // header): 'U' for unicast, then the 16-bit host id, low byte first, which is also bytes 2 and 3
-// of every GUID prefix made on this host. So the participant is created disabled, its locator
-// built from its own GUID prefix, and then enabled.
-// Its port is this process's (kHostLocalPortBase + pid, unique among live processes), not
-// the well-known one of its participant id: a process restarted after a SIGKILL gets the killed
-// one's participant id, and writers that still had that port open may never write to the new
-// one (eProsima/Fast-DDS#5053), with no UDP copy behind it here. A process's second participant
-// (an agent's rejoin) gets the next port.
+// of every GUID prefix made on this host. So such a participant is created disabled, its
+// locators built from its own GUID prefix, and then enabled.
+//
+// Its shared-memory ports are this process's (kOwnSharedMemoryPortBase + pid, unique among live
+// processes, + k * 2^22 for the process's k-th further port), not the well-known ones of its
+// participant id. Fast DDS 2.9.1 gives a process restarted after a SIGKILL the killed one's
+// participant id and so its ports. It finds the killed one's port a zombie, removes it and makes
+// a new one; writers that still had the old one open regenerate theirs when they notice the
+// dead listener, and one of them may find the new port a zombie too, remove it and make
+// another that nobody reads (eProsima/Fast-DDS#5053, PR #4728, not in 2.9.1). Measured: a
+// restarted convoy-driver's discovery port 7422 was reset by the driver at restart and again by
+// agent 1 a second later; from then on no discovery message reached the driver over shared
+// memory: it matched no endpoint in 17 s, nor did three fresh participants of its agent (the
+// HIL restart test failed so in 6 of 73 runs). A port of its own is opened by nobody before it.
 namespace {
-std::uint32_t SharedMemoryUserPort() {
+
+std::uint32_t ProcessUniqueSharedMemoryPort() {
   static std::atomic<std::uint32_t> made = 0;
   // pid_max is at most 2^22: the ports of live processes never collide.
-  return kHostLocalPortBase + static_cast<std::uint32_t>(getpid()) + (made++ << 22);
+  return kOwnSharedMemoryPortBase + static_cast<std::uint32_t>(getpid()) + (made++ << 22);
 }
+
+bool HasTransport(const fdds::DomainParticipantQos& qos, bool shared_memory) {
+  if (qos.transport().use_builtin_transports) return true;  // UDPv4 and shared memory
+  const auto& user_transports = qos.transport().user_transports;
+  return std::any_of(user_transports.begin(), user_transports.end(), [&](const auto& descriptor) {
+    return shared_memory
+               ? dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
+                     descriptor.get()) != nullptr
+               : dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
+                     descriptor.get()) != nullptr;
+  });
+}
+
 }  // namespace
 
-fdds::DomainParticipant* Participant::CreateHostLocal(fdds::DomainParticipantFactory& factory,
-                                                      const fdds::DomainParticipantQos& qos) {
-  const auto& user_transports = qos.transport().user_transports;
-  const bool shared_memory_transport =
-      qos.transport().use_builtin_transports ||
-      std::any_of(user_transports.begin(), user_transports.end(), [](const auto& descriptor) {
-        return dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
-                   descriptor.get()) != nullptr;
-      });
-  if (!shared_memory_transport) {
+fdds::DomainParticipant* Participant::CreateWithOwnSharedMemoryPorts(
+    fdds::DomainParticipantFactory& factory, const fdds::DomainParticipantQos& qos,
+    bool host_local_user_data) {
+  const bool shared_memory = HasTransport(qos, true);
+  if (host_local_user_data && !shared_memory) {
     throw ParticipantError(domain_id_, profile_,
                            "host-local user data (--host-local) needs the shared-memory "
                            "transport, and the profile has none (no built-in transports, no SHM "
                            "transport among its own)");
   }
-  // The factory's autoenable is the process's: one host-local creation at a time (every
-  // participant of a process is host-local or none is: its command line's --host-local).
+  // Ports of its own where the profile leaves the locators to Fast DDS and has UDPv4 beside
+  // shared memory (the default): for discovery, and for user data. The UDPv4 locators are Fast
+  // DDS's defaults (any interface, port 0: the participant id's well-known ports, filled in at
+  // enable; discovery by UDPv4 multicast, which makes Fast DDS leave out shared-memory multicast).
+  const auto& wire = qos.wire_protocol();
+  const bool fast_dds_defaults = shared_memory && HasTransport(qos, false);
+  const bool own_discovery_port = fast_dds_defaults &&
+                                  wire.builtin.metatrafficUnicastLocatorList.empty() &&
+                                  wire.builtin.metatrafficMulticastLocatorList.empty();
+  const bool own_user_data_port =
+      host_local_user_data || (fast_dds_defaults && wire.default_unicast_locator_list.empty() &&
+                               wire.default_multicast_locator_list.empty());
+  // The factory's autoenable is the process's: one creation at a time, so that no other one
+  // happens while it is off.
   static std::mutex creating;
   std::lock_guard lock(creating);
+  if (!own_discovery_port && !own_user_data_port) {
+    return factory.create_participant(domain_id_, qos, discovery_listener_.get(),
+                                      fdds::StatusMask::none());
+  }
   fdds::DomainParticipantFactoryQos factory_qos;
   factory.get_qos(factory_qos);
   const bool autoenable = factory_qos.entity_factory().autoenable_created_entities;
@@ -482,23 +513,42 @@ fdds::DomainParticipant* Participant::CreateHostLocal(fdds::DomainParticipantFac
   factory.set_qos(factory_qos);
   if (participant == nullptr) return nullptr;
   const eprosima::fastrtps::rtps::GuidPrefix_t& prefix = participant->guid().guidPrefix;
-  eprosima::fastrtps::rtps::Locator_t shared_memory(LOCATOR_KIND_SHM, SharedMemoryUserPort());
-  shared_memory.address[0] = 'U';
-  shared_memory.address[1] = prefix.value[2];
-  shared_memory.address[2] = prefix.value[3];
-  fdds::DomainParticipantQos host_local = qos;
-  host_local.wire_protocol().default_unicast_locator_list.clear();
-  host_local.wire_protocol().default_unicast_locator_list.push_back(shared_memory);
-  host_local.wire_protocol().default_multicast_locator_list.clear();
-  const ReturnCode set = participant->set_qos(host_local);
+  const auto shared_memory_locator = [&prefix] {
+    eprosima::fastrtps::rtps::Locator_t locator(LOCATOR_KIND_SHM, ProcessUniqueSharedMemoryPort());
+    locator.address[0] = 'U';
+    locator.address[1] = prefix.value[2];
+    locator.address[2] = prefix.value[3];
+    return locator;
+  };
+  const auto udp_any = [] {
+    eprosima::fastrtps::rtps::Locator_t locator(LOCATOR_KIND_UDPv4, 0);
+    locator.set_Invalid_Address();  // any interface, as Fast DDS's default
+    return locator;
+  };
+  fdds::DomainParticipantQos own_ports = qos;
+  auto& own_wire = own_ports.wire_protocol();
+  if (own_discovery_port) {
+    eprosima::fastrtps::rtps::Locator_t udp_multicast(LOCATOR_KIND_UDPv4, 0);
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(udp_multicast, 239, 255, 0, 1);
+    own_wire.builtin.metatrafficUnicastLocatorList.push_back(shared_memory_locator());
+    own_wire.builtin.metatrafficUnicastLocatorList.push_back(udp_any());
+    own_wire.builtin.metatrafficMulticastLocatorList.push_back(udp_multicast);
+  }
+  if (own_user_data_port) {
+    own_wire.default_unicast_locator_list.clear();
+    own_wire.default_unicast_locator_list.push_back(shared_memory_locator());
+    if (!host_local_user_data) own_wire.default_unicast_locator_list.push_back(udp_any());
+    own_wire.default_multicast_locator_list.clear();
+  }
+  const ReturnCode set = participant->set_qos(own_ports);
   const ReturnCode enabled = set == ReturnCode::RETCODE_OK ? participant->enable() : set;
   if (enabled != ReturnCode::RETCODE_OK) {
     factory.delete_participant(participant);
     fdds::Log::Flush();
     throw ParticipantError(domain_id_, profile_,
-                           std::string("host-local user data (a shared-memory locator only): "
-                                       "Fast DDS refused it (") +
-                               ToString(enabled) + ")");
+                           std::string("shared-memory ports of its own") +
+                               (host_local_user_data ? " (user data host-local)" : "") +
+                               ": Fast DDS refused them (" + ToString(enabled) + ")");
   }
   return participant;
 }

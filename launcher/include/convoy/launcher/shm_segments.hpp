@@ -8,9 +8,9 @@
 
 namespace convoy::launcher {
 
-// The same holds for the port files (fastrtps_port<N> and sem.fastrtps_port<N>_mutex) of
-// host-local participants, whose ports are unique per process (dds::kHostLocalPortBase): every
-// process leaves one or more behind, even on a clean exit. A well-known port's files are left
+// The same holds for the port files (fastrtps_port<N> and sem.fastrtps_port<N>_mutex) of the
+// ports participants take for themselves, unique per process (dds::kOwnSharedMemoryPortBase): every
+// process leaves two or more behind, even on a clean exit. A well-known port's files are left
 // alone: the next participant with that participant id reuses them.
 //
 // Removes the data-sharing segments and host-local port files in `dir` that no process on the

@@ -64,10 +64,10 @@ struct ParticipantConfig {
   bool host_local_user_data = false;
 };
 
-// The shared-memory ports of host-local participants are kHostLocalPortBase + their process id
-// (and + k * 2^22 for a process's k-th further participant): never a well-known port, never
-// reused while their process lives (participant.cpp).
-inline constexpr std::uint32_t kHostLocalPortBase = 1u << 24;
+// The shared-memory ports a participant takes for itself (for discovery and user data) are
+// kOwnSharedMemoryPortBase + its process id (and + k * 2^22 for the process's k-th further port):
+// never a well-known port, never reused while their process lives (participant.cpp).
+inline constexpr std::uint32_t kOwnSharedMemoryPortBase = 1u << 24;
 
 // The DDS Security properties of participant `name` with `keystore` (see
 // ParticipantConfig::keystore), as name/value pairs. Throws std::runtime_error naming the first
@@ -171,12 +171,14 @@ class Participant {
 
  private:
   class DiscoveryListener;
-  // ParticipantConfig::host_local_user_data: the participant created disabled, given a
-  // shared-memory user-data locator, then enabled. Throws std::runtime_error (ParticipantError)
-  // if Fast DDS refuses.
-  eprosima::fastdds::dds::DomainParticipant* CreateHostLocal(
+  // The participant, with shared-memory ports of this process's own (kOwnSharedMemoryPortBase) for
+  // discovery and user data where the profile leaves the locators to Fast DDS and has UDPv4
+  // and shared memory, and for user data alone with `host_local_user_data` (ParticipantConfig):
+  // created disabled, given those locators, then enabled. nullptr if Fast DDS refuses the QoS;
+  // throws std::runtime_error (ParticipantError) if it refuses the locators.
+  eprosima::fastdds::dds::DomainParticipant* CreateWithOwnSharedMemoryPorts(
       eprosima::fastdds::dds::DomainParticipantFactory& factory,
-      const eprosima::fastdds::dds::DomainParticipantQos& qos);
+      const eprosima::fastdds::dds::DomainParticipantQos& qos, bool host_local_user_data);
 
   uint32_t domain_id_;
   std::string profile_;
