@@ -24,6 +24,9 @@
   port and tries the next one up to mutation_tries times, 100 by default, which capped a host
   at ~101 participants per domain (a 100-robot launch has 104; its last agents never matched).
   With unicast-only initial peers, maxInitialPeersRange must cover the participants per host.
+  send_buffers (every participant profile): 2 preallocated, more allocated when a send finds none
+  free. The default preallocates one 64 KB buffer per thread that may send, 12 in an agent, most
+  never used: 2 here took 0.4-0.7 MB off each agent's peak RSS (tests/bench, part 6).
 
   Endpoint profiles (the Fast DDS 2.9 XML has no inheritance, so each role is spelled out):
     convoy_control_writer / _reader  pose stream, plant status, wheel torques:
@@ -91,6 +94,12 @@
     <participant profile_name="convoy_default">
       <rtps>
         <name>convoy</name>
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <builtin>
           <discovery_config>
             <discoveryProtocol>SIMPLE</discoveryProtocol>
@@ -104,6 +113,12 @@
     <participant profile_name="convoy_udp_only">
       <rtps>
         <name>convoy</name>
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <builtin>
           <discovery_config>
             <discoveryProtocol>SIMPLE</discoveryProtocol>
@@ -123,6 +138,12 @@
     <participant profile_name="convoy_discovery_client">
       <rtps>
         <name>convoy</name>
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <builtin>
           <discovery_config>
             <discoveryProtocol>CLIENT</discoveryProtocol>
@@ -148,6 +169,12 @@
     <participant profile_name="convoy_discovery_client_udp_only">
       <rtps>
         <name>convoy</name>
+        <allocation>
+          <send_buffers>
+            <preallocated_number>2</preallocated_number>
+            <dynamic>true</dynamic>
+          </send_buffers>
+        </allocation>
         <builtin>
           <discovery_config>
             <discoveryProtocol>CLIENT</discoveryProtocol>

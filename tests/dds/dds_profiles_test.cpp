@@ -96,6 +96,10 @@ TEST(DdsProfiles, ParticipantProfilesSelectTransportsAndDiscovery) {
        {kDefaultParticipantProfile, kUdpOnlyParticipantProfile, kDiscoveryClientParticipantProfile,
         kDiscoveryClientUdpOnlyParticipantProfile}) {
     EXPECT_EQ(ParticipantQos(profile).wire_protocol().builtin.mutation_tries, 400u) << profile;
+    // Two send buffers up front, more when needed (not one of 64 KB per thread).
+    const fdds::DomainParticipantQos qos = ParticipantQos(profile);
+    EXPECT_EQ(qos.allocation().send_buffers.preallocated_number, 2u) << profile;
+    EXPECT_TRUE(qos.allocation().send_buffers.dynamic) << profile;
   }
 }
 
