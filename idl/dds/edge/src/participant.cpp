@@ -441,15 +441,16 @@ std::string Participant::DiscoveryReport(const std::string& topic_name) const {
 //
 // Its shared-memory ports are this process's (kOwnSharedMemoryPortBase + pid, unique among live
 // processes, + k * 2^22 for the process's k-th further port), not the well-known ones of its
-// participant id. Fast DDS 2.9.1 gives a process restarted after a SIGKILL the killed one's
-// participant id and so its ports. It finds the killed one's port a zombie, removes it and makes
-// a new one; writers that still had the old one open regenerate theirs when they notice the
-// dead listener, and one of them may find the new port a zombie too, remove it and make
-// another that nobody reads (eProsima/Fast-DDS#5053, PR #4728, not in 2.9.1). Measured: a
-// restarted convoy-driver's discovery port 7422 was reset by the driver at restart and again by
-// agent 1 a second later; from then on no discovery message reached the driver over shared
-// memory: it matched no endpoint in 17 s, nor did three fresh participants of its agent (the
-// HIL restart test failed so in 6 of 73 runs). A port of its own is opened by nobody before it.
+// participant id. In Fast DDS 2.9.1 every process's first participant tries the same
+// well-known ports and takes the first it can open, so a process restarted after a SIGKILL gets
+// the killed one's. It finds the killed one's port a zombie, removes it and makes a new one;
+// writers that still had the old one open regenerate theirs when they notice the dead listener, and
+// one of them may find the new port a zombie too, remove it and make another that nobody reads
+// (eProsima/Fast-DDS#5053, PR #4728, not in 2.9.1). Measured: a restarted convoy-driver's discovery
+// port 7422 was reset by the driver at restart and again by agent 1 a second later; from then on no
+// discovery message reached the driver over shared memory: it matched no endpoint in 17 s, nor did
+// three fresh participants of its agent (the HIL restart test failed so in 6 of 73 runs). A port of
+// its own is opened by nobody before it.
 namespace {
 
 std::uint32_t ProcessUniqueSharedMemoryPort() {
