@@ -39,8 +39,12 @@ std::set<std::uint32_t> PortsThisProcessListensOn() {
         name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
       continue;
     }
-    ports.insert(static_cast<std::uint32_t>(
-        std::stoul(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()))));
+    const std::string digits =
+        name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    if (digits.size() > 10 || digits.find_first_not_of("0123456789") != std::string::npos) {
+      continue;  // another lock of the transport's, not a port's
+    }
+    ports.insert(static_cast<std::uint32_t>(std::stoul(digits)));
   }
   return ports;
 }

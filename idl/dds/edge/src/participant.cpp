@@ -541,15 +541,12 @@ fdds::DomainParticipant* Participant::CreateWithOwnSharedMemoryPorts(
     if (!host_local_user_data) own_wire.default_unicast_locator_list.push_back(udp_any());
     own_wire.default_multicast_locator_list.clear();
   }
-  const ReturnCode set = participant->set_qos(own_ports);
-  const ReturnCode enabled = set == ReturnCode::RETCODE_OK ? participant->enable() : set;
-  if (enabled != ReturnCode::RETCODE_OK) {
+  // Enabling is where Fast DDS checks the rest too (DDS Security's credentials, the ports): a
+  // refusal is reported as one of create_participant's, by the caller, with its diagnosis.
+  if (participant->set_qos(own_ports) != ReturnCode::RETCODE_OK ||
+      participant->enable() != ReturnCode::RETCODE_OK) {
     factory.delete_participant(participant);
-    fdds::Log::Flush();
-    throw ParticipantError(domain_id_, profile_,
-                           std::string("shared-memory ports of its own") +
-                               (host_local_user_data ? " (user data host-local)" : "") +
-                               ": Fast DDS refused them (" + ToString(enabled) + ")");
+    return nullptr;
   }
   return participant;
 }

@@ -13,7 +13,7 @@ namespace convoy::launcher {
 // process leaves two or more behind, even on a clean exit. A well-known port's files are left
 // alone: the next participant with that participant id reuses them.
 //
-// Removes the data-sharing segments and host-local port files in `dir` that no process on the
+// Removes the data-sharing segments and own-port files in `dir` that no process on the
 // host maps (none of /proc/<pid>/maps names them) and that are older than `min_age` (a segment
 // being created is not mapped yet). Returns how many it removed; one it may not remove
 // (another user's) stays.

@@ -174,8 +174,9 @@ class Participant {
   // The participant, with shared-memory ports of this process's own (kOwnSharedMemoryPortBase) for
   // discovery and user data where the profile leaves the locators to Fast DDS and has UDPv4
   // and shared memory, and for user data alone with `host_local_user_data` (ParticipantConfig):
-  // created disabled, given those locators, then enabled. nullptr if Fast DDS refuses the QoS;
-  // throws std::runtime_error (ParticipantError) if it refuses the locators.
+  // created disabled, given those locators, then enabled. nullptr if Fast DDS refuses it (its
+  // QoS, its locators, its DDS Security credentials); throws std::runtime_error
+  // (ParticipantError) if it is host-local and has no shared-memory transport.
   eprosima::fastdds::dds::DomainParticipant* CreateWithOwnSharedMemoryPorts(
       eprosima::fastdds::dds::DomainParticipantFactory& factory,
       const eprosima::fastdds::dds::DomainParticipantQos& qos, bool host_local_user_data);
