@@ -3,7 +3,8 @@
 
 Each test launches a scenario as real processes (plant, supervisor, one agent per robot, each
 its own Fast DDS participant) and asserts on the run's recorded figures and events
-(summary.json), not on log lines. The launcher gives every launch a DDS domain no other launch
+(summary.json); on a log line only where nothing else holds the fact (the supervisor's judgement
+after the plant's summary is written, a driver's board). The launcher gives every launch a DDS domain no other launch
 on the host holds; every run has a hard wall-clock timeout.
 
 Usage: launch_tests.py BIN_DIR SCENARIO_DIR TEST_NAME
@@ -100,8 +101,18 @@ def recorded_without_gaps(summary, recorder):
           f"gaps of every robot: {rec['gaps_per_robot']}")
 
 
+def supervisor_judged_no_loss(out):
+    """A clean run: the supervisor declared no robot lost and re-chained nobody, also not as the
+    agents stopped at the end (after the plant's last status; its log goes on after the plant's
+    summary.json is written, so only the log shows it)."""
+    log = (out / "logs" / "supervisor.log").read_text()
+    lines = [l for l in log.splitlines() if "robot_lost" in l or "rechained" in l]
+    check(not lines, f"the supervisor judged losses in a clean run: {lines[:4]}")
+    check("the plant finished the run" in log, "supervisor.log: the plant's end of the run not seen")
+
+
 def test_paper_converges_as_processes():
-    _, s, _ = launch(SCENARIOS / "paper-sim.pbtxt")
+    _, s, out = launch(SCENARIOS / "paper-sim.pbtxt")
     check(s["mode"] == "launch" and s["plant"] == "bullet", f"mode/plant: {s['mode']}/{s['plant']}")
     check(s["ticks"] == 6000, f"ticks {s['ticks']}")
     followers_converged(s, 1e-3)
@@ -111,6 +122,7 @@ def test_paper_converges_as_processes():
     # Nobody braked: not during the run, nor while the plant waited for the recorder at the end.
     check(not events(s, "safe_stop"), f"safe stops in a clean run: {events(s, 'safe_stop')}")
     recorded_without_gaps(s, "convoy-record")
+    supervisor_judged_no_loss(out)
     print(f"  follower rms e_d last 10 s = {robot(s, 2)['rms_e_d_last10s_m']:.3e} m")
 
 
@@ -135,8 +147,9 @@ def check_launch_equals_sim(launched, simulated, floor=1e-300):
 
 
 def test_lockstep_launch_matches_sim():
-    _, launched, _ = launch(SCENARIOS / "paper-sim.pbtxt", "--plant", "model", "--mode", "lockstep")
+    _, launched, out = launch(SCENARIOS / "paper-sim.pbtxt", "--plant", "model", "--mode", "lockstep")
     check_launch_equals_sim(launched, sim(SCENARIOS / "paper-sim.pbtxt", "model"))
+    supervisor_judged_no_loss(out)
 
 
 def test_agents_start_in_waves_once_the_previous_ones_are_assigned():

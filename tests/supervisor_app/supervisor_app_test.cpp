@@ -267,6 +267,41 @@ TEST(SupervisorApp, RobotSilentThroughTheStartupGraceIsLost) {
   for (int id = 1; id <= 9; ++id) EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
 }
 
+// Once the plant's last status (finished) has arrived the run is over: as a launch ends its
+// agents stop, and their silence is not a loss. The same silence before it is re-chained around
+// within 2.5 s (RechainsAroundASilentAgentAndBack).
+TEST(SupervisorApp, NoRobotIsJudgedAfterThePlantFinishedTheRun) {
+  const std::uint32_t domain_id = testing::TestDomainId();
+  Observer observer(domain_id);
+  SupervisorThread supervisor(testing::Convoy10(), domain_id);
+  FakeAgents agents(domain_id, 10);
+  ASSERT_TRUE(WaitUntil([&] { return observer.Assignment(10).has_value(); }, 20s));
+
+  dds::Participant plant(testing::TestParticipantConfig(domain_id, "convoy-plant"));
+  dds::Writer<msg::PlantStatus> status_writer(plant);
+  ASSERT_TRUE(status_writer.WaitForMatched(1, 10s));
+  msg::PlantStatus status;
+  status.tick(6000);
+  status.duration_s(60.0);
+  status.finished(true);
+  for (int i = 0; i < 10; ++i) {  // best effort, as the plant repeats its last status
+    ASSERT_TRUE(status_writer.Write(status));
+    std::this_thread::sleep_for(20ms);
+  }
+
+  for (int id = 1; id <= 10; ++id) agents.SetAlive(id, false);  // the launch stops them
+  std::this_thread::sleep_for(3500ms);
+  for (int id = 1; id <= 10; ++id) {
+    EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
+    EXPECT_FALSE(observer.HasEvent("rechained", id)) << id;
+  }
+  EXPECT_EQ(supervisor.app().epoch(), 1u);
+  supervisor.Join();
+  const std::string log = supervisor.log();
+  EXPECT_NE(log.find("the plant finished the run"), std::string::npos) << log;
+  EXPECT_EQ(log.find("robot_lost"), std::string::npos) << log;
+}
+
 // ---- the executable ----
 
 TEST(SupervisorExecutable, BadScenarioExitsTwoWithPosition) {

@@ -130,6 +130,7 @@ std::unique_ptr<SupervisorEdge> SupervisorApp::JoinDomain() {
   plant_options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
     sim_time_ns_ = status.stamp_ns();
     if (status.tick() >= 1) plant_started_ = true;  // tick 0 was stepped: every agent answered
+    if (status.finished()) plant_finished_ = true;
   };
   edge->plant_status_reader =
       std::make_unique<dds::Reader<msg::PlantStatus>>(*edge->participant, std::move(plant_options));
@@ -416,7 +417,8 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
         resender_.OnSilent(static_cast<int>(robot_id));
       }
     }
-    if (!active) return;  // a recovering or standby supervisor judges nobody
+    if (!active || plant_finished_.load())
+      return;  // judges nobody when not active or after the run
     for (dds::RobotId robot_id : liveliness->robot_ids) {
       const int id = static_cast<int>(robot_id);
       Apply(liveliness->alive ? monitor_.OnAlive(id, now_s)
@@ -425,7 +427,7 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
   } else if (const auto* deadline = std::get_if<DeadlineInput>(&input)) {
     const int id = static_cast<int>(deadline->robot_id);
     resender_.OnSilent(id);
-    if (active && monitor_.health(id) == RobotHealth::kAlive) {
+    if (active && !plant_finished_.load() && monitor_.health(id) == RobotHealth::kAlive) {
       Apply(monitor_.OnLost(id, now_s, "status deadline missed"));
     }
   } else if (const auto* command = std::get_if<msg::Command>(&input)) {
