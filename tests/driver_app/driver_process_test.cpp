@@ -250,6 +250,52 @@ TEST_F(DriverProcessTest, DrivesTheBoardStopsWithoutTorquesAndReopensADeviceThat
   std::printf("%s", text.c_str());
 }
 
+// A driver its agent cannot reach says so in its log (not only in its systemd status): once its
+// torque reader has matched no writer for 5 s, with what discovery found; then when the agent's
+// torque writer matches, and when it goes.
+TEST_F(DriverProcessTest, LogsWhenNoTorqueWriterMatchesAndWhenOneDoes) {
+  auto board = std::make_unique<PtyBoard>();
+  const fs::path device = dir_ / "board";
+  PointLink(device, board->slave());
+  const fs::path robot_file =
+      WriteRobotFile("driver { protocol: PWM_FRAMES device: \"" + device.string() + "\" }\n");
+  const fs::path log = dir_ / "driver.log";
+  DriverProcess driver({"--robot", robot_file.string()}, log);
+  ASSERT_GT(driver.pid(), 0);
+  const auto log_has = [&](const std::string& text, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      board->Serve({0.0, 0.0, 0.0});
+      if (ReadText(log).find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
+  };
+  ASSERT_TRUE(
+      log_has("convoy-driver 1: no torque writer matched for 5 s: remote participants "
+              "discovered: ",
+              20s))
+      << ReadText(log);
+  EXPECT_NE(ReadText(log).find("remote writers of 'convoy/torques' discovered: 0"),
+            std::string::npos)
+      << ReadText(log);
+  EXPECT_EQ(ReadText(log).find("matched convoy-agent-1"), std::string::npos) << ReadText(log);
+  {
+    dds::ParticipantConfig config;
+    config.domain_id = TestDomainId();
+    config.profiles_file = dds::ResolveProfilesFile();
+    config.participant_profile = dds::kDefaultParticipantProfile;
+    config.name = "test-agent";
+    dds::Participant participant(config);
+    dds::Writer<msg::WheelTorques> torques(participant, dds::ForRobots({1}));
+    EXPECT_TRUE(log_has("convoy-driver 1: matched convoy-agent-1's torque writer", 20s))
+        << ReadText(log);
+  }
+  EXPECT_TRUE(log_has("convoy-driver 1: lost convoy-agent-1's torque writer", 20s))
+      << ReadText(log);
+  EXPECT_EQ(driver.SignalAndWait(SIGTERM, 10s), 0) << ReadText(log);
+}
+
 TEST_F(DriverProcessTest, NoDriverBlockOrNotOneDevicePerBoardIsRefusedWithTheReason) {
   const fs::path log = dir_ / "driver.log";
   {

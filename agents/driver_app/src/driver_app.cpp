@@ -28,6 +28,9 @@ constexpr double kSilenceMs = 20.0;
 // A board counts as answering while its latest valid feedback is younger than this.
 constexpr double kAnsweringMs = 200.0;
 constexpr int kReadWaitMs = 2;
+// A torque reader that has matched no writer this long (at the start, or since it lost its
+// agent's) is logged once, with what discovery found: a driver its agent cannot reach.
+constexpr double kUnmatchedReportMs = 5000.0;
 
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -293,6 +296,26 @@ int DriverApp::Run(const std::atomic<bool>& stop) {
     }
   };
 
+  bool torques_matched = false, unmatched_reported = false;
+  double unmatched_since_ms = 0.0;
+  const auto report_matching = [&](double now_ms) {
+    const bool matched = torques->MatchedCount() > 0;
+    if (matched != torques_matched) {
+      torques_matched = matched;
+      unmatched_since_ms = now_ms;
+      unmatched_reported = false;
+      std::fprintf(stderr, "%s: %s convoy-agent-%d's torque writer\n", who.c_str(),
+                   matched ? "matched" : "lost", robot_id);
+    } else if (!matched && !unmatched_reported &&
+               now_ms - unmatched_since_ms >= kUnmatchedReportMs) {
+      unmatched_reported = true;
+      std::fprintf(
+          stderr, "%s: no torque writer matched for %.0f s: %s\n", who.c_str(),
+          kUnmatchedReportMs / 1000.0,
+          participant->DiscoveryReport(dds::TopicTraits<msg::WheelTorques>::kTopic).c_str());
+    }
+  };
+
   // Under systemd (Type=notify): ready once DDS is matched, i.e. its agent's torque writer (the
   // board may come later: the loop opens it again); WATCHDOG=1 from the loop itself.
   dds::ServiceNotifier service;
@@ -305,6 +328,7 @@ int DriverApp::Run(const std::atomic<bool>& stop) {
     }
     service.Watchdog();
     double now_ms = MsSince(start);
+    report_matching(now_ms);
     for (std::size_t b = 0; b < lines.size(); ++b) {
       if (!lines[b].port && now_ms >= lines[b].next_open_ms)
         open(lines[b], static_cast<int>(b), now_ms);
