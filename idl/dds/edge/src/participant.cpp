@@ -459,15 +459,14 @@ std::uint32_t ProcessUniqueSharedMemoryPort() {
   return kOwnSharedMemoryPortBase + static_cast<std::uint32_t>(getpid()) + (made++ << 22);
 }
 
-bool HasTransport(const fdds::DomainParticipantQos& qos, bool shared_memory) {
-  if (qos.transport().use_builtin_transports) return true;  // UDPv4 and shared memory
+// Whether the participant has a transport of descriptor type Descriptor (the built-in
+// transports are UDPv4 and shared memory).
+template <class Descriptor>
+bool HasTransport(const fdds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return true;
   const auto& user_transports = qos.transport().user_transports;
-  return std::any_of(user_transports.begin(), user_transports.end(), [&](const auto& descriptor) {
-    return shared_memory
-               ? dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
-                     descriptor.get()) != nullptr
-               : dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
-                     descriptor.get()) != nullptr;
+  return std::any_of(user_transports.begin(), user_transports.end(), [](const auto& descriptor) {
+    return dynamic_cast<const Descriptor*>(descriptor.get()) != nullptr;
   });
 }
 
@@ -476,7 +475,8 @@ bool HasTransport(const fdds::DomainParticipantQos& qos, bool shared_memory) {
 fdds::DomainParticipant* Participant::CreateWithOwnSharedMemoryPorts(
     fdds::DomainParticipantFactory& factory, const fdds::DomainParticipantQos& qos,
     bool host_local_user_data) {
-  const bool shared_memory = HasTransport(qos, true);
+  const bool shared_memory =
+      HasTransport<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(qos);
   if (host_local_user_data && !shared_memory) {
     throw ParticipantError(domain_id_, profile_,
                            "host-local user data (--host-local) needs the shared-memory "
@@ -488,7 +488,8 @@ fdds::DomainParticipant* Participant::CreateWithOwnSharedMemoryPorts(
   // DDS's defaults (any interface, port 0: the participant id's well-known ports, filled in at
   // enable; discovery by UDPv4 multicast, which makes Fast DDS leave out shared-memory multicast).
   const auto& wire = qos.wire_protocol();
-  const bool fast_dds_defaults = shared_memory && HasTransport(qos, false);
+  const bool fast_dds_defaults =
+      shared_memory && HasTransport<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(qos);
   const bool own_discovery_port = fast_dds_defaults &&
                                   wire.builtin.metatrafficUnicastLocatorList.empty() &&
                                   wire.builtin.metatrafficMulticastLocatorList.empty();
