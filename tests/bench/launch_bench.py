@@ -12,7 +12,7 @@
      on one host, with the discovery server, started in waves of 16; a tree of chains of 5,
      tree_scenario) run to completion at dt = 10 ms: ticks/s, false losses and re-chainings.
   5. The recorder's cost: lockstep ticks/s with and without the recorder (--no-record), N = 4
-     (60 s of sim time) and 32 (20 s), three pairs of launches in alternating order, medians.
+     (600 s of sim time) and 32 (60 s), five pairs of launches in alternating order, medians.
   6. Agent process memory and threads (VmHWM, threads), sampled from /proc during an N = 4 run.
   7. One control step (observer + ADRC), from convoy_control_bench.
   8. The live view's cost: lockstep ticks/s with --view and a Foxglove client subscribed to
@@ -296,12 +296,13 @@ def main():
                       f"{misses:.0f}; launch wall {time.monotonic() - started:.0f} s")
 
     if 5 in parts:
-        # A lockstep N = 4 run of 10 s of sim time is 0.3 s of loop: one launch of each gave 7-27 %.
-        # Longer runs, three pairs in alternating order, and the median of each side.
-        rounds = 1 if args.quick else 3
+        # A lockstep N = 4 run of 10 s of sim time is 0.3 s of loop: one launch of each gave 7-27 %,
+        # and 60 s (1.5 s of loop) still 6-16 % between invocations. 600 s is some 15 s of loop;
+        # five pairs in alternating order, and the median of each side.
+        rounds = 1 if args.quick else 5
         print(f"\n5. the recorder's cost: lockstep ticks/s with and without it, model plant, "
               f"{rounds} pair(s) of launches in alternating order, medians")
-        for n, sim_s in ((4, 6 * duration), (32, 2 * duration)):
+        for n, sim_s in ((4, 60 * duration), (32, 6 * duration)):
             rates = {"recorded": [], "--no-record": []}
             for r in range(rounds):
                 order = (("recorded", []), ("--no-record", ["--no-record"]))
