@@ -116,6 +116,16 @@ void PointLink(const fs::path& link, const std::string& target) {
   fs::rename(fresh, link);
 }
 
+// The participant of the test's stand-in for the robot's agent.
+dds::ParticipantConfig AgentParticipantConfig() {
+  dds::ParticipantConfig config;
+  config.domain_id = TestDomainId();
+  config.profiles_file = dds::ResolveProfilesFile();
+  config.participant_profile = dds::kDefaultParticipantProfile;
+  config.name = "test-agent";
+  return config;
+}
+
 msg::WheelTorques Torques(const WheelTorques& tau) {
   msg::WheelTorques sample;
   sample.robot_id(1);
@@ -149,12 +159,7 @@ TEST_F(DriverProcessTest, DrivesTheBoardStopsWithoutTorquesAndReopensADeviceThat
   PointLink(device, board->slave());
   const fs::path robot_file = WriteRobotFile("driver { protocol: PWM_FRAMES device: \"" +
                                              device.string() + "\" torque_timeout_ms: 100 }\n");
-  dds::ParticipantConfig config;
-  config.domain_id = TestDomainId();
-  config.profiles_file = dds::ResolveProfilesFile();
-  config.participant_profile = dds::kDefaultParticipantProfile;
-  config.name = "test-agent";
-  dds::Participant participant(config);
+  dds::Participant participant(AgentParticipantConfig());
   dds::Writer<msg::WheelTorques> torques(participant, dds::ForRobots({1}));
   dds::Reader<msg::DriverStatus>::Options options;
   options.robot_ids = {1};
@@ -281,12 +286,7 @@ TEST_F(DriverProcessTest, LogsWhenNoTorqueWriterMatchesAndWhenOneDoes) {
       << ReadText(log);
   EXPECT_EQ(ReadText(log).find("matched convoy-agent-1"), std::string::npos) << ReadText(log);
   {
-    dds::ParticipantConfig config;
-    config.domain_id = TestDomainId();
-    config.profiles_file = dds::ResolveProfilesFile();
-    config.participant_profile = dds::kDefaultParticipantProfile;
-    config.name = "test-agent";
-    dds::Participant participant(config);
+    dds::Participant participant(AgentParticipantConfig());
     dds::Writer<msg::WheelTorques> torques(participant, dds::ForRobots({1}));
     EXPECT_TRUE(log_has("convoy-driver 1: matched convoy-agent-1's torque writer", 20s))
         << ReadText(log);
