@@ -267,9 +267,9 @@ TEST(SupervisorApp, RobotSilentThroughTheStartupGraceIsLost) {
   for (int id = 1; id <= 9; ++id) EXPECT_FALSE(observer.HasEvent("robot_lost", id)) << id;
 }
 
-// Once the plant's last status (finished) has arrived the run is over: as a launch ends its
-// agents stop, and their silence is not a loss. The same silence before it is re-chained around
-// within 2.5 s (RechainsAroundASilentAgentAndBack).
+// Once the plant's status says finished the run is over: as a launch ends its agents stop, and
+// their silence is not a loss. The same silence before it is re-chained around within 2.5 s
+// (RechainsAroundASilentAgentAndBack), and so it is again once a plant's status says it runs.
 TEST(SupervisorApp, NoRobotIsJudgedAfterThePlantFinishedTheRun) {
   const std::uint32_t domain_id = testing::TestDomainId();
   Observer observer(domain_id);
@@ -296,10 +296,20 @@ TEST(SupervisorApp, NoRobotIsJudgedAfterThePlantFinishedTheRun) {
     EXPECT_FALSE(observer.HasEvent("rechained", id)) << id;
   }
   EXPECT_EQ(supervisor.app().epoch(), 1u);
+
+  // A plant of a later run (finished false): the silent robots are judged again.
+  status.tick(1);
+  status.finished(false);
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(status_writer.Write(status));
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_TRUE(WaitUntil([&] { return observer.HasEvent("robot_lost", 1); }, 5s));
   supervisor.Join();
   const std::string log = supervisor.log();
-  EXPECT_NE(log.find("the plant finished the run"), std::string::npos) << log;
-  EXPECT_EQ(log.find("robot_lost"), std::string::npos) << log;
+  const std::size_t run_end = log.find("the plant finished the run");
+  ASSERT_NE(run_end, std::string::npos) << log;
+  EXPECT_GT(log.find("robot_lost"), run_end) << log;
 }
 
 // ---- the executable ----

@@ -130,7 +130,7 @@ std::unique_ptr<SupervisorEdge> SupervisorApp::JoinDomain() {
   plant_options.on_sample = [this](const msg::PlantStatus& status, const dds::SampleMeta&) {
     sim_time_ns_ = status.stamp_ns();
     if (status.tick() >= 1) plant_started_ = true;  // tick 0 was stepped: every agent answered
-    if (status.finished()) plant_finished_ = true;
+    plant_finished_ = status.finished();  // a plant of a later run (finished false) ends it
   };
   edge->plant_status_reader =
       std::make_unique<dds::Reader<msg::PlantStatus>>(*edge->participant, std::move(plant_options));
@@ -417,8 +417,8 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
         resender_.OnSilent(static_cast<int>(robot_id));
       }
     }
-    if (!active || plant_finished_.load())
-      return;  // judges nobody when not active or after the run
+    // A recovering or standby supervisor judges nobody, nor does anyone after the run.
+    if (!active || plant_finished_.load()) return;
     for (dds::RobotId robot_id : liveliness->robot_ids) {
       const int id = static_cast<int>(robot_id);
       Apply(liveliness->alive ? monitor_.OnAlive(id, now_s)

@@ -137,13 +137,13 @@ void SupervisorApp::Step(double now_s) {
         Apply(monitor_.OnRunStarted(now_s));
       }
       if (!plant_finished_.load()) {
+        run_end_logged_ = false;
         Apply(monitor_.Tick(now_s));
       } else if (!run_end_logged_) {
         run_end_logged_ = true;
         LogLine(
-            "supervisor: the plant finished the run: no robot is judged from now on (agents stop "
-            "as the "
-            "launch ends)");
+            "supervisor: the plant finished the run: no robot is judged until a plant "
+            "runs again (agents stop as the launch ends)");
       }
       if (!admission_logged_ && monitor_.admitted()) {
         admission_logged_ = true;

@@ -197,10 +197,10 @@ class SupervisorApp {
   std::atomic<std::uint32_t> epoch_ = 0;
   std::atomic<std::int64_t> sim_time_ns_ = -1;
   std::atomic<bool> plant_started_ = false;  // a plant status of tick >= 1 arrived
-  // The plant's last status (finished) arrived: the run is over and nobody is judged after it
-  // (agents stop as the launch ends; their silence then is no loss).
+  // The plant's latest status says finished: the run is over and nobody is judged (agents stop
+  // as the launch ends; their silence then is no loss) until a plant's status says otherwise.
   std::atomic<bool> plant_finished_ = false;
-  bool run_end_logged_ = false;
+  bool run_end_logged_ = false;  // for the current plant_finished_ episode
   bool run_start_told_ = false;  // monitor_.OnRunStarted called
   bool admission_logged_ = false;
   std::atomic<bool> stop_ = false;
