@@ -21,6 +21,9 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+import scratch  # noqa: E402  (tests/support)
+
 BIN, SCENARIOS, TEST_SCENARIOS = None, None, Path(__file__).resolve().parent / "scenarios"
 
 
@@ -365,13 +368,7 @@ def main():
     if test is None:
         print(f"unknown test {name}", file=sys.stderr)
         return 2
-    try:
-        test()
-    except Failure as failure:
-        print(f"FAILED {name}: {failure}")
-        return 1
-    print(f"PASSED {name}")
-    return 0
+    return scratch.run_test(name, test, Failure)
 
 
 if __name__ == "__main__":

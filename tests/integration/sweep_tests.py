@@ -11,6 +11,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+import scratch  # noqa: E402  (tests/support)
+
 BIN, SCENARIOS = None, None
 
 
@@ -136,13 +139,7 @@ def main():
     if test is None:
         print(f"unknown test {name}", file=sys.stderr)
         return 2
-    try:
-        test()
-    except (Failure, subprocess.TimeoutExpired) as failure:
-        print(f"FAILED {name}: {failure}")
-        return 1
-    print(f"PASSED {name}")
-    return 0
+    return scratch.run_test(name, test, (Failure, subprocess.TimeoutExpired))
 
 
 if __name__ == "__main__":

@@ -20,6 +20,9 @@ import time
 import urllib.request
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+import scratch  # noqa: E402  (tests/support)
+
 BIN = SCENARIOS = JS = OUTPUT = None
 
 
@@ -285,13 +288,7 @@ def main():
     global BIN, SCENARIOS, JS, OUTPUT
     BIN, SCENARIOS, JS, OUTPUT = (Path(p) for p in sys.argv[1:5])
     name = sys.argv[5]
-    try:
-        globals()["test_" + name]()
-    except Failure as failure:
-        print(f"FAIL: {failure}")
-        return 1
-    print("OK")
-    return 0
+    return scratch.run_test(name, globals()["test_" + name], Failure)
 
 
 if __name__ == "__main__":

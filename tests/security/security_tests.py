@@ -20,6 +20,9 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+import scratch  # noqa: E402  (tests/support)
+
 BIN = SCENARIOS = TOOL = None
 SCENARIO = "paper-sim.pbtxt"  # leader 1, follower 2
 # The launch's domain, which the intruders must know: above the range the DDS tests claim
@@ -429,13 +432,7 @@ def main():
     if test is None:
         print(f"unknown test {name}", file=sys.stderr)
         return 2
-    try:
-        test()
-    except Failure as failure:
-        print(f"FAILED {name}: {failure}")
-        return 1
-    print(f"PASSED {name}")
-    return 0
+    return scratch.run_test(name, test, Failure)
 
 
 if __name__ == "__main__":
