@@ -283,6 +283,31 @@ TEST(HealthMonitor, StartupGraceLosesARobotNotAliveAfterItsFlaps) {
   EXPECT_EQ(monitor.health(1), RobotHealth::kAlive);
 }
 
+// After the plant's finished status no robot is declared lost, neither by liveliness or
+// deadline nor by the startup grace; a later run (OnRunResumed) is judged again.
+TEST(HealthMonitor, NoVerdictBetweenTheRunsEndAndALaterRun) {
+  HealthMonitor monitor = Chain(3);
+  monitor.OnAlive(1, 100.5);
+  monitor.OnAlive(2, 100.5);  // robot 3 never speaks: the startup grace would lose it
+  EXPECT_FALSE(monitor.run_finished());
+  EXPECT_TRUE(monitor.OnRunFinished(101.0).empty());
+  EXPECT_TRUE(monitor.run_finished());
+  EXPECT_TRUE(monitor.OnLost(2, 101.5, "status liveliness lost").empty());
+  EXPECT_TRUE(monitor.Tick(100.0 + kGraceS + 5.0).empty());  // past the startup grace
+  EXPECT_EQ(monitor.health(2), RobotHealth::kAlive);
+  EXPECT_EQ(monitor.health(3), RobotHealth::kAwaited);
+  EXPECT_EQ(monitor.plan().epoch(), 1u);
+  EXPECT_TRUE(monitor.OnRunFinished(116.0).empty());  // idempotent
+
+  EXPECT_TRUE(monitor.OnRunResumed(120.0).empty());
+  EXPECT_FALSE(monitor.run_finished());
+  const HealthOutcome grace = monitor.Tick(120.0);  // the grace's verdict, held back, is due
+  EXPECT_NE(FindEvent(grace, domain::EventKind::kRobotLost, 3), nullptr);
+  EXPECT_EQ(monitor.health(3), RobotHealth::kLost);
+  EXPECT_EQ(Kinds(monitor.OnLost(2, 120.5, "status liveliness lost")),
+            (std::vector<std::string>{"robot_lost", "rechained"}));
+}
+
 TEST(HealthMonitor, UnknownRobotCommandsAreRejected) {
   HealthMonitor monitor = Chain(3);
   for (const HealthOutcome& outcome :

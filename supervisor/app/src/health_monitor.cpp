@@ -225,7 +225,7 @@ HealthOutcome HealthMonitor::MarkLost(Robot& robot, std::string_view why) {
 
 HealthOutcome HealthMonitor::OnLost(int robot_id, double /*now_s*/, std::string_view why) {
   Robot* robot = Find(robot_id);
-  if (robot == nullptr) return {};
+  if (robot == nullptr || run_finished_) return {};  // the agents stop as a run ends
   if (!admitted_s_ && robot->health != RobotHealth::kLost) {
     // Startup admission: a flap, not a loss. Awaited again; the startup grace judges it.
     if (robot->health == RobotHealth::kAlive) {
@@ -292,9 +292,20 @@ HealthOutcome HealthMonitor::OnRunStarted(double now_s) {
   return {};
 }
 
+HealthOutcome HealthMonitor::OnRunFinished(double /*now_s*/) {
+  run_finished_ = true;
+  return {};
+}
+
+HealthOutcome HealthMonitor::OnRunResumed(double /*now_s*/) {
+  run_finished_ = false;
+  return {};
+}
+
 HealthOutcome HealthMonitor::Tick(double now_s) {
   HealthOutcome outcome;
-  MaybeAdmit(now_s);  // e.g. the last robot not alive was removed by an operator
+  if (run_finished_) return outcome;  // no verdict on silence after the run
+  MaybeAdmit(now_s);                  // e.g. the last robot not alive was removed by an operator
   EndSuspension(now_s, outcome);
   if (suspended_until_s_) return outcome;  // no verdicts on silence during the suspension
   for (Robot& robot : robots_) {

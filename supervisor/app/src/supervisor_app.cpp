@@ -417,8 +417,7 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
         resender_.OnSilent(static_cast<int>(robot_id));
       }
     }
-    // A recovering or standby supervisor judges nobody, nor does anyone after the run.
-    if (!active || plant_finished_.load()) return;
+    if (!active) return;  // a recovering or standby supervisor judges nobody
     for (dds::RobotId robot_id : liveliness->robot_ids) {
       const int id = static_cast<int>(robot_id);
       Apply(liveliness->alive ? monitor_.OnAlive(id, now_s)
@@ -427,7 +426,7 @@ void SupervisorApp::Handle(const Input& input, double now_s) {
   } else if (const auto* deadline = std::get_if<DeadlineInput>(&input)) {
     const int id = static_cast<int>(deadline->robot_id);
     resender_.OnSilent(id);
-    if (active && !plant_finished_.load() && monitor_.health(id) == RobotHealth::kAlive) {
+    if (active && monitor_.health(id) == RobotHealth::kAlive) {
       Apply(monitor_.OnLost(id, now_s, "status deadline missed"));
     }
   } else if (const auto* command = std::get_if<msg::Command>(&input)) {

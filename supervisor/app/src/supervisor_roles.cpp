@@ -83,6 +83,7 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
         LogLine(std::string("supervisor (") + ModeName(mode_.load()) + "): " + event.detail);
       }
     }
+    FollowRunEnd(NowS());  // before the inputs: the agents' silence after the run is no loss
     for (const Input& input : batch) Handle(input, NowS());
     batch.clear();
     Step(NowS());
@@ -103,6 +104,20 @@ int SupervisorApp::Run(const std::atomic<bool>* external_stop) {
   }
   LogLine("supervisor: stopping");
   return 0;
+}
+
+void SupervisorApp::FollowRunEnd(double now_s) {
+  const bool finished = plant_finished_.load();
+  if (finished == monitor_.run_finished()) return;
+  if (finished) {
+    Apply(monitor_.OnRunFinished(now_s));
+    LogLine(
+        "supervisor: the plant finished the run: no robot is judged until a plant runs again "
+        "(agents stop as the launch ends)");
+  } else {
+    Apply(monitor_.OnRunResumed(now_s));
+    LogLine("supervisor: a plant runs again: robots are judged again");
+  }
 }
 
 void SupervisorApp::Step(double now_s) {
@@ -136,15 +151,7 @@ void SupervisorApp::Step(double now_s) {
         run_start_told_ = true;
         Apply(monitor_.OnRunStarted(now_s));
       }
-      if (!plant_finished_.load()) {
-        run_end_logged_ = false;
-        Apply(monitor_.Tick(now_s));
-      } else if (!run_end_logged_) {
-        run_end_logged_ = true;
-        LogLine(
-            "supervisor: the plant finished the run: no robot is judged until a plant "
-            "runs again (agents stop as the launch ends)");
-      }
+      Apply(monitor_.Tick(now_s));
       if (!admission_logged_ && monitor_.admitted()) {
         admission_logged_ = true;
         std::ostringstream admitted;

@@ -31,6 +31,11 @@
 // the lease is over. A supervisor that restarts or takes over continues from the formation
 // found on the bus (Recover): its robots are judged with recovered_grace_s, not the startup
 // grace.
+//
+// The end of a run (OnRunFinished: the plant's latest status says finished) suspends every
+// verdict until a plant runs again (OnRunResumed): the agents stop as a launch ends, and their
+// silence then is not a loss to re-chain around. A long-lived supervisor (a service) judges
+// again from the first status of a later run.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -117,6 +122,12 @@ class HealthMonitor {
   // The run has started (the plant stepped tick 0): with admit_after_run_start, the convoy can
   // be admitted from now on (at once if every robot is alive).
   HealthOutcome OnRunStarted(double now_s);
+  // The plant finished the run: no robot is declared lost (OnLost and Tick change nothing)
+  // until OnRunResumed. Signs of life are still taken. Both are idempotent.
+  HealthOutcome OnRunFinished(double now_s);
+  // A plant runs again (its status says not finished): verdicts resume.
+  HealthOutcome OnRunResumed(double now_s);
+  bool run_finished() const { return run_finished_; }
   // Ends the startup grace once it is over (robots still awaited are marked lost), and lets
   // lost robots that have been alive for the rejoin hold rejoin. Call it periodically.
   HealthOutcome Tick(double now_s);
@@ -177,6 +188,7 @@ class HealthMonitor {
   std::optional<double> last_wake_s_;
   std::optional<double> suspended_until_s_;
   bool run_started_ = false;
+  bool run_finished_ = false;  // between OnRunFinished and OnRunResumed
   std::optional<double> admitted_s_;
   std::uint64_t startup_flaps_ = 0;
 };

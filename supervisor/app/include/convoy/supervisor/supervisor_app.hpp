@@ -165,6 +165,9 @@ class SupervisorApp {
   void Know(const KnownAssignment& known);
   // The loop's role-specific step after the inputs (supervisor_roles.cpp).
   void Step(double now_s);
+  // Tells the monitor (and the log) when the plant's latest status starts or stops saying
+  // finished (HealthMonitor::OnRunFinished / OnRunResumed).
+  void FollowRunEnd(double now_s);
   void FinishRecovery(double now_s);
   // Continues from `known_` at an epoch above all seen, publishes every robot's assignment.
   void TakeOver(double now_s, const std::string& why, bool takeover_event);
@@ -197,10 +200,8 @@ class SupervisorApp {
   std::atomic<std::uint32_t> epoch_ = 0;
   std::atomic<std::int64_t> sim_time_ns_ = -1;
   std::atomic<bool> plant_started_ = false;  // a plant status of tick >= 1 arrived
-  // The plant's latest status says finished: the run is over and nobody is judged (agents stop
-  // as the launch ends; their silence then is no loss) until a plant's status says otherwise.
+  // The plant's latest status says finished; FollowRunEnd hands its changes to the monitor.
   std::atomic<bool> plant_finished_ = false;
-  bool run_end_logged_ = false;  // for the current plant_finished_ episode
   bool run_start_told_ = false;  // monitor_.OnRunStarted called
   bool admission_logged_ = false;
   std::atomic<bool> stop_ = false;
