@@ -310,7 +310,7 @@ int PlantApp::Run() {
 
   const int stop_code = stop_code_.load();
   const std::int64_t end_stamp_ns = StampNs(static_cast<double>(k) * dt_s);
-  if (s.realtime) s.EndTorqueTimeouts(end_stamp_ns);
+  s.EndTorqueTimeouts(end_stamp_ns);
   if (!s.io_error.empty()) {
     s.Event(end_stamp_ns, EventKind::kPlantStopped, 0,
             "stopped after " + std::to_string(k) + " of " + std::to_string(ticks) +

@@ -236,8 +236,15 @@ PlantApp::Impl::WaitResult PlantApp::Impl::LockstepTick(std::uint64_t k, double 
   }
   if (wait != WaitResult::kDone) return wait;
   ApplyActive();
+  const double torque_timeout_s = scenario.plant.torque_timeout_ms * 1e-3;
   for (std::size_t i = 0; i < n; ++i) {
-    if (answered[i]) {
+    if (answered[i]) answered_at_s[i] = t_s;
+    // A robot silent for plant.torque_timeout_ms of sim time (deadline misses in a row, or out
+    // of the convoy and cut off) has its wheels braked as in real time, not driven on.
+    if (TorqueTimedOut(i, !answered[i] && t_s - answered_at_s[i] > torque_timeout_s, t_s,
+                       stamp_ns)) {
+      tau[i] = StoppingTorque(i);
+    } else if (answered[i]) {
       tau[i] = WithinTorqueLimit(i, answers[i].tau_nm);
       held_tau[i] = tau[i];
       Account(i, t_s, answers[i]);
@@ -440,10 +447,12 @@ std::string PlantApp::Impl::Stats(std::uint64_t ticks_done, double wall_s, doubl
                   static_cast<unsigned long long>(pose_resends));
   } else {
     std::snprintf(buffer, sizeof buffer,
-                  "ticks_per_s %.1f; round_trip p50 %.1f us, p99 %.1f us; startup_s %.3f; ",
+                  "ticks_per_s %.1f; round_trip p50 %.1f us, p99 %.1f us; startup_s %.3f; "
+                  "torque_timeouts %llu; ",
                   wall_s > 0.0 ? static_cast<double>(ticks_done) / wall_s : 0.0,
                   Percentile(round_trips_us, 0.50), Percentile(round_trips_us, 0.99),
-                  std::chrono::duration<double>(wall_origin - run_start).count());
+                  std::chrono::duration<double>(wall_origin - run_start).count(),
+                  static_cast<unsigned long long>(torque_timeouts));
   }
   return buffer + detail.str();
 }

@@ -44,6 +44,7 @@ struct PlantApp::Impl {
         torque_timeout(std::chrono::duration_cast<Clock::duration>(
             std::chrono::duration<double, std::milli>(scenario.plant.torque_timeout_ms))),
         answer_at(n),
+        answered_at_s(n, 0.0),
         unpowered(n, 0),
         unpowered_from_s(n, 0.0),
         torque_clamped(n, 0) {
@@ -122,6 +123,14 @@ struct PlantApp::Impl {
   // ago has its wheels braked (its motor board timed out: control::StoppingTorque) until a new
   // one arrives: one torque_timeout event per episode, at its end.
   void RealtimeTick(std::uint64_t k, double t_s, std::int64_t stamp_ns, Clock::time_point now);
+  // Whether robot i's board has timed out at tick time t_s (`timed_out`: its latest answer is
+  // older than plant.torque_timeout_ms, on the wall clock in real time and in sim time in
+  // lockstep; a robot driven by a real board keeps that board's own timeout): starts or ends
+  // its episode (a line on stderr at the start, a torque_timeout event at the end), and returns
+  // whether its wheels are braked this tick.
+  bool TorqueTimedOut(std::size_t i, bool timed_out, double t_s, std::int64_t stamp_ns);
+  // What robot i's timed-out board applies: its wheels braked at up to full torque.
+  control::Vec3 StoppingTorque(std::size_t i) const;
   // The run ends: the torque timeouts still in force are reported.
   void EndTorqueTimeouts(std::int64_t stamp_ns);
 
@@ -188,10 +197,12 @@ struct PlantApp::Impl {
   std::vector<double> round_trips_us;  // lockstep: poses written -> every answer, tick 0 excluded
   std::uint64_t unknown_leader_ticks = 0;
 
-  // Real time: the wall-clock schedule, the board-side torque timeout and its episodes.
+  // Real time: the wall-clock schedule. Both loops: the board-side torque timeout and its
+  // episodes (real time on the wall clock, lockstep on sim time).
   std::optional<RealtimePacer> pacer;
   const Clock::duration torque_timeout;
   std::vector<Clock::time_point> answer_at;   // when answers[i] arrived (mailbox.latest_at)
+  std::vector<double> answered_at_s;          // lockstep: the tick time of i's latest answer
   std::vector<char> unpowered;                // robot i's torque timeout is in force
   std::vector<double> unpowered_from_s;       // since this tick time
   std::uint64_t torque_timeouts = 0;          // episodes

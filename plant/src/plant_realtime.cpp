@@ -124,34 +124,10 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
   for (std::size_t i = 0; i < n; ++i) {
     const bool late = !answered[i] || answers[i].tick < k;  // not the answer to pose k
     realtime_misses.Count(i, out[i] == 0 && late);
-    // A driven robot's board keeps its own timeout (ApplyBoardTorques).
     const bool timed_out =
-        answered[i] && now - answer_at[i] > torque_timeout && !(boards && boards->Drives(i));
-    if (timed_out && !unpowered[i]) {
-      unpowered[i] = 1;
-      unpowered_from_s[i] = t_s;
-      ++torque_timeouts;
-      if (!config.quiet) {
-        std::fprintf(stderr,
-                     "convoy-plant: robot %d: no torques for %.0f ms at t = %.2f s: its board "
-                     "brakes the wheels until answers resume\n",
-                     scenario.robots[i].id, scenario.plant.torque_timeout_ms, t_s);
-      }
-    } else if (!timed_out && unpowered[i]) {
-      unpowered[i] = 0;
-      char detail[160];
-      std::snprintf(detail, sizeof detail,
-                    "no torques for %.0f ms: wheels braked from t = %.2f s until answers "
-                    "resumed at t = %.2f s",
-                    scenario.plant.torque_timeout_ms, unpowered_from_s[i], t_s);
-      Event(stamp_ns, EventKind::kTorqueTimeout, scenario.robots[i].id, detail);
-    }
-    // A timed-out board brakes its wheels at up to full torque (control::StoppingTorque, Eq. 2):
-    // a robot cut off from its agent stops within a fraction of a second instead of driving on
-    // a held torque, or coasting on its friction for seconds.
+        TorqueTimedOut(i, answered[i] && now - answer_at[i] > torque_timeout, t_s, stamp_ns);
     tau[i] = !answered[i] ? Vec3::Zero()
-             : timed_out  ? control::StoppingTorque(scenario.robots[i].model, world->state(i).q[2],
-                                                    world->state(i).q_dot, scenario.step_s)
+             : timed_out  ? StoppingTorque(i)
                           : WithinTorqueLimit(i, answers[i].tau_nm);
     psi[i] = scenario.robots[i].disturbance.Evaluate(t_s);
     if (answered[i]) Account(i, t_s, answers[i]);
@@ -161,6 +137,40 @@ void PlantApp::Impl::RealtimeTick(std::uint64_t k, double t_s, std::int64_t stam
   world->Step(tau, psi, scenario.step_s);
   SendBoardFeedback(Clock::now());
   MissEvents(k, stamp_ns);
+}
+
+bool PlantApp::Impl::TorqueTimedOut(std::size_t i, bool timed_out, double t_s,
+                                    std::int64_t stamp_ns) {
+  timed_out = timed_out && !(boards && boards->Drives(i));  // ApplyBoardTorques: its own
+  if (timed_out && !unpowered[i]) {
+    unpowered[i] = 1;
+    unpowered_from_s[i] = t_s;
+    ++torque_timeouts;
+    if (!config.quiet) {
+      std::fprintf(stderr,
+                   "convoy-plant: robot %d: no torques for %.0f ms%s at t = %.2f s: its board "
+                   "brakes the wheels until answers resume\n",
+                   scenario.robots[i].id, scenario.plant.torque_timeout_ms,
+                   realtime ? "" : " of sim time", t_s);
+    }
+  } else if (!timed_out && unpowered[i]) {
+    unpowered[i] = 0;
+    char detail[160];
+    std::snprintf(detail, sizeof detail,
+                  "no torques for %.0f ms: wheels braked from t = %.2f s until answers "
+                  "resumed at t = %.2f s",
+                  scenario.plant.torque_timeout_ms, unpowered_from_s[i], t_s);
+    Event(stamp_ns, EventKind::kTorqueTimeout, scenario.robots[i].id, detail);
+  }
+  return timed_out;
+}
+
+Vec3 PlantApp::Impl::StoppingTorque(std::size_t i) const {
+  // A timed-out board brakes its wheels at up to full torque (control::StoppingTorque, Eq. 2):
+  // a robot cut off from its agent stops within a fraction of a second instead of driving on
+  // a held torque, or coasting on its friction for seconds.
+  return control::StoppingTorque(scenario.robots[i].model, world->state(i).q[2],
+                                 world->state(i).q_dot, scenario.step_s);
 }
 
 void PlantApp::Impl::EndTorqueTimeouts(std::int64_t stamp_ns) {

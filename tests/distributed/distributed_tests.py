@@ -242,11 +242,12 @@ def test_robot_host_down_is_rechained_and_rejoins():
 
 def test_lockstep_partition_stops_waiting_and_recovers():
     # The model plant (Eq. 2, no contacts): cut off for 4 s of wall time, some 150 s of sim time
-    # here, robot 3 drives on its last torque (lockstep holds it; only real time brakes after
-    # plant.torque_timeout_ms). On the Bullet plant, in one of 9 CI runs, robots 5 and 2 were
-    # each knocked off their path (robot 5's speed halved within a tick), most likely by robot 3
-    # (its poses are not recorded while it is out), and their divergence watchdogs braked them:
-    # exit 1. This test is about the plant's deadline and the re-chain, not contacts.
+    # here. Until lockstep braked a robot silent for plant.torque_timeout_ms of sim time, robot 3
+    # drove on its last torque all that while, and on the Bullet plant, in one of 9 CI runs,
+    # robots 5 and 2 were each knocked off their path (robot 5's speed halved within a tick),
+    # most likely by robot 3 (its poses are not recorded while it is out): their divergence
+    # watchdogs braked them, exit 1. This test is about the plant's deadline and the re-chain,
+    # not contacts.
     _, s, _ = launch(TEST_SCENARIOS / "d5-lockstep-partition.pbtxt", "--plant", "model")
     check(s["ticks"] == 48000, f"the run finished all its ticks: {s['ticks']}")
     cut, heal = first_time(s, "fault_partition"), first_time(s, "fault_heal")
@@ -256,6 +257,8 @@ def test_lockstep_partition_stops_waiting_and_recovers():
           f"lost {first_time(s, 'robot_lost', 3)}, rejoined {first_time(s, 'robot_rejoined', 3)}; {stats}")
     check(first_time(s, "robot_lost", 3) is not None, "robot 3 was never declared lost")
     check(first_time(s, "robot_rejoined", 3) is not None, "robot 3 never rejoined")
+    check(first_time(s, "torque_timeout", 3) is not None,
+          "robot 3's wheels were not braked while it was cut off (no torque_timeout event)")
     followers_converged(s, 5e-3, "after the heal")
 
 

@@ -92,29 +92,18 @@ double Moved(const std::map<double, std::pair<double, double>>& track, double t0
   return std::hypot(b->second.first - a->second.first, b->second.second - a->second.second);
 }
 
-// Real time, Bullet with ground friction and no disturbance: robot 2's agent is silent for
-// ticks 51..150. Its motor board times out 100 ms after the last answer: zero torque, and the
-// robot coasts to a stop; answers resume and so does the robot. One event for the episode.
-TEST(PlantAppFaults, TorqueTimeoutUnpowersASilentRobotUntilItsAnswersResume) {
-  scenario::Scenario scenario = PaperSim(2.5);
-  for (scenario::RobotConfig& robot : scenario.robots) robot.disturbance = {};
-  scenario.world.coulomb_friction_n = 3.0;  // stops a 1.82 kg robot at 1.6 m/s^2
-  scenario.plant.torque_timeout_ms = 100.0;
-  const auto out = TempDir("torque_timeout");
-  TestAgents agents(scenario, TestDomainId(),
-                    [](int id, std::uint64_t k) { return id == 2 && k > 50 && k <= 150; });
-  PlantAppConfig config = AppConfig(scenario, out);
-  config.mode = scenario::PlantConfig::Mode::kRealTime;
-  config.plant = run::PlantKind::kBullet;
-  PlantApp app(config);
-  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
-  const run::RunSummary& summary = app.summary();
+// Robot 2's agent silent for ticks 51..150 (dt 10 ms): its board timed out 100 ms after the last
+// answer (tick 50) and braked its wheels until the answers resumed (tick 151): one
+// torque_timeout event for the episode, and the robot at rest in between, not driving on the
+// torque it last had; it moves before and after.
+void ExpectRobot2BrakedWhileSilent(const run::RunSummary& summary,
+                                   const std::filesystem::path& out) {
   const auto timeouts = EventsOf(summary, domain::EventKind::kTorqueTimeout);
   ASSERT_EQ(timeouts.size(), 1u) << Describe(summary);
   EXPECT_EQ(timeouts[0].robot_id, 2);
   EXPECT_NE(timeouts[0].detail.find("until answers resumed at t = 1.5"), std::string::npos)
       << timeouts[0].detail;
-  // It tripped 100 ms (10 ticks, give or take the scheduler) after the last answer (tick 50).
+  // It tripped 100 ms (10 ticks, give or take the scheduler in real time) after the last answer.
   EXPECT_NE(timeouts[0].detail.find("braked from t = 0.6"), std::string::npos)
       << timeouts[0].detail;
 
@@ -126,8 +115,44 @@ TEST(PlantAppFaults, TorqueTimeoutUnpowersASilentRobotUntilItsAnswersResume) {
               after);
   EXPECT_GT(before, 0.01);
   EXPECT_GE(unpowered, 0.0);
-  EXPECT_LT(unpowered, 1e-3);  // at rest: not driving on the torque it last had
+  EXPECT_LT(unpowered, 1e-3);
   EXPECT_GT(after, 0.01);
+}
+
+bool Robot2SilentFor51To150(int id, std::uint64_t k) { return id == 2 && k > 50 && k <= 150; }
+
+// Real time, Bullet with ground friction and no disturbance.
+TEST(PlantAppFaults, TorqueTimeoutBrakesASilentRobotUntilItsAnswersResume) {
+  scenario::Scenario scenario = PaperSim(2.5);
+  for (scenario::RobotConfig& robot : scenario.robots) robot.disturbance = {};
+  scenario.world.coulomb_friction_n = 3.0;  // stops a 1.82 kg robot at 1.6 m/s^2
+  scenario.plant.torque_timeout_ms = 100.0;
+  const auto out = TempDir("torque_timeout");
+  TestAgents agents(scenario, TestDomainId(), Robot2SilentFor51To150);
+  PlantAppConfig config = AppConfig(scenario, out);
+  config.mode = scenario::PlantConfig::Mode::kRealTime;
+  config.plant = run::PlantKind::kBullet;
+  PlantApp app(config);
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
+  ExpectRobot2BrakedWhileSilent(app.summary(), out);
+  std::filesystem::remove_all(out);
+}
+
+// Lockstep, model plant (no friction: a held torque would drive it on for good), deadline 5 ms:
+// the same timeout on sim time. Every silent tick is a deadline miss; from 100 ms of sim time
+// on the wheels are braked instead of the last torque held. (Until then lockstep held it for as
+// long as the robot was silent: a robot cut off for minutes of sim time drove on.)
+TEST(PlantAppFaults, LockstepBrakesARobotSilentForTheTorqueTimeoutOfSimTime) {
+  scenario::Scenario scenario = PaperSim(2.5, /*deadline_ms=*/5.0);
+  for (scenario::RobotConfig& robot : scenario.robots) robot.disturbance = {};
+  scenario.plant.torque_timeout_ms = 100.0;
+  const auto out = TempDir("lockstep_torque_timeout");
+  TestAgents agents(scenario, TestDomainId(), Robot2SilentFor51To150);
+  PlantApp app(AppConfig(scenario, out));
+  ASSERT_EQ(app.Run(), domain::ExitCode::kOk) << app.error();
+  ExpectRobot2BrakedWhileSilent(app.summary(), out);
+  const auto misses = EventsOf(app.summary(), domain::EventKind::kDeadlineMiss);
+  ASSERT_FALSE(misses.empty()) << Describe(app.summary());
   std::filesystem::remove_all(out);
 }
 
