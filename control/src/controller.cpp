@@ -41,14 +41,6 @@ ControlOutput Rejected(StepStatus status) {
   return output;
 }
 
-// Calls f with the step's robot constants: the params' own when they were derived from its
-// robot (the usual case), else derived here.
-template <class F>
-auto WithRobotConstants(const ControllerParams& params, F&& f) {
-  if (params.robot_constants.params == params.robot) return f(params.robot_constants);
-  return f(OmniConstants(params.robot));
-}
-
 // Applies tau = G^-1 v, saturates, and advances the observer with the torque that was actually
 // applied, u = G tau_sat (so saturation does not wind the observer up). Works on copies of the
 // observer and nu and commits the step only when it succeeds.
@@ -68,7 +60,7 @@ ControlOutput Actuate(const ControllerParams& params, const Map& input_map, Cont
   // B and A_F (d >= min_distance_m) are well conditioned: a non-finite torque means the error
   // was absurd enough for K e or |s|^1/2 to overflow.
   if (!output.tau_nm.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);
-  output.saturated = SaturateTorques(output.tau_nm, params.robot.torque_limit_nm);
+  output.saturated = SaturateTorques(output.tau_nm, params.robot.params().torque_limit_nm);
   const Vec3 u_applied = input_map.Apply(output.tau_nm);  // after saturation: no wind-up
   StepGpio(params.observer, observer, e, u_applied);
   if (!(observer.e_hat1.allFinite() && observer.e_hat2.allFinite() && observer.z_hat.allFinite())) {
@@ -107,8 +99,7 @@ GpioPoles PaperFollowerPoles() {  // P_eta = P_L = 120, Z_eta = 3, W_eta = 60
 
 ControllerParams PaperLeaderParams(const OmniParams& robot, ControllerKind kind, double dt_s) {
   ControllerParams params;
-  params.robot = robot;
-  params.robot_constants = OmniConstants(robot);
+  params.robot = OmniConstants(robot);
   params.kind = kind;
   params.adrc = PaperLeaderAdrc();
   params.observer = LeaderObserver(PaperLeaderPoles(), dt_s);
@@ -129,11 +120,10 @@ void PredictStep(const ControllerParams& params, ControllerState& state, int ste
 void CorrectAppliedTorque(const ControllerParams& params, ControllerState& state,
                           const Vec3& tau_nm) {
   if (!state.observer.initialised || tau_nm == state.tau_applied_nm) return;
-  const Vec3 u = WithRobotConstants(params, [&](const OmniConstants& robot) {
-    const InputGeometry& g = state.input_geometry;
-    return g.follower ? FollowerInputMap(robot, g.d_m, g.sin_angle, g.cos_angle).Apply(tau_nm)
-                      : LeaderInputMap(robot, g.sin_angle, g.cos_angle).Apply(tau_nm);
-  });
+  const InputGeometry& g = state.input_geometry;
+  const Vec3 u = g.follower
+                     ? FollowerInputMap(params.robot, g.d_m, g.sin_angle, g.cos_angle).Apply(tau_nm)
+                     : LeaderInputMap(params.robot, g.sin_angle, g.cos_angle).Apply(tau_nm);
   const Vec3 du = u - state.u_applied;
   GpioState& x = state.observer;
   for (int axis = 0; axis < 3; ++axis) {
@@ -157,11 +147,9 @@ ControlOutput LeaderStep(const ControllerParams& params, ControllerState& state,
   e[2] = WrapAngle(e[2]);
   if (!e.allFinite()) return Rejected(StepStatus::kInvalidMeasurement);  // overflowed
   // e'' = M^-1 B tau + Psi_L: the input map of Eq. 14 is M^-1 B(theta_L).
-  return WithRobotConstants(params, [&](const OmniConstants& robot) {
-    const InputGeometry geometry{false, std::sin(q_measured[2]), std::cos(q_measured[2])};
-    return Actuate(params, LeaderInputMap(robot, geometry.sin_angle, geometry.cos_angle), state, e,
-                   geometry, dt_s);
-  });
+  const InputGeometry geometry{false, std::sin(q_measured[2]), std::cos(q_measured[2])};
+  return Actuate(params, LeaderInputMap(params.robot, geometry.sin_angle, geometry.cos_angle),
+                 state, e, geometry, dt_s);
 }
 
 ControlOutput FollowerStep(const ControllerParams& params, ControllerState& state,
@@ -186,11 +174,9 @@ ControlOutput FollowerStep(const ControllerParams& params, ControllerState& stat
   const double inverse_d = 1.0 / eta[0];
   const InputGeometry geometry{true, (sin_theta * dx - cos_theta * dy) * inverse_d,
                                (cos_theta * dx + sin_theta * dy) * inverse_d, eta[0]};
-  return WithRobotConstants(params, [&](const OmniConstants& robot) {
-    return Actuate(params,
-                   FollowerInputMap(robot, geometry.d_m, geometry.sin_angle, geometry.cos_angle),
-                   state, e, geometry, dt_s);
-  });
+  return Actuate(
+      params, FollowerInputMap(params.robot, geometry.d_m, geometry.sin_angle, geometry.cos_angle),
+      state, e, geometry, dt_s);
 }
 
 }  // namespace convoy::control

@@ -61,8 +61,7 @@ Vec3 MassDiagonal(const OmniParams& p) {
 Mat3 MassMatrix(const OmniParams& p) { return MassDiagonal(p).asDiagonal(); }
 
 OmniConstants::OmniConstants(const OmniParams& p)
-    : params(p),
-      mass(MassDiagonal(p)),
+    : mass(MassDiagonal(p)),
       sin_delta(std::sin(p.wheel_offset_rad)),
       cos_delta(std::cos(p.wheel_offset_rad)),
       inverse_radius_per_m(1.0 / p.wheel_radius_m),
@@ -75,6 +74,7 @@ OmniConstants::OmniConstants(const OmniParams& p)
   accel_per_torque_theta = offset_per_radius / mass[2];
   torque_per_accel_xy = inverse_radius_per_m * b_inverse_scale[0] * mass[0];
   torque_per_accel_theta = offset_per_radius * b_inverse_scale[2] * mass[2];
+  params_ = p;
 }
 
 Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {

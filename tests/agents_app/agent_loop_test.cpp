@@ -318,7 +318,7 @@ TEST(AgentLoopTest, StaleLeaderPutsTheFollowerInSafeStopWhichBrakesToStandstill)
   const AgentParams params = ParamsOf(2);
   AgentLoop loop(params, LoopConfig(2));
   loop.Assign(FollowerAssignment(1), 0, 0);
-  ModelRobot robot{params.follower.robot, Vec3(0.85, 0.032, 0.0), Vec3(0.6, -0.3, 0.0)};
+  ModelRobot robot{params.follower.robot.params(), Vec3(0.85, 0.032, 0.0), Vec3(0.6, -0.3, 0.0)};
   // The leader runs away at 0.6 m/s; the follower chases it, then the leader's pose stops.
   const auto leader_at = [](std::uint64_t k) {
     return Vec3(0.6 + 0.6 * 0.01 * static_cast<double>(k), 0.4, 0.0);
@@ -339,7 +339,7 @@ TEST(AgentLoopTest, StaleLeaderPutsTheFollowerInSafeStopWhichBrakesToStandstill)
     }
     EXPECT_TRUE(out.publish) << "tick " << k;
     EXPECT_TRUE(out.torques.tau_nm.allFinite());
-    EXPECT_LE(out.torques.tau_nm.cwiseAbs().maxCoeff(), params.follower.robot.torque_limit_nm);
+    EXPECT_LE(out.torques.tau_nm.cwiseAbs().maxCoeff(), params.follower.robot.params().torque_limit_nm);
     robot.Step(out.torques.tau_nm, 0.01);
     ++k;
     return out;

@@ -48,7 +48,7 @@ TEST(OmniConstants, AreTheModelFunctionsValues) {
     p.wheel_inertia_kgm2 = Uniform(rng, 1e-5, 1e-4);
     p.body_inertia_kgm2 = Uniform(rng, 1e-3, 1e-1);
     const OmniConstants c(p);
-    EXPECT_EQ(c.params, p);
+    EXPECT_EQ(c.params(), p);
     EXPECT_EQ(c.mass, MassDiagonal(p));
     EXPECT_EQ(c.sin_delta, std::sin(p.wheel_offset_rad));
     EXPECT_EQ(c.cos_delta, std::cos(p.wheel_offset_rad));
@@ -132,26 +132,6 @@ TEST(InputMap, AlphaByAngleAdditionIsSinCosOfAlpha) {
     const double s = std::sin(q_follower.z()), c = std::cos(q_follower.z());
     ASSERT_NEAR((s * dx - c * dy) / eta[0], std::sin(eta[1]), 1e-14);
     ASSERT_NEAR((c * dx + s * dy) / eta[0], std::cos(eta[1]), 1e-14);
-  }
-}
-
-// Params whose robot changed after construction (robot_constants left stale) step exactly as
-// params built for that robot.
-TEST(InputMap, StaleRobotConstantsAreNotUsed) {
-  OmniParams heavy;
-  heavy.mass_kg = 3.0;
-  heavy.torque_limit_nm = 5.0;
-  const ControllerParams built = PaperFollowerParams(heavy, ControllerKind::kAdrc, 0.01);
-  ControllerParams stale = PaperFollowerParams(OmniParams{}, ControllerKind::kAdrc, 0.01);
-  stale.robot = heavy;  // robot_constants still of OmniParams{}
-  ControllerState a, b;
-  for (int k = 0; k < 100; ++k) {
-    const Vec3 leader(0.5 + 0.01 * k, 0.1, 0.0), follower(0.0, 0.0, 0.1);
-    const ControlOutput x = FollowerStep(built, a, leader, follower, Vec3(0.4, kPi / 4, 0.0), 0.01);
-    const ControlOutput y = FollowerStep(stale, b, leader, follower, Vec3(0.4, kPi / 4, 0.0), 0.01);
-    ASSERT_EQ(x.status, StepStatus::kOk);
-    ASSERT_EQ(x.tau_nm, y.tau_nm) << k;
-    ASSERT_EQ(a.observer.z_hat, b.observer.z_hat) << k;
   }
 }
 

@@ -184,7 +184,7 @@ TEST(ScenarioFiles, PaperSimParamsMatchTheControlLibrarysPaperParams) {
     EXPECT_TRUE(
         follower.observer.gamma_e[axis].isApprox(paper_follower.observer.gamma_e[axis], 1e-12));
   }
-  EXPECT_DOUBLE_EQ(follower.robot.torque_limit_nm, 1.4);
+  EXPECT_DOUBLE_EQ(follower.robot.params().torque_limit_nm, 1.4);
 }
 
 TEST(ScenarioFiles, PaperSimSlidingModeIsTheSameScenarioWithSuperTwisting) {

@@ -32,7 +32,7 @@ void AgentLoop::CorrectAppliedTorque() {
   const control::Vec3& tau = *own_.applied_tau_nm;
   // The board never applies more than the limit (its brake included); anything else is not a
   // torque this robot's plant applied.
-  const double limit_nm = core.params().follower.robot.torque_limit_nm;
+  const double limit_nm = core.params().follower.robot.params().torque_limit_nm;
   if (!tau.allFinite() || tau.cwiseAbs().maxCoeff() > limit_nm * (1.0 + 1e-9)) {
     ++status_.applied_rejected;
     return;

@@ -171,8 +171,7 @@ control::ControllerParams RoleParams(const RobotFile& robot, const control::Adrc
                                      const control::SlidingModeGains& sliding_mode,
                                      const control::DiscreteGpio& observer) {
   control::ControllerParams params;
-  params.robot = robot.model;
-  params.robot_constants = control::OmniConstants(robot.model);
+  params.robot = control::OmniConstants(robot.model);
   params.kind = robot.controller.kind;
   params.adrc = adrc;
   params.sliding_mode = sliding_mode;

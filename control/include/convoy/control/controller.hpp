@@ -25,16 +25,13 @@ struct SlidingModeGains {
 
 // Constant parameters of one robot's controller at one step size.
 struct ControllerParams {
-  OmniParams robot;
+  // The robot (robot.params()) and what a step derives from it once: OmniConstants(model).
+  OmniConstants robot;
   ControllerKind kind = ControllerKind::kAdrc;
   AdrcGains adrc;
   SlidingModeGains sliding_mode;
   DiscreteGpio observer;         // Discretise(...) for this role's axes and dt
   double min_distance_m = 1e-3;  // follower only: below this A_F is treated as singular
-  // Derived from `robot` once: set it to OmniConstants(robot) whenever robot changes. A step
-  // whose robot_constants were derived from other parameters than `robot` derives its own (the
-  // same result, one more sincos and a few divisions per step).
-  OmniConstants robot_constants;
 };
 
 // The paper's Section 5.1 gains: ADRC K_pL = (225, 225, 100), K_dL = (90, 90, 60); K_pF =

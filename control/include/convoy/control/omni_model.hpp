@@ -19,8 +19,9 @@ struct OmniParams {
   bool operator==(const OmniParams&) const = default;
 };
 
-// What Eq. 1-2 need of OmniParams that does not change from step to step, derived once at
-// construction so that a control step does no trigonometry or division for it (input_map.hpp).
+// A robot's OmniParams with what Eq. 1-2 need of them that does not change from step to step,
+// derived once at construction so that a control step does no trigonometry or division for it
+// (input_map.hpp). The parameters are read-only (params()): the derived values cannot go stale.
 // With the wheels 120 degrees apart, B(theta) = J^T and B^-1 = J r^2 diag(2/3, 2/3, 1/(3 D^2))
 // (InputMatrixInverse), J's rows (-sin(theta + phi_i), cos(theta + phi_i), D) / r, so the
 // entries of M^-1 B and B^-1 M are the wheels' sines and cosines times four constants.
@@ -28,7 +29,8 @@ struct OmniConstants {
   OmniConstants() : OmniConstants(OmniParams{}) {}
   explicit OmniConstants(const OmniParams& p);
 
-  OmniParams params;         // what these were derived from
+  const OmniParams& params() const { return params_; }  // what these were derived from
+
   Vec3 mass = Vec3::Zero();  // diagonal of M (Eq. 1): (m_xy, m_xy, m_theta)
   double sin_delta = 0.0;    // sin, cos of wheel_offset_rad (delta)
   double cos_delta = 0.0;
@@ -42,6 +44,9 @@ struct OmniConstants {
   // B^-1 M: 2 r m_xy / 3 (times the wheel's sine or cosine) and r m_theta / (3 D).
   double torque_per_accel_xy = 0.0;     // (N m) / (m/s^2)
   double torque_per_accel_theta = 0.0;  // (N m) / (rad/s^2)
+
+ private:
+  OmniParams params_;
 };
 
 // Diagonal of the constant inertia matrix M (Eq. 1), from the kinetic energy
