@@ -7,7 +7,7 @@
 #include <string_view>
 #include <system_error>
 
-#include "convoy/dds/participant.hpp"
+#include "convoy/dds/shm_ports.hpp"
 
 namespace convoy::launcher {
 namespace {
@@ -18,7 +18,7 @@ constexpr std::string_view kDataSharingPrefix = "fast_datasharing_";
 constexpr std::string_view kPortPrefix = "fastrtps_port";
 constexpr std::string_view kPortMutexPrefix = "sem.fastrtps_port";
 
-// A port file of a participant's own port (participant.hpp) or its mutex: the prefix, then a port
+// A port file of a participant's own port (shm_ports.hpp) or its mutex: the prefix, then a port
 // number of at least dds::kOwnSharedMemoryPortBase, then nothing (the port) or "_mutex".
 bool IsOwnPortFile(const std::string& name) {
   std::string_view rest = name;

@@ -21,6 +21,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include "convoy/dds/shm_ports.hpp"
 #include "convoy/dds/topics.hpp"
 
 namespace convoy::dds {
@@ -63,11 +64,6 @@ struct ParticipantConfig {
   // (the built-in transports, not a UDP-only profile).
   bool host_local_user_data = false;
 };
-
-// The shared-memory ports a participant takes for itself (for discovery and user data) are
-// kOwnSharedMemoryPortBase + its process id (and + k * 2^22 for the process's k-th further port):
-// never a well-known port, never reused while their process lives (participant.cpp).
-inline constexpr std::uint32_t kOwnSharedMemoryPortBase = 1u << 24;
 
 // The DDS Security properties of participant `name` with `keystore` (see
 // ParticipantConfig::keystore), as name/value pairs. Throws std::runtime_error naming the first
