@@ -65,7 +65,8 @@ OmniConstants::OmniConstants(const OmniParams& p)
       sin_delta(std::sin(p.wheel_offset_rad)),
       cos_delta(std::cos(p.wheel_offset_rad)),
       inverse_radius_per_m(1.0 / p.wheel_radius_m),
-      offset_per_radius(p.center_to_wheel_m * inverse_radius_per_m) {
+      offset_per_radius(p.center_to_wheel_m * inverse_radius_per_m),
+      params_(p) {
   // As WheelJacobian (1 / r, D / r) and InputMatrixInverse (its scale) compute them.
   const double r2 = p.wheel_radius_m * p.wheel_radius_m;
   const double dd = p.center_to_wheel_m * p.center_to_wheel_m;
@@ -74,7 +75,6 @@ OmniConstants::OmniConstants(const OmniParams& p)
   accel_per_torque_theta = offset_per_radius / mass[2];
   torque_per_accel_xy = inverse_radius_per_m * b_inverse_scale[0] * mass[0];
   torque_per_accel_theta = offset_per_radius * b_inverse_scale[2] * mass[2];
-  params_ = p;
 }
 
 Mat3 WheelJacobian(const OmniParams& p, double theta_rad) {
